@@ -1,0 +1,5 @@
+add_subdirectory(gnss)
+add_subdirectory(nav)
+add_subdirectory(rinex)
+add_subdirectory(antex)
+add_subdirectory(metrics)

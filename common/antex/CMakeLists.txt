@@ -1,0 +1,1 @@
+# ldrn_antex: see the module's headers

@@ -1,0 +1,1 @@
+# ldrn_metrics: see the module's headers

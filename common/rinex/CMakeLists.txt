@@ -1,0 +1,1 @@
+# ldrn_rinex: see the module's headers
