@@ -1,1 +1,3 @@
 # tools
+add_subdirectory(aperture_table)
+add_subdirectory(ldrn_eval)

@@ -67,6 +67,7 @@ AzEl az_el(const Vec3& rx, const Vec3& sat) {
   AzEl a;
   a.az_rad = std::atan2(e.x(), e.y());
   if (a.az_rad < 0) a.az_rad += 2.0 * kPi;
+  if (a.az_rad >= 2.0 * kPi) a.az_rad = 0.0;  // -tiny + 2pi rounds to 2pi
   a.el_rad = std::atan2(e.z(), hz);
   return a;
 }

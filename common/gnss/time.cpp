@@ -149,7 +149,7 @@ int resolve_week(int truncated_week, int modulus, const GpsTime& reference) {
 }
 
 double wrap_half_week(double dt_s) {
-  if (dt_s > 302400.0) dt_s -= kSecondsPerWeek;
+  if (dt_s >= 302400.0) dt_s -= kSecondsPerWeek;
   if (dt_s < -302400.0) dt_s += kSecondsPerWeek;
   return dt_s;
 }

@@ -1,1 +1,4 @@
-# rtk engine
+add_subdirectory(numerics)
+ldrn_library(ldrn_rtk SOURCES geometry.cpp double_difference.cpp engine.cpp
+             DEPS ldrn_gnss ldrn_nav ldrn_rtk_numerics)
+ldrn_test(rtk_test SOURCES tests/engine_test.cpp tests/jacobian_test.cpp DEPS ldrn_rtk LABELS unit)

@@ -1,0 +1,35 @@
+#pragma once
+// `ldrn_rover rtk`: post-processing from RINEX, like rnx2rtkp. The node wiring: read files,
+// run the engine epoch by epoch, write the .pos solution and the diagnostics CSV.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/gnss/frames.hpp"
+#include "rover/rtk/options.hpp"
+
+namespace ldrn::rover {
+
+struct PostprocessArgs {
+  std::string rover_obs, base_obs;
+  std::vector<std::string> nav_files;
+  std::optional<gnss::Vec3> base_ecef_m;  // else the base header's APPROX POSITION XYZ
+  rtk::RtkOptions options;
+  std::string config_desc;                // for the .pos header
+  std::string out_pos;
+  std::string out_diag;                   // "" = <out_pos>.diag.csv
+  bool llh = true;                        // .pos as lat/lon/height (RTKLIB llh) or ECEF
+  bool progress = true;
+  bool quiet = false;
+};
+
+struct PostprocessSummary {
+  size_t epochs = 0, fixed = 0, floats = 0, single = 0, none = 0;
+  size_t rover_skipped = 0, base_skipped = 0;
+  double wall_s = 0;
+};
+
+// Returns 0 on success; prints errors to stderr (file:line:field) and returns non-zero.
+int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary = nullptr);
+
+}  // namespace ldrn::rover

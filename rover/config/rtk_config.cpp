@@ -1,0 +1,238 @@
+#include "rover/config/rtk_config.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+#include <variant>
+
+namespace ldrn::rover {
+
+using gnss::Error;
+using rtk::ElevationWeighting;
+using rtk::RtkOptions;
+
+namespace {
+
+using Field = std::variant<double RtkOptions::*, int RtkOptions::*, bool RtkOptions::*, std::string RtkOptions::*,
+                           ElevationWeighting RtkOptions::*>;
+struct Key {
+  const char* name;
+  Field field;
+  const char* doc;
+};
+
+const std::vector<Key>& keys() {
+  static const std::vector<Key> k = {
+      {"use_gps_l1", &RtkOptions::use_gps_l1, "GPS L1 C/A"},
+      {"use_gps_l2c", &RtkOptions::use_gps_l2c, "GPS L2C (RINEX 2S/2L/2X)"},
+      {"use_gps_l2w", &RtkOptions::use_gps_l2w, "GPS L2 P(Y) semi-codeless (not in the paper)"},
+      {"use_gps_l5", &RtkOptions::use_gps_l5, "GPS L5"},
+      {"use_galileo_e1", &RtkOptions::use_galileo_e1, "Galileo E1 (B, C or B+C)"},
+      {"use_galileo_e5a", &RtkOptions::use_galileo_e5a, "Galileo E5a"},
+      {"use_galileo_e5b", &RtkOptions::use_galileo_e5b, "Galileo E5b"},
+      {"use_sbas_l1", &RtkOptions::use_sbas_l1, "SBAS L1"},
+      {"sbas_with_gps_l1", &RtkOptions::sbas_with_gps_l1, "difference SBAS L1 with GPS L1 (one reference)"},
+      {"cn0_min_dbhz", &RtkOptions::cn0_min_dbhz, "screening: minimum C/N0, dB-Hz"},
+      {"lock_stat_min", &RtkOptions::lock_stat_min, "screening: minimum phase lock statistic s_theta"},
+      {"elevation_min_deg", &RtkOptions::elevation_min_deg, "screening: elevation mask, degrees"},
+      {"reject_half_cycle", &RtkOptions::reject_half_cycle, "screening: drop signals flagged half-cycle (LLI bit 1)"},
+      {"sigma_code_m", &RtkOptions::sigma_code_m, "undifferenced pseudorange sigma at zenith, m"},
+      {"sigma_phase_m", &RtkOptions::sigma_phase_m, "undifferenced carrier sigma at zenith, m"},
+      {"weighting", &RtkOptions::weighting, "elevation weighting: none | inv_sin | rtklib"},
+      {"troposphere_model", &RtkOptions::troposphere_model, "Saastamoinen + Niell at both receivers"},
+      {"ionosphere_model", &RtkOptions::ionosphere_model, "broadcast Klobuchar difference"},
+      {"max_age_s", &RtkOptions::max_age_s, "oldest usable base observation, s"},
+      {"vel_noise_h_mps", &RtkOptions::vel_noise_h_mps, "horizontal velocity deviation over 1 s, m/s"},
+      {"vel_noise_v_mps", &RtkOptions::vel_noise_v_mps, "vertical velocity deviation over 1 s, m/s"},
+      {"reset_pos_sigma_m", &RtkOptions::reset_pos_sigma_m, "position prior about the code solution after reset, m"},
+      {"reset_vel_sigma_mps", &RtkOptions::reset_vel_sigma_mps, "velocity prior after reset, m/s"},
+      {"nis_threshold", &RtkOptions::nis_threshold, "float test: NIS per degree of freedom threshold"},
+      {"exclusion_depth", &RtkOptions::exclusion_depth, "scored exclusion depth (0 = no scored exclusion)"},
+      {"float_exclusion_max_m", &RtkOptions::float_exclusion_max_m, "float test: N-choose-m up to this m"},
+      {"pf_bar", &RtkOptions::pf_bar, "difference test fixed failure rate"},
+      {"aperture_exclusion", &RtkOptions::aperture_exclusion, "N-choose-1 exclusion on aperture failure"},
+      {"aperture_table_file", &RtkOptions::aperture_table_file, "difference-test table (ldrn_aperture_table output); \"\" = built-in"},
+      {"min_ambiguities_to_fix", &RtkOptions::min_ambiguities_to_fix, "fewest DD ambiguities to attempt a fix"},
+      {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},
+      {"score_cn0_lo_dbhz", &RtkOptions::score_cn0_lo_dbhz, "C/N0 scoring 0 at or below, dB-Hz"},
+      {"score_cn0_hi_dbhz", &RtkOptions::score_cn0_hi_dbhz, "C/N0 scoring 1 at or above, dB-Hz"},
+      {"score_weight_lock", &RtkOptions::score_weight_lock, "exclusion score weight of s_theta"},
+      {"score_weight_el", &RtkOptions::score_weight_el, "exclusion score weight of elevation"},
+      {"score_el_lo_deg", &RtkOptions::score_el_lo_deg, "elevation scoring 0 at or below, deg"},
+      {"score_el_hi_deg", &RtkOptions::score_el_hi_deg, "elevation scoring 1 at or above, deg"},
+      {"antenna_calibration", &RtkOptions::antenna_calibration, "apply rover PCV table and base ANTEX"},
+      {"antex_file", &RtkOptions::antex_file, "ANTEX file for the reference antenna"},
+      {"rover_pcv_file", &RtkOptions::rover_pcv_file, "rover elevation PCV CSV (el_deg,l1_m,l2_m)"},
+      {"base_antenna_type", &RtkOptions::base_antenna_type, "override the base RINEX ANT TYPE"},
+  };
+  return k;
+}
+
+std::optional<ElevationWeighting> weighting_from(std::string_view s) {
+  if (s == "none") return ElevationWeighting::kNone;
+  if (s == "inv_sin") return ElevationWeighting::kInvSin;
+  if (s == "rtklib") return ElevationWeighting::kRtklib;
+  return std::nullopt;
+}
+
+const Key* find_key(std::string_view name) {
+  if (name.rfind("rtk.", 0) == 0) name.remove_prefix(4);
+  for (const auto& k : keys())
+    if (name == k.name) return &k;
+  return nullptr;
+}
+
+// Sets from a TOML node.
+gnss::Status set_from_node(RtkOptions& o, const Key& k, const toml::node& n, const std::string& where) {
+  return std::visit(
+      [&](auto member) -> gnss::Status {
+        using T = std::remove_reference_t<decltype(o.*member)>;
+        if constexpr (std::is_same_v<T, double>) {
+          if (auto v = n.value<double>()) {
+            o.*member = *v;
+            return {};
+          }
+          return Error{where, "expected a number"};
+        } else if constexpr (std::is_same_v<T, int>) {
+          if (n.is_integer()) {
+            o.*member = static_cast<int>(*n.value<int64_t>());
+            return {};
+          }
+          return Error{where, "expected an integer"};
+        } else if constexpr (std::is_same_v<T, bool>) {
+          if (n.is_boolean()) {
+            o.*member = *n.value<bool>();
+            return {};
+          }
+          return Error{where, "expected true or false"};
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          if (n.is_string()) {
+            o.*member = *n.value<std::string>();
+            return {};
+          }
+          return Error{where, "expected a string"};
+        } else {
+          if (n.is_string()) {
+            if (auto w = weighting_from(*n.value<std::string>())) {
+              o.*member = *w;
+              return {};
+            }
+          }
+          return Error{where, "expected one of none, inv_sin, rtklib"};
+        }
+      },
+      k.field);
+}
+
+gnss::Status apply_override(RtkOptions& o, const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos) return Error{"--set " + kv, "expected key=value"};
+  const std::string name = kv.substr(0, eq), value = kv.substr(eq + 1);
+  const Key* k = find_key(name);
+  if (!k) return Error{"--set " + name, "unknown key (see `ldrn_rover config`)"};
+  // Parse the value as a TOML value so types follow the file syntax; bare words become strings.
+  toml::table t;
+  try {
+    t = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    try {
+      t = toml::parse("v = \"" + value + "\"");
+    } catch (const toml::parse_error&) {
+      return Error{"--set " + name, "cannot parse value '" + value + "'"};
+    }
+  }
+  if (!t.contains("v")) return Error{"--set " + name, "cannot parse value '" + value + "'"};
+  return set_from_node(o, *k, *t.get("v"), "--set " + name);
+}
+
+}  // namespace
+
+gnss::Status validate(const RtkOptions& o) {
+  auto range = [](const char* key, double v, double lo, double hi) -> gnss::Status {
+    if (!(v >= lo && v <= hi))
+      return Error{std::string("rtk.") + key, "value " + std::to_string(v) + " outside [" + std::to_string(lo) +
+                                                  ", " + std::to_string(hi) + "]"};
+    return {};
+  };
+  for (const auto& s : {range("cn0_min_dbhz", o.cn0_min_dbhz, 0, 80), range("lock_stat_min", o.lock_stat_min, -1, 1),
+                        range("elevation_min_deg", o.elevation_min_deg, 0, 90),
+                        range("sigma_code_m", o.sigma_code_m, 1e-4, 100), range("sigma_phase_m", o.sigma_phase_m, 1e-5, 1),
+                        range("max_age_s", o.max_age_s, 0, 3600), range("vel_noise_h_mps", o.vel_noise_h_mps, 0, 100),
+                        range("vel_noise_v_mps", o.vel_noise_v_mps, 0, 100),
+                        range("reset_pos_sigma_m", o.reset_pos_sigma_m, 1e-3, 1e6),
+                        range("reset_vel_sigma_mps", o.reset_vel_sigma_mps, 1e-3, 1e4),
+                        range("nis_threshold", o.nis_threshold, 0.01, 1e6),
+                        range("exclusion_depth", o.exclusion_depth, 0, 64),
+                        range("float_exclusion_max_m", o.float_exclusion_max_m, 1, 4),
+                        range("pf_bar", o.pf_bar, 1e-6, 0.5),
+                        range("min_ambiguities_to_fix", o.min_ambiguities_to_fix, 1, 100),
+                        range("score_cn0_hi_dbhz", o.score_cn0_hi_dbhz - o.score_cn0_lo_dbhz, 1e-3, 100),
+                        range("score_el_hi_deg", o.score_el_hi_deg - o.score_el_lo_deg, 1e-3, 90)}) {
+    if (!s) return s;
+  }
+  return {};
+}
+
+gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::string& name,
+                                           const std::vector<std::string>& overrides) {
+  RtkOptions o;
+  if (!text.empty()) {
+    toml::table tbl;
+    try {
+      tbl = toml::parse(text, name);
+    } catch (const toml::parse_error& e) {
+      return Error{name + ":" + std::to_string(e.source().begin.line), std::string(e.description())};
+    }
+    for (const auto& [k, v] : tbl) {
+      if (k.str() != "rtk") return Error{name + ":" + std::to_string(k.source().begin.line) + ":" + std::string(k.str()),
+                                         "unknown table (expected [rtk])"};
+      const auto* t = v.as_table();
+      if (!t) return Error{name + ":rtk", "expected a table"};
+      for (const auto& [kk, vv] : *t) {
+        const std::string where = name + ":" + std::to_string(kk.source().begin.line) + ":rtk." + std::string(kk.str());
+        const Key* key = find_key(kk.str());
+        if (!key) return Error{where, "unknown key"};
+        if (auto s = set_from_node(o, *key, vv, where); !s) return s.error();
+      }
+    }
+  }
+  for (const auto& ov : overrides)
+    if (auto s = apply_override(o, ov); !s) return s.error();
+  if (auto s = validate(o); !s) return Error{name + ":" + s.error().where, s.error().what};
+  return o;
+}
+
+gnss::Result<RtkOptions> load_rtk_options(const std::string& path, const std::vector<std::string>& overrides) {
+  std::string text;
+  if (!path.empty()) {
+    std::ifstream f(path);
+    if (!f) return Error{path, "cannot open config file"};
+    std::stringstream ss;
+    ss << f.rdbuf();
+    text = ss.str();
+  }
+  return parse_rtk_options(text, path.empty() ? "defaults" : path, overrides);
+}
+
+std::string dump_toml(const RtkOptions& o) {
+  std::ostringstream os;
+  os << "[rtk]\n";
+  for (const auto& k : keys()) {
+    os << "# " << k.doc << "\n" << k.name << " = ";
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_cvref_t<decltype(o.*member)>;
+          if constexpr (std::is_same_v<T, bool>) os << (o.*member ? "true" : "false");
+          else if constexpr (std::is_same_v<T, std::string>) os << '"' << o.*member << '"';
+          else if constexpr (std::is_same_v<T, ElevationWeighting>) os << '"' << rtk::to_string(o.*member) << '"';
+          else if constexpr (std::is_same_v<T, double>) os << toml::value<double>(o.*member);
+          else os << o.*member;
+        },
+        k.field);
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace ldrn::rover

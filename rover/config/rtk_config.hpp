@@ -1,0 +1,23 @@
+#pragma once
+// TOML configuration of the RTK engine: table [rtk], one key per RtkOptions field (same name).
+// Unknown keys, wrong types and out-of-range values are errors naming file and key.
+// `--set key=value` overrides use the same names ("rtk." prefix optional).
+#include <string>
+#include <vector>
+
+#include "common/gnss/result.hpp"
+#include "rover/rtk/options.hpp"
+
+namespace ldrn::rover {
+
+// Loads options from `path` ("" = defaults) and applies `overrides` ("key=value") in order.
+gnss::Result<rtk::RtkOptions> load_rtk_options(const std::string& path, const std::vector<std::string>& overrides);
+// Same from TOML text (for tests); `name` is used in error messages.
+gnss::Result<rtk::RtkOptions> parse_rtk_options(const std::string& toml_text, const std::string& name,
+                                                const std::vector<std::string>& overrides);
+// Checks ranges; error names the key.
+gnss::Status validate(const rtk::RtkOptions& o);
+// Every key with its current value, as TOML (documents the defaults: `ldrn_rover config`).
+std::string dump_toml(const rtk::RtkOptions& o);
+
+}  // namespace ldrn::rover

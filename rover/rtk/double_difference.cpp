@@ -1,0 +1,260 @@
+#include "rover/rtk/double_difference.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "common/gnss/constants.hpp"
+
+namespace ldrn::rtk {
+
+using gnss::FreqId;
+using gnss::Signal;
+using gnss::System;
+
+std::string to_string(ElevationWeighting w) {
+  switch (w) {
+    case ElevationWeighting::kNone: return "none";
+    case ElevationWeighting::kInvSin: return "inv_sin";
+    case ElevationWeighting::kRtklib: return "rtklib";
+  }
+  return "?";
+}
+
+double elevation_sigma_m(double s0, double el, ElevationWeighting w) {
+  const double se = std::max(std::sin(el), 0.05);
+  switch (w) {
+    case ElevationWeighting::kNone: return s0;
+    case ElevationWeighting::kInvSin: return s0 / se;
+    case ElevationWeighting::kRtklib: return s0 * std::sqrt((1.0 + 1.0 / (se * se)) / 2.0);
+  }
+  return s0;
+}
+
+namespace {
+
+double clamp01(double v) { return std::min(1.0, std::max(0.0, v)); }
+
+// Tracking-mode priority for a (system, band) group, empty when the group is off.
+std::string_view priority(System sys, char band, const RtkOptions& o) {
+  switch (sys) {
+    case System::Gps:
+      if (band == '1') return o.use_gps_l1 ? "C" : "";
+      if (band == '2') {
+        if (o.use_gps_l2c && o.use_gps_l2w) return "LXSW";
+        if (o.use_gps_l2c) return "LXS";
+        if (o.use_gps_l2w) return "W";
+        return "";
+      }
+      if (band == '5') return o.use_gps_l5 ? "QXI" : "";
+      return "";
+    case System::Galileo:
+      if (band == '1') return o.use_galileo_e1 ? "CXB" : "";
+      if (band == '5') return o.use_galileo_e5a ? "QXI" : "";
+      if (band == '7') return o.use_galileo_e5b ? "QXI" : "";
+      return "";
+    case System::Sbas:
+      if (band == '1') return o.use_sbas_l1 ? "C" : "";
+      return "";
+    default:
+      return "";
+  }
+}
+
+const gnss::SignalObs* pick(const gnss::SatObs& s, char band, std::string_view prio) {
+  for (char a : prio) {
+    for (const auto& o : s.signals) {
+      if (o.sig.band == band && o.sig.attr == a && o.pseudorange_m && o.carrier_cyc) return &o;
+    }
+  }
+  return nullptr;
+}
+
+const SatGeometry* find_geo(const std::vector<SatGeometry>& geo, const gnss::SatId& id, int* index) {
+  for (size_t i = 0; i < geo.size(); ++i) {
+    if (geo[i].sat == id) {
+      if (index) *index = static_cast<int>(i);
+      return &geo[i];
+    }
+  }
+  return nullptr;
+}
+
+constexpr char kBands[] = {'1', '2', '5', '7'};
+
+}  // namespace
+
+double quality_score(double cn0, std::optional<double> lock, double el, const RtkOptions& o) {
+  double s = 0, w = 0;
+  if (o.score_weight_cn0 > 0) {
+    s += o.score_weight_cn0 * clamp01((cn0 - o.score_cn0_lo_dbhz) / (o.score_cn0_hi_dbhz - o.score_cn0_lo_dbhz));
+    w += o.score_weight_cn0;
+  }
+  if (o.score_weight_lock > 0 && lock) {
+    s += o.score_weight_lock * clamp01(*lock);
+    w += o.score_weight_lock;
+  }
+  if (o.score_weight_el > 0) {
+    const double el_deg = el * gnss::kRadToDeg;
+    s += o.score_weight_el * clamp01((el_deg - o.score_el_lo_deg) / (o.score_el_hi_deg - o.score_el_lo_deg));
+    w += o.score_weight_el;
+  }
+  return w > 0 ? s / w : 0.0;
+}
+
+DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<SatGeometry>& rover_geo,
+                             const gnss::ObsEpoch& base, const std::vector<SatGeometry>& base_geo,
+                             const RtkOptions& opt, const AntennaModels& ant) {
+  DdCandidates out;
+  out.list.reserve(rover.sats.size() * 2);
+  const double el_min = opt.elevation_min_deg * gnss::kDegToRad;
+  for (const auto& rs : rover.sats) {
+    for (char band : kBands) {
+      const auto prio = priority(rs.sat.sys, band, opt);
+      if (prio.empty()) continue;
+      const gnss::SignalObs* ro = pick(rs, band, prio);
+      if (!ro) continue;
+      int gi = -1;
+      const SatGeometry* gr = find_geo(rover_geo, rs.sat, &gi);
+      if (!gr) {
+        out.screened.push_back({rs.sat, ro->sig, "no_ephemeris"});
+        continue;
+      }
+      const gnss::SatObs* bs = base.find(rs.sat);
+      const gnss::SignalObs* bo = bs ? pick(*bs, band, prio) : nullptr;
+      const SatGeometry* gb = find_geo(base_geo, rs.sat, nullptr);
+      if (!bo || !gb) {
+        out.screened.push_back({rs.sat, ro->sig, "no_base"});
+        continue;
+      }
+      const double cn0 = std::min(ro->cn0_dbhz.value_or(99.0), bo->cn0_dbhz.value_or(99.0));
+      std::optional<double> lock = ro->lock_stat;
+      if (bo->lock_stat) lock = lock ? std::min(*lock, *bo->lock_stat) : *bo->lock_stat;
+      const char* reason = nullptr;
+      if ((ro->cn0_dbhz && *ro->cn0_dbhz < opt.cn0_min_dbhz) || (bo->cn0_dbhz && *bo->cn0_dbhz < opt.cn0_min_dbhz))
+        reason = "cn0";
+      else if (lock && *lock < opt.lock_stat_min)
+        reason = "lock";
+      else if (gr->el_rad < el_min)
+        reason = "elevation";
+      else if (opt.reject_half_cycle && ((ro->lli | bo->lli) & 0x2))
+        reason = "half_cycle";
+      if (reason) {
+        out.screened.push_back({rs.sat, ro->sig, reason});
+        continue;
+      }
+      DdCandidate c;
+      c.sat = rs.sat;
+      c.freq = {rs.sat.sys, band};
+      c.rover_sig = ro->sig;
+      c.base_sig = bo->sig;
+      c.wavelength_m = ro->sig.wavelength_m();
+      const double f = ro->sig.carrier_hz();
+      const double iono_scale = (gnss::kFreqL1_hz / f) * (gnss::kFreqL1_hz / f);
+      double ant_r = 0, ant_b = 0;
+      if (opt.antenna_calibration) {
+        if (ant.rover) ant_r = ant.rover(ro->sig, gr->el_rad, gr->az_rad);
+        if (ant.base) ant_b = ant.base(bo->sig, gb->el_rad, gb->az_rad);
+      }
+      const double base_common = gb->range_m - gb->sat_clock_m + gb->tropo_m + ant_b;
+      const double rover_nongeo = -gr->sat_clock_m + gr->tropo_m + ant_r;
+      const double ib = gb->iono_l1_m * iono_scale, ir = gr->iono_l1_m * iono_scale;
+      c.model_base_m = base_common;
+      c.code_sd_m = *ro->pseudorange_m - (*bo->pseudorange_m - (base_common + ib)) - (rover_nongeo + ir);
+      c.phase_sd_m = c.wavelength_m * (*ro->carrier_cyc - *bo->carrier_cyc) + (base_common - ib) - (rover_nongeo - ir);
+      c.el_rad = gr->el_rad;
+      c.az_rad = gr->az_rad;
+      const double sr = elevation_sigma_m(opt.sigma_code_m, gr->el_rad, opt.weighting);
+      const double sb = elevation_sigma_m(opt.sigma_code_m, gb->el_rad, opt.weighting);
+      const double pr_ = elevation_sigma_m(opt.sigma_phase_m, gr->el_rad, opt.weighting);
+      const double pb_ = elevation_sigma_m(opt.sigma_phase_m, gb->el_rad, opt.weighting);
+      c.var_code_sd_m2 = sr * sr + sb * sb;
+      c.var_phase_sd_m2 = pr_ * pr_ + pb_ * pb_;
+      c.cn0_dbhz = cn0;
+      c.lock_stat = lock;
+      c.score = quality_score(cn0, lock, gr->el_rad, opt);
+      c.geo_index = gi;
+      out.list.push_back(c);
+    }
+  }
+  return out;
+}
+
+DdSystem build_dd_system(const DdCandidates& c, const std::vector<SatGeometry>& geo,
+                         const std::vector<bool>& active, const RtkOptions& opt) {
+  // Group active candidates by frequency group.
+  std::map<FreqId, std::vector<int>> groups;
+  for (size_t i = 0; i < c.list.size(); ++i) {
+    if (!active[i]) continue;
+    FreqId f = c.list[i].freq;
+    if (opt.sbas_with_gps_l1 && f.sys == System::Sbas && f.band == '1') f = {System::Gps, '1'};
+    groups[f].push_back(static_cast<int>(i));
+  }
+  int m_dd = 0;
+  for (const auto& [f, idx] : groups)
+    if (idx.size() >= 2) m_dd += static_cast<int>(idx.size()) - 1;
+  DdSystem sys;
+  sys.H_pos.setZero(2 * m_dd, 3);
+  sys.H_amb.setZero(2 * m_dd, m_dd);
+  sys.y.setZero(2 * m_dd);
+  sys.ids.reserve(static_cast<size_t>(m_dd));
+  sys.n_code = sys.n_phase = m_dd;
+  int row = 0;  // code rows [0, m_dd), phase rows [m_dd, 2 m_dd)
+  for (const auto& [f, idx] : groups) {
+    if (idx.size() < 2) continue;
+    // Reference: the best-scored signal of the group (score combines C/N0, s_theta and
+    // elevation), ties broken by elevation. A low-C/N0 high satellite is a poor reference.
+    int ref = idx[0];
+    for (int i : idx) {
+      const auto& a = c.list[i];
+      const auto& b = c.list[ref];
+      if (a.score > b.score + 1e-9 || (std::abs(a.score - b.score) <= 1e-9 && a.el_rad > b.el_rad)) ref = i;
+    }
+    const auto& cr = c.list[ref];
+    const auto& gref = geo[static_cast<size_t>(cr.geo_index)];
+    const int n = static_cast<int>(idx.size()) - 1;
+    Eigen::MatrixXd Hg(n, 3);
+    Eigen::VectorXd yc(n), yp(n), vc(n), vp(n);
+    Eigen::VectorXd lam(n);
+    int k = 0;
+    for (int i : idx) {
+      if (i == ref) continue;
+      const auto& cj = c.list[i];
+      const auto& gj = geo[static_cast<size_t>(cj.geo_index)];
+      Hg.row(k) = -(gj.los_ecef - gref.los_ecef).transpose();
+      yc(k) = (cj.code_sd_m - gj.range_m) - (cr.code_sd_m - gref.range_m);
+      yp(k) = (cj.phase_sd_m - gj.range_m) - (cr.phase_sd_m - gref.range_m);
+      vc(k) = cj.var_code_sd_m2;
+      vp(k) = cj.var_phase_sd_m2;
+      lam(k) = cj.wavelength_m;
+      sys.ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
+      ++k;
+    }
+    // DD covariance: diag(v_j) + v_ref (all ones); whiten with its Cholesky factor.
+    auto whiten = [&](const Eigen::VectorXd& v, double vref, Eigen::MatrixXd& H, Eigen::VectorXd& y,
+                      Eigen::MatrixXd* A) {
+      Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, vref);
+      C.diagonal() += v;
+      const Eigen::LLT<Eigen::MatrixXd> llt(C);
+      const auto L = llt.matrixL();
+      L.solveInPlace(H);
+      L.solveInPlace(y);
+      if (A) L.solveInPlace(*A);
+    };
+    Eigen::MatrixXd Hc = Hg, Hp = Hg;
+    Eigen::MatrixXd Ap = lam.asDiagonal();
+    whiten(vc, cr.var_code_sd_m2, Hc, yc, nullptr);
+    whiten(vp, cr.var_phase_sd_m2, Hp, yp, &Ap);
+    const int col0 = row;
+    sys.H_pos.block(row, 0, n, 3) = Hc;
+    sys.y.segment(row, n) = yc;
+    sys.H_pos.block(m_dd + row, 0, n, 3) = Hp;
+    sys.y.segment(m_dd + row, n) = yp;
+    sys.H_amb.block(m_dd + row, col0, n, n) = Ap;
+    row += n;
+  }
+  return sys;
+}
+
+}  // namespace ldrn::rtk

@@ -1,0 +1,271 @@
+#include "rover/rtk/engine.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "common/gnss/constants.hpp"
+#include "rover/rtk/numerics/lambda.hpp"
+#include "rover/rtk/numerics/srif.hpp"
+
+namespace ldrn::rtk {
+
+std::string to_string(FixStatus s) {
+  switch (s) {
+    case FixStatus::kNone: return "none";
+    case FixStatus::kSingle: return "single";
+    case FixStatus::kFloat: return "float";
+    case FixStatus::kFixed: return "fixed";
+  }
+  return "?";
+}
+
+struct RtkEngine::FloatSolve {
+  DdSystem sys;
+  MixedSolve ms;
+  double nis_per_dof = 0;
+  bool passed = false;
+};
+
+RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
+                     DifferenceTestTable table)
+    : opt_(std::move(opt)), nav_(nav), base_ecef_m_(base_ecef_m), ant_(std::move(antennas)), table_(std::move(table)) {}
+
+bool RtkEngine::reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d) {
+  const gnss::Vec3 start = initialized_ ? gnss::Vec3(x_.head<3>()) : base_ecef_m_;
+  const SppResult spp = single_point(rover, nav_, start, opt_.elevation_min_deg * gnss::kDegToRad);
+  if (!spp.ok) return false;
+  x_.head<3>() = spp.r_ecef_m;
+  x_.tail<3>().setZero();
+  R_.setZero();
+  R_.diagonal().head<3>().setConstant(1.0 / opt_.reset_pos_sigma_m);
+  R_.diagonal().tail<3>().setConstant(1.0 / opt_.reset_vel_sigma_mps);
+  initialized_ = true;
+  d.reset = true;
+  return true;
+}
+
+void RtkEngine::time_update(double dt) {
+  if (dt <= 0.0) return;
+  Mat6 F = Mat6::Identity();
+  F.block<3, 3>(0, 3) = dt * Eigen::Matrix3d::Identity();
+  // Velocity random walk in ENU, rotated into ECEF: Q = q [dt^3/3 dt^2/2; dt^2/2 dt] per axis.
+  const gnss::Mat3 Renu = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(x_.head<3>()));
+  const Eigen::Vector3d q_enu(opt_.vel_noise_h_mps * opt_.vel_noise_h_mps, opt_.vel_noise_h_mps * opt_.vel_noise_h_mps,
+                              opt_.vel_noise_v_mps * opt_.vel_noise_v_mps);
+  const Eigen::Matrix3d Qa = Renu.transpose() * q_enu.asDiagonal() * Renu;
+  Mat6 Q;
+  Q << Qa * (dt * dt * dt / 3.0), Qa * (dt * dt / 2.0), Qa * (dt * dt / 2.0), Qa * dt;
+  SrifState s{R_, Eigen::VectorXd::Zero(6)};
+  const auto up = rtk::time_update(s, F, Q);
+  x_ = F * x_;
+  if (up) R_ = up->R;  // centred: z stays ~0 because the prior is expressed about x_
+}
+
+RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::vector<SatGeometry>& geo,
+                                             const std::vector<bool>& active) const {
+  FloatSolve f;
+  f.sys = build_dd_system(c, geo, active, opt_);
+  const long m = f.sys.y.size();
+  Eigen::MatrixXd Hx = Eigen::MatrixXd::Zero(m, 6);
+  Hx.leftCols<3>() = f.sys.H_pos;
+  f.ms = solve_mixed(SrifState{R_, Eigen::VectorXd::Zero(6)}, Hx, f.sys.H_amb, f.sys.y);
+  const int dof = static_cast<int>(m) - f.sys.n_phase;
+  f.nis_per_dof = dof > 0 ? f.ms.chi2 / dof : 0.0;
+  f.passed = f.ms.ok && f.nis_per_dof <= opt_.nis_threshold;
+  return f;
+}
+
+namespace {
+// Candidate exclusion order: lowest quality score first. A DD combination's score is the lower of
+// its satellites'; the reference is shared by all, so the order is by the satellite's own score.
+std::vector<int> exclusion_order(const DdCandidates& c, const DdSystem& sys) {
+  std::vector<int> order;
+  for (const auto& id : sys.ids) order.push_back(id.cand);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c.list[a].score < c.list[b].score; });
+  return order;
+}
+}  // namespace
+
+bool RtkEngine::float_search(const DdCandidates& c, const std::vector<SatGeometry>& geo, std::vector<bool>& active,
+                             FloatSolve& out, EpochDiagnostics& d) const {
+  out = solve_float(c, geo, active);
+  ++d.float_trials;
+  if (out.passed || opt_.exclusion_depth <= 0) return out.passed;
+  const std::vector<int> order = exclusion_order(c, out.sys);
+  const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
+  FloatSolve best = out;
+  // N-choose-1 in score order, with replacement.
+  for (int i = 0; i < depth; ++i) {
+    std::vector<bool> a = active;
+    a[static_cast<size_t>(order[static_cast<size_t>(i)])] = false;
+    FloatSolve t = solve_float(c, geo, a);
+    ++d.float_trials;
+    if (t.passed) {
+      active = a;
+      out = std::move(t);
+      d.excluded.push_back({c.list[order[i]].sat, c.list[order[i]].freq, "float"});
+      return true;
+    }
+    if (t.ms.ok && t.nis_per_dof < best.nis_per_dof) best = std::move(t);
+  }
+  // N-choose-m beyond, among the `depth` lowest-scored combinations.
+  for (int m = 2; m <= opt_.float_exclusion_max_m && m <= depth; ++m) {
+    std::vector<int> idx(static_cast<size_t>(m));
+    std::iota(idx.begin(), idx.end(), 0);
+    while (true) {
+      std::vector<bool> a = active;
+      for (int k : idx) a[static_cast<size_t>(order[static_cast<size_t>(k)])] = false;
+      FloatSolve t = solve_float(c, geo, a);
+      ++d.float_trials;
+      if (t.passed) {
+        active = a;
+        out = std::move(t);
+        for (int k : idx) d.excluded.push_back({c.list[order[k]].sat, c.list[order[k]].freq, "float"});
+        return true;
+      }
+      // next combination (lexicographic)
+      int j = m - 1;
+      while (j >= 0 && idx[static_cast<size_t>(j)] == depth - m + j) --j;
+      if (j < 0) break;
+      ++idx[static_cast<size_t>(j)];
+      for (int k = j + 1; k < m; ++k) idx[static_cast<size_t>(k)] = idx[static_cast<size_t>(k - 1)] + 1;
+    }
+  }
+  out = std::move(best);
+  return false;
+}
+
+EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base) {
+  EpochSolution sol;
+  sol.time = rover.time;
+  EpochDiagnostics& d = sol.diag;
+  d.nis_threshold = opt_.nis_threshold;
+  if (rover.flag > 1) return sol;
+
+  if (!initialized_) {
+    if (!reset_from_code(rover, d)) return sol;
+  } else {
+    time_update(rover.time - t_last_);
+  }
+  t_last_ = rover.time;
+
+  const bool base_ok = base && (rover.time - base->time) <= opt_.max_age_s && (rover.time - base->time) >= -1e-3;
+  if (!base_ok) {
+    // No usable reference: a code solution only (and the filter keeps its propagated state).
+    const SppResult spp = single_point(rover, nav_, x_.head<3>(), opt_.elevation_min_deg * gnss::kDegToRad);
+    if (spp.ok) {
+      sol.status = FixStatus::kSingle;
+      sol.r_ecef_m = spp.r_ecef_m;
+      sol.n_sats = spp.n_used;
+    }
+    return sol;
+  }
+  d.age_s = rover.time - base->time;
+
+  // Geometry at both receivers; clocks from the code residuals at the known/predicted position.
+  GeometryOptions gopt{opt_.troposphere_model, opt_.ionosphere_model};
+  auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
+    auto g = compute_geometry(e, nav_, r, 0.0, gopt);
+    if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, nav_, r, *clk, gopt);
+    return g;
+  };
+  const auto base_geo = geometry_at(*base, base_ecef_m_);
+  auto rover_geo = geometry_at(rover, x_.head<3>());
+  DdCandidates cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_);
+  d.n_candidates = static_cast<int>(cand.list.size());
+  d.n_screened = static_cast<int>(cand.screened.size());
+  d.screened = cand.screened;
+
+  std::vector<bool> active(cand.list.size(), true);
+  FloatSolve fs;
+  bool passed = float_search(cand, rover_geo, active, fs, d);
+  if (!passed) {
+    // Past the exclusion depth: reset the state about the code solution and try again.
+    if (!reset_from_code(rover, d)) return sol;
+    rover_geo = geometry_at(rover, x_.head<3>());
+    cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_);
+    active.assign(cand.list.size(), true);
+    d.excluded.clear();
+    passed = float_search(cand, rover_geo, active, fs, d);
+    d.float_test_failed = !passed;
+  }
+  if (!fs.ms.ok) return sol;
+  d.nis_per_dof = fs.nis_per_dof;
+
+  // Integer least squares and the difference test, with N-choose-1 exclusion on failure.
+  bool fixed = false;
+  Eigen::VectorXd n_fix;
+  auto try_fix = [&](const FloatSolve& f) -> bool {
+    const int n = f.sys.n_phase;
+    d.ils_dim = n;
+    if (n < opt_.min_ambiguities_to_fix || !f.passed) return false;
+    const IlsResult ils = ils_lambda_sqrt_info(f.ms.n_float, f.ms.R_n, 2);
+    if (!ils.ok) return false;
+    d.q1 = ils.q_best;
+    d.q2 = ils.q_second;
+    d.pf_ils = ils.pf_bootstrap;
+    d.mu = difference_threshold(table_, n, ils.pf_bootstrap);
+    sol.ratio = ils.q_best > 0 ? ils.q_second / ils.q_best : 0.0;
+    if (ils.q_second - ils.q_best >= d.mu) {
+      n_fix = ils.best;
+      return true;
+    }
+    return false;
+  };
+  fixed = try_fix(fs);
+  ++d.aperture_trials;
+  if (!fixed && fs.passed && opt_.aperture_exclusion && opt_.exclusion_depth > 0) {
+    const std::vector<int> order = exclusion_order(cand, fs.sys);
+    const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
+    for (int i = 0; i < depth && !fixed; ++i) {
+      std::vector<bool> a = active;
+      a[static_cast<size_t>(order[static_cast<size_t>(i)])] = false;
+      FloatSolve t = solve_float(cand, rover_geo, a);
+      ++d.aperture_trials;
+      if (!t.passed) continue;
+      if (try_fix(t)) {
+        fixed = true;
+        active = a;
+        fs = std::move(t);
+        d.excluded.push_back({cand.list[order[i]].sat, cand.list[order[i]].freq, "aperture"});
+      }
+    }
+  }
+
+  // Carry the real states forward: conditioned on the integers, or with them marginalised.
+  SrifState post;
+  if (fixed) {
+    const auto c = condition_on(fs.ms, n_fix);
+    if (c) post = *c;
+    else fixed = false;
+  }
+  if (!fixed) post = marginalize(fs.ms);
+  const auto dx = post.estimate();
+  const auto P = post.covariance();
+  if (!dx || !P) {
+    initialized_ = false;  // lost observability: start again from the code solution next epoch
+    return sol;
+  }
+  x_ += *dx;
+  R_ = post.R;
+  d.n_dd = fs.sys.n_phase;
+  sol.status = fixed ? FixStatus::kFixed : FixStatus::kFloat;
+  sol.r_ecef_m = x_.head<3>();
+  sol.v_ecef_mps = x_.tail<3>();
+  sol.cov_r_m2 = P->topLeftCorner<3, 3>();
+  int n_sats = 0;
+  std::vector<gnss::SatId> seen;
+  for (size_t i = 0; i < cand.list.size(); ++i) {
+    if (!active[i]) continue;
+    if (std::find(seen.begin(), seen.end(), cand.list[i].sat) == seen.end()) {
+      seen.push_back(cand.list[i].sat);
+      ++n_sats;
+    }
+  }
+  sol.n_sats = n_sats;
+  return sol;
+}
+
+}  // namespace ldrn::rtk

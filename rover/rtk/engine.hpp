@@ -1,0 +1,100 @@
+#pragma once
+// The RTK engine (DESIGN §4; paper "Precise positioning"): single-baseline RTK with one epoch of
+// integer states at a time.
+//
+// Per epoch:
+//  1. propagate the real state x = [r_ecef_m; v_ecef_mps] (nearly constant velocity, velocity
+//     random walk with q_h = vel_noise_h², q_v = vel_noise_v² in local ENU);
+//  2. screen signals and form code + carrier double differences against the base;
+//  3. augment with one diffuse float ambiguity per carrier DD and triangularise
+//     [R_x 0; H_x H_N] [x; N] = [z_x; y] by Householder QR (columns ordered [x, N], so the
+//     lower-right block R_NN is the marginal square-root information of N);
+//  4. float-level test: χ² of the whitened residual per degree of freedom (m − n_N) against
+//     nis_threshold; on failure, scored N-choose-1 exclusion (then N-choose-m) to
+//     exclusion_depth trials, reset past it;
+//  5. LAMBDA ILS on (N̂, R_NN); difference test q₂ − q₁ ≥ μ(n, P_f,ILS) with the fixed-failure-
+//     rate table for pf_bar; on failure N-choose-1 exclusion only;
+//  6. fixed: condition x on N = ň (x̌ = R_xx⁻¹ (z_x − R_xN ň), information R_xx) and propagate
+//     it; float: marginalise N and propagate the marginal of x. No integer state survives.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/gnss/observation.hpp"
+#include "common/nav/nav_store.hpp"
+#include "rover/rtk/double_difference.hpp"
+#include "rover/rtk/numerics/aperture.hpp"
+#include "rover/rtk/options.hpp"
+
+namespace ldrn::rtk {
+
+enum class FixStatus { kNone, kSingle, kFloat, kFixed };
+std::string to_string(FixStatus s);
+
+struct Exclusion {
+  gnss::SatId sat;
+  gnss::FreqId freq;
+  std::string stage;  // "float" or "aperture"
+};
+
+struct EpochDiagnostics {
+  int n_candidates = 0;           // signals paired and passing screening
+  int n_screened = 0;             // signals dropped by screening
+  std::vector<ScreenedSignal> screened;
+  int n_dd = 0;                   // DD combinations used in the final solution
+  std::vector<Exclusion> excluded;
+  double nis_per_dof = 0;         // float test statistic (accepted subset)
+  double nis_threshold = 0;
+  int float_trials = 0;           // subsets tried at the float level
+  int aperture_trials = 0;
+  int ils_dim = 0;
+  double q1 = 0, q2 = 0, mu = 0;  // difference test: accept when q2 - q1 >= mu
+  double pf_ils = 1.0;            // bootstrapped ILS failure-rate bound
+  bool reset = false;
+  bool float_test_failed = false;
+  double age_s = 0;               // rover time - base time
+};
+
+struct EpochSolution {
+  gnss::GpsTime time;
+  FixStatus status = FixStatus::kNone;
+  gnss::Vec3 r_ecef_m{0, 0, 0};
+  gnss::Vec3 v_ecef_mps{0, 0, 0};
+  Eigen::Matrix3d cov_r_m2 = Eigen::Matrix3d::Zero();
+  int n_sats = 0;
+  double ratio = 0;  // q2/q1, as RTKLIB reports it
+  EpochDiagnostics diag;
+};
+
+class RtkEngine {
+ public:
+  RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
+            DifferenceTestTable table);
+  // Process one rover epoch with the base epoch to difference against (same time or older).
+  EpochSolution process(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base);
+  const RtkOptions& options() const { return opt_; }
+
+ private:
+  struct FloatSolve;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  bool reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d);
+  void time_update(double dt_s);
+  FloatSolve solve_float(const DdCandidates& c, const std::vector<SatGeometry>& geo, const std::vector<bool>& active) const;
+  bool float_search(const DdCandidates& c, const std::vector<SatGeometry>& geo, std::vector<bool>& active,
+                    FloatSolve& out, EpochDiagnostics& d) const;
+
+  RtkOptions opt_;
+  const nav::NavStore& nav_;
+  gnss::Vec3 base_ecef_m_;
+  AntennaModels ant_;
+  DifferenceTestTable table_;
+  bool initialized_ = false;
+  gnss::GpsTime t_last_;
+  Vec6 x_ = Vec6::Zero();   // state estimate
+  Mat6 R_ = Mat6::Zero();   // its square-root information (upper triangular)
+};
+
+}  // namespace ldrn::rtk

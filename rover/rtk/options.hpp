@@ -1,0 +1,67 @@
+#pragma once
+// RTK engine options: a plain struct whose defaults are the paper's configuration
+// ("Baseline System Performance — Configuration"). Every switch of the paper's Table 1 that
+// concerns the engine is a field here and a TOML key in rover/config (same name).
+#include <string>
+
+namespace ldrn::rtk {
+
+enum class ElevationWeighting { kNone, kInvSin, kRtklib };  // sigma(el) = s0 | s0/sin(el) | s0*sqrt(1+1/sin^2 el)/sqrt(2)
+std::string to_string(ElevationWeighting w);
+
+struct RtkOptions {
+  // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
+  bool use_gps_l1 = true;       // GPS L1 C/A
+  bool use_gps_l2c = true;      // GPS L2C (CM, CL or CM+CL: RINEX 2S/2L/2X)
+  bool use_gps_l2w = false;     // GPS L2 P(Y) semi-codeless (not in the paper; real data has it)
+  bool use_gps_l5 = false;
+  bool use_galileo_e1 = true;   // Galileo E1 (B, C or B+C)
+  bool use_galileo_e5a = false;
+  bool use_galileo_e5b = false;
+  bool use_sbas_l1 = true;
+  bool sbas_with_gps_l1 = false;  // difference SBAS against the GPS L1 reference (else own group)
+
+  // --- first-level screening ---
+  double cn0_min_dbhz = 37.5;
+  double lock_stat_min = 0.5;       // applied where the receiver provides s_theta
+  double elevation_min_deg = 15.0;
+  bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved)
+
+  // --- measurement model ---
+  double sigma_code_m = 0.9;        // undifferenced, zenith
+  double sigma_phase_m = 0.004;
+  ElevationWeighting weighting = ElevationWeighting::kInvSin;
+  bool troposphere_model = true;    // Saastamoinen + Niell at rover and base
+  bool ionosphere_model = false;    // broadcast Klobuchar difference (short baselines: off)
+  double max_age_s = 30.0;          // base observations older than this are not used
+
+  // --- dynamics: nearly constant velocity, velocity random walk per sqrt(s) ---
+  double vel_noise_h_mps = 0.4;     // horizontal velocity deviation over 1 s
+  double vel_noise_v_mps = 0.06;    // vertical velocity deviation over 1 s
+  double reset_pos_sigma_m = 30.0;  // prior about the code solution after a reset
+  double reset_vel_sigma_mps = 20.0;
+
+  // --- float-level robust update ---
+  double nis_threshold = 2.0;       // normalised innovation squared per degree of freedom
+  int exclusion_depth = 8;          // 0 = no scored exclusion (reset on failure)
+  int float_exclusion_max_m = 2;    // N-choose-m beyond N-choose-1 up to this m
+
+  // --- integer aperture ---
+  double pf_bar = 0.001;            // fixed failure rate of the difference test
+  bool aperture_exclusion = true;   // N-choose-1 exclusion on aperture failure (depth as above)
+  int min_ambiguities_to_fix = 4;
+  std::string aperture_table_file;  // "" = the built-in table (generated for pf_bar = 0.001)
+
+  // --- score weights for exclusion order (each score in [0,1]) ---
+  double score_weight_cn0 = 1.0, score_cn0_lo_dbhz = 37.5, score_cn0_hi_dbhz = 50.0;
+  double score_weight_lock = 1.0;
+  double score_weight_el = 1.0, score_el_lo_deg = 15.0, score_el_hi_deg = 60.0;
+
+  // --- antennas ---
+  bool antenna_calibration = true;  // rover elevation PCV table and base ANTEX pattern
+  std::string antex_file;           // ANTEX for the reference antenna ("" = none)
+  std::string rover_pcv_file;       // CSV el_deg,l1_m,l2_m ("" = none)
+  std::string base_antenna_type;    // override RINEX header ANT TYPE ("" = header)
+};
+
+}  // namespace ldrn::rtk

@@ -1,0 +1,162 @@
+// The RTK engine on synthetic observations: fixes, recovers the baseline, excludes outliers,
+// screens, resets.
+#include "rover/rtk/engine.hpp"
+
+#include <gtest/gtest.h>
+
+#include "rover/rtk/numerics/aperture.hpp"
+#include "rover/rtk/tests/synthetic.hpp"
+
+namespace ldrn::rtk {
+namespace {
+
+struct Scenario {
+  nav::NavStore nav = testing::load_test_nav();
+  gnss::Vec3 base = gnss::ecef_from_geodetic({35.1347 * gnss::kDegToRad, 136.9776 * gnss::kDegToRad, 100.0});
+  gnss::Vec3 rover0 = base + gnss::Vec3(1200.0, -700.0, 300.0);
+  gnss::Vec3 vel{0, 0, 0};
+  testing::SynthOptions so;
+  std::mt19937 rng{42};
+  gnss::Vec3 truth(double dt) const { return rover0 + vel * dt; }
+};
+
+struct RunResult {
+  std::vector<EpochSolution> sols;
+  std::vector<double> err_m;
+};
+
+template <class Mutate>
+RunResult run(Scenario& sc, RtkOptions opt, int epochs, Mutate mutate) {
+  RtkEngine eng(opt, sc.nav, sc.base, {}, default_difference_table());
+  RunResult r;
+  for (int k = 0; k < epochs; ++k) {
+    const double dt = 0.2 * k;
+    const auto t = testing::kStart() + 60.0 + dt;
+    auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+    auto er = testing::synth_epoch(sc.nav, t, sc.truth(dt), -5e-4 + 1e-6 * k, 2, sc.rng, sc.so);
+    mutate(k, er);
+    r.sols.push_back(eng.process(er, &eb));
+    r.err_m.push_back((r.sols.back().r_ecef_m - sc.truth(dt)).norm());
+  }
+  return r;
+}
+
+auto no_change = [](int, gnss::ObsEpoch&) {};
+
+TEST(RtkEngine, FixesCleanStaticBaselineToMillimetres) {
+  Scenario sc;
+  ASSERT_GT(sc.nav.size(), 10u);
+  const RunResult r = run(sc, RtkOptions{}, 25, no_change);
+  int fixed = 0;
+  for (size_t k = 0; k < r.sols.size(); ++k) {
+    if (r.sols[k].status == FixStatus::kFixed) {
+      ++fixed;
+      EXPECT_LT(r.err_m[k], 0.01) << "epoch " << k;
+    }
+  }
+  EXPECT_EQ(fixed, 25);
+  EXPECT_TRUE(r.sols[0].diag.reset);
+  EXPECT_FALSE(r.sols[1].diag.reset);
+  EXPECT_GE(r.sols[5].diag.n_dd, 10);
+  EXPECT_TRUE(r.sols[5].diag.excluded.empty());
+}
+
+TEST(RtkEngine, TracksAMovingRover) {
+  Scenario sc;
+  sc.vel = gnss::Vec3(8.0, -5.0, 0.3);
+  const RunResult r = run(sc, RtkOptions{}, 50, no_change);
+  int fixed = 0;
+  for (size_t k = 0; k < r.sols.size(); ++k) {
+    if (r.sols[k].status != FixStatus::kFixed) continue;
+    ++fixed;
+    EXPECT_LT(r.err_m[k], 0.02) << "epoch " << k;
+  }
+  EXPECT_GE(fixed, 45);
+  EXPECT_NEAR((r.sols.back().v_ecef_mps - sc.vel).norm(), 0.0, 0.1);
+}
+
+TEST(RtkEngine, ExcludesAPseudorangeOutlierAtTheFloatLevel) {
+  Scenario sc;
+  gnss::SatId bad{};
+  auto mutate = [&](int k, gnss::ObsEpoch& e) {
+    if (k < 10 || e.sats.size() < 3) return;
+    // Urban multipath: a large code error on a low satellite whose C/N0 is low but above the
+    // mask, so it scores lowest and is the first the scored exclusion tries.
+    const auto geo = compute_geometry(e, sc.nav, sc.truth(0), -5e-4, {});
+    size_t low = 0;
+    double low_el = 10.0;
+    for (size_t i = 0; i < e.sats.size(); ++i)
+      for (const auto& g : geo)
+        if (g.sat == e.sats[i].sat && g.el_rad > 17.0 * gnss::kDegToRad && g.el_rad < low_el) {
+          low_el = g.el_rad;
+          low = i;
+        }
+    auto& s = e.sats[low];
+    bad = s.sat;
+    for (auto& o : s.signals) {
+      if (o.sig.band == '1') *o.pseudorange_m += 80.0;  // low satellite: sigma_DD is ~4 m
+      o.cn0_dbhz = 38.0;
+    }
+  };
+  const RunResult r = run(sc, RtkOptions{}, 20, mutate);
+  for (int k = 10; k < 20; ++k) {
+    const auto& d = r.sols[static_cast<size_t>(k)].diag;
+    bool excluded = false;
+    for (const auto& x : d.excluded) excluded |= (x.sat == bad && x.stage == "float" && x.freq.band == '1');
+    // The reference satellite cannot be excluded alone; when `bad` is a reference the test
+    // excludes around it or resets. Most epochs must show the exclusion and keep the fix.
+    if (excluded) {
+      EXPECT_EQ(r.sols[static_cast<size_t>(k)].status, FixStatus::kFixed) << "epoch " << k;
+      EXPECT_LT(r.err_m[static_cast<size_t>(k)], 0.02);
+    }
+    EXPECT_LE(d.nis_per_dof, d.nis_threshold) << "epoch " << k;
+  }
+  int n_excl = 0;
+  for (int k = 10; k < 20; ++k)
+    for (const auto& x : r.sols[static_cast<size_t>(k)].diag.excluded) n_excl += x.sat == bad;
+  EXPECT_GE(n_excl, 8) << "bad " << bad.to_string() << " epoch 12 excluded "
+                       << (r.sols[12].diag.excluded.empty() ? std::string("none") : r.sols[12].diag.excluded[0].sat.to_string());
+}
+
+TEST(RtkEngine, NoScoredExclusionResetsInstead) {
+  Scenario sc;
+  RtkOptions opt;
+  opt.exclusion_depth = 0;
+  auto mutate = [&](int k, gnss::ObsEpoch& e) {
+    if (k != 10 || e.sats.size() < 3) return;
+    for (auto& o : e.sats[2].signals) *o.pseudorange_m += 40.0;
+  };
+  const RunResult r = run(sc, opt, 12, mutate);
+  EXPECT_TRUE(r.sols[10].diag.reset);
+  EXPECT_TRUE(r.sols[10].diag.excluded.empty());
+  EXPECT_FALSE(r.sols[11].diag.reset);
+}
+
+TEST(RtkEngine, ScreensLowCn0AndLowElevation) {
+  Scenario sc;
+  auto mutate = [&](int, gnss::ObsEpoch& e) {
+    for (auto& o : e.sats[0].signals) o.cn0_dbhz = 30.0;
+  };
+  const RunResult r = run(sc, RtkOptions{}, 3, mutate);
+  const auto& d = r.sols[2].diag;
+  int cn0 = 0, elev = 0;
+  for (const auto& s : d.screened) {
+    cn0 += s.reason == "cn0";
+    elev += s.reason == "elevation";
+  }
+  EXPECT_GE(cn0, 1);
+  EXPECT_GE(elev, 1);  // the generator emits satellites from 5 degrees, the mask is 15
+}
+
+TEST(RtkEngine, NoBaseGivesACodeSolutionOnly) {
+  Scenario sc;
+  RtkEngine eng(RtkOptions{}, sc.nav, sc.base, {}, default_difference_table());
+  const auto t = testing::kStart() + 60.0;
+  const auto er = testing::synth_epoch(sc.nav, t, sc.rover0, 1e-4, 2, sc.rng, sc.so);
+  const auto s = eng.process(er, nullptr);
+  EXPECT_EQ(s.status, FixStatus::kSingle);
+  EXPECT_LT((s.r_ecef_m - sc.rover0).norm(), 5.0);
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
