@@ -7,7 +7,9 @@ function(ldrn_library name)
   target_link_libraries(${name} PUBLIC ${A_DEPS})
 endfunction()
 
-# ldrn_test(NAME SOURCES ... DEPS ... LABELS ...): a GoogleTest binary, discovered by ctest.
+# ldrn_test(NAME SOURCES ... DEPS ... LABELS label): a GoogleTest binary, discovered by ctest.
+# One label per binary (unit|property|scenario|dds|slow): gtest_discover_tests (CMake 3.25) splits a
+# list of labels into separate properties, so split binaries rather than pass several.
 # Tests run from the source dir so relative paths to tests/data work; the shared
 # data directory is passed as LDRN_SHARED_DATA (tests skip when it is absent).
 set(LDRN_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared real data")
@@ -23,6 +25,6 @@ function(ldrn_test name)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${A_LABELS}"
-               ENVIRONMENT "LDRN_SHARED_DATA=${LDRN_SHARED_DATA};LDRN_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+               ENVIRONMENT "LDRN_SHARED_DATA=${LDRN_SHARED_DATA}"
     DISCOVERY_TIMEOUT 30)
 endfunction()

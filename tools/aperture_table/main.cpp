@@ -56,6 +56,7 @@ std::string make_inc(const DifferenceTestTable& t, const ldrn::rtk::TableOptions
   s += "constexpr int kDefaultGeometries = " + std::to_string(o.n_geometries) + ";\n";
   s += "constexpr int kDefaultSamplesPerGeometry = " + std::to_string(o.samples_per_geometry) +
        ";\n";
+  s += "constexpr double kDefaultConfidenceZ = " + num(o.confidence_z) + ";\n";
   s += "constexpr int kDefaultDims[] = {";
   for (std::size_t i = 0; i < t.dims.size(); ++i) s += (i ? ", " : "") + std::to_string(t.dims[i]);
   s += "};\nconstexpr double kDefaultPfBins[] = {";
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
   int geometries = 100;
   unsigned long long seed = 20150101ULL;
   int threads = 1;
+  double confidence_z = 1.2816;
   std::string out_csv = "table.csv";
   std::string out_inc;
   app.add_option("--pf", pf, "target failure rate P_F")->check(CLI::Range(1e-9, 0.5));
@@ -95,6 +97,9 @@ int main(int argc, char** argv) {
   app.add_option("--samples", samples, "float samples per (dim, bin) cell")->check(CLI::PositiveNumber);
   app.add_option("--geometries", geometries, "random covariances per cell")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "table seed");
+  app.add_option("--z", confidence_z,
+                 "Poisson margin on the allowed wrong count (one-sided confidence Phi(z))")
+      ->check(CLI::Range(0.0, 5.0));
   app.add_option("--threads", threads, "worker threads (result does not depend on it)")
       ->check(CLI::Range(1, 64));
   app.add_option("--out", out_csv, "output CSV table");
@@ -117,6 +122,7 @@ int main(int argc, char** argv) {
   opt.n_geometries = geometries;
   opt.samples_per_geometry = std::max(1, samples / geometries);
   opt.seed = seed;
+  opt.confidence_z = confidence_z;
 
   // Rows are independent (per-cell seeds), so dimensions are split across threads.
   std::vector<DifferenceTestTable> parts(dims.size());
@@ -151,7 +157,7 @@ int main(int argc, char** argv) {
 
   std::string cmdline = "ldrn_aperture_table --pf " + num(pf) + " --dims " + dims_spec +
                         " --samples " + std::to_string(samples) + " --geometries " +
-                        std::to_string(geometries) + " --seed " + std::to_string(seed);
+                        std::to_string(geometries) + " --seed " + std::to_string(seed) + " --z " + num(confidence_z);
   std::string bins_arg;
   for (double b : bins) bins_arg += " " + num(b);
   cmdline += " --bins" + bins_arg;

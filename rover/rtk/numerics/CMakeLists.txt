@@ -7,7 +7,7 @@ ldrn_library(ldrn_rtk_numerics
 ldrn_test(rtk_numerics_test
   SOURCES tests/lambda_test.cpp tests/srif_test.cpp tests/aperture_test.cpp
   DEPS ldrn_rtk_numerics
-  LABELS unit property)
+  LABELS property)
 
 add_executable(bench_lambda bench/lambda_bench.cpp)
 target_compile_options(bench_lambda PRIVATE ${LDRN_WARNINGS})

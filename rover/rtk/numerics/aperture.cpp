@@ -190,7 +190,7 @@ const DifferenceTestTable& default_difference_table() {
 }
 
 DefaultTableProvenance default_difference_table_provenance() {
-  return {kDefaultSeed, kDefaultGeometries, kDefaultSamplesPerGeometry};
+  return {kDefaultSeed, kDefaultGeometries, kDefaultSamplesPerGeometry, kDefaultConfidenceZ};
 }
 
 }  // namespace ldrn::rtk

@@ -60,6 +60,7 @@ struct DefaultTableProvenance {
   unsigned long long seed;
   int n_geometries;
   int samples_per_geometry;
+  double confidence_z;
 };
 DefaultTableProvenance default_difference_table_provenance();
 

@@ -175,12 +175,14 @@ std::vector<DifferenceSample> simulate_difference_cell(const CellOptions& opt) {
   return out;
 }
 
-double fixed_failure_rate_mu(const std::vector<DifferenceSample>& samples, double target_pf) {
+double fixed_failure_rate_mu(const std::vector<DifferenceSample>& samples, double target_pf,
+                             double confidence_z) {
   std::vector<double> wrong;
   for (const auto& s : samples)
     if (!s.correct) wrong.push_back(s.diff);
-  const auto allowed =
-      static_cast<std::size_t>(std::floor(target_pf * static_cast<double>(samples.size())));
+  const double expected = target_pf * static_cast<double>(samples.size());
+  const auto allowed = static_cast<std::size_t>(
+      std::max(0.0, std::floor(expected - confidence_z * std::sqrt(expected))));
   if (wrong.size() <= allowed) return 0.0;
   // The (allowed+1)-th largest wrong difference must be rejected: μ just above it.
   std::nth_element(wrong.begin(), wrong.begin() + static_cast<std::ptrdiff_t>(allowed),
@@ -221,7 +223,7 @@ DifferenceTestTable build_difference_table(const TableOptions& opt) {
         c.n_geometries = opt.n_geometries;
         c.samples_per_geometry = opt.samples_per_geometry;
         c.seed = cell_seed(opt.seed, dim, static_cast<int>(b));
-        mu = fixed_failure_rate_mu(simulate_difference_cell(c), opt.target_pf);
+        mu = fixed_failure_rate_mu(simulate_difference_cell(c), opt.target_pf, opt.confidence_z);
       }
       running = std::max(running, mu);
       row.push_back(running);

@@ -10,7 +10,10 @@
 //   3. draw ẑ ~ N(0, s·Q_z) in the decorrelated domain (the true integer is 0 without loss of
 //      generality), run the ILS search for the two best candidates and record
 //      (q₂ − q₁, correct = [ž₁ = 0]).
-// fixed_failure_rate_mu() then picks the smallest μ with #(wrong ∧ q₂−q₁ ≥ μ) ≤ ⌊P̄_F·N⌋.
+// fixed_failure_rate_mu() then picks the smallest μ with #(wrong ∧ q₂−q₁ ≥ μ) ≤ k, where
+// k = ⌊P̄_F·N − z·√(P̄_F·N)⌋ (≥ 0): the allowed count is lowered by z Poisson standard deviations
+// so that the tabulated μ meets P̄_F with one-sided confidence ≈ Φ(z) despite the Monte Carlo
+// noise (z = 0 gives the plain empirical quantile, whose true P_F scatters around P̄_F).
 // Randomness: std::mt19937_64 (its output sequence is fixed by the C++ standard) with our own
 // uniform/normal transforms, so tables are reproducible across standard libraries.
 #include <Eigen/Dense>
@@ -54,8 +57,9 @@ struct CellOptions {
 };
 std::vector<DifferenceSample> simulate_difference_cell(const CellOptions& opt);
 
-// Smallest μ whose accepted-and-wrong share is ≤ target_pf (0 if the ILS failures alone fit).
-double fixed_failure_rate_mu(const std::vector<DifferenceSample>& samples, double target_pf);
+// Smallest μ whose accepted-and-wrong count is ≤ k (see above; 0 if the ILS failures fit).
+double fixed_failure_rate_mu(const std::vector<DifferenceSample>& samples, double target_pf,
+                             double confidence_z = 0.0);
 
 struct ApertureRates {
   double p_success = 0.0;    // accepted and correct
@@ -72,6 +76,7 @@ struct TableOptions {
   int n_geometries = 100;
   int samples_per_geometry = 500;
   std::uint64_t seed = 1;
+  double confidence_z = 1.2816;  // one-sided ≈ 90 %
   std::function<void(int dim, double pf_bin, double mu)> on_cell;  // progress (optional)
 };
 // Builds the table cell by cell (cell_seed per cell, so any subset of dims reproduces the same

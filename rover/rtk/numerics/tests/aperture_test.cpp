@@ -150,6 +150,7 @@ TEST(DifferenceTable, GeneratorReproducesDefaultRows) {
   o.n_geometries = prov.n_geometries;
   o.samples_per_geometry = prov.samples_per_geometry;
   o.seed = prov.seed;
+  o.confidence_z = prov.confidence_z;
   const DifferenceTestTable t = build_difference_table(o);
   EXPECT_EQ(t.mu[0], d.mu[2]);
   EXPECT_EQ(t.mu[1], d.mu[6]);
@@ -195,11 +196,15 @@ TEST(DifferenceTable, FixedFailureRateMuOnSyntheticSamples) {
   // above 7 (accepting 8, 9, 10).
   std::vector<DifferenceSample> s(990, DifferenceSample{20.0, true});
   for (int i = 1; i <= 10; ++i) s.push_back({static_cast<double>(i), false});
-  const double mu = fixed_failure_rate_mu(s, 0.003);
+  const double mu = fixed_failure_rate_mu(s, 0.003, 0.0);
   EXPECT_GT(mu, 7.0);
   EXPECT_LT(mu, 7.0 + 1e-12);
   const ApertureRates r = evaluate_difference_threshold(s, mu);
   EXPECT_DOUBLE_EQ(r.p_fail, 0.003);
   EXPECT_DOUBLE_EQ(r.p_success, 0.99);
-  EXPECT_EQ(fixed_failure_rate_mu(s, 0.02), 0.0);  // 10 ≤ 20 allowed: accept all
+  EXPECT_EQ(fixed_failure_rate_mu(s, 0.02, 0.0), 0.0);  // 10 ≤ 20 allowed: accept all
+  // With a confidence margin of z = 1: allowed = ⌊3 − √3⌋ = 1 → μ just above 9.
+  const double mu_z = fixed_failure_rate_mu(s, 0.003, 1.0);
+  EXPECT_GT(mu_z, 9.0);
+  EXPECT_LT(mu_z, 9.0 + 1e-12);
 }

@@ -1,0 +1,1 @@
+# simulator: see sim/README.md
