@@ -183,13 +183,20 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<SatG
 
 DdSystem build_dd_system(const DdCandidates& c, const std::vector<SatGeometry>& geo,
                          const std::vector<bool>& active, const RtkOptions& opt) {
-  // Group active candidates by frequency group.
-  std::map<FreqId, std::vector<int>> groups;
+  // Group active candidates by frequency and tracking-mode pair (rover code, base code): signals
+  // of different tracking modes (L2C vs L2 P(Y), E1 C vs B+C) may carry receiver-specific phase
+  // offsets (e.g. a quarter cycle), which cancel only between satellites of the same pair.
+  struct GroupKey {
+    FreqId freq;
+    char rover_attr, base_attr;
+    auto operator<=>(const GroupKey&) const = default;
+  };
+  std::map<GroupKey, std::vector<int>> groups;
   for (size_t i = 0; i < c.list.size(); ++i) {
     if (!active[i]) continue;
     FreqId f = c.list[i].freq;
     if (opt.sbas_with_gps_l1 && f.sys == System::Sbas && f.band == '1') f = {System::Gps, '1'};
-    groups[f].push_back(static_cast<int>(i));
+    groups[{f, c.list[i].rover_sig.attr, c.list[i].base_sig.attr}].push_back(static_cast<int>(i));
   }
   int m_dd = 0;
   for (const auto& [f, idx] : groups)

@@ -83,7 +83,8 @@ struct DdSystem {
   int n_phase = 0;
 };
 
-// Forms the DD system for candidates whose `active[i]` is true. The reference of each group is
+// Forms the DD system for candidates whose `active[i]` is true. A group is one frequency and one
+// (rover, base) tracking-mode pair, so inter-mode phase offsets cancel. The reference of each group is
 // its best-scored active candidate (ties: highest elevation). Groups with fewer than two active candidates are
 // skipped. `sbas_with_gps_l1` merges SBAS L1 into the GPS L1 group.
 DdSystem build_dd_system(const DdCandidates& c, const std::vector<SatGeometry>& rover_geo,

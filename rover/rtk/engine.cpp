@@ -165,7 +165,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   d.age_s = rover.time - base->time;
 
   // Geometry at both receivers; clocks from the code residuals at the known/predicted position.
-  GeometryOptions gopt{opt_.troposphere_model, opt_.ionosphere_model};
+  GeometryOptions gopt{opt_.troposphere_model, opt_.ionosphere_model, opt_.troposphere_rel_humidity};
   auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
     auto g = compute_geometry(e, nav_, r, 0.0, gopt);
     if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, nav_, r, *clk, gopt);

@@ -58,7 +58,7 @@ std::vector<SatGeometry> compute_geometry(const gnss::ObsEpoch& epoch, const nav
       const auto ae = gnss::az_el(rx, g.r_sat_ecef_m);
       g.az_rad = ae.az_rad;
       g.el_rad = ae.el_rad;
-      if (opt.troposphere && g.el_rad > 0.0) g.tropo_m = nav::troposphere_delay_m(rx_geo, g.el_rad, epoch.time);
+      if (opt.troposphere && g.el_rad > 0.0) g.tropo_m = nav::troposphere_delay_m(rx_geo, g.el_rad, epoch.time, opt.troposphere_rel_humidity);
       if (opt.ionosphere && nav.klobuchar().valid)
         g.iono_l1_m = nav::klobuchar_delay_m(nav.klobuchar(), rx_geo, ae, epoch.time);
     }

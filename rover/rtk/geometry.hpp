@@ -26,6 +26,7 @@ struct SatGeometry {
 struct GeometryOptions {
   bool troposphere = true;
   bool ionosphere = false;
+  double troposphere_rel_humidity = 0.7;  // 0 = hydrostatic delay only
 };
 
 // Geometry of every satellite of `epoch` that has a usable ephemeris, for a receiver at

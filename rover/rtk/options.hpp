@@ -32,6 +32,7 @@ struct RtkOptions {
   double sigma_phase_m = 0.004;
   ElevationWeighting weighting = ElevationWeighting::kInvSin;
   bool troposphere_model = true;    // Saastamoinen + Niell at rover and base
+  double troposphere_rel_humidity = 0.7;  // standard-atmosphere humidity (0 = hydrostatic only)
   bool ionosphere_model = false;    // broadcast Klobuchar difference (short baselines: off)
   double max_age_s = 30.0;          // base observations older than this are not used
 

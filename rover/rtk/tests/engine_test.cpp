@@ -160,3 +160,53 @@ TEST(RtkEngine, NoBaseGivesACodeSolutionOnly) {
 
 }  // namespace
 }  // namespace ldrn::rtk
+
+namespace ldrn::rtk {
+namespace {
+
+// Real-data regression (cssrlib 2021078, Trimble base 2X vs Septentrio rover 2L/2W): tracking modes
+// whose phases differ by a receiver-specific offset must not share a DD reference, or the
+// integers come out wrong with confidence.
+TEST(RtkEngine, DifferentTrackingModesDoNotShareAReference) {
+  Scenario sc;
+  RtkOptions opt;
+  opt.use_gps_l2w = true;
+  int sat_count = 0;
+  auto relabel = [&](gnss::ObsEpoch& e, bool is_base) {
+    int k = 0;
+    for (auto& s : e.sats) {
+      if (s.sat.sys != gnss::System::Gps) continue;
+      const bool old_sat = (k++ % 2) == 0;  // every other satellite has no L2C: P(Y) at both
+      for (auto& o : s.signals) {
+        if (o.sig.band != '2') continue;
+        if (old_sat) {
+          o.sig.attr = 'W';
+        } else if (is_base) {
+          o.sig.attr = 'X';
+          *o.carrier_cyc += 0.25;  // the base's L2C(M+L) phase sits a quarter cycle off its L2W
+        }
+      }
+    }
+    sat_count = k;
+  };
+  RtkEngine eng(opt, sc.nav, sc.base, {}, default_difference_table());
+  int fixed = 0, good = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto t = testing::kStart() + 60.0 + 0.2 * k;
+    auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+    auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+    relabel(eb, true);
+    relabel(er, false);
+    const auto s = eng.process(er, &eb);
+    if (s.status == FixStatus::kFixed) {
+      ++fixed;
+      good += (s.r_ecef_m - sc.rover0).norm() < 0.02;
+    }
+  }
+  ASSERT_GE(sat_count, 6);
+  EXPECT_EQ(fixed, 10);
+  EXPECT_EQ(good, fixed);
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
