@@ -1,0 +1,112 @@
+#include "proto/dds.hpp"
+
+#include <cstdlib>
+#include <fmt/format.h>
+
+namespace ldrn::proto {
+
+void Entity::reset() {
+  if (h_ > 0) dds_delete(h_);
+  h_ = 0;
+}
+
+std::string dds_error_string(dds_return_t rc) { return fmt::format("{} ({})", dds_strretcode(rc), rc); }
+
+gnss::Result<Participant> Participant::create(uint32_t domain_id) {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (!uri || !*uri)
+    return gnss::Error{"CYCLONEDDS_URI",
+                       "not set: refusing to run Cyclone DDS with its default configuration (it would use the "
+                       "external interface); set CYCLONEDDS_URI=file://<repo>/deploy/dds/loopback.xml"};
+  if (domain_id > 230) return gnss::Error{"domain_id", fmt::format("{} > 230 gives out-of-range ports", domain_id)};
+  const dds_entity_t h = dds_create_participant(domain_id, nullptr, nullptr);
+  if (h < 0) return gnss::Error{"dds_create_participant", dds_error_string(h)};
+  Participant p;
+  p.e_ = Entity(h);
+  p.domain_ = domain_id;
+  return p;
+}
+
+gnss::Result<Entity> create_topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name) {
+  const dds_entity_t t = dds_create_topic(p.handle(), desc, name.c_str(), nullptr, nullptr);
+  if (t < 0) return gnss::Error{name, "dds_create_topic: " + dds_error_string(t)};
+  return Entity(t);
+}
+
+gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, QosProfile q) {
+  auto qos = make_qos(q);
+  const dds_entity_t w = dds_create_writer(p.handle(), topic, qos.get(), nullptr);
+  if (w < 0) return gnss::Error{"dds_create_writer", dds_error_string(w)};
+  return Entity(w);
+}
+
+gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q) {
+  auto qos = make_qos(q);
+  const dds_entity_t r = dds_create_reader(p.handle(), topic, qos.get(), nullptr);
+  if (r < 0) return gnss::Error{"dds_create_reader", dds_error_string(r)};
+  return Entity(r);
+}
+
+int matched_count(dds_entity_t e, bool is_writer) {
+  if (is_writer) {
+    dds_publication_matched_status_t st{};
+    if (dds_get_publication_matched_status(e, &st) < 0) return 0;
+    return static_cast<int>(st.current_count);
+  }
+  dds_subscription_matched_status_t st{};
+  if (dds_get_subscription_matched_status(e, &st) < 0) return 0;
+  return static_cast<int>(st.current_count);
+}
+
+int take_raw(dds_entity_t reader, size_t max, const std::function<void(const void*, const dds_sample_info_t&)>& fn) {
+  constexpr size_t kBatch = 64;
+  void* samples[kBatch];
+  dds_sample_info_t infos[kBatch];
+  int total = 0;
+  while (static_cast<size_t>(total) < max) {
+    for (auto& s : samples) s = nullptr;
+    const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i)
+      if (infos[i].valid_data) {
+        fn(samples[i], infos[i]);
+        ++total;
+      }
+    dds_return_loan(reader, samples, n);
+    if (static_cast<size_t>(n) < kBatch) break;
+  }
+  return total;
+}
+
+gnss::Result<WaitSet> WaitSet::create(const Participant& p) {
+  const dds_entity_t ws = dds_create_waitset(p.handle());
+  if (ws < 0) return gnss::Error{"dds_create_waitset", dds_error_string(ws)};
+  const dds_entity_t g = dds_create_guardcondition(p.handle());
+  if (g < 0) return gnss::Error{"dds_create_guardcondition", dds_error_string(g)};
+  dds_waitset_attach(ws, g, g);
+  return WaitSet(Entity(ws), Entity(g));
+}
+
+gnss::Status WaitSet::attach(dds_entity_t reader) {
+  const dds_entity_t c = dds_create_readcondition(reader, DDS_ANY_STATE);
+  if (c < 0) return gnss::Error{"dds_create_readcondition", dds_error_string(c)};
+  const dds_return_t rc = dds_waitset_attach(ws_.handle(), c, reader);
+  if (rc < 0) return gnss::Error{"dds_waitset_attach", dds_error_string(rc)};
+  conds_.emplace_back(c);
+  return {};
+}
+
+int WaitSet::wait(std::chrono::milliseconds timeout) {
+  const dds_return_t n = dds_waitset_wait(ws_.handle(), nullptr, 0, DDS_MSECS(timeout.count()));
+  dds_set_guardcondition(guard_.handle(), false);
+  return n;
+}
+
+void WaitSet::trigger() { dds_set_guardcondition(guard_.handle(), true); }
+
+int64_t wall_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace ldrn::proto
