@@ -30,6 +30,7 @@ include(GoogleTest)
 include(cmake/ldrn.cmake)
 
 add_subdirectory(common)
+add_subdirectory(proto)
 add_subdirectory(rover)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -10,5 +10,22 @@ target_include_directories(ldrn_proto_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp
              DEPS ldrn_proto_idl ldrn_gnss ldrn_nav fmt::fmt)
 
+# ldrn_dds_test(name SOURCES .. DEPS ..): like ldrn_test with label dds, run with CYCLONEDDS_URI
+# pinned to the loopback configuration deploy/dds/loopback.xml, and the build's bin directory in
+# LDRN_BIN_DIR (tests that start the programs).
+set(LDRN_DDS_URI "file://${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+function(ldrn_dds_test name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_compile_options(${name} PRIVATE ${LDRN_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS dds
+               ENVIRONMENT "LDRN_SHARED_DATA=${LDRN_SHARED_DATA};CYCLONEDDS_URI=${LDRN_DDS_URI};LDRN_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+    DISCOVERY_TIMEOUT 30)
+endfunction()
+
 ldrn_test(proto_test SOURCES tests/convert_test.cpp DEPS ldrn_proto LABELS unit)
-ldrn_test(proto_dds_test SOURCES tests/loopback_test.cpp DEPS ldrn_proto LABELS dds)
+ldrn_dds_test(proto_dds_test SOURCES tests/loopback_test.cpp DEPS ldrn_proto)

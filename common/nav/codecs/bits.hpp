@@ -45,6 +45,7 @@ class FieldWriter {
     if (!q && !bad_field_) bad_field_ = name;
     u(n, q.value_or(0));
   }
+  void fail(const char* name) { if (!bad_field_) bad_field_ = name; }
   size_t offset() const { return off_; }
   void seek(size_t off) { off_ = off; }
   const char* bad_field() const { return bad_field_; }

@@ -59,10 +59,7 @@ struct Sf {
   // a 32-bit field split as 8 MSBs at the end of word w1 (bits 17-24) and 24 LSBs in word w1+1
   void split32(int w1, double x, double scale, bool sgn, const char* name) {
     auto q = quantise(x, scale, 32, sgn);
-    if (!q && !fw.bad_field()) {
-      fw.seek(0);
-      fw.scaled(1, 1e300, 1.0, false, name);  // records the name
-    }
+    if (!q) fw.fail(name);
     uint64_t v = q.value_or(0);
     at(w1, 17, 8, v >> 24);
     at(w1 + 1, 1, 24, v & 0xFFFFFFu);
