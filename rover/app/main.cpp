@@ -8,6 +8,7 @@
 #include "common/gnss/constants.hpp"
 #include "rover/app/rtk_postprocess.hpp"
 #include "rover/config/rtk_config.hpp"
+#include "rover/rtk/pcv_calibration.hpp"
 
 namespace {
 
@@ -50,7 +51,92 @@ int main(int argc, char** argv) {
   cfg->add_option("--config", cfg_path, "start from this TOML file")->check(CLI::ExistingFile);
   cfg->add_option("--set", cfg_sets, "override: key=value");
 
+  // calibrate-pcv: the rtk options plus the rover's surveyed position.
+  auto* cal = app.add_subcommand("calibrate-pcv",
+                                 "calibrate the rover antenna's elevation PCV against the base from a static "
+                                 "open-sky session with a surveyed rover position; writes the rover_pcv_file CSV");
+  ldrn::rover::PostprocessArgs cargs;
+  std::string cal_rover_ecef, cal_rover_llh, cal_base_ecef, cal_base_llh, cal_out, cal_config;
+  std::vector<std::string> cal_sets;
+  cal->add_option("--rover", cargs.rover_obs, "rover RINEX observation file")->required()->check(CLI::ExistingFile);
+  cal->add_option("--base", cargs.base_obs, "base RINEX observation file")->required()->check(CLI::ExistingFile);
+  cal->add_option("--nav", cargs.nav_files, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
+  auto* cbe = cal->add_option("--base-ecef", cal_base_ecef, "base position X,Y,Z (m)");
+  cal->add_option("--base-llh", cal_base_llh, "base position LAT,LON,H")->excludes(cbe);
+  auto* cre = cal->add_option("--rover-ecef", cal_rover_ecef, "surveyed rover antenna position X,Y,Z (m)");
+  cal->add_option("--rover-llh", cal_rover_llh, "surveyed rover antenna position LAT,LON,H")->excludes(cre);
+  cal->add_option("--config", cal_config, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
+  cal->add_option("--set", cal_sets, "override one option: key=value");
+  cal->add_option("--out", cal_out, "output CSV (el_deg,l1_m,l2_m,...)")->required();
+
   CLI11_PARSE(app, argc, argv);
+
+  auto position = [](const std::string& ecef, const std::string& llh, const char* what) -> std::optional<ldrn::gnss::Vec3> {
+    if (!ecef.empty()) {
+      auto v = parse_triplet(ecef);
+      if (!v) fmt::print(stderr, "error: --{}-ecef: expected X,Y,Z in metres, got '{}'\n", what, ecef);
+      return v;
+    }
+    if (!llh.empty()) {
+      const auto v = parse_triplet(llh);
+      if (!v || std::abs(v->x()) > 90 || std::abs(v->y()) > 360) {
+        fmt::print(stderr, "error: --{}-llh: expected LAT,LON,H (deg, deg, m), got '{}'\n", what, llh);
+        return std::nullopt;
+      }
+      return ldrn::gnss::ecef_from_geodetic({v->x() * ldrn::gnss::kDegToRad, v->y() * ldrn::gnss::kDegToRad, v->z()});
+    }
+    return std::nullopt;
+  };
+
+  if (cal->parsed()) {
+    auto o = ldrn::rover::load_rtk_options(cal_config, cal_sets);
+    if (!o) {
+      fmt::print(stderr, "error: {}\n", o.error().message());
+      return 2;
+    }
+    o->antenna_calibration = false;  // calibrate from scratch, against the base's antenna as it is
+    cargs.options = *o;
+    cargs.base_ecef_m = position(cal_base_ecef, cal_base_llh, "base");
+    const auto known = position(cal_rover_ecef, cal_rover_llh, "rover");
+    if (!known) {
+      fmt::print(stderr, "error: calibrate-pcv needs the surveyed rover position (--rover-ecef or --rover-llh)\n");
+      return 2;
+    }
+    cargs.out_pos = cal_out + ".pos";
+    cargs.progress = false;
+    std::vector<ldrn::rtk::DdResidual> residuals;
+    cargs.on_epoch = [&](const ldrn::rtk::EpochSolution& s) {
+      if (s.status != ldrn::rtk::FixStatus::kFixed) return;
+      const auto r = ldrn::rtk::residuals_at(s, *known);
+      residuals.insert(residuals.end(), r.begin(), r.end());
+    };
+    if (const int rc = ldrn::rover::run_rtk_postprocess(cargs); rc != 0) return rc;
+    const auto c = ldrn::rtk::calibrate_pcv(residuals);
+    if (c.by_band.empty()) {
+      fmt::print(stderr, "error: no fixed epochs to calibrate from\n");
+      return 2;
+    }
+    std::FILE* f = std::fopen(cal_out.c_str(), "w");
+    if (!f) {
+      fmt::print(stderr, "error: {}: cannot open for writing\n", cal_out);
+      return 2;
+    }
+    fmt::print(f, "# rover PCV relative to the base antenna, from {} DD residuals ({} rejected); RMS {:.2f} -> {:.2f} mm\n",
+               c.residuals_used, c.residuals_rejected, 1e3 * c.rms_before_m, 1e3 * c.rms_after_m);
+    fmt::print(f, "el_deg");
+    for (const auto& [band, t] : c.by_band) fmt::print(f, ",l{}_m", band);
+    fmt::print(f, "\n");
+    const auto& first = c.by_band.begin()->second;
+    for (size_t i = 0; i < first.el_deg.size(); ++i) {
+      fmt::print(f, "{:.1f}", first.el_deg[i]);
+      for (const auto& [band, t] : c.by_band) fmt::print(f, ",{:.5f}", t.pcv_m[i]);
+      fmt::print(f, "\n");
+    }
+    std::fclose(f);
+    fmt::print(stderr, "calibrated {} band(s) from {} residuals: RMS {:.2f} -> {:.2f} mm -> {}\n", c.by_band.size(),
+               c.residuals_used, 1e3 * c.rms_before_m, 1e3 * c.rms_after_m, cal_out);
+    return 0;
+  }
 
   if (cfg->parsed()) {
     auto o = ldrn::rover::load_rtk_options(cfg_path, cfg_sets);

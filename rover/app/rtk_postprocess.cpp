@@ -182,6 +182,7 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
       case rtk::FixStatus::kNone: ++sum.none; break;
     }
     write_diag_row(diag, s);
+    if (a.on_epoch) a.on_epoch(s);
     if (s.status != rtk::FixStatus::kNone) {
       solution::PosRecord rec;
       rec.t = s.time;

@@ -1,11 +1,13 @@
 #pragma once
 // `ldrn_rover rtk`: post-processing from RINEX, like rnx2rtkp. The node wiring: read files,
 // run the engine epoch by epoch, write the .pos solution and the diagnostics CSV.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/gnss/frames.hpp"
+#include "rover/rtk/engine.hpp"
 #include "rover/rtk/options.hpp"
 
 namespace ldrn::rover {
@@ -21,6 +23,7 @@ struct PostprocessArgs {
   bool llh = true;                        // .pos as lat/lon/height (RTKLIB llh) or ECEF
   bool progress = true;
   bool quiet = false;
+  std::function<void(const rtk::EpochSolution&)> on_epoch;  // e.g. to collect residuals
 };
 
 struct PostprocessSummary {

@@ -207,6 +207,9 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<SatGeometry>& 
   sys.y.setZero(2 * m_dd);
   sys.ids.reserve(static_cast<size_t>(m_dd));
   sys.n_code = sys.n_phase = m_dd;
+  sys.phase_H_pos_m.setZero(m_dd, 3);
+  sys.phase_y_m.setZero(m_dd);
+  sys.wavelength_m.setZero(m_dd);
   int row = 0;  // code rows [0, m_dd), phase rows [m_dd, 2 m_dd)
   for (const auto& [f, idx] : groups) {
     if (idx.size() < 2) continue;
@@ -249,6 +252,9 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<SatGeometry>& 
       L.solveInPlace(y);
       if (A) L.solveInPlace(*A);
     };
+    sys.phase_H_pos_m.block(row, 0, n, 3) = Hg;
+    sys.phase_y_m.segment(row, n) = yp;
+    sys.wavelength_m.segment(row, n) = lam;
     Eigen::MatrixXd Hc = Hg, Hp = Hg;
     Eigen::MatrixXd Ap = lam.asDiagonal();
     whiten(vc, cr.var_code_sd_m2, Hc, yc, nullptr);

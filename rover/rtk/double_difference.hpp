@@ -81,6 +81,10 @@ struct DdSystem {
   std::vector<DdId> ids;  // one per ambiguity, in column order
   int n_code = 0;
   int n_phase = 0;
+  // Before whitening, for residuals in metres: carrier DD rows only (n_phase), y = Hg δr + λ N.
+  Eigen::MatrixXd phase_H_pos_m;  // n_phase × 3
+  Eigen::VectorXd phase_y_m;      // n_phase
+  Eigen::VectorXd wavelength_m;   // n_phase
 };
 
 // Forms the DD system for candidates whose `active[i]` is true. A group is one frequency and one

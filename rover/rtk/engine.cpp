@@ -248,6 +248,18 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     initialized_ = false;  // lost observability: start again from the code solution next epoch
     return sol;
   }
+  if (fixed) {
+    const Eigen::Vector3d dr = dx->head<3>();
+    const Eigen::VectorXd res =
+        fs.sys.phase_y_m - fs.sys.phase_H_pos_m * dr - fs.sys.wavelength_m.cwiseProduct(n_fix);
+    d.residuals.reserve(fs.sys.ids.size());
+    for (size_t k = 0; k < fs.sys.ids.size(); ++k) {
+      const auto& id = fs.sys.ids[k];
+      d.residuals.push_back({id.freq, id.sat, id.ref, cand.list[static_cast<size_t>(id.cand)].el_rad,
+                             cand.list[static_cast<size_t>(id.ref_cand)].el_rad, res(static_cast<long>(k)),
+                             fs.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose()});
+    }
+  }
   x_ += *dx;
   R_ = post.R;
   d.n_dd = fs.sys.n_phase;

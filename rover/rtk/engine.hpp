@@ -38,6 +38,16 @@ struct Exclusion {
   std::string stage;  // "float" or "aperture"
 };
 
+// Post-fit carrier DD residual of a fixed epoch (metres): what the model leaves, e.g. antenna
+// phase-centre variation differences between the satellites' elevations.
+struct DdResidual {
+  gnss::FreqId freq;
+  gnss::SatId sat, ref;
+  double el_sat_rad = 0, el_ref_rad = 0;
+  double phase_m = 0;                             // at the fixed position
+  Eigen::Vector3d h_pos = Eigen::Vector3d::Zero();  // ∂(DD range)/∂r_rover, m/m
+};
+
 struct EpochDiagnostics {
   int n_candidates = 0;           // signals paired and passing screening
   int n_screened = 0;             // signals dropped by screening
@@ -54,6 +64,7 @@ struct EpochDiagnostics {
   bool reset = false;
   bool float_test_failed = false;
   double age_s = 0;               // rover time - base time
+  std::vector<DdResidual> residuals;  // fixed epochs only
 };
 
 struct EpochSolution {
