@@ -31,6 +31,8 @@ include(cmake/ldrn.cmake)
 
 add_subdirectory(common)
 add_subdirectory(proto)
+add_subdirectory(ldrn_station)
+add_subdirectory(ldrn_server)
 add_subdirectory(rover)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -14,6 +14,7 @@ PKGS=(
   gnuplot-nox              # PNG plots from ldrn_eval
   rtklib                   # peer: rnx2rtkp, str2str, convbin
   python3                  # small helper scripts
+  gnss-sdr                 # peer: acceptance run of the IF simulator (deploy/gnss-sdr, ~90 MB without recommends)
 )
 
 missing=()

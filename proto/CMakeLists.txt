@@ -7,23 +7,23 @@ add_library(ldrn_proto_idl STATIC)
 target_link_libraries(ldrn_proto_idl PRIVATE ldrn_proto_idl_gen PUBLIC CycloneDDS::ddsc)
 target_include_directories(ldrn_proto_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 
-ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp
-             DEPS ldrn_proto_idl ldrn_gnss ldrn_nav fmt::fmt)
+ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp replay_clock.cpp
+             DEPS ldrn_proto_idl ldrn_gnss ldrn_nav fmt::fmt PkgConfig::TOMLPP)
 
-# ldrn_dds_test(name SOURCES .. DEPS ..): like ldrn_test with label dds, run with CYCLONEDDS_URI
-# pinned to the loopback configuration deploy/dds/loopback.xml, and the build's bin directory in
-# LDRN_BIN_DIR (tests that start the programs).
-set(LDRN_DDS_URI "file://${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml")
+# ldrn_dds_test(name SOURCES .. DEPS ..): like ldrn_test with label dds; the binary sets
+# CYCLONEDDS_URI to deploy/dds/loopback.xml at start-up (tests/dds_test_env.cpp, inherited by the
+# programs the tests start) and LDRN_BIN_DIR to the build's bin directory.
 function(ldrn_dds_test name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${A_SOURCES})
+  add_executable(${name} ${A_SOURCES} ${PROJECT_SOURCE_DIR}/proto/tests/dds_test_env.cpp)
   target_compile_options(${name} PRIVATE ${LDRN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE LDRN_DDS_URI="file://${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml" LDRN_BIN_DIR_PATH="${CMAKE_BINARY_DIR}/bin")
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS dds
-               ENVIRONMENT "LDRN_SHARED_DATA=${LDRN_SHARED_DATA};CYCLONEDDS_URI=${LDRN_DDS_URI};LDRN_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+               ENVIRONMENT "LDRN_SHARED_DATA=${LDRN_SHARED_DATA}"
     DISCOVERY_TIMEOUT 30)
 endfunction()
 

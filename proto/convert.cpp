@@ -308,21 +308,15 @@ Decoded<StationInfoMsg> from_wire(const ldrn_v1_StationInfo& w) {
 }
 
 // ---------------------------------------------------------------- ObservationEpoch
-gnss::Status validate(const ObservationMsg& m, RejectReason* reason) {
-  auto w = to_wire(m);
-  if (w.ok()) return {};
-  if (reason) *reason = from_wire(*w->get()).reason;
-  return w.error();
-}
-
-gnss::Result<WireObservation> to_wire(const ObservationMsg& m) {
+namespace {
+// Fills the wire sample without validation (to_wire and validate check it with from_wire).
+WireObservation fill_observation(const ObservationMsg& m) {
   WireObservation w;
   put_chars(w.msg.source_id, m.source_id);
   w.msg.source_kind = static_cast<ldrn_v1_SourceKind>(m.kind);
   w.msg.time = to_wire_time(m.epoch.time);
   w.msg.seq = m.seq;
-  if (m.epoch.flag < 0 || m.epoch.flag > 255) return gnss::Error{"ObservationEpoch.epoch_flag", "flag out of range"};
-  w.msg.epoch_flag = static_cast<uint8_t>(m.epoch.flag);
+  w.msg.epoch_flag = static_cast<uint8_t>(std::clamp(m.epoch.flag, 0, 255));
   w.msg.has_rx_clock = m.epoch.rx_clock_offset_s.has_value();
   w.msg.rx_clock_offset_s = m.epoch.rx_clock_offset_s.value_or(0.0);
   w.msg.publish_wall_ns = m.publish_wall_ns;
@@ -331,21 +325,47 @@ gnss::Result<WireObservation> to_wire(const ObservationMsg& m) {
       ldrn_v1_SignalObs o{};
       o.prn = static_cast<uint8_t>(std::clamp(sat.sat.prn, 0, 255));
       o.sig = put_signal(so.sig);
-      o.sig.sys = static_cast<uint8_t>(sat.sat.sys);
-      if (so.sig.sys != sat.sat.sys) o.sig.sys = 255;  // inconsistent: rejected below
-      uint8_t p = 0;
-      if (so.pseudorange_m) p |= 1, o.pseudorange_m = *so.pseudorange_m;
-      if (so.carrier_cyc) p |= 2, o.carrier_cyc = *so.carrier_cyc;
-      if (so.doppler_hz) p |= 4, o.doppler_hz = *so.doppler_hz;
-      if (so.cn0_dbhz) p |= 8, o.cn0_dbhz = static_cast<float>(*so.cn0_dbhz);
-      if (so.lock_stat) p |= 16, o.lock_stat = static_cast<float>(*so.lock_stat);
-      o.present = p;
+      o.sig.sys = so.sig.sys == sat.sat.sys ? static_cast<uint8_t>(sat.sat.sys) : uint8_t{255};  // mismatch: rejected
+      unsigned p = 0;
+      if (so.pseudorange_m) p |= 1u, o.pseudorange_m = *so.pseudorange_m;
+      if (so.carrier_cyc) p |= 2u, o.carrier_cyc = *so.carrier_cyc;
+      if (so.doppler_hz) p |= 4u, o.doppler_hz = *so.doppler_hz;
+      if (so.cn0_dbhz) p |= 8u, o.cn0_dbhz = static_cast<float>(*so.cn0_dbhz);
+      if (so.lock_stat) p |= 16u, o.lock_stat = static_cast<float>(*so.lock_stat);
+      o.present = static_cast<uint8_t>(p);
       o.lli = so.lli;
       w.obs.push_back(o);
     }
   }
-  if (w.obs.size() > kMaxSignalsPerEpoch)
-    return gnss::Error{"ObservationEpoch(" + m.source_id + ").obs", fmt::format("{} signals > {}", w.obs.size(), kMaxSignalsPerEpoch)};
+  return w;
+}
+
+gnss::Status precheck_observation(const ObservationMsg& m, const WireObservation& w, RejectReason* reason) {
+  if (m.epoch.flag < 0 || m.epoch.flag > 255) {
+    if (reason) *reason = RejectReason::kBadEnum;
+    return gnss::Error{"ObservationEpoch(" + m.source_id + ").epoch_flag", "flag out of range"};
+  }
+  if (w.obs.size() > kMaxSignalsPerEpoch) {
+    if (reason) *reason = RejectReason::kBadLength;
+    return gnss::Error{"ObservationEpoch(" + m.source_id + ").obs",
+                       fmt::format("{} signals > {}", w.obs.size(), kMaxSignalsPerEpoch)};
+  }
+  return {};
+}
+}  // namespace
+
+gnss::Status validate(const ObservationMsg& m, RejectReason* reason) {
+  WireObservation w = fill_observation(m);
+  if (auto st = precheck_observation(m, w, reason); !st) return st;
+  auto d = from_wire(*w.get());
+  if (d.ok()) return {};
+  if (reason) *reason = d.reason;
+  return d.error;
+}
+
+gnss::Result<WireObservation> to_wire(const ObservationMsg& m) {
+  WireObservation w = fill_observation(m);
+  if (auto st = precheck_observation(m, w, nullptr); !st) return st.error();
   return checked(std::move(w), from_wire(*w.get()));
 }
 

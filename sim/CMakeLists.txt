@@ -1,4 +1,29 @@
 # simulator: see sim/README.md
+# ldrn_sim: scenario (TOML), city model and ray tests, route, stations, sky, observation model,
+# writers (RINEX, truth, visibility, manifest) and the run/stats drivers.
+ldrn_library(ldrn_sim
+  SOURCES scenario/scenario_loader.cpp city/city.cpp route/route.cpp sky/sky.cpp
+          obs/error_models.cpp obs/observer.cpp output/writers.cpp run/run.cpp
+  DEPS ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution PkgConfig::TOMLPP fmt::fmt
+       nlohmann_json::nlohmann_json)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ifgen/CMakeLists.txt)
   add_subdirectory(ifgen)
 endif()
+
+# The app calls the IF helper's generator (sim/ifgen) when it is part of the build.
+add_executable(ldrn_sim_app app/main.cpp)
+set_target_properties(ldrn_sim_app PROPERTIES OUTPUT_NAME ldrn_sim)
+target_compile_options(ldrn_sim_app PRIVATE ${LDRN_WARNINGS})
+target_link_libraries(ldrn_sim_app PRIVATE ldrn_sim CLI11::CLI11)
+target_compile_definitions(ldrn_sim_app PRIVATE LDRN_SIM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
+if(TARGET ldrn_ifgen)
+  target_sources(ldrn_sim_app PRIVATE app/if_run.cpp)
+  target_link_libraries(ldrn_sim_app PRIVATE ldrn_ifgen)
+  target_compile_definitions(ldrn_sim_app PRIVATE LDRN_SIM_HAVE_IFGEN=1)
+endif()
+
+ldrn_test(sim_scenario_test SOURCES tests/sim_dd_test.cpp tests/sim_run_test.cpp
+          DEPS ldrn_sim ldrn_rover_app ldrn_metrics LABELS scenario)
+ldrn_test(sim_unit_test SOURCES tests/sim_unit_test.cpp DEPS ldrn_sim LABELS unit)
+ldrn_test(sim_rtklib_test SOURCES tests/sim_rtklib_test.cpp DEPS ldrn_sim ldrn_metrics LABELS slow)

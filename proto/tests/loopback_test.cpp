@@ -52,7 +52,7 @@ TEST(ProtoDds, ObservationPubSubArchiveProfile) {
 
 TEST(ProtoDds, StateProfileDeliversLatestToLateJoiner) {
   auto p = Participant::create(kDomain);
-  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE(p.ok()) << p.error().message();
   auto w = MsgWriter<StationInfoMsg>::create(*p, "test_info", QosProfile::kState);
   ASSERT_TRUE(w.ok());
   StationInfoMsg s;
@@ -77,7 +77,7 @@ TEST(ProtoDds, StateProfileDeliversLatestToLateJoiner) {
 
 TEST(ProtoDds, InvalidMessageIsNotWritten) {
   auto p = Participant::create(kDomain);
-  ASSERT_TRUE(p.ok());
+  ASSERT_TRUE(p.ok()) << p.error().message();
   auto w = MsgWriter<SolutionMsg>::create(*p, "test_sol", QosProfile::kEvent);
   ASSERT_TRUE(w.ok());
   SolutionMsg s;

@@ -249,7 +249,9 @@ RayResult City::trace(const gnss::Vec3& o, const gnss::Vec3& u) const {
     if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return r;
   }
   // horizontal parameter s = t * horiz; stop when the ray is above every box
-  const double t_max3 = o.z() >= z_top_ ? 0 : (z_top_ - o.z()) / u.z();
+  // (plus a margin: a roof edge cleared by less than ~0.8 sqrt(lambda d / 2) still diffracts)
+  const double z_stop = z_top_ + 15.0;
+  const double t_max3 = o.z() >= z_stop ? 0 : (z_stop - o.z()) / u.z();
   const double s_max = horiz < 1e-9 ? 0 : t_max3 * horiz;
   const double dx = horiz < 1e-9 ? 1 : u.x() / horiz, dy = horiz < 1e-9 ? 0 : u.y() / horiz;
   walk_cells(gx0_, gy0_, cell_, nx_, ny_, o.x(), o.y(), dx, dy, s_max, [&](int ix, int iy, double) {

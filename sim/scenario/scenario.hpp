@@ -68,6 +68,7 @@ struct LengthOptions {
   int loops = 1;                      // times the waypoint list is driven
   std::optional<double> drive_max_s;  // truncate the drive
   std::optional<std::string> start_time_gpst;  // overrides sky.start_time_gpst
+  std::optional<std::vector<std::pair<int, int>>> waypoints_ij;  // overrides route.waypoints_ij
 };
 
 struct StationSpec {
@@ -93,11 +94,12 @@ std::string to_string(SignalKind k);
 
 struct SkyOptions {
   std::string nav_file = "${LDRN_SHARED_DATA}/nav_antex/SEPT1890.23P";
-  std::string start_time_gpst = "2023-07-08 04:00:00";
+  std::string start_time_gpst = "2023-07-08 04:00:10";
   std::vector<SignalKind> signals{SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1};
   std::vector<int> gps_l2c_prns{1, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 15, 17, 18, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
   std::vector<std::string> exclude_sats;
   double elevation_min_deg = 5;
+  bool sbas_force_healthy = true;  // mark SBAS records healthy (SEPT1890.23P's GEOs all carry health 63 / URA index 15)
   bool extend_sbas = true;  // synthesise SBAS GEO records beyond the file's window (fit to its records)
 };
 
@@ -106,7 +108,7 @@ struct IonoOptions {
   std::vector<double> klobuchar_alpha{1.3970e-08, 1.4901e-08, -1.1921e-07, 0.0};  // used when the nav file has none
   std::vector<double> klobuchar_beta{1.1264e+05, 9.8304e+04, -1.9661e+05, 0.0};
   int residual_wave_count = 8;
-  double residual_amplitude_m = 0.25;      // vertical L1, per wave
+  double residual_amplitude_m = 0.02;      // vertical L1, per wave
   double residual_wavelength_min_m = 60e3, residual_wavelength_max_m = 250e3;
   double residual_speed_mps = 80;
   double shell_height_m = 350e3;
@@ -114,7 +116,7 @@ struct IonoOptions {
 
 struct TropoOptions {
   double rel_humidity = 0.7;
-  double residual_zenith_m = 0.01;         // amplitude per wave of the zenith wet residual
+  double residual_zenith_m = 0.005;        // amplitude per wave of the zenith wet residual
   int residual_wave_count = 4;
   double residual_wavelength_m = 60e3;
 };

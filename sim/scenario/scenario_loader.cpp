@@ -215,16 +215,20 @@ void read_city(Tab t, CityOptions& c) {
   t.finish();
 }
 
-void read_route(Tab t, RouteOptions& r) {
+void read_waypoints(Tab& t, std::vector<std::pair<int, int>>& out) {
   if (const toml::array* a = t.arr("waypoints_ij")) {
-    r.waypoints_ij.clear();
+    out.clear();
     for (size_t i = 0; i < a->size(); ++i) {
       const toml::array* p = (*a)[i].as_array();
       if (!p || p->size() != 2 || !(*p)[0].is_integer() || !(*p)[1].is_integer())
         throw KeyError(fmt::format("{}[{}]: expected [i, j] integers", t.key("waypoints_ij"), i));
-      r.waypoints_ij.emplace_back(static_cast<int>(*(*p)[0].value<int64_t>()), static_cast<int>(*(*p)[1].value<int64_t>()));
+      out.emplace_back(static_cast<int>(*(*p)[0].value<int64_t>()), static_cast<int>(*(*p)[1].value<int64_t>()));
     }
   }
+}
+
+void read_route(Tab t, RouteOptions& r) {
+  read_waypoints(t, r.waypoints_ij);
   t.num("antenna_height_m", r.antenna_height_m, 0.1, 10);
   t.num("cruise_speed_mps", r.cruise_speed_mps, 0.5, 40);
   t.num("turn_speed_mps", r.turn_speed_mps, 0.5, 40);
@@ -245,6 +249,11 @@ void read_length(Tab t, LengthOptions& l) {
   t.integer("loops", l.loops, 0, 1000);
   t.opt_num("drive_max_s", l.drive_max_s, 0, 86400);
   t.opt_str("start_time_gpst", l.start_time_gpst);
+  if (t.has("waypoints_ij")) {
+    std::vector<std::pair<int, int>> w;
+    read_waypoints(t, w);
+    l.waypoints_ij = w;
+  }
   t.finish();
 }
 
@@ -305,6 +314,7 @@ void read_sky(Tab t, SkyOptions& s) {
   t.str_list("exclude_sats", s.exclude_sats);
   t.num("elevation_min_deg", s.elevation_min_deg, -5, 60);
   t.boolean("extend_sbas", s.extend_sbas);
+  t.boolean("sbas_force_healthy", s.sbas_force_healthy);
   t.finish();
 }
 
@@ -461,6 +471,7 @@ gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::s
       read_length(fu, lfull);
       len.finish();
       s.length_opts = length == LengthMode::kShort ? lshort : lfull;
+      if (s.length_opts.waypoints_ij) s.route.waypoints_ij = *s.length_opts.waypoints_ij;
     }
     read_stations(t.sub("stations"), s.stations);
     read_sky(t.sub("sky"), s.sky);

@@ -1,0 +1,3 @@
+ldrn_library(ldrn_navcodec SOURCES fec.cpp lnav.cpp sbas.cpp inav.cpp cnav.cpp DEPS ldrn_nav)
+ldrn_test(navcodec_test SOURCES tests/fec_test.cpp tests/lnav_test.cpp tests/sbas_inav_cnav_test.cpp
+          DEPS ldrn_navcodec LABELS unit)

@@ -1,0 +1,206 @@
+#include "common/sdr/acquisition.hpp"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "common/gnss/constants.hpp"
+#include "common/sdr/codes.hpp"
+
+namespace ldrn::sdr {
+using cf = std::complex<float>;
+
+std::string to_string(AcqCode c) {
+  switch (c) {
+    case AcqCode::kGpsCa: return "GPS L1 C/A";
+    case AcqCode::kSbas: return "SBAS L1";
+    case AcqCode::kGalE1B: return "Galileo E1-B";
+    case AcqCode::kGalE1C: return "Galileo E1-C";
+    case AcqCode::kGalE1BC: return "Galileo E1-B+C";
+    case AcqCode::kGpsL2cm: return "GPS L2C CM";
+  }
+  return "?";
+}
+
+std::optional<AcqCode> acq_code_for(const gnss::SatId& sat, const gnss::Signal& sig) {
+  if (sat.sys == gnss::System::Gps && sig.band == '1') return AcqCode::kGpsCa;
+  if (sat.sys == gnss::System::Sbas && sig.band == '1') return AcqCode::kSbas;
+  if (sat.sys == gnss::System::Galileo && sig.band == '1')
+    return sig.attr == 'B' ? AcqCode::kGalE1B : sig.attr == 'C' ? AcqCode::kGalE1C : AcqCode::kGalE1BC;
+  if (sat.sys == gnss::System::Gps && sig.band == '2') return AcqCode::kGpsL2cm;
+  return std::nullopt;
+}
+
+double code_period_s(AcqCode c) {
+  switch (c) {
+    case AcqCode::kGalE1B:
+    case AcqCode::kGalE1C:
+    case AcqCode::kGalE1BC: return 4e-3;
+    case AcqCode::kGpsL2cm: return 20e-3;
+    default: return 1e-3;
+  }
+}
+
+struct Acquirer::Impl {
+  AcqCode code;
+  int prn = 0;
+  AcqOptions opt;
+  int n = 0;
+  double chips_per_period = 1023;
+  std::vector<std::vector<cf>> replica_fft;  // conj(FFT(replica)), one or two (B and C)
+  fftwf_plan fwd = nullptr, inv = nullptr;
+  mutable std::vector<cf> buf, spec, prod;
+  ~Impl() {
+    if (fwd) fftwf_destroy_plan(fwd);
+    if (inv) fftwf_destroy_plan(inv);
+  }
+};
+
+Acquirer::Acquirer() : impl_(std::make_unique<Impl>()) {}
+Acquirer::Acquirer(Acquirer&&) noexcept = default;
+Acquirer& Acquirer::operator=(Acquirer&&) noexcept = default;
+Acquirer::~Acquirer() = default;
+int Acquirer::period_samples() const { return impl_->n; }
+
+gnss::Result<Acquirer> Acquirer::create(AcqCode code, int prn, const AcqOptions& opt) {
+  Acquirer a;
+  auto& m = *a.impl_;
+  m.code = code;
+  m.prn = prn;
+  m.opt = opt;
+  const double period = code_period_s(code);
+  m.n = static_cast<int>(std::lround(period * opt.sample_rate_hz));
+  if (opt.sample_rate_hz < 2.0 * 1.023e6) return gnss::Error{"acquisition", "sample rate below 2 samples per chip"};
+  if (!(opt.doppler_step_hz > 0) || !(opt.doppler_max_hz >= 0) || opt.doppler_max_hz / opt.doppler_step_hz > 2000)
+    return gnss::Error{"acquisition", "doppler_step_hz must be > 0 and doppler_max_hz / doppler_step_hz <= 2000"};
+  if (opt.noncoherent < 1) return gnss::Error{"acquisition", "noncoherent must be >= 1"};
+  std::vector<std::vector<float>> reps;
+  auto sample = [&](const Chips& c, double chip_rate, bool boc, int slots) {
+    std::vector<float> r(static_cast<size_t>(m.n));
+    for (int k = 0; k < m.n; ++k) {
+      const double t = k / opt.sample_rate_hz;
+      const double u = t * chip_rate * slots;  // units: chips x slots
+      const auto ui = static_cast<long>(std::floor(u));
+      if (slots == 2) {  // L2C: CM in even slots only
+        r[static_cast<size_t>(k)] = (ui % 2 == 0) ? c[static_cast<size_t>((ui / 2) % static_cast<long>(c.size()))] : 0.0f;
+      } else {
+        float v = c[static_cast<size_t>(ui % static_cast<long>(c.size()))];
+        if (boc) v = (std::fmod(u, 1.0) < 0.5) ? v : -v;
+        r[static_cast<size_t>(k)] = v;
+      }
+    }
+    return r;
+  };
+  std::optional<Chips> c1, c2;
+  switch (code) {
+    case AcqCode::kGpsCa: c1 = gps_ca_code(prn); break;
+    case AcqCode::kSbas: c1 = sbas_code(prn); break;
+    case AcqCode::kGalE1B: c1 = galileo_e1b_code(prn); break;
+    case AcqCode::kGalE1C: c1 = galileo_e1c_code(prn); break;
+    case AcqCode::kGalE1BC: c1 = galileo_e1b_code(prn), c2 = galileo_e1c_code(prn); break;
+    case AcqCode::kGpsL2cm: c1 = gps_l2cm_code(prn); break;
+  }
+  if (!c1 || (code == AcqCode::kGalE1BC && !c2)) return gnss::Error{"acquisition", "unknown PRN " + std::to_string(prn) + " for " + to_string(code)};
+  const bool boc = code == AcqCode::kGalE1B || code == AcqCode::kGalE1C || code == AcqCode::kGalE1BC;
+  const int slots = code == AcqCode::kGpsL2cm ? 2 : 1;
+  const double rate = code == AcqCode::kGpsL2cm ? kL2cChipRate_hz : kCaChipRate_hz;
+  m.chips_per_period = static_cast<double>(c1->size());
+  reps.push_back(sample(*c1, rate, boc, slots));
+  if (c2) reps.push_back(sample(*c2, rate, boc, slots));
+  m.buf.resize(static_cast<size_t>(m.n));
+  m.spec.resize(static_cast<size_t>(m.n));
+  m.prod.resize(static_cast<size_t>(m.n));
+  auto* b = reinterpret_cast<fftwf_complex*>(m.buf.data());
+  auto* s = reinterpret_cast<fftwf_complex*>(m.spec.data());
+  auto* p = reinterpret_cast<fftwf_complex*>(m.prod.data());
+  m.fwd = fftwf_plan_dft_1d(m.n, b, s, FFTW_FORWARD, FFTW_ESTIMATE);
+  m.inv = fftwf_plan_dft_1d(m.n, p, b, FFTW_BACKWARD, FFTW_ESTIMATE);
+  for (const auto& r : reps) {
+    for (int k = 0; k < m.n; ++k) m.buf[static_cast<size_t>(k)] = cf(r[static_cast<size_t>(k)], 0.0f);
+    fftwf_execute(m.fwd);
+    std::vector<cf> f(m.spec.size());
+    for (size_t k = 0; k < f.size(); ++k) f[k] = std::conj(m.spec[k]);
+    m.replica_fft.push_back(std::move(f));
+  }
+  return a;
+}
+
+gnss::Result<AcqResult> Acquirer::search(std::span<const cf> x) const {
+  auto& m = *impl_;
+  const int periods = std::min<int>(m.opt.noncoherent, static_cast<int>(x.size() / static_cast<size_t>(m.n)));
+  if (periods < 1) return gnss::Error{"acquisition", "fewer samples than one code period"};
+  const int nbins = 2 * static_cast<int>(std::floor(m.opt.doppler_max_hz / m.opt.doppler_step_hz)) + 1;
+  std::vector<float> power(static_cast<size_t>(m.n));
+  double grid_sum = 0;
+  float best = -1;
+  int best_k = 0;
+  double best_f = 0;
+  for (int bin = 0; bin < nbins; ++bin) {
+    const double fd = m.opt.doppler_center_hz + (bin - nbins / 2) * m.opt.doppler_step_hz;
+    std::fill(power.begin(), power.end(), 0.0f);
+    for (int per = 0; per < periods; ++per) {
+      const size_t off = static_cast<size_t>(per) * static_cast<size_t>(m.n);
+      const double w = -2 * gnss::kPi * (m.opt.if_hz + fd) / m.opt.sample_rate_hz;
+      // rotation by recurrence, renormalised every 1024 samples
+      for (int k = 0; k < m.n; k += 1024) {
+        const double ph0 = w * static_cast<double>(off + static_cast<size_t>(k));
+        std::complex<double> rot(std::cos(ph0), std::sin(ph0));
+        const std::complex<double> step(std::cos(w), std::sin(w));
+        const int kend = std::min(m.n, k + 1024);
+        for (int j = k; j < kend; ++j) {
+          m.buf[static_cast<size_t>(j)] = x[off + static_cast<size_t>(j)] * cf(static_cast<float>(rot.real()), static_cast<float>(rot.imag()));
+          rot *= step;
+        }
+      }
+      fftwf_execute(m.fwd);
+      for (const auto& r : m.replica_fft) {
+        for (size_t k = 0; k < m.prod.size(); ++k) m.prod[k] = m.spec[k] * r[k];
+        fftwf_execute(m.inv);
+        for (size_t k = 0; k < power.size(); ++k) power[k] += std::norm(m.buf[k]);
+      }
+    }
+    for (int k = 0; k < m.n; ++k) {
+      const float v = power[static_cast<size_t>(k)];
+      grid_sum += v;
+      if (v > best) best = v, best_k = k, best_f = fd;
+    }
+  }
+  AcqResult r;
+  r.prn = m.prn;
+  const double mean = grid_sum / (static_cast<double>(nbins) * m.n);
+  r.peak_metric = mean > 0 ? best / mean : 0;
+  r.doppler_hz = best_f;
+  r.code_phase_samples = best_k;
+  r.code_phase_chips = best_k * m.chips_per_period / m.n;
+  return r;
+}
+
+std::vector<cf> from_ci8(std::span<const int8_t> iq) {
+  std::vector<cf> out(iq.size() / 2);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = cf(iq[2 * i], iq[2 * i + 1]);
+  return out;
+}
+
+gnss::Result<std::vector<cf>> read_ci8(const std::string& path, size_t max_samples) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return gnss::Error{path, "cannot open"};
+  std::vector<int8_t> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (max_samples && raw.size() > 2 * max_samples) raw.resize(2 * max_samples);
+  return from_ci8(raw);
+}
+
+gnss::Result<std::vector<cf>> read_cf32(const std::string& path, size_t max_samples) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return gnss::Error{path, "cannot open"};
+  std::vector<cf> out;
+  float iq[2];
+  while (in.read(reinterpret_cast<char*>(iq), sizeof iq)) {
+    out.emplace_back(iq[0], iq[1]);
+    if (max_samples && out.size() >= max_samples) break;
+  }
+  return out;
+}
+
+}  // namespace ldrn::sdr

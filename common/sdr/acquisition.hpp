@@ -1,0 +1,71 @@
+#pragma once
+// FFT parallel code-phase search (Borre et al., "A Software-Defined GPS and Galileo Receiver",
+// ch. 6; GNSS-SDR pcps_acquisition): for each Doppler bin f_d the input block x[n] of one code
+// period is wiped off by exp(-j 2 pi (f_if + f_d) n / fs) and circularly correlated with the code
+// replica r[n] through the FFT: |IFFT(FFT(x) conj(FFT(r)))|^2, summed non-coherently over
+// `noncoherent` consecutive code periods.
+//
+// Replicas (sampled, nearest chip): GPS L1 C/A and SBAS (1 ms, 1023 chips), Galileo E1-B or E1-C
+// (4 ms, 4092 chips x BOC(1,1) sin subcarrier; for E1-BC the B and C correlation powers are summed,
+// which tolerates the unknown data/secondary-code signs), GPS L2C CM (20 ms, CM chips in the even
+// 1.023-Mcps slots, zero in the CL slots).
+// Metric: peak / mean of the whole search grid (same as shared/data acq_*.txt "peak/mean").
+// Sign convention: input I + jQ with a positive Doppler meaning a carrier above f_centre + f_if.
+#include <complex>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "common/gnss/ids.hpp"
+#include "common/gnss/result.hpp"
+
+namespace ldrn::sdr {
+
+enum class AcqCode { kGpsCa, kSbas, kGalE1B, kGalE1C, kGalE1BC, kGpsL2cm };
+std::string to_string(AcqCode c);
+// Code for a project signal (1C GPS/SBAS, 1B/1C/1X Galileo, 2S/2X/2L GPS -> CM).
+std::optional<AcqCode> acq_code_for(const gnss::SatId& sat, const gnss::Signal& sig);
+double code_period_s(AcqCode c);
+
+struct AcqOptions {
+  double sample_rate_hz = 4e6;
+  double if_hz = 0.0;
+  double doppler_center_hz = 0.0;  // search centre (assisted search)
+  double doppler_max_hz = 5000.0;
+  double doppler_step_hz = 250.0;
+  int noncoherent = 10;  // code periods summed
+};
+
+struct AcqResult {
+  int prn = 0;
+  double peak_metric = 0;        // peak / grid mean
+  double doppler_hz = 0;         // bin centre of the peak (absolute, incl. doppler_center_hz)
+  double code_phase_samples = 0; // delay of the code start within the period, samples
+  double code_phase_chips = 0;   // same in chips of the primary code
+};
+
+class Acquirer {
+ public:
+  // Error for an unknown PRN or a sample rate giving fewer than 2 samples per chip.
+  static gnss::Result<Acquirer> create(AcqCode code, int prn, const AcqOptions& opt);
+  Acquirer(Acquirer&&) noexcept;
+  Acquirer& operator=(Acquirer&&) noexcept;
+  ~Acquirer();
+  int period_samples() const;
+  // Needs noncoherent * period_samples() samples (fewer periods are used if shorter; error if < 1).
+  gnss::Result<AcqResult> search(std::span<const std::complex<float>> samples) const;
+
+ private:
+  Acquirer();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Readers for the raw sample files used in tests: interleaved int8 I,Q; interleaved float32
+// (gr_complex); interleaved int16 little-endian. max_samples 0 = all.
+gnss::Result<std::vector<std::complex<float>>> read_ci8(const std::string& path, size_t max_samples = 0);
+gnss::Result<std::vector<std::complex<float>>> read_cf32(const std::string& path, size_t max_samples = 0);
+std::vector<std::complex<float>> from_ci8(std::span<const int8_t> iq);
+
+}  // namespace ldrn::sdr

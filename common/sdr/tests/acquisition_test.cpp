@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include "common/gnss/constants.hpp"
+#include "common/sdr/acquisition.hpp"
+#include "common/sdr/codes.hpp"
+
+namespace ldrn::sdr {
+namespace {
+using cf = std::complex<float>;
+
+std::string shared(const std::string& rel) {
+  const char* d = std::getenv("LDRN_SHARED_DATA");
+  std::string p = std::string(d ? d : "../shared/data") + "/" + rel;
+  return std::filesystem::exists(p) ? p : std::string();
+}
+
+// Synthetic C/A signal: known delay/Doppler, noise at C/N0 45 dB-Hz.
+TEST(Acquisition, SyntheticCaKnownAnswer) {
+  const double fs = 4e6, fd = 1234.0, cn0 = 45;
+  const int delay = 1711;
+  auto c = *gps_ca_code(7);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> nd(0, 1);
+  const double a = std::sqrt(2.0 / fs * std::pow(10.0, cn0 / 10));
+  std::vector<cf> x(40000);
+  for (size_t k = 0; k < x.size(); ++k) {
+    const double t = (static_cast<double>(k) - delay) / fs;
+    const auto chip = static_cast<long>(std::floor(t * 1.023e6));
+    const double v = c[static_cast<size_t>(((chip % 1023) + 1023) % 1023)];
+    const double ph = 2 * gnss::kPi * fd * static_cast<double>(k) / fs;
+    x[k] = cf(static_cast<float>(a * v * std::cos(ph)) + nd(rng), static_cast<float>(a * v * std::sin(ph)) + nd(rng));
+  }
+  AcqOptions o;
+  o.sample_rate_hz = fs;
+  auto acq = Acquirer::create(AcqCode::kGpsCa, 7, o);
+  ASSERT_TRUE(acq);
+  auto r = acq->search(x);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(r->doppler_hz, fd, 250);
+  EXPECT_NEAR(r->code_phase_samples, delay % 4000, 2);
+  EXPECT_GT(r->peak_metric, 20);
+  // wrong PRN: no peak
+  auto wrong = Acquirer::create(AcqCode::kGpsCa, 8, o)->search(x);
+  EXPECT_LT(wrong->peak_metric, 6);
+}
+
+TEST(Acquisition, UnknownPrnIsAnError) {
+  EXPECT_FALSE(Acquirer::create(AcqCode::kGpsCa, 99, {}));
+  EXPECT_FALSE(Acquirer::create(AcqCode::kGalE1B, 51, {}));
+  AcqOptions bad;
+  bad.doppler_step_hz = 0;
+  EXPECT_FALSE(Acquirer::create(AcqCode::kGpsCa, 1, bad));
+  bad = {};
+  bad.sample_rate_hz = 1e6;
+  EXPECT_FALSE(Acquirer::create(AcqCode::kGpsCa, 1, bad));
+}
+
+TEST(Acquisition, GnssSdrSyntheticGpsL1) {
+  auto p = shared("if_gnss-sdr_signal_samples/GPS_L1_CA_ID_1_Fs_4Msps_2ms.dat");
+  if (p.empty()) GTEST_SKIP() << "shared data if_gnss-sdr_signal_samples absent";
+  auto x = *read_cf32(p);
+  AcqOptions o;
+  o.noncoherent = 2;
+  auto r = *Acquirer::create(AcqCode::kGpsCa, 1, o)->search(x);
+  EXPECT_NEAR(r.doppler_hz, 1680, 250);
+  EXPECT_NEAR(r.code_phase_samples, 524, 3);  // analysis.txt: delay 131 us = 524 samples
+  EXPECT_GT(r.peak_metric, 10);
+}
+
+TEST(Acquisition, GnssSdrSyntheticGalileoE1) {
+  auto p = shared("if_gnss-sdr_signal_samples/Galileo_E1_ID_1_Fs_4Msps_8ms.dat");
+  if (p.empty()) GTEST_SKIP() << "shared data if_gnss-sdr_signal_samples absent";
+  auto x = *read_cf32(p);
+  AcqOptions o;
+  o.noncoherent = 2;
+  o.doppler_step_hz = 125;
+  auto r = *Acquirer::create(AcqCode::kGalE1BC, 1, o)->search(x);
+  // analysis.txt: Doppler 632 Hz, delay 0.73 ms = 2920 samples (sign of the Doppler per the
+  // manifest's observation for the GPS file: the generator's convention is the opposite)
+  EXPECT_NEAR(std::abs(r.doppler_hz), 632, 125);
+  EXPECT_NEAR(r.code_phase_samples, 2920, 3);
+  EXPECT_GT(r.peak_metric, 5);
+}
+
+TEST(Acquisition, PocketSdrRealL1GpsSatellites) {
+  auto p = shared("if_pocketsdr_samples/L1_20211202_084700_4MHz_IQ.bin");
+  if (p.empty()) GTEST_SKIP() << "shared data if_pocketsdr_samples absent";
+  auto x = *read_ci8(p, 40000);
+  // acq_L1_4MHz.txt: PRN 26 (-750 Hz), 31 (+250), 29 (+2250), 16 (-2500), 32 (+3250)
+  const std::pair<int, double> expected[] = {{26, -750}, {31, 250}, {29, 2250}, {16, -2500}, {32, 3250}};
+  AcqOptions o;
+  for (auto [prn, fd] : expected) {
+    auto r = *Acquirer::create(AcqCode::kGpsCa, prn, o)->search(x);
+    EXPECT_NEAR(r.doppler_hz, fd, 250) << "PRN " << prn;
+    EXPECT_GT(r.peak_metric, 10) << "PRN " << prn;
+  }
+  // an absent satellite stays low
+  auto r = *Acquirer::create(AcqCode::kGpsCa, 1, o)->search(x);
+  EXPECT_LT(r.peak_metric, 6);
+}
+
+TEST(Acquisition, PocketSdrRealL2cCm) {
+  auto p = shared("if_pocketsdr_samples/L2_20211202_084700_4MHz_IQ.bin");
+  if (p.empty()) GTEST_SKIP() << "shared data if_pocketsdr_samples absent";
+  auto x = *read_ci8(p, 4 * 80000);
+  // L2C satellites of the L1 set (IIR-M/IIF/III), Doppler scaled by 1227.6/1575.42 from L1
+  const std::pair<int, double> cands[] = {{26, -750}, {31, 250}, {29, 2250}, {32, 3250}};
+  AcqOptions o;
+  o.noncoherent = 4;
+  o.doppler_step_hz = 25;
+  o.doppler_max_hz = 300;
+  int found = 0;
+  for (auto [prn, fd1] : cands) {
+    o.doppler_center_hz = std::round(fd1 * 1227.6 / 1575.42 / 25) * 25;
+    auto r = *Acquirer::create(AcqCode::kGpsL2cm, prn, o)->search(x);
+    std::printf("L2C CM PRN %d: peak/mean %.1f doppler %+.0f Hz code phase %.1f chips\n", prn, r.peak_metric, r.doppler_hz,
+                r.code_phase_chips);
+    if (r.peak_metric > 8) ++found;
+  }
+  EXPECT_GE(found, 2);
+}
+
+}  // namespace
+}  // namespace ldrn::sdr

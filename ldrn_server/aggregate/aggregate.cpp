@@ -1,0 +1,135 @@
+#include "ldrn_server/aggregate/aggregate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+namespace ldrn::server {
+
+void Registry::on_info(const proto::StationInfoMsg& s) {
+  auto& st = stations_[s.station_id];
+  st.info = s;
+  st.has_info = true;
+}
+
+bool Registry::known(const std::string& station) const {
+  auto it = stations_.find(station);
+  return it != stations_.end() && it->second.has_info;
+}
+
+void Registry::on_epoch(const proto::ObservationMsg& m, int64_t recv_wall_ns) {
+  auto& st = stations_[m.source_id];
+  if (st.last_epoch_time) {
+    const double dt = m.epoch.time - *st.last_epoch_time;
+    if (dt > 0) st.rate_hz = 1.0 / dt;
+  }
+  if (st.last_seq && m.seq > *st.last_seq + 1) st.seq_gaps += m.seq - *st.last_seq - 1;
+  st.last_seq = m.seq;
+  st.last_epoch_time = m.epoch.time;
+  st.last_recv_wall_ns = recv_wall_ns;
+  ++st.epochs;
+  const double lat_ms = static_cast<double>(recv_wall_ns - m.publish_wall_ns) * 1e-6;
+  st.latency_ms = st.epochs == 1 ? lat_ms : 0.9 * st.latency_ms + 0.1 * lat_ms;
+  st.n_sats = static_cast<int>(m.epoch.sats.size());
+  st.n_signals = 0;
+  for (const auto& s : m.epoch.sats) st.n_signals += static_cast<int>(s.signals.size());
+}
+
+void Registry::on_rover(const std::string& rover, int64_t wall_ns) { rovers_[rover].last_seen_wall_ns = wall_ns; }
+
+void Registry::on_solution(const proto::SolutionMsg& s, int64_t wall_ns) {
+  auto& r = rovers_[s.rover_id];
+  r.last_seen_wall_ns = wall_ns;
+  r.last_solution = s;
+}
+
+std::vector<proto::StationCandidateMsg> Registry::nearest(const gnss::Vec3& r, int64_t now, int64_t silent_after_ns,
+                                                          size_t n) const {
+  std::vector<proto::StationCandidateMsg> out;
+  for (const auto& [id, st] : stations_) {
+    if (!st.has_info || !st.last_epoch_time || now - st.last_recv_wall_ns > silent_after_ns) continue;
+    out.push_back({id, (st.info.arp_ecef_m - r).norm(), st.info.arp_ecef_m});
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.distance_m != b.distance_m ? a.distance_m < b.distance_m : a.station_id < b.station_id;
+  });
+  if (out.size() > n) out.resize(n);
+  return out;
+}
+
+void AgeOfDataQueue::push(proto::ObservationMsg m, int64_t recv_wall_ns) {
+  const gnss::GpsTime t = m.epoch.time;
+  if (!latest_t_ || t > *latest_t_) {
+    if (latest_t_) {
+      const double dwall = static_cast<double>(recv_wall_ns - latest_wall_ns_) * 1e-9;
+      const double ddata = t - *latest_t_;
+      if (dwall > 1e-4) rate_ = std::clamp(0.7 * rate_ + 0.3 * (ddata / dwall), 0.01, 1000.0);
+      max_extrapolate_s_ = std::max(ddata, 0.05);
+    }
+    latest_t_ = t;
+    latest_wall_ns_ = recv_wall_ns;
+  }
+  auto& q = q_[m.source_id];
+  // Keep time order per station (late duplicates are the archive's business, not ours).
+  if (!q.empty() && m.epoch.time < q.back().epoch.time) return;
+  q.push_back(std::move(m));
+  while (q.size() > 1000) q.pop_front();
+}
+
+std::optional<gnss::GpsTime> AgeOfDataQueue::network_time(int64_t now) const {
+  if (!latest_t_) return std::nullopt;
+  const double ext = std::clamp(static_cast<double>(now - latest_wall_ns_) * 1e-9 * rate_, 0.0, max_extrapolate_s_);
+  return *latest_t_ + ext;
+}
+
+std::vector<proto::ObservationMsg> AgeOfDataQueue::pop_due(int64_t now) {
+  std::vector<proto::ObservationMsg> out;
+  const auto nt = network_time(now);
+  if (!nt) return out;
+  const gnss::GpsTime limit = *nt - age_s_ + 1e-6;
+  for (auto& [id, q] : q_)
+    while (!q.empty() && q.front().epoch.time <= limit) {
+      out.push_back(std::move(q.front()));
+      q.pop_front();
+    }
+  return out;
+}
+
+size_t AgeOfDataQueue::pending() const {
+  size_t n = 0;
+  for (const auto& [id, q] : q_) n += q.size();
+  return n;
+}
+
+gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMsg>& in, const std::string& fused_id) {
+  if (in.empty()) return gnss::Error{"fuse_bits", "no input"};
+  const auto& f = in.front();
+  for (const auto& b : in)
+    if (b.sat != f.sat || b.sig != f.sig || b.t_first != f.t_first || b.symbol_period_ns != f.symbol_period_ns ||
+        b.symbols.size() != f.symbols.size())
+      return gnss::Error{"fuse_bits", fmt::format("stream of {} does not match {}", b.source_id, f.source_id)};
+  proto::BitStreamMsg out = f;
+  out.source_id = fused_id;
+  out.kind = proto::BitKind::kFused;
+  out.sources.clear();
+  for (const auto& b : in) out.sources.push_back(b.source_id);
+  if (out.sources.size() > proto::kMaxBitSources) out.sources.resize(proto::kMaxBitSources);
+  for (size_t i = 0; i < f.symbols.size(); ++i) {
+    int ones = 0;
+    for (const auto& b : in) ones += b.symbols[i] ? 1 : 0;
+    const int zeros = static_cast<int>(in.size()) - ones;
+    out.symbols[i] = ones > zeros ? 1 : ones < zeros ? 0 : f.symbols[i];
+  }
+  out.n_agree = 0;
+  for (const auto& b : in)
+    if (b.symbols == out.symbols) ++out.n_agree;
+  // The window is the intersection of the inputs'.
+  for (const auto& b : in) {
+    out.valid_from = std::max(out.valid_from, b.valid_from);
+    out.valid_to = std::min(out.valid_to, b.valid_to);
+  }
+  if (out.valid_to < out.valid_from) out.valid_to = out.valid_from;
+  return out;
+}
+
+}  // namespace ldrn::server

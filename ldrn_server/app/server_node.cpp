@@ -1,0 +1,534 @@
+#include "ldrn_server/app/server_node.hpp"
+
+#include <chrono>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "ldrn_server/aggregate/aggregate.hpp"
+#include "ldrn_server/archive/archive.hpp"
+#include "ldrn_server/http/status_http.hpp"
+#include "proto/dds.hpp"
+#include "proto/replay_clock.hpp"
+
+namespace ldrn::server {
+
+namespace {
+
+using namespace proto;
+constexpr int64_t kMs = 1'000'000;
+constexpr int64_t kS = 1'000'000'000;
+constexpr size_t kArchivePerPoll = 8;  // epochs archived between two takes
+
+struct Endpoints {
+  MsgReader<StationInfoMsg> info;
+  MsgReader<ObservationMsg> obs;
+  MsgReader<EphemerisMsg> eph;
+  MsgReader<BitStreamMsg> bits;
+  MsgReader<HeartbeatMsg> hb;
+  MsgReader<SolutionMsg> sol;
+  MsgReader<StationRequestMsg> req;
+  MsgWriter<StationInfoMsg> a_info;
+  MsgWriter<ObservationMsg> a_obs;
+  MsgWriter<EphemerisMsg> a_eph;
+  MsgWriter<BitStreamMsg> a_bits;
+  MsgWriter<StationAssignmentMsg> assign;
+  MsgWriter<HeartbeatMsg> hb_out;
+};
+
+#define LDRN_TRY_CREATE(var, expr) \
+  auto var = expr;                 \
+  if (!var) return var.error();
+
+gnss::Result<Endpoints> make_endpoints(const Participant& p) {
+  LDRN_TRY_CREATE(info, MsgReader<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState))
+  LDRN_TRY_CREATE(obs, MsgReader<ObservationMsg>::create(p, topics::kObservation, QosProfile::kArchive))
+  LDRN_TRY_CREATE(eph, MsgReader<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState))
+  LDRN_TRY_CREATE(bits, MsgReader<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive))
+  LDRN_TRY_CREATE(hb, MsgReader<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat))
+  LDRN_TRY_CREATE(sol, MsgReader<SolutionMsg>::create(p, topics::kSolution, QosProfile::kEvent))
+  LDRN_TRY_CREATE(req, MsgReader<StationRequestMsg>::create(p, topics::kStationRequest, QosProfile::kEvent))
+  LDRN_TRY_CREATE(a_info, MsgWriter<StationInfoMsg>::create(p, topics::kAssistStationInfo, QosProfile::kState))
+  LDRN_TRY_CREATE(a_obs, MsgWriter<ObservationMsg>::create(p, topics::kAssistObservation, QosProfile::kAssist))
+  LDRN_TRY_CREATE(a_eph, MsgWriter<EphemerisMsg>::create(p, topics::kAssistEphemeris, QosProfile::kState))
+  LDRN_TRY_CREATE(a_bits, MsgWriter<BitStreamMsg>::create(p, topics::kAssistBitStream, QosProfile::kAssist))
+  LDRN_TRY_CREATE(assign, MsgWriter<StationAssignmentMsg>::create(p, topics::kStationAssignment, QosProfile::kState))
+  LDRN_TRY_CREATE(hb_out, MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat))
+  return Endpoints{std::move(*info), std::move(*obs), std::move(*eph),    std::move(*bits),   std::move(*hb),
+                   std::move(*sol),  std::move(*req), std::move(*a_info), std::move(*a_obs), std::move(*a_eph),
+                   std::move(*a_bits), std::move(*assign), std::move(*hb_out)};
+}
+
+struct BitKey {
+  gnss::SatId sat;
+  gnss::Signal sig;
+  int64_t t_first_ns;
+  uint32_t period_ns;
+  size_t n;
+  auto operator<=>(const BitKey&) const = default;
+};
+
+class Node {
+ public:
+  Node(ServerConfig cfg, Endpoints ep, Archive ar, bool replay)
+      : cfg_(std::move(cfg)), ep_(std::move(ep)), ar_(std::move(ar)), replay_(replay), queue_(cfg_.age_of_data_ms * 1e-3) {
+    rejected_.fill(0);
+    latest_ = ar_.latest_epoch_times();
+  }
+
+  void poll(int64_t now) {
+    if (!replay_) {
+      ep_.info.take([&](Decoded<StationInfoMsg>&& d) { on_info(std::move(d), now); });
+      ep_.obs.take([&](Decoded<ObservationMsg>&& d) { on_obs(std::move(d), now); }, 4096);
+      ep_.eph.take([&](Decoded<EphemerisMsg>&& d) { on_eph(std::move(d), now); });
+      ep_.bits.take([&](Decoded<BitStreamMsg>&& d) { on_bits(std::move(d), now); });
+      expire_pending(now);
+      fuse_due(now);
+    }
+    ep_.hb.take([&](Decoded<HeartbeatMsg>&& d) { on_heartbeat(std::move(d), now); });
+    ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
+    ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
+    for (auto& m : queue_.pop_due(now)) publish(ep_.a_obs.write(m));
+    archive_batch(kArchivePerPoll);
+    periodic(now);
+  }
+
+  // Replay: feed archived data as if it had just arrived (not archived again).
+  void replay_info(const StationInfoMsg& s) {
+    reg_.on_info(s);
+    publish(ep_.a_info.write(s));
+  }
+  void replay_eph(const EphemerisMsg& e) { publish(ep_.a_eph.write(e)); }
+  void replay_epoch(ObservationMsg m, int64_t now) {
+    m.publish_wall_ns = now;
+    reg_.on_epoch(m, now);
+    queue_.push(std::move(m), now);
+  }
+
+  void finish() {
+    archive_batch();
+    report(ar_.commit());
+  }
+  int http_port = 0;
+  StatusHttp* http = nullptr;
+
+ private:
+  void reject(RejectReason r, const gnss::Error& e) {
+    const auto i = static_cast<size_t>(r);
+    if (++rejected_[i] <= 5) fmt::print(stderr, "ldrn_server: rejected ({}): {}\n", to_string(r), e.message());
+  }
+  void report(const gnss::Status& s) {
+    if (!s && ++errors_ <= 10) fmt::print(stderr, "ldrn_server: {}\n", s.error().message());
+  }
+  void publish(const gnss::Status& s) {
+    if (!s && ++publish_errors_ <= 10) fmt::print(stderr, "ldrn_server: publish: {}\n", s.error().message());
+  }
+
+  void on_info(Decoded<StationInfoMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    const auto& s = *d.value;
+    reg_.on_info(s);
+    report(ar_.put_station(s, now));
+    publish(ep_.a_info.write(s));
+    auto it = pending_.find(s.station_id);
+    if (it != pending_.end()) {
+      auto held = std::move(it->second);
+      pending_.erase(it);
+      for (auto& [m, t] : held) accept_obs(std::move(m), t);
+    }
+  }
+
+  void on_obs(Decoded<ObservationMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    if (!reg_.known(d.value->source_id)) {
+      auto& q = pending_[d.value->source_id];
+      if (q.size() < 256) q.emplace_back(std::move(*d.value), now);
+      else reject(RejectReason::kUnknownStation, {"ObservationEpoch(" + d.value->source_id + ")", "no StationInfo"});
+      return;
+    }
+    accept_obs(std::move(*d.value), now);
+  }
+
+  void expire_pending(int64_t now) {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      auto& q = it->second;
+      while (!q.empty() && now - q.front().second > static_cast<int64_t>(cfg_.unknown_station_grace_s * 1e9)) {
+        reject(RejectReason::kUnknownStation, {"ObservationEpoch(" + it->first + ")", "no StationInfo from this station"});
+        q.pop_front();
+      }
+      it = q.empty() ? pending_.erase(it) : std::next(it);
+    }
+  }
+
+  // Accepted epochs are republished first and archived after the batch (archiving 40 rows per
+  // epoch must not delay assistance). An epoch newer than the station's latest archived one
+  // cannot be a duplicate; an older one is checked against the archive before republishing.
+  void accept_obs(ObservationMsg m, int64_t recv) {
+    if (auto nt = queue_.network_time(recv); nt && std::abs(m.epoch.time - *nt) > cfg_.max_time_offset_s)
+      return reject(RejectReason::kTimeFarOff,
+                    {"ObservationEpoch(" + m.source_id + ").time",
+                     fmt::format("{} is {:.0f} s from the network time {}", m.epoch.time.to_string(), m.epoch.time - *nt,
+                                 nt->to_string())});
+    const int64_t t = gps_ns(m.epoch.time);
+    auto it = latest_.find(m.source_id);
+    if (it != latest_.end() && t <= it->second) {
+      auto r = ar_.put_epoch(m, recv);
+      if (!r) return report(r.error());
+      if (!*r)
+        return reject(RejectReason::kDuplicateEpoch,
+                      {"ObservationEpoch(" + m.source_id + ")", m.epoch.time.to_string() + " already archived"});
+      ++archived_epochs_;
+    } else {
+      latest_[m.source_id] = t;
+      to_archive_.emplace_back(m, recv);
+    }
+    reg_.on_epoch(m, recv);
+    queue_.push(std::move(m), recv);
+  }
+
+  // Archives at most max queued epochs (oldest first), so that a burst of many stations'
+  // epochs does not hold back the next take/republish for long.
+  void archive_batch(size_t max = SIZE_MAX) {
+    size_t n = 0;
+    while (!to_archive_.empty() && n++ < max) {
+      const auto& [m, recv] = to_archive_.front();
+      auto r = ar_.put_epoch(m, recv);
+      if (!r) report(r.error());
+      else if (*r) ++archived_epochs_;
+      to_archive_.pop_front();
+    }
+  }
+
+ public:
+  bool backlog() const { return !to_archive_.empty(); }
+
+ private:
+
+  void on_eph(Decoded<EphemerisMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    auto r = ar_.put_ephemeris(*d.value, now);
+    if (!r) return report(r.error());
+    if (*r) publish(ep_.a_eph.write(*d.value));
+  }
+
+  void on_bits(Decoded<BitStreamMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    auto& b = *d.value;
+    auto r = ar_.put_bitstream(b);
+    if (!r) return report(r.error());
+    BitKey k{b.sat, b.sig, gps_ns(b.t_first), b.symbol_period_ns, b.symbols.size()};
+    auto& slot = fusion_[k];
+    if (slot.streams.empty()) slot.first_wall_ns = now;
+    slot.streams.push_back(std::move(b));
+  }
+
+  void fuse_due(int64_t now) {
+    for (auto it = fusion_.begin(); it != fusion_.end();) {
+      if (now - it->second.first_wall_ns < cfg_.fusion_window_ms * kMs) {
+        ++it;
+        continue;
+      }
+      auto f = fuse_bits(it->second.streams, cfg_.id);
+      if (f) {
+        report(ar_.put_bitstream(*f).ok() ? gnss::Status{} : gnss::Status{gnss::Error{"archive", "fused bits"}});
+        publish(ep_.a_bits.write(*f));
+        ++fused_;
+      }
+      it = fusion_.erase(it);
+    }
+  }
+
+  void on_heartbeat(Decoded<HeartbeatMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    if (d.value->node_id == cfg_.id) return;
+    if (d.value->kind == SourceKind::kRover) reg_.on_rover(d.value->node_id, now);
+    if (!replay_) report(ar_.put_heartbeat(*d.value));
+  }
+
+  void on_solution(Decoded<SolutionMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    reg_.on_solution(*d.value, now);
+    if (!replay_) {
+      auto r = ar_.put_solution(*d.value);
+      if (!r) report(r.error());
+    }
+  }
+
+  void on_request(Decoded<StationRequestMsg>&& d, int64_t now) {
+    if (!d.ok()) return reject(d.reason, d.error);
+    const auto& q = *d.value;
+    reg_.on_rover(q.rover_id, now);
+    gnss::Vec3 at = q.r_ecef_m;
+    StationAssignmentMsg a;
+    a.rover_id = q.rover_id;
+    a.request_seq = q.seq;
+    const int64_t silent = static_cast<int64_t>(cfg_.silent_after_s * 1e9);
+    if (q.mode == RequestMode::kStation) {
+      auto it = reg_.stations().find(q.station_id);
+      if (it != reg_.stations().end() && it->second.has_info) at = it->second.info.arp_ecef_m;
+      auto c = reg_.nearest(at, now, silent, kMaxCandidates);
+      // The requested station first (even if currently silent, the rover asked for it).
+      std::erase_if(c, [&](const auto& x) { return x.station_id == q.station_id; });
+      if (it != reg_.stations().end() && it->second.has_info)
+        c.insert(c.begin(), StationCandidateMsg{q.station_id, 0.0, it->second.info.arp_ecef_m});
+      if (c.size() > kMaxCandidates) c.resize(kMaxCandidates);
+      a.candidates = std::move(c);
+    } else {
+      a.candidates = reg_.nearest(at, now, silent, kMaxCandidates);
+    }
+    reg_.rovers()[q.rover_id].assigned_station = a.candidates.empty() ? "" : a.candidates.front().station_id;
+    publish(ep_.assign.write(a));
+  }
+
+  void periodic(int64_t now) {
+    if (now >= next_commit_) {
+      report(ar_.commit());
+      next_commit_ = now + cfg_.commit_period_ms * kMs;
+    }
+    if (now >= next_retention_ && cfg_.retention_hours > 0 && !replay_) {
+      if (auto nt = queue_.network_time(now)) {
+        auto r = ar_.delete_before(gps_ns(*nt) - static_cast<int64_t>(cfg_.retention_hours * 3600.0 * 1e9));
+        if (!r) report(r.error());
+      }
+      next_retention_ = now + 60 * kS;
+    }
+    // Heartbeats carry the network time (rovers align their clocks to it): at once when it first
+    // becomes known, then every second.
+    const bool first_time = !hb_had_time_ && queue_.network_time(now).has_value();
+    if (now >= next_hb_ || first_time) {
+      hb_had_time_ = hb_had_time_ || first_time;
+      HeartbeatMsg h;
+      h.node_id = cfg_.id;
+      h.kind = SourceKind::kServer;
+      h.seq = hb_seq_++;
+      h.wall_ns = now;
+      h.last_data_time = queue_.network_time(now);
+      h.published = archived_epochs_;
+      h.health = errors_ ? Health::kDegraded : Health::kOk;
+      h.detail = fmt::format("{} stations, {} epochs archived", reg_.stations().size(), archived_epochs_);
+      publish(ep_.hb_out.write(h));
+      next_hb_ = now + kS;
+    }
+    if (http && now >= next_status_) {
+      http->set_status(status_json(now));
+      next_status_ = now + 250 * kMs;
+    }
+  }
+
+  std::string status_json(int64_t now) {
+    nlohmann::json j;
+    j["server"] = cfg_.id;
+    j["mode"] = replay_ ? "replay" : "live";
+    const auto nt = queue_.network_time(now);
+    j["network_time"] = nt ? nt->to_string() : "";
+    j["age_of_data_ms"] = cfg_.age_of_data_ms;
+    const int64_t silent = static_cast<int64_t>(cfg_.silent_after_s * 1e9);
+    nlohmann::json st = nlohmann::json::array();
+    for (const auto& [id, s] : reg_.stations()) {
+      st.push_back({{"id", id},
+                    {"name", s.info.name},
+                    {"has_info", s.has_info},
+                    {"arp_ecef_m", {s.info.arp_ecef_m.x(), s.info.arp_ecef_m.y(), s.info.arp_ecef_m.z()}},
+                    {"last_epoch", s.last_epoch_time ? s.last_epoch_time->to_string() : ""},
+                    {"last_epoch_gps_ns", s.last_epoch_time ? gps_ns(*s.last_epoch_time) : 0},
+                    {"rate_hz", s.rate_hz},
+                    {"latency_ms", s.latency_ms},
+                    {"satellites", s.n_sats},
+                    {"signals", s.n_signals},
+                    {"epochs", s.epochs},
+                    {"seq_gaps", s.seq_gaps},
+                    {"live", s.last_epoch_time && now - s.last_recv_wall_ns <= silent}});
+    }
+    j["stations"] = st;
+    nlohmann::json rv = nlohmann::json::array();
+    for (const auto& [id, r] : reg_.rovers()) {
+      nlohmann::json x{{"id", id},
+                       {"station", r.assigned_station},
+                       {"connected", now - r.last_seen_wall_ns <= 5 * kS},
+                       {"last_seen_s_ago", static_cast<double>(now - r.last_seen_wall_ns) * 1e-9}};
+      if (r.last_solution) {
+        x["fix"] = to_string(r.last_solution->fix);
+        x["age_of_data_s"] = r.last_solution->age_of_data_s;
+        x["reference_station"] = r.last_solution->reference_station;
+        x["time"] = r.last_solution->time.to_string();
+      }
+      rv.push_back(x);
+    }
+    j["rovers"] = rv;
+    nlohmann::json rej = nlohmann::json::object();
+    uint64_t total = 0;
+    for (size_t i = 0; i < kNumRejectReasons; ++i) {
+      rej[to_string(static_cast<RejectReason>(i))] = rejected_[i];
+      total += rejected_[i];
+    }
+    j["rejected"] = rej;
+    j["rejected_total"] = total;
+    if (now >= next_counts_) {  // counting rows is not free: refresh every 2 s
+      counts_ = ar_.counts();
+      next_counts_ = now + 2 * kS;
+    }
+    j["archive"] = {{"size_bytes", ar_.size_bytes()},    {"epochs", counts_.epochs},
+                    {"observations", counts_.observations}, {"ephemerides", counts_.ephemerides},
+                    {"solutions", counts_.solutions},     {"epochs_archived_this_run", archived_epochs_}};
+    j["fused_bitstreams"] = fused_;
+    j["pending_assist_epochs"] = queue_.pending();
+    j["errors"] = errors_;
+    j["publish_errors"] = publish_errors_;
+    return j.dump();
+  }
+
+  ServerConfig cfg_;
+  Endpoints ep_;
+  Archive ar_;
+  bool replay_;
+  Registry reg_;
+  AgeOfDataQueue queue_;
+  RejectCounts rejected_{};
+  std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
+  std::deque<std::pair<ObservationMsg, int64_t>> to_archive_;
+  std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;
+  struct FusionSlot {
+    int64_t first_wall_ns = 0;
+    std::vector<BitStreamMsg> streams;
+  };
+  std::map<BitKey, FusionSlot> fusion_;
+  uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0;
+  uint32_t hb_seq_ = 0;
+  bool hb_had_time_ = false;
+  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0, next_counts_ = 0;
+  ArchiveCounts counts_;
+};
+
+}  // namespace
+
+int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
+  auto cfg = load_server_config(a.config_path);
+  if (!cfg) {
+    fmt::print(stderr, "error: {}\n", cfg.error().message());
+    return 2;
+  }
+  if (a.domain_id) cfg->domain_id = *a.domain_id;
+  if (a.archive_path) cfg->archive_path = *a.archive_path;
+  if (a.http_port) cfg->http_port = *a.http_port;
+  if (a.age_of_data_ms) {
+    if (*a.age_of_data_ms < 0 || *a.age_of_data_ms > 1000) {
+      fmt::print(stderr, "error: --age-ms must be in [0, 1000]\n");
+      return 2;
+    }
+    cfg->age_of_data_ms = *a.age_of_data_ms;
+  }
+  const bool replay = a.replay_from.has_value();
+  std::optional<gnss::GpsTime> from, to;
+  if (replay) {
+    auto f = parse_gps_time(*a.replay_from);
+    auto t = parse_gps_time(a.replay_to.value_or(""));
+    if (!f || !t) {
+      fmt::print(stderr, "error: --replay: {}\n", (!f ? f.error() : t.error()).message());
+      return 2;
+    }
+    from = *f, to = *t;
+    if (*to < *from) {
+      fmt::print(stderr, "error: --replay: TO is before FROM\n");
+      return 2;
+    }
+  }
+  auto ar = Archive::open(cfg->archive_path, ArchiveOptions{replay, 0});
+  if (!ar) {
+    fmt::print(stderr, "error: {}\n", ar.error().message());
+    return 2;
+  }
+  auto part = Participant::create(cfg->domain_id);
+  if (!part) {
+    fmt::print(stderr, "error: {}\n", part.error().message());
+    return 2;
+  }
+  auto ep = make_endpoints(*part);
+  if (!ep) {
+    fmt::print(stderr, "error: {}\n", ep.error().message());
+    return 2;
+  }
+  auto ws = WaitSet::create(*part);
+  if (!ws) {
+    fmt::print(stderr, "error: {}\n", ws.error().message());
+    return 2;
+  }
+  for (dds_entity_t r : {ep->info.handle(), ep->obs.handle(), ep->eph.handle(), ep->bits.handle(), ep->hb.handle(),
+                         ep->sol.handle(), ep->req.handle()})
+    ws->attach(r);
+
+  // Replay input, read before the node takes the archive.
+  std::vector<StationInfoMsg> r_stations;
+  std::vector<EphemerisMsg> r_eph;
+  std::vector<ObservationMsg> r_epochs;
+  if (replay) {
+    auto s = ar->read_stations();
+    auto e = ar->read_ephemerides();
+    if (!s || !e) {
+      fmt::print(stderr, "error: {}\n", (!s ? s.error() : e.error()).message());
+      return 2;
+    }
+    r_stations = std::move(*s), r_eph = std::move(*e);
+    auto st = ar->read_epochs(gps_ns(*from), gps_ns(*to), [&](ObservationMsg&& m) {
+      r_epochs.push_back(std::move(m));
+      return true;
+    });
+    if (!st) {
+      fmt::print(stderr, "error: {}\n", st.error().message());
+      return 2;
+    }
+    if (r_epochs.empty()) {
+      fmt::print(stderr, "error: --replay: no archived epochs between {} and {}\n", from->to_string(), to->to_string());
+      return 2;
+    }
+  }
+
+  Node node(*cfg, std::move(*ep), std::move(*ar), replay);
+  StatusHttp http;
+  if (cfg->http_enabled) {
+    auto port = http.start(cfg->http_bind, cfg->http_port);
+    if (!port) {
+      fmt::print(stderr, "error: {}\n", port.error().message());
+      return 2;
+    }
+    node.http = &http;
+    node.http_port = *port;
+    if (!a.port_file.empty()) std::ofstream(a.port_file) << *port << "\n";
+  }
+  if (!a.quiet)
+    fmt::print(stderr, "ldrn_server[{}]: {} on domain {}, archive {}, age of data {} ms, http {}\n", cfg->id,
+               replay ? "replay" : "live", cfg->domain_id, cfg->archive_path, cfg->age_of_data_ms,
+               cfg->http_enabled ? fmt::format("http://{}:{}/", cfg->http_bind, node.http_port) : "off");
+
+  size_t next_epoch = 0;
+  std::optional<ReplayClock> clock;
+  if (replay) {
+    for (const auto& s : r_stations) node.replay_info(s);
+    for (const auto& e : r_eph) node.replay_eph(e);
+    clock = ReplayClock{r_epochs.front().epoch.time,
+                        a.sync_wall_s ? wall_from_unix_s(*a.sync_wall_s) : std::chrono::system_clock::now(), a.speed};
+  }
+  while (!stop.load()) {
+    ws->wait(std::chrono::milliseconds(node.backlog() ? 0 : 2));
+    const int64_t now = wall_now_ns();
+    if (replay) {
+      const auto wnow = std::chrono::system_clock::now();
+      while (next_epoch < r_epochs.size() && clock->wall_at(r_epochs[next_epoch].epoch.time) <= wnow)
+        node.replay_epoch(std::move(r_epochs[next_epoch++]), now);
+      if (next_epoch >= r_epochs.size()) {
+        node.poll(now);
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        node.poll(wall_now_ns() + 2 * kS);  // flush the age-of-data queue
+        break;
+      }
+    }
+    node.poll(now);
+  }
+  node.finish();
+  http.stop();
+  if (!a.quiet) fmt::print(stderr, "ldrn_server[{}]: stopped\n", cfg->id);
+  return 0;
+}
+
+}  // namespace ldrn::server

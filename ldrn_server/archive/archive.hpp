@@ -1,0 +1,90 @@
+#pragma once
+// The LDRN archive: SQLite 3 in WAL mode (the only SQLite user in the project).
+//
+// Schema (version 1; table schema_version holds it, a newer file is refused):
+//   schema_version(version)
+//   stations(station PK, name, x_m, y_m, z_m, antenna_type, receiver_type, signals, updated_wall_ns)
+//   epochs(station, gps_ns, seq, flag, rx_clock_s, n_signals, publish_wall_ns, recv_wall_ns)
+//       PRIMARY KEY (station, gps_ns) WITHOUT ROWID; INDEX epochs_by_time(gps_ns)
+//   observations(station, gps_ns, sat, signal, pseudorange_m, carrier_cyc, doppler_hz, cn0_dbhz,
+//       lock_stat, lli) PRIMARY KEY (station, gps_ns, sat, signal) WITHOUT ROWID
+//       (absent values are NULL; sat "G05", signal "1C")
+//   ephemerides(sat, kind, toe_ns, iode, source, toc_ns, record, recv_wall_ns)
+//       PRIMARY KEY (sat, kind, toe_ns, iode): each broadcast set once, whichever station sent it
+//       first; `record` is the RINEX 3.04 navigation record text (nav::format_nav)
+//   bitstreams(source, sat, signal, t_first_ns, kind, symbol_period_ns, n_symbols, packed, sources,
+//       n_agree) PRIMARY KEY (source, sat, signal, t_first_ns, kind)
+//   solutions(rover, gps_ns, x_m, y_m, z_m, fix, n_dd, n_sats, test_statistic, ratio,
+//       age_of_data_s, reference_station) PRIMARY KEY (rover, gps_ns)
+//   heartbeats(node, wall_ns, kind, seq, health, detail) PRIMARY KEY (node, wall_ns)
+// gps_ns: nanoseconds since the GPS epoch (proto::gps_ns). Times of day are GPST.
+//
+// Writes are batched: the first write opens a transaction, commit() ends it (the server calls it
+// every commit_period). The file is held with locking_mode=EXCLUSIVE: a second server on the same
+// file fails at open with a clear "locked" error. Opening checks the schema and runs
+// PRAGMA quick_check, so a corrupt file is refused at start-up.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/gnss/result.hpp"
+#include "proto/messages.hpp"
+
+namespace ldrn::server {
+
+inline constexpr int kArchiveSchemaVersion = 1;
+
+struct ArchiveOptions {
+  bool read_only = false;
+  int busy_timeout_ms = 0;  // wait for a lock at open (0: fail at once)
+};
+
+struct ArchiveCounts {
+  int64_t stations = 0, epochs = 0, observations = 0, ephemerides = 0, bitstreams = 0, solutions = 0;
+};
+
+class Archive {
+ public:
+  static gnss::Result<Archive> open(const std::string& path, const ArchiveOptions& opt = {});
+  Archive(Archive&&) noexcept;
+  Archive& operator=(Archive&&) noexcept;
+  ~Archive();  // commits the open transaction
+
+  gnss::Status put_station(const proto::StationInfoMsg& s, int64_t wall_ns);
+  // false: (station, time) already archived (nothing written).
+  gnss::Result<bool> put_epoch(const proto::ObservationMsg& m, int64_t recv_wall_ns);
+  // false: this ephemeris set is archived already.
+  gnss::Result<bool> put_ephemeris(const proto::EphemerisMsg& m, int64_t recv_wall_ns);
+  gnss::Result<bool> put_bitstream(const proto::BitStreamMsg& m);
+  gnss::Result<bool> put_solution(const proto::SolutionMsg& m);
+  gnss::Status put_heartbeat(const proto::HeartbeatMsg& m);
+  gnss::Status commit();
+  // Deletes epochs, observations, bit streams and solutions older than gps_ns_limit.
+  gnss::Result<int64_t> delete_before(int64_t gps_ns_limit);
+
+  ArchiveCounts counts() const;
+  int64_t size_bytes() const;  // database + WAL file
+  std::string integrity_check() const;  // "ok" or the first problem
+
+  // Reading (replay): every station, ephemerides, and epochs with from <= time <= to in time order.
+  gnss::Result<std::vector<proto::StationInfoMsg>> read_stations() const;
+  gnss::Result<std::vector<proto::EphemerisMsg>> read_ephemerides() const;
+  gnss::Status read_epochs(int64_t from_gps_ns, int64_t to_gps_ns,
+                           const std::function<bool(proto::ObservationMsg&&)>& fn) const;
+  // Latest archived epoch time (gps_ns) of each station.
+  std::map<std::string, int64_t> latest_epoch_times() const;
+  // Sequence numbers archived for a station (tests: completeness).
+  std::vector<uint32_t> seqs_of(const std::string& station) const;
+
+  struct Impl;
+
+ private:
+  explicit Archive(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ldrn::server

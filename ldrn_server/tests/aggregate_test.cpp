@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include "ldrn_server/aggregate/aggregate.hpp"
+
+namespace ldrn::server {
+namespace {
+
+constexpr int64_t kS = 1'000'000'000;
+
+proto::ObservationMsg ep(const std::string& st, double tow) {
+  proto::ObservationMsg m;
+  m.source_id = st;
+  m.epoch.time = gnss::GpsTime::from_week_tow(2320, tow);
+  return m;
+}
+
+TEST(AgeOfData, ZeroAgeReleasesAtOnce) {
+  AgeOfDataQueue q(0.0);
+  q.push(ep("A", 100), 10 * kS);
+  auto d = q.pop_due(10 * kS);
+  ASSERT_EQ(d.size(), 1u);
+}
+
+TEST(AgeOfData, HoldsUntilNetworkTimeReachesTPlusAge) {
+  AgeOfDataQueue q(0.5);
+  // 1 Hz data in real time.
+  q.push(ep("A", 100), 10 * kS);
+  EXPECT_TRUE(q.pop_due(10 * kS).empty());
+  q.push(ep("A", 101), 11 * kS);
+  auto d = q.pop_due(11 * kS);  // 100 <= 101 - 0.5
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_DOUBLE_EQ(d[0].epoch.time.tow_s(), 100);
+  EXPECT_TRUE(q.pop_due(11 * kS + kS / 4).empty());   // network time 101.25 < 101.5
+  auto d2 = q.pop_due(11 * kS + 6 * kS / 10);          // extrapolated 101.6 >= 101.5
+  ASSERT_EQ(d2.size(), 1u);
+  EXPECT_DOUBLE_EQ(d2[0].epoch.time.tow_s(), 101);
+}
+
+TEST(AgeOfData, TimeOrderPerStation) {
+  AgeOfDataQueue q(0.0);
+  q.push(ep("A", 100), 1 * kS);
+  q.push(ep("B", 100), 1 * kS);
+  q.push(ep("A", 101), 2 * kS);
+  auto d = q.pop_due(2 * kS);
+  ASSERT_EQ(d.size(), 3u);
+}
+
+TEST(Registry, NearestSkipsSilentAndUnknown) {
+  Registry r;
+  proto::StationInfoMsg a, b, c;
+  a.station_id = "A", a.arp_ecef_m = {6.4e6, 0, 0};
+  b.station_id = "B", b.arp_ecef_m = {6.4e6, 1000, 0};
+  c.station_id = "C", c.arp_ecef_m = {6.4e6, 10, 0};
+  r.on_info(a), r.on_info(b), r.on_info(c);
+  r.on_epoch(ep("A", 1), 10 * kS);
+  r.on_epoch(ep("B", 1), 10 * kS);
+  r.on_epoch(ep("C", 1), 5 * kS);  // silent
+  auto n = r.nearest({6.4e6, 900, 0}, 10 * kS, kS, 16);
+  ASSERT_EQ(n.size(), 2u);
+  EXPECT_EQ(n[0].station_id, "B");
+  EXPECT_EQ(n[1].station_id, "A");
+  EXPECT_NEAR(n[0].distance_m, 100, 1e-6);
+  EXPECT_FALSE(r.known("D"));
+}
+
+proto::BitStreamMsg bits(const std::string& src, std::vector<uint8_t> s) {
+  proto::BitStreamMsg b;
+  b.source_id = src;
+  b.sat = {gnss::System::Gps, 5};
+  b.sig = gnss::signals::kGpsL1CA;
+  b.t_first = gnss::GpsTime::from_week_tow(2320, 6);
+  b.symbol_period_ns = 20'000'000;
+  b.symbols = std::move(s);
+  b.valid_from = b.t_first;
+  b.valid_to = b.t_first + 6;
+  return b;
+}
+
+TEST(BitFusion, MajorityMakesOneBadStationHarmless) {
+  const std::vector<uint8_t> truth = {1, 0, 1, 1, 0, 0, 1, 0};
+  auto bad = truth;
+  bad[2] ^= 1u, bad[5] ^= 1u;
+  auto f = fuse_bits({bits("A", truth), bits("B", bad), bits("C", truth)}, "srv");
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f->symbols, truth);
+  EXPECT_EQ(f->n_agree, 2);
+  EXPECT_EQ(f->kind, proto::BitKind::kFused);
+  EXPECT_EQ(f->sources.size(), 3u);
+  auto mismatch = bits("D", {1, 0});
+  EXPECT_FALSE(fuse_bits({bits("A", truth), mismatch}, "srv").ok());
+  EXPECT_FALSE(fuse_bits({}, "srv").ok());
+}
+
+}  // namespace
+}  // namespace ldrn::server

@@ -1,0 +1,39 @@
+#pragma once
+// ldrn_station node: replays a station's RINEX observations in real time (or N x faster) and
+// publishes StationInfo, ObservationEpoch (at the file's rate), Ephemeris (from the nav file)
+// and Heartbeat over DDS.
+//
+// BitStream: not published yet. LNAV bit predictions need the LNAV encoder of
+// common/nav/codecs (not present when this was written); SBAS symbols need a receiver.
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ldrn_station/config/station_config.hpp"
+
+namespace ldrn::station {
+
+struct StationArgs {
+  std::string config_path;
+  std::string rinex_path;
+  std::vector<std::string> nav_paths;
+  double speed = 1.0;                 // > 0
+  std::string start;                  // "" = file start; seconds from file start, or GPST time
+  std::optional<double> sync_wall_s;  // UNIX time at which the first replayed epoch plays
+  bool loop = false;                  // at end of file start over (times shifted by the file span)
+  std::optional<uint32_t> domain_id;  // overrides [dds] domain_id
+  std::optional<size_t> max_epochs;   // stop after publishing this many epochs
+  bool quiet = false;
+};
+
+struct StationSummary {
+  size_t epochs_published = 0;
+  size_t ephemerides_published = 0;
+  size_t write_errors = 0;
+};
+
+// Runs until end of file (or forever with --loop) or until stop becomes true. 0 on success.
+int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSummary* summary = nullptr);
+
+}  // namespace ldrn::station

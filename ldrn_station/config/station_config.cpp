@@ -1,0 +1,44 @@
+#include "ldrn_station/config/station_config.hpp"
+
+#include "proto/convert.hpp"
+#include "proto/toml_fields.hpp"
+
+namespace ldrn::station {
+
+gnss::Result<StationConfig> parse_station_config(const std::string& text, const std::string& name) {
+  StationConfig c;
+  proto::TomlFields f(text, name);
+  f.get("station", "id", c.id);
+  f.get("station", "name", c.name);
+  std::array<double, 3> v{};
+  bool has = false;
+  f.get3("station", "arp_ecef_m", v, has);
+  if (has) c.arp_ecef_m = v;
+  f.get3("station", "arp_llh", v, has);
+  if (has) c.arp_llh = v;
+  f.get("station", "antenna_type", c.antenna_type);
+  f.get("station", "receiver_type", c.receiver_type);
+  f.get("dds", "domain_id", c.domain_id, 0, 230);
+  f.get("publish", "heartbeat_period_s", c.heartbeat_period_s, 0.05, 60);
+  f.get("publish", "ephemeris_period_s", c.ephemeris_period_s, 1, 3600);
+  f.get("publish", "station_info_period_s", c.station_info_period_s, 1, 3600);
+  f.get("publish", "wait_subscribers", c.wait_subscribers, 0, 1000);
+  f.get("publish", "wait_timeout_s", c.wait_timeout_s, 0.1, 3600);
+  if (auto s = f.finish(); !s) return s.error();
+  if (auto s = proto::check_id(c.id, name + ":station.id"); !s) return s.error();
+  if (c.name.size() > proto::kMaxNameChars) return gnss::Error{name + ":station.name", "longer than 63 characters"};
+  if (c.arp_ecef_m && c.arp_llh) return gnss::Error{name + ":station.arp_llh", "give arp_ecef_m or arp_llh, not both"};
+  if (c.arp_llh && (std::abs((*c.arp_llh)[0]) > 90 || std::abs((*c.arp_llh)[1]) > 360))
+    return gnss::Error{name + ":station.arp_llh", "latitude/longitude out of range"};
+  if (c.antenna_type.size() > proto::kMaxIdChars) return gnss::Error{name + ":station.antenna_type", "longer than 31 characters"};
+  if (c.receiver_type.size() > proto::kMaxIdChars) return gnss::Error{name + ":station.receiver_type", "longer than 31 characters"};
+  return c;
+}
+
+gnss::Result<StationConfig> load_station_config(const std::string& path) {
+  auto text = proto::TomlFields::read_file(path);
+  if (!text) return text.error();
+  return parse_station_config(*text, path);
+}
+
+}  // namespace ldrn::station

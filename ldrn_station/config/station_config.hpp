@@ -1,0 +1,46 @@
+#pragma once
+// ldrn_station configuration (TOML). Every key (see deploy/config/station.toml):
+//
+//   [station]
+//   id            = "base1"      # 1-31 chars [A-Za-z0-9_.-], unique in the network (required)
+//   name          = ""           # free text, <= 63 chars
+//   arp_ecef_m    = [x, y, z]    # surveyed antenna reference point, WGS-84 ECEF, m
+//   arp_llh       = [lat_deg, lon_deg, h_m]  # alternative to arp_ecef_m (ellipsoidal height)
+//                                # neither given: the RINEX header APPROX POSITION + ANTENNA DELTA
+//   antenna_type  = ""           # IGS/ANTEX antenna + radome ("" = from the RINEX header)
+//   receiver_type = ""           # ("" = from the RINEX header)
+//   [dds]
+//   domain_id     = 0            # 0..230
+//   [publish]
+//   heartbeat_period_s    = 1.0    # (0.05 .. 60]
+//   ephemeris_period_s    = 30.0   # republish the current ephemeris set, s (1 .. 3600)
+//   station_info_period_s = 10.0   # republish StationInfo, s (1 .. 3600)
+//   wait_subscribers      = 0      # before replaying, wait until this many observation readers
+//                                  # (servers) have matched (0 = start at once)
+//   wait_timeout_s        = 10.0   # give up waiting after this long (error), s
+#include <array>
+#include <optional>
+#include <string>
+
+#include "common/gnss/result.hpp"
+
+namespace ldrn::station {
+
+struct StationConfig {
+  std::string id;
+  std::string name;
+  std::optional<std::array<double, 3>> arp_ecef_m;
+  std::optional<std::array<double, 3>> arp_llh;  // deg, deg, m
+  std::string antenna_type, receiver_type;
+  uint32_t domain_id = 0;
+  double heartbeat_period_s = 1.0;
+  double ephemeris_period_s = 30.0;
+  double station_info_period_s = 10.0;
+  int wait_subscribers = 0;
+  double wait_timeout_s = 10.0;
+};
+
+gnss::Result<StationConfig> parse_station_config(const std::string& toml_text, const std::string& name);
+gnss::Result<StationConfig> load_station_config(const std::string& path);
+
+}  // namespace ldrn::station

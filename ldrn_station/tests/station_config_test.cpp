@@ -1,0 +1,46 @@
+#include <gtest/gtest.h>
+
+#include "ldrn_station/config/station_config.hpp"
+
+namespace ldrn::station {
+namespace {
+
+TEST(StationConfig, ParsesEveryKey) {
+  auto c = parse_station_config(R"(
+[station]
+id = "base1"
+name = "roof"
+arp_ecef_m = [-3817680.727, 3562839.5216, 3650159.2407]
+antenna_type = "TRM59800.00     NONE"
+receiver_type = "SEPT"
+[dds]
+domain_id = 7
+[publish]
+heartbeat_period_s = 0.5
+ephemeris_period_s = 60
+station_info_period_s = 5
+wait_subscribers = 1
+wait_timeout_s = 3
+)", "s.toml");
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  EXPECT_EQ(c->id, "base1");
+  EXPECT_EQ(c->domain_id, 7u);
+  EXPECT_DOUBLE_EQ((*c->arp_ecef_m)[0], -3817680.727);
+  EXPECT_EQ(c->wait_subscribers, 1);
+  EXPECT_DOUBLE_EQ(c->heartbeat_period_s, 0.5);
+}
+
+TEST(StationConfig, Rejects) {
+  EXPECT_FALSE(parse_station_config("[station]\nname = \"x\"\n", "s.toml").ok());  // id required
+  auto u = parse_station_config("[station]\nid = \"a\"\ncolour = 1\n", "s.toml");
+  ASSERT_FALSE(u.ok());
+  EXPECT_NE(u.error().where.find("s.toml:3:station.colour"), std::string::npos) << u.error().message();
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a b\"\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[dds]\ndomain_id = 300\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\narp_ecef_m = [1, 2]\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[publish]\nheartbeat_period_s = \"x\"\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station\n", "s.toml").ok());
+}
+
+}  // namespace
+}  // namespace ldrn::station

@@ -1,0 +1,57 @@
+// `ldrn_rover live`: the command-line front of rover/live (run_rover_live). Compiled into the
+// ldrn_rover_live library; rover/app/main.cpp registers it with add_live_command() and runs it
+// with run_live_command() when parsed. The standalone ldrn_rover_live binary uses the same.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+
+#include "rover/live/rover_live.hpp"
+
+namespace ldrn::rover {
+
+namespace {
+RoverLiveArgs g_args;
+bool g_nearest = false;
+uint32_t g_domain = 0;
+double g_sync_wall = 0;
+CLI::Option* g_domain_opt = nullptr;
+CLI::Option* g_sync_opt = nullptr;
+std::string g_station;
+CLI::Option* g_station_opt = nullptr;
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+}  // namespace
+
+// Registers the "live" subcommand (or, with sub = &app, the options on app itself).
+CLI::App* add_live_options(CLI::App* cmd) {
+  cmd->add_option("--config", g_args.config_path, "TOML configuration ([live], [dds], [rtk] tables)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", g_args.sets, "override one RTK option: key=value (repeatable)");
+  cmd->add_option("--rinex", g_args.rinex_path, "rover RINEX observation file to replay")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--nav", g_args.nav_paths, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
+  g_station_opt = cmd->add_option("--station", g_station, "use this reference station");
+  cmd->add_flag("--nearest", g_nearest, "use the nearest live station (default)")->excludes(g_station_opt);
+  cmd->add_option("--speed", g_args.speed, "replay speed factor (1 = real time)")->check(CLI::Range(0.001, 1000.0));
+  cmd->add_option("--out", g_args.out_pos, "output solution (.pos, RTKLIB format)")->required();
+  cmd->add_option("--nmea", g_args.out_nmea, "NMEA GGA output (default <out>.nmea)");
+  cmd->add_option("--age-csv", g_args.out_age_csv, "per-epoch age of data used (default <out>.age.csv)");
+  g_domain_opt = cmd->add_option("--domain", g_domain, "DDS domain id (overrides [dds] domain_id)")->check(CLI::Range(0, 230));
+  g_sync_opt = cmd->add_option("--sync-wall", g_sync_wall, "UNIX time (s) at which the first rover epoch plays");
+  cmd->add_flag("--quiet", g_args.quiet, "only errors on stderr");
+  return cmd;
+}
+
+CLI::App* add_live_command(CLI::App& app) {
+  return add_live_options(app.add_subcommand("live", "rover on the network: DDS assistance, RTK epoch by epoch"));
+}
+
+int run_live_command() {
+  if (g_station_opt && g_station_opt->count()) g_args.station = g_station;
+  if (g_domain_opt && g_domain_opt->count()) g_args.domain_id = g_domain;
+  if (g_sync_opt && g_sync_opt->count()) g_args.sync_wall_s = g_sync_wall;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  return run_rover_live(g_args, g_stop, nullptr);
+}
+
+}  // namespace ldrn::rover

@@ -1,0 +1,53 @@
+#pragma once
+// `ldrn_rover live`: the rover on the network. Replays the rover's RINEX observations in real
+// time (or N x faster), subscribes to the server's assistance for the chosen station (reference
+// observations, station infos, ephemerides), runs the RTK engine epoch by epoch, and publishes
+// Solution; writes the .pos file, NMEA GGA (<out>.nmea) and per epoch the age of data it used
+// (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note).
+//
+// Station choice: --station ID asks the server for station ID, --nearest (default) for the
+// station nearest to [live] approx_ecef_m (or the RINEX APPROX POSITION). The server answers
+// with a ranked candidate list; when the current station sends nothing for station_silent_s
+// (wall time), the rover switches to the next live candidate and says so on stderr.
+//
+// Without assistance it says so and computes no RTK solution (base = none: no fixed or float
+// solutions, only what the engine gives without a base), never using a base epoch older than
+// [live] max_base_age_s (or [rtk] max_age_s when smaller).
+//
+// Clock: with --sync-wall the rover plays its first epoch at that UNIX time; otherwise it
+// waits (start_timeout_s) for the first assistance epoch and aligns its replay to the
+// network's data time.
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ldrn::rover {
+
+struct RoverLiveArgs {
+  std::string config_path;  // "" = defaults
+  std::vector<std::string> sets;
+  std::string rinex_path;
+  std::vector<std::string> nav_paths;
+  std::optional<std::string> station;  // --station ID (else nearest)
+  double speed = 1.0;
+  std::string out_pos;
+  std::string out_nmea;     // "" = <out>.nmea
+  std::string out_age_csv;  // "" = <out>.age.csv
+  std::optional<uint32_t> domain_id;
+  std::optional<double> sync_wall_s;
+  bool quiet = false;
+};
+
+struct RoverLiveSummary {
+  size_t epochs = 0, fixed = 0, floats = 0, single = 0, none = 0;
+  size_t without_assistance = 0;
+  size_t switches = 0;
+  double mean_age_s = 0;
+};
+
+int run_rover_live(const RoverLiveArgs& a);
+// The same with a stop flag (signal handler) and a summary.
+int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverLiveSummary* summary);
+
+}  // namespace ldrn::rover

@@ -1,0 +1,124 @@
+// ldrn_sim: the urban scenario and GNSS signal simulator (observation level; IF via sim/ifgen).
+//   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if]
+//   ldrn_sim stats SCENARIO [--length short|full] [--seed N]
+// SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/run/run.hpp"
+#ifdef LDRN_SIM_HAVE_IFGEN
+#include "sim/app/if_run.hpp"
+#endif
+
+#ifndef LDRN_SIM_SCENARIO_DIR
+#define LDRN_SIM_SCENARIO_DIR "sim/scenarios"
+#endif
+
+namespace {
+
+std::string scenario_path(const std::string& name) {
+  const char* env = std::getenv("LDRN_SIM_SCENARIOS");
+  const std::string dir = env && *env ? env : LDRN_SIM_SCENARIO_DIR;
+  std::string p = ldrn::sim::resolve_scenario_path(name, dir);
+  if (!std::filesystem::exists(p)) {
+    const std::string local = ldrn::sim::resolve_scenario_path(name, "sim/scenarios");
+    if (std::filesystem::exists(local)) return local;
+  }
+  return p;
+}
+
+std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::string& length, std::optional<uint64_t> seed) {
+  const auto mode = length == "full" ? ldrn::sim::LengthMode::kFull : ldrn::sim::LengthMode::kShort;
+  auto sc = ldrn::sim::load_scenario(scenario_path(name), mode);
+  if (!sc) {
+    std::fprintf(stderr, "ldrn_sim: %s\n", sc.error().message().c_str());
+    return nullptr;
+  }
+  auto w = ldrn::sim::build_world(*sc, seed);
+  if (!w) {
+    std::fprintf(stderr, "ldrn_sim: %s\n", w.error().message().c_str());
+    return nullptr;
+  }
+  return std::move(*w);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ldrn_sim: urban scenario and GNSS simulator"};
+  app.require_subcommand(1);
+  std::string scenario, out_dir, length = "short";
+  std::optional<uint64_t> seed;
+  bool obs = false, iff = false, progress = false;
+  auto* run = app.add_subcommand("run", "simulate a scenario and write its files and manifest.json");
+  run->add_option("scenario", scenario, "scenario name (sim/scenarios/NAME.toml) or TOML path")->required();
+  run->add_option("--out", out_dir, "output directory")->required();
+  run->add_option("--seed", seed, "random seed (default: the scenario's)");
+  run->add_option("--length", length, "short (CI) or full (paper-like)")->check(CLI::IsMember({"short", "full"}));
+  run->add_flag("--obs", obs, "observation level: RINEX for rover and stations (default when --if is not given)");
+  run->add_flag("--if", iff, "IF recordings (SigMF) for rover and stations");
+  run->add_flag("--progress", progress, "progress on stderr");
+  double if_seconds = 10, if_rate_hz = 5e6;
+  run->add_option("--if-seconds", if_seconds, "IF: recorded span from the start, s (default 10)")->check(CLI::PositiveNumber);
+  run->add_option("--if-rate-hz", if_rate_hz, "IF: complex sample rate, Hz (multiple of 1 kHz, default 5e6)")
+      ->check(CLI::PositiveNumber);
+  std::string s_scenario, s_length = "short";
+  std::optional<uint64_t> s_seed;
+  auto* stats = app.add_subcommand("stats", "route statistics: N_DD, low-N_DD share, blockage intervals");
+  stats->add_option("scenario", s_scenario, "scenario name or TOML path")->required();
+  stats->add_option("--length", s_length, "short or full")->check(CLI::IsMember({"short", "full"}));
+  stats->add_option("--seed", s_seed, "random seed (default: the scenario's)");
+  CLI11_PARSE(app, argc, argv);
+
+  if (run->parsed()) {
+#ifndef LDRN_SIM_HAVE_IFGEN
+    if (iff) {
+      std::fprintf(stderr, "ldrn_sim: IF generation not available in this build\n");
+      return 3;
+    }
+    (void)if_seconds;
+    (void)if_rate_hz;
+#endif
+    auto w = load(scenario, length, seed);
+    if (!w) return 2;
+    ldrn::sim::RunOptions ro;
+    ro.out_dir = out_dir;
+    ro.obs = obs || !iff;  // --if alone: IF recordings (plus nav, truth) without RINEX
+    ro.progress = progress;
+    auto files = ldrn::sim::run_observations(*w, ro);
+    if (!files) {
+      std::fprintf(stderr, "ldrn_sim: %s\n", files.error().message().c_str());
+      return 1;
+    }
+#ifdef LDRN_SIM_HAVE_IFGEN
+    if (iff) {
+      ldrn::sim::IfRunOptions io;
+      io.out_dir = out_dir;
+      io.seconds = if_seconds;
+      io.sample_rate_hz = if_rate_hz;
+      auto f = ldrn::sim::run_if(*w, io);
+      if (!f) {
+        std::fprintf(stderr, "ldrn_sim: IF: %s\n", f.error().message().c_str());
+        return 1;
+      }
+      files->insert(files->end(), f->begin(), f->end());
+    }
+#endif
+    if (auto st = ldrn::sim::write_manifest(*w, out_dir, *files); !st) {
+      std::fprintf(stderr, "ldrn_sim: %s\n", st.error().message().c_str());
+      return 1;
+    }
+    std::printf("ldrn_sim: %s (%s, seed %llu): %ld epochs, %.1f s -> %s\n", w->sc.name.c_str(), length.c_str(),
+                static_cast<unsigned long long>(w->seed), w->epochs, w->duration_s, out_dir.c_str());
+    return 0;
+  }
+  auto w = load(s_scenario, s_length, s_seed);
+  if (!w) return 2;
+  std::fputs(ldrn::sim::format_stats(ldrn::sim::compute_stats(*w)).c_str(), stdout);
+  return 0;
+}

@@ -1,0 +1,102 @@
+// ldrn_ifgen: open-sky static-receiver IF recording (SigMF) from a RINEX navigation file.
+//   ldrn_ifgen --nav SEPT1890.23P --llh 35.68,139.77,40 --start-week 2269 --start-tow 525600
+//              --duration 60 --band L1 --format ci16 --out /tmp/sky
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "common/gnss/constants.hpp"
+#include "common/gnss/frames.hpp"
+#include "common/nav/rinex_nav.hpp"
+#include "sim/ifgen/ifgen.hpp"
+#include "sim/ifgen/open_sky_source.hpp"
+
+int main(int argc, char** argv) {
+  using namespace ldrn;
+  CLI::App app{"LDRN open-sky IF generator"};
+  std::string nav_path, out = "-", band = "L1", format = "ci8", systems = "GES";
+  std::vector<double> llh{35.68, 139.77, 40.0};
+  int week = 0;
+  double tow = 0, duration = 10, rate = 5e6, bw = 4e6, cn0_z = 47, cn0_h = 39, mask = 10;
+  uint64_t seed = 1;
+  app.add_option("--nav", nav_path, "RINEX navigation file")->required();
+  app.add_option("--llh", llh, "receiver latitude,longitude (deg), height (m)")->expected(3)->delimiter(',');
+  app.add_option("--start-week", week, "GPS week")->required();
+  app.add_option("--start-tow", tow, "GPS time of week, s")->required();
+  app.add_option("--duration", duration, "seconds");
+  app.add_option("--rate", rate, "sample rate, Hz");
+  app.add_option("--bandwidth", bw, "filter bandwidth (two-sided), Hz");
+  app.add_option("--band", band, "L1 or L2")->check(CLI::IsMember({"L1", "L2"}));
+  app.add_option("--format", format, "ci8 or ci16")->check(CLI::IsMember({"ci8", "ci16"}));
+  app.add_option("--systems", systems, "letters of the systems to simulate (G, E, S)");
+  app.add_option("--cn0-zenith", cn0_z, "dB-Hz");
+  app.add_option("--cn0-horizon", cn0_h, "dB-Hz");
+  app.add_option("--mask", mask, "elevation mask, deg");
+  app.add_option("--seed", seed, "noise seed");
+  app.add_option("--out", out, "output base path ('-' = raw samples to stdout)");
+  bool iodc_equals_iode = false;
+  app.add_flag("--lnav-iodc-equals-iode", iodc_equals_iode,
+               "broadcast IODC = IODE (drops the 2 IODC MSBs): gnss-sdr 0.0.17 accepts an LNAV ephemeris only "
+               "when the whole IODC equals IODE");
+  std::vector<double> truth_at;
+  app.add_option("--truth-at", truth_at, "print the channel states (pseudorange = c delay) at these TOWs and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  auto nf = nav::read_nav(nav_path);
+  if (!nf) {
+    std::cerr << nf.error().message() << "\n";
+    return 1;
+  }
+  if (iodc_equals_iode)
+    for (auto& e : nf->ephemerides)
+      if (auto* k = std::get_if<nav::KeplerEph>(&e); k && k->sat.sys == gnss::System::Gps) k->iodc = k->iode;
+  nav::NavStore store;
+  nav::load_into(store, *nf);
+  sim::OpenSkyOptions so;
+  so.r_rx_ecef_m = gnss::ecef_from_geodetic({llh[0] * gnss::kDegToRad, llh[1] * gnss::kDegToRad, llh[2]});
+  so.elevation_mask_deg = mask;
+  so.cn0_zenith_dbhz = cn0_z;
+  so.cn0_horizon_dbhz = cn0_h;
+  so.signals.clear();
+  sim::IfOptions io;
+  io.sample_rate_hz = rate;
+  io.filter_bandwidth_hz = bw;
+  io.noise_seed = seed;
+  io.format = format == "ci8" ? sim::SampleFormat::kCi8 : sim::SampleFormat::kCi16;
+  if (band == "L1") {
+    if (systems.find('G') != std::string::npos) so.signals.push_back(gnss::signals::kGpsL1CA);
+    if (systems.find('E') != std::string::npos) so.signals.push_back(gnss::signals::kGalE1BC);
+    if (systems.find('S') != std::string::npos) so.signals.push_back(gnss::signals::kSbasL1);
+    io.center_frequency_hz = gnss::kFreqL1_hz;
+  } else {
+    so.signals.push_back(gnss::signals::kGpsL2CML);
+    io.center_frequency_hz = gnss::kFreqL2_hz;
+  }
+  sim::OpenSkySource src(store, so);
+  const auto start = gnss::GpsTime::from_week_tow(week, tow);
+  if (!truth_at.empty()) {
+    for (double t : truth_at) {
+      const auto tr = gnss::GpsTime::from_week_tow(week, t);
+      for (const auto& c : src.channels_at(tr)) {
+        const double el = src.elevation_rad(c.sat, tr).value_or(0) * gnss::kRadToDeg;
+        std::printf("%.3f %s %s P=%.3f m doppler=%.3f Hz cn0=%.1f el=%.1f\n", t, c.sat.to_string().c_str(), c.sig.code().c_str(),
+                    c.paths[0].delay_s * gnss::kSpeedOfLight_mps, c.paths[0].doppler_hz, c.cn0_dbhz, el);
+      }
+    }
+    return 0;
+  }
+  auto r = sim::generate_if(src, store, io, start, duration, out);
+  if (!r) {
+    std::cerr << r.error().message() << "\n";
+    return 1;
+  }
+  std::FILE* log = out == "-" ? stderr : stdout;
+  std::fprintf(log, "ldrn_ifgen: %lld samples, up to %d signals, clipped %lld, warnings %zu\n",
+               static_cast<long long>(r->samples), r->max_signals, static_cast<long long>(r->clipped_samples),
+               r->warnings.size());
+  for (const auto& s : r->signals) std::fprintf(log, "  %s\n", s.c_str());
+  for (size_t i = 0; i < r->warnings.size() && i < 10; ++i) std::fprintf(log, "  warning: %s\n", r->warnings[i].c_str());
+  return 0;
+}

@@ -1,0 +1,168 @@
+#include "sim/ifgen/nav_symbols.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "common/nav/codecs/cnav.hpp"
+#include "common/nav/codecs/fec.hpp"
+#include "common/nav/codecs/inav.hpp"
+#include "common/nav/codecs/lnav.hpp"
+#include "common/nav/codecs/sbas.hpp"
+
+namespace ldrn::sim {
+namespace codecs = nav::codecs;
+using gnss::GpsTime;
+
+uint8_t SymbolStream::at(const GpsTime& t) const {
+  const double k = std::floor((t - t_first) / period_s + 1e-9);
+  if (k < 0 || k >= static_cast<double>(symbols.size())) return 0;
+  return symbols[static_cast<size_t>(k)];
+}
+
+namespace {
+// GPS time at the start of the GPS week containing t, plus an aligned period start <= t.
+GpsTime floor_to(const GpsTime& t, int period_s) {
+  const int64_t w = t.whole_s();
+  int64_t s = w - ((w % period_s) + period_s) % period_s;
+  return GpsTime::from_seconds(s, 0.0);
+}
+int tow_of(const GpsTime& t) { return static_cast<int>(std::lround(t.tow_s())) % 604800; }
+
+const nav::KeplerEph* kepler(const nav::NavStore& nav, const gnss::SatId& sat, const GpsTime& t) {
+  const nav::Ephemeris* e = nav.select(sat, t, true);
+  return e ? std::get_if<nav::KeplerEph>(e) : nullptr;
+}
+
+void lnav_stream(const nav::NavStore& nav, SymbolStream& s, const GpsTime& t_end) {
+  codecs::LnavContent c;
+  for (const auto& other : nav.satellites()) {
+    if (other.sys != gnss::System::Gps || other.prn > 32) continue;
+    if (const auto* k = kepler(nav, other, s.t_first)) c.almanac.push_back(codecs::almanac_from_ephemeris(*k, k->toe));
+  }
+  c.iono = nav.klobuchar();
+  for (GpsTime t = s.t_first; t < t_end; t += 6.0) {
+    const auto* k = kepler(nav, s.sat, t);
+    codecs::Bits sf(300, 0);
+    if (k) {
+      c.eph = *k;
+      c.almanac_week = k->week;
+      c.almanac_toa_s = std::fmod(k->toe.tow_s(), 602112.0);
+      auto r = codecs::encode_lnav_subframe(c, tow_of(t));
+      if (r) sf = *r;
+      else s.warnings.push_back(r.error().message());
+    } else {
+      s.warnings.push_back("no ephemeris at " + t.to_string());
+    }
+    s.symbols.insert(s.symbols.end(), sf.begin(), sf.end());
+  }
+}
+
+void sbas_stream(const nav::NavStore& nav, SymbolStream& s, const GpsTime& t_end) {
+  codecs::ConvEncoder enc;
+  for (GpsTime t = s.t_first; t < t_end; t += 1.0) {
+    codecs::SbasMessage m = codecs::sbas_null_message();
+    const int64_t sec = t.whole_s();
+    if (sec % 2 == 0) {
+      const nav::Ephemeris* e = nav.select(s.sat, t, true);
+      if (const auto* g = e ? std::get_if<nav::SbasGeoEph>(e) : nullptr) {
+        auto r = codecs::sbas_mt9(*g);
+        if (r) m = *r;
+        else s.warnings.push_back(r.error().message());
+      }
+    }
+    m.preamble_index = static_cast<int>(sec % 3);
+    for (auto b : codecs::sbas_frame(m)) enc.push(b, s.symbols);
+  }
+}
+
+void inav_stream(const nav::NavStore& nav, SymbolStream& s, const GpsTime& t_end) {
+  for (GpsTime t = s.t_first; t < t_end; t += 2.0) {
+    const auto* k = kepler(nav, s.sat, t);
+    codecs::Bits sym(codecs::kInavPageSymbols, 0);
+    if (k) {
+      auto w = codecs::inav_word(*k, codecs::inav_word_type_at(tow_of(t)), t);
+      if (w) sym = codecs::inav_page_symbols(*w);
+      else s.warnings.push_back(w.error().message());
+    }
+    s.symbols.insert(s.symbols.end(), sym.begin(), sym.end());
+  }
+}
+
+void cnav_stream(const nav::NavStore& nav, SymbolStream& s, const GpsTime& t_end) {
+  codecs::ConvEncoder enc;
+  for (GpsTime t = s.t_first; t < t_end; t += 12.0) {
+    const auto* k = kepler(nav, s.sat, t);
+    codecs::Bits msg(300, 0);
+    if (k) {
+      const int tow = tow_of(t);
+      auto r = codecs::encode_cnav_message(*k, codecs::cnav_type_at(tow), tow, nav.klobuchar());
+      if (r) msg = *r;
+      else s.warnings.push_back(r.error().message());
+    }
+    for (auto b : msg) enc.push(b, s.symbols);
+  }
+}
+}  // namespace
+
+gnss::Result<SymbolStream> make_symbol_stream(const nav::NavStore& nav, const gnss::SatId& sat, const gnss::Signal& sig,
+                                              const GpsTime& t_begin, const GpsTime& t_end) {
+  SymbolStream s;
+  s.sat = sat;
+  if (sat.sys == gnss::System::Gps && sig.band == '1') {
+    s.sig = sig;
+    s.period_s = 0.02;
+    s.t_first = floor_to(t_begin, 6);
+    lnav_stream(nav, s, t_end);
+  } else if (sat.sys == gnss::System::Sbas) {
+    s.sig = sig;
+    s.period_s = 0.002;
+    s.t_first = floor_to(t_begin, 1) - 2.0;
+    sbas_stream(nav, s, t_end);
+  } else if (sat.sys == gnss::System::Galileo && sig.band == '1' && sig.attr != 'C') {
+    s.sig = gnss::signals::kGalE1B;
+    s.period_s = 0.004;
+    s.t_first = floor_to(t_begin, 2);
+    inav_stream(nav, s, t_end);
+  } else if (sat.sys == gnss::System::Gps && sig.band == '2' && sig.attr != 'L') {
+    s.sig = gnss::signals::kGpsL2CM;
+    s.period_s = 0.02;
+    s.t_first = floor_to(t_begin, 12) - 12.0;
+    cnav_stream(nav, s, t_end);
+  } else {
+    return gnss::Error{"nav_symbols:" + sat.to_string(), "no data symbols on " + sig.to_string()};
+  }
+  return s;
+}
+
+std::string format_symbol_line(const SymbolStream& s, const GpsTime& t_second) {
+  const int n = static_cast<int>(std::lround(1.0 / s.period_s));
+  std::string hex;
+  int acc = 0, nb = 0;
+  static const char* kHex = "0123456789ABCDEF";
+  for (int i = 0; i < n; ++i) {
+    acc = (acc << 1) | s.at(t_second + (i + 0.5) * s.period_s);
+    if (++nb == 4) hex.push_back(kHex[acc]), acc = 0, nb = 0;
+  }
+  if (nb) hex.push_back(kHex[acc << (4 - nb)]);
+  return fmt::format("{} {} {} {} {:g} {}", t_second.week(), tow_of(t_second), s.sat.to_string(), s.sig.code(), s.period_s, hex);
+}
+
+gnss::Status write_symbol_log(const std::string& path, const std::vector<const SymbolStream*>& streams,
+                              const GpsTime& t_begin, const GpsTime& t_end) {
+  std::ofstream out(path);
+  if (!out) return gnss::Error{path, "cannot open for writing"};
+  out << "# ldrn nav symbols: gps_week tow_s sat sig symbol_period_s hex (MSB first, bit 1 = level -1)\n";
+  std::vector<const SymbolStream*> sorted(streams);
+  std::sort(sorted.begin(), sorted.end(), [](const SymbolStream* a, const SymbolStream* b) {
+    return std::tie(a->sat, a->sig) < std::tie(b->sat, b->sig);
+  });
+  for (GpsTime t = GpsTime::from_seconds(t_begin.whole_s() + (t_begin.frac_s() > 0 ? 1 : 0), 0.0); t < t_end; t += 1.0)
+    for (const auto* s : sorted) out << format_symbol_line(*s, t) << '\n';
+  if (!out) return gnss::Error{path, "write failed"};
+  return {};
+}
+
+}  // namespace ldrn::sim

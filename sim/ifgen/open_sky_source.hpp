@@ -1,0 +1,46 @@
+#pragma once
+// A simple open-sky ChannelSource for tests and the gnss-sdr acceptance run: a static receiver
+// at r_rx_ecef_m, satellites from a NavStore, every satellite above the elevation mask seen on the
+// line of sight, no atmosphere, no multipath.
+//
+// For each satellite signal at receive time t_rx (receiver clock = GPST + rx_clock_bias_s):
+//   flight time tau: tau = |R(tau) r_sat(t_rx - tau) - r_rx| / c (Sagnac rotation R, 3 iterations)
+//   delay_s           = tau - (dt_sv(t_tx) - group_delay(sig)) + rx_clock_bias_s   (= pseudorange / c)
+//   carrier_phase_cyc = delay_s * f_carrier       (ambiguity 0; RINEX sign, no ionosphere)
+//   doppler_hz        = -(d tau/dt) f_carrier from the satellite velocity and clock drift
+//   cn0_dbhz          = cn0_horizon + (cn0_zenith - cn0_horizon) sin(el)
+// t_tx in ChannelState is t_rx - delay_s (the satellite-clock transmit time that selects code chip
+// and data symbol).
+#include <vector>
+
+#include "common/gnss/frames.hpp"
+#include "common/nav/nav_store.hpp"
+#include "sim/channel_state.hpp"
+
+namespace ldrn::sim {
+
+struct OpenSkyOptions {
+  gnss::Vec3 r_rx_ecef_m{0, 0, 0};
+  double elevation_mask_deg = 10.0;
+  // Signals to emit; a satellite gets each signal of its system.
+  std::vector<gnss::Signal> signals{gnss::signals::kGpsL1CA, gnss::signals::kGalE1BC, gnss::signals::kSbasL1};
+  double cn0_zenith_dbhz = 47.0;
+  double cn0_horizon_dbhz = 39.0;
+  double rx_clock_bias_s = 0.0;
+  std::vector<gnss::SatId> exclude;  // satellites never emitted
+};
+
+class OpenSkySource : public ChannelSource {
+ public:
+  OpenSkySource(const nav::NavStore& nav, OpenSkyOptions opt);
+  std::vector<ChannelState> channels_at(const gnss::GpsTime& t_rx) const override;
+  // Elevation (rad) of a satellite at t_rx, std::nullopt without ephemeris.
+  std::optional<double> elevation_rad(const gnss::SatId& sat, const gnss::GpsTime& t_rx) const;
+
+ private:
+  const nav::NavStore& nav_;
+  OpenSkyOptions opt_;
+  std::vector<gnss::SatId> sats_;
+};
+
+}  // namespace ldrn::sim

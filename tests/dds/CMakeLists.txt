@@ -1,0 +1,18 @@
+# Cross-process DDS tests (label dds; each test its own DDS domain 21-26; every process runs with
+# CYCLONEDDS_URI = deploy/dds/loopback.xml). Added from rover/live/CMakeLists.txt so that every
+# network program exists. The tests start build/bin programs: they depend on them.
+ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp
+              DEPS ldrn_server_archive ldrn_proto PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+add_dependencies(dds_network_test ldrn_server ldrn_station ldrn_rover_live_bin)
+
+# Benchmark programs (not tests): latency station -> server -> rover, and a load run.
+add_library(ldrn_dds_bench STATIC bench/bench_common.cpp)
+target_compile_options(ldrn_dds_bench PRIVATE ${LDRN_WARNINGS})
+target_link_libraries(ldrn_dds_bench PUBLIC ldrn_proto ldrn_metrics PkgConfig::HTTPLIB nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(ldrn_dds_bench PUBLIC ${PROJECT_SOURCE_DIR})
+foreach(b latency load)
+  add_executable(ldrn_bench_${b} bench/${b}_main.cpp)
+  target_compile_options(ldrn_bench_${b} PRIVATE ${LDRN_WARNINGS})
+  target_link_libraries(ldrn_bench_${b} PRIVATE ldrn_dds_bench CLI11::CLI11)
+  add_dependencies(ldrn_bench_${b} ldrn_server)
+endforeach()

@@ -1,0 +1,114 @@
+// Bad samples are rejected, counted per reason, and never archived (label dds).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "ldrn_server/archive/archive.hpp"
+#include "proto/dds.hpp"
+#include "tests/dds/harness.hpp"
+
+namespace ldrn::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using namespace proto;
+
+ObservationMsg good_epoch(const std::string& id, int i) {
+  ObservationMsg m;
+  m.source_id = id;
+  m.seq = static_cast<uint32_t>(i);
+  m.epoch.time = gnss::GpsTime::from_week_tow(2320, 116400.0 + i);
+  gnss::SatObs s{{gnss::System::Gps, 5}, {}};
+  gnss::SignalObs o;
+  o.sig = gnss::signals::kGpsL1CA;
+  o.pseudorange_m = 2.1e7;
+  o.carrier_cyc = 1.1e8;
+  o.cn0_dbhz = 45;
+  s.signals.push_back(o);
+  m.epoch.sats.push_back(s);
+  return m;
+}
+
+TEST(Network, BadSamplesCountedPerReason) {
+  constexpr uint32_t kDomain = 25;
+  TempDir d("bad");
+  const std::string archive = d / "a.sqlite";
+  Server srv(d, kDomain, archive);
+  ASSERT_GT(srv.port(), 0) << srv.proc->log();
+
+  auto p = Participant::create(kDomain);
+  ASSERT_TRUE(p.ok()) << p.error().message();
+  auto info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
+  auto obs = MsgWriter<ObservationMsg>::create(*p, topics::kObservation, QosProfile::kArchive);
+  auto bits = MsgWriter<BitStreamMsg>::create(*p, topics::kBitStream, QosProfile::kArchive);
+  ASSERT_TRUE(info.ok() && obs.ok() && bits.ok());
+  ASSERT_GE(obs->wait_matched(1, 10s), 1);
+  StationInfoMsg s;
+  s.station_id = "good";
+  s.arp_ecef_m = {-3817680.727, 3562839.5216, 3650159.2407};
+  ASSERT_TRUE(info->write(s).ok());
+  std::this_thread::sleep_for(300ms);
+
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(obs->write(good_epoch("good", i)).ok());
+  // Raw samples with one bad field each (the validating writer would refuse them).
+  auto raw = [&](const std::function<void(ldrn_v1_ObservationEpoch&, ldrn_v1_SignalObs&)>& mutate, int i) {
+    auto w = to_wire(good_epoch("good", 100 + i));
+    ASSERT_TRUE(w.ok());
+    ldrn_v1_ObservationEpoch e = *w->get();
+    std::vector<ldrn_v1_SignalObs> o(w->obs);
+    e.obs._buffer = o.data();
+    mutate(e, o[0]);
+    ASSERT_TRUE(write_idl(obs->handle(), e).ok());
+  };
+  raw([](auto&, auto& o) { o.pseudorange_m = std::nan(""); }, 0);                        // non_finite
+  raw([](auto&, auto& o) { o.carrier_cyc = INFINITY; }, 1);                              // non_finite
+  raw([](auto&, auto& o) { o.cn0_dbhz = 500.f; }, 2);                                    // out_of_range
+  raw([](auto& e, auto&) { std::memset(e.source_id, 'x', sizeof e.source_id); }, 3);    // bad_id
+  raw([](auto& e, auto&) { e.time.tow_ns = -1; }, 4);                                    // bad_time
+  raw([](auto&, auto& o) { o.prn = 99; }, 5);                                            // out_of_range
+  ASSERT_TRUE(obs->write(good_epoch("stranger", 7)).ok());                               // unknown_station
+  auto far = good_epoch("good", 50);
+  far.epoch.time = far.epoch.time + 86400.0;
+  ASSERT_TRUE(obs->write(far).ok());                                                     // time_far_off
+  ASSERT_TRUE(obs->write(good_epoch("good", 2)).ok());                                   // duplicate_epoch
+  // A bit stream whose packed length does not match n_symbols: bad_length.
+  BitStreamMsg b;
+  b.source_id = "good";
+  b.sat = {gnss::System::Gps, 5};
+  b.sig = gnss::signals::kGpsL1CA;
+  b.t_first = b.valid_from = b.valid_to = gnss::GpsTime::from_week_tow(2320, 116400);
+  b.symbol_period_ns = 20'000'000;
+  b.symbols.assign(300, 1);
+  auto wb = to_wire(b);
+  ASSERT_TRUE(wb.ok());
+  ldrn_v1_BitStream rb = *wb->get();
+  rb.n_symbols = 999;
+  ASSERT_TRUE(write_idl(bits->handle(), rb).ok());
+
+  std::optional<nlohmann::json> j;
+  ASSERT_TRUE(wait_for([&] {
+    j = srv.status();
+    return j && (*j)["rejected_total"].get<int>() >= 10;
+  }, 10s)) << (j ? j->dump(1) : "no status") << srv.proc->log();
+  const auto& r = (*j)["rejected"];
+  EXPECT_EQ(r["non_finite"], 2);
+  EXPECT_EQ(r["out_of_range"], 2);
+  EXPECT_EQ(r["bad_id"], 1);
+  EXPECT_EQ(r["bad_time"], 1);
+  EXPECT_EQ(r["unknown_station"], 1);
+  EXPECT_EQ(r["time_far_off"], 1);
+  EXPECT_EQ(r["duplicate_epoch"], 1);
+  EXPECT_EQ(r["bad_length"], 1);
+  EXPECT_EQ((*j)["rejected_total"], 10);
+  srv.proc->signal(SIGTERM);
+  ASSERT_EQ(srv.proc->wait(10s), 0);
+  auto a = server::Archive::open(archive, {true, 0});
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->counts().epochs, 5);  // only the good ones
+  EXPECT_EQ(a->counts().bitstreams, 0);
+  EXPECT_TRUE(a->seqs_of("stranger").empty());
+}
+
+}  // namespace
+}  // namespace ldrn::testing
