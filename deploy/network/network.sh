@@ -60,7 +60,9 @@ start_all() {
   for b in ldrn_server ldrn_station; do [[ -x "$BIN/$b" ]] || die "$BIN/$b not built (set LDRN_BIN)"; done
   mkdir -p "$RUNDIR"
   ls "$RUNDIR"/*.pid >/dev/null 2>&1 && die "$RUNDIR has running processes: network.sh stop -r $RUNDIR first"
-  rm -f "$RUNDIR/http_port"
+  # A fresh archive per run: replaying the same files into an old archive would be rejected
+  # as duplicate epochs (and not republished).
+  rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite*
   local sync; sync="$(python3 -c 'import time; print(f"{time.time()+3:.3f}")')"
   # stations: id|obs|ecef (ecef "" = header)
   local -a ST=(); local ROVER_OBS NAV

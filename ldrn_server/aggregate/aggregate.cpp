@@ -59,12 +59,18 @@ std::vector<proto::StationCandidateMsg> Registry::nearest(const gnss::Vec3& r, i
 
 void AgeOfDataQueue::push(proto::ObservationMsg m, int64_t recv_wall_ns) {
   const gnss::GpsTime t = m.epoch.time;
+  if (!first_t_) {
+    first_t_ = t;
+    first_wall_ns_ = recv_wall_ns;
+  }
   if (!latest_t_ || t > *latest_t_) {
     if (latest_t_) {
-      const double dwall = static_cast<double>(recv_wall_ns - latest_wall_ns_) * 1e-9;
-      const double ddata = t - *latest_t_;
-      if (dwall > 1e-4) rate_ = std::clamp(0.7 * rate_ + 0.3 * (ddata / dwall), 0.01, 1000.0);
-      max_extrapolate_s_ = std::max(ddata, 0.05);
+      // Rate of data time over wall time, averaged since the first epoch (robust to bursts);
+      // extrapolation stays below one epoch interval so that an epoch is never released
+      // before the network has really reached t + age.
+      const double dwall = static_cast<double>(recv_wall_ns - first_wall_ns_) * 1e-9;
+      if (dwall > 0.05) rate_ = std::clamp((t - *first_t_) / dwall, 0.01, 1000.0);
+      max_extrapolate_s_ = 0.95 * std::max(t - *latest_t_, 0.01);
     }
     latest_t_ = t;
     latest_wall_ns_ = recv_wall_ns;

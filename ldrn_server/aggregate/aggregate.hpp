@@ -6,7 +6,8 @@
 //  * AgeOfDataQueue: holds each station's epochs and releases epoch t once the network time has
 //    reached t + age (deliver the newest epoch with time <= latest_time - age). The network time
 //    is the latest epoch time received from any station, extrapolated between epochs with the
-//    observed data-time/wall-time rate (so a 1 Hz network still honours a 200 ms age).
+//    data-time/wall-time rate averaged since the first epoch, by less than one epoch interval
+//    (so a 1 Hz network still honours a 200 ms age, and never releases early).
 //  * fuse_bits: majority vote per symbol over stations' bit streams of one satellite/signal/span.
 #include <cstdint>
 #include <deque>
@@ -73,8 +74,8 @@ class AgeOfDataQueue {
  private:
   double age_s_;
   std::map<std::string, std::deque<proto::ObservationMsg>> q_;
-  std::optional<gnss::GpsTime> latest_t_;
-  int64_t latest_wall_ns_ = 0;
+  std::optional<gnss::GpsTime> latest_t_, first_t_;
+  int64_t latest_wall_ns_ = 0, first_wall_ns_ = 0;
   double rate_ = 1.0;          // data seconds per wall second
   double max_extrapolate_s_ = 1.0;
 };

@@ -174,6 +174,7 @@ class Node {
     const int64_t t = gps_ns(m.epoch.time);
     auto it = latest_.find(m.source_id);
     if (it != latest_.end() && t <= it->second) {
+      archive_batch();  // the original may still be queued for the archive
       auto r = ar_.put_epoch(m, recv);
       if (!r) return report(r.error());
       if (!*r)

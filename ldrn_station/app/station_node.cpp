@@ -10,6 +10,7 @@
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "proto/dds.hpp"
+#include "ldrn_station/pipeline/lnav_prediction.hpp"
 #include "proto/replay_clock.hpp"
 
 namespace ldrn::station {
@@ -40,6 +41,7 @@ struct Publishers {
   proto::MsgWriter<proto::ObservationMsg> obs;
   proto::MsgWriter<proto::EphemerisMsg> eph;
   proto::MsgWriter<proto::HeartbeatMsg> hb;
+  proto::MsgWriter<proto::BitStreamMsg> bits;
 };
 
 gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
@@ -52,13 +54,17 @@ gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
   if (!eph) return eph.error();
   auto hb = MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb) return hb.error();
-  return Publishers{std::move(*info), std::move(*obs), std::move(*eph), std::move(*hb)};
+  auto bits = MsgWriter<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive);
+  if (!bits) return bits.error();
+  return Publishers{std::move(*info), std::move(*obs), std::move(*eph), std::move(*hb), std::move(*bits)};
 }
 
 class Node {
  public:
   Node(const StationArgs& a, StationConfig cfg, Publishers pubs, proto::StationInfoMsg info, nav::NavFile nav)
-      : a_(a), cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)), nav_(std::move(nav)) {}
+      : a_(a), cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)), nav_(std::move(nav)) {
+    nav::load_into(store_, nav_);
+  }
 
   // Publishes the periodic messages that are due; called often from the replay loop.
   void service(Clock::time_point now, const std::optional<gnss::GpsTime>& data_t) {
@@ -98,7 +104,22 @@ class Node {
     }
   }
 
+  // LNAV predictions of the subframe after the next edge, for the GPS satellites of epoch e.
+  void predict_bits(const gnss::ObsEpoch& e) {
+    if (!cfg_.lnav_predictions || store_.size() == 0) return;
+    const gnss::GpsTime edge = next_subframe_edge(e.time);
+    if (last_edge_ && edge <= *last_edge_) return;
+    last_edge_ = edge;
+    for (const auto& s : e.sats) {
+      if (s.sat.sys != gnss::System::Gps) continue;
+      auto p = predict_lnav_subframe(store_, s.sat, edge, cfg_.id);
+      if (!p) continue;
+      if (report(pubs_.bits.write(*p))) ++sum_.bitstreams_published;
+    }
+  }
+
   bool publish_epoch(gnss::ObsEpoch e) {
+    predict_bits(e);
     proto::ObservationMsg m;
     m.source_id = cfg_.id;
     m.kind = proto::SourceKind::kStation;
@@ -131,6 +152,8 @@ class Node {
   Publishers pubs_;
   proto::StationInfoMsg info_;
   nav::NavFile nav_;
+  nav::NavStore store_;
+  std::optional<gnss::GpsTime> last_edge_;
   StationSummary sum_;
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
@@ -157,6 +180,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
       return 2;
     }
     for (auto& e : nf->ephemerides) nav.ephemerides.push_back(std::move(e));
+    if (nf->klobuchar.valid) nav.klobuchar = nf->klobuchar;
   }
   auto reader = rinex::ObsReader::open(a.rinex_path);
   if (!reader) {
@@ -271,8 +295,8 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto& s = node.summary();
   if (!a.quiet)
-    fmt::print(stderr, "ldrn_station[{}]: {} epochs, {} ephemeris messages published, {} write errors\n", id,
-               s.epochs_published, s.ephemerides_published, s.write_errors);
+    fmt::print(stderr, "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published, {} write errors\n",
+               id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.write_errors);
   if (summary_out) *summary_out = s;
   return rc;
 }

@@ -1,10 +1,10 @@
 #pragma once
 // ldrn_station node: replays a station's RINEX observations in real time (or N x faster) and
 // publishes StationInfo, ObservationEpoch (at the file's rate), Ephemeris (from the nav file)
-// and Heartbeat over DDS.
-//
-// BitStream: not published yet. LNAV bit predictions need the LNAV encoder of
-// common/nav/codecs (not present when this was written); SBAS symbols need a receiver.
+// and Heartbeat over DDS, and BitStream LNAV predictions: when an epoch at time t is published,
+// the subframe starting at the next 6 s edge after t is predicted for every GPS satellite of the
+// epoch (pipeline/lnav_prediction.hpp), i.e. 0-6 s ahead of its transmission.
+// SBAS symbols (observed, not predictable) need the software receiver: not published here.
 #include <atomic>
 #include <optional>
 #include <string>
@@ -30,6 +30,7 @@ struct StationArgs {
 struct StationSummary {
   size_t epochs_published = 0;
   size_t ephemerides_published = 0;
+  size_t bitstreams_published = 0;
   size_t write_errors = 0;
 };
 

@@ -24,6 +24,7 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   f.get("publish", "station_info_period_s", c.station_info_period_s, 1, 3600);
   f.get("publish", "wait_subscribers", c.wait_subscribers, 0, 1000);
   f.get("publish", "wait_timeout_s", c.wait_timeout_s, 0.1, 3600);
+  f.get("publish", "lnav_predictions", c.lnav_predictions);
   if (auto s = f.finish(); !s) return s.error();
   if (auto s = proto::check_id(c.id, name + ":station.id"); !s) return s.error();
   if (c.name.size() > proto::kMaxNameChars) return gnss::Error{name + ":station.name", "longer than 63 characters"};

@@ -18,6 +18,8 @@
 //   wait_subscribers      = 0      # before replaying, wait until this many observation readers
 //                                  # (servers) have matched (0 = start at once)
 //   wait_timeout_s        = 10.0   # give up waiting after this long (error), s
+//   lnav_predictions      = true   # publish GPS LNAV bit predictions (BitStream) for the next
+//                                  # subframe of each GPS satellite in view (needs --nav)
 #include <array>
 #include <optional>
 #include <string>
@@ -38,6 +40,7 @@ struct StationConfig {
   double station_info_period_s = 10.0;
   int wait_subscribers = 0;
   double wait_timeout_s = 10.0;
+  bool lnav_predictions = true;
 };
 
 gnss::Result<StationConfig> parse_station_config(const std::string& toml_text, const std::string& name);

@@ -21,6 +21,7 @@ ephemeris_period_s = 60
 station_info_period_s = 5
 wait_subscribers = 1
 wait_timeout_s = 3
+lnav_predictions = false
 )", "s.toml");
   ASSERT_TRUE(c.ok()) << c.error().message();
   EXPECT_EQ(c->id, "base1");
@@ -28,6 +29,7 @@ wait_timeout_s = 3
   EXPECT_DOUBLE_EQ((*c->arp_ecef_m)[0], -3817680.727);
   EXPECT_EQ(c->wait_subscribers, 1);
   EXPECT_DOUBLE_EQ(c->heartbeat_period_s, 0.5);
+  EXPECT_FALSE(c->lnav_predictions);
 }
 
 TEST(StationConfig, Rejects) {

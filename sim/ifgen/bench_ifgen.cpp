@@ -1,7 +1,7 @@
 // bench_ifgen: IF generation speed. Reports x_realtime = seconds of signal per second of CPU
 // (wall) time for 5 Msps complex int8, L1 band, 15 signals (10 GPS C/A, 3 Galileo E1 B+C,
 // 2 SBAS), 1 ms blocks with the channel state queried per block. Target: > 3 on one core.
-//   build/bin/bench_ifgen --benchmark_min_time=2s
+//   build/bin/bench_ifgen --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>

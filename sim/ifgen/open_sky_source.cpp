@@ -59,6 +59,9 @@ std::vector<ChannelState> OpenSkySource::channels_at(const gnss::GpsTime& t_rx) 
     if (!g || (!sbas && !g->st.healthy) || g->el_rad < opt_.elevation_mask_deg * gnss::kDegToRad) continue;
     for (const auto& sig : opt_.signals) {
       if (sig.sys != sat.sys) continue;
+      if (sat.sys == gnss::System::Gps && sig.band == '2' &&
+          std::find(opt_.no_l2c_prns.begin(), opt_.no_l2c_prns.end(), sat.prn) != opt_.no_l2c_prns.end())
+        continue;
       const double f = sig.carrier_hz();
       ChannelState cs;
       cs.sat = sat;

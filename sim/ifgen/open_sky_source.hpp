@@ -28,6 +28,8 @@ struct OpenSkyOptions {
   double cn0_horizon_dbhz = 39.0;
   double rx_clock_bias_s = 0.0;
   std::vector<gnss::SatId> exclude;  // satellites never emitted
+  // GPS PRNs without L2C (Block IIR, constellation of 2023): no L2 signal is emitted for them.
+  std::vector<int> no_l2c_prns{2, 13, 16, 19, 20, 21, 22};
 };
 
 class OpenSkySource : public ChannelSource {

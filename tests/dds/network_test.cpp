@@ -90,6 +90,8 @@ TEST(Network, EndToEndFixed) {
   ASSERT_EQ((*j)["rovers"].size(), 1u) << j->dump();
   EXPECT_EQ((*j)["rovers"][0]["reference_station"], "base1");
   EXPECT_GT((*j)["archive"]["solutions"].get<int>(), 0);
+  // The station's LNAV predictions were fused (one station: n_agree 1) and republished.
+  EXPECT_GT((*j)["fused_bitstreams"].get<int>(), 100) << j->dump();
 }
 
 // With an added age of data the rover uses epochs that old (and still fixes at 1 Hz / 0.5 s).
