@@ -10,6 +10,11 @@
 #include "rover/config/rtk_config.hpp"
 #include "rover/rtk/pcv_calibration.hpp"
 
+namespace ldrn::rover {
+CLI::App* add_live_command(CLI::App& app);  // rover/app/live_cmd.cpp: `ldrn_rover live` over DDS
+int run_live_command();
+}  // namespace ldrn::rover
+
 namespace {
 
 std::optional<ldrn::gnss::Vec3> parse_triplet(const std::string& s) {
@@ -69,7 +74,10 @@ int main(int argc, char** argv) {
   cal->add_option("--set", cal_sets, "override one option: key=value");
   cal->add_option("--out", cal_out, "output CSV (el_deg,l1_m,l2_m,...)")->required();
 
+  auto* live = ldrn::rover::add_live_command(app);
+
   CLI11_PARSE(app, argc, argv);
+  if (live->parsed()) return ldrn::rover::run_live_command();
 
   auto position = [](const std::string& ecef, const std::string& llh, const char* what) -> std::optional<ldrn::gnss::Vec3> {
     if (!ecef.empty()) {
