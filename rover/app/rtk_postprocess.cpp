@@ -38,7 +38,7 @@ gnss::Vec3 apply_delta_hen(const gnss::Vec3& marker, const gnss::Vec3& hen) {
 void write_diag_header(std::FILE* f) {
   std::fputs(
       "gps_week,gps_tow_s,status,n_candidates,n_screened,n_dd,nis_per_dof,nis_threshold,float_trials,"
-      "aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,age_s,excluded,screened\n",
+      "aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,excluded,screened\n",
       f);
 }
 
@@ -49,10 +49,10 @@ void write_diag_row(std::FILE* f, const rtk::EpochSolution& s) {
                                                        e.freq.to_string(), e.stage);
   for (const auto& x : d.screened)
     scr += fmt::format("{}{}:{}:{}", scr.empty() ? "" : " ", x.sat.to_string(), x.sig.code(), x.reason);
-  fmt::print(f, "{},{:.3f},{},{},{},{},{:.4f},{:.2f},{},{},{},{:.4f},{:.4f},{:.4f},{:.3e},{},{},{:.3f},{},{}\n",
+  fmt::print(f, "{},{:.3f},{},{},{},{},{:.4f},{:.2f},{},{},{},{:.4f},{:.4f},{:.4f},{:.3e},{},{},{},{:.3f},{},{}\n",
              s.time.week(), s.time.tow_s(), rtk::to_string(s.status), d.n_candidates, d.n_screened, d.n_dd,
              d.nis_per_dof, d.nis_threshold, d.float_trials, d.aperture_trials, d.ils_dim, d.q1, d.q2, d.mu, d.pf_ils,
-             d.reset ? 1 : 0, d.float_test_failed ? 1 : 0, d.age_s, excl, scr);
+             d.reset ? 1 : 0, d.float_test_failed ? 1 : 0, d.fit_rejected ? 1 : 0, d.age_s, excl, scr);
 }
 
 class Progress {

@@ -54,6 +54,7 @@ const std::vector<Key>& keys() {
       {"pf_bar", &RtkOptions::pf_bar, "difference test fixed failure rate"},
       {"aperture_exclusion", &RtkOptions::aperture_exclusion, "N-choose-1 exclusion on aperture failure"},
       {"aperture_table_file", &RtkOptions::aperture_table_file, "difference-test table (ldrn_aperture_table output); \"\" = built-in"},
+      {"fix_q1_per_dim_max", &RtkOptions::fix_q1_per_dim_max, "reject fixes with q(best)/n above this (0 = off, the paper)"},
       {"min_ambiguities_to_fix", &RtkOptions::min_ambiguities_to_fix, "fewest DD ambiguities to attempt a fix"},
       {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},
       {"score_cn0_lo_dbhz", &RtkOptions::score_cn0_lo_dbhz, "C/N0 scoring 0 at or below, dB-Hz"},
@@ -169,6 +170,7 @@ gnss::Status validate(const RtkOptions& o) {
                         range("float_exclusion_max_m", o.float_exclusion_max_m, 1, 4),
                         range("pf_bar", o.pf_bar, 1e-6, 0.5),
                         range("min_ambiguities_to_fix", o.min_ambiguities_to_fix, 1, 100),
+                        range("fix_q1_per_dim_max", o.fix_q1_per_dim_max, 0, 1e6),
                         range("score_cn0_hi_dbhz", o.score_cn0_hi_dbhz - o.score_cn0_lo_dbhz, 1e-3, 100),
                         range("score_el_hi_deg", o.score_el_hi_deg - o.score_el_lo_deg, 1e-3, 90)}) {
     if (!s) return s;

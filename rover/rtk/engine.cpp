@@ -200,6 +200,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   auto try_fix = [&](const FloatSolve& f) -> bool {
     const int n = f.sys.n_phase;
     d.ils_dim = n;
+    d.fit_rejected = false;
     if (n < opt_.min_ambiguities_to_fix || !f.passed) return false;
     const IlsResult ils = ils_lambda_sqrt_info(f.ms.n_float, f.ms.R_n, 2);
     if (!ils.ok) return false;
@@ -208,6 +209,10 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     d.pf_ils = ils.pf_bootstrap;
     d.mu = difference_threshold(table_, n, ils.pf_bootstrap);
     sol.ratio = ils.q_best > 0 ? ils.q_second / ils.q_best : 0.0;
+    if (opt_.fix_q1_per_dim_max > 0 && ils.q_best / n > opt_.fix_q1_per_dim_max) {
+      d.fit_rejected = true;
+      return false;
+    }
     if (ils.q_second - ils.q_best >= d.mu) {
       n_fix = ils.best;
       return true;

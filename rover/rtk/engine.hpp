@@ -63,6 +63,7 @@ struct EpochDiagnostics {
   double pf_ils = 1.0;            // bootstrapped ILS failure-rate bound
   bool reset = false;
   bool float_test_failed = false;
+  bool fit_rejected = false;      // a candidate fix failed fix_q1_per_dim_max (last trial)
   double age_s = 0;               // rover time - base time
   std::vector<DdResidual> residuals;  // fixed epochs only
 };

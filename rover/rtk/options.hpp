@@ -51,6 +51,11 @@ struct RtkOptions {
   double pf_bar = 0.001;            // fixed failure rate of the difference test
   bool aperture_exclusion = true;   // N-choose-1 exclusion on aperture failure (depth as above)
   int min_ambiguities_to_fix = 4;
+  // Beyond the paper: reject a fix whose best integer candidate fits badly, q(ň₁)/n > this
+  // (q(ň₁) ~ χ²(n) for the right integers under the model). The difference test alone accepts
+  // any clear winner, however poor its fit: with 15 km of unmodelled ionosphere it held a
+  // 6 m wrong fix for an hour. 0 = off (the paper's engine); 2 by default (measured in README).
+  double fix_q1_per_dim_max = 2.0;
   std::string aperture_table_file;  // "" = the built-in table (generated for pf_bar = 0.001)
 
   // --- score weights for exclusion order (each score in [0,1]) ---

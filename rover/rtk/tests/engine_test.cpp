@@ -210,3 +210,39 @@ TEST(RtkEngine, DifferentTrackingModesDoNotShareAReference) {
 
 }  // namespace
 }  // namespace ldrn::rtk
+
+namespace ldrn::rtk {
+namespace {
+
+// Unmodelled carrier biases (a fraction of a cycle on several satellites, as a 15 km ionosphere
+// gradient or NLOS phase would give) leave the float ambiguities far from every integer. The
+// difference test still sees a clear winner; the fit test (fix_q1_per_dim_max) refuses it.
+TEST(RtkEngine, PoorIntegerFitIsNotAccepted) {
+  auto biased = [](int, gnss::ObsEpoch& e) {
+    int k = 0;
+    for (auto& s : e.sats)
+      for (auto& o : s.signals)
+        if (o.sig.band == '1' && (k++ % 3) == 0) *o.carrier_cyc += 0.4;
+  };
+  Scenario sc_on, sc_off;
+  RtkOptions off;
+  off.fix_q1_per_dim_max = 0.0;
+  const RunResult on_r = run(sc_on, RtkOptions{}, 15, biased);
+  const RunResult off_r = run(sc_off, off, 15, biased);
+  int off_fixed_poor = 0, on_fixed = 0, on_rejected = 0;
+  for (size_t k = 0; k < 15; ++k) {
+    const auto& a = off_r.sols[k];
+    if (a.status == FixStatus::kFixed && a.diag.q1 / a.diag.ils_dim > 2.0) ++off_fixed_poor;
+    const auto& b = on_r.sols[k];
+    if (b.status == FixStatus::kFixed) {
+      ++on_fixed;
+      EXPECT_LE(b.diag.q1 / b.diag.ils_dim, 2.0) << "epoch " << k;
+    }
+    on_rejected += b.diag.fit_rejected || b.status != FixStatus::kFixed;
+  }
+  EXPECT_GE(off_fixed_poor, 10);  // the paper's engine accepts these poor fits
+  EXPECT_GE(on_rejected, 10);
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
