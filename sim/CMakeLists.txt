@@ -6,6 +6,8 @@ ldrn_library(ldrn_sim
           obs/error_models.cpp obs/observer.cpp output/writers.cpp run/run.cpp
   DEPS ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution PkgConfig::TOMLPP fmt::fmt
        nlohmann_json::nlohmann_json)
+# ${LDRN_SIM_DATA} in scenario paths: the inputs bundled in sim/data (no ../shared/data needed).
+target_compile_definitions(ldrn_sim PRIVATE LDRN_SIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ifgen/CMakeLists.txt)
   add_subdirectory(ifgen)

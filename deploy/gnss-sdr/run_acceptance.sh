@@ -17,7 +17,7 @@ set -euo pipefail
 IFGEN=${1:?usage: run_acceptance.sh <ldrn_ifgen> [work_dir]}
 HERE=$(cd "$(dirname "$0")" && pwd)
 SHARED=${LDRN_SHARED_DATA:-$HERE/../../../shared/data}
-NAV=$SHARED/nav_antex/SEPT1890.23P
+NAV=$HERE/../../sim/data/SEPT1890.23P  # bundled
 if ! command -v gnss-sdr >/dev/null; then echo "SKIP: gnss-sdr not installed (deploy/setup.sh installs it)"; exit 77; fi
 if [ ! -f "$NAV" ]; then echo "SKIP: $NAV absent"; exit 77; fi
 WORK=${2:-$(mktemp -d "${TMPDIR:-/tmp}/ldrn_gnss_sdr.XXXXXX")}

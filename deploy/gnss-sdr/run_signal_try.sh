@@ -10,7 +10,7 @@ IFGEN=${1:?usage: run_signal_try.sh <ldrn_ifgen> e1|l2c [work_dir]}
 WHAT=${2:?e1 or l2c}
 HERE=$(cd "$(dirname "$0")" && pwd)
 SHARED=${LDRN_SHARED_DATA:-$HERE/../../../shared/data}
-NAV=$SHARED/nav_antex/SEPT1890.23P
+NAV=$HERE/../../sim/data/SEPT1890.23P  # bundled
 command -v gnss-sdr >/dev/null || { echo "SKIP: gnss-sdr not installed"; exit 77; }
 [ -f "$NAV" ] || { echo "SKIP: $NAV absent"; exit 77; }
 WORK=${3:-$(mktemp -d "${TMPDIR:-/tmp}/ldrn_gnss_sdr_$WHAT.XXXXXX")}

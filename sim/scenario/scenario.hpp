@@ -84,7 +84,7 @@ struct StationOptions {
   std::vector<StationSpec> stations;
   double master_e_m = 1200, master_n_m = 900, alternate_distance_m = 15000, alternate_azimuth_deg = 235;
   std::string antenna_type = "TRM57971.00", radome = "NONE";
-  std::string antex_file = "${LDRN_SHARED_DATA}/nav_antex/igs05.atx";
+  std::string antex_file = "${LDRN_SIM_DATA}/trm57971_igs05.atx";
   std::string antenna_model = "pco_pcv";  // "pco_pcv" | "pcv_only" | "none"
   bool write_network = true;              // write the 6 "network" stations' files
 };
@@ -93,7 +93,7 @@ enum class SignalKind { kGpsL1CA, kGpsL2C, kGalE1, kSbasL1 };
 std::string to_string(SignalKind k);
 
 struct SkyOptions {
-  std::string nav_file = "${LDRN_SHARED_DATA}/nav_antex/SEPT1890.23P";
+  std::string nav_file = "${LDRN_SIM_DATA}/SEPT1890.23P";
   std::string start_time_gpst = "2023-07-08 04:00:10";
   std::vector<SignalKind> signals{SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1};
   std::vector<int> gps_l2c_prns{1, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 14, 15, 17, 18, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};

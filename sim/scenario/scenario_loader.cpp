@@ -423,6 +423,9 @@ std::string expand_path(const std::string& p, const std::string& base_dir) {
     const char* env = std::getenv("LDRN_SHARED_DATA");
     out.replace(pos, var.size(), env && *env ? env : "/work/shared/data");
   }
+  // ${LDRN_SIM_DATA}: the data bundled with the simulator (sim/data: the real nav file and ANTEX entry).
+  const std::string sim_var = "${LDRN_SIM_DATA}";
+  if (auto pos = out.find(sim_var); pos != std::string::npos) out.replace(pos, sim_var.size(), LDRN_SIM_DATA_DIR);
   if (!out.empty() && out[0] != '/' && !base_dir.empty()) out = (std::filesystem::path(base_dir) / out).string();
   return out;
 }

@@ -67,7 +67,6 @@ double dd_iono_rms(World& w, const StationInfo& st) {
 }
 
 TEST(SimDoubleDifference, IonosphereGrowsWithBaseline) {
-  if (!std::getenv("LDRN_SHARED_DATA")) GTEST_SKIP() << "LDRN_SHARED_DATA not set (shared data absent)";
   auto w = world("open-sky-drive");
   ASSERT_TRUE(w);
   const StationInfo* m = by_role(*w, "master");
@@ -106,7 +105,6 @@ std::optional<double> broadcast_range(const nav::NavStore& nav, const gnss::SatI
 // The written RINEX files against the truth geometry: DD carrier phase (ambiguity removed by its
 // first value) and DD code between rover and master follow DD range to mm/dm level.
 TEST(SimDoubleDifference, WrittenObservablesMatchTruthGeometry) {
-  if (!std::getenv("LDRN_SHARED_DATA")) GTEST_SKIP() << "LDRN_SHARED_DATA not set (shared data absent)";
   auto w = world("open-sky-static");
   ASSERT_TRUE(w);
   const StationInfo* m = by_role(*w, "master");

@@ -45,7 +45,6 @@ Scored score(const fs::path& pos_path, const solution::TruthTrack& tr) {
 
 TEST(SimRtklib, Rnx2rtkpFixesOpenSkyDriveAndDegradesAt15km) {
   if (!fs::exists("/usr/bin/rnx2rtkp")) GTEST_SKIP() << "/usr/bin/rnx2rtkp not installed";
-  if (!std::getenv("LDRN_SHARED_DATA")) GTEST_SKIP() << "LDRN_SHARED_DATA absent";
   const fs::path d = fs::temp_directory_path() / ("ldrn_sim_rtklib_" + std::to_string(::getpid()));
   fs::remove_all(d);
   auto sc = load_scenario("sim/scenarios/open-sky-drive.toml", LengthMode::kShort);

@@ -22,7 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool have_shared() { return std::getenv("LDRN_SHARED_DATA") && fs::exists(std::getenv("LDRN_SHARED_DATA")); }
 
 std::string slurp(const std::string& p) {
   std::ifstream f(p, std::ios::binary);
@@ -60,7 +59,6 @@ gnss::Result<std::vector<ManifestEntry>> run_to(const std::string& scenario, con
 }
 
 TEST(SimRun, SameSeedSameBytesOtherSeedOtherBytes) {
-  if (!have_shared()) GTEST_SKIP() << "LDRN_SHARED_DATA absent";
   const std::string extra;
   const fs::path a = tmpdir("a"), b = tmpdir("b"), c = tmpdir("c");
   auto fa = run_to("urban-core-drive", a, 11, extra);
@@ -110,7 +108,6 @@ TEST(SimRun, SameSeedSameBytesOtherSeedOtherBytes) {
 }
 
 TEST(SimRun, NavFileProblemsAreReported) {
-  if (!have_shared()) GTEST_SKIP() << "LDRN_SHARED_DATA absent";
   const fs::path d = tmpdir("nav");
   // a time the file does not cover
   auto r = run_to("open-sky-static", d, 1, "", {"2023-07-08 04:30:00", "2023-07-09 12:00:00"});
@@ -135,7 +132,6 @@ TEST(SimRun, NavFileProblemsAreReported) {
 }
 
 TEST(SimRun, OurEngineFixesOpenSkyStatic) {
-  if (!have_shared()) GTEST_SKIP() << "LDRN_SHARED_DATA absent";
   const fs::path d = tmpdir("rtk");
   auto files = run_to("open-sky-static", d, std::nullopt, "\n[stations]\nwrite_network = false\n");
   ASSERT_TRUE(files.ok()) << files.error().message();
@@ -143,7 +139,7 @@ TEST(SimRun, OurEngineFixesOpenSkyStatic) {
   a.rover_obs = (d / "rover.obs").string();
   a.base_obs = (d / "MAST.obs").string();
   a.nav_files = {(d / "nav.rnx").string()};
-  a.options.antex_file = std::string(std::getenv("LDRN_SHARED_DATA")) + "/nav_antex/igs05.atx";
+  a.options.antex_file = "sim/data/trm57971_igs05.atx";  // bundled TRM57971.00 entry
   a.options.rover_pcv_file = (d / "rover_pcv.csv").string();
   a.out_pos = (d / "ours.pos").string();
   a.llh = false;

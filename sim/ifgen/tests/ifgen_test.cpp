@@ -22,12 +22,6 @@ using gnss::GpsTime;
 using cf = std::complex<float>;
 namespace sig = gnss::signals;
 
-std::string shared(const std::string& rel) {
-  const char* d = std::getenv("LDRN_SHARED_DATA");
-  std::string p = std::string(d ? d : "../shared/data") + "/" + rel;
-  return std::filesystem::exists(p) ? p : std::string();
-}
-
 std::vector<cf> run(IfGenerator& g, int blocks) {
   std::vector<cf> x;
   std::vector<int8_t> b;
@@ -132,7 +126,7 @@ TEST(IfGen, NoiseOnlyHasTargetRmsAndNoPeak) {
 // Demodulates the LNAV symbols of a noise-free simulated C/A signal with a replica built from
 // the channel state, and compares them with the symbol stream (timing and polarity of data).
 TEST(IfGen, TransmittedLnavSymbolsDemodulate) {
-  auto path = shared("nav_antex/SEPT1890.23P");
+  auto path = std::string("sim/data/SEPT1890.23P");  // bundled
   if (path.empty()) GTEST_SKIP() << "shared data nav_antex absent";
   auto nf = nav::read_nav(path);
   ASSERT_TRUE(nf);
@@ -182,7 +176,7 @@ TEST(IfGen, TransmittedLnavSymbolsDemodulate) {
 }
 
 TEST(IfGen, OpenSkySigmfFilesAndSymbolsDecodeToEphemeris) {
-  auto path = shared("nav_antex/SEPT1890.23P");
+  auto path = std::string("sim/data/SEPT1890.23P");  // bundled
   if (path.empty()) GTEST_SKIP() << "shared data nav_antex absent";
   auto nf = nav::read_nav(path);
   ASSERT_TRUE(nf);

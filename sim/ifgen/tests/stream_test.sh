@@ -2,7 +2,7 @@
 # Streaming mode: `ldrn_ifgen --out -` writes exactly duration * rate * 2 bytes (ci8) to stdout.
 set -euo pipefail
 IFGEN=$1
-NAV=${LDRN_SHARED_DATA:-../shared/data}/nav_antex/SEPT1890.23P
+NAV=sim/data/SEPT1890.23P  # bundled (cwd = source dir)
 [ -f "$NAV" ] || { echo "SKIP: $NAV absent"; exit 77; }
 n=$("$IFGEN" --nav "$NAV" --start-week 2269 --start-tow 534600 --duration 0.02 --out - 2>/dev/null | wc -c)
 echo "bytes: $n"
