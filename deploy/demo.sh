@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The main job, end to end on an embedded default: the rover's RTK engine on the bundled real
-# dataset (tests/data/matrtklib_static, MIT), scored by ldrn_eval beside Debian's rnx2rtkp on the
-# same files, with error-CDF and gap-CDF plots. Builds first if needed.
+# The main job, end to end on embedded defaults, in two parts:
+#  1. the rover's RTK engine on the bundled real dataset (tests/data/matrtklib_static, MIT), scored
+#     by ldrn_eval beside Debian's rnx2rtkp on the same files;
+#  2. the network: a short simulated urban drive (ldrn_sim, observation level) → 8 stations →
+#     server (SQLite archive) → rover over Cyclone DDS on loopback → ldrn_eval, beside the same
+#     files post-processed. Error-CDF and gap-CDF plots for both. Builds first if needed.
 #
 #   deploy/demo.sh [--out DIR]      (default ./out/demo)
 set -euo pipefail
@@ -9,11 +12,15 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 OUT=$ROOT/out/demo
 [ "${1:-}" = "--out" ] && OUT=$2
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
-if [ ! -x "$BUILD_DIR/bin/ldrn_rover" ] || [ ! -x "$BUILD_DIR/bin/ldrn_eval" ]; then
-  "$ROOT/deploy/setup.sh"
-  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-  cmake --build "$BUILD_DIR" -j "$(nproc)" --target ldrn_rover ldrn_eval
-fi
+NEED=(ldrn_rover ldrn_eval ldrn_sim ldrn_station ldrn_server)
+for b in "${NEED[@]}"; do
+  if [ ! -x "$BUILD_DIR/bin/$b" ]; then
+    "$ROOT/deploy/setup.sh"
+    cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+    cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${NEED[@]}" ldrn_sim_app
+    break
+  fi
+done
 mkdir -p "$OUT"
 D=$ROOT/tests/data/matrtklib_static
 read -r BLAT BLON BH < "$D/base_position.txt" || true
@@ -31,5 +38,18 @@ SOLS=(--solution "$OUT/ldrn_paper.pos" --label ldrn_paper --solution "$OUT/compa
 [ -f "$OUT/compare/rtklib.pos" ] && SOLS+=(--solution "$OUT/compare/rtklib.pos" --label rnx2rtkp)
 "$BUILD_DIR/bin/ldrn_eval" --truth-llh "$TLAT,$TLON,$TH" --schedule "$D/rover.obs" "${SOLS[@]}" \
   --json "$OUT/scores.json" --plots "$OUT/plots"
+
 echo
-echo "solutions, diagnostics CSV (<pos>.diag.csv), scores.json and plots/*.png in $OUT"
+echo "== the network: simulated urban drive -> 8 stations -> server -> rover over DDS (loopback)"
+SIM=$OUT/sim
+"$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
+"$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
+LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 60 -r "$OUT/network"
+"$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
+  --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" --out "$OUT/sim_postprocessed.pos"
+"$BUILD_DIR/bin/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" \
+  --solution "$OUT/network/rover.pos" --label network_rover --solution "$OUT/sim_postprocessed.pos" --label postprocessed \
+  --json "$OUT/network_scores.json" --plots "$OUT/network_plots"
+echo
+echo "real data: solutions, diagnostics CSV (<pos>.diag.csv), scores.json, plots/*.png in $OUT"
+echo "network:   $OUT/network (rover.pos, NMEA, age of data, logs, status.json), network_plots/*.png"

@@ -102,6 +102,11 @@ PY
     echo $! > "$RUNDIR/station_$id.pid"
   done
   printf '[live]\nrover_id = "rover"\n[dds]\ndomain_id = %s\n' "$DOMAIN" > "$RUNDIR/rover.toml"
+  # From a simulator scenario: the stations' ANTEX entry and the rover's PCV table it wrote.
+  if [[ -n "$SCEN" && -f "$SCEN/rover_pcv.csv" ]]; then
+    printf '[rtk]\nantex_file = "%s"\nrover_pcv_file = "%s"\n' "$REPO/sim/data/trm57971_igs05.atx" \
+      "$(cd "$SCEN" && pwd)/rover_pcv.csv" >> "$RUNDIR/rover.toml"
+  fi
   local sel=(--nearest); [[ -n "$STATION" ]] && sel=(--station "$STATION")
   # shellcheck disable=SC2046
   $(rover_cmd) --config "$RUNDIR/rover.toml" --rinex "$ROVER_OBS" --nav "$NAV" "${sel[@]}" --speed "$SPEED" \
