@@ -20,8 +20,8 @@
 # eval.json), DIR/results.csv, DIR/results.md and PNG plots (gnuplot). The network is started and
 # stopped by deploy/network/network.sh (every process by PID); every DDS process runs with
 # CYCLONEDDS_URI=deploy/dds/loopback.xml. The rover gets the ANTEX file (station PCO/PCV) and the
-# simulated rover PCV through a wrapper in DIR/bin (LDRN_BIN for network.sh), which execs the real
-# binary (same PID). Binaries come from $LDRN_BIN (default <repo>/build/bin).
+# simulated rover PCV (network.sh passes them in scenario mode). Binaries come from $LDRN_BIN
+# (default <repo>/build/bin).
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 REPO="$(cd "$HERE/.." && pwd)"
@@ -83,26 +83,14 @@ MASTER="$(mf role master | cut -d, -f1)"; ALTERNATE="$(mf role alternate | cut -
 IDS=",$(mf ids),"
 [[ -n "$MASTER" ]] || die "no master station in $SIM/manifest.json"
 
-# 2. Rover wrapper: the RTK options the simulated antennas need (network.sh passes none).
-SETS=(--set "rover_pcv_file=$PCV")
-if [[ -f "$SHARED/nav_antex/igs05.atx" ]]; then
-  SETS+=(--set "antex_file=$SHARED/nav_antex/igs05.atx")
-else
-  echo "experiment.sh: warning: $SHARED/nav_antex/igs05.atx not found: no station PCO/PCV applied" >&2
-fi
-mkdir -p "$OUT/bin"
-for b in ldrn_server ldrn_station ldrn_rover_live; do [[ -e "$BIN/$b" ]] && ln -sf "$BIN/$b" "$OUT/bin/$b"; done
-{ echo '#!/usr/bin/env bash'
-  echo '# written by deploy/experiment.sh: ldrn_rover with the RTK antenna options of the scenario'
-  printf 'if [[ "${1:-}" == live ]]; then exec %q "$@"' "$BIN/ldrn_rover"; printf ' %q' "${SETS[@]}"; echo '; fi'
-  printf 'exec %q "$@"\n' "$BIN/ldrn_rover"; } > "$OUT/bin/ldrn_rover"
-chmod +x "$OUT/bin/ldrn_rover"
+# 2. The rover's antenna models (the scenario's rover PCV table and the stations' bundled ANTEX
+#    entry) are passed by network.sh itself in scenario mode.
 
 # 3. One network run per setting.
 RUNS="$OUT/runs.tsv"
 printf 'setting\tage_of_data_ms\tstation\trundir\twall_s\trc\n' > "$RUNS"
 CUR_RUNDIR=""
-cleanup() { [[ -n "$CUR_RUNDIR" ]] && "$NETWORK" stop -r "$CUR_RUNDIR" > /dev/null 2>&1 || true; }
+cleanup() { if [[ -n "$CUR_RUNDIR" ]]; then "$NETWORK" stop -r "$CUR_RUNDIR" > /dev/null 2>&1 || true; fi; }
 trap cleanup EXIT
 trap 'cleanup; exit 130' INT TERM
 
@@ -113,7 +101,7 @@ run_setting() {  # name age_ms station
   echo "experiment.sh: [$name] age ${age} ms, station $st, speed ${SPEED}x, domain $DOMAIN"
   CUR_RUNDIR="$rundir"
   t0="$(date +%s%N)"
-  LDRN_BIN="$OUT/bin" timeout --foreground "$TIMEOUT" "$NETWORK" run --scenario "$SIM" -s "$SPEED" -d "$DOMAIN" \
+  LDRN_BIN="$BIN" timeout --foreground "$TIMEOUT" "$NETWORK" run --scenario "$SIM" -s "$SPEED" -d "$DOMAIN" \
     -a "$age" -r "$rundir" --station "$st" > "$rundir/network.log" 2>&1 || rc=$?
   t1="$(date +%s%N)"
   "$NETWORK" stop -r "$rundir" > /dev/null 2>&1 || true  # after a timeout: stop what is left, by PID
@@ -139,6 +127,7 @@ else
     STATIONS="$MASTER,$ALTERNATE"
   fi
   IFS=',' read -r -a ST_LIST <<< "$STATIONS"
+  for s in "${ST_LIST[@]}"; do [[ "$IDS" == *",$s,"* ]] || die "station $s not in $SIM/manifest.json (have ${IDS:1:-1})"; done
   for s in "${ST_LIST[@]}"; do run_setting "station_$s" 0 "$s"; done
 fi
 trap - EXIT INT TERM
