@@ -158,10 +158,12 @@ BenchResult run_bench(const BenchConfig& c) {
     }
   }
   r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // Drain: wait until the server has archived everything (or 15 s).
+  // Drain: wait until the server has archived everything (or 120 s); the time it took is the
+  // archive's backlog at the end of the run.
   const int port = std::atoi(slurp(port_file).c_str());
   httplib::Client http("127.0.0.1", port);
-  for (int i = 0; i < 150; ++i) {
+  const auto t_drain = std::chrono::steady_clock::now();
+  for (int i = 0; i < 1200; ++i) {
     auto res = http.Get("/api/status");
     if (res && res->status == 200) {
       auto j = nlohmann::json::parse(res->body, nullptr, false);
@@ -174,6 +176,7 @@ BenchResult run_bench(const BenchConfig& c) {
     }
     std::this_thread::sleep_for(100ms);
   }
+  r.drain_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_drain).count();
   std::this_thread::sleep_for(500ms);
   done = true;
   rx.join();
@@ -195,10 +198,10 @@ std::string format_result(const BenchConfig& c, const BenchResult& r) {
   return fmt::format(
       "{:4d} stations x {:.0f} Hz x {} signals, {:.1f} s: published {} ({} write errors), archived {} "
       "({} rejected, lost {}), rover received {}; latency station->server->rover p50 {:.2f} ms, p90 {:.2f} ms, "
-      "p99 {:.2f} ms, max {:.1f} ms; archive {:.1f} MB",
+      "p99 {:.2f} ms, max {:.1f} ms; archive {:.1f} MB; archive drain after the run {:.1f} s",
       c.stations, c.rate_hz, c.signals, r.elapsed_s, r.published, r.write_errors, r.archived, r.rejected,
       static_cast<int64_t>(r.published) - static_cast<int64_t>(r.archived + r.rejected), r.received, r.p50_ms,
-      r.p90_ms, r.p99_ms, r.max_ms, r.archive_mb);
+      r.p90_ms, r.p99_ms, r.max_ms, r.archive_mb, r.drain_s);
 }
 
 }  // namespace ldrn::bench

@@ -25,6 +25,7 @@ struct BenchResult {
   double p50_ms = 0, p90_ms = 0, p99_ms = 0, max_ms = 0;
   double archive_mb = 0;
   double elapsed_s = 0;
+  double drain_s = 0;  // time after the run until the archive held every epoch (or gave up)
   std::string error;
 };
 
