@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/gnss/constants.hpp"
+#include "common/gnss/text.hpp"
 #include "common/solution/pos_file.hpp"
 
 namespace ldrn::solution {
@@ -17,32 +18,9 @@ using gnss::Error;
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string_view> split_commas(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t b = 0;
-  while (true) {
-    const auto e = line.find(',', b);
-    out.push_back(trim(line.substr(b, e == std::string_view::npos ? std::string_view::npos : e - b)));
-    if (e == std::string_view::npos) break;
-    b = e + 1;
-  }
-  return out;
-}
-
-std::optional<double> to_double(std::string_view s) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  double v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
+using gnss::trim;
+using gnss::parse_double;
+using gnss::split_csv;
 
 void sort_unique(std::vector<TruthSample>& s) {
   std::stable_sort(s.begin(), s.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
@@ -73,7 +51,7 @@ gnss::Result<TruthTrack> parse_truth_csv(std::string_view content, const std::st
     if (l.empty()) continue;
     if (l.front() == '#') l = trim(l.substr(1));
     if (l.find("gps_week") != std::string_view::npos) {
-      const auto names = split_commas(l);
+      const auto names = split_csv(l);
       for (std::size_t k = 0; k < names.size(); ++k) col.emplace(std::string(names[k]), k);
       ++i;
       break;
@@ -94,12 +72,12 @@ gnss::Result<TruthTrack> parse_truth_csv(std::string_view content, const std::st
   for (; i < lines.size(); ++i) {
     const std::string_view l = trim(lines[i]);
     if (l.empty() || l.front() == '#') continue;
-    const auto f = split_commas(l);
+    const auto f = split_csv(l);
     double v[5] = {0, 0, 0, 0, 0};
     std::optional<Error> err;
     for (std::size_t k = 0; k < need.size() && !err; ++k) {
       const std::size_t c = col.at(need[k]);
-      const auto x = c < f.size() ? to_double(f[c]) : std::nullopt;
+      const auto x = c < f.size() ? parse_double(f[c]) : std::nullopt;
       if (!x) err = Error{name + ":" + std::to_string(i + 1) + ":" + need[k], "missing or not a number"};
       else v[k] = *x;
     }

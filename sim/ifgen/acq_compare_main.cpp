@@ -60,14 +60,14 @@ int main(int argc, char** argv) {
       continue;
     }
     auto x = *sdr::read_ci8(p, 400000);
-    std::vector<std::pair<sdr::AcqCode, int>> todo;
+    std::vector<std::pair<sdr::AcqCode, int>> searches;
     if (band == 1) {
-      for (int prn = 1; prn <= 32; ++prn) todo.emplace_back(sdr::AcqCode::kGpsCa, prn);
-      for (int prn = 1; prn <= 36; ++prn) todo.emplace_back(sdr::AcqCode::kGalE1BC, prn);
+      for (int prn = 1; prn <= 32; ++prn) searches.emplace_back(sdr::AcqCode::kGpsCa, prn);
+      for (int prn = 1; prn <= 36; ++prn) searches.emplace_back(sdr::AcqCode::kGalE1BC, prn);
     } else {
-      for (int prn : {26, 31, 29, 32, 16}) todo.emplace_back(sdr::AcqCode::kGpsL2cm, prn);
+      for (int prn : {26, 31, 29, 32, 16}) searches.emplace_back(sdr::AcqCode::kGpsL2cm, prn);
     }
-    for (auto [code, prn] : todo) {
+    for (auto [code, prn] : searches) {
       auto o = opts(code);
       auto r = *sdr::Acquirer::create(code, prn, o)->search(x);
       if (r.peak_metric < threshold) continue;

@@ -83,7 +83,7 @@ gnss::Result<Bits> encode_cnav_message(const KeplerEph& e, int type, int tow_sta
       w.scaled(8, k.beta[3], p2(16), true, "beta3");
       w.u(8, static_cast<uint64_t>(e.week & 0xFF));
       break;
-    default: return Error{"cnav", "message type " + std::to_string(type) + " not implemented"};
+    default: return Error{"cnav", "message type " + std::to_string(type) + " is not encoded by this codec (types 10, 11 and 30 only)"};
   }
   if (w.bad_field()) return Error{"cnav:" + e.sat.to_string() + ":type " + std::to_string(type), std::string("field out of range: ") + w.bad_field()};
   put_u(b, 276, 24, crc24q(b, 0, 276));

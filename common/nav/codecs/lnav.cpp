@@ -101,10 +101,10 @@ void fill_sf4(Sf& s, const LnavContent& c, int page) {
   int svid = kSvId[page];
   if (svid <= 32) {
     const LnavAlmanac* a = find_alm(c, svid);
-    LnavAlmanac dummy;
-    dummy.prn = svid;
-    dummy.health = 63;
-    almanac_page(s, a ? *a : dummy);
+    LnavAlmanac unavailable;  // no almanac for this SV: page sent with health 63 (SV not available)
+    unavailable.prn = svid;
+    unavailable.health = 63;
+    almanac_page(s, a ? *a : unavailable);
     return;
   }
   s.at(3, 1, 2, 1);
@@ -154,10 +154,10 @@ void fill_sf4(Sf& s, const LnavContent& c, int page) {
 void fill_sf5(Sf& s, const LnavContent& c, int page) {
   if (page <= 24) {
     const LnavAlmanac* a = find_alm(c, page);
-    LnavAlmanac dummy;
-    dummy.prn = page;
-    dummy.health = 63;
-    almanac_page(s, a ? *a : dummy);
+    LnavAlmanac unavailable;  // no almanac for this SV: page sent with health 63 (SV not available)
+    unavailable.prn = page;
+    unavailable.health = 63;
+    almanac_page(s, a ? *a : unavailable);
     return;
   }
   s.at(3, 1, 2, 1);

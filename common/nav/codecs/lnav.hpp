@@ -39,7 +39,7 @@ struct LnavUtc {
 
 struct LnavContent {
   KeplerEph eph;                      // subframes 1-3 (sat.prn, week, iode, iodc, toe/toc ...)
-  std::vector<LnavAlmanac> almanac;   // any PRNs 1-32; missing ones are sent as dummy (health 63)
+  std::vector<LnavAlmanac> almanac;   // any PRNs 1-32; missing ones are sent as "SV not available" pages (health 63)
   int almanac_week = 0;               // full week of toa
   double almanac_toa_s = 0;
   KlobucharCoeffs iono;
