@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/gnss/result.hpp"
 
@@ -77,6 +78,23 @@ class TomlFields {
       if (!v) return fail(loc(*n, table, key), "expected an array of 3 numbers");
       out[i] = *v;
     }
+    present = true;
+  }
+  // Array of strings; sets `present` when the key exists.
+  void get_strings(const std::string& table, const std::string& key, std::vector<std::string>& out, bool& present) {
+    known_.insert(table + "." + key);
+    const toml::node* n = find(table, key);
+    present = false;
+    if (!n) return;
+    const auto* a = n->as_array();
+    if (!a) return fail(loc(*n, table, key), "expected an array of strings");
+    std::vector<std::string> v;
+    for (size_t i = 0; i < a->size(); ++i) {
+      auto x = a->get(i)->value<std::string>();
+      if (!x) return fail(loc(*n, table, key), "expected an array of strings");
+      v.push_back(*x);
+    }
+    out = std::move(v);
     present = true;
   }
   void fail(const std::string& where, const std::string& what) {

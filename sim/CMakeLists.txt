@@ -1,10 +1,13 @@
 # simulator: see sim/README.md
 # ldrn_sim: scenario (TOML), city model and ray tests, route, stations, sky, observation model,
 # writers (RINEX, truth, visibility, manifest) and the run/stats drivers.
+# The data symbols each satellite transmits (codecs) and the symbol log writer: used by the
+# observation-level run (nav_symbols.txt) and the IF generator.
+ldrn_library(ldrn_sim_navsym SOURCES navsym/nav_symbols.cpp DEPS ldrn_navcodec ldrn_nav fmt::fmt)
 ldrn_library(ldrn_sim
   SOURCES scenario/scenario_loader.cpp city/city.cpp route/route.cpp sky/sky.cpp
           obs/error_models.cpp obs/observer.cpp output/writers.cpp run/run.cpp
-  DEPS ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution PkgConfig::TOMLPP fmt::fmt
+  DEPS ldrn_sim_navsym ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution PkgConfig::TOMLPP fmt::fmt
        nlohmann_json::nlohmann_json)
 # ${LDRN_SIM_DATA} in scenario paths: the inputs bundled in sim/data (no ../shared/data needed).
 target_compile_definitions(ldrn_sim PRIVATE LDRN_SIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -107,7 +107,17 @@ size_t AgeOfDataQueue::pending() const {
   return n;
 }
 
-gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMsg>& in, const std::string& fused_id) {
+void FusionStats::add(const FusionReport& r, size_t n_inputs) {
+  ++fused_streams;
+  input_streams += n_inputs;
+  symbols += r.symbols;
+  disagreeing_symbols += r.disagreeing_symbols;
+  tied_symbols += r.tied_symbols;
+  for (const auto& [src, n] : r.outvoted) outvoted[src] += n;
+}
+
+gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMsg>& in, const std::string& fused_id,
+                                            FusionReport* report) {
   if (in.empty()) return gnss::Error{"fuse_bits", "no input"};
   const auto& f = in.front();
   for (const auto& b : in)
@@ -120,15 +130,24 @@ gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMs
   out.sources.clear();
   for (const auto& b : in) out.sources.push_back(b.source_id);
   if (out.sources.size() > proto::kMaxBitSources) out.sources.resize(proto::kMaxBitSources);
+  FusionReport rep;
+  rep.symbols = f.symbols.size();
   for (size_t i = 0; i < f.symbols.size(); ++i) {
     int ones = 0;
     for (const auto& b : in) ones += b.symbols[i] ? 1 : 0;
     const int zeros = static_cast<int>(in.size()) - ones;
     out.symbols[i] = ones > zeros ? 1 : ones < zeros ? 0 : f.symbols[i];
+    if (ones != 0 && zeros != 0) ++rep.disagreeing_symbols;
+    if (ones == zeros) ++rep.tied_symbols;
   }
   out.n_agree = 0;
-  for (const auto& b : in)
-    if (b.symbols == out.symbols) ++out.n_agree;
+  for (const auto& b : in) {
+    size_t lost = 0;
+    for (size_t i = 0; i < b.symbols.size(); ++i) lost += (b.symbols[i] != 0) != (out.symbols[i] != 0) ? 1 : 0;
+    if (lost == 0) ++out.n_agree;
+    rep.outvoted[b.source_id] += lost;
+  }
+  if (report) *report = std::move(rep);
   // The window is the intersection of the inputs'.
   for (const auto& b : in) {
     out.valid_from = std::max(out.valid_from, b.valid_from);

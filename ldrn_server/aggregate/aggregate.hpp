@@ -80,9 +80,31 @@ class AgeOfDataQueue {
   double max_extrapolate_s_ = 1.0;
 };
 
+// What a vote found: symbols where at least one stream differs from the fused symbol, symbols
+// decided by a tie (the first stream's symbol kept), and per source the symbols it lost the vote on.
+struct FusionReport {
+  size_t symbols = 0;
+  size_t disagreeing_symbols = 0;
+  size_t tied_symbols = 0;
+  std::map<std::string, size_t> outvoted;  // source id -> symbols that differ from the fused ones
+};
+
 // Majority vote over bit streams of the same satellite, signal, first-symbol time, period and
 // length (callers group them). Ties keep the first stream's symbol. n_agree: the number of
 // streams equal to the fused symbols everywhere. Fails on an empty input or mismatched streams.
-gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMsg>& in, const std::string& fused_id);
+gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMsg>& in, const std::string& fused_id,
+                                            FusionReport* report = nullptr);
+
+// Running totals of the server's votes, per bit kind of the inputs (predicted / observed), for
+// the status page.
+struct FusionStats {
+  uint64_t fused_streams = 0;
+  uint64_t input_streams = 0;
+  uint64_t symbols = 0;
+  uint64_t disagreeing_symbols = 0;
+  uint64_t tied_symbols = 0;
+  std::map<std::string, uint64_t> outvoted;  // per source station
+  void add(const FusionReport& r, size_t n_inputs);
+};
 
 }  // namespace ldrn::server

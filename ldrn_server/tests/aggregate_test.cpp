@@ -86,6 +86,23 @@ TEST(BitFusion, MajorityMakesOneBadStationHarmless) {
   EXPECT_EQ(f->n_agree, 2);
   EXPECT_EQ(f->kind, proto::BitKind::kFused);
   EXPECT_EQ(f->sources.size(), 3u);
+  FusionReport rep;
+  ASSERT_TRUE(fuse_bits({bits("A", truth), bits("B", bad), bits("C", truth)}, "srv", &rep).ok());
+  EXPECT_EQ(rep.symbols, truth.size());
+  EXPECT_EQ(rep.disagreeing_symbols, 2u);
+  EXPECT_EQ(rep.tied_symbols, 0u);
+  EXPECT_EQ(rep.outvoted.at("B"), 2u);
+  EXPECT_EQ(rep.outvoted.at("A"), 0u);
+  // Two streams that differ: a tie, the first stream's symbol is kept.
+  ASSERT_TRUE(fuse_bits({bits("B", bad), bits("A", truth)}, "srv", &rep).ok());
+  EXPECT_EQ(rep.tied_symbols, 2u);
+  EXPECT_EQ(rep.outvoted.at("A"), 2u);
+  FusionStats st;
+  st.add(rep, 2);
+  st.add(rep, 2);
+  EXPECT_EQ(st.fused_streams, 2u);
+  EXPECT_EQ(st.input_streams, 4u);
+  EXPECT_EQ(st.outvoted.at("A"), 4u);
   auto mismatch = bits("D", {1, 0});
   EXPECT_FALSE(fuse_bits({bits("A", truth), mismatch}, "srv").ok());
   EXPECT_FALSE(fuse_bits({}, "srv").ok());

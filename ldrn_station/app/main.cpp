@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", a.config_path, "station TOML configuration")->required()->check(CLI::ExistingFile);
   app.add_option("--rinex", a.rinex_path, "RINEX observation file to replay")->required()->check(CLI::ExistingFile);
   app.add_option("--nav", a.nav_paths, "RINEX navigation file(s): ephemerides to publish")->check(CLI::ExistingFile);
+  app.add_option("--symbols", a.symbols_path, "navigation symbol log to publish observed symbols from (overrides [symbols] log)")
+      ->check(CLI::ExistingFile);
   app.add_option("--speed", a.speed, "replay speed factor (1 = real time)")->check(CLI::Range(0.001, 1000.0));
   app.add_option("--start", a.start, "start at: seconds from the file start, GPST 'YYYY/MM/DD HH:MM:SS' or WEEK:TOW");
   auto* sw = app.add_option("--sync-wall", sync_wall, "UNIX time (s) at which the first replayed epoch plays");

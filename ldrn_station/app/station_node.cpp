@@ -11,6 +11,7 @@
 #include "common/rinex/obs.hpp"
 #include "proto/dds.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
+#include "ldrn_station/pipeline/observed_symbols.hpp"
 #include "proto/replay_clock.hpp"
 
 namespace ldrn::station {
@@ -61,8 +62,10 @@ gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
 
 class Node {
  public:
-  Node(const StationArgs& a, StationConfig cfg, Publishers pubs, proto::StationInfoMsg info, nav::NavFile nav)
-      : a_(a), cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)), nav_(std::move(nav)) {
+  Node(const StationArgs& a, StationConfig cfg, Publishers pubs, proto::StationInfoMsg info, nav::NavFile nav,
+       std::optional<ObservedSymbols> observed)
+      : a_(a), cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)), nav_(std::move(nav)),
+        observed_(std::move(observed)) {
     nav::load_into(store_, nav_);
   }
 
@@ -118,8 +121,17 @@ class Node {
     }
   }
 
+  // Symbols of the seconds received by epoch e, as this station observed them.
+  void observe_symbols(const gnss::ObsEpoch& e) {
+    if (!observed_) return;
+    for (auto& m : observed_->on_epoch(e))
+      if (report(pubs_.bits.write(m))) ++sum_.observed_streams_published;
+    sum_.symbol_log_bad_lines = observed_->log().bad_lines();
+  }
+
   bool publish_epoch(gnss::ObsEpoch e) {
     predict_bits(e);
+    observe_symbols(e);
     proto::ObservationMsg m;
     m.source_id = cfg_.id;
     m.kind = proto::SourceKind::kStation;
@@ -135,6 +147,7 @@ class Node {
   }
 
   StationSummary& summary() { return sum_; }
+  const std::optional<ObservedSymbols>& observed() const { return observed_; }
 
  private:
   static Clock::duration secs(double s) {
@@ -153,6 +166,7 @@ class Node {
   proto::StationInfoMsg info_;
   nav::NavFile nav_;
   nav::NavStore store_;
+  std::optional<ObservedSymbols> observed_;
   std::optional<gnss::GpsTime> last_edge_;
   StationSummary sum_;
   uint32_t seq_ = 0, hb_seq_ = 0;
@@ -207,6 +221,22 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   info.receiver_type = (cfg->receiver_type.empty() ? h.receiver_type : cfg->receiver_type).substr(0, proto::kMaxIdChars);
   info.signals = header_signals(h);
 
+  std::optional<ObservedSymbols> observed;
+  const std::string symbols_path = a.symbols_path.empty() ? cfg->symbols_log : a.symbols_path;
+  if (!symbols_path.empty()) {
+    auto log = nav::codecs::SymbolLogReader::open(symbols_path);
+    if (!log) {
+      fmt::print(stderr, "error: {}\n", log.error().message());
+      return 2;
+    }
+    ObservedSymbolOptions so;
+    so.signals = cfg->symbol_signals;
+    so.error_model = cfg->symbol_errors_cn0 ? SymbolErrorModel::kCn0 : SymbolErrorModel::kNone;
+    so.extra_error_rate = cfg->symbol_extra_error_rate;
+    so.seed = cfg->symbol_seed;
+    observed.emplace(std::move(*log), so, cfg->id);
+  }
+
   auto part = proto::Participant::create(cfg->domain_id);
   if (!part) {
     fmt::print(stderr, "error: {}\n", part.error().message());
@@ -227,7 +257,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     }
   }
   const std::string id = cfg->id;
-  Node node(a, *cfg, std::move(*pubs), info, std::move(nav));
+  Node node(a, *cfg, std::move(*pubs), info, std::move(nav), std::move(observed));
 
   // First epoch and the start time.
   std::optional<gnss::ObsEpoch> ep = reader->next();
@@ -294,9 +324,19 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   // Let reliable readers acknowledge the last samples before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto& s = node.summary();
-  if (!a.quiet)
+  if (!a.quiet) {
     fmt::print(stderr, "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published, {} write errors\n",
                id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.write_errors);
+    if (const auto& o = node.observed()) {
+      const auto& c = o->counts();
+      fmt::print(stderr,
+                 "ldrn_station[{}]: observed symbols from {}: {} streams published, {} symbols in error, {} seconds not "
+                 "tracked, {} before the start or in gaps, {} bad log lines\n",
+                 id, o->log().path(), s.observed_streams_published, c.symbols_flipped, c.not_tracked,
+                 c.before_start_or_gap, o->log().bad_lines());
+      for (const auto& e : o->log().first_errors()) fmt::print(stderr, "ldrn_station[{}]: skipped: {}\n", id, e);
+    }
+  }
   if (summary_out) *summary_out = s;
   return rc;
 }

@@ -4,7 +4,11 @@
 // and Heartbeat over DDS, and BitStream LNAV predictions: when an epoch at time t is published,
 // the subframe starting at the next 6 s edge after t is predicted for every GPS satellite of the
 // epoch (pipeline/lnav_prediction.hpp), i.e. 0-6 s ahead of its transmission.
-// SBAS symbols (observed, not predictable) need the software receiver: not published here.
+// Navigation symbols as observed (SBAS by default: they cannot be predicted) are published from
+// a symbol log ([symbols] log or --symbols: the simulator's nav_symbols.txt) for the satellites
+// the station tracks, with its C/N0's symbol errors (pipeline/observed_symbols.hpp), one
+// BitStream per satellite signal and second, once that second has been received. With the
+// software receiver (a later issue) they will come from its decoder instead.
 #include <atomic>
 #include <optional>
 #include <string>
@@ -18,6 +22,7 @@ struct StationArgs {
   std::string config_path;
   std::string rinex_path;
   std::vector<std::string> nav_paths;
+  std::string symbols_path;           // overrides [symbols] log ("" = the config's)
   double speed = 1.0;                 // > 0
   std::string start;                  // "" = file start; seconds from file start, or GPST time
   std::optional<double> sync_wall_s;  // UNIX time at which the first replayed epoch plays
@@ -30,7 +35,9 @@ struct StationArgs {
 struct StationSummary {
   size_t epochs_published = 0;
   size_t ephemerides_published = 0;
-  size_t bitstreams_published = 0;
+  size_t bitstreams_published = 0;          // LNAV predictions
+  size_t observed_streams_published = 0;    // observed symbols (one per satellite signal and second)
+  size_t symbol_log_bad_lines = 0;
   size_t write_errors = 0;
 };
 

@@ -1,5 +1,7 @@
 #include "ldrn_station/config/station_config.hpp"
 
+#include <filesystem>
+
 #include "proto/convert.hpp"
 #include "proto/toml_fields.hpp"
 
@@ -25,7 +27,30 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   f.get("publish", "wait_subscribers", c.wait_subscribers, 0, 1000);
   f.get("publish", "wait_timeout_s", c.wait_timeout_s, 0.1, 3600);
   f.get("publish", "lnav_predictions", c.lnav_predictions);
+  f.get("symbols", "log", c.symbols_log);
+  std::vector<std::string> sigs;
+  bool has_sigs = false;
+  f.get_strings("symbols", "signals", sigs, has_sigs);
+  std::string model = "cn0";
+  f.get("symbols", "error_model", model);
+  f.get("symbols", "extra_error_rate", c.symbol_extra_error_rate, 0.0, 0.5);
+  int64_t seed = 1;
+  f.get("symbols", "seed", seed, 0, 9.0e15);
+  c.symbol_seed = static_cast<uint64_t>(seed);
   if (auto s = f.finish(); !s) return s.error();
+  if (model != "cn0" && model != "none")
+    return gnss::Error{name + ":symbols.error_model", "\"" + model + "\": expected \"cn0\" or \"none\""};
+  c.symbol_errors_cn0 = model == "cn0";
+  if (has_sigs) {
+    c.symbol_signals.clear();
+    for (const auto& x : sigs) {
+      const auto sat = x.size() == 3 ? gnss::SatId::parse(x.substr(0, 1) + "01") : std::nullopt;
+      if (!sat) return gnss::Error{name + ":symbols.signals", "\"" + x + "\": expected system letter + RINEX code, e.g. S1C"};
+      c.symbol_signals.push_back(gnss::Signal{sat->sys, x[1], x[2]});
+    }
+  }
+  if (!c.symbols_log.empty() && std::filesystem::path(c.symbols_log).is_relative())
+    c.symbols_log = (std::filesystem::path(name).parent_path() / c.symbols_log).string();
   if (auto s = proto::check_id(c.id, name + ":station.id"); !s) return s.error();
   if (c.name.size() > proto::kMaxNameChars) return gnss::Error{name + ":station.name", "longer than 63 characters"};
   if (c.arp_ecef_m && c.arp_llh) return gnss::Error{name + ":station.arp_llh", "give arp_ecef_m or arp_llh, not both"};

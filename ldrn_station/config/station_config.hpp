@@ -20,10 +20,22 @@
 //   wait_timeout_s        = 10.0   # give up waiting after this long (error), s
 //   lnav_predictions      = true   # publish GPS LNAV bit predictions (BitStream) for the next
 //                                  # subframe of each GPS satellite in view (needs --nav)
+//   [symbols]                      # navigation symbols published "as observed" (BitStream kind
+//                                  # observed; pipeline/observed_symbols.hpp)
+//   log              = ""          # symbol log to observe from (nav_symbols.txt of `ldrn_sim run`);
+//                                  # "" = none; --symbols overrides. Relative to the config file.
+//   signals          = ["S1C"]     # signals of the log to publish: system letter + RINEX code
+//                                  # (S1C SBAS L1, G1C LNAV, E1B I/NAV, G2S CNAV)
+//   error_model      = "cn0"       # "cn0": symbol errors of coherent BPSK at the station's C/N0;
+//                                  # "none": the symbols as transmitted
+//   extra_error_rate = 0.0         # additional symbol flip probability [0, 0.5] (fault injection)
+//   seed             = 1           # of the error draws (mixed with the station id)
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "common/gnss/ids.hpp"
 #include "common/gnss/result.hpp"
 
 namespace ldrn::station {
@@ -41,6 +53,11 @@ struct StationConfig {
   int wait_subscribers = 0;
   double wait_timeout_s = 10.0;
   bool lnav_predictions = true;
+  std::string symbols_log;  // resolved against the config file's directory
+  std::vector<gnss::Signal> symbol_signals{gnss::signals::kSbasL1};
+  bool symbol_errors_cn0 = true;
+  double symbol_extra_error_rate = 0;
+  uint64_t symbol_seed = 1;
 };
 
 gnss::Result<StationConfig> parse_station_config(const std::string& toml_text, const std::string& name);

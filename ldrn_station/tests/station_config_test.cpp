@@ -22,7 +22,13 @@ station_info_period_s = 5
 wait_subscribers = 1
 wait_timeout_s = 3
 lnav_predictions = false
-)", "s.toml");
+[symbols]
+log = "sim/nav_symbols.txt"
+signals = ["S1C", "G1C"]
+error_model = "none"
+extra_error_rate = 0.01
+seed = 9
+)", "cfg/s.toml");
   ASSERT_TRUE(c.ok()) << c.error().message();
   EXPECT_EQ(c->id, "base1");
   EXPECT_EQ(c->domain_id, 7u);
@@ -30,6 +36,20 @@ lnav_predictions = false
   EXPECT_EQ(c->wait_subscribers, 1);
   EXPECT_DOUBLE_EQ(c->heartbeat_period_s, 0.5);
   EXPECT_FALSE(c->lnav_predictions);
+  EXPECT_EQ(c->symbols_log, "cfg/sim/nav_symbols.txt");  // relative to the config file
+  ASSERT_EQ(c->symbol_signals.size(), 2u);
+  EXPECT_EQ(c->symbol_signals[0], gnss::signals::kSbasL1);
+  EXPECT_EQ(c->symbol_signals[1], gnss::signals::kGpsL1CA);
+  EXPECT_FALSE(c->symbol_errors_cn0);
+  EXPECT_DOUBLE_EQ(c->symbol_extra_error_rate, 0.01);
+  EXPECT_EQ(c->symbol_seed, 9u);
+  // Defaults: SBAS L1, C/N0 errors, no log.
+  auto d = parse_station_config("[station]\nid = \"a\"\n", "s.toml");
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->symbols_log.empty());
+  EXPECT_TRUE(d->symbol_errors_cn0);
+  ASSERT_EQ(d->symbol_signals.size(), 1u);
+  EXPECT_EQ(d->symbol_signals[0], gnss::signals::kSbasL1);
 }
 
 TEST(StationConfig, Rejects) {
@@ -42,6 +62,12 @@ TEST(StationConfig, Rejects) {
   EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\narp_ecef_m = [1, 2]\n", "s.toml").ok());
   EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[publish]\nheartbeat_period_s = \"x\"\n", "s.toml").ok());
   EXPECT_FALSE(parse_station_config("[station\n", "s.toml").ok());
+  auto m = parse_station_config("[station]\nid = \"a\"\n[symbols]\nerror_model = \"awgn\"\n", "s.toml");
+  ASSERT_FALSE(m.ok());
+  EXPECT_NE(m.error().message().find("symbols.error_model"), std::string::npos) << m.error().message();
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[symbols]\nsignals = [\"X1C\"]\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[symbols]\nsignals = \"S1C\"\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[symbols]\nextra_error_rate = 0.7\n", "s.toml").ok());
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-ldrn_library(ldrn_ifgen SOURCES open_sky_source.cpp nav_symbols.cpp ifgen.cpp
-             DEPS ldrn_sdr ldrn_navcodec ldrn_nav fmt::fmt nlohmann_json::nlohmann_json)
+ldrn_library(ldrn_ifgen SOURCES open_sky_source.cpp ifgen.cpp
+             DEPS ldrn_sim_navsym ldrn_sdr ldrn_navcodec ldrn_nav fmt::fmt nlohmann_json::nlohmann_json)
 add_executable(ldrn_ifgen_app ifgen_main.cpp)
 set_target_properties(ldrn_ifgen_app PROPERTIES OUTPUT_NAME ldrn_ifgen)
 target_compile_options(ldrn_ifgen_app PRIVATE ${LDRN_WARNINGS})

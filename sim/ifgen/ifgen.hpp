@@ -36,7 +36,7 @@
 #include "common/gnss/result.hpp"
 #include "common/nav/nav_store.hpp"
 #include "sim/channel_state.hpp"
-#include "sim/ifgen/nav_symbols.hpp"
+#include "sim/navsym/nav_symbols.hpp"
 
 namespace ldrn::sim {
 

@@ -11,6 +11,7 @@
 
 #include "common/gnss/constants.hpp"
 #include "common/nav/rinex_nav.hpp"
+#include "sim/navsym/nav_symbols.hpp"
 #include "sim/output/writers.hpp"
 
 namespace ldrn::sim {
@@ -186,6 +187,27 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
     files.push_back({"stations", "stations.csv", "", "", std::nullopt});
     if (auto st = write_text_file(path("rover_pcv.csv"), rover_pcv_csv(w.sc.antenna)); !st) return st.error();
     files.push_back({"rover_pcv", "rover_pcv.csv", "", "", std::nullopt});
+  }
+  // transmitted data symbols (the stations publish the SBAS ones "as observed")
+  if (!w.sc.output.nav_symbols->empty()) {
+    const gnss::GpsTime t0 = w.sc.start_time, t1 = w.sc.start_time + w.duration_s + 1.0;
+    std::vector<SymbolStream> streams;
+    for (const SignalKind k : *w.sc.output.nav_symbols)
+      for (const auto& sat : w.sky->sats()) {
+        gnss::Signal sig;
+        if (k == SignalKind::kGpsL1CA && sat.sys == gnss::System::Gps) sig = gnss::signals::kGpsL1CA;
+        else if (k == SignalKind::kSbasL1 && sat.sys == gnss::System::Sbas) sig = gnss::signals::kSbasL1;
+        else if (k == SignalKind::kGalE1 && sat.sys == gnss::System::Galileo) sig = gnss::signals::kGalE1B;
+        else if (k == SignalKind::kGpsL2C && sat.sys == gnss::System::Gps && w.sky->has_l2c(sat)) sig = gnss::signals::kGpsL2CM;
+        else continue;
+        auto st = make_symbol_stream(w.sky->store(), sat, sig, t0, t1);
+        if (!st) return st.error();
+        streams.push_back(std::move(*st));
+      }
+    std::vector<const SymbolStream*> ptrs;
+    for (const auto& st : streams) ptrs.push_back(&st);
+    if (auto st = write_symbol_log(path("nav_symbols.txt"), ptrs, t0, t1); !st) return st.error();
+    files.push_back({"nav_symbols", "nav_symbols.txt", "", "", std::nullopt});
   }
   if (!opt.obs) return files;
   // receivers

@@ -160,6 +160,9 @@ struct ChannelOptions {
 struct OutputOptions {
   double obs_rate_hz = 5, truth_rate_hz = 100;
   double visibility_interval_s = 0.2;
+  // Signals whose transmitted data symbols go to nav_symbols.txt (common/nav/codecs/symbol_log.hpp).
+  // Absent in the file: [sbas_l1] when SBAS is simulated (the loader fills it in).
+  std::optional<std::vector<SignalKind>> nav_symbols;
 };
 
 struct Scenario {

@@ -1,4 +1,5 @@
 // TOML -> Scenario. The only code of the simulator that reads TOML.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -293,23 +294,27 @@ void read_stations(Tab t, StationOptions& s) {
   t.finish();
 }
 
+// A list of signal names (gps_l1ca, gps_l2c, gal_e1, sbas_l1) at key k, when present.
+void read_signal_list(Tab& t, const std::string& k, std::vector<SignalKind>& out) {
+  std::vector<std::string> sigs;
+  t.str_list(k, sigs);
+  if (!t.has(k)) return;
+  out.clear();
+  for (const auto& x : sigs) {
+    bool ok = false;
+    for (auto kind : {SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1})
+      if (to_string(kind) == x) {
+        out.push_back(kind);
+        ok = true;
+      }
+    if (!ok) throw KeyError(t.key(k) + ": unknown signal \"" + x + "\" (gps_l1ca, gps_l2c, gal_e1, sbas_l1)");
+  }
+}
+
 void read_sky(Tab t, SkyOptions& s) {
   t.str("nav_file", s.nav_file);
   t.str("start_time_gpst", s.start_time_gpst);
-  std::vector<std::string> sigs;
-  t.str_list("signals", sigs);
-  if (t.has("signals")) {
-    s.signals.clear();
-    for (const auto& x : sigs) {
-      bool ok = false;
-      for (auto k : {SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1})
-        if (to_string(k) == x) {
-          s.signals.push_back(k);
-          ok = true;
-        }
-      if (!ok) throw KeyError(t.key("signals") + ": unknown signal \"" + x + "\" (gps_l1ca, gps_l2c, gal_e1, sbas_l1)");
-    }
-  }
+  read_signal_list(t, "signals", s.signals);
   t.int_list("gps_l2c_prns", s.gps_l2c_prns);
   t.str_list("exclude_sats", s.exclude_sats);
   t.num("elevation_min_deg", s.elevation_min_deg, -5, 60);
@@ -396,6 +401,10 @@ void read_output(Tab t, OutputOptions& o) {
   t.num("obs_rate_hz", o.obs_rate_hz, 0.1, 100);
   t.num("truth_rate_hz", o.truth_rate_hz, 0.1, 1000);
   t.num("visibility_interval_s", o.visibility_interval_s, 0.01, 3600);
+  if (t.has("nav_symbols")) {
+    o.nav_symbols.emplace();
+    read_signal_list(t, "nav_symbols", *o.nav_symbols);
+  }
   t.finish();
 }
 
@@ -488,6 +497,15 @@ gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::s
     read_channel(t.sub("channel"), s.channel);
     read_output(t.sub("output"), s.output);
     t.finish();
+    if (s.output.nav_symbols) {
+      for (auto k : *s.output.nav_symbols)
+        if (std::find(s.sky.signals.begin(), s.sky.signals.end(), k) == s.sky.signals.end())
+          throw KeyError("output.nav_symbols: " + to_string(k) + " is not among sky.signals");
+    } else {  // default: the symbols no station can predict (SBAS), when simulated
+      s.output.nav_symbols.emplace();
+      if (std::find(s.sky.signals.begin(), s.sky.signals.end(), SignalKind::kSbasL1) != s.sky.signals.end())
+        s.output.nav_symbols->push_back(SignalKind::kSbasL1);
+    }
     if (s.city.enabled && s.route.waypoints_ij.empty() && s.length_opts.loops > 0 &&
         (!s.length_opts.drive_max_s || *s.length_opts.drive_max_s > 0))
       throw KeyError("route.waypoints_ij: a drive needs at least one waypoint");

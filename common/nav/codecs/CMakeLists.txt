@@ -1,3 +1,4 @@
-ldrn_library(ldrn_navcodec SOURCES fec.cpp lnav.cpp sbas.cpp inav.cpp cnav.cpp DEPS ldrn_nav)
+ldrn_library(ldrn_navcodec SOURCES fec.cpp lnav.cpp sbas.cpp inav.cpp cnav.cpp symbol_log.cpp DEPS ldrn_nav fmt::fmt)
 ldrn_test(navcodec_test SOURCES tests/fec_test.cpp tests/lnav_test.cpp tests/sbas_inav_cnav_test.cpp
+          tests/symbol_log_test.cpp
           DEPS ldrn_navcodec LABELS unit)

@@ -1,4 +1,4 @@
-#include "sim/ifgen/nav_symbols.hpp"
+#include "sim/navsym/nav_symbols.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 #include "common/nav/codecs/inav.hpp"
 #include "common/nav/codecs/lnav.hpp"
 #include "common/nav/codecs/sbas.hpp"
+#include "common/nav/codecs/symbol_log.hpp"
 
 namespace ldrn::sim {
 namespace codecs = nav::codecs;
@@ -138,16 +139,15 @@ gnss::Result<SymbolStream> make_symbol_stream(const nav::NavStore& nav, const gn
 }
 
 std::string format_symbol_line(const SymbolStream& s, const GpsTime& t_second) {
+  nav::codecs::SymbolLogLine l;
+  l.t = t_second;
+  l.sat = s.sat;
+  l.sig = s.sig;
+  l.period_s = s.period_s;
   const int n = static_cast<int>(std::lround(1.0 / s.period_s));
-  std::string hex;
-  int acc = 0, nb = 0;
-  static const char* kHex = "0123456789ABCDEF";
-  for (int i = 0; i < n; ++i) {
-    acc = (acc << 1) | s.at(t_second + (i + 0.5) * s.period_s);
-    if (++nb == 4) hex.push_back(kHex[acc]), acc = 0, nb = 0;
-  }
-  if (nb) hex.push_back(kHex[acc << (4 - nb)]);
-  return fmt::format("{} {} {} {} {:g} {}", t_second.week(), tow_of(t_second), s.sat.to_string(), s.sig.code(), s.period_s, hex);
+  l.symbols.resize(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) l.symbols[static_cast<size_t>(i)] = s.at(t_second + (i + 0.5) * s.period_s);
+  return nav::codecs::format_symbol_log_line(l);
 }
 
 gnss::Status write_symbol_log(const std::string& path, const std::vector<const SymbolStream*>& streams,
