@@ -45,6 +45,17 @@ SIM=$OUT/sim
 "$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
 "$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
 LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 60 -r "$OUT/network"
+python3 - "$OUT/network/status.json" <<'PY'
+import json, sys
+try:
+    j = json.load(open(sys.argv[1]))
+except (OSError, ValueError) as e:
+    sys.exit(f"no server status: {e}")
+for kind, f in j.get("bit_fusion", {}).items():
+    out = ", ".join(f"{k} {v}" for k, v in sorted(f["outvoted_symbols_by_station"].items()) if v)
+    print(f"server bit fusion ({kind}): {f['fused_streams']} streams voted from {f['input_streams']} station streams, "
+          f"{f['disagreeing_symbols']} of {f['symbols']} symbols disagreed" + (f" (outvoted: {out})" if out else ""))
+PY
 "$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
   --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" --out "$OUT/sim_postprocessed.pos"
 "$BUILD_DIR/bin/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" \

@@ -9,7 +9,8 @@
 # Data: the bundled real RINEX (tests/data/matrtklib_static: every station replays base.obs,
 # ids base1..baseN, the header position), or a simulator scenario directory holding
 # manifest.json (ldrn_sim run): one station per "station_obs" file (position and antenna from
-# manifest "stations"), the "rover_obs" file and the "nav" file.
+# manifest "stations"), the "rover_obs" file, the "nav" file and the "nav_symbols" file (the
+# stations publish its SBAS symbols as observed, the server votes them).
 # Every process runs with CYCLONEDDS_URI=deploy/dds/loopback.xml (loopback only). Binaries come
 # from $LDRN_BIN (default <repo>/build/bin). PIDs and logs live in RUNDIR (default /tmp/ldrn-network).
 set -euo pipefail
@@ -65,7 +66,7 @@ start_all() {
   rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite*
   local sync; sync="$(python3 -c 'import time; print(f"{time.time()+3:.3f}")')"
   # stations: id|obs|ecef (ecef "" = header)
-  local -a ST=(); local ROVER_OBS NAV
+  local -a ST=(); local ROVER_OBS NAV SYMBOLS=""
   if [[ -n "$SCEN" ]]; then
     [[ -f "$SCEN/manifest.json" ]] || die "$SCEN/manifest.json not found"
     mapfile -t ST < <(python3 - "$SCEN" <<'PY'
@@ -81,6 +82,8 @@ PY
 )
     ROVER_OBS="$SCEN/$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print([f["path"] for f in m["files"] if f["kind"]=="rover_obs"][0])' "$SCEN/manifest.json")"
     NAV="$SCEN/$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print([f["path"] for f in m["files"] if f["kind"]=="nav"][0])' "$SCEN/manifest.json")"
+    # The satellites' transmitted symbols (SBAS): the stations publish them as observed.
+    SYMBOLS="$(python3 -c 'import json,sys,os; m=json.load(open(sys.argv[1])); print("".join(os.path.join(os.path.dirname(sys.argv[1]), f["path"]) for f in m["files"] if f["kind"]=="nav_symbols"))' "$SCEN/manifest.json")"
     [[ ${#ST[@]} -gt 0 ]] || die "no station_obs files in $SCEN/manifest.json"
   else
     local D="$REPO/tests/data/matrtklib_static"
@@ -97,8 +100,9 @@ PY
       [[ -n "$ecef" ]] && printf 'arp_ecef_m = [%s]\n' "$ecef"
       [[ -n "$ant" ]] && printf 'antenna_type = "%s"\n' "$ant"
       printf '[dds]\ndomain_id = %s\n[publish]\nwait_subscribers = 1\n' "$DOMAIN"; } > "$RUNDIR/$id.toml"
-    "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" --speed "$SPEED" --sync-wall "$sync" \
-      > "$RUNDIR/$id.log" 2>&1 &
+    local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
+    "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
+      --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
     echo $! > "$RUNDIR/station_$id.pid"
   done
   printf '[live]\nrover_id = "rover"\n[dds]\ndomain_id = %s\n' "$DOMAIN" > "$RUNDIR/rover.toml"

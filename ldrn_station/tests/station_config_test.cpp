@@ -70,5 +70,18 @@ TEST(StationConfig, Rejects) {
   EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[symbols]\nextra_error_rate = 0.7\n", "s.toml").ok());
 }
 
+// The documented example (deploy/network/config/station.toml) is a valid config with the defaults.
+TEST(StationConfig, DocumentedExampleLoads) {
+  auto c = load_station_config("deploy/network/config/station.toml");
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  const StationConfig d;
+  EXPECT_EQ(c->id, "base1");
+  EXPECT_EQ(c->heartbeat_period_s, d.heartbeat_period_s);
+  EXPECT_EQ(c->lnav_predictions, d.lnav_predictions);
+  EXPECT_TRUE(c->symbols_log.empty());
+  EXPECT_EQ(c->symbol_signals, d.symbol_signals);
+  EXPECT_EQ(c->symbol_errors_cn0, d.symbol_errors_cn0);
+}
+
 }  // namespace
 }  // namespace ldrn::station

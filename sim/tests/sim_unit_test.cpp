@@ -31,6 +31,26 @@ TEST(ScenarioToml, DefaultsParse) {
   EXPECT_EQ(r->start_time, gnss::GpsTime::from_calendar({2023, 7, 8, 4, 0, 10}));
 }
 
+TEST(ScenarioToml, NavSymbolsDefaultToSbasWhenSimulated) {
+  const std::string route = "[route]\nwaypoints_ij = [[0,0],[1,0]]\n";
+  auto d = parse_scenario(route, "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(d.ok()) << d.error().message();
+  ASSERT_TRUE(d->output.nav_symbols);
+  EXPECT_EQ(*d->output.nav_symbols, std::vector<SignalKind>{SignalKind::kSbasL1});
+  auto no_sbas = parse_scenario(route + "[sky]\nsignals = [\"gps_l1ca\"]\n", "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(no_sbas.ok());
+  EXPECT_TRUE(no_sbas->output.nav_symbols->empty());
+  auto two = parse_scenario(route + "[output]\nnav_symbols = [\"gps_l1ca\", \"sbas_l1\"]\n", "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(two.ok());
+  EXPECT_EQ(two->output.nav_symbols->size(), 2u);
+  auto none = parse_scenario(route + "[output]\nnav_symbols = []\n", "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->output.nav_symbols->empty());
+  auto e = parse_error(route + "[sky]\nsignals = [\"gps_l1ca\"]\n[output]\nnav_symbols = [\"sbas_l1\"]\n");
+  EXPECT_EQ(e.where, "t.toml:output.nav_symbols");
+  EXPECT_NE(e.what.find("sky.signals"), std::string::npos);
+}
+
 TEST(ScenarioToml, UnknownKeyIsNamed) {
   const auto e = parse_error("[city]\nblock_pitch = 100\n");
   EXPECT_EQ(e.where, "t.toml:city.block_pitch");
