@@ -35,6 +35,7 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--out", g_args.out_pos, "output solution (.pos, RTKLIB format)")->required();
   cmd->add_option("--nmea", g_args.out_nmea, "NMEA GGA output (default <out>.nmea)");
   cmd->add_option("--age-csv", g_args.out_age_csv, "per-epoch age of data used (default <out>.age.csv)");
+  cmd->add_option("--bits-log", g_args.out_bits_log, "navigation symbols received (default <out>.navbits.txt)");
   g_domain_opt = cmd->add_option("--domain", g_domain, "DDS domain id (overrides [dds] domain_id)")->check(CLI::Range(0, 230));
   g_sync_opt = cmd->add_option("--sync-wall", g_sync_wall, "UNIX time (s) at which the first rover epoch plays");
   cmd->add_flag("--quiet", g_args.quiet, "only errors on stderr");

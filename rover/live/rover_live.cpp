@@ -5,6 +5,7 @@
 #include <deque>
 #include <fmt/format.h>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "common/nav/rinex_nav.hpp"
@@ -13,6 +14,7 @@
 #include "common/solution/pos_file.hpp"
 #include "proto/dds.hpp"
 #include "proto/replay_clock.hpp"
+#include "rover/assist/nav_bits.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
 #include "rover/live/live_config.hpp"
@@ -48,6 +50,7 @@ struct Endpoints {
   MsgReader<EphemerisMsg> eph;
   MsgReader<StationAssignmentMsg> assign;
   MsgReader<HeartbeatMsg> hb_in;
+  MsgReader<BitStreamMsg> bits;
   MsgWriter<SolutionMsg> sol;
   MsgWriter<StationRequestMsg> req;
   MsgWriter<HeartbeatMsg> hb;
@@ -64,6 +67,8 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   if (!assign) return assign.error();
   auto hb_in = MsgReader<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb_in) return hb_in.error();
+  auto bits = MsgReader<BitStreamMsg>::create(p, topics::kAssistBitStream, QosProfile::kAssist);
+  if (!bits) return bits.error();
   auto sol = MsgWriter<SolutionMsg>::create(p, topics::kSolution, QosProfile::kEvent);
   if (!sol) return sol.error();
   auto req = MsgWriter<StationRequestMsg>::create(p, topics::kStationRequest, QosProfile::kEvent);
@@ -71,7 +76,7 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   auto hb = MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb) return hb.error();
   return Endpoints{std::move(*info), std::move(*obs), std::move(*eph), std::move(*assign),
-                   std::move(*hb_in), std::move(*sol), std::move(*req), std::move(*hb)};
+                   std::move(*hb_in), std::move(*bits), std::move(*sol), std::move(*req), std::move(*hb)};
 }
 
 struct StationFeed {
@@ -102,6 +107,9 @@ class Live {
           while (f.epochs.size() > 64) f.epochs.pop_front();
         },
         4096);
+    ep_.bits.take([&](Decoded<BitStreamMsg>&& d) {
+      if (d.ok()) on_bits(std::move(*d.value));
+    });
     ep_.hb_in.take([&](Decoded<HeartbeatMsg>&& d) {
       // The server's heartbeat carries the network time (undelayed by any added age of data).
       if (d.ok() && d.value->kind == SourceKind::kServer && d.value->last_data_time && !network_time_)
@@ -233,8 +241,22 @@ class Live {
     return s;
   }
   const std::string& station() const { return station_; }
+  void set_bits_log(std::FILE* f) { bits_log_ = f; }
 
  private:
+  // Fused navigation symbols from the server: kept for the receiver, logged.
+  void on_bits(BitStreamMsg m) {
+    ++sum_.bit_streams;
+    if (m.sig.sys == gnss::System::Sbas) ++sum_.sbas_bit_streams;
+    if (bits_log_) {
+      if (auto lines = symbol_log_lines(m))
+        for (const auto& l : *lines) std::fprintf(bits_log_, "%s\n", nav::codecs::format_symbol_log_line(l).c_str());
+    }
+    const gnss::GpsTime t = m.t_first;
+    nav_bits_.add(std::move(m));
+    if (sum_.bit_streams % 256 == 0) nav_bits_.prune(t);
+  }
+
   void request() {
     StationRequestMsg q;
     q.rover_id = o_.rover_id;
@@ -307,6 +329,8 @@ class Live {
   std::unique_ptr<rtk::RtkEngine> engine_;
   std::optional<std::pair<gnss::GpsTime, int64_t>> first_assist_, network_time_;
   RoverLiveSummary sum_;
+  NavBitStore nav_bits_;
+  std::FILE* bits_log_ = nullptr;
   double age_sum_ = 0;
   size_t age_n_ = 0, sol_errors_ = 0;
   bool warned_no_assist_ = false;
@@ -380,6 +404,17 @@ int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverL
     return 2;
   }
   std::fputs("gps_week,gps_tow_s,station,age_s,status,n_dd,note\n", age);
+  const std::string bits_path = a.out_bits_log.empty() ? a.out_pos + ".navbits.txt" : a.out_bits_log;
+  std::FILE* bits_log = std::fopen(bits_path.c_str(), "w");
+  if (!bits_log) {
+    fmt::print(stderr, "error: cannot write {}\n", bits_path);
+    std::fclose(nmea);
+    std::fclose(age);
+    return 2;
+  }
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> bits_guard(bits_log, &std::fclose);
+  std::fputs("# ldrn nav symbols received by the rover (server's fused streams): gps_week tow_s sat sig "
+             "symbol_period_s hex\n", bits_log);
   solution::PosHeaderInfo hi;
   hi.input_files = {a.rinex_path};
   for (const auto& n : a.nav_paths) hi.input_files.push_back(n);
@@ -389,6 +424,7 @@ int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverL
   pw->write_header(hi);
 
   Live live(a, *o, std::move(*ep), nav, approx);
+  live.set_bits_log(bits_log);
   std::optional<gnss::ObsEpoch> re = reader->next();
   if (!re) {
     fmt::print(stderr, "error: {}: no observation epochs\n", a.rinex_path);
@@ -440,9 +476,9 @@ int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverL
   if (!a.quiet)
     fmt::print(stderr,
                "ldrn_rover[{}]: {} epochs: {} fixed, {} float, {} single, {} none; {} without assistance, {} station "
-               "switches, mean age of data {:.3f} s -> {}, {}, {}\n",
+               "switches, mean age of data {:.3f} s; {} navigation bit streams ({} SBAS) -> {}, {}, {}, {}\n",
                o->rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches,
-               s.mean_age_s, a.out_pos, nmea_path, age_path);
+               s.mean_age_s, s.bit_streams, s.sbas_bit_streams, a.out_pos, nmea_path, age_path, bits_path);
   if (summary_out) *summary_out = s;
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last Solution go out
   return rc;

@@ -3,7 +3,9 @@
 // time (or N x faster), subscribes to the server's assistance for the chosen station (reference
 // observations, station infos, ephemerides), runs the RTK engine epoch by epoch, and publishes
 // Solution; writes the .pos file, NMEA GGA (<out>.nmea) and per epoch the age of data it used
-// (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note).
+// (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note), and the server's fused
+// navigation symbols it received (<out>.navbits.txt, symbol log format; held in a NavBitStore
+// for the receiver's data wipe-off).
 //
 // Station choice: --station ID asks the server for station ID, --nearest (default) for the
 // station nearest to [live] approx_ecef_m (or the RINEX APPROX POSITION). The server answers
@@ -34,6 +36,7 @@ struct RoverLiveArgs {
   std::string out_pos;
   std::string out_nmea;     // "" = <out>.nmea
   std::string out_age_csv;  // "" = <out>.age.csv
+  std::string out_bits_log; // "" = <out>.navbits.txt
   std::optional<uint32_t> domain_id;
   std::optional<double> sync_wall_s;
   bool quiet = false;
@@ -44,6 +47,7 @@ struct RoverLiveSummary {
   size_t without_assistance = 0;
   size_t switches = 0;
   double mean_age_s = 0;
+  size_t bit_streams = 0, sbas_bit_streams = 0;  // fused navigation bit streams received
 };
 
 int run_rover_live(const RoverLiveArgs& a);
