@@ -44,7 +44,7 @@ echo "== the network: simulated urban drive -> 8 stations -> server -> rover ove
 SIM=$OUT/sim
 "$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
 "$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
-LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 60 -r "$OUT/network"
+LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 35 -r "$OUT/network"
 python3 - "$OUT/network/status.json" <<'PY'
 import json, sys
 try:

@@ -1,17 +1,20 @@
-// Loopback publish/subscribe through Cyclone DDS (label dds; CYCLONEDDS_URI set by ctest).
+// Loopback publish/subscribe through Cyclone DDS (label dds; CYCLONEDDS_URI set by dds_test_env.cpp;
+// each test on a DDS domain of its own, DomainLease).
 #include <gtest/gtest.h>
 
 #include <thread>
 
 #include "proto/dds.hpp"
+#include "proto/tests/domain_lease.hpp"
 
 namespace ldrn::proto {
 namespace {
 
-constexpr uint32_t kDomain = 11;
+using ldrn::testing::DomainLease;
 
 TEST(ProtoDds, ObservationPubSubArchiveProfile) {
-  auto p = Participant::create(kDomain);
+  const DomainLease lease;  // this test's own DDS domain
+  auto p = Participant::create(lease.domain());
   ASSERT_TRUE(p.ok()) << p.error().message();
   auto w = MsgWriter<ObservationMsg>::create(*p, "test_obs", QosProfile::kArchive);
   ASSERT_TRUE(w.ok()) << w.error().message();
@@ -51,7 +54,8 @@ TEST(ProtoDds, ObservationPubSubArchiveProfile) {
 }
 
 TEST(ProtoDds, StateProfileDeliversLatestToLateJoiner) {
-  auto p = Participant::create(kDomain);
+  const DomainLease lease;  // this test's own DDS domain
+  auto p = Participant::create(lease.domain());
   ASSERT_TRUE(p.ok()) << p.error().message();
   auto w = MsgWriter<StationInfoMsg>::create(*p, "test_info", QosProfile::kState);
   ASSERT_TRUE(w.ok());
@@ -76,7 +80,8 @@ TEST(ProtoDds, StateProfileDeliversLatestToLateJoiner) {
 }
 
 TEST(ProtoDds, InvalidMessageIsNotWritten) {
-  auto p = Participant::create(kDomain);
+  const DomainLease lease;  // this test's own DDS domain
+  auto p = Participant::create(lease.domain());
   ASSERT_TRUE(p.ok()) << p.error().message();
   auto w = MsgWriter<SolutionMsg>::create(*p, "test_sol", QosProfile::kEvent);
   ASSERT_TRUE(w.ok());

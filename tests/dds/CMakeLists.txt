@@ -1,7 +1,8 @@
-# Cross-process DDS tests (label dds; each test its own DDS domain 21-26; every process runs with
+# Cross-process DDS tests (label dds; each test leases a DDS domain of its own, machine-wide
+# exclusive, from 50..99: proto/tests/domain_lease.hpp; every process runs with
 # CYCLONEDDS_URI = deploy/dds/loopback.xml). Added from rover/live/CMakeLists.txt so that every
 # network program exists. The tests start build/bin programs: they depend on them.
-ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp
+ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp domain_lease_test.cpp
               DEPS ldrn_server_archive ldrn_proto PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(dds_network_test ldrn_server ldrn_station ldrn_rover_live_bin)
 

@@ -31,7 +31,8 @@ ObservationMsg good_epoch(const std::string& id, int i) {
 }
 
 TEST(Network, BadSamplesCountedPerReason) {
-  constexpr uint32_t kDomain = 25;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("bad");
   const std::string archive = d / "a.sqlite";
   Server srv(d, kDomain, archive);

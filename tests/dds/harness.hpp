@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for the cross-process DDS tests: start the network programs by PID (posix_spawn), stop
-// them by PID, temporary directories, the server's JSON status over HTTP.
+// them by PID, temporary directories, the server's JSON status over HTTP. Each test takes its DDS
+// domain from a DomainLease (proto/tests/domain_lease.hpp) declared before its processes.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -21,6 +22,8 @@
 // Include Eigen-using headers before this one: <resolv.h> (via httplib) defines a macro _res.
 #include <httplib.h>
 #include <nlohmann/json.hpp>
+
+#include "proto/tests/domain_lease.hpp"
 
 extern char** environ;
 

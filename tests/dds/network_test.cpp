@@ -1,7 +1,9 @@
 // Cross-process network tests (label dds): stations -> server -> rover over Cyclone DDS on the
-// loopback configuration, each test on its own DDS domain.
+// loopback configuration, each test on a DDS domain of its own (DomainLease).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -20,9 +22,17 @@ size_t count_status(const std::string& age_csv, const std::string& status, const
   return n;
 }
 
+// The fix of the rover's last solution as the server saw it ("" before the first).
+std::string rover_fix(const nlohmann::json& status) {
+  for (const auto& r : status.value("rovers", nlohmann::json::array()))
+    if (r.contains("fix")) return r["fix"].get<std::string>();
+  return "";
+}
+
 // Every ObservationEpoch each station published is archived exactly once.
 TEST(Network, ArchiveCompleteness) {
-  constexpr uint32_t kDomain = 21;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("complete");
   const std::string archive = d / "a.sqlite";
   Server srv(d, kDomain, archive);
@@ -60,7 +70,8 @@ TEST(Network, ArchiveCompleteness) {
 
 // Station -> server -> rover over DDS on the bundled data produces fixed solutions.
 TEST(Network, EndToEndFixed) {
-  constexpr uint32_t kDomain = 22;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("e2e");
   Server srv(d, kDomain, d / "a.sqlite");
   ASSERT_GT(srv.port(), 0);
@@ -96,7 +107,8 @@ TEST(Network, EndToEndFixed) {
 
 // With an added age of data the rover uses epochs that old (and still fixes at 1 Hz / 0.5 s).
 TEST(Network, AddedAgeOfData) {
-  constexpr uint32_t kDomain = 26;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("age");
   Server srv(d, kDomain, d / "a.sqlite", {"--age-ms", "1000"});
   ASSERT_GT(srv.port(), 0);
@@ -117,7 +129,8 @@ TEST(Network, AddedAgeOfData) {
 
 // The rover switches to the next-nearest station within 2 s when its station goes silent.
 TEST(Network, SwitchesWhenStationGoesSilent) {
-  constexpr uint32_t kDomain = 23;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("switch");
   Server srv(d, kDomain, d / "a.sqlite");
   ASSERT_GT(srv.port(), 0);
@@ -145,21 +158,40 @@ TEST(Network, SwitchesWhenStationGoesSilent) {
 }
 
 // kill -9 the server mid-run and restart it: the archive passes integrity_check, the rover resumes.
+// Paced by what the test observes, not by fixed sleeps: the kill waits until the first server has
+// archived epochs and the rover fixes on its assistance, the restart until the rover has noticed
+// the outage, and "after the restart" starts at the first epoch the second server archived.
 TEST(Network, ServerKilledAndRestarted) {
-  constexpr uint32_t kDomain = 24;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("kill");
   const std::string archive = d / "a.sqlite";
   auto srv = std::make_unique<Server>(d, kDomain, archive);
-  ASSERT_GT(srv->port(), 0);
+  ASSERT_GT(srv->port(), 0) << srv->proc->log();
   write_file(d / "base1.toml", station_toml("base1", kDomain));
   Proc rover(rover_argv(d / "sol.pos", kDomain, 12), d / "rover.log");
   Proc station(station_argv(d / "base1.toml", 12), d / "base1.log");
-  std::this_thread::sleep_for(5s);
+  std::optional<nlohmann::json> j;
+  auto archiving_and_fixed = [&](Server& s, int min_archived) {
+    j = s.status();
+    return j && (*j)["archive"]["epochs_archived_this_run"].get<int>() >= min_archived && rover_fix(*j) == "fixed";
+  };
+  ASSERT_TRUE(wait_for([&] { return archiving_and_fixed(*srv, 10); }, 20s))
+      << (j ? j->dump() : "no status") << rover.log() << station.log();
+  const size_t rover_log_at_kill = rover.log().size();
   srv->proc->signal(SIGKILL);
+  const auto killed_at = std::chrono::steady_clock::now();
   EXPECT_EQ(srv->proc->wait(5s), 128 + SIGKILL);
-  std::this_thread::sleep_for(1s);
+  // The outage is real: the rover runs out of assistance before the server comes back, which is
+  // down for at least 1 s (12 s of data at 12x).
+  ASSERT_TRUE(wait_for([&] { return rover.log().find("no assistance", rover_log_at_kill) != std::string::npos; }, 10s))
+      << rover.log();
+  std::this_thread::sleep_until(killed_at + 1s);
   auto srv2 = std::make_unique<Server>(d, kDomain, archive, std::vector<std::string>{}, "server2.log");
   ASSERT_GT(srv2->port(), 0) << srv2->proc->log();
+  // The restarted server archives again, and the rover fixes on its assistance again.
+  ASSERT_TRUE(wait_for([&] { return archiving_and_fixed(*srv2, 1); }, 20s))
+      << (j ? j->dump() : "no status") << rover.log() << srv2->proc->log();
   ASSERT_EQ(station.wait(30s), 0) << station.log();
   ASSERT_EQ(rover.wait(30s), 0) << rover.log();
   srv2->proc->signal(SIGTERM);
@@ -170,16 +202,42 @@ TEST(Network, ServerKilledAndRestarted) {
   const auto seqs = a->seqs_of("base1");
   EXPECT_GT(seqs.size(), 60u);
   EXPECT_EQ(std::set<uint32_t>(seqs.begin(), seqs.end()).size(), seqs.size());  // each once
-  // The rover resumed: fixed solutions in the last quarter of the file, after the restart.
-  size_t late_fixed = 0;
+  // The restart: the first epoch after the largest gap in the archived sequence (the epochs the
+  // first server had not committed when it was killed fall into the gap too).
+  std::vector<std::pair<uint32_t, double>> archived;  // seq, TOW in time order
+  ASSERT_TRUE(a->read_epochs(0, std::numeric_limits<int64_t>::max(), [&](proto::ObservationMsg&& m) {
+                 if (m.source_id == "base1") archived.emplace_back(m.seq, m.epoch.time.tow_s());
+                 return true;
+               }).ok());
+  size_t gap_at = 0;
+  uint32_t gap = 0;
+  for (size_t i = 1; i < archived.size(); ++i)
+    if (archived[i].first - archived[i - 1].first > gap) {
+      gap = archived[i].first - archived[i - 1].first;
+      gap_at = i;
+    }
+  ASSERT_GE(gap, 3u) << "no outage in the archive";
+  const double restart_tow = archived[gap_at].second;
+  // The rover resumed: more than 30 fixed epochs after the restart, and fixed at the end of the
+  // file. (When it resumes is not asserted: a station whose archive writer still waits for the
+  // killed server's acknowledgements stalls until Cyclone drops that server's participant, after
+  // its lease of 10 s; the station's log then shows dds_write timeouts.)
+  std::vector<bool> fixed_after;  // rover epochs from the restart on
   for (const auto& r : read_csv(d / "sol.pos.age.csv"))
-    if (r.size() >= 5 && r[4] == "fixed" && std::stod(r[1]) >= 116535.0) ++late_fixed;
-  EXPECT_GT(late_fixed, 30u) << rover.log();
+    if (r.size() >= 5 && std::stod(r[1]) >= restart_tow) fixed_after.push_back(r[4] == "fixed");
+  const auto late_fixed = static_cast<size_t>(std::count(fixed_after.begin(), fixed_after.end(), true));
+  const std::string what = "restart at TOW " + std::to_string(restart_tow) + ": " + std::to_string(late_fixed) +
+                           " of " + std::to_string(fixed_after.size()) + " rover epochs fixed after it\n" +
+                           rover.log() + station.log();
+  EXPECT_GT(late_fixed, 30u) << what;
+  ASSERT_GE(fixed_after.size(), 10u) << what;
+  EXPECT_GE(std::count(fixed_after.end() - 10, fixed_after.end(), true), 9) << "the last 10 epochs\n" << what;
 }
 
 // --replay publishes an archived time range as if live; a rover fixes on it.
 TEST(Network, ReplayArchivedRange) {
-  constexpr uint32_t kDomain = 27;
+  const DomainLease lease;  // this test's own DDS domain
+  const uint32_t kDomain = lease.domain();
   TempDir d("replay");
   const std::string archive = d / "a.sqlite";
   {
