@@ -85,6 +85,9 @@ struct StationFeed {
   int64_t last_recv_wall_ns = 0;
 };
 
+// A heartbeat must put the network this much further ahead (data time) to realign the replay.
+constexpr double kRealignMinS = 1e-3;
+
 class Live {
  public:
   Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, gnss::Vec3 approx)
@@ -112,8 +115,20 @@ class Live {
     });
     ep_.hb_in.take([&](Decoded<HeartbeatMsg>&& d) {
       // The server's heartbeat carries the network time (undelayed by any added age of data).
-      if (d.ok() && d.value->kind == SourceKind::kServer && d.value->last_data_time && !network_time_)
-        network_time_ = std::make_pair(*d.value->last_data_time, d.value->wall_ns);
+      // A station that was late when a heartbeat went out makes that network time late, never
+      // early: keep the pair that puts the network furthest ahead (it only moves forward).
+      if (!d.ok() || d.value->kind != SourceKind::kServer || !d.value->last_data_time) return;
+      const auto p = std::make_pair(*d.value->last_data_time, d.value->wall_ns);
+      if (!network_time_) {
+        network_time_ = p;
+        return;
+      }
+      const double ahead_s =
+          (p.first - network_time_->first) - static_cast<double>(p.second - network_time_->second) * 1e-9 * a_.speed;
+      if (ahead_s > kRealignMinS) {
+        network_time_ = p;
+        ++network_time_updates_;
+      }
     });
     ep_.assign.take([&](Decoded<StationAssignmentMsg>&& d) {
       if (d.ok() && d.value->rover_id == o_.rover_id) on_assignment(*d.value);
@@ -150,8 +165,10 @@ class Live {
   }
 
   const std::optional<std::pair<gnss::GpsTime, int64_t>>& first_assist() const { return first_assist_; }
-  // (network data time, wall ns) from the server's heartbeat.
+  // (network data time, wall ns) from the server's heartbeats: the one furthest ahead so far;
+  // network_time_updates() counts how often a later heartbeat moved it forward.
   const std::optional<std::pair<gnss::GpsTime, int64_t>>& network_time() const { return network_time_; }
+  uint64_t network_time_updates() const { return network_time_updates_; }
 
   // The base epoch for rover time t: newest of the current station with time <= t (1 ms).
   const ObservationMsg* base_for(const gnss::GpsTime& t) const {
@@ -335,6 +352,7 @@ class Live {
   size_t age_n_ = 0, sol_errors_ = 0;
   bool warned_no_assist_ = false;
   uint32_t req_seq_ = 0, hb_seq_ = 0;
+  uint64_t network_time_updates_ = 0;
   int64_t next_request_ = 0, next_hb_ = 0;
 };
 
@@ -456,7 +474,17 @@ int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverL
   const auto base_wait = std::chrono::microseconds(std::max<int64_t>(
       1000, static_cast<int64_t>(o->base_wait_ms * 1000.0 / a.speed)));
   int rc = 0;
+  uint64_t realigned = live.network_time_updates();
   while (re && !stop.load()) {
+    // Without --sync-wall the replay follows the network time: when a heartbeat shows the network
+    // further ahead than the clock was aligned to (it was aligned to a late station), move on.
+    if (!a.sync_wall_s && live.network_time() && live.network_time_updates() != realigned) {
+      realigned = live.network_time_updates();
+      const auto& f = *live.network_time();
+      const auto wall = Clock::time_point(std::chrono::nanoseconds(f.second));
+      const ReplayClock c{f.first, std::chrono::time_point_cast<Clock::duration>(wall), a.speed};
+      if (c.wall_at(re->time) < clock->wall_at(re->time)) clock = c;
+    }
     if (!live.wait_until(clock->wall_at(re->time), stop)) break;
     // Give the base epoch of this time a moment to arrive.
     const auto limit = Clock::now() + base_wait;
