@@ -9,6 +9,7 @@
 
 #include "ldrn_server/aggregate/aggregate.hpp"
 #include "ldrn_server/archive/archive.hpp"
+#include "ldrn_server/archive/archive_writer.hpp"
 #include "ldrn_server/http/status_http.hpp"
 #include "proto/dds.hpp"
 #include "proto/replay_clock.hpp"
@@ -20,7 +21,11 @@ namespace {
 using namespace proto;
 constexpr int64_t kMs = 1'000'000;
 constexpr int64_t kS = 1'000'000'000;
-constexpr size_t kArchivePerPoll = 8;  // epochs archived between two takes
+// The archive writer thread (ArchiveWriter): epochs it may hold queued (~4 s of 500 stations at
+// 5 Hz; beyond that the DDS thread blocks and reliable writers are back-pressured), and the
+// epochs after which it commits before commit_period_ms is over.
+constexpr size_t kArchiveQueueMax = 10000;
+constexpr size_t kArchiveTxnMaxEpochs = 5000;
 
 struct Endpoints {
   MsgReader<StationInfoMsg> info;
@@ -67,13 +72,18 @@ struct BitKey {
   int64_t t_first_ns;
   uint32_t period_ns;
   size_t n;
+  BitKind kind;  // predictions and observations are voted separately
   auto operator<=>(const BitKey&) const = default;
 };
 
 class Node {
  public:
   Node(ServerConfig cfg, Endpoints ep, Archive ar, bool replay)
-      : cfg_(std::move(cfg)), ep_(std::move(ep)), ar_(std::move(ar)), replay_(replay), queue_(cfg_.age_of_data_ms * 1e-3) {
+      : cfg_(std::move(cfg)),
+        ep_(std::move(ep)),
+        ar_(std::move(ar), ArchiveWriterOptions{kArchiveQueueMax, cfg_.commit_period_ms, kArchiveTxnMaxEpochs}),
+        replay_(replay),
+        queue_(cfg_.age_of_data_ms * 1e-3) {
     rejected_.fill(0);
     latest_ = ar_.latest_epoch_times();
   }
@@ -91,7 +101,7 @@ class Node {
     ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
     ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
     for (auto& m : queue_.pop_due(now)) publish(ep_.a_obs.write(m));
-    archive_batch(kArchivePerPoll);
+    for (auto& e : ar_.take_new_ephemerides()) publish(ep_.a_eph.write(e));  // archived just now
     periodic(now);
   }
 
@@ -107,9 +117,16 @@ class Node {
     queue_.push(std::move(m), now);
   }
 
+  // Writes everything still queued, commits and stops the archive writer.
   void finish() {
-    archive_batch();
     report(ar_.commit());
+    for (auto& e : ar_.take_new_ephemerides()) publish(ep_.a_eph.write(e));
+    ar_.stop();
+    report_archive_errors();
+  }
+  // The first status, before anyone learns the port (until then the page serves "{}").
+  void refresh_status(int64_t now) {
+    if (http) http->set_status(status_json(now));
   }
   int http_port = 0;
   StatusHttp* http = nullptr;
@@ -162,9 +179,10 @@ class Node {
     }
   }
 
-  // Accepted epochs are republished first and archived after the batch (archiving 40 rows per
-  // epoch must not delay assistance). An epoch newer than the station's latest archived one
-  // cannot be a duplicate; an older one is checked against the archive before republishing.
+  // Accepted epochs are queued for the archive writer thread (archiving 40 rows per epoch must
+  // not delay assistance). An epoch newer than the station's latest archived one cannot be a
+  // duplicate; an older one is checked against the archive (after everything queued) before
+  // republishing.
   void accept_obs(ObservationMsg m, int64_t recv) {
     if (auto nt = queue_.network_time(recv); nt && std::abs(m.epoch.time - *nt) > cfg_.max_time_offset_s)
       return reject(RejectReason::kTimeFarOff,
@@ -174,44 +192,31 @@ class Node {
     const int64_t t = gps_ns(m.epoch.time);
     auto it = latest_.find(m.source_id);
     if (it != latest_.end() && t <= it->second) {
-      archive_batch();  // the original may still be queued for the archive
-      auto r = ar_.put_epoch(m, recv);
+      auto r = ar_.put_epoch(m, recv);  // synchronous: after the queued epochs
       if (!r) return report(r.error());
       if (!*r)
         return reject(RejectReason::kDuplicateEpoch,
                       {"ObservationEpoch(" + m.source_id + ")", m.epoch.time.to_string() + " already archived"});
-      ++archived_epochs_;
     } else {
       latest_[m.source_id] = t;
-      to_archive_.emplace_back(m, recv);
+      report(ar_.push_epoch(m, recv));
     }
     reg_.on_epoch(m, recv);
     queue_.push(std::move(m), recv);
   }
 
-  // Archives at most max queued epochs (oldest first), so that a burst of many stations'
-  // epochs does not hold back the next take/republish for long.
-  void archive_batch(size_t max = SIZE_MAX) {
-    size_t n = 0;
-    while (!to_archive_.empty() && n++ < max) {
-      const auto& [m, recv] = to_archive_.front();
-      auto r = ar_.put_epoch(m, recv);
-      if (!r) report(r.error());
-      else if (*r) ++archived_epochs_;
-      to_archive_.pop_front();
-    }
+  // Errors of queued archive writes (the writer thread collects them).
+  void report_archive_errors() {
+    uint64_t not_kept = 0;
+    for (const auto& e : ar_.take_errors(&not_kept)) report(e);
+    errors_ += not_kept;
+    archived_epochs_ = ar_.stats().epochs_archived;
   }
 
- public:
-  bool backlog() const { return !to_archive_.empty(); }
-
- private:
-
+  // Republished once archived (poll: take_new_ephemerides) if the archive did not have that set.
   void on_eph(Decoded<EphemerisMsg>&& d, int64_t now) {
     if (!d.ok()) return reject(d.reason, d.error);
-    auto r = ar_.put_ephemeris(*d.value, now);
-    if (!r) return report(r.error());
-    if (*r) publish(ep_.a_eph.write(*d.value));
+    report(ar_.push_ephemeris(std::move(*d.value), now));
   }
 
   void on_bits(Decoded<BitStreamMsg>&& d, int64_t now) {
@@ -219,7 +224,8 @@ class Node {
     auto& b = *d.value;
     auto r = ar_.put_bitstream(b);
     if (!r) return report(r.error());
-    BitKey k{b.sat, b.sig, gps_ns(b.t_first), b.symbol_period_ns, b.symbols.size()};
+    if (b.kind == BitKind::kFused) return;  // another server's output: archived, not voted again
+    BitKey k{b.sat, b.sig, gps_ns(b.t_first), b.symbol_period_ns, b.symbols.size(), b.kind};
     auto& slot = fusion_[k];
     if (slot.streams.empty()) slot.first_wall_ns = now;
     slot.streams.push_back(std::move(b));
@@ -231,8 +237,11 @@ class Node {
         ++it;
         continue;
       }
-      auto f = fuse_bits(it->second.streams, cfg_.id);
+      FusionReport rep;
+      auto f = fuse_bits(it->second.streams, cfg_.id, &rep);
       if (f) {
+        (it->first.kind == BitKind::kObserved ? fusion_observed_ : fusion_predicted_)
+            .add(rep, it->second.streams.size());
         report(ar_.put_bitstream(*f).ok() ? gnss::Status{} : gnss::Status{gnss::Error{"archive", "fused bits"}});
         publish(ep_.a_bits.write(*f));
         ++fused_;
@@ -284,8 +293,8 @@ class Node {
   }
 
   void periodic(int64_t now) {
-    if (now >= next_commit_) {
-      report(ar_.commit());
+    if (now >= next_commit_) {  // the writer thread commits every commit_period_ms itself
+      report_archive_errors();
       next_commit_ = now + cfg_.commit_period_ms * kMs;
     }
     if (now >= next_retention_ && cfg_.retention_hours > 0 && !replay_) {
@@ -366,14 +375,28 @@ class Node {
     }
     j["rejected"] = rej;
     j["rejected_total"] = total;
-    if (now >= next_counts_) {  // counting rows is not free: refresh every 2 s
-      counts_ = ar_.counts();
-      next_counts_ = now + 2 * kS;
-    }
-    j["archive"] = {{"size_bytes", ar_.size_bytes()},    {"epochs", counts_.epochs},
-                    {"observations", counts_.observations}, {"ephemerides", counts_.ephemerides},
-                    {"solutions", counts_.solutions},     {"epochs_archived_this_run", archived_epochs_}};
+    const auto ws = ar_.stats();  // counts kept by the writer thread (no table scans)
+    j["archive"] = {{"size_bytes", ws.size_bytes},
+                    {"epochs", ws.counts.epochs},
+                    {"observations", ws.counts.observations},
+                    {"ephemerides", ws.counts.ephemerides},
+                    {"solutions", ws.counts.solutions},
+                    {"epochs_archived_this_run", ws.epochs_archived},
+                    {"writer_queued", ws.queued},
+                    {"writer_max_queued", ws.max_queued_seen},
+                    {"writer_blocked_pushes", ws.blocked_pushes},
+                    {"writer_blocked_s", ws.blocked_s},
+                    {"writer_commits", ws.commits}};
     j["fused_bitstreams"] = fused_;
+    auto fusion_json = [](const FusionStats& f) {
+      return nlohmann::json{{"fused_streams", f.fused_streams},
+                            {"input_streams", f.input_streams},
+                            {"symbols", f.symbols},
+                            {"disagreeing_symbols", f.disagreeing_symbols},
+                            {"tied_symbols", f.tied_symbols},
+                            {"outvoted_symbols_by_station", f.outvoted}};
+    };
+    j["bit_fusion"] = {{"predicted", fusion_json(fusion_predicted_)}, {"observed", fusion_json(fusion_observed_)}};
     j["pending_assist_epochs"] = queue_.pending();
     j["errors"] = errors_;
     j["publish_errors"] = publish_errors_;
@@ -382,24 +405,23 @@ class Node {
 
   ServerConfig cfg_;
   Endpoints ep_;
-  Archive ar_;
+  ArchiveWriter ar_;  // owns the Archive; its thread does every archive write
   bool replay_;
   Registry reg_;
   AgeOfDataQueue queue_;
   RejectCounts rejected_{};
   std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
-  std::deque<std::pair<ObservationMsg, int64_t>> to_archive_;
   std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;
   struct FusionSlot {
     int64_t first_wall_ns = 0;
     std::vector<BitStreamMsg> streams;
   };
   std::map<BitKey, FusionSlot> fusion_;
+  FusionStats fusion_predicted_, fusion_observed_;
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0;
   uint32_t hb_seq_ = 0;
   bool hb_had_time_ = false;
-  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0, next_counts_ = 0;
-  ArchiveCounts counts_;
+  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0;
 };
 
 }  // namespace
@@ -495,6 +517,7 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
     }
     node.http = &http;
     node.http_port = *port;
+    node.refresh_status(wall_now_ns());
     if (!a.port_file.empty()) std::ofstream(a.port_file) << *port << "\n";
   }
   if (!a.quiet)
@@ -511,7 +534,7 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
                         a.sync_wall_s ? wall_from_unix_s(*a.sync_wall_s) : std::chrono::system_clock::now(), a.speed};
   }
   while (!stop.load()) {
-    ws->wait(std::chrono::milliseconds(node.backlog() ? 0 : 2));
+    ws->wait(std::chrono::milliseconds(2));
     const int64_t now = wall_now_ns();
     if (replay) {
       const auto wnow = std::chrono::system_clock::now();

@@ -56,6 +56,10 @@ void bind_opt(sqlite3_stmt* s, int i, const std::optional<double>& v) {
 void bind_text(sqlite3_stmt* s, int i, const std::string& v) {
   sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
 }
+// The text must outlive the next sqlite3_step (the hot observation insert: no copy).
+void bind_static(sqlite3_stmt* s, int i, const char* p, size_t n) {
+  sqlite3_bind_text(s, i, p, static_cast<int>(n), SQLITE_STATIC);
+}
 std::string col_text(sqlite3_stmt* s, int i) {
   const auto* p = sqlite3_column_text(s, i);
   return p ? reinterpret_cast<const char*>(p) : "";
@@ -83,6 +87,8 @@ struct Archive::Impl {
   sqlite3* db = nullptr;
   std::string path;
   bool in_txn = false;
+  bool read_only = false;
+  std::optional<ArchiveCounts> tracked;  // see tracked_counts()
   Stmt ins_station, ins_epoch, ins_obs, ins_eph, ins_bits, ins_sol, ins_hb;
 
   ~Impl() {
@@ -110,17 +116,20 @@ struct Archive::Impl {
   }
   gnss::Status begin() {
     if (in_txn) return {};
+    if (read_only) return gnss::Error{path, "the archive is open read-only"};
     if (auto s = exec("BEGIN"); !s) return s;
     in_txn = true;
     return {};
   }
-  // Runs a bound insert; returns whether a row was inserted.
-  gnss::Result<bool> step(sqlite3_stmt* s) {
+  // Runs a bound insert; returns whether a row was inserted. Every parameter of the inserts is
+  // bound before each step (absent values as NULL), so no sqlite3_clear_bindings is needed.
+  gnss::Result<bool> step(sqlite3_stmt* s, int64_t ArchiveCounts::*count = nullptr) {
     const int rc = sqlite3_step(s);
     sqlite3_reset(s);
-    sqlite3_clear_bindings(s);
     if (rc != SQLITE_DONE) return err("insert");
-    return sqlite3_changes(db) > 0;
+    const bool inserted = sqlite3_changes(db) > 0;
+    if (inserted && count && tracked) ++((*tracked).*count);
+    return inserted;
   }
   int64_t scalar(const char* sql) const {
     sqlite3_stmt* s = nullptr;
@@ -140,6 +149,7 @@ Archive::~Archive() = default;
 gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOptions& opt) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
+  impl->read_only = opt.read_only;
   const int flags = opt.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   if (sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr) != SQLITE_OK) {
     std::string m = impl->db ? sqlite3_errmsg(impl->db) : "cannot open";
@@ -154,7 +164,12 @@ gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOption
   if (sqlite3_errcode(I.db) == SQLITE_BUSY || sqlite3_errcode(I.db) == SQLITE_LOCKED)
     return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
   if (!opt.read_only) {
-    if (auto s = I.exec("PRAGMA locking_mode=EXCLUSIVE; PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"); !s) {
+    const std::string pragmas =
+        "PRAGMA locking_mode=EXCLUSIVE; PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;" +
+        (opt.cache_size_mib > 0 ? fmt::format(" PRAGMA cache_size=-{};", opt.cache_size_mib * 1024) : std::string()) +
+        (opt.wal_autocheckpoint_pages > 0 ? fmt::format(" PRAGMA wal_autocheckpoint={};", opt.wal_autocheckpoint_pages)
+                                          : std::string());
+    if (auto s = I.exec(pragmas.c_str()); !s) {
       const int ec = sqlite3_errcode(I.db);
       if (ec == SQLITE_BUSY || ec == SQLITE_LOCKED)
         return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
@@ -231,6 +246,7 @@ gnss::Status Archive::put_station(const proto::StationInfoMsg& s, int64_t wall_n
   sqlite3_bind_int64(q, 9, wall_ns);
   auto r = I.step(q);
   if (!r) return r.error();
+  if (I.tracked) I.tracked->stations = I.scalar("SELECT count(*) FROM stations");  // small; REPLACE
   return {};
 }
 
@@ -249,26 +265,38 @@ gnss::Result<bool> Archive::put_epoch(const proto::ObservationMsg& m, int64_t re
   sqlite3_bind_int64(q, 6, static_cast<int64_t>(n));
   sqlite3_bind_int64(q, 7, m.publish_wall_ns);
   sqlite3_bind_int64(q, 8, recv_wall_ns);
-  auto r = I.step(q);
+  auto r = I.step(q, &ArchiveCounts::epochs);
   if (!r || !*r) return r;
+  // One row per signal: station and time are bound once, the texts without copies (they live
+  // until the end of this function; the bindings are cleared before it returns).
   auto* o = I.ins_obs.get();
+  bind_static(o, 1, m.source_id.data(), m.source_id.size());
+  sqlite3_bind_int64(o, 2, t);
+  gnss::Status st;
   for (const auto& sat : m.epoch.sats) {
     const std::string sid = sat.sat.to_string();
+    bind_static(o, 3, sid.data(), sid.size());
     for (const auto& so : sat.signals) {
-      bind_text(o, 1, m.source_id);
-      sqlite3_bind_int64(o, 2, t);
-      bind_text(o, 3, sid);
-      bind_text(o, 4, so.sig.code());
+      const char code[2] = {so.sig.band, so.sig.attr};
+      bind_static(o, 4, code, 2);
       bind_opt(o, 5, so.pseudorange_m);
       bind_opt(o, 6, so.carrier_cyc);
       bind_opt(o, 7, so.doppler_hz);
       bind_opt(o, 8, so.cn0_dbhz);
       bind_opt(o, 9, so.lock_stat);
       sqlite3_bind_int(o, 10, so.lli);
-      auto ro = I.step(o);
-      if (!ro) return ro.error();
+      const int rc = sqlite3_step(o);
+      sqlite3_reset(o);
+      if (rc != SQLITE_DONE) {
+        st = I.err("insert");
+        break;
+      }
+      if (I.tracked && sqlite3_changes(I.db) > 0) ++I.tracked->observations;
     }
+    if (!st) break;
   }
+  sqlite3_clear_bindings(o);
+  if (!st) return st.error();
   return true;
 }
 
@@ -297,7 +325,7 @@ gnss::Result<bool> Archive::put_ephemeris(const proto::EphemerisMsg& m, int64_t 
   sqlite3_bind_int64(q, 6, toc);
   bind_text(q, 7, *text);
   sqlite3_bind_int64(q, 8, recv_wall_ns);
-  return I.step(q);
+  return I.step(q, &ArchiveCounts::ephemerides);
 }
 
 gnss::Result<bool> Archive::put_bitstream(const proto::BitStreamMsg& m) {
@@ -317,7 +345,7 @@ gnss::Result<bool> Archive::put_bitstream(const proto::BitStreamMsg& m) {
   sqlite3_bind_blob(q, 8, packed.data(), static_cast<int>(packed.size()), SQLITE_TRANSIENT);
   bind_text(q, 9, srcs);
   sqlite3_bind_int(q, 10, m.n_agree);
-  return I.step(q);
+  return I.step(q, &ArchiveCounts::bitstreams);
 }
 
 gnss::Result<bool> Archive::put_solution(const proto::SolutionMsg& m) {
@@ -336,7 +364,7 @@ gnss::Result<bool> Archive::put_solution(const proto::SolutionMsg& m) {
   sqlite3_bind_double(q, 10, m.ratio);
   sqlite3_bind_double(q, 11, m.age_of_data_s);
   bind_text(q, 12, m.reference_station);
-  return I.step(q);
+  return I.step(q, &ArchiveCounts::solutions);
 }
 
 gnss::Status Archive::put_heartbeat(const proto::HeartbeatMsg& m) {
@@ -365,15 +393,23 @@ gnss::Result<int64_t> Archive::delete_before(int64_t lim) {
   auto& I = *impl_;
   if (auto st = I.begin(); !st) return st.error();
   int64_t n = 0;
-  for (const char* sql : {"DELETE FROM observations WHERE gps_ns < ?", "DELETE FROM epochs WHERE gps_ns < ?",
-                          "DELETE FROM bitstreams WHERE t_first_ns < ?", "DELETE FROM solutions WHERE gps_ns < ?"}) {
+  struct D {
+    const char* sql;
+    int64_t ArchiveCounts::*count;
+  };
+  for (const D& d : {D{"DELETE FROM observations WHERE gps_ns < ?", &ArchiveCounts::observations},
+                     D{"DELETE FROM epochs WHERE gps_ns < ?", &ArchiveCounts::epochs},
+                     D{"DELETE FROM bitstreams WHERE t_first_ns < ?", &ArchiveCounts::bitstreams},
+                     D{"DELETE FROM solutions WHERE gps_ns < ?", &ArchiveCounts::solutions}}) {
     sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v2(I.db, sql, -1, &s, nullptr) != SQLITE_OK) return I.err("prepare");
+    if (sqlite3_prepare_v2(I.db, d.sql, -1, &s, nullptr) != SQLITE_OK) return I.err("prepare");
     sqlite3_bind_int64(s, 1, lim);
     const int rc = sqlite3_step(s);
     sqlite3_finalize(s);
     if (rc != SQLITE_DONE) return I.err("delete");
-    n += sqlite3_changes(I.db);
+    const int64_t k = sqlite3_changes64(I.db);
+    n += k;
+    if (I.tracked) (*I.tracked).*d.count -= k;
   }
   return n;
 }
@@ -387,6 +423,11 @@ ArchiveCounts Archive::counts() const {
   c.bitstreams = impl_->scalar("SELECT count(*) FROM bitstreams");
   c.solutions = impl_->scalar("SELECT count(*) FROM solutions");
   return c;
+}
+
+ArchiveCounts Archive::tracked_counts() {
+  if (!impl_->tracked) impl_->tracked = counts();
+  return *impl_->tracked;
 }
 
 int64_t Archive::size_bytes() const {

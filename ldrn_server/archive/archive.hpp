@@ -19,10 +19,17 @@
 //   heartbeats(node, wall_ns, kind, seq, health, detail) PRIMARY KEY (node, wall_ns)
 // gps_ns: nanoseconds since the GPS epoch (proto::gps_ns). Times of day are GPST.
 //
-// Writes are batched: the first write opens a transaction, commit() ends it (the server calls it
-// every commit_period). The file is held with locking_mode=EXCLUSIVE: a second server on the same
-// file fails at open with a clear "locked" error. Opening checks the schema and runs
-// PRAGMA quick_check, so a corrupt file is refused at start-up.
+// Writes are batched: the first write opens a transaction, commit() ends it. In the server an
+// ArchiveWriter (archive_writer.hpp) owns the Archive and does every write on its own thread,
+// committing every commit_period. An Archive is not thread-safe: one thread at a time.
+// The file is held with locking_mode=EXCLUSIVE: a second server on the same file fails at open
+// with a clear "locked" error. Opening checks the schema and runs PRAGMA quick_check, so a
+// corrupt file is refused at start-up. A read-only Archive refuses every write with an error.
+//
+// Write throughput (bench_archive): the observation inserts go to 500 places of one B-tree (one
+// per station), so the connection's page cache must hold those leaf pages (cache_size_mib, 64 MiB
+// by default; SQLite's 2 MiB made every insert a pread) and fewer, larger WAL checkpoints help
+// (wal_autocheckpoint_pages). Neither changes the file format.
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -41,6 +48,11 @@ inline constexpr int kArchiveSchemaVersion = 1;
 struct ArchiveOptions {
   bool read_only = false;
   int busy_timeout_ms = 0;  // wait for a lock at open (0: fail at once)
+  // Page cache of the connection (PRAGMA cache_size; 0: SQLite's default of 2 MiB). 500 stations
+  // append at 500 places of the observations B-tree: their leaf pages must stay cached.
+  int cache_size_mib = 64;
+  // WAL pages after which a commit checkpoints (PRAGMA wal_autocheckpoint; 0: SQLite's 1000).
+  int wal_autocheckpoint_pages = 8000;
 };
 
 struct ArchiveCounts {
@@ -66,7 +78,10 @@ class Archive {
   // Deletes epochs, observations, bit streams and solutions older than gps_ns_limit.
   gnss::Result<int64_t> delete_before(int64_t gps_ns_limit);
 
-  ArchiveCounts counts() const;
+  ArchiveCounts counts() const;  // counts rows: a full scan of each table
+  // counts() once (at the first call), then kept up to date by this connection's own inserts and
+  // deletes: O(1). For a writer that is the file's only user (the server holds it exclusively).
+  ArchiveCounts tracked_counts();
   int64_t size_bytes() const;  // database + WAL file
   std::string integrity_check() const;  // "ok" or the first problem
 
