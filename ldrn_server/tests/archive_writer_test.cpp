@@ -8,33 +8,14 @@
 
 #include "common/nav/rinex_nav.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
+#include "ldrn_server/tests/archive_fixtures.hpp"
 #include "proto/convert.hpp"
 
 namespace ldrn::server {
 namespace {
 
-std::string tmp_path(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / fmt::format("ldrn_archive_writer_test_{}_{}", ::getpid(), name);
-  for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + ext);
-  return p.string();
-}
-
-proto::ObservationMsg epoch(const std::string& st, int i) {
-  proto::ObservationMsg m;
-  m.source_id = st;
-  m.seq = static_cast<uint32_t>(i);
-  m.epoch.time = gnss::GpsTime::from_week_tow(2320, 100.0 + i * 0.2);
-  for (int s = 1; s <= 3; ++s) {
-    gnss::SatObs so{{gnss::System::Gps, s}, {}};
-    gnss::SignalObs o;
-    o.sig = gnss::signals::kGpsL1CA;
-    o.pseudorange_m = 2e7 + s + i;
-    o.cn0_dbhz = 40;
-    so.signals.push_back(o);
-    m.epoch.sats.push_back(so);
-  }
-  return m;
-}
+std::string tmp_path(const std::string& name) { return testing::tmp_archive_path("w_" + name); }
+proto::ObservationMsg epoch(const std::string& st, int i) { return testing::test_epoch(st, i); }
 
 Archive open_rw(const std::string& path) {
   auto a = Archive::open(path);
