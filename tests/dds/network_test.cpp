@@ -157,6 +157,45 @@ TEST(Network, SwitchesWhenStationGoesSilent) {
     }
 }
 
+// A frozen server (SIGSTOP for 6 s, shorter than the DDS lease) must not stall the stations: they
+// keep publishing on time without write errors, and after SIGCONT reliable delivery completes the
+// archive. (With a small writer-history mark in the DDS config every write blocks for 2 s here.)
+TEST(Network, StationKeepsPublishingWhileServerFrozen) {
+  const DomainLease lease;
+  const uint32_t kDomain = lease.domain();
+  TempDir d("frozen");
+  const std::string archive = d / "a.sqlite";
+  Server srv(d, kDomain, archive);
+  ASSERT_GT(srv.port(), 0) << srv.proc->log();
+  write_file(d / "base1.toml", station_toml("base1", kDomain));
+  const auto t0 = std::chrono::steady_clock::now();
+  Proc station(station_argv(d / "base1.toml", 12, {"--max-epochs", "150"}), d / "base1.log");
+  ASSERT_TRUE(wait_for([&] {
+    auto j = srv.status();
+    return j && (*j)["archive"]["epochs_archived_this_run"].get<int>() >= 20;
+  }, 10s));
+  ::kill(srv.proc->pid(), SIGSTOP);
+  std::this_thread::sleep_for(6s);
+  ::kill(srv.proc->pid(), SIGCONT);
+  ASSERT_EQ(station.wait(30s), 0);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // 150 epochs at 12x = 12.5 s of replay; a stalled station would take 2 s per blocked write longer.
+  EXPECT_LT(wall_s, 16.0) << station.log();
+  const std::string log = station.log();
+  EXPECT_EQ(log.find("dds_write"), std::string::npos) << log;  // --quiet: only errors are printed
+  ASSERT_TRUE(wait_for([&] {
+    auto j = srv.status();
+    return j && (*j)["archive"]["epochs_archived_this_run"].get<int>() >= 150;
+  }, 10s));
+  srv.proc->signal(SIGTERM);
+  ASSERT_EQ(srv.proc->wait(10s), 0) << srv.proc->log();
+  auto a = server::Archive::open(archive, {true, 0});
+  ASSERT_TRUE(a.ok()) << a.error().message();
+  const auto seqs = a->seqs_of("base1");
+  ASSERT_EQ(seqs.size(), 150u);
+  for (uint32_t k = 0; k < 150; ++k) EXPECT_EQ(seqs[k], k);
+}
+
 // kill -9 the server mid-run and restart it: the archive passes integrity_check, the rover resumes.
 // Paced by what the test observes, not by fixed sleeps: the kill waits until the first server has
 // archived epochs and the rover fixes on its assistance, the restart until the rover has noticed

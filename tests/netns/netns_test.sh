@@ -111,6 +111,7 @@ for h in "${HOSTS[@]}"; do
       <MaxAutoParticipantIndex>9</MaxAutoParticipantIndex>
       <Peers>$PEERS</Peers>
     </Discovery>
+    <Internal><Watermarks><WhcHigh>8MiB</WhcHigh><WhcHighInit>8MiB</WhcHighInit></Watermarks></Internal>
   </Domain>
 </CycloneDDS>
 EOF
