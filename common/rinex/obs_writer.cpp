@@ -159,6 +159,12 @@ void write_header(std::string& out, const ObsHeader& h, const std::map<gnss::Sys
     std::snprintf(buf, sizeof buf, "%6d%6d%6d%6d%6d%13.7f     GPS", c.year, c.month, c.day, c.hour, c.minute, c.second);
     record(out, buf, "TIME OF FIRST OBS");
   }
+  // SYS / PHASE SHIFT (mandatory since 3.01): one record per system and phase type, the
+  // correction field blank: the phases are as tracked, no quarter-cycle shift was applied here.
+  for (const auto& [sys, cols] : plan)
+    for (const auto& c : cols)
+      if (c.kind == ObsKind::kPhase && c.signal)
+        record(out, std::string{gnss::to_rinex_char(sys), ' '} + fit(c.code, 3), "SYS / PHASE SHIFT");
   if (h.leap_seconds) {
     char buf[16];
     if (std::snprintf(buf, sizeof buf, "%6d", *h.leap_seconds) == 6) record(out, buf, "LEAP SECONDS");

@@ -70,6 +70,12 @@ TEST(ObsWrite, HeaderLayout) {
             std::string::npos);
   EXPECT_NE(text.find(" -3817680.9841  3562840.0688  3650158.4543                  APPROX POSITION XYZ"),
             std::string::npos);
+  // SYS / PHASE SHIFT: one record per phase type (GPS 4, Galileo 1), correction blank.
+  EXPECT_NE(text.find("G L2W" + std::string(55, ' ') + "SYS / PHASE SHIFT"), std::string::npos);
+  EXPECT_NE(text.find("E L1C" + std::string(55, ' ') + "SYS / PHASE SHIFT"), std::string::npos);
+  size_t shifts = 0;
+  for (const auto& l : lines) shifts += l.substr(60) == "SYS / PHASE SHIFT   " ? 1 : 0;
+  EXPECT_EQ(shifts, 5u);
   // A 70-character comment is split over two COMMENT records.
   EXPECT_NE(text.find(std::string(60, 'x') + "COMMENT"), std::string::npos);
 
