@@ -14,31 +14,16 @@
 
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
+#include "proto/synthetic_epoch.hpp"
 
 namespace {
 
 using namespace ldrn;
 
+// 500 stations x 40 signals (20 GPS satellites on L1 C/A and L2C), as in ldrn_bench_load.
 proto::ObservationMsg make_epoch(int station, uint32_t seq, const gnss::GpsTime& t) {
-  proto::ObservationMsg m;
-  m.source_id = fmt::format("st{:04d}", station);
-  m.seq = seq;
-  m.epoch.time = t;
+  auto m = proto::synthetic_epoch(station, seq, t, 40);
   m.publish_wall_ns = 1;
-  for (int s = 0; s < 20; ++s) {
-    gnss::SatObs so{{gnss::System::Gps, s + 1}, {}};
-    for (const auto& sig : {gnss::signals::kGpsL1CA, gnss::signals::kGpsL2CL}) {
-      gnss::SignalObs o;
-      o.sig = sig;
-      o.pseudorange_m = 2.0e7 + 1000.0 * s + 0.01 * seq;
-      o.carrier_cyc = 1.05e8 + 5000.0 * s + 0.1 * seq;
-      o.doppler_hz = -1000.0 + 100.0 * s;
-      o.cn0_dbhz = 45.0;
-      o.lock_stat = 0.9;
-      so.signals.push_back(o);
-    }
-    m.epoch.sats.push_back(std::move(so));
-  }
   return m;
 }
 
