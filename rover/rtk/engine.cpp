@@ -25,8 +25,73 @@ struct RtkEngine::FloatSolve {
   DdSystem sys;
   MixedSolve ms;
   double nis_per_dof = 0;
+  double w_max = 0;   // largest |w| of the code rows (float_wtest_max > 0 only)
+  int w_flagged = -1; // candidate whose |w| exceeds float_wtest_max, else -1
   bool passed = false;
 };
+
+CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const DdCandidates& c) {
+  CodeWTest out;
+  out.w.assign(c.list.size(), 0.0);
+  const long nx = R_prior.rows();
+  const long m = sys.y.size();
+  const long nn = sys.H_amb.cols();
+  const long m_dd = sys.n_code;
+  if (nx < 3 || R_prior.cols() != nx || m == 0 || sys.H_pos.rows() != m || sys.H_amb.rows() != m ||
+      static_cast<long>(sys.ids.size()) != m_dd)
+    return out;
+  const long rows = nx + m, cols = nx + nn;
+  if (rows <= cols) return out;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, cols);
+  A.topLeftCorner(nx, nx) = R_prior;
+  A.block(nx, 0, m, 3) = sys.H_pos;
+  A.block(nx, nx, m, nn) = sys.H_amb;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(rows);
+  b.tail(m) = sys.y;
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd Q1 = qr.householderQ() * Eigen::MatrixXd::Identity(rows, cols);
+  const Eigen::VectorXd e = b - Q1 * (Q1.transpose() * b);  // ẽ = P⊥ b
+
+  auto test = [&](int cand, const Eigen::VectorXd& ct) {
+    const double cc = ct.squaredNorm();
+    const double red = cc - (Q1.transpose() * ct).squaredNorm();  // c̃ᵀ P⊥ c̃
+    if (!(cc > 0) || red < 1e-6 * cc) return;
+    const double w = ct.dot(e) / std::sqrt(red);
+    out.w[static_cast<size_t>(cand)] = w;
+    const double aw = std::abs(w);
+    const bool tie = out.cand >= 0 && std::abs(aw - out.w_max) <= 1e-9 * std::max(1.0, aw);
+    if ((out.cand < 0 || aw > out.w_max) && !tie) {
+      out.w_max = aw;
+      out.cand = cand;
+    } else if (tie && c.list[static_cast<size_t>(cand)].score < c.list[static_cast<size_t>(out.cand)].score) {
+      out.cand = cand;
+    }
+  };
+  // Groups are consecutive code rows sharing a reference (build_dd_system's order).
+  for (long k0 = 0; k0 < m_dd;) {
+    const int ref = sys.ids[static_cast<size_t>(k0)].ref_cand;
+    long k1 = k0;
+    while (k1 < m_dd && sys.ids[static_cast<size_t>(k1)].ref_cand == ref) ++k1;
+    const long n = k1 - k0;
+    Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, c.list[static_cast<size_t>(ref)].var_code_sd_m2);
+    for (long k = 0; k < n; ++k)
+      C(k, k) += c.list[static_cast<size_t>(sys.ids[static_cast<size_t>(k0 + k)].cand)].var_code_sd_m2;
+    const Eigen::LLT<Eigen::MatrixXd> llt(C);
+    if (llt.info() != Eigen::Success) {
+      k0 = k1;
+      continue;
+    }
+    auto whitened = [&](const Eigen::VectorXd& dd) {
+      Eigen::VectorXd ct = Eigen::VectorXd::Zero(rows);
+      ct.segment(nx + k0, n) = llt.matrixL().solve(dd);
+      return ct;
+    };
+    for (long k = 0; k < n; ++k) test(sys.ids[static_cast<size_t>(k0 + k)].cand, whitened(Eigen::VectorXd::Unit(n, k)));
+    test(ref, whitened(-Eigen::VectorXd::Ones(n)));
+    k0 = k1;
+  }
+  return out;
+}
 
 RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
                      DifferenceTestTable table)
@@ -74,6 +139,14 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
   const int dof = static_cast<int>(m) - f.sys.n_phase;
   f.nis_per_dof = dof > 0 ? f.ms.chi2 / dof : 0.0;
   f.passed = f.ms.ok && f.nis_per_dof <= opt_.nis_threshold;
+  if (opt_.float_wtest_max > 0 && f.ms.ok) {
+    const CodeWTest w = code_wtest(R_, f.sys, c);
+    f.w_max = w.w_max;
+    if (w.cand >= 0 && w.w_max > opt_.float_wtest_max) {
+      f.w_flagged = w.cand;
+      f.passed = false;
+    }
+  }
   return f;
 }
 
@@ -93,18 +166,47 @@ bool RtkEngine::float_search(const DdCandidates& c, const std::vector<SatGeometr
   out = solve_float(c, geo, active);
   ++d.float_trials;
   if (out.passed || opt_.exclusion_depth <= 0) return out.passed;
-  const std::vector<int> order = exclusion_order(c, out.sys);
-  const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
   FloatSolve best = out;
+  // Beyond the paper (float_wtest_max > 0): data snooping. While the code w-test flags a
+  // satellite-signal, exclude it (cumulatively) and re-test, spending the exclusion depth; the
+  // score-ordered search below then starts from what is left.
+  std::vector<bool> base = active;
+  std::vector<int> snooped;
+  const FloatSolve first = out;
+  const int snoop_max = std::min(opt_.exclusion_depth, opt_.float_wtest_exclusion_max);
+  while (out.w_flagged >= 0 && static_cast<int>(snooped.size()) < snoop_max) {
+    snooped.push_back(out.w_flagged);
+    base[static_cast<size_t>(out.w_flagged)] = false;
+    out = solve_float(c, geo, base);
+    ++d.float_trials;
+    if (out.passed) {
+      active = base;
+      for (int k : snooped) d.excluded.push_back({c.list[static_cast<size_t>(k)].sat, c.list[static_cast<size_t>(k)].freq, "float_w"});
+      return true;
+    }
+    if (out.ms.ok && out.nis_per_dof < best.nis_per_dof) best = out;
+  }
+  if (out.w_flagged >= 0 && !snooped.empty()) {
+    // Still flagging after snoop_max exclusions: suspect the prior, not the data. Undo.
+    base = active;
+    snooped.clear();
+    out = first;
+  }
+  auto accept = [&](std::vector<bool>& a, FloatSolve& t) {
+    active = a;
+    out = std::move(t);
+    for (int k : snooped) d.excluded.push_back({c.list[static_cast<size_t>(k)].sat, c.list[static_cast<size_t>(k)].freq, "float_w"});
+  };
+  const std::vector<int> order = exclusion_order(c, out.sys);
+  const int depth = std::min<int>(opt_.exclusion_depth - static_cast<int>(snooped.size()), static_cast<int>(order.size()));
   // N-choose-1 in score order, with replacement.
   for (int i = 0; i < depth; ++i) {
-    std::vector<bool> a = active;
+    std::vector<bool> a = base;
     a[static_cast<size_t>(order[static_cast<size_t>(i)])] = false;
     FloatSolve t = solve_float(c, geo, a);
     ++d.float_trials;
     if (t.passed) {
-      active = a;
-      out = std::move(t);
+      accept(a, t);
       d.excluded.push_back({c.list[order[i]].sat, c.list[order[i]].freq, "float"});
       return true;
     }
@@ -115,13 +217,12 @@ bool RtkEngine::float_search(const DdCandidates& c, const std::vector<SatGeometr
     std::vector<int> idx(static_cast<size_t>(m));
     std::iota(idx.begin(), idx.end(), 0);
     while (true) {
-      std::vector<bool> a = active;
+      std::vector<bool> a = base;
       for (int k : idx) a[static_cast<size_t>(order[static_cast<size_t>(k)])] = false;
       FloatSolve t = solve_float(c, geo, a);
       ++d.float_trials;
       if (t.passed) {
-        active = a;
-        out = std::move(t);
+        accept(a, t);
         for (int k : idx) d.excluded.push_back({c.list[order[k]].sat, c.list[order[k]].freq, "float"});
         return true;
       }
@@ -268,6 +369,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   x_ += *dx;
   R_ = post.R;
   d.n_dd = fs.sys.n_phase;
+  d.wtest_max = fs.w_max;
   sol.status = fixed ? FixStatus::kFixed : FixStatus::kFloat;
   sol.r_ecef_m = x_.head<3>();
   sol.v_ecef_mps = x_.tail<3>();

@@ -35,7 +35,7 @@ std::string to_string(FixStatus s);
 struct Exclusion {
   gnss::SatId sat;
   gnss::FreqId freq;
-  std::string stage;  // "float" or "aperture"
+  std::string stage;  // "float", "float_w" (flagged by the code w-test) or "aperture"
 };
 
 // Post-fit carrier DD residual of a fixed epoch (metres): what the model leaves, e.g. antenna
@@ -55,6 +55,7 @@ struct EpochDiagnostics {
   int n_dd = 0;                   // DD combinations used in the final solution
   std::vector<Exclusion> excluded;
   double nis_per_dof = 0;         // float test statistic (accepted subset)
+  double wtest_max = 0;           // largest |w| of the DD code rows (accepted subset; float_wtest_max > 0)
   double nis_threshold = 0;
   int float_trials = 0;           // subsets tried at the float level
   int aperture_trials = 0;
@@ -78,6 +79,25 @@ struct EpochSolution {
   double ratio = 0;  // q2/q1, as RTKLIB reports it
   EpochDiagnostics diag;
 };
+
+// Beyond the paper: Baarda w-test of the DD code rows of one float solve (data snooping).
+// The system is the one the float test triangularises, whitened: rows [R_prior 0; H_x H_N],
+// right-hand side [0; y] (the prior is centred). For each candidate k of the DD system the
+// hypothesis "an outlier on k's code" is a direction c_k in the DD code rows: the unit vector of
+// k's row, or −1 on every row of its group when k is the group's reference; whitened by the
+// group's DD covariance factor L (C = diag(v_j) + v_ref 1 1ᵀ, as build_dd_system), c̃ = L⁻¹ c.
+// With the residual ẽ = P⊥ b and P⊥ = I − A (AᵀA)⁻¹ Aᵀ (from the thin Q of A),
+//   w_k = c̃ᵀ ẽ / sqrt(c̃ᵀ P⊥ c̃)  ~ N(0, 1) under the model,
+// and w_k² equals the drop of χ² when k's code is removed. Carrier directions are not tested: each
+// carrier DD has its own diffuse ambiguity, so c̃ᵀ P⊥ c̃ = 0 (no redundancy). Hypotheses with a
+// local redundancy c̃ᵀ P⊥ c̃ / c̃ᵀ c̃ below 1e-6 are skipped.
+struct CodeWTest {
+  std::vector<double> w;  // per candidate (index into DdCandidates::list); 0 where not tested
+  double w_max = 0;       // largest |w|
+  int cand = -1;          // its candidate (ties: the lower-scored), -1 when nothing was testable
+};
+// R_prior: n_x × n_x square-root information of the real states, position first (n_x ≥ 3).
+CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const DdCandidates& c);
 
 class RtkEngine {
  public:

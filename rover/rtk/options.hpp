@@ -46,6 +46,19 @@ struct RtkOptions {
   double nis_threshold = 2.0;       // normalised innovation squared per degree of freedom
   int exclusion_depth = 8;          // 0 = no scored exclusion (reset on failure)
   int float_exclusion_max_m = 2;    // N-choose-m beyond N-choose-1 up to this m
+  // Beyond the paper: a per-measurement (Baarda w-) test of the DD code rows alongside the NIS.
+  // The NIS per dof dilutes a single large code outlier among many DDs (a 25 m NLOS error on one
+  // low satellite passes it); the w-test w_i = cᵢᵀ ê / sqrt(cᵢᵀ Q_ê cᵢ) of "an outlier on this
+  // satellite-signal's code" does not. The epoch fails the float test when max |w| exceeds this,
+  // and the flagged satellite-signal is excluded first (iteratively, within exclusion_depth),
+  // before the score-ordered exclusion. Carrier rows are not tested: with diffuse ambiguities they
+  // have no redundancy. 0 = off (the paper's engine).
+  double float_wtest_max = 0.0;
+  // At most this many signals excluded by the w-test in one epoch. More flags than this point at a
+  // wrong prior (e.g. after a wrong fix) rather than at outliers: the snooped exclusions are undone
+  // and the paper's search (then a reset) takes over, instead of excluding the very measurements
+  // that would correct the state.
+  int float_wtest_exclusion_max = 1;
 
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "rover/rtk/numerics/aperture.hpp"
+#include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/tests/synthetic.hpp"
 
 namespace ldrn::rtk {
@@ -242,6 +243,194 @@ TEST(RtkEngine, PoorIntegerFitIsNotAccepted) {
   }
   EXPECT_GE(off_fixed_poor, 10);  // the paper's engine accepts these poor fits
   EXPECT_GE(on_rejected, 10);
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
+
+namespace ldrn::rtk {
+namespace {
+
+// --- Beyond the paper: the code w-test at the float level (RtkOptions::float_wtest_max) ---
+
+// A 25 m code error on L1 of the lowest satellite above 17 degrees (low C/N0 too, as NLOS gives).
+struct LowSatOutlier {
+  const Scenario& sc;
+  double error_m = 25.0;
+  gnss::SatId bad{};
+  void operator()(gnss::ObsEpoch& e) {
+    const auto geo = compute_geometry(e, sc.nav, sc.rover0, -5e-4, {});
+    const gnss::SatObs* low = nullptr;
+    double low_el = 10.0;
+    for (const auto& s : e.sats)
+      for (const auto& g : geo)
+        if (g.sat == s.sat && g.el_rad > 17.0 * gnss::kDegToRad && g.el_rad < low_el) {
+          low_el = g.el_rad;
+          low = &s;
+        }
+    if (!low) return;
+    bad = low->sat;
+    for (auto& s : e.sats) {
+      if (s.sat != bad) continue;
+      for (auto& o : s.signals) {
+        if (o.sig.band == '1') *o.pseudorange_m += error_m;
+        o.cn0_dbhz = 38.0;
+      }
+    }
+  }
+};
+
+bool has_exclusion(const EpochDiagnostics& d, const gnss::SatId& sat, char band, const std::string& stage) {
+  for (const auto& x : d.excluded)
+    if (x.sat == sat && x.freq.band == band && x.stage == stage) return true;
+  return false;
+}
+
+// w_k² is the drop of χ² when candidate k's code (with its carrier) leaves the system: checks the
+// hypothesis directions, the DD covariance factor and the projection against plain re-solves.
+TEST(CodeWTest, SquaredEqualsTheChiSquareDropOfExcludingTheSignal) {
+  Scenario sc;
+  LowSatOutlier bad{sc};
+  const auto t = testing::kStart() + 60.0;
+  const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+  auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+  bad(er);
+  RtkOptions opt;
+  const GeometryOptions gopt{opt.troposphere_model, opt.ionosphere_model, opt.troposphere_rel_humidity};
+  auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
+    auto g = compute_geometry(e, sc.nav, r, 0.0, gopt);
+    if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, sc.nav, r, *clk, gopt);
+    return g;
+  };
+  const auto bgeo = geometry_at(eb, sc.base);
+  const auto rgeo = geometry_at(er, sc.rover0 + gnss::Vec3(0.4, -0.3, 0.2));
+  const DdCandidates c = make_candidates(er, rgeo, eb, bgeo, opt, {});
+  ASSERT_GE(c.list.size(), 12u);
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
+  R.diagonal() << 2.0, 2.5, 1.5, 1.0, 1.0, 1.0;  // position prior 0.4-0.7 m about the linearisation point
+  R(0, 1) = 0.3;
+  auto chi2_of = [&](const std::vector<bool>& a, DdSystem* out) {
+    const DdSystem sys = build_dd_system(c, rgeo, a, opt);
+    Eigen::MatrixXd Hx = Eigen::MatrixXd::Zero(sys.y.size(), 6);
+    Hx.leftCols<3>() = sys.H_pos;
+    const MixedSolve ms = solve_mixed(SrifState{R, Eigen::VectorXd::Zero(6)}, Hx, sys.H_amb, sys.y);
+    EXPECT_TRUE(ms.ok);
+    if (out) *out = sys;
+    return ms.chi2;
+  };
+  const std::vector<bool> all(c.list.size(), true);
+  DdSystem sys;
+  const double chi2 = chi2_of(all, &sys);
+  const CodeWTest w = code_wtest(R, sys, c);
+  ASSERT_EQ(w.w.size(), c.list.size());
+  int tested = 0;
+  for (size_t k = 0; k < c.list.size(); ++k) {
+    std::vector<bool> a = all;
+    a[k] = false;
+    const double drop = chi2 - chi2_of(a, nullptr);
+    EXPECT_NEAR(w.w[k] * w.w[k], drop, 1e-6 * std::max(1.0, chi2)) << c.list[k].sat.to_string() << " band " << c.list[k].freq.band;
+    tested += w.w[k] != 0.0;
+  }
+  EXPECT_EQ(tested, static_cast<int>(c.list.size()));  // references included
+  ASSERT_GE(w.cand, 0);
+  EXPECT_EQ(c.list[static_cast<size_t>(w.cand)].sat, bad.bad);
+  EXPECT_EQ(c.list[static_cast<size_t>(w.cand)].freq.band, '1');
+  EXPECT_GT(w.w_max, 4.0);
+}
+
+// One epoch from a fresh engine (prior: the code solution, 30 m), float only, at 30 times of the
+// day. Where the 25 m error passes the NIS per dof (diluted among ~20 code DDs; a satellite near
+// 17-20 degrees) it biases the float position by metres; the w-test catches and excludes it and
+// the float error drops. Where the NIS already fails (a higher satellite), the w-test excludes the
+// same signal, first.
+TEST(RtkEngine, WTestExcludesACodeOutlierTheNisTestPasses) {
+  int nis_passed = 0;
+  double err_off_sum = 0, err_on_sum = 0;
+  for (int k = 0; k < 30; ++k) {
+    Scenario sc;
+    sc.rng.seed(100u + static_cast<unsigned>(k));
+    LowSatOutlier bad{sc};
+    const auto t = testing::kStart() + 60.0 + 120.0 * k;
+    const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+    auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+    bad(er);
+    ASSERT_FALSE(bad.bad.to_string().empty());
+    RtkOptions off;
+    off.min_ambiguities_to_fix = 1000;  // float solutions only
+    RtkOptions on = off;
+    on.float_wtest_max = 4.0;
+    RtkEngine e_off(off, sc.nav, sc.base, {}, default_difference_table());
+    RtkEngine e_on(on, sc.nav, sc.base, {}, default_difference_table());
+    const EpochSolution s_off = e_off.process(er, &eb);
+    const EpochSolution s_on = e_on.process(er, &eb);
+    ASSERT_EQ(s_off.status, FixStatus::kFloat);
+    ASSERT_EQ(s_on.status, FixStatus::kFloat);
+    EXPECT_EQ(s_off.diag.wtest_max, 0.0);  // not computed when off
+    // Option on: flagged and excluded first (and alone); the rest passes both tests.
+    EXPECT_TRUE(has_exclusion(s_on.diag, bad.bad, '1', "float_w")) << "epoch " << k << " bad " << bad.bad.to_string();
+    EXPECT_EQ(s_on.diag.excluded.size(), 1u) << "epoch " << k;
+    EXPECT_LE(s_on.diag.wtest_max, 4.0);
+    EXPECT_LE(s_on.diag.nis_per_dof, s_on.diag.nis_threshold);
+    if (!s_off.diag.excluded.empty()) {
+      // The NIS caught it; the scored exclusion removed the same signal (it scores lowest).
+      EXPECT_TRUE(has_exclusion(s_off.diag, bad.bad, '1', "float")) << "epoch " << k;
+      continue;
+    }
+    // Option off, the NIS passes: the paper's test leaves the outlier in.
+    ++nis_passed;
+    EXPECT_FALSE(s_off.diag.float_test_failed);
+    EXPECT_LE(s_off.diag.nis_per_dof, s_off.diag.nis_threshold);
+    const double err_off = (s_off.r_ecef_m - sc.rover0).norm(), err_on = (s_on.r_ecef_m - sc.rover0).norm();
+    EXPECT_LT(err_on, 0.5 * err_off) << "epoch " << k;
+    err_off_sum += err_off;
+    err_on_sum += err_on;
+  }
+  EXPECT_GE(nis_passed, 12);  // the premise: the NIS per dof often lets 25 m through
+  EXPECT_LT(err_on_sum, 0.25 * err_off_sum);
+}
+
+// A filter that has been fixing: the outlier appears at epoch 10 and stays; with the option the
+// w-test excludes it in every epoch and the fix holds; off, the NIS test never sees it.
+TEST(RtkEngine, WTestExcludesAPersistentCodeOutlierWhileFixing) {
+  for (const double thr : {0.0, 4.0}) {
+    Scenario sc;
+    LowSatOutlier bad{sc};
+    RtkOptions opt;
+    opt.float_wtest_max = thr;
+    const RunResult r = run(sc, opt, 20, [&](int k, gnss::ObsEpoch& e) {
+      if (k >= 10) bad(e);
+    });
+    int excl = 0;
+    for (int k = 10; k < 20; ++k) {
+      const auto& s = r.sols[static_cast<size_t>(k)];
+      excl += has_exclusion(s.diag, bad.bad, '1', "float_w");
+      EXPECT_EQ(s.status, FixStatus::kFixed) << "thr " << thr << " epoch " << k;
+      EXPECT_LT(r.err_m[static_cast<size_t>(k)], 0.02);
+    }
+    EXPECT_EQ(excl, thr > 0 ? 10 : 0) << "thr " << thr;
+  }
+}
+
+// Clean data: the w-test at the chosen threshold touches nothing, and the solutions are the
+// paper engine's to the bit.
+TEST(RtkEngine, WTestLeavesCleanEpochsAlone) {
+  Scenario a, b;
+  a.vel = b.vel = gnss::Vec3(8.0, -5.0, 0.3);
+  RtkOptions on;
+  on.float_wtest_max = 4.0;
+  const RunResult off_r = run(a, RtkOptions{}, 30, no_change);
+  const RunResult on_r = run(b, on, 30, no_change);
+  double w_max = 0;
+  for (size_t k = 0; k < 30; ++k) {
+    const auto& s = on_r.sols[k];
+    EXPECT_TRUE(s.diag.excluded.empty()) << "epoch " << k;
+    EXPECT_EQ(s.status, off_r.sols[k].status) << "epoch " << k;
+    EXPECT_EQ(s.r_ecef_m, off_r.sols[k].r_ecef_m) << "epoch " << k;
+    EXPECT_EQ(s.diag.float_trials, off_r.sols[k].diag.float_trials);
+    EXPECT_GT(s.diag.wtest_max, 0.0);
+    w_max = std::max(w_max, s.diag.wtest_max);
+  }
+  EXPECT_LT(w_max, 4.0);
 }
 
 }  // namespace
