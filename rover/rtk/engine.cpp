@@ -40,14 +40,19 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
   if (nx < 3 || R_prior.cols() != nx || m == 0 || sys.H_pos.rows() != m || sys.H_amb.rows() != m ||
       static_cast<long>(sys.ids.size()) != m_dd)
     return out;
-  const long rows = nx + m, cols = nx + nn;
+  // When the ambiguities enter only the carrier rows, one per row (the usual case: m - m_dd ==
+  // nn), they absorb those rows completely (zero redundancy), so the projection P⊥ is that of the
+  // prior + code rows alone: a (nx + m_dd) x nx system instead of (nx + m) x (nx + nn).
+  const bool reduced = m - m_dd == nn && sys.H_amb.topRows(m_dd).isZero(0.0);
+  const long used = reduced ? m_dd : m;
+  const long rows = nx + used, cols = reduced ? nx : nx + nn;
   if (rows <= cols) return out;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, cols);
   A.topLeftCorner(nx, nx) = R_prior;
-  A.block(nx, 0, m, 3) = sys.H_pos;
-  A.block(nx, nx, m, nn) = sys.H_amb;
+  A.block(nx, 0, used, 3) = sys.H_pos.topRows(used);
+  if (!reduced) A.block(nx, nx, m, nn) = sys.H_amb;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(rows);
-  b.tail(m) = sys.y;
+  b.segment(nx, used) = sys.y.head(used);
   const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::MatrixXd Q1 = qr.householderQ() * Eigen::MatrixXd::Identity(rows, cols);
   const Eigen::VectorXd e = b - Q1 * (Q1.transpose() * b);  // ẽ = P⊥ b

@@ -52,13 +52,14 @@ struct RtkOptions {
   // satellite-signal's code" does not. The epoch fails the float test when max |w| exceeds this,
   // and the flagged satellite-signal is excluded first (iteratively, within exclusion_depth),
   // before the score-ordered exclusion. Carrier rows are not tested: with diffuse ambiguities they
-  // have no redundancy. 0 = off (the paper's engine).
-  double float_wtest_max = 0.0;
+  // have no redundancy. 0 = off (the paper's engine); default 4 with at most 3 exclusions
+  // (README: measured on four simulator seeds).
+  double float_wtest_max = 4.0;
   // At most this many signals excluded by the w-test in one epoch. More flags than this point at a
   // wrong prior (e.g. after a wrong fix) rather than at outliers: the snooped exclusions are undone
   // and the paper's search (then a reset) takes over, instead of excluding the very measurements
   // that would correct the state.
-  int float_wtest_exclusion_max = 1;
+  int float_wtest_exclusion_max = 3;
 
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test

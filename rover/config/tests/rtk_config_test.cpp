@@ -66,13 +66,14 @@ TEST(RtkConfig, DumpRoundTrips) {
 
 // Beyond the paper: the float-level code w-test is off by default (the paper's engine) and
 // set like every other key; negative thresholds are errors.
-TEST(RtkConfig, FloatWTestIsOffByDefaultAndConfigurable) {
+TEST(RtkConfig, FloatWTestDefaultAndConfigurable) {
   auto d = parse_rtk_options("", "x", {});
   ASSERT_TRUE(d) << d.error().message();
-  EXPECT_DOUBLE_EQ(d->float_wtest_max, 0.0);
-  auto t = parse_rtk_options("[rtk]\nfloat_wtest_max = 4.0\n", "c.toml", {});
+  EXPECT_DOUBLE_EQ(d->float_wtest_max, 4.0);
+  EXPECT_EQ(d->float_wtest_exclusion_max, 3);
+  auto t = parse_rtk_options("[rtk]\nfloat_wtest_max = 0\n", "c.toml", {});  // the paper's engine
   ASSERT_TRUE(t) << t.error().message();
-  EXPECT_DOUBLE_EQ(t->float_wtest_max, 4.0);
+  EXPECT_DOUBLE_EQ(t->float_wtest_max, 0.0);
   auto o = parse_rtk_options("", "x", {"float_wtest_max=3.5"});
   ASSERT_TRUE(o) << o.error().message();
   EXPECT_DOUBLE_EQ(o->float_wtest_max, 3.5);
@@ -84,7 +85,7 @@ TEST(RtkConfig, FloatWTestIsOffByDefaultAndConfigurable) {
   auto back = parse_rtk_options(dump_toml(r), "dump", {});
   ASSERT_TRUE(back) << back.error().message();
   EXPECT_DOUBLE_EQ(back->float_wtest_max, 4.5);
-  EXPECT_NE(dump_toml(rtk::RtkOptions{}).find("float_wtest_max = 0"), std::string::npos);
+  EXPECT_NE(dump_toml(rtk::RtkOptions{}).find("float_wtest_max = 4"), std::string::npos);
 }
 
 }  // namespace

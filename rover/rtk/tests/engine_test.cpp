@@ -356,6 +356,7 @@ TEST(RtkEngine, WTestExcludesACodeOutlierTheNisTestPasses) {
     bad(er);
     ASSERT_FALSE(bad.bad.to_string().empty());
     RtkOptions off;
+    off.float_wtest_max = 0.0;          // the paper's float test
     off.min_ambiguities_to_fix = 1000;  // float solutions only
     RtkOptions on = off;
     on.float_wtest_max = 4.0;
@@ -416,9 +417,10 @@ TEST(RtkEngine, WTestExcludesAPersistentCodeOutlierWhileFixing) {
 TEST(RtkEngine, WTestLeavesCleanEpochsAlone) {
   Scenario a, b;
   a.vel = b.vel = gnss::Vec3(8.0, -5.0, 0.3);
-  RtkOptions on;
+  RtkOptions on, off;
   on.float_wtest_max = 4.0;
-  const RunResult off_r = run(a, RtkOptions{}, 30, no_change);
+  off.float_wtest_max = 0.0;
+  const RunResult off_r = run(a, off, 30, no_change);
   const RunResult on_r = run(b, on, 30, no_change);
   double w_max = 0;
   for (size_t k = 0; k < 30; ++k) {
