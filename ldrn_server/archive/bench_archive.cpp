@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <fmt/format.h>
 
 #include "ldrn_server/archive/archive.hpp"
@@ -56,6 +57,16 @@ server::ArchiveOptions options(bool tuned) {
   return o;
 }
 
+// A fresh archive at path, or nullopt with the benchmark marked as skipped.
+std::optional<server::Archive> open_or_skip(benchmark::State& state, const std::string& path, bool tuned) {
+  auto opened = server::Archive::open(path, options(tuned));
+  if (!opened) {
+    state.SkipWithError(opened.error().message().c_str());
+    return std::nullopt;
+  }
+  return std::move(*opened);
+}
+
 // Args: stations, epochs per station, commit every N epochs, tuned PRAGMAs (0/1).
 void BM_PutEpoch(benchmark::State& state) {
   const int stations = static_cast<int>(state.range(0)), rounds = static_cast<int>(state.range(1));
@@ -65,12 +76,8 @@ void BM_PutEpoch(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     const auto path = fresh_path();
-    auto opened = server::Archive::open(path, options(tuned));
-    if (!opened) {
-      state.SkipWithError(opened.error().message().c_str());
-      return;
-    }
-    std::optional<server::Archive> ar(std::move(*opened));
+    std::optional<server::Archive> ar = open_or_skip(state, path, tuned);
+    if (!ar) return;
     auto round = make_round(stations, 0);
     state.ResumeTiming();
     size_t n = 0;
@@ -105,11 +112,8 @@ void BM_Writer(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     const auto path = fresh_path();
-    auto opened = server::Archive::open(path, options(tuned));
-    if (!opened) {
-      state.SkipWithError(opened.error().message().c_str());
-      return;
-    }
+    std::optional<server::Archive> opened = open_or_skip(state, path, tuned);
+    if (!opened) return;
     auto round = make_round(stations, 0);
     state.ResumeTiming();
     server::ArchiveWriter w(std::move(*opened), server::ArchiveWriterOptions{10000, period_ms, 5000});
