@@ -30,6 +30,24 @@ std::string html_page(const std::string& json_text) {
     h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3f}</td><td>{}</td></tr>", r.value("id", ""),
                      r.value("station", ""), r.value("fix", ""), r.value("age_of_data_s", 0.0),
                      r.value("connected", false) ? "yes" : "no");
+  if (const auto a = j.find("archive"); a != j.end() && a->is_object()) {
+    h += "</table><h2>Archive</h2><table>";
+    for (const auto& [k, v] : a->items()) h += fmt::format("<tr><td>{}</td><td>{}</td></tr>", k, v.dump());
+  }
+  if (const auto f = j.find("bit_fusion"); f != j.end() && f->is_object()) {
+    h += "</table><h2>Bit fusion (majority vote)</h2><table><tr><th>streams</th><th>voted</th><th>from station "
+         "streams</th><th>symbols</th><th>disagreeing</th><th>ties</th><th>outvoted (station: symbols)</th></tr>";
+    for (const auto& [kind, v] : f->items()) {
+      std::string out;
+      const auto ov = v.find("outvoted_symbols_by_station");
+      if (ov != v.end() && ov->is_object())
+        for (auto it = ov->begin(); it != ov->end(); ++it)
+          if (it->is_number() && it->get<double>() > 0) out += fmt::format("{}{}: {}", out.empty() ? "" : ", ", it.key(), it->dump());
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", kind,
+                       v.value("fused_streams", 0), v.value("input_streams", 0), v.value("symbols", 0),
+                       v.value("disagreeing_symbols", 0), v.value("tied_symbols", 0), out.empty() ? "none" : out);
+    }
+  }
   h += "</table><h2>Rejected samples</h2><table>";
   for (const auto& [k, v] : j["rejected"].items()) h += fmt::format("<tr><td>{}</td><td>{}</td></tr>", k, v.dump());
   return h + "</table></body></html>";

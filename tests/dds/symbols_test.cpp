@@ -57,6 +57,12 @@ TEST(Network, ObservedSbasSymbolsAreVotedAndReachTheRover) {
   ASSERT_EQ(rover.wait(30s), 0) << rover.log();
   auto j = srv.status();
   ASSERT_TRUE(j);
+  // The status page shows the vote, naming the outvoted station.
+  httplib::Client http("127.0.0.1", srv.port());
+  const auto page = http.Get("/");
+  ASSERT_TRUE(page && page->status == 200);
+  EXPECT_NE(page->body.find("Bit fusion"), std::string::npos);
+  EXPECT_NE(page->body.find("NW02: "), std::string::npos) << page->body;
   srv.proc->signal(SIGTERM);
   ASSERT_EQ(srv.proc->wait(10s), 0) << srv.proc->log();
 
