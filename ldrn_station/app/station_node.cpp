@@ -126,7 +126,6 @@ class Node {
     if (!observed_) return;
     for (auto& m : observed_->on_epoch(e))
       if (report(pubs_.bits.write(m))) ++sum_.observed_streams_published;
-    sum_.symbol_log_bad_lines = observed_->log().bad_lines();
   }
 
   bool publish_epoch(gnss::ObsEpoch e) {

@@ -37,7 +37,6 @@ struct StationSummary {
   size_t ephemerides_published = 0;
   size_t bitstreams_published = 0;          // LNAV predictions
   size_t observed_streams_published = 0;    // observed symbols (one per satellite signal and second)
-  size_t symbol_log_bad_lines = 0;
   size_t write_errors = 0;
 };
 

@@ -44,9 +44,9 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   if (has_sigs) {
     c.symbol_signals.clear();
     for (const auto& x : sigs) {
-      const auto sat = x.size() == 3 ? gnss::SatId::parse(x.substr(0, 1) + "01") : std::nullopt;
-      if (!sat) return gnss::Error{name + ":symbols.signals", "\"" + x + "\": expected system letter + RINEX code, e.g. S1C"};
-      c.symbol_signals.push_back(gnss::Signal{sat->sys, x[1], x[2]});
+      const auto sys = x.size() == 3 ? gnss::system_from_rinex_char(x[0]) : std::nullopt;
+      if (!sys) return gnss::Error{name + ":symbols.signals", "\"" + x + "\": expected system letter + RINEX code, e.g. S1C"};
+      c.symbol_signals.push_back(gnss::Signal{*sys, x[1], x[2]});
     }
   }
   if (!c.symbols_log.empty() && std::filesystem::path(c.symbols_log).is_relative())
