@@ -10,7 +10,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(LDRN_WERROR "Treat warnings as errors" ON)
+# Warnings as errors for developers and CI (deploy/test.sh and .ci/run turn it on); off by default,
+# so a packager's build with another compiler or flags is not stopped by a new warning.
+option(LDRN_WERROR "Treat warnings as errors" OFF)
 set(LDRN_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(LDRN_WERROR)
   list(APPEND LDRN_WARNINGS -Werror)

@@ -7,6 +7,17 @@ function(ldrn_library name)
   target_link_libraries(${name} PUBLIC ${A_DEPS})
 endfunction()
 
+# ldrn_test_executable(NAME SOURCES...): a test binary's target. With -DBUILD_TESTING=OFF (a
+# packager's or CI's Release build of libraries and programs only) it still exists, so
+# add_dependencies and target_* calls on it work, but it is left out of the default build.
+function(ldrn_test_executable name)
+  if(BUILD_TESTING)
+    add_executable(${name} ${ARGN})
+  else()
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARGN})
+  endif()
+endfunction()
+
 # ldrn_test(NAME SOURCES ... DEPS ... LABELS label): a GoogleTest binary, discovered by ctest.
 # One label per binary (unit|property|scenario|dds|slow): gtest_discover_tests (CMake 3.25) splits a
 # list of labels into separate properties, so split binaries rather than pass several.
@@ -18,10 +29,13 @@ function(ldrn_test name)
   if(NOT A_LABELS)
     set(A_LABELS unit)
   endif()
-  add_executable(${name} ${A_SOURCES})
+  ldrn_test_executable(${name} ${A_SOURCES})
   target_compile_options(${name} PRIVATE ${LDRN_WARNINGS})
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(NOT BUILD_TESTING)
+    return()
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${A_LABELS}"

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Runs the test suite: setup if needed, configure, build, ctest. Prints ctest's summary.
+# Warnings are errors here (LDRN_WERROR=ON); a plain cmake configure leaves them warnings.
 # Options: LDRN_TEST_LABELS (ctest -L regex; default excludes 'slow'), BUILD_DIR, JOBS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/setup.sh
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLDRN_WERROR=ON >/dev/null
 cmake --build "$BUILD_DIR" -j "$JOBS"
 cd "$BUILD_DIR"
 if [ -n "${LDRN_TEST_LABELS:-}" ]; then

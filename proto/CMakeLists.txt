@@ -15,11 +15,14 @@ ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp replay_clock.cpp
 # programs the tests start) and LDRN_BIN_DIR to the build's bin directory.
 function(ldrn_dds_test name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${A_SOURCES} ${PROJECT_SOURCE_DIR}/proto/tests/dds_test_env.cpp)
+  ldrn_test_executable(${name} ${A_SOURCES} ${PROJECT_SOURCE_DIR}/proto/tests/dds_test_env.cpp)
   target_compile_options(${name} PRIVATE ${LDRN_WARNINGS})
   target_compile_definitions(${name} PRIVATE LDRN_DDS_URI="file://${PROJECT_SOURCE_DIR}/deploy/dds/loopback.xml" LDRN_BIN_DIR_PATH="${CMAKE_BINARY_DIR}/bin")
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  if(NOT BUILD_TESTING)
+    return()
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS dds

@@ -172,14 +172,22 @@ std::string format_difference_table(const DifferenceTestTable& t,
     const auto r = std::to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
   };
-  out += "target_pf," + num(t.target_pf) + "\n";
-  out += "pf_bins";
-  for (double b : t.pf_ils_bins) out += "," + num(b);
-  out += "\n";
+  // Appended piecewise: GCC 12 at -O2/-O3 reports a false -Wrestrict on `out += "," + num(v)`.
+  out += "target_pf,";
+  out += num(t.target_pf);
+  out += "\npf_bins";
+  for (double b : t.pf_ils_bins) {
+    out += ',';
+    out += num(b);
+  }
+  out += '\n';
   for (std::size_t i = 0; i < t.dims.size(); ++i) {
     out += std::to_string(t.dims[i]);
-    for (double v : t.mu[i]) out += "," + num(v);
-    out += "\n";
+    for (double v : t.mu[i]) {
+      out += ',';
+      out += num(v);
+    }
+    out += '\n';
   }
   return out;
 }
