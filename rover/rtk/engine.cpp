@@ -26,6 +26,7 @@ struct RtkEngine::FloatSolve {
   MixedSolve ms;
   double nis_per_dof = 0;
   double w_max = 0;   // largest |w| of the code rows (float_wtest_max > 0 only)
+  int w_groups_skipped = 0;  // DD groups the w-test could not whiten (CodeWTest::groups_skipped)
   int w_flagged = -1; // candidate whose |w| exceeds float_wtest_max, else -1
   bool passed = false;
 };
@@ -82,7 +83,8 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
     for (long k = 0; k < n; ++k)
       C(k, k) += c.list[static_cast<size_t>(sys.ids[static_cast<size_t>(k0 + k)].cand)].var_code_sd_m2;
     const Eigen::LLT<Eigen::MatrixXd> llt(C);
-    if (llt.info() != Eigen::Success) {
+    if (llt.info() != Eigen::Success || !C.allFinite()) {
+      ++out.groups_skipped;
       k0 = k1;
       continue;
     }
@@ -116,8 +118,9 @@ bool RtkEngine::reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d
   return true;
 }
 
-void RtkEngine::time_update(double dt) {
-  if (dt <= 0.0) return;
+bool RtkEngine::time_update(double dt) {
+  if (dt == 0.0) return true;
+  if (!(dt > 0.0)) return false;
   Mat6 F = Mat6::Identity();
   F.block<3, 3>(0, 3) = dt * Eigen::Matrix3d::Identity();
   // Velocity random walk in ENU, rotated into ECEF: Q = q [dt^3/3 dt^2/2; dt^2/2 dt] per axis.
@@ -129,8 +132,10 @@ void RtkEngine::time_update(double dt) {
   Q << Qa * (dt * dt * dt / 3.0), Qa * (dt * dt / 2.0), Qa * (dt * dt / 2.0), Qa * dt;
   SrifState s{R_, Eigen::VectorXd::Zero(6)};
   const auto up = rtk::time_update(s, F, Q);
+  if (!up || !up->R.allFinite()) return false;
   x_ = F * x_;
-  if (up) R_ = up->R;  // centred: z stays ~0 because the prior is expressed about x_
+  R_ = up->R;  // centred: z stays ~0 because the prior is expressed about x_
+  return true;
 }
 
 RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::vector<SatGeometry>& geo,
@@ -147,6 +152,7 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
   if (opt_.float_wtest_max > 0 && f.ms.ok) {
     const CodeWTest w = code_wtest(R_, f.sys, c);
     f.w_max = w.w_max;
+    f.w_groups_skipped = w.groups_skipped;
     if (w.cand >= 0 && w.w_max > opt_.float_wtest_max) {
       f.w_flagged = w.cand;
       f.passed = false;
@@ -252,8 +258,15 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
 
   if (!initialized_) {
     if (!reset_from_code(rover, d)) return sol;
-  } else {
-    time_update(rover.time - t_last_);
+  } else if (!time_update(rover.time - t_last_)) {
+    // The prior cannot be carried to this epoch; keeping it unpropagated would claim the old
+    // information at the new time (no process noise: overconfident for a moving rover). Start
+    // again from the code solution, as after a failed float search.
+    d.time_update_failed = true;
+    if (!reset_from_code(rover, d)) {
+      initialized_ = false;
+      return sol;
+    }
   }
   t_last_ = rover.time;
 
@@ -375,6 +388,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   R_ = post.R;
   d.n_dd = fs.sys.n_phase;
   d.wtest_max = fs.w_max;
+  d.wtest_groups_skipped = fs.w_groups_skipped;
   sol.status = fixed ? FixStatus::kFixed : FixStatus::kFloat;
   sol.r_ecef_m = x_.head<3>();
   sol.v_ecef_mps = x_.tail<3>();

@@ -4,7 +4,9 @@
 //
 // Per epoch:
 //  1. propagate the real state x = [r_ecef_m; v_ecef_mps] (nearly constant velocity, velocity
-//     random walk with q_h = vel_noise_h², q_v = vel_noise_v² in local ENU);
+//     random walk with q_h = vel_noise_h², q_v = vel_noise_v² in local ENU); when that cannot be
+//     done (time backwards, Q not positive definite) reset from the code solution, flagged
+//     (EpochDiagnostics::time_update_failed);
 //  2. screen signals and form code + carrier double differences against the base;
 //  3. augment with one diffuse float ambiguity per carrier DD and triangularise
 //     [R_x 0; H_x H_N] [x; N] = [z_x; y] by Householder QR (columns ordered [x, N], so the
@@ -56,6 +58,8 @@ struct EpochDiagnostics {
   std::vector<Exclusion> excluded;
   double nis_per_dof = 0;         // float test statistic (accepted subset)
   double wtest_max = 0;           // largest |w| of the DD code rows (accepted subset; float_wtest_max > 0)
+  int wtest_groups_skipped = 0;   // DD groups of the accepted subset whose code covariance did not factorise
+                                  // (Cholesky failed): their signals were not w-tested
   double nis_threshold = 0;
   int float_trials = 0;           // subsets tried at the float level
   int aperture_trials = 0;
@@ -63,6 +67,9 @@ struct EpochDiagnostics {
   double q1 = 0, q2 = 0, mu = 0;  // difference test: accept when q2 - q1 >= mu
   double pf_ils = 1.0;            // bootstrapped ILS failure-rate bound
   bool reset = false;
+  bool time_update_failed = false;  // the prior could not be propagated (dt < 0, or Q not positive definite):
+                                    // the state was reset from the code solution (reset = true) or, when that
+                                    // failed too, dropped (status none; the next epoch starts afresh)
   bool float_test_failed = false;
   bool fit_rejected = false;      // a candidate fix failed fix_q1_per_dim_max (last trial)
   double age_s = 0;               // rover time - base time
@@ -91,10 +98,13 @@ struct EpochSolution {
 // and w_k² equals the drop of χ² when k's code is removed. Carrier directions are not tested: each
 // carrier DD has its own diffuse ambiguity, so c̃ᵀ P⊥ c̃ = 0 (no redundancy). Hypotheses with a
 // local redundancy c̃ᵀ P⊥ c̃ / c̃ᵀ c̃ below 1e-6 are skipped.
+// A group whose DD covariance C does not factorise (not positive definite: a zero or non-finite
+// variance) cannot be whitened; its hypotheses are not tested and the group is counted.
 struct CodeWTest {
   std::vector<double> w;  // per candidate (index into DdCandidates::list); 0 where not tested
   double w_max = 0;       // largest |w|
   int cand = -1;          // its candidate (ties: the lower-scored), -1 when nothing was testable
+  int groups_skipped = 0; // DD groups whose covariance factorisation failed (not tested)
 };
 // R_prior: n_x × n_x square-root information of the real states, position first (n_x ≥ 3).
 CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const DdCandidates& c);
@@ -113,7 +123,9 @@ class RtkEngine {
   using Mat6 = Eigen::Matrix<double, 6, 6>;
 
   bool reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d);
-  void time_update(double dt_s);
+  // Propagates x_, R_ over dt_s ≥ 0 (dt_s = 0: unchanged). False, state untouched, when dt_s < 0
+  // or the SRIF update fails (Q not positive definite, e.g. zero velocity noise).
+  bool time_update(double dt_s);
   FloatSolve solve_float(const DdCandidates& c, const std::vector<SatGeometry>& geo, const std::vector<bool>& active) const;
   bool float_search(const DdCandidates& c, const std::vector<SatGeometry>& geo, std::vector<bool>& active,
                     FloatSolve& out, EpochDiagnostics& d) const;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "rover/rtk/numerics/aperture.hpp"
 #include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/tests/synthetic.hpp"
@@ -131,6 +133,55 @@ TEST(RtkEngine, NoScoredExclusionResetsInstead) {
   EXPECT_TRUE(r.sols[10].diag.reset);
   EXPECT_TRUE(r.sols[10].diag.excluded.empty());
   EXPECT_FALSE(r.sols[11].diag.reset);
+}
+
+// A time update that cannot be done (zero process noise: Q = 0 is not positive definite) is not
+// skipped silently: the epoch resets from the code solution and says so, and still solves.
+TEST(RtkEngine, FailedTimeUpdateResetsFromTheCodeSolutionAndIsFlagged) {
+  Scenario sc;
+  sc.vel = gnss::Vec3(8.0, -5.0, 0.3);
+  RtkOptions opt;
+  opt.vel_noise_h_mps = 0.0;
+  opt.vel_noise_v_mps = 0.0;
+  const RunResult r = run(sc, opt, 6, no_change);
+  EXPECT_TRUE(r.sols[0].diag.reset);  // first epoch: the ordinary start
+  EXPECT_FALSE(r.sols[0].diag.time_update_failed);
+  for (size_t k = 1; k < r.sols.size(); ++k) {
+    EXPECT_TRUE(r.sols[k].diag.time_update_failed) << "epoch " << k;
+    EXPECT_TRUE(r.sols[k].diag.reset) << "epoch " << k;
+    EXPECT_NE(r.sols[k].status, FixStatus::kNone) << "epoch " << k;
+    EXPECT_LT(r.err_m[k], r.sols[k].status == FixStatus::kFixed ? 0.02 : 5.0) << "epoch " << k;
+  }
+  // The same run with the default noise never flags it.
+  Scenario ok;
+  ok.vel = sc.vel;
+  const RunResult d = run(ok, RtkOptions{}, 6, no_change);
+  for (size_t k = 1; k < d.sols.size(); ++k) {
+    EXPECT_FALSE(d.sols[k].diag.time_update_failed) << "epoch " << k;
+    EXPECT_FALSE(d.sols[k].diag.reset) << "epoch " << k;
+  }
+}
+
+// Time running backwards cannot be propagated either: flagged and reset, not ignored.
+TEST(RtkEngine, EpochBeforeThePreviousOneIsAFailedTimeUpdate) {
+  Scenario sc;
+  RtkEngine eng(RtkOptions{}, sc.nav, sc.base, {}, default_difference_table());
+  auto epoch = [&](double dt) {
+    const auto t = testing::kStart() + 60.0 + dt;
+    const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+    const auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+    return eng.process(er, &eb);
+  };
+  EXPECT_FALSE(epoch(0.0).diag.time_update_failed);
+  const EpochSolution same = epoch(0.0);  // the same time again: nothing to propagate
+  EXPECT_FALSE(same.diag.time_update_failed);
+  EXPECT_FALSE(same.diag.reset);
+  EXPECT_FALSE(epoch(1.0).diag.time_update_failed);
+  const EpochSolution back = epoch(0.4);
+  EXPECT_TRUE(back.diag.time_update_failed);
+  EXPECT_TRUE(back.diag.reset);
+  EXPECT_NE(back.status, FixStatus::kNone);
+  EXPECT_FALSE(epoch(0.6).diag.time_update_failed);
 }
 
 TEST(RtkEngine, ScreensLowCn0AndLowElevation) {
@@ -338,6 +389,55 @@ TEST(CodeWTest, SquaredEqualsTheChiSquareDropOfExcludingTheSignal) {
   EXPECT_GT(w.w_max, 4.0);
 }
 
+// A DD group whose code covariance does not factorise is not w-tested, and says so: the group is
+// counted, its hypotheses stay untested (w = 0), the other groups are tested as before.
+TEST(CodeWTest, GroupWhoseCovarianceDoesNotFactoriseIsCounted) {
+  Scenario sc;
+  LowSatOutlier bad{sc};
+  const auto t = testing::kStart() + 60.0;
+  const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+  auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+  bad(er);
+  RtkOptions opt;
+  const GeometryOptions gopt{opt.troposphere_model, opt.ionosphere_model, opt.troposphere_rel_humidity};
+  auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
+    auto g = compute_geometry(e, sc.nav, r, 0.0, gopt);
+    if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, sc.nav, r, *clk, gopt);
+    return g;
+  };
+  const auto bgeo = geometry_at(eb, sc.base);
+  const auto rgeo = geometry_at(er, sc.rover0 + gnss::Vec3(0.4, -0.3, 0.2));
+  DdCandidates c = make_candidates(er, rgeo, eb, bgeo, opt, {});
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
+  R.diagonal() << 2.0, 2.5, 1.5, 1.0, 1.0, 1.0;
+  const DdSystem sys = build_dd_system(c, rgeo, std::vector<bool>(c.list.size(), true), opt);
+  const CodeWTest good = code_wtest(R, sys, c);
+  EXPECT_EQ(good.groups_skipped, 0);
+  ASSERT_GE(good.cand, 0);
+  // Zero the code variances of the flagged signal's group (its reference included): C = 0.
+  int ref = -1;
+  for (const auto& id : sys.ids)
+    if (id.cand == good.cand || id.ref_cand == good.cand) ref = id.ref_cand;
+  ASSERT_GE(ref, 0);
+  std::vector<int> group = {ref};
+  for (const auto& id : sys.ids)
+    if (id.ref_cand == ref) group.push_back(id.cand);
+  for (int k : group) c.list[static_cast<size_t>(k)].var_code_sd_m2 = 0.0;
+  const CodeWTest w = code_wtest(R, sys, c);
+  EXPECT_EQ(w.groups_skipped, 1);
+  int other_tested = 0;
+  for (size_t k = 0; k < c.list.size(); ++k) {
+    const bool in_group = std::find(group.begin(), group.end(), static_cast<int>(k)) != group.end();
+    if (in_group) EXPECT_EQ(w.w[k], 0.0) << "candidate " << k;
+    else {
+      EXPECT_EQ(w.w[k], good.w[k]) << "candidate " << k;
+      other_tested += w.w[k] != 0.0;
+    }
+  }
+  EXPECT_GT(other_tested, 0);
+  EXPECT_LT(w.w_max, good.w_max);  // the outlier's group was not tested
+}
+
 // One epoch from a fresh engine (prior: the code solution, 30 m), float only, at 30 times of the
 // day. Where the 25 m error passes the NIS per dof (diluted among ~20 code DDs; a satellite near
 // 17-20 degrees) it biases the float position by metres; the w-test catches and excludes it and
@@ -430,6 +530,8 @@ TEST(RtkEngine, WTestLeavesCleanEpochsAlone) {
     EXPECT_EQ(s.r_ecef_m, off_r.sols[k].r_ecef_m) << "epoch " << k;
     EXPECT_EQ(s.diag.float_trials, off_r.sols[k].diag.float_trials);
     EXPECT_GT(s.diag.wtest_max, 0.0);
+    EXPECT_EQ(s.diag.wtest_groups_skipped, 0);
+    EXPECT_FALSE(s.diag.time_update_failed);
     w_max = std::max(w_max, s.diag.wtest_max);
   }
   EXPECT_LT(w_max, 4.0);
