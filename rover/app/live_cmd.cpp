@@ -5,6 +5,8 @@
 #include <atomic>
 #include <csignal>
 
+#include "rover/config/rtk_config.hpp"
+#include "rover/config/rtk_profiles.hpp"
 #include "rover/live/rover_live.hpp"
 
 namespace ldrn::rover {
@@ -18,6 +20,7 @@ CLI::Option* g_domain_opt = nullptr;
 CLI::Option* g_sync_opt = nullptr;
 std::string g_station;
 CLI::Option* g_station_opt = nullptr;
+std::string g_profile;
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 }  // namespace
@@ -27,6 +30,11 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--config", g_args.config_path, "TOML configuration ([live], [dds], [rtk] tables)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", g_args.sets, "override one RTK option: key=value (repeatable)");
+  std::vector<std::string> names;
+  for (const auto& p : rtk_profiles()) names.push_back(p.name);
+  cmd->add_option("--profile", g_profile, "starting RTK options: " + rtk_profile_names() +
+                                              " (default: default); --config [rtk] and --set apply on top")
+      ->check(CLI::IsMember(names));
   cmd->add_option("--rinex", g_args.rinex_path, "rover RINEX observation file to replay")->required()->check(CLI::ExistingFile);
   cmd->add_option("--nav", g_args.nav_paths, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
   g_station_opt = cmd->add_option("--station", g_station, "use this reference station");
@@ -50,6 +58,8 @@ int run_live_command() {
   if (g_station_opt && g_station_opt->count()) g_args.station = g_station;
   if (g_domain_opt && g_domain_opt->count()) g_args.domain_id = g_domain;
   if (g_sync_opt && g_sync_opt->count()) g_args.sync_wall_s = g_sync_wall;
+  // The RTK option loader resolves a `profile=NAME` override before the file and the other overrides.
+  if (!g_profile.empty()) g_args.sets.insert(g_args.sets.begin(), std::string(kProfileKey) + "=" + g_profile);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   return run_rover_live(g_args, g_stop, nullptr);

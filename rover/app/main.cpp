@@ -1,6 +1,8 @@
 // ldrn_rover: the LDRN rover. Subcommands:
 //   rtk     post-processing from RINEX files (like rnx2rtkp)
 //   config  print every RTK option with its default (a documented TOML file)
+// --profile NAME (rtk, config, calibrate-pcv) names the starting options (rover/config/rtk_profiles.hpp);
+// --config and --set apply on top of it.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fmt/format.h>
@@ -8,6 +10,7 @@
 #include "common/gnss/constants.hpp"
 #include "rover/app/rtk_postprocess.hpp"
 #include "rover/config/rtk_config.hpp"
+#include "rover/config/rtk_profiles.hpp"
 #include "rover/rtk/pcv_calibration.hpp"
 
 namespace ldrn::rover {
@@ -24,6 +27,19 @@ std::optional<ldrn::gnss::Vec3> parse_triplet(const std::string& s) {
   return ldrn::gnss::Vec3(a, b, c);
 }
 
+// --profile NAME: the starting options, as the `profile=NAME` override the config loader resolves first.
+void add_profile_option(CLI::App* cmd, std::string& profile) {
+  std::vector<std::string> names;
+  for (const auto& p : ldrn::rover::rtk_profiles()) names.push_back(p.name);
+  cmd->add_option("--profile", profile, "starting options: " + ldrn::rover::rtk_profile_names() +
+                                            " (default: default); --config/--set apply on top")
+      ->check(CLI::IsMember(names));
+}
+std::vector<std::string> with_profile(const std::string& profile, std::vector<std::string> sets) {
+  if (!profile.empty()) sets.insert(sets.begin(), std::string(ldrn::rover::kProfileKey) + "=" + profile);
+  return sets;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -31,7 +47,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   ldrn::rover::PostprocessArgs args;
-  std::string config_path, base_ecef, base_llh;
+  std::string config_path, base_ecef, base_llh, profile, cfg_profile, cal_profile;
   std::vector<std::string> sets;
   bool xyz = false, no_progress = false;
   auto* rtk = app.add_subcommand("rtk", "RTK post-processing from RINEX observation and navigation files");
@@ -44,6 +60,7 @@ int main(int argc, char** argv) {
   rtk->add_option("--base-llh", base_llh, "base antenna position LAT,LON,H (deg, deg, m ellipsoidal)")->excludes(oe);
   rtk->add_option("--config", config_path, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
   rtk->add_option("--set", sets, "override one option: key=value (repeatable)");
+  add_profile_option(rtk, profile);
   rtk->add_option("--out", args.out_pos, "output solution (.pos, RTKLIB format)")->required();
   rtk->add_option("--diag", args.out_diag, "per-epoch diagnostics CSV (default <out>.diag.csv)");
   rtk->add_flag("--xyz", xyz, "write ECEF X/Y/Z instead of latitude/longitude/height");
@@ -55,6 +72,7 @@ int main(int argc, char** argv) {
   std::string cfg_path;
   cfg->add_option("--config", cfg_path, "start from this TOML file")->check(CLI::ExistingFile);
   cfg->add_option("--set", cfg_sets, "override: key=value");
+  add_profile_option(cfg, cfg_profile);
 
   // calibrate-pcv: the rtk options plus the rover's surveyed position.
   auto* cal = app.add_subcommand("calibrate-pcv",
@@ -72,6 +90,7 @@ int main(int argc, char** argv) {
   cal->add_option("--rover-llh", cal_rover_llh, "surveyed rover antenna position LAT,LON,H")->excludes(cre);
   cal->add_option("--config", cal_config, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
   cal->add_option("--set", cal_sets, "override one option: key=value");
+  add_profile_option(cal, cal_profile);
   cal->add_option("--out", cal_out, "output CSV (el_deg,l1_m,l2_m,...)")->required();
 
   auto* live = ldrn::rover::add_live_command(app);
@@ -97,7 +116,7 @@ int main(int argc, char** argv) {
   };
 
   if (cal->parsed()) {
-    auto o = ldrn::rover::load_rtk_options(cal_config, cal_sets);
+    auto o = ldrn::rover::load_rtk_options(cal_config, with_profile(cal_profile, cal_sets));
     if (!o) {
       fmt::print(stderr, "error: {}\n", o.error().message());
       return 2;
@@ -147,22 +166,28 @@ int main(int argc, char** argv) {
   }
 
   if (cfg->parsed()) {
-    auto o = ldrn::rover::load_rtk_options(cfg_path, cfg_sets);
+    auto o = ldrn::rover::load_rtk_options(cfg_path, with_profile(cfg_profile, cfg_sets));
     if (!o) {
       fmt::print(stderr, "error: {}\n", o.error().message());
       return 2;
     }
+    const auto p = ldrn::rover::find_rtk_profile(cfg_profile.empty() ? "default" : cfg_profile);
+    std::string then = cfg_path.empty() ? "" : ", then " + cfg_path;
+    for (const auto& kv : cfg_sets) then += ", then --set " + kv;
+    fmt::print("# ldrn_rover [rtk] options: profile '{}' ({}){}\n", p->name, p->summary, then);
     fmt::print("{}", ldrn::rover::dump_toml(*o));
     return 0;
   }
 
-  auto o = ldrn::rover::load_rtk_options(config_path, sets);
+  auto o = ldrn::rover::load_rtk_options(config_path, with_profile(profile, sets));
   if (!o) {
     fmt::print(stderr, "error: {}\n", o.error().message());
     return 2;
   }
   args.options = *o;
-  args.config_desc = config_path.empty() ? "defaults" : config_path;
+  args.config_desc = profile.empty() ? "" : "profile " + profile;
+  if (!config_path.empty()) args.config_desc += (profile.empty() ? "" : " + ") + config_path;
+  if (args.config_desc.empty()) args.config_desc = "defaults";
   for (const auto& s : sets) args.config_desc += " " + s;
   if (!base_ecef.empty()) {
     args.base_ecef_m = parse_triplet(base_ecef);

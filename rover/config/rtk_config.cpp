@@ -6,6 +6,8 @@
 #include <toml++/toml.h>
 #include <variant>
 
+#include "rover/config/rtk_profiles.hpp"
+
 namespace ldrn::rover {
 
 using gnss::Error;
@@ -163,8 +165,10 @@ gnss::Status validate(const RtkOptions& o) {
                         range("elevation_min_deg", o.elevation_min_deg, 0, 90),
                         range("sigma_code_m", o.sigma_code_m, 1e-4, 100), range("sigma_phase_m", o.sigma_phase_m, 1e-5, 1),
                         range("max_age_s", o.max_age_s, 0, 3600),
-                        range("troposphere_rel_humidity", o.troposphere_rel_humidity, 0, 1), range("vel_noise_h_mps", o.vel_noise_h_mps, 0, 100),
-                        range("vel_noise_v_mps", o.vel_noise_v_mps, 0, 100),
+                        range("troposphere_rel_humidity", o.troposphere_rel_humidity, 0, 1),
+                        // > 0: the SRIF time update needs a positive-definite process noise
+                        range("vel_noise_h_mps", o.vel_noise_h_mps, 1e-6, 100),
+                        range("vel_noise_v_mps", o.vel_noise_v_mps, 1e-6, 100),
                         range("reset_pos_sigma_m", o.reset_pos_sigma_m, 1e-3, 1e6),
                         range("reset_vel_sigma_mps", o.reset_vel_sigma_mps, 1e-3, 1e4),
                         range("nis_threshold", o.nis_threshold, 0.01, 1e6),
@@ -182,11 +186,40 @@ gnss::Status validate(const RtkOptions& o) {
   return {};
 }
 
+namespace {
+bool is_profile_key(std::string_view k) {
+  if (k.rfind("rtk.", 0) == 0) k.remove_prefix(4);
+  return k == kProfileKey;
+}
+// The profile named by the file's [rtk] table or, later in precedence, by an override.
+gnss::Result<RtkOptions> starting_options(const toml::table* rtk, const std::string& name,
+                                          const std::vector<std::string>& overrides) {
+  std::string profile = "default", where = name + ":rtk.profile";
+  if (rtk) {
+    if (const auto* n = rtk->get(kProfileKey)) {
+      where = name + ":" + std::to_string(n->source().begin.line) + ":rtk.profile";
+      if (!n->is_string()) return Error{where, "expected a string (one of " + rtk_profile_names() + ")"};
+      profile = *n->value<std::string>();
+    }
+  }
+  for (const auto& ov : overrides) {
+    const auto eq = ov.find('=');
+    if (eq == std::string::npos || !is_profile_key(ov.substr(0, eq))) continue;
+    profile = ov.substr(eq + 1);
+    if (profile.size() >= 2 && profile.front() == '"' && profile.back() == '"') profile = profile.substr(1, profile.size() - 2);
+    where = "--set profile";
+  }
+  auto p = find_rtk_profile(profile);
+  if (!p) return Error{where, p.error().what};
+  return p->options;
+}
+}  // namespace
+
 gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::string& name,
                                            const std::vector<std::string>& overrides) {
-  RtkOptions o;
+  toml::table tbl;
+  const toml::table* rtk = nullptr;
   if (!text.empty()) {
-    toml::table tbl;
     try {
       tbl = toml::parse(text, name);
     } catch (const toml::parse_error& e) {
@@ -195,18 +228,26 @@ gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::s
     for (const auto& [k, v] : tbl) {
       if (k.str() != "rtk") return Error{name + ":" + std::to_string(k.source().begin.line) + ":" + std::string(k.str()),
                                          "unknown table (expected [rtk])"};
-      const auto* t = v.as_table();
-      if (!t) return Error{name + ":rtk", "expected a table"};
-      for (const auto& [kk, vv] : *t) {
-        const std::string where = name + ":" + std::to_string(kk.source().begin.line) + ":rtk." + std::string(kk.str());
-        const Key* key = find_key(kk.str());
-        if (!key) return Error{where, "unknown key"};
-        if (auto s = set_from_node(o, *key, vv, where); !s) return s.error();
-      }
+      rtk = v.as_table();
+      if (!rtk) return Error{name + ":rtk", "expected a table"};
     }
   }
-  for (const auto& ov : overrides)
+  auto start = starting_options(rtk, name, overrides);
+  if (!start) return start.error();
+  RtkOptions o = *start;
+  if (rtk) {
+    for (const auto& [kk, vv] : *rtk) {
+      if (kk.str() == kProfileKey) continue;
+      const std::string where = name + ":" + std::to_string(kk.source().begin.line) + ":rtk." + std::string(kk.str());
+      const Key* key = find_key(kk.str());
+      if (!key) return Error{where, "unknown key"};
+      if (auto s = set_from_node(o, *key, vv, where); !s) return s.error();
+    }
+  }
+  for (const auto& ov : overrides) {
+    if (const auto eq = ov.find('='); eq != std::string::npos && is_profile_key(ov.substr(0, eq))) continue;
     if (auto s = apply_override(o, ov); !s) return s.error();
+  }
   if (auto s = validate(o); !s) return Error{name + ":" + s.error().where, s.error().what};
   return o;
 }

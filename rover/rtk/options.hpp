@@ -1,7 +1,15 @@
 #pragma once
-// RTK engine options: a plain struct whose defaults are the paper's configuration
-// ("Baseline System Performance — Configuration"). Every switch of the paper's Table 1 that
-// concerns the engine is a field here and a TOML key in rover/config (same name).
+// RTK engine options: a plain struct whose defaults are OUR engine. They take every value the
+// paper states ("Baseline System Performance — Configuration", "System Description — Robust
+// measurement update") and add four things of ours: N-choose-2 float exclusion
+// (float_exclusion_max_m = 2; the paper's configuration is N-choose-1 only), the code w-test
+// (float_wtest_max), the integer-fit test (fix_q1_per_dim_max) and min_ambiguities_to_fix = 4
+// (the paper states no minimum). Where the paper is silent (weighting form, troposphere, reset
+// prior, score weights, …) the value is ours. The paper's engine exactly is the profile "paper"
+// (rover/config/rtk_profiles.hpp: `ldrn_rover … --profile paper`); docs/binaries/ldrn_rover.md
+// marks every default "paper" (with its section) or "ours" (with why and where measured).
+// Every switch of the paper's Table 1 that concerns the engine is a field here and a TOML key in
+// rover/config (same name).
 #include <string>
 
 namespace ldrn::rtk {
@@ -45,7 +53,7 @@ struct RtkOptions {
   // --- float-level robust update ---
   double nis_threshold = 2.0;       // normalised innovation squared per degree of freedom
   int exclusion_depth = 8;          // 0 = no scored exclusion (reset on failure)
-  int float_exclusion_max_m = 2;    // N-choose-m beyond N-choose-1 up to this m
+  int float_exclusion_max_m = 2;    // N-choose-m beyond N-choose-1 up to this m (1 = the paper's N-choose-1 only)
   // Beyond the paper: a per-measurement (Baarda w-) test of the DD code rows alongside the NIS.
   // The NIS per dof dilutes a single large code outlier among many DDs (a 25 m NLOS error on one
   // low satellite passes it); the w-test w_i = cᵢᵀ ê / sqrt(cᵢᵀ Q_ê cᵢ) of "an outlier on this
@@ -64,7 +72,7 @@ struct RtkOptions {
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test
   bool aperture_exclusion = true;   // N-choose-1 exclusion on aperture failure (depth as above)
-  int min_ambiguities_to_fix = 4;
+  int min_ambiguities_to_fix = 4;   // fewest DD ambiguities to attempt a fix (ours; the paper: 1, no minimum)
   // Beyond the paper: reject a fix whose best integer candidate fits badly, q(ň₁)/n > this
   // (q(ň₁) ~ χ²(n) for the right integers under the model). The difference test alone accepts
   // any clear winner, however poor its fit: with 15 km of unmodelled ionosphere it held a

@@ -26,6 +26,19 @@ elevation_min_deg = 10.0
   EXPECT_EQ(o->base_wait_ms, 20);
 }
 
+// `ldrn_rover live --profile paper` passes the profile as an override; a file may name it too.
+TEST(LiveConfig, RtkProfile) {
+  auto o = parse_live_options("[rtk]\ncn0_min_dbhz = 35\n", "r.toml", {"profile=paper"});
+  ASSERT_TRUE(o.ok()) << o.error().message();
+  EXPECT_DOUBLE_EQ(o->rtk.float_wtest_max, 0.0);
+  EXPECT_EQ(o->rtk.min_ambiguities_to_fix, 1);
+  EXPECT_DOUBLE_EQ(o->rtk.cn0_min_dbhz, 35.0);
+  auto f = parse_live_options("[rtk]\nprofile = \"paper\"\n", "r.toml");
+  ASSERT_TRUE(f.ok()) << f.error().message();
+  EXPECT_DOUBLE_EQ(f->rtk.fix_q1_per_dim_max, 0.0);
+  EXPECT_FALSE(parse_live_options("", "r.toml", {"profile=nope"}).ok());
+}
+
 TEST(LiveConfig, Rejects) {
   EXPECT_FALSE(parse_live_options("[live]\nspeed = 3\n", "r.toml").ok());
   EXPECT_FALSE(parse_live_options("[rtk]\nno_such_key = 3\n", "r.toml").ok());

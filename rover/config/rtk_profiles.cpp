@@ -1,0 +1,46 @@
+#include "rover/config/rtk_profiles.hpp"
+
+namespace ldrn::rover {
+
+rtk::RtkOptions paper_rtk_options() {
+  rtk::RtkOptions o;
+  // Configuration: "Scored N-choose-1 exclusion was applied for both failed float innovations
+  // tests and failed aperture tests. A depth of 8 signals was allowed for the N-choose-1
+  // exclusion, after which the estimator was either reset or integers marginalized."
+  o.float_exclusion_max_m = 1;
+  // No per-measurement test in the paper: the float level is the NIS test alone.
+  o.float_wtest_max = 0.0;
+  // No fit test in the paper: the difference (aperture) test alone validates a fix.
+  o.fix_q1_per_dim_max = 0.0;
+  // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
+  // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
+  // test table covers n = 1.
+  o.min_ambiguities_to_fix = 1;
+  return o;
+}
+
+const std::vector<RtkProfile>& rtk_profiles() {
+  static const std::vector<RtkProfile> p = {
+      {"default", "our engine (the paper's configuration plus N-choose-2, the code w-test, the integer-fit test, "
+                  "at least 4 ambiguities to fix)",
+       rtk::RtkOptions{}},
+      {"paper", "the paper's engine, as its Configuration section states: N-choose-1 only, no w-test, "
+                "no integer-fit test, no minimum ambiguity count",
+       paper_rtk_options()},
+  };
+  return p;
+}
+
+std::string rtk_profile_names() {
+  std::string s;
+  for (const auto& p : rtk_profiles()) s += (s.empty() ? "" : ", ") + p.name;
+  return s;
+}
+
+gnss::Result<RtkProfile> find_rtk_profile(std::string_view name) {
+  for (const auto& p : rtk_profiles())
+    if (p.name == name) return p;
+  return gnss::Error{"profile", "unknown profile '" + std::string(name) + "' (known: " + rtk_profile_names() + ")"};
+}
+
+}  // namespace ldrn::rover
