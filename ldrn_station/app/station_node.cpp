@@ -116,7 +116,16 @@ class Node {
     for (const auto& s : e.sats) {
       if (s.sat.sys != gnss::System::Gps) continue;
       auto p = predict_lnav_subframe(store_, s.sat, edge, cfg_.id);
-      if (!p) continue;
+      if (!p) {
+        // "no ephemeris" is expected for a satellite the station has not yet heard; every other
+        // failure (a value that does not fit its LNAV field) is counted and the first few logged.
+        if (store_.select(s.sat, edge)) {
+          ++sum_.lnav_prediction_errors;
+          if (sum_.lnav_prediction_errors <= 10)
+            fmt::print(stderr, "ldrn_station[{}]: LNAV prediction not published: {}\n", cfg_.id, p.error().message());
+        }
+        continue;
+      }
       if (report(pubs_.bits.write(*p))) ++sum_.bitstreams_published;
     }
   }
@@ -324,8 +333,11 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto& s = node.summary();
   if (!a.quiet) {
-    fmt::print(stderr, "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published, {} write errors\n",
-               id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.write_errors);
+    fmt::print(stderr,
+               "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published ({} not encodable), "
+               "{} write errors\n",
+               id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.lnav_prediction_errors,
+               s.write_errors);
     if (const auto& o = node.observed()) {
       const auto& c = o->counts();
       fmt::print(stderr,

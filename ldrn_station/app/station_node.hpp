@@ -36,6 +36,7 @@ struct StationSummary {
   size_t epochs_published = 0;
   size_t ephemerides_published = 0;
   size_t bitstreams_published = 0;          // LNAV predictions
+  size_t lnav_prediction_errors = 0;        // subframes not predicted: a value did not fit its LNAV field
   size_t observed_streams_published = 0;    // observed symbols (one per satellite signal and second)
   size_t write_errors = 0;
 };

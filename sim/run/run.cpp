@@ -204,6 +204,15 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
         if (!st) return st.error();
         streams.push_back(std::move(*st));
       }
+    // Subframes/messages that could not be encoded (a value outside its field, no ephemeris) are
+    // zeros in the log: say how many and the first few, never silently.
+    size_t n_warn = 0;
+    for (const auto& st : streams) {
+      for (const auto& m : st.warnings)
+        if (++n_warn <= 5) std::fprintf(stderr, "ldrn_sim: nav_symbols %s %s: %s (symbols zero)\n", st.sat.to_string().c_str(),
+                                        st.sig.code().c_str(), m.c_str());
+    }
+    if (n_warn > 0) std::fprintf(stderr, "ldrn_sim: nav_symbols: %zu subframes/messages not encoded\n", n_warn);
     std::vector<const SymbolStream*> ptrs;
     for (const auto& st : streams) ptrs.push_back(&st);
     if (auto st = write_symbol_log(path("nav_symbols.txt"), ptrs, t0, t1); !st) return st.error();

@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "common/gnss/constants.hpp"
@@ -43,24 +44,46 @@ uint32_t solve_t_bits(uint32_t d24, int d29s, int d30s) {
   return d24;  // unreachable: the t bits always solve the two equations
 }
 
+std::string field_desc(int n, bool sgn, double scale) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%d-bit %s field, scale 2^%d", n, sgn ? "signed" : "unsigned", std::ilogb(scale));
+  return b;
+}
+
 struct Sf {
   std::array<uint32_t, 10> w{};  // 24-bit data words 1..10 (index 0..9)
   Bits bits = Bits(240);          // data bits of words 1..10 concatenated (24 each)
   FieldWriter fw{bits};
+  std::string bad;                // the first field that did not fit: name, value and field
+  void fail(const char* name, double value, const std::string& field) {
+    if (!bad.empty()) return;
+    char b[48];
+    std::snprintf(b, sizeof b, "%.9g", value);
+    bad = std::string(name) + " = " + b + " does not fit its " + field;
+  }
   // put n bits at bit position `pos` (1-based within word `word` 1..10)
   void at(int word, int pos, int n, uint64_t v) {
     fw.seek(static_cast<size_t>((word - 1) * 24 + pos - 1));
     fw.u(n, v);
   }
+  // x / scale rounded into an n-bit field (two's complement when sgn); a value that does not fit
+  // is recorded (the subframe then fails) and 0 written in its place.
+  std::optional<uint64_t> quantised(double x, double scale, int n, bool sgn, const char* name) {
+    auto q = quantise(x, scale, n, sgn);
+    if (!q) fail(name, x, field_desc(n, sgn, scale));
+    return q;
+  }
   void sc(int word, int pos, int n, double x, double scale, bool sgn, const char* name) {
-    fw.seek(static_cast<size_t>((word - 1) * 24 + pos - 1));
-    fw.scaled(n, x, scale, sgn, name);
+    at(word, pos, n, quantised(x, scale, n, sgn, name).value_or(0));
+  }
+  // An integer field of n bits holding v in [lo, hi] (two's complement when lo < 0).
+  void integer(int word, int pos, int n, int v, int lo, int hi, const char* name) {
+    if (v < lo || v > hi) fail(name, v, std::to_string(n) + "-bit field [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    at(word, pos, n, v < lo || v > hi ? 0u : static_cast<uint64_t>(static_cast<uint32_t>(v)) & ((uint64_t{1} << n) - 1));
   }
   // a 32-bit field split as 8 MSBs at the end of word w1 (bits 17-24) and 24 LSBs in word w1+1
   void split32(int w1, double x, double scale, bool sgn, const char* name) {
-    auto q = quantise(x, scale, 32, sgn);
-    if (!q) fw.fail(name);
-    uint64_t v = q.value_or(0);
+    const uint64_t v = quantised(x, scale, 32, sgn, name).value_or(0);
     at(w1, 17, 8, v >> 24);
     at(w1 + 1, 1, 24, v & 0xFFFFFFu);
   }
@@ -78,12 +101,12 @@ void almanac_page(Sf& s, const LnavAlmanac& a) {
   s.sc(4, 1, 8, a.toa_s, p2(12), false, "alm.toa");
   s.sc(4, 9, 16, a.delta_i_rad / kSc, p2(-19), true, "alm.delta_i");
   s.sc(5, 1, 16, a.omega_dot_radps / kSc, p2(-38), true, "alm.omega_dot");
-  s.at(5, 17, 8, static_cast<uint64_t>(a.health));
+  s.integer(5, 17, 8, a.health, 0, 255, "alm.health");
   s.sc(6, 1, 24, a.sqrt_a_sqrtm, p2(-11), false, "alm.sqrt_a");
   s.sc(7, 1, 24, a.omega0_rad / kSc, p2(-23), true, "alm.omega0");
   s.sc(8, 1, 24, a.omega_rad / kSc, p2(-23), true, "alm.omega");
   s.sc(9, 1, 24, a.m0_rad / kSc, p2(-23), true, "alm.m0");
-  auto af0 = quantise(a.af0_s, p2(-20), 11, true).value_or(0);
+  const uint64_t af0 = s.quantised(a.af0_s, p2(-20), 11, true, "alm.af0").value_or(0);
   s.at(10, 1, 8, af0 >> 3);
   s.sc(10, 9, 11, a.af1_sps, p2(-38), true, "alm.af1");
   s.at(10, 20, 3, af0 & 7u);
@@ -120,15 +143,16 @@ void fill_sf4(Sf& s, const LnavContent& c, int page) {
     s.sc(5, 9, 8, k.beta[2], p2(16), true, "beta2");
     s.sc(5, 17, 8, k.beta[3], p2(16), true, "beta3");
     s.sc(6, 1, 24, c.utc.a1_sps, p2(-50), true, "A1");
-    auto a0 = quantise(c.utc.a0_s, p2(-30), 32, true).value_or(0);
+    const uint64_t a0 = s.quantised(c.utc.a0_s, p2(-30), 32, true, "A0").value_or(0);
     s.at(7, 1, 24, a0 >> 8);
     s.at(8, 1, 8, a0 & 0xFFu);
     s.sc(8, 9, 8, c.utc.tot_s, p2(12), false, "tot");
-    s.at(8, 17, 8, static_cast<uint64_t>(c.utc.wnt & 0xFF));
-    s.at(9, 1, 8, static_cast<uint64_t>(c.utc.dt_ls_s & 0xFF));
-    s.at(9, 9, 8, static_cast<uint64_t>(c.utc.wn_lsf & 0xFF));
-    s.at(9, 17, 8, static_cast<uint64_t>(c.utc.dn & 0xFF));
-    s.at(10, 1, 8, static_cast<uint64_t>(c.utc.dt_lsf_s & 0xFF));
+    // WNt and WN_LSF are sent as the 8 LSBs of the week (20.3.3.5.2.4); negative weeks are errors.
+    s.integer(8, 17, 8, c.utc.wnt < 0 ? c.utc.wnt : c.utc.wnt & 0xFF, 0, 255, "WNt");
+    s.integer(9, 1, 8, c.utc.dt_ls_s, -128, 127, "dt_LS");
+    s.integer(9, 9, 8, c.utc.wn_lsf < 0 ? c.utc.wn_lsf : c.utc.wn_lsf & 0xFF, 0, 255, "WN_LSF");
+    s.integer(9, 17, 8, c.utc.dn, 0, 255, "DN");
+    s.integer(10, 1, 8, c.utc.dt_lsf_s, -128, 127, "dt_LSF");
     return;
   }
   if (svid == 63) {  // A-S flags (4 bits per SV 1-32: 1001 = A-S on, M-code) and health SV 25-32
@@ -259,8 +283,10 @@ gnss::Result<Bits> encode_lnav_subframe(const LnavContent& c, int tow_start_s) {
     case 4: fill_sf4(s, c, page); break;
     default: fill_sf5(s, c, page); break;
   }
-  if (s.fw.bad_field())
-    return Error{"lnav:" + e.sat.to_string() + ":subframe " + std::to_string(sf_id), std::string("field out of range: ") + s.fw.bad_field()};
+  if (!s.bad.empty())
+    return Error{"lnav:" + e.sat.to_string() + ":subframe " + std::to_string(sf_id) +
+                     (sf_id >= 4 ? " page " + std::to_string(page) : std::string()),
+                 s.bad};
   Bits out;
   out.reserve(300);
   int d29s = 0, d30s = 0;

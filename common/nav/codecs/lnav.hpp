@@ -53,7 +53,8 @@ struct LnavContent {
 
 // The 300 bits (transmission order, parity applied) of the subframe starting at GPS time-of-week
 // tow_start_s (a multiple of 6). Subframe ID = (tow/6) mod 5 + 1; SF4/5 page = (tow/30) mod 25 + 1.
-// Fails (naming the field) when an ephemeris value does not fit its ICD field.
+// Fails when any value — ephemeris, almanac, ionosphere or UTC — does not fit its ICD field (never
+// encoded as 0): where = "lnav:<sat>:subframe N[ page P]", what names the field and the value.
 gnss::Result<Bits> encode_lnav_subframe(const LnavContent& c, int tow_start_s);
 
 // Parity of one word: returns the 6 parity bits D25..D30 (bit 5 = D25) for data d (bit 23 = d1).

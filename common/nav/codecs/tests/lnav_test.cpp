@@ -162,5 +162,59 @@ TEST(Lnav, OutOfRangeFieldIsAnError) {
   EXPECT_NE(r.error().what.find("crs"), std::string::npos);
 }
 
+// Start TOW (in the first 12.5 min of a day) of subframe sf_id (4 or 5) page `page` (1..25).
+int tow_of_page(int sf_id, int page) { return 72000 + 30 * (page - 1) + 6 * (sf_id - 1); }
+
+// An almanac term that does not fit its field is an error naming the subframe, page, field and
+// value, not a 0 in the page; the other subframes still encode.
+TEST(Lnav, OutOfRangeAlmanacTermIsAnErrorNamingFieldAndValue) {
+  std::mt19937_64 rng(6);
+  auto c = content(testing::random_eph(rng));
+  ASSERT_GE(c.almanac.size(), 2u);
+  const int prn = c.almanac[1].prn;  // 4: SF5 page 4
+  ASSERT_LE(prn, 24);
+  ASSERT_TRUE(encode_lnav_subframe(c, tow_of_page(5, prn)));
+  c.almanac[1].af0_s = 0.01;  // 11-bit signed, 2^-20 s: |af0| < 0.98 ms
+  auto r = encode_lnav_subframe(c, tow_of_page(5, prn));
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().what.find("alm.af0 = 0.01"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().where.find("subframe 5 page " + std::to_string(prn)), std::string::npos) << r.error().message();
+  EXPECT_TRUE(encode_lnav_subframe(c, tow_of_page(5, c.almanac[0].prn)));  // another SV's page
+  EXPECT_TRUE(encode_lnav_subframe(c, 72000));                              // subframe 1
+  c.almanac[1].af0_s = 0.0;
+  c.almanac[1].health = 300;  // 8-bit field
+  auto h = encode_lnav_subframe(c, tow_of_page(5, prn));
+  ASSERT_FALSE(h);
+  EXPECT_NE(h.error().what.find("alm.health = 300"), std::string::npos) << h.error().message();
+}
+
+// Same for the UTC terms of SF4 page 18 (SV ID 56).
+TEST(Lnav, OutOfRangeUtcTermIsAnErrorNamingFieldAndValue) {
+  std::mt19937_64 rng(7);
+  auto c = content(testing::random_eph(rng));
+  const int tow = tow_of_page(4, 18);
+  auto ok = encode_lnav_subframe(c, tow);
+  ASSERT_TRUE(ok) << ok.error().message();
+  auto sf = decode_lnav_subframe(*ok);
+  ASSERT_TRUE(sf);
+  EXPECT_EQ(sf->page_id, 56);
+  c.utc.a0_s = 5.0;  // 32-bit signed, 2^-30 s: |A0| < 2 s
+  auto a0 = encode_lnav_subframe(c, tow);
+  ASSERT_FALSE(a0);
+  EXPECT_NE(a0.error().what.find("A0 = 5"), std::string::npos) << a0.error().message();
+  EXPECT_NE(a0.error().where.find("subframe 4 page 18"), std::string::npos) << a0.error().message();
+  c.utc.a0_s = 0.0;
+  c.utc.dt_ls_s = 300;  // 8-bit signed
+  auto ls = encode_lnav_subframe(c, tow);
+  ASSERT_FALSE(ls);
+  EXPECT_NE(ls.error().what.find("dt_LS = 300"), std::string::npos) << ls.error().message();
+  c.utc.dt_ls_s = -3;  // negative fits (two's complement)
+  EXPECT_TRUE(encode_lnav_subframe(c, tow));
+  c.utc.wnt = -1;
+  EXPECT_FALSE(encode_lnav_subframe(c, tow));
+  c.utc.wnt = 2300;  // a full week: its 8 LSBs are sent
+  EXPECT_TRUE(encode_lnav_subframe(c, tow));
+}
+
 }  // namespace
 }  // namespace ldrn::nav::codecs
