@@ -1,7 +1,8 @@
 // ldrn_rover: the LDRN rover. Subcommands:
 //   rtk     post-processing from RINEX files (like rnx2rtkp)
 //   config  print every RTK option with its default (a documented TOML file)
-// --profile NAME (rtk, config, calibrate-pcv) names the starting options (rover/config/rtk_profiles.hpp);
+// --profile NAME (rtk, config, calibrate-pcv; live: rover/app/live_cmd.cpp) names the starting options
+// (rover/config/rtk_profiles.hpp);
 // --config and --set apply on top of it.
 #include <CLI/CLI.hpp>
 #include <cstdio>
