@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <cstdio>
 
 #include "common/metrics/percentile.hpp"
 
@@ -105,51 +105,93 @@ std::optional<Vec3> truth_at(const Truth& truth, const GpsTime& t, double tolera
   return trajectory_at(std::get<TrajectoryTruth>(truth), t, tolerance_s);
 }
 
-std::vector<GpsTime> epochs_of(const std::vector<PosRecord>& records, double tolerance_s) {
+std::vector<GpsTime> epochs_of(const std::vector<solution::TruthSample>& samples) {
   std::vector<GpsTime> t;
-  for (const auto& r : records) t.push_back(r.t.rounded(tolerance_s));
-  return unique_sorted(std::move(t), tolerance_s / 2);
+  for (const auto& s : samples) t.push_back(s.t.rounded(kTruthSampleTolerance_s));
+  return unique_sorted(std::move(t), kTruthSampleTolerance_s / 2);
 }
 
-std::vector<GpsTime> epochs_of(const std::vector<solution::TruthSample>& samples, double tolerance_s) {
-  std::vector<GpsTime> t;
-  for (const auto& s : samples) t.push_back(s.t.rounded(tolerance_s));
-  return unique_sorted(std::move(t), tolerance_s / 2);
+gnss::Status check_time_tolerance(const std::vector<GpsTime>& schedule, const ScoreOptions& opt,
+                                  const std::string& field) {
+  const double tol = opt.time_tolerance_s;
+  if (!(tol > 0.0)) return gnss::Error{field, "the time tolerance must be positive"};
+  const auto interval = opt.epoch_interval_s ? opt.epoch_interval_s : median_spacing(unique_sorted(schedule, 1e-6));
+  if (!interval || tol < *interval / 2) return gnss::Status::success();
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "%.4g s is not below half the epoch interval (%.4g s): a record could match two epochs",
+                tol, *interval);
+  return gnss::Error{field, buf};
 }
+
+namespace {
+
+// For each record (by index), the index of the scheduled epoch it is assigned to, if any.
+std::vector<std::optional<std::size_t>> assign_records(const std::vector<GpsTime>& sched,
+                                                       const std::vector<PosRecord>& sol, double tol) {
+  std::vector<std::optional<std::size_t>> out(sol.size());
+  for (std::size_t i = 0; i < sol.size(); ++i) {
+    const auto it = std::lower_bound(sched.begin(), sched.end(), sol[i].t);
+    std::optional<std::size_t> best;
+    double best_dt = tol;
+    if (it != sched.end() && std::abs(*it - sol[i].t) <= best_dt) {
+      best = static_cast<std::size_t>(it - sched.begin());
+      best_dt = std::abs(*it - sol[i].t);
+    }
+    if (it != sched.begin() && std::abs(*std::prev(it) - sol[i].t) <= best_dt)
+      best = static_cast<std::size_t>(std::prev(it) - sched.begin());
+    out[i] = best;
+  }
+  return out;
+}
+
+}  // namespace
 
 Score score_solution(std::vector<GpsTime> schedule, const Truth& truth,
                      const std::vector<PosRecord>& solution, const ScoreOptions& opt) {
-  const double tol = opt.match_tolerance_s;
-  schedule = unique_sorted(std::move(schedule), tol);
+  EpochSchedule s;
+  s.epochs = std::move(schedule);
+  return score_solution(s, truth, solution, opt);
+}
+
+Score score_solution(const EpochSchedule& schedule_in, const Truth& truth,
+                     const std::vector<PosRecord>& solution, const ScoreOptions& opt) {
+  const double tol = opt.time_tolerance_s;
+  const std::vector<GpsTime> schedule = unique_sorted(schedule_in.epochs, tol);
   Score sc;
-  sc.schedule_epochs = schedule.size();
+  sc.schedule_epochs = schedule.size() + schedule_in.untimed_epochs;
+  sc.schedule_malformed = schedule_in.malformed_timed + schedule_in.untimed_epochs;
+  sc.schedule_untimed = schedule_in.untimed_epochs;
   sc.epoch_interval_s = opt.epoch_interval_s ? opt.epoch_interval_s : median_spacing(schedule);
 
-  std::vector<std::size_t> order(solution.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return solution[a].t < solution[b].t; });
-  std::vector<bool> used(solution.size(), false);
+  // Each epoch takes its nearest assigned record (the earliest in time, then in file order, on
+  // a tie); the other assigned records are duplicates.
+  const auto assigned = assign_records(schedule, solution, tol);
+  std::vector<std::optional<std::size_t>> chosen(schedule.size());
+  for (std::size_t i = 0; i < solution.size(); ++i) {
+    if (!assigned[i]) {
+      ++sc.records_outside_schedule;
+      continue;
+    }
+    auto& c = chosen[*assigned[i]];
+    const GpsTime& t = schedule[*assigned[i]];
+    if (c) {
+      ++sc.records_duplicate;
+      const double d_new = std::abs(solution[i].t - t), d_old = std::abs(solution[*c].t - t);
+      if (d_new < d_old || (d_new == d_old && solution[i].t < solution[*c].t)) c = i;
+    } else {
+      ++sc.records_matched;
+      c = i;
+    }
+  }
 
   std::vector<Vec3> fixed_err, float_err;
   std::vector<bool> unfixed, failed;  // per scored epoch; no-truth epochs break runs
-  std::size_t k = 0;                  // cursor into order
-  for (const auto& t : schedule) {
+  for (std::size_t k = 0; k < schedule.size(); ++k) {
     EpochResult er;
-    er.t = t;
-    while (k < order.size() && solution[order[k]].t < t - tol) ++k;
-    const PosRecord* rec = nullptr;
-    for (std::size_t j = k; j < order.size() && solution[order[j]].t - t <= tol; ++j) {
-      if (used[order[j]]) continue;
-      used[order[j]] = true;
-      if (!rec) {
-        rec = &solution[order[j]];
-        ++sc.records_matched;
-      } else {
-        ++sc.records_duplicate;
-      }
-    }
-    const auto r_truth = truth_at(truth, t, tol);
+    er.t = schedule[k];
+    const PosRecord* rec = chosen[k] ? &solution[*chosen[k]] : nullptr;
+    const auto r_truth = truth_at(truth, er.t, kTruthSampleTolerance_s);
     if (rec) er.q = rec->q;
     if (!r_truth) {
       er.state = EpochState::kNoTruth;
@@ -164,7 +206,8 @@ Score score_solution(std::vector<GpsTime> schedule, const Truth& truth,
       er.state = EpochState::kNoSolution;
       ++sc.no_solution;
     } else {
-      const Vec3 e = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(*r_truth)) * (rec->r_ecef_m - *r_truth);
+      const Vec3 r_t = truth_at(truth, rec->t, kTruthSampleTolerance_s).value_or(*r_truth);
+      const Vec3 e = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(r_t)) * (rec->r_ecef_m - r_t);
       er.err_enu_m = e;
       er.state = classify(*rec, e.norm(), opt.fix_threshold_m);
     }
@@ -179,7 +222,9 @@ Score score_solution(std::vector<GpsTime> schedule, const Truth& truth,
     failed.push_back(er.state == EpochState::kFailure);
     sc.per_epoch.push_back(er);
   }
-  for (const bool u : used) sc.records_outside_schedule += u ? 0 : 1;
+  // Untimed malformed epochs: the rover had to solve them; nothing can match them.
+  sc.epochs += schedule_in.untimed_epochs;
+  sc.no_solution += schedule_in.untimed_epochs;
 
   if (sc.epochs > 0) {
     const double n = static_cast<double>(sc.epochs);

@@ -28,7 +28,8 @@
 //    or by EOF, a line longer than 64 KiB) is skipped and counted in skipped_epochs with a
 //    file:line:field error; RINEX 3 resynchronises at the next '>' line, RINEX 2 at the next
 //    line that parses as an epoch line. Counts are exact; at most kMaxStoredErrors errors are
-//    stored.
+//    stored. The time of a dropped epoch whose epoch line parsed is kept in
+//    ReadStats::skipped_epoch_times (a scorer counts it as an epoch the rover had to solve).
 //
 // RINEX 2 -> RINEX 3 signal mapping (the RINEX 2 code's letter gives C/L/D/S; P -> code):
 //   GPS     C1 -> 1C, P1 -> 1W, C2 -> 2X (L2C M+L), P2 -> 2W, C5 -> 5X.
@@ -85,6 +86,9 @@ struct ObsHeader {
 struct ReadStats {
   std::size_t epochs = 0;          // epochs returned
   std::size_t skipped_epochs = 0;  // malformed epochs dropped
+  // Times (GPST) of the dropped flag 0/1 epochs whose epoch line parsed (all of them, in file
+  // order); the other skipped_epochs - size() had an unreadable epoch line, time unknown.
+  std::vector<gnss::GpsTime> skipped_epoch_times;
   std::size_t skipped_values = 0;  // malformed observation fields dropped
   std::size_t error_count = 0;     // all errors seen (errors holds the first kMaxStoredErrors)
   std::vector<gnss::Error> errors;

@@ -184,7 +184,11 @@ struct ObsReader::Impl {
   void start_sat(const gnss::SatId& id, const SysPlan& plan, gnss::SatObs& so);
   void finish_sat(gnss::SatObs& so, gnss::ObsEpoch& ep);
   std::vector<gnss::SignalObs> scratch;  // one satellite's signals while its fields are read
-  std::optional<gnss::ObsEpoch> eof_in_epoch(std::size_t line_no);
+  std::optional<gnss::ObsEpoch> eof_in_epoch(std::size_t line_no, const EpochHead& eh);
+  // A flag 0/1 epoch dropped after its epoch line parsed: its time is known (ReadStats).
+  void note_skipped_time(const EpochHead& eh) {
+    if (eh.flag <= 1 && eh.has_date) stats.skipped_epoch_times.push_back(to_gpst(eh.cal));
+  }
 
   // Header parsing state.
   std::optional<gnss::System> cur_sys;  // system of the SYS / # / OBS TYPES list being read
@@ -485,8 +489,9 @@ void ObsReader::Impl::skip_records(int n, bool stop_at_gt) {
   }
 }
 
-std::optional<gnss::ObsEpoch> ObsReader::Impl::eof_in_epoch(std::size_t line_no) {
+std::optional<gnss::ObsEpoch> ObsReader::Impl::eof_in_epoch(std::size_t line_no, const EpochHead& eh) {
   ++stats.skipped_epochs;
+  note_skipped_time(eh);
   error(line_no, "epoch", "truncated epoch: end of file inside the epoch");
   if (src.io_error()) fatal = header_error(line_no, "file", "read error");
   return std::nullopt;
@@ -536,9 +541,10 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v3() {
     bool bad = false;
     for (int i = 0; i < eh.nsat && !bad; ++i) {
       auto sl = src.next();
-      if (!sl) return eof_in_epoch(src.line_number());
+      if (!sl) return eof_in_epoch(src.line_number(), eh);
       if (sl->too_long) {
         ++stats.skipped_epochs;
+        note_skipped_time(eh);
         error(sl->number, "line", "line longer than 64 KiB");
         resync = true;
         bad = true;
@@ -547,6 +553,7 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v3() {
       const std::string_view st = sl->text;
       if (!st.empty() && st[0] == '>') {
         ++stats.skipped_epochs;
+        note_skipped_time(eh);
         error(sl->number, "epoch",
               "truncated epoch: " + std::to_string(i) + " of " + std::to_string(eh.nsat) + " satellites before the next epoch");
         src.unget();
@@ -558,6 +565,7 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v3() {
       if (sp == SatParse::kSkip) continue;
       if (sp == SatParse::kBad) {
         ++stats.skipped_epochs;
+        note_skipped_time(eh);
         error(sl->number, "satellite", "bad satellite id '" + std::string(field(st, 0, 3)) + "'");
         resync = true;
         bad = true;
@@ -619,7 +627,7 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v2() {
       const std::size_t slot = static_cast<std::size_t>(k) % kMaxV2SatsPerLine;
       if (k > 0 && slot == 0) {
         auto cl = src.next();
-        if (!cl) return eof_in_epoch(src.line_number());
+        if (!cl) return eof_in_epoch(src.line_number(), eh);
         if (cl->too_long) {
           bad = true;
           cur_no = cl->number;
@@ -638,6 +646,7 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v2() {
     }
     if (bad) {
       ++stats.skipped_epochs;
+      note_skipped_time(eh);
       error(cur_no, "satellite", "bad satellite list");
       resync = true;
       continue;
@@ -661,9 +670,10 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v2() {
       if (known) start_sat(id, plan, so);
       for (std::size_t k = 0; k < lines_per_sat && !bad; ++k) {
         auto dl = src.next();
-        if (!dl) return eof_in_epoch(src.line_number());
+        if (!dl) return eof_in_epoch(src.line_number(), eh);
         if (dl->too_long) {
           ++stats.skipped_epochs;
+          note_skipped_time(eh);
           error(dl->number, "line", "line longer than 64 KiB");
           resync = true;
           bad = true;
@@ -672,6 +682,7 @@ std::optional<gnss::ObsEpoch> ObsReader::Impl::next_v2() {
         EpochHead probe;
         if (parse_epoch_v2(dl->text, probe) == nullptr && probe.has_date) {
           ++stats.skipped_epochs;
+          note_skipped_time(eh);
           error(dl->number, "epoch", "truncated epoch: next epoch record inside the observations");
           src.unget();
           bad = true;

@@ -4,9 +4,11 @@
 //   ldrn_eval (--truth FILE | --truth-ecef X,Y,Z | --truth-llh LAT,LON,H)
 //             --solution S.pos [--label L] [--solution S2.pos --label L2 ...]
 //             [--schedule R.obs] [--json out.json] [--plots DIR] [--fix-threshold-m 0.30]
+//             [--time-tolerance-s 0.02]
 //
-// Schedule: --schedule R.obs (RINEX epochs); else the epochs of a truth file; else (static
-// truth) the union of all solutions' epochs, announced on stderr.
+// Schedule: --schedule R.obs (RINEX epochs, malformed ones included: see schedule.hpp); else
+// the epochs of a truth file. Static truth needs --schedule: without it only the epochs some
+// solution produced could be scored, and an epoch no solution produced would vanish.
 // Exit codes: 0 success, 1 bad input or output failure, CLI11's codes for usage errors.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -126,28 +128,29 @@ int run(const Args& a) {
     sols.push_back(std::move(f->records));
   }
 
-  std::vector<ldrn::gnss::GpsTime> sched;
-  const double tol = a.score.match_tolerance_s;
+  metrics::EpochSchedule sched;
   if (!a.schedule.empty()) {
     auto s = ldrn::eval::read_schedule(a.schedule);
     if (!s) return fail(s.error());
     warn_errors(s->errors, s->skipped_epochs, "malformed epochs in " + a.schedule);
+    if (s->skipped_epochs > 0)
+      std::fprintf(stderr,
+                   "ldrn_eval: the %zu malformed epochs stay in the schedule as epochs to solve (%zu with a "
+                   "readable time, %zu without: scored as no solution)\n",
+                   s->skipped_epochs, s->epochs.malformed_timed, s->epochs.untimed_epochs);
     sched = std::move(s->epochs);
   } else if (const auto* tr = std::get_if<metrics::TrajectoryTruth>(&*truth)) {
-    sched = metrics::epochs_of(tr->samples, tol);
-    std::fprintf(stderr, "ldrn_eval: no --schedule: using the %zu epochs of the truth file\n", sched.size());
+    sched.epochs = metrics::epochs_of(tr->samples);
+    std::fprintf(stderr, "ldrn_eval: no --schedule: using the %zu epochs of the truth file\n", sched.epochs.size());
   } else {
-    std::vector<solution::PosRecord> all;
-    for (const auto& s : sols) all.insert(all.end(), s.begin(), s.end());
-    sched = metrics::epochs_of(all, tol);
-    std::fprintf(stderr,
-                 "ldrn_eval: no --schedule and static truth: scoring over the union of the "
-                 "solutions' epochs (%zu); epochs no solution produced are not counted\n",
-                 sched.size());
+    return fail({"--schedule",
+                 "static truth (--truth-ecef/--truth-llh) needs the rover's observation file as the schedule: "
+                 "without it, epochs no solution produced would not be counted"});
   }
 
   metrics::ScoreOptions opt = a.score;
   opt.epoch_interval_s = a.epoch_interval_s;
+  if (auto st = metrics::check_time_tolerance(sched.epochs, opt, "--time-tolerance-s"); !st) return fail(st.error());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     rows[i].score = metrics::score_solution(sched, *truth, sols[i], opt);
     const auto& c = rows[i].score;
@@ -193,7 +196,8 @@ int main(int argc, char** argv) {
   app.add_option("--plots", a.plots, "write PNG figures (gnuplot) into this directory");
   app.add_option("--fix-threshold-m", a.score.fix_threshold_m, "3D error above which a fix is wrong")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--match-tolerance-s", a.score.match_tolerance_s, "epoch matching tolerance")
+  app.add_option("--time-tolerance-s", a.score.time_tolerance_s,
+                 "a record matches the nearest schedule epoch within this (below half the epoch interval)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--truth-max-gap-s", a.truth_max_gap_s, "no truth interpolation across wider sample gaps")
       ->check(CLI::PositiveNumber)->capture_default_str();

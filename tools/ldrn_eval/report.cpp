@@ -22,12 +22,12 @@ nlohmann::json opt_json(const std::optional<double>& v) {
 std::string format_table(const std::vector<ScoredSolution>& rows) {
   std::size_t lw = 5;
   for (const auto& r : rows) lw = std::max(lw, r.label.size());
-  std::string s = fmt::format("{:<{}} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
-                              "label", lw, "epochs", "P_V%", "P_S%", "P_F%", "P_U%", "d95_3d_cm",
+  std::string s = fmt::format("{:<{}} {:>7} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
+                              "label", lw, "epochs", "no_truth", "P_V%", "P_S%", "P_F%", "P_U%", "d95_3d_cm",
                               "d95_h_cm", "d95_v_cm", "gap_p99_s", "gap_max_s");
   for (const auto& r : rows) {
     const auto& c = r.score;
-    s += fmt::format("{:<{}} {:>7} {} {} {} {} {} {} {} {} {}\n", r.label, lw, c.epochs,
+    s += fmt::format("{:<{}} {:>7} {:>8} {} {} {} {} {} {} {} {} {}\n", r.label, lw, c.epochs, c.epochs_without_truth,
                      num(c.p_v, 100, 2, 7), num(c.p_s, 100, 2, 7), num(c.p_f, 100, 2, 7),
                      num(c.p_u, 100, 2, 7), num(c.fixed_error.d95_3d_m, 100, 2, 9),
                      num(c.fixed_error.d95_h_m, 100, 2, 9), num(c.fixed_error.d95_v_m, 100, 2, 9),
@@ -46,6 +46,8 @@ nlohmann::json to_json(const std::vector<ScoredSolution>& rows, const metrics::S
     j["epochs"] = c.epochs;
     j["schedule_epochs"] = c.schedule_epochs;
     j["epochs_without_truth"] = c.epochs_without_truth;
+    j["schedule_malformed"] = c.schedule_malformed;
+    j["schedule_untimed"] = c.schedule_untimed;
     j["fixed"] = c.fixed;
     j["successes"] = c.successes;
     j["failures"] = c.failures;
@@ -76,6 +78,7 @@ nlohmann::json to_json(const std::vector<ScoredSolution>& rows, const metrics::S
     j["wrong_fix_run_max_s"] = opt_json(c.wrong_fix_runs.max_s);
     j["wrong_fix_run_lengths_epochs"] = c.wrong_fix_runs.lengths_epochs;
     j["fix_threshold_m"] = opt.fix_threshold_m;
+    j["time_tolerance_s"] = opt.time_tolerance_s;
     j["percentile_method"] = "nearest-rank";
     arr.push_back(std::move(j));
   }

@@ -131,7 +131,7 @@ TEST(Scorer, AllFixedHasZeroGaps) {
 }
 
 TEST(Scorer, EmptyScheduleHasNoProbabilities) {
-  const Score s = score_solution({}, StaticTruth{kTruth}, {});
+  const Score s = score_solution(std::vector<GpsTime>{}, StaticTruth{kTruth}, {});
   EXPECT_EQ(s.epochs, 0u);
   EXPECT_FALSE(s.p_v.has_value());
   EXPECT_FALSE(s.gaps.max_s.has_value());
@@ -177,13 +177,99 @@ TEST(Scorer, KinematicTruthAndEpochsWithoutTruth) {
   EXPECT_NEAR(*s.gaps.max_s, 1.0, 1e-12);
 }
 
-TEST(Scorer, EpochsOfRoundsAndDeduplicates) {
-  std::vector<PosRecord> sol = {rec_at(kT0 + 0.2002, Vec3::Zero(), Quality::kFix), rec_at(kT0, Vec3::Zero(), Quality::kFix),
-                                rec_at(kT0 + 0.2, Vec3::Zero(), Quality::kFloat)};
-  const auto e = epochs_of(sol, 1e-3);
+TEST(Scorer, EpochsOfTruthRoundsAndDeduplicates) {
+  const std::vector<solution::TruthSample> tr = {{kT0 + 0.2002, Vec3::Zero()}, {kT0, Vec3::Zero()}, {kT0 + 0.2, Vec3::Zero()}};
+  const auto e = epochs_of(tr);
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0], kT0);
   EXPECT_NEAR(e[1] - kT0, 0.2, 1e-9);
+}
+
+// rnx2rtkp tags solutions at receiver-clock-corrected time: every record 5 ms off its epoch.
+TEST(Scorer, RecordsFiveMillisecondsOffMatchWithinTheTolerance) {
+  const auto sched = schedule(10, 0.2);
+  std::vector<PosRecord> sol;
+  for (const auto& t : sched) sol.push_back(rec_at(t + 0.005, {0, 0, 0.01}, Quality::kFix));
+  const Score s = score_solution(sched, StaticTruth{kTruth}, sol);  // default 0.02 s
+  EXPECT_EQ(s.records_matched, 10u);
+  EXPECT_EQ(s.records_outside_schedule, 0u);
+  EXPECT_DOUBLE_EQ(*s.p_v, 1.0);
+  ScoreOptions strict;
+  strict.time_tolerance_s = 1e-3;  // the old tolerance: all ten records fall outside
+  const Score t = score_solution(sched, StaticTruth{kTruth}, sol, strict);
+  EXPECT_EQ(t.records_matched, 0u);
+  EXPECT_EQ(t.records_outside_schedule, 10u);
+  EXPECT_DOUBLE_EQ(*t.p_v, 0.0);
+}
+
+TEST(Scorer, NearestRecordWinsAndOthersAreDuplicates) {
+  const auto sched = schedule(2, 0.2);
+  // Epoch 0: a float 15 ms late and a fix 4 ms early -> the fix. Epoch 1: a record 30 ms off.
+  const std::vector<PosRecord> sol = {rec_at(sched[0] + 0.015, {0, 0, 0}, Quality::kFloat),
+                                      rec_at(sched[0] - 0.004, {0, 0, 0}, Quality::kFix),
+                                      rec_at(sched[1] + 0.030, {0, 0, 0}, Quality::kFix)};
+  const Score s = score_solution(sched, StaticTruth{kTruth}, sol);
+  EXPECT_EQ(s.per_epoch[0].state, EpochState::kSuccess);
+  EXPECT_EQ(s.per_epoch[1].state, EpochState::kNoSolution);
+  EXPECT_EQ(s.records_matched, 1u);
+  EXPECT_EQ(s.records_duplicate, 1u);
+  EXPECT_EQ(s.records_outside_schedule, 1u);
+}
+
+TEST(Scorer, ToleranceMustBeBelowHalfTheInterval) {
+  const auto sched5hz = schedule(20, 0.2);
+  ScoreOptions o;
+  EXPECT_TRUE(check_time_tolerance(sched5hz, o, "tol").ok());  // 0.02 s at 5 Hz
+  o.time_tolerance_s = 0.099;
+  EXPECT_TRUE(check_time_tolerance(sched5hz, o, "tol").ok());
+  o.time_tolerance_s = 0.1;  // a record half-way would match both neighbours
+  const auto st = check_time_tolerance(sched5hz, o, "--time-tolerance-s");
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().where, "--time-tolerance-s");
+  EXPECT_TRUE(check_time_tolerance(schedule(20, 1.0), o, "tol").ok());  // 1 Hz: up to 0.5 s
+  o.epoch_interval_s = 0.1;  // an explicit interval is what is checked
+  EXPECT_FALSE(check_time_tolerance(schedule(20, 1.0), o, "tol").ok());
+  o.time_tolerance_s = 0.0;
+  EXPECT_FALSE(check_time_tolerance(sched5hz, o, "tol").ok());
+  EXPECT_TRUE(check_time_tolerance(schedule(1, 0.2), ScoreOptions{}, "tol").ok());  // no spacing
+}
+
+// Malformed source epochs stay in the schedule: with a time as ordinary (unsolved) epochs,
+// without one as no-solution epochs in N.
+TEST(Scorer, MalformedScheduleEpochsCountAsUnfixed) {
+  EpochSchedule sched;
+  sched.epochs = schedule(8, 0.2);  // epochs 6 and 7 stand for malformed ones with a time
+  sched.malformed_timed = 2;
+  sched.untimed_epochs = 2;
+  std::vector<PosRecord> sol;
+  for (int i = 0; i < 6; ++i) sol.push_back(rec_at(sched.epochs[static_cast<std::size_t>(i)], {0, 0, 0}, Quality::kFix));
+  const Score s = score_solution(sched, StaticTruth{kTruth}, sol);
+  EXPECT_EQ(s.schedule_epochs, 10u);
+  EXPECT_EQ(s.schedule_malformed, 4u);
+  EXPECT_EQ(s.schedule_untimed, 2u);
+  EXPECT_EQ(s.epochs, 10u);
+  EXPECT_EQ(s.no_solution, 4u);
+  EXPECT_DOUBLE_EQ(*s.p_v, 0.6);
+  EXPECT_EQ(s.per_epoch.size(), 8u);                                 // untimed: no per-epoch row
+  EXPECT_EQ(s.gaps.lengths_epochs, (std::vector<std::size_t>{2}));  // and in no gap run
+}
+
+// Kinematic truth is taken at the record's own time tag: a record 5 ms late on a track moving
+// 20 m/s east has no error, although the truth at the epoch is 10 cm away.
+TEST(Scorer, KinematicErrorAtTheRecordTime) {
+  const gnss::Mat3 R = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(kTruth));
+  TrajectoryTruth tr;
+  for (int i = 0; i <= 10; ++i)
+    tr.samples.push_back({kT0 + 0.1 * i, kTruth + R.transpose() * Vec3(2.0 * i, 0, 0)});
+  const auto sched = schedule(5, 0.2);
+  std::vector<PosRecord> sol;
+  for (const auto& t : sched) {
+    const double x = 20.0 * (t + 0.005 - kT0);
+    sol.push_back(rec_at(t + 0.005, {x, 0, 0}, Quality::kFix));
+  }
+  const Score s = score_solution(sched, tr, sol);
+  EXPECT_EQ(s.fixed, 5u);
+  EXPECT_NEAR(*s.fixed_error.d95_3d_m, 0.0, 1e-6);
 }
 
 }  // namespace

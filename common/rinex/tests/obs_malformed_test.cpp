@@ -127,6 +127,9 @@ TEST(ObsMalformed, TruncatedMidEpoch) {
   ASSERT_EQ(o.stats.errors.size(), 2u);
   EXPECT_EQ(o.stats.errors[0].where, "t.obs:12:L1C");
   EXPECT_EQ(o.stats.errors[1].where, "t.obs:12:epoch");
+  // The epoch line parsed: its time is kept for the scorer.
+  ASSERT_EQ(o.stats.skipped_epoch_times.size(), 1u);
+  EXPECT_EQ(o.stats.skipped_epoch_times[0] - o.epochs[0].time, 2.0);
 }
 
 TEST(ObsMalformed, TruncatedByNextEpoch) {
@@ -137,6 +140,8 @@ TEST(ObsMalformed, TruncatedByNextEpoch) {
   EXPECT_EQ(o.stats.skipped_epochs, 1u);
   EXPECT_EQ(o.stats.errors.at(0).where, "t.obs:10:epoch");
   EXPECT_EQ(o.epochs[1].time - o.epochs[0].time, 2.0);  // the following epoch survives
+  ASSERT_EQ(o.stats.skipped_epoch_times.size(), 1u);
+  EXPECT_EQ(o.stats.skipped_epoch_times[0] - o.epochs[0].time, 1.0);
 }
 
 TEST(ObsMalformed, BadNumberFieldSkipsOnlyTheValue) {
@@ -166,6 +171,7 @@ TEST(ObsMalformed, BadEpochLineResynchronises) {
   EXPECT_EQ(o.stats.errors[0].where, "t.obs:8:day");
   EXPECT_EQ(o.stats.errors[1].where, "t.obs:11:numsat");
   EXPECT_EQ(o.epochs[1].time - o.epochs[0].time, 3.0);
+  EXPECT_TRUE(o.stats.skipped_epoch_times.empty());  // unreadable epoch lines: time unknown
 }
 
 TEST(ObsMalformed, BadSatelliteIdAndAbsurdCounts) {
@@ -175,6 +181,8 @@ TEST(ObsMalformed, BadSatelliteIdAndAbsurdCounts) {
   EXPECT_EQ(o.epochs.size(), 2u);
   EXPECT_EQ(o.stats.skipped_epochs, 1u);
   EXPECT_EQ(o.stats.errors.at(0).where, "t.obs:9:satellite");
+  ASSERT_EQ(o.stats.skipped_epoch_times.size(), 1u);
+  EXPECT_EQ(o.stats.skipped_epoch_times[0] - o.epochs[0].time, 1.0);
   // numsat 999 with two satellite lines: truncated by EOF, no over-allocation trouble.
   const auto o2 = read_all(kHeader + "> 2020 01 01 00 00  0.0000000  0999\n" + epoch(1).substr(36));
   EXPECT_EQ(o2.epochs.size(), 0u);

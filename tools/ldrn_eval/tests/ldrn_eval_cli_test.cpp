@@ -150,6 +150,67 @@ TEST(LdrnEvalCli, BadInputsFailWithLocation) {
   fs::remove_all(dir);
 }
 
+// Static truth without a schedule is refused (epochs no solution produced would vanish).
+TEST(LdrnEvalCli, StaticTruthNeedsSchedule) {
+  const fs::path dir = temp_dir("ldrn_eval_cli5");
+  const fs::path sol = dir / "s.pos";
+  std::ofstream(sol) << "2086 259200.000   35.000000000  137.000000000   100.0000   1  15   0.0038   0.0034   0.0079   "
+                        "0.0012  -0.0019  -0.0031   0.00   34.0\n";
+  const auto r = run_eval("--truth-llh 35,137,100 --solution " + sol.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--schedule"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+// A 5 Hz RINEX schedule of 6 epochs: one with a bad satellite id (time readable), one with a
+// bad epoch line (time unknown). The solution: the 4 good epochs, fixed, tagged 5 ms late
+// (receiver-clock-corrected time tags). All 4 match; N = 6, P_V = 4/6.
+TEST(LdrnEvalCli, RinexScheduleMalformedEpochsAndOffsetTags) {
+  const fs::path dir = temp_dir("ldrn_eval_cli6");
+  {
+    std::ofstream o(dir / "r.obs");
+    o << "     3.04           OBSERVATION DATA    G                   RINEX VERSION / TYPE\n"
+         "G    1 C1C                                                  SYS / # / OBS TYPES\n"
+         "  2020     1     1     0     0    0.0000000     GPS         TIME OF FIRST OBS\n"
+         "                                                            END OF HEADER\n";
+    const char* sec[] = {"  0.0000000", "  0.2000000", "  0.4000000", "  0.6000000", "  0.8000000", "  1.0000000"};
+    for (int i = 0; i < 6; ++i) {
+      if (i == 3) o << "> 2020 01 41 00 00" << sec[i] << "  0  1\n";  // day 41: bad epoch line
+      else o << "> 2020 01 01 00 00" << sec[i] << "  0  1\n";
+      o << (i == 1 ? "G#1" : "G01") << "  20000000.000\n";             // epoch 1: bad satellite
+    }
+    std::ofstream p(dir / "s.pos");
+    for (const char* tow : {"259200.005", "259200.405", "259200.805", "259201.005"})
+      p << "2086 " << tow << "   35.000000000  137.000000000   100.0000   1  15   0.0038   0.0034   0.0079   0.0012  "
+                             "-0.0019  -0.0031   0.00   34.0\n";
+  }
+  const std::string base = "--truth-llh 35,137,100 --schedule " + (dir / "r.obs").string() + " --solution " +
+                           (dir / "s.pos").string() + " --json " + (dir / "o.json").string();
+  auto r = run_eval(base);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 with a readable time, 1 without"), std::string::npos) << r.output;
+  auto j = read_json(dir / "o.json")[0];
+  EXPECT_EQ(j["schedule_epochs"], 6);
+  EXPECT_EQ(j["schedule_malformed"], 2);
+  EXPECT_EQ(j["schedule_untimed"], 1);
+  EXPECT_EQ(j["epochs"], 6);
+  EXPECT_EQ(j["records_matched"], 4);
+  EXPECT_EQ(j["records_outside_schedule"], 0);
+  EXPECT_NEAR(j["P_V"].get<double>(), 4.0 / 6.0, 1e-12);
+  EXPECT_EQ(j["no_solution"], 2);
+
+  r = run_eval(base + " --time-tolerance-s 0.001");  // the old tolerance: nothing matches
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  j = read_json(dir / "o.json")[0];
+  EXPECT_EQ(j["records_outside_schedule"], 4);
+  EXPECT_EQ(j["P_V"].get<double>(), 0.0);
+
+  r = run_eval(base + " --time-tolerance-s 0.1");  // half the 0.2 s interval: refused
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--time-tolerance-s"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 // A hand-made CSV truth and solution: a known wrong fix, a float epoch and a missing epoch.
 TEST(LdrnEvalCli, CsvTruthKnownScore) {
   const fs::path dir = temp_dir("ldrn_eval_cli4");
