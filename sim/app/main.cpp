@@ -1,5 +1,5 @@
 // ldrn_sim: the urban scenario and GNSS signal simulator (observation level; IF via sim/ifgen).
-//   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if]
+//   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if] [--static-session-s S]
 //   ldrn_sim stats SCENARIO [--length short|full] [--seed N]
 // SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
 #include <cstdio>
@@ -32,13 +32,15 @@ std::string scenario_path(const std::string& name) {
   return p;
 }
 
-std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::string& length, std::optional<uint64_t> seed) {
+std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::string& length, std::optional<uint64_t> seed,
+                                       std::optional<double> static_session_s = std::nullopt) {
   const auto mode = length == "full" ? ldrn::sim::LengthMode::kFull : ldrn::sim::LengthMode::kShort;
   auto sc = ldrn::sim::load_scenario(scenario_path(name), mode);
   if (!sc) {
     std::fprintf(stderr, "ldrn_sim: %s\n", sc.error().message().c_str());
     return nullptr;
   }
+  if (static_session_s) ldrn::sim::make_static_session(*sc, *static_session_s);
   auto w = ldrn::sim::build_world(*sc, seed);
   if (!w) {
     std::fprintf(stderr, "ldrn_sim: %s\n", w.error().message().c_str());
@@ -63,6 +65,11 @@ int main(int argc, char** argv) {
   run->add_flag("--obs", obs, "observation level: RINEX for rover and stations (default when --if is not given)");
   run->add_flag("--if", iff, "IF recordings (SigMF) for rover and stations");
   run->add_flag("--progress", progress, "progress on stderr");
+  std::optional<double> static_session_s;
+  run->add_option("--static-session-s", static_session_s,
+                  "instead of the route: the rover parked in open sky (city removed) at grid [0, 0] for S seconds, "
+                  "for ldrn_rover calibrate-pcv")
+      ->check(CLI::PositiveNumber);
   double if_seconds = 10, if_rate_hz = 5e6;
   run->add_option("--if-seconds", if_seconds, "IF: recorded span from the start, s (default 10)")->check(CLI::PositiveNumber);
   run->add_option("--if-rate-hz", if_rate_hz, "IF: complex sample rate, Hz (multiple of 1 kHz, default 5e6)")
@@ -84,7 +91,7 @@ int main(int argc, char** argv) {
     (void)if_seconds;
     (void)if_rate_hz;
 #endif
-    auto w = load(scenario, length, seed);
+    auto w = load(scenario, length, seed, static_session_s);
     if (!w) return 2;
     ldrn::sim::RunOptions ro;
     ro.out_dir = out_dir;

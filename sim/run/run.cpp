@@ -273,6 +273,7 @@ gnss::Status write_manifest(const World& w, const std::string& out_dir, const st
   j["scenario"] = w.sc.name;
   j["scenario_file"] = w.sc.source_path;
   j["length"] = to_string(w.sc.length);
+  if (w.sc.static_session_s) j["static_session_s"] = *w.sc.static_session_s;
   j["seed"] = w.seed;
   j["start_gpst"] = w.sc.start_time.to_string();
   j["gps_week"] = w.sc.start_time.week();

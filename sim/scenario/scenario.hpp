@@ -186,7 +186,15 @@ struct Scenario {
   ChannelOptions channel;
   OutputOptions output;
   gnss::GpsTime start_time;  // resolved start time
+  std::optional<double> static_session_s;  // set by make_static_session
 };
+
+// The scenario's static open-sky session, for calibrating the rover antenna from data
+// (`ldrn_rover calibrate-pcv`, the paper's procedure): everything as loaded (sky, stations,
+// rover antenna and clock, atmosphere, noise, start time) except that the city is removed and
+// the rover stands still at the street intersection grid [0, 0] for
+// `seconds` (no drive). Precondition: seconds > 0.
+void make_static_session(Scenario& sc, double seconds);
 
 // Loads `path` for the given length ("short"/"full" tables). Unknown keys, wrong types and
 // out-of-range values are errors "path:key: why". ${LDRN_SHARED_DATA} in paths expands to the

@@ -534,4 +534,13 @@ gnss::Result<Scenario> load_scenario(const std::string& path, LengthMode length)
   return parse_scenario(ss.str(), path, length);
 }
 
+void make_static_session(Scenario& sc, double seconds) {
+  sc.city.enabled = false;
+  sc.length_opts.start_static_s = seconds;
+  sc.length_opts.end_static_s = 0;
+  sc.length_opts.loops = 0;  // Route::build: no waypoint visited -> parked at intersection [0, 0]
+  sc.length_opts.drive_max_s.reset();
+  sc.static_session_s = seconds;
+}
+
 }  // namespace ldrn::sim

@@ -220,6 +220,28 @@ TEST(RouteBuild, StaticIntervalsSpeedsAndStreets) {
   EXPECT_GT(vmax, 0.8 * ro.cruise_speed_mps);
 }
 
+// The calibration session of a scenario: city removed, the rover parked for the given span,
+// everything else as loaded.
+TEST(StaticSession, ParksTheRoverInOpenSky) {
+  auto sc = parse_scenario("[route]\nwaypoints_ij = [[0,0],[3,0],[3,2]]\n[antenna]\nrover_pcv_l1_m = 0.02\n", "t.toml",
+                           LengthMode::kShort);
+  ASSERT_TRUE(sc.ok()) << sc.error().message();
+  const gnss::GpsTime start = sc->start_time;
+  make_static_session(*sc, 300);
+  EXPECT_FALSE(sc->city.enabled);
+  EXPECT_EQ(sc->static_session_s, 300.0);
+  EXPECT_EQ(sc->antenna.rover_pcv_l1_m, 0.02);
+  EXPECT_EQ(sc->start_time, start);
+  std::mt19937_64 rng(1);
+  const City city = City::generate(sc->city, rng);
+  auto r = Route::build(sc->route, sc->length_opts, city, rng);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_NEAR(r->duration_s(), 300, 1e-9);
+  EXPECT_EQ(r->length_m(), 0.0);
+  EXPECT_FALSE(r->at(150).moving);
+  EXPECT_EQ(r->at(0).p_enu_m, r->at(299).p_enu_m);
+}
+
 TEST(NoiseModels, JitterFromCn0) {
   NoiseOptions n;
   EXPECT_NEAR(pll_sigma_cyc(45, n) * 0.19, 0.00054, 0.0001);  // ~0.5 mm at 45 dB-Hz, 10 Hz PLL
