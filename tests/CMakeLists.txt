@@ -2,3 +2,9 @@
 ldrn_test(e2e_rtk_test SOURCES e2e/rtk_real_data_test.cpp
           DEPS ldrn_rover_app ldrn_metrics ldrn_rinex ldrn_solution LABELS scenario)
 add_subdirectory(netns)
+# Golden outputs (tests/golden/README.md): reruns tests/golden/run.sh with the built binaries.
+ldrn_test(golden_test SOURCES golden/golden_test.cpp
+          DEPS ldrn_solution ldrn_gnss nlohmann_json::nlohmann_json LABELS scenario)
+target_compile_definitions(golden_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           LDRN_BIN_DIR="$<TARGET_FILE_DIR:ldrn_eval>")
+add_dependencies(golden_test ldrn_rover ldrn_eval ldrn_sim_app)
