@@ -192,8 +192,9 @@ struct Scenario {
 // The scenario's static open-sky session, for calibrating the rover antenna from data
 // (`ldrn_rover calibrate-pcv`, the paper's procedure): everything as loaded (sky, stations,
 // rover antenna and clock, atmosphere, noise, start time) except that the city is removed and
-// the rover stands still at the street intersection grid [0, 0] for
-// `seconds` (no drive). Precondition: seconds > 0.
+// the rover stands still for `seconds` (no drive) at the street intersection nearest to the
+// master station (a short baseline: little differential atmosphere to be mistaken for antenna
+// pattern). Precondition: seconds > 0.
 void make_static_session(Scenario& sc, double seconds);
 
 // Loads `path` for the given length ("short"/"full" tables). Unknown keys, wrong types and

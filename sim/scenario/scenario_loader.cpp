@@ -1,5 +1,6 @@
 // TOML -> Scenario. The only code of the simulator that reads TOML.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -535,10 +536,24 @@ gnss::Result<Scenario> load_scenario(const std::string& path, LengthMode length)
 }
 
 void make_static_session(Scenario& sc, double seconds) {
+  // The street intersection nearest to the master station: a short baseline, so that little
+  // differential atmosphere and orbit error is left to be mistaken for antenna pattern.
+  double e = sc.stations.master_e_m, n = sc.stations.master_n_m;
+  for (const auto& st : sc.stations.stations)
+    if (st.role == "master") {
+      e = st.e_m;
+      n = st.n_m;
+    }
+  const auto nearest = [](double x_m, double pitch_m, int blocks) {
+    const long k = std::lround(x_m / pitch_m + 0.5 * blocks);
+    return static_cast<int>(std::clamp<long>(k, 0, blocks));
+  };
+  sc.route.waypoints_ij = {{nearest(e, sc.city.block_pitch_m, sc.city.blocks_e),
+                            nearest(n, sc.city.block_pitch_m, sc.city.blocks_n)}};
   sc.city.enabled = false;
   sc.length_opts.start_static_s = seconds;
   sc.length_opts.end_static_s = 0;
-  sc.length_opts.loops = 0;  // Route::build: no waypoint visited -> parked at intersection [0, 0]
+  sc.length_opts.loops = 1;  // one single-point "drive": no motion
   sc.length_opts.drive_max_s.reset();
   sc.static_session_s = seconds;
 }

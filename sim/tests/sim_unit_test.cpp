@@ -223,8 +223,10 @@ TEST(RouteBuild, StaticIntervalsSpeedsAndStreets) {
 // The calibration session of a scenario: city removed, the rover parked for the given span,
 // everything else as loaded.
 TEST(StaticSession, ParksTheRoverInOpenSky) {
-  auto sc = parse_scenario("[route]\nwaypoints_ij = [[0,0],[3,0],[3,2]]\n[antenna]\nrover_pcv_l1_m = 0.02\n", "t.toml",
-                           LengthMode::kShort);
+  auto sc = parse_scenario("[route]\nwaypoints_ij = [[0,0],[3,0],[3,2]]\n[antenna]\nrover_pcv_l1_m = 0.02\n"
+                           "[city]\nblocks_e = 10\nblocks_n = 10\nblock_pitch_m = 100\n"
+                           "[stations]\nmaster_e_m = 180\nmaster_n_m = 900\n",
+                           "t.toml", LengthMode::kShort);
   ASSERT_TRUE(sc.ok()) << sc.error().message();
   const gnss::GpsTime start = sc->start_time;
   make_static_session(*sc, 300);
@@ -240,6 +242,10 @@ TEST(StaticSession, ParksTheRoverInOpenSky) {
   EXPECT_EQ(r->length_m(), 0.0);
   EXPECT_FALSE(r->at(150).moving);
   EXPECT_EQ(r->at(0).p_enu_m, r->at(299).p_enu_m);
+  // Parked at the intersection nearest to the master: grid [7, 10] (e = 200 m, n = 500 m).
+  ASSERT_EQ(sc->route.waypoints_ij.size(), 1u);
+  EXPECT_EQ(sc->route.waypoints_ij[0], (std::pair<int, int>{7, 10}));
+  EXPECT_NEAR(r->at(0).p_enu_m.x(), city.street_e_m(7), sc->route.lane_offset_m + 1e-6);
 }
 
 TEST(NoiseModels, JitterFromCn0) {
