@@ -4,7 +4,10 @@
 #     by ldrn_eval beside Debian's rnx2rtkp on the same files;
 #  2. the network: a short simulated urban drive (ldrn_sim, observation level) → 8 stations →
 #     server (SQLite archive) → rover over Cyclone DDS on loopback → ldrn_eval, beside the same
-#     files post-processed. Error-CDF and gap-CDF plots for both. Builds first if needed.
+#     files post-processed. The rover antenna is calibrated from data first (a static open-sky
+#     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
+#     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
+#     gap-CDF plots for both. Builds first if needed.
 #
 #   deploy/demo.sh [--out DIR]      (default ./out/demo)
 set -euo pipefail
@@ -44,7 +47,14 @@ echo "== the network: simulated urban drive -> 8 stations -> server -> rover ove
 SIM=$OUT/sim
 "$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
 "$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
-LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 35 -r "$OUT/network"
+echo
+echo "== the rover antenna calibrated from data: a 600 s static open-sky session of the scenario -> ldrn_rover calibrate-pcv"
+LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/experiments/calibrate_pcv.sh" urban-core-drive --length short --out "$OUT/pcv" \
+  > "$OUT/pcv.log" 2>&1 || { cat "$OUT/pcv.log" >&2; exit 1; }
+sed -n '/^calibrated/,$p' "$OUT/pcv.log"
+PCV=$OUT/pcv/rover_pcv_calibrated.csv
+echo
+LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 35 -r "$OUT/network" --rover-pcv "$PCV"
 python3 - "$OUT/network/status.json" <<'PY'
 import json, sys
 try:
@@ -57,10 +67,18 @@ for kind, f in j.get("bit_fusion", {}).items():
           f"{f['disagreeing_symbols']} of {f['symbols']} symbols disagreed" + (f" (outvoted: {out})" if out else ""))
 PY
 "$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
-  --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" --out "$OUT/sim_postprocessed.pos"
+  --set rover_pcv_file="$PCV" --out "$OUT/sim_postprocessed.pos"
+# Comparison only: the same post-processing handed the simulator's TRUE rover PCV (+ station ANTEX).
+"$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
+  --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" \
+  --out "$OUT/sim_postprocessed_true_pcv.pos"
+echo
+echo "== scores (rover PCV calibrated from data; the last row, true_pcv_comparison, was handed the simulator's true table)"
 "$BUILD_DIR/bin/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" \
   --solution "$OUT/network/rover.pos" --label network_rover --solution "$OUT/sim_postprocessed.pos" --label postprocessed \
+  --solution "$OUT/sim_postprocessed_true_pcv.pos" --label true_pcv_comparison \
   --json "$OUT/network_scores.json" --plots "$OUT/network_plots"
 echo
 echo "real data: solutions, diagnostics CSV (<pos>.diag.csv), scores.json, plots/*.png in $OUT"
 echo "network:   $OUT/network (rover.pos, NMEA, age of data, logs, status.json), network_plots/*.png"
+echo "antenna:   $OUT/pcv (static session, rover_pcv_calibrated.csv, pcv.log with the true-table comparison)"

@@ -19,9 +19,11 @@
 # Writes DIR/sim (ldrn_sim output), DIR/runs/SETTING/ (network.sh logs, rover.pos, rover.pos.age.csv,
 # eval.json), DIR/results.csv, DIR/results.md and PNG plots (gnuplot). The network is started and
 # stopped by deploy/network/network.sh (every process by PID); every DDS process runs with
-# CYCLONEDDS_URI=deploy/dds/loopback.xml. The rover gets the ANTEX file (station PCO/PCV) and the
-# simulated rover PCV (network.sh passes them in scenario mode). Binaries come from $LDRN_BIN
-# (default <repo>/build/bin).
+# CYCLONEDDS_URI=deploy/dds/loopback.xml. The rover antenna is calibrated from data first, as in
+# the paper: a static open-sky session of the scenario through `ldrn_rover calibrate-pcv`
+# (deploy/experiments/calibrate_pcv.sh -> DIR/pcv), and every run uses that table (network.sh
+# --rover-pcv); the simulator's true table is only printed beside it for comparison.
+# Binaries come from $LDRN_BIN (default <repo>/build/bin).
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 REPO="$(cd "$HERE/.." && pwd)"
@@ -78,13 +80,17 @@ elif what == "ids":
     print(",".join(f["id"] for f in files if f["kind"] == "station_obs"))
 PY
 }
-TRUTH="$SIM/$(mf file truth)"; ROVER_OBS="$SIM/$(mf file rover_obs)"; PCV="$SIM/$(mf file rover_pcv)"
+TRUTH="$SIM/$(mf file truth)"; ROVER_OBS="$SIM/$(mf file rover_obs)"
 MASTER="$(mf role master | cut -d, -f1)"; ALTERNATE="$(mf role alternate | cut -d, -f1)"
 IDS=",$(mf ids),"
 [[ -n "$MASTER" ]] || die "no master station in $SIM/manifest.json"
 
-# 2. The rover's antenna models (the scenario's rover PCV table and the stations' bundled ANTEX
-#    entry) are passed by network.sh itself in scenario mode.
+# 2. The rover antenna, calibrated from a static session of the scenario (not the true table).
+echo "experiment.sh: calibrating the rover antenna (static session) -> $OUT/pcv"
+LDRN_BIN="$BIN" "$REPO/deploy/experiments/calibrate_pcv.sh" "$SCEN" --length "$LENGTH" --out "$OUT/pcv" \
+  > "$OUT/pcv.log" 2>&1 || { cat "$OUT/pcv.log" >&2; die "calibrate_pcv.sh failed"; }
+grep "RMS(calibrated - true)" "$OUT/pcv.log" | sed 's/^/experiment.sh: /' || true
+PCV="$OUT/pcv/rover_pcv_calibrated.csv"
 
 # 3. One network run per setting.
 RUNS="$OUT/runs.tsv"
@@ -102,7 +108,7 @@ run_setting() {  # name age_ms station
   CUR_RUNDIR="$rundir"
   t0="$(date +%s%N)"
   LDRN_BIN="$BIN" timeout --foreground "$TIMEOUT" "$NETWORK" run --scenario "$SIM" -s "$SPEED" -d "$DOMAIN" \
-    -a "$age" -r "$rundir" --station "$st" > "$rundir/network.log" 2>&1 || rc=$?
+    -a "$age" -r "$rundir" --station "$st" --rover-pcv "$PCV" > "$rundir/network.log" 2>&1 || rc=$?
   t1="$(date +%s%N)"
   "$NETWORK" stop -r "$rundir" > /dev/null 2>&1 || true  # after a timeout: stop what is left, by PID
   CUR_RUNDIR=""

@@ -2,6 +2,7 @@
 # Starts an LDRN network on one machine -- N stations + server + rover -- and stops it by PID.
 #
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
+#                    [--rover-pcv FILE]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -11,6 +12,11 @@
 # manifest.json (ldrn_sim run): one station per "station_obs" file (position and antenna from
 # manifest "stations"), the "rover_obs" file, the "nav" file and the "nav_symbols" file (the
 # stations publish its SBAS symbols as observed, the server votes them).
+# Rover antenna (scenario mode): --rover-pcv FILE, a table calibrated from data relative to the
+# station antenna (deploy/experiments/calibrate_pcv.sh), is the rover's rover_pcv_file and no
+# station ANTEX is applied (the station pattern is inside the relative table). Without it the
+# rover applies the stations' ANTEX entry and no rover PCV. The simulator's true table
+# (rover_pcv.csv) is never handed to the rover.
 # Every process runs with CYCLONEDDS_URI=deploy/dds/loopback.xml (loopback only). Binaries come
 # from $LDRN_BIN (default <repo>/build/bin). PIDs and logs live in RUNDIR (default /tmp/ldrn-network).
 set -euo pipefail
@@ -20,7 +26,7 @@ BIN="${LDRN_BIN:-$REPO/build/bin}"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
-N=2; SPEED=1; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""
+N=2; SPEED=1; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -30,6 +36,7 @@ while [[ $# -gt 0 ]]; do
     -r) RUNDIR="$2"; shift 2;;
     --scenario) SCEN="$2"; shift 2;;
     --station) STATION="$2"; shift 2;;
+    --rover-pcv) ROVER_PCV="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -106,10 +113,13 @@ PY
     echo $! > "$RUNDIR/station_$id.pid"
   done
   printf '[live]\nrover_id = "rover"\n[dds]\ndomain_id = %s\n' "$DOMAIN" > "$RUNDIR/rover.toml"
-  # From a simulator scenario: the stations' ANTEX entry and the rover's PCV table it wrote.
-  if [[ -n "$SCEN" && -f "$SCEN/rover_pcv.csv" ]]; then
-    printf '[rtk]\nantex_file = "%s"\nrover_pcv_file = "%s"\n' "$REPO/sim/data/trm57971_igs05.atx" \
-      "$(cd "$SCEN" && pwd)/rover_pcv.csv" >> "$RUNDIR/rover.toml"
+  # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
+  if [[ -n "$ROVER_PCV" ]]; then
+    [[ -f "$ROVER_PCV" ]] || die "--rover-pcv $ROVER_PCV not found"
+    printf '[rtk]\nrover_pcv_file = "%s"\n' "$(cd "$(dirname "$ROVER_PCV")" && pwd)/$(basename "$ROVER_PCV")" >> "$RUNDIR/rover.toml"
+  elif [[ -n "$SCEN" ]]; then
+    printf '[rtk]\nantex_file = "%s"\n' "$REPO/sim/data/trm57971_igs05.atx" >> "$RUNDIR/rover.toml"
+    echo "network.sh: no --rover-pcv: the rover antenna's PCV is not corrected (calibrate it: deploy/experiments/calibrate_pcv.sh)"
   fi
   local sel=(--nearest); [[ -n "$STATION" ]] && sel=(--station "$STATION")
   # shellcheck disable=SC2046
