@@ -1,7 +1,7 @@
 add_subdirectory(rtk)
 ldrn_library(ldrn_rover_config SOURCES config/rtk_config.cpp config/antennas.cpp config/aperture_config.cpp
              DEPS ldrn_rtk ldrn_antex PkgConfig::TOMLPP)
-ldrn_library(ldrn_rover_app SOURCES app/rtk_postprocess.cpp
+ldrn_library(ldrn_rover_app SOURCES app/rtk_postprocess.cpp app/fixed_integers_log.cpp
              DEPS ldrn_rover_config ldrn_rinex ldrn_solution fmt::fmt)
 add_executable(ldrn_rover app/main.cpp)
 target_compile_options(ldrn_rover PRIVATE ${LDRN_WARNINGS})

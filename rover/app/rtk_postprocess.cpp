@@ -1,4 +1,5 @@
 #include "rover/app/rtk_postprocess.hpp"
+#include "rover/app/fixed_integers_log.hpp"
 
 #include <unistd.h>
 
@@ -155,6 +156,7 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
     return 2;
   }
   write_diag_header(diag);
+  FixedIntegerLog fixed_log(a.out_pos + ".fixed_dd.csv");  // the fixed DD integers (fixed_integers_log.hpp)
 
   PostprocessSummary sum;
   std::optional<gnss::ObsEpoch> base_cur = base->next(), base_next = base->next();
@@ -182,6 +184,7 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
       case rtk::FixStatus::kNone: ++sum.none; break;
     }
     write_diag_row(diag, s);
+    fixed_log.write(s);
     if (a.on_epoch) a.on_epoch(s);
     if (s.status != rtk::FixStatus::kNone) {
       solution::PosRecord rec;

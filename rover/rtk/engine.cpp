@@ -368,7 +368,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       const auto& id = fs.sys.ids[k];
       d.residuals.push_back({id.freq, id.sat, id.ref, cand.list[static_cast<size_t>(id.cand)].el_rad,
                              cand.list[static_cast<size_t>(id.ref_cand)].el_rad, res(static_cast<long>(k)),
-                             fs.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose()});
+                             fs.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose(),
+                             std::llround(n_fix(static_cast<long>(k)))});
     }
   }
   x_ += *dx;

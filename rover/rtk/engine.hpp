@@ -16,6 +16,7 @@
 //     rate table for pf_bar; on failure N-choose-1 exclusion only;
 //  6. fixed: condition x on N = ň (x̌ = R_xx⁻¹ (z_x − R_xN ň), information R_xx) and propagate
 //     it; float: marginalise N and propagate the marginal of x. No integer state survives.
+#include <cstdint>
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -46,6 +47,7 @@ struct DdResidual {
   double el_sat_rad = 0, el_ref_rad = 0;
   double phase_m = 0;                             // at the fixed position
   Eigen::Vector3d h_pos = Eigen::Vector3d::Zero();  // ∂(DD range)/∂r_rover, m/m
+  std::int64_t n_fixed_cyc = 0;  // the fixed DD integer: (rover − base) of (sat − ref), cycles
 };
 
 struct EpochDiagnostics {

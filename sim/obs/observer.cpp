@@ -282,6 +282,7 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         }
       }
     }
+    if (lli) lock_events_.push_back({t_tag, g.sat, g.sig, tr.ambiguity_cyc, tr.mode});
     if (vis) vis->push_back({t_tag, g.sat, g.sig, g.state, present ? cn0 : 0.0, g.el_rad, g.az_rad, output});
     if (!output) continue;
     const bool boc = g.sat.sys == gnss::System::Galileo;

@@ -22,6 +22,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/antex/antex.hpp"
@@ -100,6 +101,19 @@ struct VisibilityRow {
   bool tracked;
 };
 
+// A new carrier lock, or a slip at a line-of-sight <-> reflected-only switch: from epoch t on,
+// the signal's carrier phase carries the integer ambiguity_cyc (carrier_cyc = phase_m / lambda +
+// ambiguity_cyc + noise) until the next event of the same receiver and signal. With mode
+// reflected the carrier also holds the reflection's excess path and half cycle: no integer is
+// true for it. The truth behind ldrn_eval's integer check (ambiguities.csv).
+struct LockEvent {
+  gnss::GpsTime t;
+  gnss::SatId sat;
+  gnss::Signal sig;
+  double ambiguity_cyc = 0;
+  PathState mode = PathState::kLineOfSight;
+};
+
 class Observer {
  public:
   Observer(const GeometryModel& geo, const Scenario& sc, ReceiverModel rx, uint64_t seed);
@@ -109,6 +123,8 @@ class Observer {
                       std::vector<VisibilityRow>* vis);
   const ReceiverModel& receiver() const { return rx_; }
   const ClockState& clock() const { return clk_; }
+  // The lock events of the epochs stepped since the last call, in order.
+  std::vector<LockEvent> take_lock_events() { return std::exchange(lock_events_, {}); }
 
  private:
   struct Track {
@@ -124,6 +140,7 @@ class Observer {
   ClockState clk_;
   std::optional<gnss::GpsTime> last_t_;
   std::vector<Track> tracks_;  // by sat index * 4 + signal slot
+  std::vector<LockEvent> lock_events_;
 };
 
 // Channel states for the IF generator, from the same geometry (no noise, no tracking state).

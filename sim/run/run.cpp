@@ -212,6 +212,7 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
   if (!opt.obs) return files;
   // receivers
   struct Rx {
+    std::string id;
     std::unique_ptr<Observer> obs;
     std::unique_ptr<RinexObsStream> out;
     std::vector<gnss::ObsEpoch> chunk;
@@ -220,6 +221,7 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
   const RouteState s0 = w.rover_at(0);
   {
     Rx r;
+    r.id = "ROVR";
     r.obs = std::make_unique<Observer>(*w.geo, w.sc, w.rover_model(), mix(w.seed ^ 0x20ae));
     r.out = std::make_unique<RinexObsStream>();
     if (auto st = r.out->open(path("rover.obs"), header_for(w, "ROVR", antenna_field("LDRN_SIM_PATCH", "NONE"), w.geo->ecef_from_enu(s0.p_enu_m)));
@@ -231,6 +233,7 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
   for (const auto& st : w.stations) {
     if (!st.spec.write_obs) continue;
     Rx r;
+    r.id = st.spec.id;
     r.obs = std::make_unique<Observer>(*w.geo, w.sc, w.station_model(st), mix(w.seed ^ fnv1a(st.spec.id)));
     r.out = std::make_unique<RinexObsStream>();
     const std::string f = st.spec.id + ".obs";
@@ -246,6 +249,8 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
   files.push_back({"visibility", "visibility.csv", "ROVR", "rover", std::nullopt});
   const long vis_every = std::max(1L, std::lround(w.sc.output.visibility_interval_s * w.sc.output.obs_rate_hz));
   std::vector<VisibilityRow> rows;
+  // The true integer ambiguities: one row per lock event (sim/obs/observer.hpp LockEvent).
+  std::string amb = "receiver,gps_week,gps_tow_s,sat,signal,ambiguity_cyc,path\n";
   for (long k = 0; k < w.epochs; ++k) {
     const double t = static_cast<double>(k) / w.sc.output.obs_rate_hz;
     const gnss::GpsTime tt = w.sc.start_time + t;
@@ -253,6 +258,9 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
     for (size_t i = 0; i < rxs.size(); ++i) {
       rows.clear();
       rxs[i].chunk.push_back(rxs[i].obs->step(tt, rs.p_enu_m, rs.v_enu_mps, i == 0 ? &rows : nullptr));
+      for (const auto& e : rxs[i].obs->take_lock_events())
+        amb += fmt::format("{},{},{:.3f},{},{},{:.0f},{}\n", rxs[i].id, e.t.week(), e.t.tow_s(), e.sat.to_string(),
+                           e.sig.code(), e.ambiguity_cyc, to_string(e.mode));
       if (i == 0 && k % vis_every == 0) vis.write("ROVR", rows);
       if (rxs[i].chunk.size() >= 500 || k + 1 == w.epochs) {
         if (auto st = rxs[i].out->write(rxs[i].chunk); !st) return st.error();
@@ -264,6 +272,8 @@ gnss::Result<std::vector<ManifestEntry>> run_observations(World& w, const RunOpt
   }
   for (auto& r : rxs)
     if (auto st = r.out->close(); !st) return st.error();
+  if (auto st = write_text_file(path("ambiguities.csv"), amb); !st) return st.error();
+  files.push_back({"ambiguities", "ambiguities.csv", "", "", std::nullopt});
   if (auto st = vis.close(); !st) return st.error();
   return files;
 }

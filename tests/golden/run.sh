@@ -4,7 +4,8 @@
 #      `ldrn_rover rtk` with the default options, scored against the surveyed rover point;
 #  (b) urban_short: `ldrn_sim run urban-core-drive --length short` (seed 7, 120 s at 5 Hz)
 #      post-processed by `ldrn_rover rtk` against MAST with the default options plus the
-#      stations' ANTEX entry (no rover PCV table), scored against the simulator's truth.
+#      stations' ANTEX entry (no rover PCV table), scored against the simulator's truth and
+#      its true integers (P_F_integer).
 # Used by golden_test (compares with the committed files) and refresh.sh (rewrites them).
 #
 #   tests/golden/run.sh BIN_DIR OUT_DIR
@@ -28,4 +29,5 @@ SIM="$OUT/sim_urban_short"
 "$BIN/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
   --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --out "$OUT/urban_short.pos"
 "$BIN/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" --solution "$OUT/urban_short.pos" \
-  --label urban_short --json "$OUT/urban_short.eval.json" > /dev/null
+  --label urban_short --true-ambiguities "$SIM/ambiguities.csv" --ambiguity-base MAST \
+  --fixed-integers "$OUT/urban_short.pos.fixed_dd.csv" --json "$OUT/urban_short.eval.json" > /dev/null

@@ -1,5 +1,5 @@
 # ldrn_eval: scores solutions against truth (see main.cpp and common/metrics/scorer.hpp).
-add_executable(ldrn_eval main.cpp schedule.cpp report.cpp plots.cpp)
+add_executable(ldrn_eval main.cpp schedule.cpp report.cpp plots.cpp integers.cpp)
 target_compile_options(ldrn_eval PRIVATE ${LDRN_WARNINGS})
 target_include_directories(ldrn_eval PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ldrn_eval PRIVATE ldrn_metrics ldrn_solution ldrn_rinex CLI11::CLI11

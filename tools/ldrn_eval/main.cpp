@@ -5,6 +5,8 @@
 //             --solution S.pos [--label L] [--solution S2.pos --label L2 ...]
 //             [--schedule R.obs] [--json out.json] [--plots DIR] [--fix-threshold-m 0.30]
 //             [--time-tolerance-s 0.02]
+//             [--true-ambiguities ambiguities.csv --ambiguity-base ID [--ambiguity-rover ROVR]
+//              --fixed-integers S.pos.fixed_dd.csv ...]
 //
 // Schedule: --schedule R.obs (RINEX epochs, malformed ones included: see schedule.hpp); else
 // the epochs of a truth file. Static truth needs --schedule: without it only the epochs some
@@ -25,6 +27,7 @@
 #include "common/metrics/scorer.hpp"
 #include "common/solution/pos_file.hpp"
 #include "common/solution/truth_file.hpp"
+#include "tools/ldrn_eval/integers.hpp"
 #include "tools/ldrn_eval/plots.hpp"
 #include "tools/ldrn_eval/report.hpp"
 #include "tools/ldrn_eval/schedule.hpp"
@@ -73,7 +76,8 @@ int fail(const Error& e) {
 
 struct Args {
   std::string truth_file, truth_ecef, truth_llh, schedule, json, plots;
-  std::vector<std::string> solutions, labels;
+  std::vector<std::string> solutions, labels, fixed_integers;
+  std::string true_ambiguities, ambiguity_base, ambiguity_rover = "ROVR";
   double truth_max_gap_s = 1.0;
   metrics::ScoreOptions score;
   std::optional<double> epoch_interval_s;
@@ -111,6 +115,18 @@ int run(const Args& a) {
     return fail({"--label", fmt::format("{} labels for {} solutions", a.labels.size(), a.solutions.size())});
   auto truth = load_truth(a);
   if (!truth) return fail(truth.error());
+  if (a.fixed_integers.size() > a.solutions.size())
+    return fail({"--fixed-integers", fmt::format("{} files for {} solutions", a.fixed_integers.size(), a.solutions.size())});
+  if (!a.fixed_integers.empty() && a.true_ambiguities.empty())
+    return fail({"--fixed-integers", "needs --true-ambiguities (the simulator's ambiguities.csv)"});
+  if (!a.true_ambiguities.empty() && a.ambiguity_base.empty())
+    return fail({"--ambiguity-base", "the base station id the solutions were computed against (e.g. MAST)"});
+  std::optional<metrics::AmbiguityTruth> amb;
+  if (!a.true_ambiguities.empty()) {
+    auto rows = ldrn::eval::read_ambiguities(a.true_ambiguities);
+    if (!rows) return fail(rows.error());
+    amb.emplace(std::move(*rows));
+  }
 
   std::vector<ldrn::eval::ScoredSolution> rows;
   std::vector<std::vector<solution::PosRecord>> sols;
@@ -153,6 +169,12 @@ int run(const Args& a) {
   if (auto st = metrics::check_time_tolerance(sched.epochs, opt, "--time-tolerance-s"); !st) return fail(st.error());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     rows[i].score = metrics::score_solution(sched, *truth, sols[i], opt);
+    if (amb && i < a.fixed_integers.size()) {
+      auto fixed = ldrn::eval::read_fixed_integers(a.fixed_integers[i]);
+      if (!fixed) return fail(fixed.error());
+      rows[i].integers = metrics::score_integers(rows[i].score, *fixed, *amb, a.ambiguity_rover, a.ambiguity_base,
+                                                 opt.time_tolerance_s);
+    }
     const auto& c = rows[i].score;
     if (c.records_outside_schedule > 0 || c.records_duplicate > 0)
       std::fprintf(stderr, "ldrn_eval: %s: %zu records outside the schedule, %zu duplicates ignored\n",
@@ -203,6 +225,15 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--epoch-interval-s", a.epoch_interval_s, "gap length unit (default: median schedule spacing)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--true-ambiguities", a.true_ambiguities,
+                 "simulator ambiguities.csv: also score fixes by the true DD integers (P_F_integer)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--ambiguity-base", a.ambiguity_base, "receiver id of the base in ambiguities.csv (e.g. MAST)");
+  app.add_option("--ambiguity-rover", a.ambiguity_rover, "receiver id of the rover in ambiguities.csv")
+      ->capture_default_str();
+  app.add_option("--fixed-integers", a.fixed_integers,
+                 "the rover's <pos>.fixed_dd.csv of the corresponding --solution (repeatable, in order)")
+      ->check(CLI::ExistingFile);
   app.add_flag("--strict", a.strict, "any bad row in a solution or truth file is an error");
   CLI11_PARSE(app, argc, argv);
   return run(a);

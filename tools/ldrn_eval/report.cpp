@@ -21,15 +21,21 @@ nlohmann::json opt_json(const std::optional<double>& v) {
 
 std::string format_table(const std::vector<ScoredSolution>& rows) {
   std::size_t lw = 5;
-  for (const auto& r : rows) lw = std::max(lw, r.label.size());
-  std::string s = fmt::format("{:<{}} {:>7} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
-                              "label", lw, "epochs", "no_truth", "P_V%", "P_S%", "P_F%", "P_U%", "d95_3d_cm",
-                              "d95_h_cm", "d95_v_cm", "gap_p99_s", "gap_max_s");
+  bool ints = false;
+  for (const auto& r : rows) {
+    lw = std::max(lw, r.label.size());
+    ints = ints || r.integers.has_value();
+  }
+  std::string s = fmt::format("{:<{}} {:>7} {:>8} {:>7} {:>7} {:>7}", "label", lw, "epochs", "no_truth", "P_V%", "P_S%", "P_F%");
+  if (ints) s += fmt::format(" {:>7}", "P_Fi%");
+  s += fmt::format(" {:>7} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "P_U%", "d95_3d_cm", "d95_h_cm", "d95_v_cm", "gap_p99_s",
+                   "gap_max_s");
   for (const auto& r : rows) {
     const auto& c = r.score;
-    s += fmt::format("{:<{}} {:>7} {:>8} {} {} {} {} {} {} {} {} {}\n", r.label, lw, c.epochs, c.epochs_without_truth,
-                     num(c.p_v, 100, 2, 7), num(c.p_s, 100, 2, 7), num(c.p_f, 100, 2, 7),
-                     num(c.p_u, 100, 2, 7), num(c.fixed_error.d95_3d_m, 100, 2, 9),
+    s += fmt::format("{:<{}} {:>7} {:>8} {} {} {}", r.label, lw, c.epochs, c.epochs_without_truth, num(c.p_v, 100, 2, 7),
+                     num(c.p_s, 100, 2, 7), num(c.p_f, 100, 2, 7));
+    if (ints) s += " " + num(r.integers ? r.integers->p_f_integer : std::nullopt, 100, 2, 7);
+    s += fmt::format(" {} {} {} {} {} {}\n", num(c.p_u, 100, 2, 7), num(c.fixed_error.d95_3d_m, 100, 2, 9),
                      num(c.fixed_error.d95_h_m, 100, 2, 9), num(c.fixed_error.d95_v_m, 100, 2, 9),
                      num(c.gaps.p99_s, 1, 1, 9), num(c.gaps.max_s, 1, 1, 9));
   }
@@ -80,6 +86,17 @@ nlohmann::json to_json(const std::vector<ScoredSolution>& rows, const metrics::S
     j["fix_threshold_m"] = opt.fix_threshold_m;
     j["time_tolerance_s"] = opt.time_tolerance_s;
     j["percentile_method"] = "nearest-rank";
+    if (r.integers) {
+      const auto& n = *r.integers;
+      j["P_F_integer"] = opt_json(n.p_f_integer);
+      j["integer_failures"] = n.failures;
+      j["integer_failures_within_threshold"] = n.failures_within_threshold;
+      j["integer_fixed_checked"] = n.fixed_checked;
+      j["integer_fixed_unchecked"] = n.fixed_unchecked;
+      j["integer_dd_judged"] = n.dd_judged;
+      j["integer_dd_wrong"] = n.dd_wrong;
+      j["integer_dd_unknown"] = n.dd_unknown;
+    }
     arr.push_back(std::move(j));
   }
   return arr;

@@ -211,6 +211,46 @@ TEST(LdrnEvalCli, RinexScheduleMalformedEpochsAndOffsetTags) {
   fs::remove_all(dir);
 }
 
+// The integer check: one fixed epoch whose DD integer is off by one cycle with a 1 cm error is a
+// proxy success and an integer failure; bad rows and missing options fail with a location.
+TEST(LdrnEvalCli, IntegerCheckAgainstTrueAmbiguities) {
+  const fs::path dir = temp_dir("ldrn_eval_cli7");
+  {
+    std::ofstream t(dir / "truth.csv");
+    t << "gps_week,gps_tow_s,lat_deg,lon_deg,h_m\n";
+    for (int i = 0; i < 2; ++i) t << "2320," << 116400 + i << ",35.0,137.0,100.0\n";
+    std::ofstream s(dir / "sol.pos");
+    for (const char* tow : {"116400.000", "116401.000"})
+      s << "2320 " << tow << "   35.000000000  137.000000000   100.0100   1  15   0.0038   0.0034   0.0079   0.0012  "
+                             "-0.0019  -0.0031   0.00   34.0\n";
+    std::ofstream a(dir / "amb.csv");
+    a << "receiver,gps_week,gps_tow_s,sat,signal,ambiguity_cyc,path\n";
+    for (const char* rx : {"ROVR", "MAST"})
+      for (const char* sat : {"G01", "G02"}) a << rx << ",2320,116400.000," << sat << ",1C,0,los\n";
+    std::ofstream f(dir / "fix.csv");
+    f << "gps_week,gps_tow_s,sat,ref,band,n_cyc\n2320,116400.000,G02,G01,1,0\n2320,116401.000,G02,G01,1,1\n";
+    std::ofstream b(dir / "bad.csv");
+    b << "gps_week,gps_tow_s,sat,ref,band,n_cyc\n2320,116400.000,G02,G01,1,x\n";
+  }
+  const std::string base = "--truth " + (dir / "truth.csv").string() + " --solution " + (dir / "sol.pos").string() +
+                           " --true-ambiguities " + (dir / "amb.csv").string();
+  auto r = run_eval(base + " --ambiguity-base MAST --fixed-integers " + (dir / "fix.csv").string() + " --json " +
+                    (dir / "o.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("P_Fi%"), std::string::npos) << r.output;
+  const auto j = read_json(dir / "o.json")[0];
+  EXPECT_DOUBLE_EQ(j["P_F"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["P_F_integer"].get<double>(), 0.5);
+  EXPECT_EQ(j["integer_failures_within_threshold"], 1);
+  r = run_eval(base + " --fixed-integers " + (dir / "fix.csv").string());  // no --ambiguity-base
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--ambiguity-base"), std::string::npos) << r.output;
+  r = run_eval(base + " --ambiguity-base MAST --fixed-integers " + (dir / "bad.csv").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("bad.csv:2:n_cyc"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 // A hand-made CSV truth and solution: a known wrong fix, a float epoch and a missing epoch.
 TEST(LdrnEvalCli, CsvTruthKnownScore) {
   const fs::path dir = temp_dir("ldrn_eval_cli4");
