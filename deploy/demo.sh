@@ -73,10 +73,14 @@ PY
   --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" \
   --out "$OUT/sim_postprocessed_true_pcv.pos"
 echo
-echo "== scores (rover PCV calibrated from data; the last row, true_pcv_comparison, was handed the simulator's true table)"
+echo "== scores (rover PCV calibrated from data; true_pcv_comparison was handed the simulator's true table;"
+echo "   P_Fi%: wrong fixes by the simulator's true integers, for the post-processed runs that log their integers)"
 "$BUILD_DIR/bin/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" \
-  --solution "$OUT/network/rover.pos" --label network_rover --solution "$OUT/sim_postprocessed.pos" --label postprocessed \
+  --true-ambiguities "$SIM/ambiguities.csv" --ambiguity-base MAST \
+  --solution "$OUT/sim_postprocessed.pos" --label postprocessed --fixed-integers "$OUT/sim_postprocessed.pos.fixed_dd.csv" \
   --solution "$OUT/sim_postprocessed_true_pcv.pos" --label true_pcv_comparison \
+  --fixed-integers "$OUT/sim_postprocessed_true_pcv.pos.fixed_dd.csv" \
+  --solution "$OUT/network/rover.pos" --label network_rover \
   --json "$OUT/network_scores.json" --plots "$OUT/network_plots"
 echo
 echo "real data: solutions, diagnostics CSV (<pos>.diag.csv), scores.json, plots/*.png in $OUT"
