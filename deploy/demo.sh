@@ -29,8 +29,8 @@ D=$ROOT/tests/data/matrtklib_static
 read -r BLAT BLON BH < "$D/base_position.txt" || true
 read -r TLAT TLON TH < "$D/rover_position.txt" || true
 
-echo "== ldrn_rover rtk, the paper's configuration (C/N0 >= 37.5 dB-Hz, GPS L1+L2C, Galileo E1, SBAS)"
-"$BUILD_DIR/bin/ldrn_rover" rtk --rover "$D/rover.obs" --base "$D/base.obs" --nav "$D/base.nav" \
+echo "== ldrn_rover rtk --profile paper: exactly the paper's engine (C/N0 >= 37.5 dB-Hz, GPS L1+L2C, Galileo E1, SBAS)"
+"$BUILD_DIR/bin/ldrn_rover" rtk --profile paper --rover "$D/rover.obs" --base "$D/base.obs" --nav "$D/base.nav" \
   --base-llh "$BLAT,$BLON,$BH" --out "$OUT/ldrn_paper.pos"
 echo
 echo "== side by side with rnx2rtkp (RTKLIB-equivalent settings: deploy/configs/rtklib_equivalent.toml)"
