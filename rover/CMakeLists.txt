@@ -1,8 +1,9 @@
 add_subdirectory(rtk)
+add_subdirectory(output)
 ldrn_library(ldrn_rover_config SOURCES config/rtk_config.cpp config/antennas.cpp config/aperture_config.cpp
              DEPS ldrn_rtk ldrn_antex PkgConfig::TOMLPP)
 ldrn_library(ldrn_rover_app SOURCES app/rtk_postprocess.cpp
-             DEPS ldrn_rover_config ldrn_rinex ldrn_solution fmt::fmt)
+             DEPS ldrn_rover_config ldrn_rover_output ldrn_rinex ldrn_solution fmt::fmt)
 add_executable(ldrn_rover app/main.cpp)
 target_compile_options(ldrn_rover PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_rover PRIVATE ldrn_rover_app CLI11::CLI11)

@@ -1,11 +1,11 @@
 # ldrn_rinex: RINEX observation files (see obs.hpp)
 ldrn_library(ldrn_rinex
-  SOURCES obs_reader.cpp obs_writer.cpp obs_codes.cpp line_source.cpp
+  SOURCES obs_reader.cpp obs_writer.cpp obs_codes.cpp line_source.cpp antenna_delta.cpp
   DEPS ldrn_gnss)
 
 ldrn_test(rinex_test
   SOURCES tests/obs_read_test.cpp tests/obs_write_test.cpp tests/obs_malformed_test.cpp
-          tests/obs_mutation_test.cpp tests/fields_test.cpp
+          tests/obs_mutation_test.cpp tests/fields_test.cpp tests/antenna_delta_test.cpp
   DEPS ldrn_rinex
   LABELS unit)
 

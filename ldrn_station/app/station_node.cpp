@@ -8,6 +8,7 @@
 #include "common/gnss/constants.hpp"
 #include "common/gnss/frames.hpp"
 #include "common/nav/rinex_nav.hpp"
+#include "common/rinex/antenna_delta.hpp"
 #include "common/rinex/obs.hpp"
 #include "proto/dds.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
@@ -19,12 +20,6 @@ namespace ldrn::station {
 namespace {
 
 using Clock = std::chrono::system_clock;
-
-gnss::Vec3 apply_delta_hen(const gnss::Vec3& marker, const gnss::Vec3& hen) {
-  if (hen.isZero()) return marker;
-  const gnss::Mat3 R = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(marker));
-  return marker + R.transpose() * gnss::Vec3(hen.y(), hen.z(), hen.x());
-}
 
 std::vector<gnss::Signal> header_signals(const rinex::ObsHeader& h) {
   std::vector<gnss::Signal> out;
@@ -209,8 +204,8 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   } else if (cfg->arp_llh) {
     info.arp_ecef_m = gnss::ecef_from_geodetic(
         {(*cfg->arp_llh)[0] * gnss::kDegToRad, (*cfg->arp_llh)[1] * gnss::kDegToRad, (*cfg->arp_llh)[2]});
-  } else if (h.approx_position_ecef_m && h.approx_position_ecef_m->norm() > 6e6) {
-    info.arp_ecef_m = apply_delta_hen(*h.approx_position_ecef_m, h.antenna_delta_hen_m);
+  } else if (const auto arp = rinex::header_arp_ecef_m(h)) {
+    info.arp_ecef_m = *arp;  // APPROX POSITION XYZ + ANTENNA: DELTA H/E/N, as `ldrn_rover rtk` takes it
   } else {
     fmt::print(stderr, "error: {}: no station.arp_ecef_m/arp_llh and no APPROX POSITION XYZ in {}\n", a.config_path,
                a.rinex_path);

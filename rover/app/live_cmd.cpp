@@ -33,6 +33,7 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_flag("--nearest", g_nearest, "use the nearest live station (default)")->excludes(g_station_opt);
   cmd->add_option("--speed", g_args.speed, "replay speed factor (1 = real time)")->check(CLI::Range(0.001, 1000.0));
   cmd->add_option("--out", g_args.out_pos, "output solution (.pos, RTKLIB format)")->required();
+  cmd->add_option("--diag", g_args.out_diag, "per-epoch diagnostics CSV (default <out>.diag.csv)");
   cmd->add_option("--nmea", g_args.out_nmea, "NMEA GGA output (default <out>.nmea)");
   cmd->add_option("--age-csv", g_args.out_age_csv, "per-epoch age of data used (default <out>.age.csv)");
   cmd->add_option("--bits-log", g_args.out_bits_log, "navigation symbols received (default <out>.navbits.txt)");

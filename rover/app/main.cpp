@@ -40,12 +40,13 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   rtk->add_option("--nav", args.nav_files, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
-  auto* oe = rtk->add_option("--base-ecef", base_ecef, "base antenna position X,Y,Z (m, ECEF)");
-  rtk->add_option("--base-llh", base_llh, "base antenna position LAT,LON,H (deg, deg, m ellipsoidal)")->excludes(oe);
+  auto* oe = rtk->add_option("--base-ecef", base_ecef, "base marker position X,Y,Z (m, ECEF; + the header's antenna delta)");
+  rtk->add_option("--base-llh", base_llh, "base marker position LAT,LON,H (deg, deg, m ellipsoidal)")->excludes(oe);
   rtk->add_option("--config", config_path, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
   rtk->add_option("--set", sets, "override one option: key=value (repeatable)");
   rtk->add_option("--out", args.out_pos, "output solution (.pos, RTKLIB format)")->required();
   rtk->add_option("--diag", args.out_diag, "per-epoch diagnostics CSV (default <out>.diag.csv)");
+  rtk->add_option("--nmea", args.out_nmea, "NMEA GGA output (default <out>.nmea)");
   rtk->add_flag("--xyz", xyz, "write ECEF X/Y/Z instead of latitude/longitude/height");
   rtk->add_flag("--no-progress", no_progress, "no progress bar");
   rtk->add_flag("--quiet", args.quiet, "only errors on stderr");

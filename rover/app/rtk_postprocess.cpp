@@ -5,14 +5,14 @@
 #include <chrono>
 #include <cstdio>
 #include <fmt/format.h>
-#include <fstream>
 
-#include "common/gnss/constants.hpp"
 #include "common/nav/rinex_nav.hpp"
+#include "common/rinex/antenna_delta.hpp"
 #include "common/rinex/obs.hpp"
-#include "common/solution/pos_file.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
+#include "rover/output/messages.hpp"
+#include "rover/output/solution_output.hpp"
 #include "rover/rtk/engine.hpp"
 #include "rover/rtk/numerics/aperture.hpp"
 
@@ -20,50 +20,12 @@ namespace ldrn::rover {
 
 namespace {
 
-solution::Quality quality_of(rtk::FixStatus s) {
-  switch (s) {
-    case rtk::FixStatus::kFixed: return solution::Quality::kFix;
-    case rtk::FixStatus::kFloat: return solution::Quality::kFloat;
-    default: return solution::Quality::kSingle;
-  }
-}
-
-// ARP = marker + antenna delta (height up, east, north) in local ENU.
-gnss::Vec3 apply_delta_hen(const gnss::Vec3& marker, const gnss::Vec3& hen) {
-  if (hen.isZero()) return marker;
-  const gnss::Mat3 R = gnss::R_enu_from_ecef(gnss::geodetic_from_ecef(marker));
-  return marker + R.transpose() * gnss::Vec3(hen.y(), hen.z(), hen.x());
-}
-
-void write_diag_header(std::FILE* f) {
-  std::fputs(
-      "gps_week,gps_tow_s,status,n_candidates,n_screened,n_dd,nis_per_dof,nis_threshold,float_trials,"
-      "aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,excluded,screened\n",
-      f);
-}
-
-void write_diag_row(std::FILE* f, const rtk::EpochSolution& s) {
-  const auto& d = s.diag;
-  std::string excl, scr;
-  for (const auto& e : d.excluded) excl += fmt::format("{}{}:{}:{}", excl.empty() ? "" : " ", e.sat.to_string(),
-                                                       e.freq.to_string(), e.stage);
-  for (const auto& x : d.screened)
-    scr += fmt::format("{}{}:{}:{}", scr.empty() ? "" : " ", x.sat.to_string(), x.sig.code(), x.reason);
-  fmt::print(f, "{},{:.3f},{},{},{},{},{:.4f},{:.2f},{},{},{},{:.4f},{:.4f},{:.4f},{:.3e},{},{},{},{:.3f},{},{}\n",
-             s.time.week(), s.time.tow_s(), rtk::to_string(s.status), d.n_candidates, d.n_screened, d.n_dd,
-             d.nis_per_dof, d.nis_threshold, d.float_trials, d.aperture_trials, d.ils_dim, d.q1, d.q2, d.mu, d.pf_ils,
-             d.reset ? 1 : 0, d.float_test_failed ? 1 : 0, d.fit_rejected ? 1 : 0, d.age_s, excl, scr);
-}
-
 class Progress {
  public:
-  Progress(bool on, double span_s) : on_(on && isatty(fileno(stderr))), span_s_(span_s) {}
-  void update(double done_s, size_t epochs, size_t fixed) {
+  explicit Progress(bool on) : on_(on && isatty(fileno(stderr))) {}
+  void update(size_t epochs, size_t fixed) {
     if (!on_ || ++calls_ % 20 != 0) return;
-    const double f = span_s_ > 0 ? std::min(1.0, done_s / span_s_) : 0.0;
-    const int w = 40, n = static_cast<int>(f * w);
-    std::fprintf(stderr, "\r[%s%s] %3.0f%%  %zu epochs  %zu fixed", std::string(static_cast<size_t>(n), '#').c_str(),
-                 std::string(static_cast<size_t>(w - n), ' ').c_str(), 100 * f, epochs, fixed);
+    std::fprintf(stderr, "\r%zu epochs  %zu fixed", epochs, fixed);
   }
   void done() {
     if (on_) std::fputs("\n", stderr);
@@ -71,73 +33,18 @@ class Progress {
 
  private:
   bool on_;
-  double span_s_;
   size_t calls_ = 0;
 };
 
-}  // namespace
+// The base antenna position: --base-ecef/--base-llh, else the header's APPROX POSITION + delta.
+gnss::Result<gnss::Vec3> base_position(const PostprocessArgs& a, const rinex::ObsHeader& h) {
+  if (a.base_ecef_m) return rinex::arp_from_marker(*a.base_ecef_m, h.antenna_delta_hen_m);
+  if (auto arp = rinex::header_arp_ecef_m(h)) return *arp;
+  return gnss::Error{a.base_obs, "no APPROX POSITION XYZ; give --base-ecef or --base-llh"};
+}
 
-int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  nav::NavStore nav;
-  for (const auto& p : a.nav_files) {
-    auto nf = nav::read_nav(p);
-    if (!nf) {
-      fmt::print(stderr, "error: {}\n", nf.error().message());
-      return 2;
-    }
-    if (nf->skipped_records > 0 && !a.quiet)
-      fmt::print(stderr, "warning: {}: {} navigation records skipped (first: {})\n", p, nf->skipped_records,
-                 nf->errors.empty() ? "?" : nf->errors.front().message());
-    nav::load_into(nav, *nf);
-  }
-  if (nav.size() == 0) {
-    fmt::print(stderr, "error: no usable ephemerides in {}\n", fmt::join(a.nav_files, ", "));
-    return 2;
-  }
-  auto rover = rinex::ObsReader::open(a.rover_obs);
-  if (!rover) {
-    fmt::print(stderr, "error: {}\n", rover.error().message());
-    return 2;
-  }
-  auto base = rinex::ObsReader::open(a.base_obs);
-  if (!base) {
-    fmt::print(stderr, "error: {}\n", base.error().message());
-    return 2;
-  }
-  gnss::Vec3 base_pos;
-  if (a.base_ecef_m) {
-    base_pos = *a.base_ecef_m;
-  } else if (base->header().approx_position_ecef_m && base->header().approx_position_ecef_m->norm() > 6e6) {
-    base_pos = *base->header().approx_position_ecef_m;
-  } else {
-    fmt::print(stderr, "error: {}: no APPROX POSITION XYZ; give --base-ecef or --base-llh\n", a.base_obs);
-    return 2;
-  }
-  base_pos = apply_delta_hen(base_pos, base->header().antenna_delta_hen_m);
-  const gnss::Vec3 rover_delta = rover->header().antenna_delta_hen_m;
-
-  auto ant = load_antenna_models(a.options, base->header().antenna_type);
-  if (!ant) {
-    fmt::print(stderr, "error: {}\n", ant.error().message());
-    return 2;
-  }
-  if (!a.quiet)
-    for (const auto& n : ant->notes) fmt::print(stderr, "note: {}\n", n);
-
-  auto table = load_difference_table(a.options);
-  if (!table) {
-    fmt::print(stderr, "error: {}\n", table.error().message());
-    return 2;
-  }
-  rtk::RtkEngine engine(a.options, nav, base_pos, ant->models, std::move(*table));
-
-  auto pw = solution::PosWriter::open(a.out_pos, {a.llh ? solution::PosFormat::kLlh : solution::PosFormat::kXyz,
-                                                  solution::TimeForm::kCalendar});
-  if (!pw) {
-    fmt::print(stderr, "error: {}\n", pw.error().message());
-    return 2;
-  }
+gnss::Result<SolutionOutput> open_output(const PostprocessArgs& a, const gnss::Vec3& base_pos,
+                                         const gnss::Vec3& rover_delta_hen_m) {
   solution::PosHeaderInfo hi;
   hi.input_files = {a.rover_obs, a.base_obs};
   for (const auto& n : a.nav_files) hi.input_files.push_back(n);
@@ -147,79 +54,85 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
                 {"amb res", fmt::format("LAMBDA + difference test (fixed failure rate {})", a.options.pf_bar)},
                 {"config", a.config_desc}};
   hi.ref_pos_ecef_m = base_pos;
-  pw->write_header(hi);
-  const std::string diag_path = a.out_diag.empty() ? a.out_pos + ".diag.csv" : a.out_diag;
-  std::FILE* diag = std::fopen(diag_path.c_str(), "w");
-  if (!diag) {
-    fmt::print(stderr, "error: {}: cannot open for writing\n", diag_path);
-    return 2;
-  }
-  write_diag_header(diag);
+  SolutionOutputOptions o;
+  o.pos_path = a.out_pos;
+  o.diag_path = a.out_diag;
+  o.nmea_path = a.out_nmea;
+  o.pos_format = {a.llh ? solution::PosFormat::kLlh : solution::PosFormat::kXyz, solution::TimeForm::kCalendar};
+  o.rover_delta_hen_m = rover_delta_hen_m;
+  return SolutionOutput::open(o, hi);
+}
 
-  PostprocessSummary sum;
-  std::optional<gnss::ObsEpoch> base_cur = base->next(), base_next = base->next();
-  const auto& rh = rover->header();
-  double span = 0;
-  // Progress span from the header's first observation to the base's; unknown end: by epochs.
-  Progress progress(a.progress && !a.quiet, 0.0);
-  (void)span;
-  std::optional<gnss::GpsTime> first_t;
-  (void)rh;
+// Base epochs in time order; at(t) is the newest at or before t (1 ms tolerance), the rule
+// `ldrn_rover live` applies to the epochs it has received.
+class BaseFeed {
+ public:
+  explicit BaseFeed(rinex::ObsReader& r) : r_(r), cur_(r.next()), next_(r.next()) {}
+  const gnss::ObsEpoch* at(const gnss::GpsTime& t) {
+    while (next_ && next_->time - t <= 1e-3) {
+      cur_ = std::move(next_);
+      next_ = r_.next();
+    }
+    return (cur_ && cur_->time - t <= 1e-3) ? &*cur_ : nullptr;
+  }
+
+ private:
+  rinex::ObsReader& r_;
+  std::optional<gnss::ObsEpoch> cur_, next_;
+};
+
+int fail(const gnss::Error& e) {
+  fmt::print(stderr, "error: {}\n", e.message());
+  return 2;
+}
+
+}  // namespace
+
+int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto nav = load_nav_files(a.nav_files, a.quiet);
+  if (!nav) return fail(nav.error());
+  if (nav->size() == 0) return fail({fmt::format("{}", fmt::join(a.nav_files, ", ")), "no usable ephemerides"});
+  auto rover = rinex::ObsReader::open(a.rover_obs);
+  if (!rover) return fail(rover.error());
+  auto base = rinex::ObsReader::open(a.base_obs);
+  if (!base) return fail(base.error());
+  auto base_pos = base_position(a, base->header());
+  if (!base_pos) return fail(base_pos.error());
+  auto ant = load_antenna_models(a.options, base->header().antenna_type);
+  if (!ant) return fail(ant.error());
+  if (!a.quiet)
+    for (const auto& n : ant->notes) fmt::print(stderr, "note: {}\n", n);
+  auto table = load_difference_table(a.options);
+  if (!table) return fail(table.error());
+  rtk::RtkEngine engine(a.options, *nav, *base_pos, ant->models, std::move(*table));
+  auto out = open_output(a, *base_pos, rover->header().antenna_delta_hen_m);
+  if (!out) return fail(out.error());
+
+  BaseFeed base_feed(*base);
+  Progress progress(a.progress && !a.quiet);
   while (auto re = rover->next()) {
-    if (!first_t) first_t = re->time;
-    // Latest base epoch at or before the rover epoch (1 ms tolerance).
-    while (base_next && base_next->time - re->time <= 1e-3) {
-      base_cur = std::move(base_next);
-      base_next = base->next();
-    }
-    const gnss::ObsEpoch* b = (base_cur && base_cur->time - re->time <= 1e-3) ? &*base_cur : nullptr;
-    rtk::EpochSolution s = engine.process(*re, b);
-    ++sum.epochs;
-    switch (s.status) {
-      case rtk::FixStatus::kFixed: ++sum.fixed; break;
-      case rtk::FixStatus::kFloat: ++sum.floats; break;
-      case rtk::FixStatus::kSingle: ++sum.single; break;
-      case rtk::FixStatus::kNone: ++sum.none; break;
-    }
-    write_diag_row(diag, s);
+    const rtk::EpochSolution s = engine.process(*re, base_feed.at(re->time));
     if (a.on_epoch) a.on_epoch(s);
-    if (s.status != rtk::FixStatus::kNone) {
-      solution::PosRecord rec;
-      rec.t = s.time;
-      // Report the marker: ARP minus the rover's antenna delta.
-      rec.r_ecef_m = rover_delta.isZero() ? s.r_ecef_m : apply_delta_hen(s.r_ecef_m, -rover_delta);
-      rec.q = quality_of(s.status);
-      rec.ns = s.n_sats;
-      if (s.status != rtk::FixStatus::kSingle) rec.cov_ecef_m2 = s.cov_r_m2;
-      rec.age_s = s.diag.age_s;
-      rec.ratio = s.status == rtk::FixStatus::kFixed ? std::min(s.ratio, 999.9) : 0.0;
-      if (auto st = pw->write(rec); !st) {
-        fmt::print(stderr, "error: {}\n", st.error().message());
-        std::fclose(diag);
-        return 2;
-      }
-    }
-    progress.update(0, sum.epochs, sum.fixed);
+    if (auto w = out->write(s); !w) return fail(w.error());
+    progress.update(out->counts().epochs, out->counts().fixed);
   }
   progress.done();
-  std::fclose(diag);
-  pw->flush();
-  sum.rover_skipped = rover->stats().skipped_epochs;
-  sum.base_skipped = base->stats().skipped_epochs;
-  for (auto* r : {&*rover, &*base}) {
-    if (r->fatal_error()) {
-      fmt::print(stderr, "error: {}\n", r->fatal_error()->message());
-      return 2;
-    }
-    if (r->stats().skipped_epochs > 0 && !a.quiet)
-      fmt::print(stderr, "warning: {} bad epochs skipped (first: {})\n", r->stats().skipped_epochs,
-                 r->stats().errors.empty() ? "?" : r->stats().errors.front().message());
+  if (auto st = out->flush(); !st) return fail(st.error());
+  for (const auto& [r, path] : {std::pair{&*rover, a.rover_obs}, std::pair{&*base, a.base_obs}}) {
+    if (r->fatal_error()) return fail(*r->fatal_error());
+    if (!a.quiet) fmt::print(stderr, "{}", observation_skip_warning(path, r->stats()));
   }
-  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const auto& c = out->counts();
+  PostprocessSummary sum{c.epochs, c.fixed, c.floats, c.single, c.none,
+                         rover->stats().skipped_epochs, base->stats().skipped_epochs,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
   if (!a.quiet)
-    fmt::print(stderr, "{} epochs: {} fixed, {} float, {} single, {} none ({:.3f} s, {:.0f} epochs/s) -> {}, {}\n",
+    fmt::print(stderr, "{} epochs: {} fixed, {} float, {} single, {} none ({:.3f} s, {:.0f} epochs/s) -> {}, {}, {}\n",
                sum.epochs, sum.fixed, sum.floats, sum.single, sum.none, sum.wall_s,
-               sum.wall_s > 0 ? static_cast<double>(sum.epochs) / sum.wall_s : 0.0, a.out_pos, diag_path);
+               sum.wall_s > 0 ? static_cast<double>(sum.epochs) / sum.wall_s : 0.0, a.out_pos, out->diag_path(),
+               out->nmea_path());
   if (summary_out) *summary_out = sum;
   return 0;
 }

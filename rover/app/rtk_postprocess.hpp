@@ -1,6 +1,7 @@
 #pragma once
 // `ldrn_rover rtk`: post-processing from RINEX, like rnx2rtkp. The node wiring: read files,
-// run the engine epoch by epoch, write the .pos solution and the diagnostics CSV.
+// run the engine epoch by epoch, write what rover/output writes (.pos, <out>.diag.csv,
+// <out>.nmea), the same files `ldrn_rover live` writes from the same epochs.
 #include <functional>
 #include <optional>
 #include <string>
@@ -20,6 +21,7 @@ struct PostprocessArgs {
   std::string config_desc;                // for the .pos header
   std::string out_pos;
   std::string out_diag;                   // "" = <out_pos>.diag.csv
+  std::string out_nmea;                   // "" = <out_pos>.nmea
   bool llh = true;                        // .pos as lat/lon/height (RTKLIB llh) or ECEF
   bool progress = true;
   bool quiet = false;

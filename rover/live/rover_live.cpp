@@ -10,14 +10,15 @@
 
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
-#include "common/solution/nmea.hpp"
-#include "common/solution/pos_file.hpp"
 #include "proto/dds.hpp"
 #include "proto/replay_clock.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
 #include "rover/live/live_config.hpp"
+#include "rover/live/solution_msg.hpp"
+#include "rover/output/messages.hpp"
+#include "rover/output/solution_output.hpp"
 #include "rover/rtk/engine.hpp"
 
 namespace ldrn::rover {
@@ -27,22 +28,6 @@ namespace {
 using namespace proto;
 using Clock = std::chrono::system_clock;
 constexpr int64_t kS = 1'000'000'000;
-
-solution::Quality quality_of(rtk::FixStatus s) {
-  switch (s) {
-    case rtk::FixStatus::kFixed: return solution::Quality::kFix;
-    case rtk::FixStatus::kFloat: return solution::Quality::kFloat;
-    default: return solution::Quality::kSingle;
-  }
-}
-FixKind fix_of(rtk::FixStatus s) {
-  switch (s) {
-    case rtk::FixStatus::kFixed: return FixKind::kFixed;
-    case rtk::FixStatus::kFloat: return FixKind::kFloat;
-    case rtk::FixStatus::kSingle: return FixKind::kSingle;
-    default: return FixKind::kNone;
-  }
-}
 
 struct Endpoints {
   MsgReader<StationInfoMsg> info;
@@ -90,19 +75,19 @@ constexpr double kRealignMinS = 1e-3;
 
 class Live {
  public:
-  Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, gnss::Vec3 approx)
-      : a_(a), o_(std::move(o)), ep_(std::move(ep)), nav_(nav), approx_(approx) {}
+  Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, gnss::Vec3 approx, SolutionOutput out)
+      : a_(a), o_(std::move(o)), ep_(std::move(ep)), nav_(nav), approx_(approx), out_(std::move(out)) {}
 
   void poll(int64_t now) {
     ep_.info.take([&](Decoded<StationInfoMsg>&& d) {
-      if (d.ok()) feeds_[d.value->station_id].info = *d.value;
+      if (valid(d, sum_.invalid_station_info, topics::kAssistStationInfo)) feeds_[d.value->station_id].info = *d.value;
     });
     ep_.eph.take([&](Decoded<EphemerisMsg>&& d) {
-      if (d.ok()) nav_.add(d.value->eph);
+      if (valid(d, sum_.invalid_ephemeris, topics::kAssistEphemeris)) nav_.add(d.value->eph);
     });
     ep_.obs.take(
         [&](Decoded<ObservationMsg>&& d) {
-          if (!d.ok()) return;
+          if (!valid(d, sum_.invalid_observation, topics::kAssistObservation)) return;
           auto& f = feeds_[d.value->source_id];
           f.last_recv_wall_ns = now;
           if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
@@ -111,13 +96,14 @@ class Live {
         },
         4096);
     ep_.bits.take([&](Decoded<BitStreamMsg>&& d) {
-      if (d.ok()) on_bits(std::move(*d.value));
+      if (valid(d, sum_.invalid_bit_stream, topics::kAssistBitStream)) on_bits(std::move(*d.value));
     });
     ep_.hb_in.take([&](Decoded<HeartbeatMsg>&& d) {
       // The server's heartbeat carries the network time (undelayed by any added age of data).
       // A station that was late when a heartbeat went out makes that network time late, never
       // early: keep the pair that puts the network furthest ahead (it only moves forward).
-      if (!d.ok() || d.value->kind != SourceKind::kServer || !d.value->last_data_time) return;
+      if (!valid(d, sum_.invalid_heartbeat, topics::kHeartbeat)) return;
+      if (d.value->kind != SourceKind::kServer || !d.value->last_data_time) return;
       const auto p = std::make_pair(*d.value->last_data_time, d.value->wall_ns);
       if (!network_time_) {
         network_time_ = p;
@@ -131,7 +117,8 @@ class Live {
       }
     });
     ep_.assign.take([&](Decoded<StationAssignmentMsg>&& d) {
-      if (d.ok() && d.value->rover_id == o_.rover_id) on_assignment(*d.value);
+      if (valid(d, sum_.invalid_assignment, topics::kStationAssignment) && d.value->rover_id == o_.rover_id)
+        on_assignment(*d.value);
     });
     if (now >= next_request_) {
       request();
@@ -145,9 +132,9 @@ class Live {
       h.kind = SourceKind::kRover;
       h.seq = hb_seq_++;
       h.wall_ns = now;
-      h.published = sum_.epochs;
+      h.published = out_.counts().epochs;
       h.detail = station_.empty() ? "no station" : "station " + station_;
-      (void)ep_.hb.write(h);
+      written(ep_.hb.write(h), sum_.heartbeat_write_errors, "heartbeat");
       next_hb_ = now + kS;
     }
     check_silence(now);
@@ -184,76 +171,38 @@ class Live {
     return b && std::abs(b->epoch.time - t) <= 1e-3;
   }
 
-  gnss::Status process(const gnss::ObsEpoch& re, std::FILE* age_csv, solution::PosWriter& pw, std::FILE* nmea) {
+  // One rover epoch: the engine against the current station's base epoch (if one is usable),
+  // the rover's outputs (rover/output), the age CSV row and the DDS Solution.
+  gnss::Status process(const gnss::ObsEpoch& re, std::FILE* age_csv) {
     std::string note = std::exchange(note_, "");
     const ObservationMsg* b = base_for(re.time);
     if (b && re.time - b->epoch.time > std::min(o_.rtk.max_age_s, o_.max_base_age_s)) b = nullptr;  // never stale
     if (b && (!engine_ || engine_station_ != station_)) {
       if (auto s = make_engine(); !s) return s;
     }
-    rtk::EpochSolution s;
-    if (engine_ && b) {
-      s = engine_->process(re, &b->epoch);
-    } else {
-      ++sum_.without_assistance;
-      if (!warned_no_assist_) {
-        fmt::print(stderr, "ldrn_rover[{}]: no assistance{} at {}: no RTK solution until it arrives\n", o_.rover_id,
-                   station_.empty() ? " (no station assigned)" : " from " + station_, re.time.to_string());
-        warned_no_assist_ = true;
-      }
-      s.time = re.time;
-      s.status = rtk::FixStatus::kNone;
-      if (engine_) s = engine_->process(re, nullptr);
-      if (s.status == rtk::FixStatus::kFixed || s.status == rtk::FixStatus::kFloat) s.status = rtk::FixStatus::kNone;
-    }
-    if (b) warned_no_assist_ = false;
-    ++sum_.epochs;
-    switch (s.status) {
-      case rtk::FixStatus::kFixed: ++sum_.fixed; break;
-      case rtk::FixStatus::kFloat: ++sum_.floats; break;
-      case rtk::FixStatus::kSingle: ++sum_.single; break;
-      case rtk::FixStatus::kNone: ++sum_.none; break;
-    }
-    const bool has_age = b != nullptr;
-    const double age_s = has_age ? re.time - b->epoch.time : 0.0;
-    if (has_age) {
+    const rtk::EpochSolution s = solve(re, b);
+    const double age_s = b ? re.time - b->epoch.time : 0.0;
+    if (b) {
       age_sum_ += age_s;
       ++age_n_;
     }
-    fmt::print(age_csv, "{},{:.3f},{},{},{},{},{}\n", re.time.week(), re.time.tow_s(), has_age ? station_ : "",
-               has_age ? fmt::format("{:.3f}", age_s) : "", rtk::to_string(s.status), s.diag.n_dd, note);
-    if (s.status != rtk::FixStatus::kNone) {
-      solution::PosRecord rec;
-      rec.t = s.time;
-      rec.r_ecef_m = s.r_ecef_m;
-      rec.q = quality_of(s.status);
-      rec.ns = s.n_sats;
-      if (s.status != rtk::FixStatus::kSingle) rec.cov_ecef_m2 = s.cov_r_m2;
-      rec.age_s = age_s;
-      rec.ratio = s.status == rtk::FixStatus::kFixed ? std::min(s.ratio, 999.9) : 0.0;
-      if (auto st = pw.write(rec); !st) return st;
-      fmt::print(nmea, "{}\r\n", solution::nmea_gga(rec, s.n_sats, 1.0));
-      SolutionMsg m;
-      m.rover_id = o_.rover_id;
-      m.time = s.time;
-      m.r_ecef_m = s.r_ecef_m;
-      m.v_ecef_mps = s.v_ecef_mps;
-      m.cov_r_m2 = 0.5 * (s.cov_r_m2 + s.cov_r_m2.transpose());
-      m.fix = fix_of(s.status);
-      m.n_dd = s.diag.n_dd;
-      m.n_sats = s.n_sats;
-      m.test_statistic = std::isfinite(s.diag.nis_per_dof) ? s.diag.nis_per_dof : 0.0;
-      m.ratio = std::isfinite(s.ratio) ? std::min(s.ratio, 1e6) : 0.0;
-      m.age_of_data_s = age_s;
-      m.reference_station = b ? station_ : "";
-      if (auto st = ep_.sol.write(m); !st && ++sol_errors_ <= 5)
-        fmt::print(stderr, "ldrn_rover[{}]: {}\n", o_.rover_id, st.error().message());
-    }
+    auto rec = out_.write(s);
+    if (!rec) return rec.error();
+    fmt::print(age_csv, "{},{:.3f},{},{},{},{},{}\n", re.time.week(), re.time.tow_s(), b ? station_ : "",
+               b ? fmt::format("{:.3f}", age_s) : "", rtk::to_string(s.status), s.diag.n_dd, note);
+    if (*rec)
+      written(ep_.sol.write(solution_msg(s, (*rec)->r_ecef_m, o_.rover_id, b ? station_ : "")),
+              sum_.solution_write_errors, "solution");
     return {};
   }
 
+  gnss::Status flush() { return out_.flush(); }
+  const SolutionOutput& output() const { return out_; }
+
   RoverLiveSummary summary() const {
     auto s = sum_;
+    const auto& c = out_.counts();
+    s.epochs = c.epochs, s.fixed = c.fixed, s.floats = c.floats, s.single = c.single, s.none = c.none;
     s.mean_age_s = age_n_ ? age_sum_ / static_cast<double>(age_n_) : 0.0;
     return s;
   }
@@ -261,6 +210,43 @@ class Live {
   void set_bits_log(std::FILE* f) { bits_log_ = f; }
 
  private:
+  // The engine's epoch; without a usable base epoch a code solution, or none before the engine
+  // exists (it needs the station's position).
+  rtk::EpochSolution solve(const gnss::ObsEpoch& re, const ObservationMsg* b) {
+    if (engine_ && b) {
+      warned_no_assist_ = false;
+      return engine_->process(re, &b->epoch);
+    }
+    ++sum_.without_assistance;
+    if (!warned_no_assist_) {
+      fmt::print(stderr, "ldrn_rover[{}]: no assistance{} at {}: no RTK solution until it arrives\n", o_.rover_id,
+                 station_.empty() ? " (no station assigned)" : " from " + station_, re.time.to_string());
+      warned_no_assist_ = true;
+    }
+    if (engine_) return engine_->process(re, nullptr);
+    rtk::EpochSolution s;
+    s.time = re.time;
+    return s;
+  }
+
+  // A received sample: true when valid; an invalid one is counted in `count`, the first of
+  // each topic logged with its field and reason.
+  template <class T>
+  bool valid(const Decoded<T>& d, size_t& count, const char* topic) {
+    if (d.ok()) return true;
+    if (++count == 1)
+      fmt::print(stderr, "ldrn_rover[{}]: {}: invalid sample discarded ({}): {} (further ones counted only)\n",
+                 o_.rover_id, topic, to_string(d.reason), d.error.message());
+    return false;
+  }
+  // A write result: failures counted in `count`, the first of each kind logged.
+  void written(const gnss::Status& st, size_t& count, const char* what) {
+    if (st) return;
+    if (++count == 1)
+      fmt::print(stderr, "ldrn_rover[{}]: {} write failed: {} (further ones counted only)\n", o_.rover_id, what,
+                 st.error().message());
+  }
+
   // Fused navigation symbols from the server: kept for the receiver, logged.
   void on_bits(BitStreamMsg m) {
     ++sum_.bit_streams;
@@ -285,7 +271,7 @@ class Live {
       q.mode = RequestMode::kNearest;
       q.r_ecef_m = approx_;
     }
-    (void)ep_.req.write(q);
+    written(ep_.req.write(q), sum_.request_write_errors, "station request");
   }
 
   void on_assignment(const StationAssignmentMsg& a) {
@@ -344,17 +330,133 @@ class Live {
   std::vector<StationCandidateMsg> candidates_;
   std::string station_, engine_station_, note_;
   std::unique_ptr<rtk::RtkEngine> engine_;
+  SolutionOutput out_;
   std::optional<std::pair<gnss::GpsTime, int64_t>> first_assist_, network_time_;
   RoverLiveSummary sum_;
   NavBitStore nav_bits_;
   std::FILE* bits_log_ = nullptr;
   double age_sum_ = 0;
-  size_t age_n_ = 0, sol_errors_ = 0;
+  size_t age_n_ = 0;
   bool warned_no_assist_ = false;
   uint32_t req_seq_ = 0, hb_seq_ = 0;
   uint64_t network_time_updates_ = 0;
   int64_t next_request_ = 0, next_hb_ = 0;
 };
+
+int fail(const gnss::Error& e) {
+  fmt::print(stderr, "error: {}\n", e.message());
+  return 2;
+}
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+// What only the live rover writes: the age of data per epoch and the navigation symbols received.
+struct LiveFiles {
+  std::string age_path, bits_path;
+  File age, bits;
+};
+
+gnss::Result<LiveFiles> open_live_files(const RoverLiveArgs& a) {
+  LiveFiles f;
+  f.age_path = a.out_age_csv.empty() ? a.out_pos + ".age.csv" : a.out_age_csv;
+  f.bits_path = a.out_bits_log.empty() ? a.out_pos + ".navbits.txt" : a.out_bits_log;
+  f.age.reset(std::fopen(f.age_path.c_str(), "w"));
+  if (!f.age) return gnss::Error{f.age_path, "cannot open for writing"};
+  f.bits.reset(std::fopen(f.bits_path.c_str(), "w"));
+  if (!f.bits) return gnss::Error{f.bits_path, "cannot open for writing"};
+  std::fputs("gps_week,gps_tow_s,station,age_s,status,n_dd,note\n", f.age.get());
+  std::fputs("# ldrn nav symbols received by the rover (server's fused streams): gps_week tow_s sat sig "
+             "symbol_period_s hex\n", f.bits.get());
+  return f;
+}
+
+gnss::Result<SolutionOutput> open_output(const RoverLiveArgs& a, const LiveOptions& o, const rinex::ObsHeader& h) {
+  solution::PosHeaderInfo hi;
+  hi.input_files = {a.rinex_path};
+  for (const auto& n : a.nav_paths) hi.input_files.push_back(n);
+  hi.options = {{"pos mode", "Kinematic (live, DDS assistance)"},
+                {"station", a.station ? *a.station : "nearest"},
+                {"rover id", o.rover_id}};
+  SolutionOutputOptions so;
+  so.pos_path = a.out_pos;
+  so.diag_path = a.out_diag;
+  so.nmea_path = a.out_nmea;
+  so.rover_delta_hen_m = h.antenna_delta_hen_m;
+  return SolutionOutput::open(so, hi);
+}
+
+// The position --nearest ranks stations by: [live] approx_ecef_m, else APPROX POSITION XYZ.
+std::optional<gnss::Vec3> approx_position(const LiveOptions& o, const rinex::ObsHeader& h) {
+  if (o.approx_ecef_m) return gnss::Vec3{(*o.approx_ecef_m)[0], (*o.approx_ecef_m)[1], (*o.approx_ecef_m)[2]};
+  if (h.approx_position_ecef_m && h.approx_position_ecef_m->norm() > 6e6) return *h.approx_position_ecef_m;
+  return std::nullopt;
+}
+
+// The replay clock: --sync-wall, else aligned to the network time of the server's heartbeat (the
+// first assistance epoch as fallback: it lags the network by the added age of data), else the
+// wall clock now. Rover epochs before the network time are skipped.
+ReplayClock align_clock(const RoverLiveArgs& a, const LiveOptions& o, Live& live, rinex::ObsReader& reader,
+                        std::optional<gnss::ObsEpoch>& re, const std::atomic<bool>& stop) {
+  if (a.sync_wall_s) return ReplayClock{re->time, wall_from_unix_s(*a.sync_wall_s), a.speed};
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o.start_timeout_s * 1000));
+  while (!live.network_time() && Clock::now() < deadline && !stop.load())
+    live.wait_until(Clock::now() + std::chrono::milliseconds(20), stop);
+  const auto& f = live.network_time() ? live.network_time() : live.first_assist();
+  if (!f) {
+    fmt::print(stderr, "ldrn_rover[{}]: no assistance received within {} s: running without (no RTK solutions)\n",
+               o.rover_id, o.start_timeout_s);
+    return ReplayClock{re->time, Clock::now(), a.speed};
+  }
+  const auto wall = Clock::time_point(std::chrono::nanoseconds(f->second));
+  while (re && re->time < f->first - 1e-3) re = reader.next();
+  if (!a.quiet) fmt::print(stderr, "ldrn_rover[{}]: aligned to the network at {}\n", o.rover_id, f->first.to_string());
+  return ReplayClock{f->first, std::chrono::time_point_cast<Clock::duration>(wall), a.speed};
+}
+
+// Plays the rover epochs in time; returns 0, or 2 when an output failed.
+int replay(const RoverLiveArgs& a, const LiveOptions& o, Live& live, rinex::ObsReader& reader,
+           std::optional<gnss::ObsEpoch> re, ReplayClock clock, std::FILE* age_csv, const std::atomic<bool>& stop) {
+  // base_wait_ms is data time: at N x speed the rover waits base_wait_ms / N of wall time.
+  const auto base_wait =
+      std::chrono::microseconds(std::max<int64_t>(1000, static_cast<int64_t>(o.base_wait_ms * 1000.0 / a.speed)));
+  uint64_t realigned = live.network_time_updates();
+  while (re && !stop.load()) {
+    // Without --sync-wall the replay follows the network time: when a heartbeat shows the network
+    // further ahead than the clock was aligned to (it was aligned to a late station), move on.
+    if (!a.sync_wall_s && live.network_time() && live.network_time_updates() != realigned) {
+      realigned = live.network_time_updates();
+      const auto& f = *live.network_time();
+      const auto wall = Clock::time_point(std::chrono::nanoseconds(f.second));
+      const ReplayClock c{f.first, std::chrono::time_point_cast<Clock::duration>(wall), a.speed};
+      if (c.wall_at(re->time) < clock.wall_at(re->time)) clock = c;
+    }
+    if (!live.wait_until(clock.wall_at(re->time), stop)) break;
+    // Give the base epoch of this time a moment to arrive.
+    const auto limit = Clock::now() + base_wait;
+    while (!live.have_epoch_at(re->time) && Clock::now() < limit && !stop.load())
+      live.wait_until(Clock::now() + std::chrono::milliseconds(1), stop);
+    if (auto st = live.process(*re, age_csv); !st) return fail(st.error());
+    re = reader.next();
+  }
+  return 0;
+}
+
+void print_summary(const RoverLiveArgs& a, const LiveOptions& o, const RoverLiveSummary& s, const Live& live,
+                   const LiveFiles& f) {
+  fmt::print(stderr,
+             "ldrn_rover[{}]: {} epochs: {} fixed, {} float, {} single, {} none; {} without assistance, {} station "
+             "switches, mean age of data {:.3f} s; {} navigation bit streams ({} SBAS); invalid samples discarded: "
+             "{} station info, {} observation, {} ephemeris, {} bit stream, {} heartbeat, {} assignment; write "
+             "errors: {} solution, {} heartbeat, {} station request -> {}, {}, {}, {}, {}\n",
+             o.rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches, s.mean_age_s,
+             s.bit_streams, s.sbas_bit_streams, s.invalid_station_info, s.invalid_observation, s.invalid_ephemeris,
+             s.invalid_bit_stream, s.invalid_heartbeat, s.invalid_assignment, s.solution_write_errors,
+             s.heartbeat_write_errors, s.request_write_errors, a.out_pos, live.output().diag_path(),
+             live.output().nmea_path(), f.age_path, f.bits_path);
+}
 
 }  // namespace
 
@@ -365,148 +467,36 @@ int run_rover_live(const RoverLiveArgs& a) {
 
 int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverLiveSummary* summary_out) {
   auto o = load_live_options(a.config_path, a.sets);
-  if (!o) {
-    fmt::print(stderr, "error: {}\n", o.error().message());
-    return 2;
-  }
+  if (!o) return fail(o.error());
   if (a.domain_id) o->domain_id = *a.domain_id;
-  if (!(a.speed > 0) || a.speed > 1000) {
-    fmt::print(stderr, "error: --speed must be in (0, 1000]\n");
-    return 2;
-  }
-  nav::NavStore nav;
-  for (const auto& p : a.nav_paths) {
-    auto nf = nav::read_nav(p);
-    if (!nf) {
-      fmt::print(stderr, "error: {}\n", nf.error().message());
-      return 2;
-    }
-    nav::load_into(nav, *nf);
-  }
+  if (!(a.speed > 0) || a.speed > 1000) return fail({"--speed", "must be in (0, 1000]"});
+  auto nav = load_nav_files(a.nav_paths, a.quiet);  // more ephemerides arrive over DDS
+  if (!nav) return fail(nav.error());
   auto reader = rinex::ObsReader::open(a.rinex_path);
-  if (!reader) {
-    fmt::print(stderr, "error: {}\n", reader.error().message());
-    return 2;
-  }
-  gnss::Vec3 approx{0, 0, 0};
-  if (o->approx_ecef_m) approx = {(*o->approx_ecef_m)[0], (*o->approx_ecef_m)[1], (*o->approx_ecef_m)[2]};
-  else if (reader->header().approx_position_ecef_m && reader->header().approx_position_ecef_m->norm() > 6e6)
-    approx = *reader->header().approx_position_ecef_m;
-  else if (!a.station) {
-    fmt::print(stderr, "error: --nearest needs [live] approx_ecef_m or APPROX POSITION XYZ in {}\n", a.rinex_path);
-    return 2;
-  }
+  if (!reader) return fail(reader.error());
+  const auto approx = approx_position(*o, reader->header());
+  if (!approx && !a.station)
+    return fail({a.rinex_path, "--nearest needs [live] approx_ecef_m or APPROX POSITION XYZ"});
   auto part = Participant::create(o->domain_id);
-  if (!part) {
-    fmt::print(stderr, "error: {}\n", part.error().message());
-    return 2;
-  }
+  if (!part) return fail(part.error());
   auto ep = make_endpoints(*part);
-  if (!ep) {
-    fmt::print(stderr, "error: {}\n", ep.error().message());
-    return 2;
-  }
-  auto pw = solution::PosWriter::open(a.out_pos);
-  if (!pw) {
-    fmt::print(stderr, "error: {}\n", pw.error().message());
-    return 2;
-  }
-  const std::string nmea_path = a.out_nmea.empty() ? a.out_pos + ".nmea" : a.out_nmea;
-  const std::string age_path = a.out_age_csv.empty() ? a.out_pos + ".age.csv" : a.out_age_csv;
-  std::FILE* nmea = std::fopen(nmea_path.c_str(), "w");
-  std::FILE* age = std::fopen(age_path.c_str(), "w");
-  if (!nmea || !age) {
-    fmt::print(stderr, "error: cannot write {} / {}\n", nmea_path, age_path);
-    if (nmea) std::fclose(nmea);
-    if (age) std::fclose(age);
-    return 2;
-  }
-  std::fputs("gps_week,gps_tow_s,station,age_s,status,n_dd,note\n", age);
-  const std::string bits_path = a.out_bits_log.empty() ? a.out_pos + ".navbits.txt" : a.out_bits_log;
-  std::FILE* bits_log = std::fopen(bits_path.c_str(), "w");
-  if (!bits_log) {
-    fmt::print(stderr, "error: cannot write {}\n", bits_path);
-    std::fclose(nmea);
-    std::fclose(age);
-    return 2;
-  }
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> bits_guard(bits_log, &std::fclose);
-  std::fputs("# ldrn nav symbols received by the rover (server's fused streams): gps_week tow_s sat sig "
-             "symbol_period_s hex\n", bits_log);
-  solution::PosHeaderInfo hi;
-  hi.input_files = {a.rinex_path};
-  for (const auto& n : a.nav_paths) hi.input_files.push_back(n);
-  hi.options = {{"pos mode", "Kinematic (live, DDS assistance)"},
-                {"station", a.station ? *a.station : "nearest"},
-                {"rover id", o->rover_id}};
-  pw->write_header(hi);
+  if (!ep) return fail(ep.error());
+  auto out = open_output(a, *o, reader->header());
+  if (!out) return fail(out.error());
+  auto files = open_live_files(a);
+  if (!files) return fail(files.error());
 
-  Live live(a, *o, std::move(*ep), nav, approx);
-  live.set_bits_log(bits_log);
+  Live live(a, *o, std::move(*ep), *nav, approx.value_or(gnss::Vec3::Zero()), std::move(*out));
+  live.set_bits_log(files->bits.get());
   std::optional<gnss::ObsEpoch> re = reader->next();
-  if (!re) {
-    fmt::print(stderr, "error: {}: no observation epochs\n", a.rinex_path);
-    return 2;
-  }
-  // Clock alignment.
-  std::optional<ReplayClock> clock;
-  if (a.sync_wall_s) {
-    clock = ReplayClock{re->time, wall_from_unix_s(*a.sync_wall_s), a.speed};
-  } else {
-    const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o->start_timeout_s * 1000));
-    // Align to the network time of the server's heartbeat; the first assistance epoch is the
-    // fallback (it lags the network by the added age of data).
-    while (!live.network_time() && Clock::now() < deadline && !stop.load())
-      live.wait_until(Clock::now() + std::chrono::milliseconds(20), stop);
-    const auto& f = live.network_time() ? live.network_time() : live.first_assist();
-    if (f) {
-      const auto wall = Clock::time_point(std::chrono::nanoseconds(f->second));
-      clock = ReplayClock{f->first, std::chrono::time_point_cast<Clock::duration>(wall), a.speed};
-      while (re && re->time < f->first - 1e-3) re = reader->next();
-      if (!a.quiet) fmt::print(stderr, "ldrn_rover[{}]: aligned to the network at {}\n", o->rover_id, f->first.to_string());
-    } else {
-      fmt::print(stderr, "ldrn_rover[{}]: no assistance received within {} s: running without (no RTK solutions)\n",
-                 o->rover_id, o->start_timeout_s);
-      clock = ReplayClock{re->time, Clock::now(), a.speed};
-    }
-  }
-  // base_wait_ms is data time: at N x speed the rover waits base_wait_ms / N of wall time.
-  const auto base_wait = std::chrono::microseconds(std::max<int64_t>(
-      1000, static_cast<int64_t>(o->base_wait_ms * 1000.0 / a.speed)));
-  int rc = 0;
-  uint64_t realigned = live.network_time_updates();
-  while (re && !stop.load()) {
-    // Without --sync-wall the replay follows the network time: when a heartbeat shows the network
-    // further ahead than the clock was aligned to (it was aligned to a late station), move on.
-    if (!a.sync_wall_s && live.network_time() && live.network_time_updates() != realigned) {
-      realigned = live.network_time_updates();
-      const auto& f = *live.network_time();
-      const auto wall = Clock::time_point(std::chrono::nanoseconds(f.second));
-      const ReplayClock c{f.first, std::chrono::time_point_cast<Clock::duration>(wall), a.speed};
-      if (c.wall_at(re->time) < clock->wall_at(re->time)) clock = c;
-    }
-    if (!live.wait_until(clock->wall_at(re->time), stop)) break;
-    // Give the base epoch of this time a moment to arrive.
-    const auto limit = Clock::now() + base_wait;
-    while (!live.have_epoch_at(re->time) && Clock::now() < limit && !stop.load())
-      live.wait_until(Clock::now() + std::chrono::milliseconds(1), stop);
-    if (auto st = live.process(*re, age, *pw, nmea); !st) {
-      fmt::print(stderr, "error: {}\n", st.error().message());
-      rc = 2;
-      break;
-    }
-    re = reader->next();
-  }
-  pw->flush();
-  std::fclose(nmea);
-  std::fclose(age);
+  if (!re) return fail({a.rinex_path, "no observation epochs"});
+  const ReplayClock clock = align_clock(a, *o, live, *reader, re, stop);
+  int rc = replay(a, *o, live, *reader, std::move(re), clock, files->age.get(), stop);
+  if (auto st = live.flush(); !st) rc = fail(st.error());
+  if (reader->fatal_error()) rc = fail(*reader->fatal_error());
+  if (!a.quiet) fmt::print(stderr, "{}", observation_skip_warning(a.rinex_path, reader->stats()));
   const auto s = live.summary();
-  if (!a.quiet)
-    fmt::print(stderr,
-               "ldrn_rover[{}]: {} epochs: {} fixed, {} float, {} single, {} none; {} without assistance, {} station "
-               "switches, mean age of data {:.3f} s; {} navigation bit streams ({} SBAS) -> {}, {}, {}, {}\n",
-               o->rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches,
-               s.mean_age_s, s.bit_streams, s.sbas_bit_streams, a.out_pos, nmea_path, age_path, bits_path);
+  if (!a.quiet) print_summary(a, *o, s, live, *files);
   if (summary_out) *summary_out = s;
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last Solution go out
   return rc;

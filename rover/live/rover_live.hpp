@@ -2,7 +2,8 @@
 // `ldrn_rover live`: the rover on the network. Replays the rover's RINEX observations in real
 // time (or N x faster), subscribes to the server's assistance for the chosen station (reference
 // observations, station infos, ephemerides), runs the RTK engine epoch by epoch, and publishes
-// Solution; writes the .pos file, NMEA GGA (<out>.nmea) and per epoch the age of data it used
+// Solution; writes what `ldrn_rover rtk` writes (rover/output: the .pos file, <out>.diag.csv,
+// NMEA GGA <out>.nmea; from the same epochs the same .pos records) and per epoch the age of data it used
 // (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note), and the server's fused
 // navigation symbols it received (<out>.navbits.txt, symbol log format; held in a NavBitStore
 // for the receiver's data wipe-off).
@@ -34,6 +35,7 @@ struct RoverLiveArgs {
   std::optional<std::string> station;  // --station ID (else nearest)
   double speed = 1.0;
   std::string out_pos;
+  std::string out_diag;     // "" = <out>.diag.csv
   std::string out_nmea;     // "" = <out>.nmea
   std::string out_age_csv;  // "" = <out>.age.csv
   std::string out_bits_log; // "" = <out>.navbits.txt
@@ -48,6 +50,11 @@ struct RoverLiveSummary {
   size_t switches = 0;
   double mean_age_s = 0;
   size_t bit_streams = 0, sbas_bit_streams = 0;  // fused navigation bit streams received
+  // Invalid DDS samples discarded, per topic (the first of each is logged with its field).
+  size_t invalid_station_info = 0, invalid_observation = 0, invalid_ephemeris = 0, invalid_bit_stream = 0,
+         invalid_heartbeat = 0, invalid_assignment = 0;
+  // Failed DDS writes (the first of each kind is logged).
+  size_t solution_write_errors = 0, heartbeat_write_errors = 0, request_write_errors = 0;
 };
 
 int run_rover_live(const RoverLiveArgs& a);

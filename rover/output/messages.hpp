@@ -1,0 +1,30 @@
+#pragma once
+// Warnings about input the rover skipped (navigation records, observation epochs and values),
+// worded the same by `ldrn_rover rtk` and `ldrn_rover live`: the count, then the first few
+// errors, each "file:line:field: why". (In rover/output: what the rover reports of its inputs.)
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "common/gnss/result.hpp"
+#include "common/nav/nav_store.hpp"
+#include "common/rinex/obs.hpp"
+
+namespace ldrn::rover {
+
+inline constexpr size_t kSkipErrorsShown = 5;
+
+// "warning: <subject>: <n> <what> skipped\n" + one indented line per error for the first
+// kSkipErrorsShown of errors + "  (... and K more)\n" when n exceeds the lines shown.
+// "" when n == 0.
+std::string skipped_warning(const std::string& subject, size_t n, const std::string& what,
+                            const std::vector<gnss::Error>& errors);
+
+// skipped_warning for an observation reader's malformed epochs and values.
+std::string observation_skip_warning(const std::string& path, const rinex::ReadStats& st);
+
+// Reads RINEX navigation files into one store; unless quiet, prints each file's skipped
+// records (skipped_warning) on stderr. Errors: a file cannot be read or has no valid header.
+gnss::Result<nav::NavStore> load_nav_files(const std::vector<std::string>& paths, bool quiet);
+
+}  // namespace ldrn::rover

@@ -1,0 +1,91 @@
+#pragma once
+// rover/output: the one path from an engine epoch result (rtk::EpochSolution) to what the rover
+// reports, shared by `ldrn_rover rtk` (post-processing) and `ldrn_rover live` (DDS):
+//
+//   <out>           RTKLIB .pos record per epoch with a solution (status != none)
+//   <out>.diag.csv  one row per epoch, every epoch (diag_csv_header() names the columns)
+//   <out>.nmea      one NMEA GGA sentence per .pos record (CR LF)
+//
+// Reported position: the engine estimates the antenna reference point (ARP); the .pos, NMEA
+// and the DDS Solution report the rover's marker, ARP minus the rover's RINEX ANTENNA: DELTA
+// H/E/N (rinex::marker_from_arp). Age of data: the engine's (rover time − base epoch time,
+// 0 without a usable base). Covariance: written for fixed and float records (a single
+// solution has none from the engine). Ratio: q2/q1 for fixed records, capped at 999.9 (the
+// .pos column width), 0 otherwise.
+//
+// No DDS here: the DDS Solution message is built in rover/live from reported_position() and
+// the EpochSolution.
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "common/gnss/frames.hpp"
+#include "common/gnss/result.hpp"
+#include "common/solution/pos_file.hpp"
+#include "rover/rtk/engine.hpp"
+
+namespace ldrn::rover {
+
+// RTKLIB Q flag of an engine status; nullopt for kNone (no record).
+std::optional<solution::Quality> pos_quality(rtk::FixStatus s);
+// The marker position of an epoch: s.r_ecef_m (ARP) minus the rover's antenna delta.
+gnss::Vec3 reported_position(const rtk::EpochSolution& s, const gnss::Vec3& rover_delta_hen_m);
+// The .pos record of an epoch; nullopt when the engine gave no solution.
+std::optional<solution::PosRecord> pos_record(const rtk::EpochSolution& s, const gnss::Vec3& rover_delta_hen_m);
+
+// Diagnostics CSV: header line and one row per epoch (each ends in '\n'). Columns:
+// gps_week,gps_tow_s,status,n_candidates,n_screened,n_dd,nis_per_dof,nis_threshold,float_trials,
+// aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,excluded,
+// screened — excluded as "sat:freq:stage" and screened as "sat:code:reason", space-separated.
+std::string diag_csv_header();
+std::string diag_csv_row(const rtk::EpochSolution& s);
+
+struct SolutionOutputOptions {
+  std::string pos_path;                             // required
+  std::string diag_path;                            // "" = <pos_path>.diag.csv
+  std::string nmea_path;                            // "" = <pos_path>.nmea
+  solution::PosWriteOptions pos_format;             // llh (default) or xyz, time form
+  gnss::Vec3 rover_delta_hen_m{0, 0, 0};            // rover RINEX ANTENNA: DELTA H/E/N
+};
+
+// Counts of the epochs written, by engine status.
+struct OutputCounts {
+  size_t epochs = 0, fixed = 0, floats = 0, single = 0, none = 0;
+};
+
+class SolutionOutput {
+ public:
+  // Creates the three files and writes the .pos header and the CSV header.
+  // Errors: a file cannot be created ("path: cannot open for writing").
+  static gnss::Result<SolutionOutput> open(const SolutionOutputOptions& o, const solution::PosHeaderInfo& header);
+  // One epoch: the diagnostics row always, the .pos record and GGA sentence when it has a
+  // solution. Returns the record written (nullopt for none). Errors: a write failed.
+  gnss::Result<std::optional<solution::PosRecord>> write(const rtk::EpochSolution& s);
+  // Flushes everything to disk. Errors: a write failed.
+  gnss::Status flush();
+
+  const OutputCounts& counts() const { return counts_; }
+  const std::string& pos_path() const { return pos_.path(); }
+  const std::string& diag_path() const { return diag_path_; }
+  const std::string& nmea_path() const { return nmea_path_; }
+  const gnss::Vec3& rover_delta_hen_m() const { return delta_hen_m_; }
+
+ private:
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  using File = std::unique_ptr<std::FILE, FileCloser>;
+  SolutionOutput(solution::PosWriter pos, File diag, File nmea, std::string diag_path, std::string nmea_path,
+                 gnss::Vec3 delta)
+      : pos_(std::move(pos)), diag_(std::move(diag)), nmea_(std::move(nmea)), diag_path_(std::move(diag_path)),
+        nmea_path_(std::move(nmea_path)), delta_hen_m_(delta) {}
+
+  solution::PosWriter pos_;
+  File diag_, nmea_;
+  std::string diag_path_, nmea_path_;
+  gnss::Vec3 delta_hen_m_;
+  OutputCounts counts_;
+};
+
+}  // namespace ldrn::rover
