@@ -397,6 +397,16 @@ std::optional<Error> parse_header(Lines& lines, const std::string& name, NavFile
   return Error{where(name, lines.line_no, "END OF HEADER"), "missing END OF HEADER"};
 }
 
+const char* skipped_system_name(char c) {
+  switch (c) {
+    case 'R': return "GLONASS";
+    case 'C': return "BeiDou";
+    case 'J': return "QZSS";
+    case 'I': return "NavIC/IRNSS";
+    default: return "unknown-system";
+  }
+}
+
 bool is_record_start(std::string_view line, int major) {
   if (line.empty()) return false;
   if (major >= 3) return line[0] >= 'A' && line[0] <= 'Z';
@@ -411,6 +421,10 @@ void decode_record(const Record& rec, NavFile& nav) {
     const char c = l0[0];
     if (c == 'R' || c == 'C' || c == 'J' || c == 'I') {
       ++nav.skipped_records;
+      if (nav.skips.size() < kMaxNavErrors)
+        nav.skips.push_back(Error{where(*rec.file, rec.line_no[0], "system"),
+                                  std::string(skipped_system_name(c)) + " record " + std::string(trim(cols(l0, 0, 3))) +
+                                      " not decoded (LDRN reads GPS, Galileo and SBAS navigation)"});
       return;
     }
     sat = SatId::parse(cols(l0, 0, 3));

@@ -3,7 +3,8 @@
 // GPS navigation files, writing RINEX 3.04.
 //
 // Records decoded: G (GPS LNAV), E (Galileo I/NAV and F/NAV), S (SBAS GEO). Records of other
-// systems (R, C, J, I) are skipped and counted. A record is the line starting with the
+// systems (R, C, J, I) are skipped, counted and listed in NavFile::skips ("file:line:system: GLONASS
+// record not decoded ..."). A record is the line starting with the
 // satellite/epoch (RINEX 3: system letter in column 1; RINEX 2: PRN in columns 1-2) plus its
 // indented continuation lines, so a record with missing lines costs only that record.
 // A malformed record (bad number, wrong line count, out-of-range value) is skipped and
@@ -34,6 +35,7 @@ struct NavFile {
   size_t skipped_records = 0;          // records of systems not decoded (R, C, J, I)
   size_t malformed_records = 0;        // records rejected; the first kMaxNavErrors are in errors
   std::vector<gnss::Error> errors;     // "file:line:field" + reason, header and record problems
+  std::vector<gnss::Error> skips;      // the first kMaxNavErrors skipped records: "file:line:system" + why
 };
 inline constexpr size_t kMaxNavErrors = 100;
 

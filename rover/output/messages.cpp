@@ -11,7 +11,7 @@ namespace ldrn::rover {
 std::string skipped_warning(const std::string& subject, size_t n, const std::string& what,
                             const std::vector<gnss::Error>& errors) {
   if (n == 0) return "";
-  std::string out = fmt::format("warning: {}: {} {} skipped\n", subject, n, what);
+  std::string out = fmt::format("warning: {}: {} {}\n", subject, n, what);
   const size_t shown = std::min(errors.size(), kSkipErrorsShown);
   for (size_t i = 0; i < shown; ++i) out += "  " + errors[i].message() + "\n";
   if (n > shown) out += fmt::format("  (... and {} more)\n", n - shown);
@@ -20,7 +20,7 @@ std::string skipped_warning(const std::string& subject, size_t n, const std::str
 
 std::string observation_skip_warning(const std::string& path, const rinex::ReadStats& st) {
   return skipped_warning(path, st.skipped_epochs + st.skipped_values,
-                         fmt::format("malformed entries ({} epochs, {} values)", st.skipped_epochs, st.skipped_values),
+                         fmt::format("malformed entries skipped ({} epochs, {} values)", st.skipped_epochs, st.skipped_values),
                          st.errors);
 }
 
@@ -29,9 +29,11 @@ gnss::Result<nav::NavStore> load_nav_files(const std::vector<std::string>& paths
   for (const auto& p : paths) {
     auto nf = nav::read_nav(p);
     if (!nf) return nf.error();
-    if (!quiet)
-      std::fputs(skipped_warning(p, nf->skipped_records + nf->malformed_records, "navigation records", nf->errors).c_str(),
+    if (!quiet) {
+      std::fputs(skipped_warning(p, nf->malformed_records, "malformed navigation records skipped", nf->errors).c_str(), stderr);
+      std::fputs(skipped_warning(p, nf->skipped_records, "navigation records skipped (systems not decoded)", nf->skips).c_str(),
                  stderr);
+    }
     nav::load_into(store, *nf);
   }
   return store;

@@ -14,17 +14,18 @@ namespace ldrn::rover {
 
 inline constexpr size_t kSkipErrorsShown = 5;
 
-// "warning: <subject>: <n> <what> skipped\n" + one indented line per error for the first
-// kSkipErrorsShown of errors + "  (... and K more)\n" when n exceeds the lines shown.
-// "" when n == 0.
+// "warning: <subject>: <n> <what>\n" (what e.g. "navigation records skipped") + one indented
+// line per error for the first kSkipErrorsShown of errors, then "  (... and K more)\n" when n
+// exceeds the lines shown. "" when n == 0.
 std::string skipped_warning(const std::string& subject, size_t n, const std::string& what,
                             const std::vector<gnss::Error>& errors);
 
 // skipped_warning for an observation reader's malformed epochs and values.
 std::string observation_skip_warning(const std::string& path, const rinex::ReadStats& st);
 
-// Reads RINEX navigation files into one store; unless quiet, prints each file's skipped
-// records (skipped_warning) on stderr. Errors: a file cannot be read or has no valid header.
+// Reads RINEX navigation files into one store; unless quiet, prints each file's malformed and
+// skipped records (skipped_warning of NavFile::errors and NavFile::skips) on stderr.
+// Errors: a file cannot be read or has no valid header.
 gnss::Result<nav::NavStore> load_nav_files(const std::vector<std::string>& paths, bool quiet);
 
 }  // namespace ldrn::rover

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -170,6 +172,18 @@ TEST(RinexNav, WeekFromTransmitTimeIsCorrectedToToc) {
   ASSERT_TRUE(f.ok());
   ASSERT_EQ(f->ephemerides.size(), 1u);
   EXPECT_EQ(std::get<KeplerEph>(f->ephemerides[0]).toe, GpsTime::from_week_tow(2269, 540000.0));
+}
+
+TEST(RinexNav, SkippedRecordNamesItsLineAndWhy) {
+  auto f = read_nav_string(sample_file(), "mem.nav");
+  ASSERT_TRUE(f.ok()) << f.error().message();
+  ASSERT_EQ(f->skipped_records, 1u);
+  ASSERT_EQ(f->skips.size(), 1u);
+  const std::string before = std::string(kHeader) + kGps;
+  const size_t line = static_cast<size_t>(std::count(before.begin(), before.end(), '\n')) + 1;  // R07's first line
+  EXPECT_EQ(f->skips[0].where, "mem.nav:" + std::to_string(line) + ":system");
+  EXPECT_EQ(f->skips[0].what, "GLONASS record R07 not decoded (LDRN reads GPS, Galileo and SBAS navigation)");
+  EXPECT_TRUE(f->errors.empty()) << errors_of(*f);  // a skip is not a malformed record
 }
 
 TEST(RinexNav, MalformedRecordIsSkippedWithLocation) {
@@ -415,6 +429,8 @@ TEST(RinexNav, OtherRealFiles) {
   EXPECT_EQ(ns[System::Gps], 24);
   EXPECT_EQ(ns[System::Galileo], 210);
   EXPECT_EQ(s->skipped_records, 8u);
+  ASSERT_EQ(s->skips.size(), 8u);  // the QZSS records, each with its line
+  EXPECT_EQ(s->skips[0].message(), sept + ":155:system: QZSS record J02 not decoded (LDRN reads GPS, Galileo and SBAS navigation)");
   EXPECT_EQ(s->leap_seconds, 18);
   ASSERT_TRUE(s->klobuchar.valid);
   EXPECT_DOUBLE_EQ(s->klobuchar.alpha[0], 0.1118e-07);

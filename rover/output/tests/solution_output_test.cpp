@@ -120,10 +120,10 @@ TEST(SolutionOutput, OpenNamesTheFileItCannotCreate) {
 }
 
 TEST(SkippedWarning, CountThenTheFirstErrors) {
-  EXPECT_EQ(skipped_warning("a.nav", 0, "navigation records", {}), "");
+  EXPECT_EQ(skipped_warning("a.nav", 0, "navigation records skipped", {}), "");
   std::vector<gnss::Error> errs;
   for (int i = 1; i <= 7; ++i) errs.push_back({"a.nav:" + std::to_string(10 * i) + ":system", "GLONASS not decoded"});
-  const std::string w = skipped_warning("a.nav", 8, "navigation records", errs);
+  const std::string w = skipped_warning("a.nav", 8, "navigation records skipped", errs);
   std::istringstream in(w);
   std::vector<std::string> l;
   for (std::string s; std::getline(in, s);) l.push_back(s);
