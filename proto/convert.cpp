@@ -422,6 +422,10 @@ Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) {
       if (auto e = check_value(fd.v, fd.lo, fd.hi)) return bad<ObservationMsg>(e->first, f + "." + fd.name, e->second);
       *fd.out = fd.v;
     }
+    // C/N0 travels as a float: back to the nearest 0.001 dB-Hz (RINEX's resolution), so a value
+    // read from RINEX arrives as the same double (a float 39.781 is below the double 39.781:
+    // a C/N0 mask at a recorded value would screen the signal only on the network).
+    if (so.cn0_dbhz) so.cn0_dbhz = std::round(*so.cn0_dbhz * 1e3) / 1e3;
     if (m.epoch.sats.empty() || m.epoch.sats.back().sat != *sat.value) {
       gnss::SatObs* found = nullptr;
       for (auto& s : m.epoch.sats)

@@ -17,6 +17,8 @@
 //   every present floating value finite                                           kNonFinite
 //   pseudorange  (-1e6, 1e8) m, |carrier| < 1e12 cyc, |doppler| < 1e5 Hz,
 //   C/N0 [0, 100] dB-Hz, lock statistic [-1, 1], presence bits <= 0x1F             kOutOfRange
+// C/N0 is a float on the wire; from_wire returns it rounded to 0.001 dB-Hz (RINEX resolution),
+// so RINEX values cross unchanged (bit for bit the double the RINEX reader gives).
 //   ARP / rover position: |r| in [6.0e6, 7.0e6] m (Earth surface +- ~600 km)       kOutOfRange
 //   sequence lengths within the IDL bounds, one of kepler/sbas per Ephemeris      kBadLength
 //   one entry per (satellite, signal) in an epoch                                  kDuplicateSignal

@@ -95,6 +95,21 @@ TEST(ProtoObservation, RoundTrip) {
   EXPECT_DOUBLE_EQ(*r.epoch.rx_clock_offset_s, 1e-4);
 }
 
+// C/N0 values as the RINEX reader gives them (3 decimals, mantissa / 1000) arrive bit for bit,
+// though the wire carries a float (float(39.781) < 39.781).
+TEST(ProtoObservation, RinexCn0CrossesExactly) {
+  for (const int64_t milli : {39781, 41531, 35100, 45250, 0, 99999, 12345, 57003}) {
+    auto m = sample_obs();
+    const double cn0 = static_cast<double>(milli) / 1e3;  // as rinex::parse_fixed computes "39.781"
+    m.epoch.sats[0].signals[0].cn0_dbhz = cn0;
+    auto w = to_wire(m);
+    ASSERT_TRUE(w.ok()) << w.error().message();
+    auto d = from_wire(*w->get());
+    ASSERT_TRUE(d.ok()) << d.error.message();
+    EXPECT_EQ(*d.value->epoch.sats[0].signals[0].cn0_dbhz, cn0) << milli;
+  }
+}
+
 // Each bad field of an observation epoch is rejected with its reason and named.
 TEST(ProtoObservation, RejectsEachBadField) {
   struct Case {

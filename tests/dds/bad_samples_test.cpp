@@ -111,5 +111,56 @@ TEST(Network, BadSamplesCountedPerReason) {
   EXPECT_TRUE(a->seqs_of("stranger").empty());
 }
 
+// The rover counts the invalid samples it discards, per topic, and logs the first of each with
+// its field (issue 12 item 4): two bad observation epochs and one bad station info.
+TEST(Network, RoverCountsInvalidSamples) {
+  const DomainLease lease;
+  const uint32_t kDomain = lease.domain();
+  TempDir d("rover_bad");
+  write_file(d / "rover.toml", "[live]\nstart_timeout_s = 4\n");
+  Proc rover({bin_dir() + "/ldrn_rover_live", "--config", d / "rover.toml", "--rinex", data_dir() + "/rover.obs", "--nav",
+              data_dir() + "/base.nav", "--speed", "200", "--out", d / "sol.pos", "--domain", std::to_string(kDomain),
+              "--station", "good"},
+             d / "rover.log");
+  auto p = Participant::create(kDomain);
+  ASSERT_TRUE(p.ok()) << p.error().message();
+  auto obs = MsgWriter<ObservationMsg>::create(*p, topics::kAssistObservation, QosProfile::kAssist);
+  auto info = MsgWriter<StationInfoMsg>::create(*p, topics::kAssistStationInfo, QosProfile::kState);
+  ASSERT_TRUE(obs.ok() && info.ok());
+  ASSERT_GE(obs->wait_matched(1, 10s), 1) << rover.log();
+  ASSERT_GE(info->wait_matched(1, 10s), 1) << rover.log();
+  for (int i = 0; i < 2; ++i) {
+    auto w = to_wire(good_epoch("good", i));
+    ASSERT_TRUE(w.ok());
+    ldrn_v1_ObservationEpoch e = *w->get();
+    std::vector<ldrn_v1_SignalObs> o(w->obs);
+    e.obs._buffer = o.data();
+    o[0].pseudorange_m = std::nan("");
+    ASSERT_TRUE(write_idl(obs->handle(), e).ok());
+  }
+  StationInfoMsg si;
+  si.station_id = "good";
+  si.arp_ecef_m = {-3817680.727, 3562839.5216, 3650159.2407};
+  auto wi = to_wire(si);
+  ASSERT_TRUE(wi.ok());
+  ldrn_v1_StationInfo ri = *wi->get();
+  ri.arp_ecef_m[0] = ri.arp_ecef_m[1] = ri.arp_ecef_m[2] = 0;  // not on the Earth's surface
+  ASSERT_TRUE(write_idl(info->handle(), ri).ok());
+  ASSERT_EQ(rover.wait(60s), 0) << rover.log();
+  const std::string log = rover.log();
+  EXPECT_NE(log.find("invalid samples discarded: 1 station info, 2 observation, 0 ephemeris, 0 bit stream, 0 "
+                     "heartbeat, 0 assignment; write errors: 0 solution, 0 heartbeat, 0 station request"),
+            std::string::npos)
+      << log;
+  // The first of each kind is logged once, naming the topic and the field.
+  const std::string first_obs = std::string(topics::kAssistObservation) + ": invalid sample discarded";
+  const size_t at = log.find(first_obs);
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_EQ(log.find(first_obs, at + 1), std::string::npos) << log;
+  EXPECT_NE(log.find("pseudorange_m", at), std::string::npos) << log;
+  EXPECT_NE(log.find(std::string(topics::kAssistStationInfo) + ": invalid sample discarded"), std::string::npos) << log;
+  EXPECT_NE(log.find("arp_ecef_m"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace ldrn::testing
