@@ -3,10 +3,11 @@
 // time (or N x faster), subscribes to the server's assistance for the chosen station (reference
 // observations, station infos, ephemerides), runs the RTK engine epoch by epoch, and publishes
 // Solution; writes what `ldrn_rover rtk` writes (rover/output: the .pos file, <out>.diag.csv,
-// NMEA GGA <out>.nmea; from the same epochs the same .pos records) and per epoch the age of data it used
-// (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note), and the server's fused
+// NMEA GGA <out>.nmea; from the same epochs the same .pos records), per epoch the age of data it
+// used (<out>.age.csv: gps_week,gps_tow_s,station,age_s,status,n_dd,note), and the server's fused
 // navigation symbols it received (<out>.navbits.txt, symbol log format; held in a NavBitStore
-// for the receiver's data wipe-off).
+// for the receiver's data wipe-off). Invalid samples received and failed writes are counted
+// (RoverLiveSummary, the final summary line); the first of each kind is logged.
 //
 // Station choice: --station ID asks the server for station ID, --nearest (default) for the
 // station nearest to [live] approx_ecef_m (or the RINEX APPROX POSITION). The server answers
