@@ -115,6 +115,9 @@ TEST(Network, LiveAndPostprocessedOutputIdentical) {
   const auto nmea_rtk = records(d / "rtk.pos.nmea"), nmea_live = records(d / "live.pos.nmea");
   EXPECT_EQ(nmea_rtk.size(), pos_rtk.size());
   EXPECT_EQ(nmea_rtk, nmea_live) << first_differences(nmea_rtk, nmea_live);
+  std::printf("compared %zu .pos records, %zu diagnostics lines, %zu NMEA sentences (rtk vs live): %s\n",
+              pos_rtk.size(), diag_rtk.size(), nmea_rtk.size(),
+              pos_rtk == pos_live && diag_rtk == diag_live && nmea_rtk == nmea_live ? "identical" : "DIFFERENT");
   // Live writes its own files besides.
   EXPECT_EQ(read_csv(d / "live.pos.age.csv").size(), 180u);
   EXPECT_TRUE(std::filesystem::exists(d / "live.pos.navbits.txt"));
