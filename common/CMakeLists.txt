@@ -1,4 +1,5 @@
 add_subdirectory(gnss)
+add_subdirectory(config)
 add_subdirectory(nav)
 add_subdirectory(rinex)
 add_subdirectory(antex)

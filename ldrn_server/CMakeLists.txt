@@ -2,7 +2,7 @@
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # Debian libcpp-httplib-dev (compiled library)
-ldrn_library(ldrn_server_config SOURCES config/server_config.cpp DEPS ldrn_proto PkgConfig::TOMLPP)
+ldrn_library(ldrn_server_config SOURCES config/server_config.cpp DEPS ldrn_proto ldrn_config)
 ldrn_library(ldrn_server_archive SOURCES archive/archive.cpp archive/archive_writer.cpp
              DEPS ldrn_proto ldrn_nav SQLite::SQLite3 fmt::fmt Threads::Threads)
 ldrn_library(ldrn_server_aggregate SOURCES aggregate/aggregate.cpp DEPS ldrn_proto fmt::fmt)

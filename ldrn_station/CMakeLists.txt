@@ -1,5 +1,5 @@
 # ldrn_station: reference station node (RINEX replay publisher).
-ldrn_library(ldrn_station_config SOURCES config/station_config.cpp DEPS ldrn_proto PkgConfig::TOMLPP)
+ldrn_library(ldrn_station_config SOURCES config/station_config.cpp DEPS ldrn_proto ldrn_config)
 ldrn_library(ldrn_station_pipeline SOURCES pipeline/lnav_prediction.cpp pipeline/observed_symbols.cpp
              DEPS ldrn_proto ldrn_nav ldrn_navcodec fmt::fmt)
 ldrn_library(ldrn_station_node SOURCES app/station_node.cpp

@@ -7,8 +7,8 @@ add_library(ldrn_proto_idl STATIC)
 target_link_libraries(ldrn_proto_idl PRIVATE ldrn_proto_idl_gen PUBLIC CycloneDDS::ddsc)
 target_include_directories(ldrn_proto_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 
-ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp replay_clock.cpp
-             DEPS ldrn_proto_idl ldrn_gnss ldrn_nav fmt::fmt PkgConfig::TOMLPP)
+ldrn_library(ldrn_proto SOURCES convert.cpp qos.cpp dds.cpp
+             DEPS ldrn_proto_idl ldrn_gnss ldrn_nav fmt::fmt)
 
 # ldrn_dds_test(name SOURCES .. DEPS ..): like ldrn_test with label dds; the binary sets
 # CYCLONEDDS_URI to deploy/dds/loopback.xml at start-up (tests/dds_test_env.cpp, inherited by the

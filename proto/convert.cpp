@@ -186,17 +186,6 @@ std::string to_string(RejectReason r) {
 }
 
 // ---------------------------------------------------------------- time
-int64_t gps_ns(const gnss::GpsTime& t) {
-  return t.whole_s() * kNsPerS + static_cast<int64_t>(std::llround(t.frac_s() * 1e9));
-}
-gnss::GpsTime gps_from_ns(int64_t ns) {
-  int64_t s = ns / kNsPerS, r = ns % kNsPerS;
-  if (r < 0) {
-    r += kNsPerS;
-    --s;
-  }
-  return gnss::GpsTime::from_seconds(s, static_cast<double>(r) * 1e-9);
-}
 ldrn_v1_GpsTimeNs to_wire_time(const gnss::GpsTime& t) {
   const int64_t ns = gps_ns(t);
   ldrn_v1_GpsTimeNs w{};
@@ -213,7 +202,7 @@ Decoded<gnss::GpsTime> from_wire_time(const ldrn_v1_GpsTimeNs& t, const std::str
   if (t.week < 0 || t.week > 9999) return bad<gnss::GpsTime>(RejectReason::kBadTime, field, fmt::format("week {} out of range", t.week));
   if (t.tow_ns < 0 || t.tow_ns >= kWeekNs)
     return bad<gnss::GpsTime>(RejectReason::kBadTime, field, fmt::format("tow_ns {} out of range", t.tow_ns));
-  return Decoded<gnss::GpsTime>::good(gps_from_ns(static_cast<int64_t>(t.week) * kWeekNs + t.tow_ns));
+  return Decoded<gnss::GpsTime>::good(gnss::gps_from_ns(static_cast<int64_t>(t.week) * kWeekNs + t.tow_ns));
 }
 
 gnss::Status check_id(const std::string& id, const std::string& field) {

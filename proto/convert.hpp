@@ -32,8 +32,7 @@ namespace ldrn::proto {
 // ---- GPS time <-> (week, tow_ns). Round trip exact to 1 ns.
 ldrn_v1_GpsTimeNs to_wire_time(const gnss::GpsTime& t);
 Decoded<gnss::GpsTime> from_wire_time(const ldrn_v1_GpsTimeNs& t, const std::string& field);
-int64_t gps_ns(const gnss::GpsTime& t);           // ns since the GPS epoch
-gnss::GpsTime gps_from_ns(int64_t ns_since_epoch);
+// (ns since the GPS epoch: gnss::gps_ns / gnss::gps_from_ns in common/gnss/time.hpp)
 
 // ---- identifiers
 gnss::Status check_id(const std::string& id, const std::string& field);

@@ -154,4 +154,36 @@ double wrap_half_week(double dt_s) {
   return dt_s;
 }
 
+namespace {
+constexpr int64_t kNsPerS = 1'000'000'000;
+}  // namespace
+
+int64_t gps_ns(const GpsTime& t) {
+  return t.whole_s() * kNsPerS + static_cast<int64_t>(std::llround(t.frac_s() * 1e9));
+}
+GpsTime gps_from_ns(int64_t ns) {
+  int64_t s = ns / kNsPerS, r = ns % kNsPerS;
+  if (r < 0) {
+    r += kNsPerS;
+    --s;
+  }
+  return GpsTime::from_seconds(s, static_cast<double>(r) * 1e-9);
+}
+Result<GpsTime> parse_gps_time(const std::string& s) {
+  int week = 0;
+  double tow = 0;
+  char tail = 0;
+  if (std::sscanf(s.c_str(), "%d:%lf%c", &week, &tow, &tail) == 2 && week >= 0 && tow >= 0 && tow < 604800)
+    return GpsTime::from_week_tow(week, tow);
+  CalendarTime c;
+  char sep1 = 0, sep2 = 0, mid = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c%d%c%d:%d:%lf%c", &c.year, &sep1, &c.month, &sep2, &c.day, &mid, &c.hour,
+                  &c.minute, &c.second, &tail) == 9 &&
+      (sep1 == '/' || sep1 == '-') && sep2 == sep1 && (mid == ' ' || mid == 'T') && c.month >= 1 && c.month <= 12 &&
+      c.day >= 1 && c.day <= 31 && c.hour >= 0 && c.hour < 24 && c.minute >= 0 && c.minute < 60 && c.second >= 0 &&
+      c.second < 61)
+    return GpsTime::from_calendar(c);
+  return Error{s, "expected GPST 'YYYY/MM/DD HH:MM:SS', 'YYYY-MM-DDTHH:MM:SS' or 'WEEK:TOW'"};
+}
+
 }  // namespace ldrn::gnss

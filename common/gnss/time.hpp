@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "common/gnss/result.hpp"
+
 namespace ldrn::gnss {
 
 struct CalendarTime {
@@ -63,6 +65,15 @@ int resolve_week(int truncated_week, int modulus, const GpsTime& reference);
 // Seconds between t and a time-of-week reference toc within the same or adjacent week:
 // returns t - (week-of-t, tow) wrapped into [-302400, 302400) (IS-GPS-200 20.3.3.4.3 "tk").
 double wrap_half_week(double dt_s);
+
+// Integer nanoseconds since the GPS epoch (1980-01-06 00:00:00 GPST), rounded to the nearest ns:
+// the archive's key and the wire's time base. gps_from_ns(gps_ns(t)) == t to 1 ns.
+int64_t gps_ns(const GpsTime& t);
+GpsTime gps_from_ns(int64_t ns_since_epoch);
+
+// GPS time from "YYYY/MM/DD HH:MM:SS[.f]", "YYYY-MM-DDTHH:MM:SS[.f]" (both GPST) or "WEEK:TOW",
+// as given on command lines; an Error naming the text otherwise.
+Result<GpsTime> parse_gps_time(const std::string& s);
 
 int64_t days_from_civil(int y, int m, int d);
 void civil_from_days(int64_t z, int& y, int& m, int& d);

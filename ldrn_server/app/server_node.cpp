@@ -11,14 +11,16 @@
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
 #include "ldrn_server/http/status_http.hpp"
+#include "common/gnss/replay_clock.hpp"
 #include "proto/dds.hpp"
-#include "proto/replay_clock.hpp"
 
 namespace ldrn::server {
 
 namespace {
 
 using namespace proto;
+using gnss::ReplayClock;
+using gnss::wall_from_unix_s;
 constexpr int64_t kMs = 1'000'000;
 constexpr int64_t kS = 1'000'000'000;
 // The archive writer thread (ArchiveWriter): epochs it may hold queued (~4 s of 500 stations at
@@ -445,8 +447,8 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
   const bool replay = a.replay_from.has_value();
   std::optional<gnss::GpsTime> from, to;
   if (replay) {
-    auto f = parse_gps_time(*a.replay_from);
-    auto t = parse_gps_time(a.replay_to.value_or(""));
+    auto f = gnss::parse_gps_time(*a.replay_from);
+    auto t = gnss::parse_gps_time(a.replay_to.value_or(""));
     if (!f || !t) {
       fmt::print(stderr, "error: --replay: {}\n", (!f ? f.error() : t.error()).message());
       return 2;

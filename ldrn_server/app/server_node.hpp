@@ -17,7 +17,7 @@ struct ServerArgs {
   std::optional<std::string> archive_path;
   std::optional<int> http_port;
   std::optional<int> age_of_data_ms;
-  std::optional<std::string> replay_from, replay_to;  // GPST times (proto::parse_gps_time)
+  std::optional<std::string> replay_from, replay_to;  // GPST times (gnss::parse_gps_time)
   double speed = 1.0;
   std::optional<double> sync_wall_s;  // replay: UNIX time at which replay_from plays
   std::string port_file;              // write the HTTP port here once listening (tests)

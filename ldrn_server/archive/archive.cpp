@@ -253,7 +253,7 @@ gnss::Status Archive::put_station(const proto::StationInfoMsg& s, int64_t wall_n
 gnss::Result<bool> Archive::put_epoch(const proto::ObservationMsg& m, int64_t recv_wall_ns) {
   auto& I = *impl_;
   if (auto st = I.begin(); !st) return st.error();
-  const int64_t t = proto::gps_ns(m.epoch.time);
+  const int64_t t = gnss::gps_ns(m.epoch.time);
   size_t n = 0;
   for (const auto& s : m.epoch.sats) n += s.signals.size();
   auto* q = I.ins_epoch.get();
@@ -311,10 +311,10 @@ gnss::Result<bool> Archive::put_ephemeris(const proto::EphemerisMsg& m, int64_t 
   int64_t toe = 0, toc = 0;
   int iode = 0;
   if (const auto* k = std::get_if<nav::KeplerEph>(&m.eph)) {
-    sat = k->sat.to_string(), toe = proto::gps_ns(k->toe), toc = proto::gps_ns(k->toc), iode = k->iode;
+    sat = k->sat.to_string(), toe = gnss::gps_ns(k->toe), toc = gnss::gps_ns(k->toc), iode = k->iode;
   } else {
     const auto& s = std::get<nav::SbasGeoEph>(m.eph);
-    sat = s.sat.to_string(), toe = toc = proto::gps_ns(s.t0), iode = s.iodn;
+    sat = s.sat.to_string(), toe = toc = gnss::gps_ns(s.t0), iode = s.iodn;
   }
   auto* q = I.ins_eph.get();
   bind_text(q, 1, sat);
@@ -338,7 +338,7 @@ gnss::Result<bool> Archive::put_bitstream(const proto::BitStreamMsg& m) {
   bind_text(q, 1, m.source_id);
   bind_text(q, 2, m.sat.to_string());
   bind_text(q, 3, m.sig.code());
-  sqlite3_bind_int64(q, 4, proto::gps_ns(m.t_first));
+  sqlite3_bind_int64(q, 4, gnss::gps_ns(m.t_first));
   sqlite3_bind_int(q, 5, static_cast<int>(m.kind));
   sqlite3_bind_int64(q, 6, m.symbol_period_ns);
   sqlite3_bind_int64(q, 7, static_cast<int64_t>(m.symbols.size()));
@@ -353,7 +353,7 @@ gnss::Result<bool> Archive::put_solution(const proto::SolutionMsg& m) {
   if (auto st = I.begin(); !st) return st.error();
   auto* q = I.ins_sol.get();
   bind_text(q, 1, m.rover_id);
-  sqlite3_bind_int64(q, 2, proto::gps_ns(m.time));
+  sqlite3_bind_int64(q, 2, gnss::gps_ns(m.time));
   sqlite3_bind_double(q, 3, m.r_ecef_m.x());
   sqlite3_bind_double(q, 4, m.r_ecef_m.y());
   sqlite3_bind_double(q, 5, m.r_ecef_m.z());
@@ -506,7 +506,7 @@ gnss::Status Archive::read_epochs(int64_t from, int64_t to, const std::function<
     proto::ObservationMsg m;
     m.source_id = col_text(e, 0);
     const int64_t t = sqlite3_column_int64(e, 1);
-    m.epoch.time = proto::gps_from_ns(t);
+    m.epoch.time = gnss::gps_from_ns(t);
     m.seq = static_cast<uint32_t>(sqlite3_column_int64(e, 2));
     m.epoch.flag = sqlite3_column_int(e, 3);
     m.epoch.rx_clock_offset_s = col_opt(e, 4);

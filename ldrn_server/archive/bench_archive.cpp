@@ -15,7 +15,7 @@
 
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
-#include "proto/synthetic_epoch.hpp"
+#include "tests/dds/bench/synthetic_epoch.hpp"
 
 namespace {
 
@@ -23,7 +23,7 @@ using namespace ldrn;
 
 // 500 stations x 40 signals (20 GPS satellites on L1 C/A and L2C), as in ldrn_bench_load.
 proto::ObservationMsg make_epoch(int station, uint32_t seq, const gnss::GpsTime& t) {
-  auto m = proto::synthetic_epoch(station, seq, t, 40);
+  auto m = bench::synthetic_epoch(station, seq, t, 40);
   m.publish_wall_ns = 1;
   return m;
 }

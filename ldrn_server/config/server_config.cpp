@@ -1,13 +1,13 @@
 #include "ldrn_server/config/server_config.hpp"
 
 #include "proto/convert.hpp"
-#include "proto/toml_fields.hpp"
+#include "common/config/toml_table.hpp"
 
 namespace ldrn::server {
 
 gnss::Result<ServerConfig> parse_server_config(const std::string& text, const std::string& name) {
   ServerConfig c;
-  proto::TomlFields f(text, name);
+  config::TomlFields f(text, name);
   f.get("server", "id", c.id);
   f.get("dds", "domain_id", c.domain_id, 0, 230);
   f.get("archive", "path", c.archive_path);
@@ -29,7 +29,7 @@ gnss::Result<ServerConfig> parse_server_config(const std::string& text, const st
 
 gnss::Result<ServerConfig> load_server_config(const std::string& path) {
   if (path.empty()) return parse_server_config("", "<defaults>");
-  auto text = proto::TomlFields::read_file(path);
+  auto text = config::TomlFields::read_file(path);
   if (!text) return text.error();
   return parse_server_config(*text, path);
 }

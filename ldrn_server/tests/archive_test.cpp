@@ -48,7 +48,7 @@ TEST(Archive, EpochsOnceAndReadBack) {
   ASSERT_EQ(st->size(), 1u);
   EXPECT_EQ((*st)[0].signals.size(), 2u);
   std::vector<proto::ObservationMsg> got;
-  ASSERT_TRUE(a->read_epochs(proto::gps_ns(epoch("A", 2).epoch.time), proto::gps_ns(epoch("A", 5).epoch.time),
+  ASSERT_TRUE(a->read_epochs(gnss::gps_ns(epoch("A", 2).epoch.time), gnss::gps_ns(epoch("A", 5).epoch.time),
                              [&](proto::ObservationMsg&& m) {
                                got.push_back(std::move(m));
                                return true;
@@ -106,7 +106,7 @@ TEST(Archive, Retention) {
   auto a = Archive::open(path);
   ASSERT_TRUE(a.ok());
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(a->put_epoch(epoch("A", i), 1).ok());
-  auto n = a->delete_before(proto::gps_ns(epoch("A", 5).epoch.time));
+  auto n = a->delete_before(gnss::gps_ns(epoch("A", 5).epoch.time));
   ASSERT_TRUE(n.ok());
   ASSERT_TRUE(a->commit().ok());
   EXPECT_EQ(a->counts().epochs, 5);

@@ -114,7 +114,7 @@ TEST(ArchiveWriter, TwoPushingThreadsAndRetention) {
   a.join(), b.join();
   ASSERT_TRUE(w.commit().ok());
   EXPECT_EQ(w.stats().counts.epochs, 400);
-  ASSERT_TRUE(w.delete_before(proto::gps_ns(epoch("A", 50).epoch.time)).ok());
+  ASSERT_TRUE(w.delete_before(gnss::gps_ns(epoch("A", 50).epoch.time)).ok());
   ASSERT_TRUE(w.commit().ok());  // waits for the delete
   const auto st = w.stats();
   EXPECT_EQ(st.counts.epochs, 300);
@@ -172,7 +172,7 @@ TEST(Archive, TrackedCountsFollowInsertsAndDeletes) {
   s.station_id = "A";
   ASSERT_TRUE(a->put_station(s, 1).ok());
   ASSERT_TRUE(a->put_station(s, 2).ok());
-  ASSERT_TRUE(a->delete_before(proto::gps_ns(epoch("A", 3).epoch.time)).ok());
+  ASSERT_TRUE(a->delete_before(gnss::gps_ns(epoch("A", 3).epoch.time)).ok());
   const auto t = a->tracked_counts(), c = a->counts();
   EXPECT_EQ(t.epochs, 7);
   EXPECT_EQ(t.epochs, c.epochs);

@@ -12,7 +12,7 @@
 #include "proto/dds.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
 #include "ldrn_station/pipeline/observed_symbols.hpp"
-#include "proto/replay_clock.hpp"
+#include "common/gnss/replay_clock.hpp"
 
 namespace ldrn::station {
 
@@ -272,7 +272,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     if (end && *end == 0 && end != a.start.c_str()) {
       start_t = file_t0 + off;
     } else {
-      auto t = proto::parse_gps_time(a.start);
+      auto t = gnss::parse_gps_time(a.start);
       if (!t) {
         fmt::print(stderr, "error: --start: {}\n", t.error().message());
         return 2;
@@ -285,7 +285,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     fmt::print(stderr, "error: --start {} is after the last epoch of {}\n", a.start, a.rinex_path);
     return 2;
   }
-  proto::ReplayClock clock{ep->time, a.sync_wall_s ? proto::wall_from_unix_s(*a.sync_wall_s) : Clock::now(), a.speed};
+  gnss::ReplayClock clock{ep->time, a.sync_wall_s ? gnss::wall_from_unix_s(*a.sync_wall_s) : Clock::now(), a.speed};
   if (!a.quiet)
     fmt::print(stderr, "ldrn_station[{}]: replaying {} from {} at {}x (domain {})\n", id, a.rinex_path,
                ep->time.to_string(), a.speed, cfg->domain_id);

@@ -3,13 +3,13 @@
 #include <filesystem>
 
 #include "proto/convert.hpp"
-#include "proto/toml_fields.hpp"
+#include "common/config/toml_table.hpp"
 
 namespace ldrn::station {
 
 gnss::Result<StationConfig> parse_station_config(const std::string& text, const std::string& name) {
   StationConfig c;
-  proto::TomlFields f(text, name);
+  config::TomlFields f(text, name);
   f.get("station", "id", c.id);
   f.get("station", "name", c.name);
   std::array<double, 3> v{};
@@ -62,7 +62,7 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
 }
 
 gnss::Result<StationConfig> load_station_config(const std::string& path) {
-  auto text = proto::TomlFields::read_file(path);
+  auto text = config::TomlFields::read_file(path);
   if (!text) return text.error();
   return parse_station_config(*text, path);
 }

@@ -7,14 +7,14 @@ namespace ldrn::rover {
 
 void NavBitStore::add(proto::BitStreamMsg m) {
   if (m.symbols.empty() || m.symbol_period_ns == 0) return;
-  const int64_t key = proto::gps_ns(m.t_first);
+  const int64_t key = gnss::gps_ns(m.t_first);
   by_sig_[{m.sat, m.sig}][key] = std::move(m);
 }
 
 std::optional<uint8_t> NavBitStore::symbol_at(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t) const {
   const auto it = by_sig_.find({sat, sig});
   if (it == by_sig_.end()) return std::nullopt;
-  const int64_t tn = proto::gps_ns(t);
+  const int64_t tn = gnss::gps_ns(t);
   auto s = it->second.upper_bound(tn);  // first stream starting after t
   if (s == it->second.begin()) return std::nullopt;
   --s;

@@ -1,9 +1,10 @@
 #include "rover/config/rtk_config.hpp"
 
+#include <toml++/toml.h>  // toml::value for dump_toml
+
 #include <charconv>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 #include <variant>
 
 namespace ldrn::rover {
@@ -87,46 +88,26 @@ const Key* find_key(std::string_view name) {
   return nullptr;
 }
 
-// Sets from a TOML node.
-gnss::Status set_from_node(RtkOptions& o, const Key& k, const toml::node& n, const std::string& where) {
-  return std::visit(
-      [&](auto member) -> gnss::Status {
-        using T = std::remove_reference_t<decltype(o.*member)>;
-        if constexpr (std::is_same_v<T, double>) {
-          if (auto v = n.value<double>()) {
-            o.*member = *v;
-            return {};
+// Reads every key of the [rtk] table into o; unknown keys are errors (the first one is kept in
+// the document's status).
+void read_keys(config::Table& t, RtkOptions& o) {
+  for (const auto& k : keys()) {
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(o.*member)>;
+          if constexpr (std::is_same_v<T, ElevationWeighting>) {
+            if (!t.has(k.name)) return (void)t.node(k.name);
+            std::string s;
+            t.get(k.name, s);
+            if (auto w = weighting_from(s)) o.*member = *w;
+            else t.fail(k.name, "expected one of none, inv_sin, rtklib");
+          } else {
+            t.get(k.name, o.*member);
           }
-          return Error{where, "expected a number"};
-        } else if constexpr (std::is_same_v<T, int>) {
-          if (n.is_integer()) {
-            o.*member = static_cast<int>(*n.value<int64_t>());
-            return {};
-          }
-          return Error{where, "expected an integer"};
-        } else if constexpr (std::is_same_v<T, bool>) {
-          if (n.is_boolean()) {
-            o.*member = *n.value<bool>();
-            return {};
-          }
-          return Error{where, "expected true or false"};
-        } else if constexpr (std::is_same_v<T, std::string>) {
-          if (n.is_string()) {
-            o.*member = *n.value<std::string>();
-            return {};
-          }
-          return Error{where, "expected a string"};
-        } else {
-          if (n.is_string()) {
-            if (auto w = weighting_from(*n.value<std::string>())) {
-              o.*member = *w;
-              return {};
-            }
-          }
-          return Error{where, "expected one of none, inv_sin, rtklib"};
-        }
-      },
-      k.field);
+        },
+        k.field);
+  }
+  t.finish();
 }
 
 gnss::Status apply_override(RtkOptions& o, const std::string& kv) {
@@ -135,19 +116,18 @@ gnss::Status apply_override(RtkOptions& o, const std::string& kv) {
   const std::string name = kv.substr(0, eq), value = kv.substr(eq + 1);
   const Key* k = find_key(name);
   if (!k) return Error{"--set " + name, "unknown key (see `ldrn_rover config`)"};
-  // Parse the value as a TOML value so types follow the file syntax; bare words become strings.
-  toml::table t;
-  try {
-    t = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
-    try {
-      t = toml::parse("v = \"" + value + "\"");
-    } catch (const toml::parse_error&) {
-      return Error{"--set " + name, "cannot parse value '" + value + "'"};
-    }
+  // The value is read as a TOML value through the same key table, so types follow the file
+  // syntax; a bare word that is no TOML value is taken as a string.
+  const std::string doc = "--set " + name;
+  for (const std::string& v : {value, "\"" + value + "\""}) {
+    auto root = config::Table::parse(std::string("[rtk]\n") + k->name + " = " + v + "\n", doc);
+    if (!root.status()) continue;
+    auto t = root.sub("rtk");
+    read_keys(t, o);
+    if (auto st = root.status(); !st) return Error{doc, st.error().what};
+    return {};
   }
-  if (!t.contains("v")) return Error{"--set " + name, "cannot parse value '" + value + "'"};
-  return set_from_node(o, *k, *t.get("v"), "--set " + name);
+  return Error{doc, "cannot parse value '" + value + "'"};
 }
 
 }  // namespace
@@ -184,41 +164,30 @@ gnss::Status validate(const RtkOptions& o) {
 
 gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::string& name,
                                            const std::vector<std::string>& overrides) {
+  auto root = config::Table::parse(text, name);
+  auto t = root.sub("rtk");
+  auto o = parse_rtk_table(t, overrides);
+  root.finish();  // tables other than [rtk]
+  if (auto st = root.status(); !st) return st.error();
+  return o;
+}
+
+gnss::Result<RtkOptions> parse_rtk_table(config::Table& t, const std::vector<std::string>& overrides) {
   RtkOptions o;
-  if (!text.empty()) {
-    toml::table tbl;
-    try {
-      tbl = toml::parse(text, name);
-    } catch (const toml::parse_error& e) {
-      return Error{name + ":" + std::to_string(e.source().begin.line), std::string(e.description())};
-    }
-    for (const auto& [k, v] : tbl) {
-      if (k.str() != "rtk") return Error{name + ":" + std::to_string(k.source().begin.line) + ":" + std::string(k.str()),
-                                         "unknown table (expected [rtk])"};
-      const auto* t = v.as_table();
-      if (!t) return Error{name + ":rtk", "expected a table"};
-      for (const auto& [kk, vv] : *t) {
-        const std::string where = name + ":" + std::to_string(kk.source().begin.line) + ":rtk." + std::string(kk.str());
-        const Key* key = find_key(kk.str());
-        if (!key) return Error{where, "unknown key"};
-        if (auto s = set_from_node(o, *key, vv, where); !s) return s.error();
-      }
-    }
-  }
+  read_keys(t, o);
+  if (auto st = t.status(); !st) return st.error();
   for (const auto& ov : overrides)
     if (auto s = apply_override(o, ov); !s) return s.error();
-  if (auto s = validate(o); !s) return Error{name + ":" + s.error().where, s.error().what};
+  if (auto s = validate(o); !s) return Error{t.where(s.error().where.substr(4)), s.error().what};
   return o;
 }
 
 gnss::Result<RtkOptions> load_rtk_options(const std::string& path, const std::vector<std::string>& overrides) {
   std::string text;
   if (!path.empty()) {
-    std::ifstream f(path);
-    if (!f) return Error{path, "cannot open config file"};
-    std::stringstream ss;
-    ss << f.rdbuf();
-    text = ss.str();
+    auto r = config::Table::read_file(path);
+    if (!r) return r.error();
+    text = std::move(*r);
   }
   return parse_rtk_options(text, path.empty() ? "defaults" : path, overrides);
 }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/toml_table.hpp"
 #include "common/gnss/result.hpp"
 #include "rover/rtk/options.hpp"
 
@@ -15,7 +16,9 @@ gnss::Result<rtk::RtkOptions> load_rtk_options(const std::string& path, const st
 // Same from TOML text (for tests); `name` is used in error messages.
 gnss::Result<rtk::RtkOptions> parse_rtk_options(const std::string& toml_text, const std::string& name,
                                                 const std::vector<std::string>& overrides);
-// Checks ranges; error names the key.
+// Same from the [rtk] table of a document another module reads (the rover's live config).
+gnss::Result<rtk::RtkOptions> parse_rtk_table(config::Table& rtk_table, const std::vector<std::string>& overrides);
+// Checks ranges; error names the key ("rtk.<key>").
 gnss::Status validate(const rtk::RtkOptions& o);
 // Every key with its current value, as TOML (documents the defaults: `ldrn_rover config`).
 std::string dump_toml(const rtk::RtkOptions& o);

@@ -1,9 +1,7 @@
 #include "rover/live/live_config.hpp"
 
-#include <sstream>
-
 #include "proto/convert.hpp"
-#include "proto/toml_fields.hpp"
+#include "common/config/toml_table.hpp"
 #include "rover/config/rtk_config.hpp"
 
 namespace ldrn::rover {
@@ -11,7 +9,7 @@ namespace ldrn::rover {
 gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std::string& name,
                                              const std::vector<std::string>& overrides) {
   LiveOptions o;
-  proto::TomlFields f(text, name, {"rtk"});
+  config::TomlFields f(text, name, {"rtk"});
   f.get("live", "rover_id", o.rover_id);
   std::array<double, 3> v{};
   bool has = false;
@@ -25,15 +23,9 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
   f.get("dds", "domain_id", o.domain_id, 0, 230);
   if (auto s = f.finish(); !s) return s.error();
   if (auto s = proto::check_id(o.rover_id, name + ":live.rover_id"); !s) return s.error();
-  // The [rtk] table goes to the RTK option loader (the only reader of its keys).
-  std::string rtk_text;
-  if (const auto* t = f.table().get("rtk")) {
-    if (!t->as_table()) return gnss::Error{name + ":rtk", "expected a table"};
-    std::ostringstream os;
-    os << toml::table{{"rtk", *t->as_table()}};
-    rtk_text = os.str();
-  }
-  auto r = parse_rtk_options(rtk_text, name, overrides);
+  // The [rtk] table goes to the RTK option reader (the only reader of its keys).
+  auto rtk = f.table("rtk");
+  auto r = parse_rtk_table(rtk, overrides);
   if (!r) return r.error();
   o.rtk = *r;
   return o;
@@ -41,7 +33,7 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
 
 gnss::Result<LiveOptions> load_live_options(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return parse_live_options("", "<defaults>", overrides);
-  auto text = proto::TomlFields::read_file(path);
+  auto text = config::TomlFields::read_file(path);
   if (!text) return text.error();
   return parse_live_options(*text, path, overrides);
 }

@@ -13,7 +13,7 @@
 #include "common/solution/nmea.hpp"
 #include "common/solution/pos_file.hpp"
 #include "proto/dds.hpp"
-#include "proto/replay_clock.hpp"
+#include "common/gnss/replay_clock.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
@@ -25,6 +25,8 @@ namespace ldrn::rover {
 namespace {
 
 using namespace proto;
+using gnss::ReplayClock;
+using gnss::wall_from_unix_s;
 using Clock = std::chrono::system_clock;
 constexpr int64_t kS = 1'000'000'000;
 

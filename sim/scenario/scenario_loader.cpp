@@ -8,8 +8,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
-
+#include "common/config/toml_table.hpp"
 #include "sim/scenario/scenario.hpp"
 
 namespace ldrn::sim {
@@ -32,122 +31,41 @@ struct KeyError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Reads one TOML table, remembering the keys it consumed; finish() rejects the rest.
+// The scenario's reading vocabulary over the shared strict reader (common/config/toml_table.hpp):
+// type, range and unknown-key errors are recorded there with file:line:key; the cross-key checks
+// below throw KeyError (key path, no line), caught in parse_scenario.
 class Tab {
  public:
-  Tab(const toml::table* t, std::string prefix) : t_(t), prefix_(std::move(prefix)) {}
-  std::string key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
-  bool has(const std::string& k) const { return t_ && t_->contains(k); }
+  explicit Tab(config::Table t) : t_(std::move(t)) {}
+  std::string key(const std::string& k) const { return t_.key_path(k); }
+  bool has(const std::string& k) const { return t_.has(k); }
 
-  void num(const std::string& k, double& v, double lo, double hi) {
-    const toml::node* n = get(k);
-    if (!n) return;
-    if (auto d = n->value_exact<double>()) v = *d;
-    else if (auto i = n->value_exact<int64_t>()) v = static_cast<double>(*i);
-    else throw KeyError(key(k) + ": expected a number");
-    if (!(v >= lo && v <= hi)) throw KeyError(fmt::format("{}: {} is outside [{}, {}]", key(k), v, lo, hi));
-  }
-  void opt_num(const std::string& k, std::optional<double>& v, double lo, double hi) {
-    if (!has(k)) return;
-    double x = 0;
-    num(k, x, lo, hi);
-    v = x;
-  }
-  void integer(const std::string& k, int& v, int lo, int hi) {
-    const toml::node* n = get(k);
-    if (!n) return;
-    auto i = n->value_exact<int64_t>();
-    if (!i) throw KeyError(key(k) + ": expected an integer");
-    if (*i < lo || *i > hi) throw KeyError(fmt::format("{}: {} is outside [{}, {}]", key(k), *i, lo, hi));
-    v = static_cast<int>(*i);
-  }
-  void boolean(const std::string& k, bool& v) {
-    const toml::node* n = get(k);
-    if (!n) return;
-    auto b = n->value_exact<bool>();
-    if (!b) throw KeyError(key(k) + ": expected true or false");
-    v = *b;
-  }
-  void str(const std::string& k, std::string& v) {
-    const toml::node* n = get(k);
-    if (!n) return;
-    auto s = n->value_exact<std::string>();
-    if (!s) throw KeyError(key(k) + ": expected a string");
-    v = *s;
-  }
-  void opt_str(const std::string& k, std::optional<std::string>& v) {
-    if (!has(k)) return;
-    std::string s;
-    str(k, s);
-    v = s;
-  }
+  void num(const std::string& k, double& v, double lo, double hi) { t_.get(k, v, lo, hi); }
+  void opt_num(const std::string& k, std::optional<double>& v, double lo, double hi) { t_.get(k, v, lo, hi); }
+  void integer(const std::string& k, int& v, int lo, int hi) { t_.get(k, v, lo, hi); }
+  void boolean(const std::string& k, bool& v) { t_.get(k, v); }
+  void str(const std::string& k, std::string& v) { t_.get(k, v); }
+  void opt_str(const std::string& k, std::optional<std::string>& v) { t_.get(k, v); }
   const toml::array* arr(const std::string& k) {
-    const toml::node* n = get(k);
+    const toml::node* n = t_.node(k);
     if (!n) return nullptr;
     if (!n->is_array()) throw KeyError(key(k) + ": expected an array");
     return n->as_array();
   }
-  void num_list(const std::string& k, std::vector<double>& v, size_t n_req) {
-    const toml::array* a = arr(k);
-    if (!a) return;
-    v.clear();
-    for (const auto& e : *a) {
-      if (auto d = e.value<double>()) v.push_back(*d);
-      else throw KeyError(key(k) + ": expected numbers");
-    }
-    if (n_req && v.size() != n_req) throw KeyError(fmt::format("{}: expected {} numbers", key(k), n_req));
-  }
-  void int_list(const std::string& k, std::vector<int>& v) {
-    const toml::array* a = arr(k);
-    if (!a) return;
-    v.clear();
-    for (const auto& e : *a) {
-      if (auto i = e.value_exact<int64_t>()) v.push_back(static_cast<int>(*i));
-      else throw KeyError(key(k) + ": expected integers");
-    }
-  }
-  void str_list(const std::string& k, std::vector<std::string>& v) {
-    const toml::array* a = arr(k);
-    if (!a) return;
-    v.clear();
-    for (const auto& e : *a) {
-      if (auto s = e.value_exact<std::string>()) v.push_back(*s);
-      else throw KeyError(key(k) + ": expected strings");
-    }
-  }
-  Tab sub(const std::string& k) {
-    const toml::node* n = get(k);
-    if (n && !n->is_table()) throw KeyError(key(k) + ": expected a table");
-    return Tab(n ? n->as_table() : nullptr, key(k));
-  }
+  void num_list(const std::string& k, std::vector<double>& v, size_t n_req) { t_.get(k, v, n_req); }
+  void int_list(const std::string& k, std::vector<int>& v) { t_.get(k, v); }
+  void str_list(const std::string& k, std::vector<std::string>& v) { t_.get(k, v); }
+  Tab sub(const std::string& k) { return Tab(t_.sub(k)); }
   // Array of tables: each element as a Tab named key[i].
   std::vector<Tab> subs(const std::string& k) {
     std::vector<Tab> out;
-    const toml::array* a = arr(k);
-    if (!a) return out;
-    for (size_t i = 0; i < a->size(); ++i) {
-      if (!(*a)[i].is_table()) throw KeyError(fmt::format("{}[{}]: expected a table", key(k), i));
-      out.emplace_back((*a)[i].as_table(), fmt::format("{}[{}]", key(k), i));
-    }
+    for (auto& t : t_.subs(k)) out.emplace_back(std::move(t));
     return out;
   }
-  void finish() const {
-    if (!t_) return;
-    for (const auto& [k, v] : *t_) {
-      const std::string ks(k.str());
-      if (!used_.count(ks)) throw KeyError(key(ks) + ": unknown key");
-    }
-  }
+  void finish() { t_.finish(); }
 
  private:
-  const toml::node* get(const std::string& k) {
-    if (!t_) return nullptr;
-    used_.insert(k);
-    return t_->get(k);
-  }
-  const toml::table* t_;
-  std::string prefix_;
-  std::set<std::string> used_;
+  config::Table t_;
 };
 
 constexpr double kBig = 1e12;
@@ -445,18 +363,14 @@ std::string resolve_scenario_path(const std::string& name_or_path, const std::st
 }
 
 gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::string& name, LengthMode length) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, name);
-  } catch (const toml::parse_error& e) {
-    return gnss::Error{fmt::format("{}:{}", name, e.source().begin.line), std::string(e.description())};
-  }
+  config::Table root = config::Table::parse(toml_text, name);
+  if (auto st = root.status(); !st) return st.error();
   Scenario s;
   s.source_path = name;
   s.length = length;
   const std::string base_dir = std::filesystem::path(name).parent_path().string();
   try {
-    Tab t(&root, "");
+    Tab t(root);
     {
       Tab sc = t.sub("scenario");
       sc.str("name", s.name);
@@ -519,10 +433,12 @@ gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::s
     s.sky.nav_file = expand_path(s.sky.nav_file, base_dir);
     s.stations.antex_file = expand_path(s.stations.antex_file, base_dir);
   } catch (const KeyError& e) {
+    if (auto st = root.status(); !st) return st.error();  // a type/range error read earlier comes first
     const std::string m = e.what();
     const auto colon = m.find(": ");
     return gnss::Error{name + ":" + m.substr(0, colon), colon == std::string::npos ? m : m.substr(colon + 2)};
   }
+  if (auto st = root.status(); !st) return st.error();
   return s;
 }
 

@@ -53,19 +53,19 @@ TEST(ScenarioToml, NavSymbolsDefaultToSbasWhenSimulated) {
 
 TEST(ScenarioToml, UnknownKeyIsNamed) {
   const auto e = parse_error("[city]\nblock_pitch = 100\n");
-  EXPECT_EQ(e.where, "t.toml:city.block_pitch");
+  EXPECT_EQ(e.where, "t.toml:2:city.block_pitch");
   EXPECT_NE(e.what.find("unknown key"), std::string::npos);
-  EXPECT_EQ(parse_error("[nosuchtable]\nx = 1\n").where, "t.toml:nosuchtable");
+  EXPECT_EQ(parse_error("[nosuchtable]\nx = 1\n").where, "t.toml:1:nosuchtable");
   EXPECT_EQ(parse_error("[[city.district]]\nname = \"a\"\nouter_radius_m = 10\ncolour = 1\n").where,
-            "t.toml:city.district[0].colour");
+            "t.toml:4:city.district[0].colour");
 }
 
 TEST(ScenarioToml, RangeAndTypeErrorsNameKeyAndReason) {
   auto e = parse_error("[route]\ncruise_speed_mps = -3\n");
-  EXPECT_EQ(e.where, "t.toml:route.cruise_speed_mps");
+  EXPECT_EQ(e.where, "t.toml:2:route.cruise_speed_mps");
   EXPECT_NE(e.what.find("outside"), std::string::npos);
   e = parse_error("[city]\nblocks_e = \"many\"\n");
-  EXPECT_EQ(e.where, "t.toml:city.blocks_e");
+  EXPECT_EQ(e.where, "t.toml:2:city.blocks_e");
   EXPECT_NE(e.what.find("integer"), std::string::npos);
   e = parse_error("[city]\nstreet_width_m = 200\nblock_pitch_m = 100\n");
   EXPECT_EQ(e.where, "t.toml:city.street_width_m");

@@ -1,6 +1,6 @@
 #include "tests/dds/bench/bench_common.hpp"
 
-#include "proto/synthetic_epoch.hpp"
+#include "tests/dds/bench/synthetic_epoch.hpp"
 
 // Eigen before httplib.h: <resolv.h> (via httplib) defines a macro _res that Eigen uses as a name.
 #include "common/metrics/percentile.hpp"

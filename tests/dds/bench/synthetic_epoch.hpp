@@ -1,15 +1,15 @@
 #pragma once
-// A synthetic station epoch for benchmarks (archive ingest, DDS load): station "stNNNN", GPS
+// A synthetic station epoch for the benchmarks (not wire code: it lives with them) (archive ingest, DDS load): station "stNNNN", GPS
 // satellites 1..signals/2 (at most 32) on L1 C/A and L2C, values that change with seq. Header-only.
 #include <algorithm>
 #include <fmt/format.h>
 
 #include "proto/messages.hpp"
 
-namespace ldrn::proto {
+namespace ldrn::bench {
 
-inline ObservationMsg synthetic_epoch(int station, uint32_t seq, const gnss::GpsTime& t, int signals) {
-  ObservationMsg m;
+inline proto::ObservationMsg synthetic_epoch(int station, uint32_t seq, const gnss::GpsTime& t, int signals) {
+  proto::ObservationMsg m;
   m.source_id = fmt::format("st{:04d}", station);
   m.seq = seq;
   m.epoch.time = t;
@@ -31,4 +31,4 @@ inline ObservationMsg synthetic_epoch(int station, uint32_t seq, const gnss::Gps
   return m;
 }
 
-}  // namespace ldrn::proto
+}  // namespace ldrn::bench

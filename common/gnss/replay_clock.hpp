@@ -3,28 +3,26 @@
 //   wall(t) = wall_t0 + (t - data_t0) / speed.
 // Processes started with the same (data_t0, wall_t0, speed) share one clock, so stations,
 // server replay and rover replay line up (deploy/network.sh passes --sync-wall to all).
+// Pure arithmetic on a time pair: data_now() is the only function that reads the wall clock.
 #include <chrono>
-#include <optional>
-#include <string>
 
-#include "common/gnss/result.hpp"
 #include "common/gnss/time.hpp"
 
-namespace ldrn::proto {
+namespace ldrn::gnss {
 
 struct ReplayClock {
-  gnss::GpsTime data_t0;
+  GpsTime data_t0;
   std::chrono::system_clock::time_point wall_t0;
   double speed = 1.0;  // > 0
 
-  std::chrono::system_clock::time_point wall_at(const gnss::GpsTime& t) const {
+  std::chrono::system_clock::time_point wall_at(const GpsTime& t) const {
     const double dt_s = (t - data_t0) / speed;
     return wall_t0 + std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(dt_s));
   }
-  gnss::GpsTime data_at(std::chrono::system_clock::time_point w) const {
+  GpsTime data_at(std::chrono::system_clock::time_point w) const {
     return data_t0 + std::chrono::duration<double>(w - wall_t0).count() * speed;
   }
-  gnss::GpsTime data_now() const { return data_at(std::chrono::system_clock::now()); }
+  GpsTime data_now() const { return data_at(std::chrono::system_clock::now()); }
 };
 
 // Wall time from UNIX seconds (fractional) as given on the command line.
@@ -33,7 +31,4 @@ inline std::chrono::system_clock::time_point wall_from_unix_s(double s) {
       std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(s)));
 }
 
-// GPS time from "YYYY/MM/DD HH:MM:SS[.f]", "YYYY-MM-DDTHH:MM:SS[.f]" (both GPST) or "WEEK:TOW".
-gnss::Result<gnss::GpsTime> parse_gps_time(const std::string& s);
-
-}  // namespace ldrn::proto
+}  // namespace ldrn::gnss
