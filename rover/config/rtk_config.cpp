@@ -7,6 +7,8 @@
 #include <sstream>
 #include <variant>
 
+#include "rover/config/rtk_profiles.hpp"
+
 namespace ldrn::rover {
 
 using gnss::Error;
@@ -88,8 +90,8 @@ const Key* find_key(std::string_view name) {
   return nullptr;
 }
 
-// Reads every key of the [rtk] table into o; unknown keys are errors (the first one is kept in
-// the document's status).
+// Reads every key of the [rtk] table into o (the profile key was read before); unknown keys
+// are errors (the first one is kept in the document's status).
 void read_keys(config::Table& t, RtkOptions& o) {
   for (const auto& k : keys()) {
     std::visit(
@@ -143,8 +145,10 @@ gnss::Status validate(const RtkOptions& o) {
                         range("elevation_min_deg", o.elevation_min_deg, 0, 90),
                         range("sigma_code_m", o.sigma_code_m, 1e-4, 100), range("sigma_phase_m", o.sigma_phase_m, 1e-5, 1),
                         range("max_age_s", o.max_age_s, 0, 3600),
-                        range("troposphere_rel_humidity", o.troposphere_rel_humidity, 0, 1), range("vel_noise_h_mps", o.vel_noise_h_mps, 0, 100),
-                        range("vel_noise_v_mps", o.vel_noise_v_mps, 0, 100),
+                        range("troposphere_rel_humidity", o.troposphere_rel_humidity, 0, 1),
+                        // > 0: the SRIF time update needs a positive-definite process noise
+                        range("vel_noise_h_mps", o.vel_noise_h_mps, 1e-6, 100),
+                        range("vel_noise_v_mps", o.vel_noise_v_mps, 1e-6, 100),
                         range("reset_pos_sigma_m", o.reset_pos_sigma_m, 1e-3, 1e6),
                         range("reset_vel_sigma_mps", o.reset_vel_sigma_mps, 1e-3, 1e4),
                         range("nis_threshold", o.nis_threshold, 0.01, 1e6),
@@ -162,9 +166,33 @@ gnss::Status validate(const RtkOptions& o) {
   return {};
 }
 
+namespace {
+bool is_profile_key(std::string_view k) {
+  if (k.rfind("rtk.", 0) == 0) k.remove_prefix(4);
+  return k == kProfileKey;
+}
+// The profile named by the file's [rtk] table or, later in precedence, by an override.
+gnss::Result<RtkOptions> starting_options(config::Table& rtk, const std::vector<std::string>& overrides) {
+  std::string profile = "default", where = rtk.where(kProfileKey);
+  rtk.get(kProfileKey, profile);
+  if (auto st = rtk.status(); !st) return Error{st.error().where, st.error().what + " (one of " + rtk_profile_names() + ")"};
+  for (const auto& ov : overrides) {
+    const auto eq = ov.find('=');
+    if (eq == std::string::npos || !is_profile_key(ov.substr(0, eq))) continue;
+    profile = ov.substr(eq + 1);
+    if (profile.size() >= 2 && profile.front() == '"' && profile.back() == '"') profile = profile.substr(1, profile.size() - 2);
+    where = "--set profile";
+  }
+  auto p = find_rtk_profile(profile);
+  if (!p) return Error{where, p.error().what};
+  return p->options;
+}
+}  // namespace
+
 gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::string& name,
                                            const std::vector<std::string>& overrides) {
   auto root = config::Table::parse(text, name);
+  if (auto st = root.status(); !st) return st.error();
   auto t = root.sub("rtk");
   auto o = parse_rtk_table(t, overrides);
   root.finish();  // tables other than [rtk]
@@ -173,11 +201,15 @@ gnss::Result<RtkOptions> parse_rtk_options(const std::string& text, const std::s
 }
 
 gnss::Result<RtkOptions> parse_rtk_table(config::Table& t, const std::vector<std::string>& overrides) {
-  RtkOptions o;
+  auto start = starting_options(t, overrides);
+  if (!start) return start.error();
+  RtkOptions o = *start;
   read_keys(t, o);
   if (auto st = t.status(); !st) return st.error();
-  for (const auto& ov : overrides)
+  for (const auto& ov : overrides) {
+    if (const auto eq = ov.find('='); eq != std::string::npos && is_profile_key(ov.substr(0, eq))) continue;
     if (auto s = apply_override(o, ov); !s) return s.error();
+  }
   if (auto s = validate(o); !s) return Error{t.where(s.error().where.substr(4)), s.error().what};
   return o;
 }
