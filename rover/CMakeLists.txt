@@ -1,11 +1,6 @@
 add_subdirectory(rtk)
-<<<<<<< HEAD
-ldrn_library(ldrn_rover_config SOURCES config/rtk_config.cpp config/antennas.cpp config/aperture_config.cpp
-             DEPS ldrn_rtk ldrn_antex ldrn_config)
-=======
 ldrn_library(ldrn_rover_config SOURCES config/rtk_config.cpp config/rtk_profiles.cpp config/antennas.cpp config/aperture_config.cpp
-             DEPS ldrn_rtk ldrn_antex PkgConfig::TOMLPP)
->>>>>>> main
+             DEPS ldrn_rtk ldrn_antex ldrn_config)
 ldrn_library(ldrn_rover_app SOURCES app/rtk_postprocess.cpp
              DEPS ldrn_rover_config ldrn_rinex ldrn_solution fmt::fmt)
 add_executable(ldrn_rover app/main.cpp)
