@@ -11,7 +11,7 @@
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "proto/dds.hpp"
-#include "proto/replay_clock.hpp"
+#include "common/gnss/replay_clock.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
@@ -26,6 +26,8 @@ namespace ldrn::rover {
 namespace {
 
 using namespace proto;
+using gnss::ReplayClock;
+using gnss::wall_from_unix_s;
 using Clock = std::chrono::system_clock;
 constexpr int64_t kS = 1'000'000'000;
 
