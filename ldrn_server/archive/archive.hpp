@@ -17,7 +17,7 @@
 //   solutions(rover, gps_ns, x_m, y_m, z_m, fix, n_dd, n_sats, test_statistic, ratio,
 //       age_of_data_s, reference_station) PRIMARY KEY (rover, gps_ns)
 //   heartbeats(node, wall_ns, kind, seq, health, detail) PRIMARY KEY (node, wall_ns)
-// gps_ns: nanoseconds since the GPS epoch (proto::gps_ns). Times of day are GPST.
+// gps_ns: nanoseconds since the GPS epoch (gnss::gps_ns). Times of day are GPST.
 //
 // Writes are batched: the first write opens a transaction, commit() ends it. In the server an
 // ArchiveWriter (archive_writer.hpp) owns the Archive and does every write on its own thread,

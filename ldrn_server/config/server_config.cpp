@@ -1,7 +1,7 @@
 #include "ldrn_server/config/server_config.hpp"
 
-#include "proto/convert.hpp"
 #include "common/config/toml_table.hpp"
+#include "proto/convert.hpp"
 
 namespace ldrn::server {
 

@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "proto/convert.hpp"
 #include "common/config/toml_table.hpp"
+#include "proto/convert.hpp"
 
 namespace ldrn::station {
 

@@ -1,7 +1,7 @@
 #include "rover/live/live_config.hpp"
 
-#include "proto/convert.hpp"
 #include "common/config/toml_table.hpp"
+#include "proto/convert.hpp"
 #include "rover/config/rtk_config.hpp"
 
 namespace ldrn::rover {

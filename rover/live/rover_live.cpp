@@ -8,10 +8,10 @@
 #include <memory>
 #include <thread>
 
+#include "common/gnss/replay_clock.hpp"
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "proto/dds.hpp"
-#include "common/gnss/replay_clock.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
