@@ -151,6 +151,14 @@ class MsgReader {
       fn(from_wire(*static_cast<const typename MsgTraits<Msg>::Idl*>(s)));
     });
   }
+  // Same, with the sample's source timestamp (ns since the UNIX epoch, the writer's clock):
+  // fn(Decoded<Msg>&&, int64_t source_unix_ns).
+  template <class Fn>
+  int take_stamped(Fn&& fn, size_t max = 256) {
+    return take_raw(reader_.handle(), max, [&](const void* s, const dds_sample_info_t& info) {
+      fn(from_wire(*static_cast<const typename MsgTraits<Msg>::Idl*>(s)), static_cast<int64_t>(info.source_timestamp));
+    });
+  }
   // Same, with the raw IDL sample (for tests of the validation path).
   template <class Fn>
   int take_idl(Fn&& fn, size_t max = 256) {

@@ -66,9 +66,16 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
                    std::move(*hb_in), std::move(*bits), std::move(*sol), std::move(*req), std::move(*hb)};
 }
 
+// A base epoch and when it reached the rover: the server's publication time (the sample's source
+// timestamp), or the local reception if that is earlier (clocks of other hosts may be ahead).
+struct BaseEpoch {
+  ObservationMsg msg;
+  int64_t arrived_wall_ns = 0;
+};
+
 struct StationFeed {
   std::optional<StationInfoMsg> info;
-  std::deque<ObservationMsg> epochs;  // time order, bounded
+  std::deque<BaseEpoch> epochs;  // time order, bounded
   int64_t last_recv_wall_ns = 0;
 };
 
@@ -87,13 +94,14 @@ class Live {
     ep_.eph.take([&](Decoded<EphemerisMsg>&& d) {
       if (valid(d, sum_.invalid_ephemeris, topics::kAssistEphemeris)) nav_.add(d.value->eph);
     });
-    ep_.obs.take(
-        [&](Decoded<ObservationMsg>&& d) {
+    ep_.obs.take_stamped(
+        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) {
           if (!valid(d, sum_.invalid_observation, topics::kAssistObservation)) return;
           auto& f = feeds_[d.value->source_id];
           f.last_recv_wall_ns = now;
           if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
-          if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().epoch.time) f.epochs.push_back(std::move(*d.value));
+          if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().msg.epoch.time)
+            f.epochs.push_back({std::move(*d.value), source_ns > 0 ? std::min(source_ns, now) : now});
           while (f.epochs.size() > 64) f.epochs.pop_front();
         },
         4096);
@@ -160,24 +168,27 @@ class Live {
   uint64_t network_time_updates() const { return network_time_updates_; }
 
   // The base epoch for rover time t: newest of the current station with time <= t (1 ms).
-  const ObservationMsg* base_for(const gnss::GpsTime& t) const {
+  // Only epochs that had arrived by `deadline_wall_ns` count: when the rover epoch was due plus
+  // the base wait. A rover that runs late (a loaded machine) then uses what it would have had on
+  // time, not fresher data, so an added age of data holds whatever the load.
+  const ObservationMsg* base_for(const gnss::GpsTime& t, int64_t deadline_wall_ns) const {
     auto it = feeds_.find(station_);
     if (it == feeds_.end()) return nullptr;
     const ObservationMsg* best = nullptr;
     for (const auto& e : it->second.epochs)
-      if (e.epoch.time - t <= 1e-3) best = &e;
+      if (e.msg.epoch.time - t <= 1e-3 && e.arrived_wall_ns <= deadline_wall_ns) best = &e.msg;
     return best;
   }
-  bool have_epoch_at(const gnss::GpsTime& t) const {
-    const auto* b = base_for(t);
+  bool have_epoch_at(const gnss::GpsTime& t, int64_t deadline_wall_ns) const {
+    const auto* b = base_for(t, deadline_wall_ns);
     return b && std::abs(b->epoch.time - t) <= 1e-3;
   }
 
   // One rover epoch: the engine against the current station's base epoch (if one is usable),
   // the rover's outputs (rover/output), the age CSV row and the DDS Solution.
-  gnss::Status process(const gnss::ObsEpoch& re, std::FILE* age_csv) {
+  gnss::Status process(const gnss::ObsEpoch& re, int64_t deadline_wall_ns, std::FILE* age_csv) {
     std::string note = std::exchange(note_, "");
-    const ObservationMsg* b = base_for(re.time);
+    const ObservationMsg* b = base_for(re.time, deadline_wall_ns);
     if (b && re.time - b->epoch.time > std::min(o_.rtk.max_age_s, o_.max_base_age_s)) b = nullptr;  // never stale
     if (b && (!engine_ || engine_station_ != station_)) {
       if (auto s = make_engine(); !s) return s;
@@ -436,11 +447,12 @@ int replay(const RoverLiveArgs& a, const LiveOptions& o, Live& live, rinex::ObsR
       if (c.wall_at(re->time) < clock.wall_at(re->time)) clock = c;
     }
     if (!live.wait_until(clock.wall_at(re->time), stop)) break;
-    // Give the base epoch of this time a moment to arrive.
-    const auto limit = Clock::now() + base_wait;
-    while (!live.have_epoch_at(re->time) && Clock::now() < limit && !stop.load())
+    // Give the base epoch of this time a moment to arrive: until base_wait after the epoch was due.
+    const auto limit = clock.wall_at(re->time) + base_wait;
+    const int64_t deadline_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(limit.time_since_epoch()).count();
+    while (!live.have_epoch_at(re->time, deadline_ns) && Clock::now() < limit && !stop.load())
       live.wait_until(Clock::now() + std::chrono::milliseconds(1), stop);
-    if (auto st = live.process(*re, age_csv); !st) return fail(st.error());
+    if (auto st = live.process(*re, deadline_ns, age_csv); !st) return fail(st.error());
     re = reader.next();
   }
   return 0;

@@ -139,6 +139,16 @@ TEST(Network, SwitchesWhenStationGoesSilent) {
   write_file(d / "B.toml", station_toml("B", kDomain, 1, "arp_ecef_m = [-3817679.9494, 3562837.8667, 3650161.6191]\n"));
   Proc a(station_argv(d / "A.toml", 10), d / "A.log");
   Proc b(station_argv(d / "B.toml", 10), d / "B.log");
+  // The rover starts once the server knows both stations' positions and epochs (observed state):
+  // else its first assignment may hold only B, and the nearest station it picks depends on which
+  // station the server heard from first.
+  ASSERT_TRUE(wait_for([&] {
+    auto j = srv.status();
+    if (!j) return false;
+    int ready = 0;
+    for (const auto& s : (*j)["stations"]) ready += s["has_info"].get<bool>() && s["epochs"].get<int>() > 0;
+    return ready == 2;
+  }, 15s)) << a.log() << b.log();
   Proc rover(rover_argv(d / "sol.pos", kDomain, 10), d / "rover.log");
   ASSERT_TRUE(wait_for([&] { return rover.log().find("using station A") != std::string::npos; }, 15s)) << rover.log();
   std::this_thread::sleep_for(3s);
