@@ -45,6 +45,22 @@ gnss::Result<Csv> open_csv(const std::string& path, const std::string& header) {
   return c;
 }
 
+// Every non-empty data line as its fields (exactly n_fields, else an error naming the line);
+// fn(fields) returns an error for a bad row, which stops the read.
+template <class Fn>
+gnss::Status each_row(Csv& c, std::size_t n_fields, Fn&& fn) {
+  std::string line;
+  while (std::getline(c.in, line)) {
+    ++c.line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const auto f = split(line);
+    if (f.size() != n_fields) return gnss::Error{c.where("row"), "expected " + std::to_string(n_fields) + " fields"};
+    if (auto st = fn(f); !st) return st;
+  }
+  return {};
+}
+
 // week, tow -> time; sat -> SatId (fields i, i + 1 and k).
 bool parse_time(const std::vector<std::string>& f, std::size_t i, gnss::GpsTime& t) {
   int week = 0;
@@ -60,13 +76,7 @@ gnss::Result<std::vector<metrics::LockRow>> read_ambiguities(const std::string& 
   auto c = open_csv(path, "receiver,gps_week,gps_tow_s,sat,signal,ambiguity_cyc,path");
   if (!c) return c.error();
   std::vector<metrics::LockRow> rows;
-  std::string line;
-  while (std::getline(c->in, line)) {
-    ++c->line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto f = split(line);
-    if (f.size() != 7) return gnss::Error{c->where("row"), "expected 7 fields"};
+  const auto st = each_row(*c, 7, [&](const std::vector<std::string>& f) -> gnss::Status {
     metrics::LockRow r;
     r.receiver = f[0];
     if (r.receiver.empty()) return gnss::Error{c->where("receiver"), "empty"};
@@ -80,7 +90,9 @@ gnss::Result<std::vector<metrics::LockRow>> read_ambiguities(const std::string& 
     if (f[6] != "los" && f[6] != "reflected") return gnss::Error{c->where("path"), "expected los or reflected"};
     r.line_of_sight = f[6] == "los";
     rows.push_back(std::move(r));
-  }
+    return {};
+  });
+  if (!st) return st.error();
   return rows;
 }
 
@@ -88,13 +100,7 @@ gnss::Result<std::vector<metrics::FixedDdRow>> read_fixed_integers(const std::st
   auto c = open_csv(path, "gps_week,gps_tow_s,sat,ref,band,n_cyc");
   if (!c) return c.error();
   std::vector<metrics::FixedDdRow> rows;
-  std::string line;
-  while (std::getline(c->in, line)) {
-    ++c->line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const auto f = split(line);
-    if (f.size() != 6) return gnss::Error{c->where("row"), "expected 6 fields"};
+  const auto st = each_row(*c, 6, [&](const std::vector<std::string>& f) -> gnss::Status {
     metrics::FixedDdRow r;
     if (!parse_time(f, 0, r.t)) return gnss::Error{c->where("gps_week,gps_tow_s"), "bad time"};
     const auto sat = gnss::SatId::parse(f[2]), ref = gnss::SatId::parse(f[3]);
@@ -106,7 +112,9 @@ gnss::Result<std::vector<metrics::FixedDdRow>> read_fixed_integers(const std::st
     r.band = f[4][0];
     if (!parse_num(f[5], r.n_cyc)) return gnss::Error{c->where("n_cyc"), "not an integer: '" + f[5] + "'"};
     rows.push_back(r);
-  }
+    return {};
+  });
+  if (!st) return st.error();
   return rows;
 }
 
