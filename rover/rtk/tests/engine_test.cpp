@@ -337,25 +337,39 @@ bool has_exclusion(const EpochDiagnostics& d, const gnss::SatId& sat, char band,
   return false;
 }
 
+// One epoch with a code outlier on a low satellite: DD candidates and the rover geometry at a
+// linearisation point 0.4-0.7 m off (the w-tests below).
+struct WTestEpoch {
+  Scenario sc;
+  LowSatOutlier bad{sc};
+  RtkOptions opt;
+  std::vector<SatGeometry> rgeo;
+  DdCandidates c;
+  WTestEpoch() {
+    const auto t = testing::kStart() + 60.0;
+    const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
+    auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
+    bad(er);
+    const GeometryOptions gopt{opt.troposphere_model, opt.ionosphere_model, opt.troposphere_rel_humidity};
+    auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
+      auto g = compute_geometry(e, sc.nav, r, 0.0, gopt);
+      if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, sc.nav, r, *clk, gopt);
+      return g;
+    };
+    const auto bgeo = geometry_at(eb, sc.base);
+    rgeo = geometry_at(er, sc.rover0 + gnss::Vec3(0.4, -0.3, 0.2));
+    c = make_candidates(er, rgeo, eb, bgeo, opt, {});
+  }
+};
+
 // w_k² is the drop of χ² when candidate k's code (with its carrier) leaves the system: checks the
 // hypothesis directions, the DD covariance factor and the projection against plain re-solves.
 TEST(CodeWTest, SquaredEqualsTheChiSquareDropOfExcludingTheSignal) {
-  Scenario sc;
-  LowSatOutlier bad{sc};
-  const auto t = testing::kStart() + 60.0;
-  const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
-  auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
-  bad(er);
-  RtkOptions opt;
-  const GeometryOptions gopt{opt.troposphere_model, opt.ionosphere_model, opt.troposphere_rel_humidity};
-  auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
-    auto g = compute_geometry(e, sc.nav, r, 0.0, gopt);
-    if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, sc.nav, r, *clk, gopt);
-    return g;
-  };
-  const auto bgeo = geometry_at(eb, sc.base);
-  const auto rgeo = geometry_at(er, sc.rover0 + gnss::Vec3(0.4, -0.3, 0.2));
-  const DdCandidates c = make_candidates(er, rgeo, eb, bgeo, opt, {});
+  const WTestEpoch e;
+  const auto& bad = e.bad;
+  const auto& opt = e.opt;
+  const auto& rgeo = e.rgeo;
+  const DdCandidates& c = e.c;
   ASSERT_GE(c.list.size(), 12u);
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
   R.diagonal() << 2.0, 2.5, 1.5, 1.0, 1.0, 1.0;  // position prior 0.4-0.7 m about the linearisation point
@@ -392,22 +406,10 @@ TEST(CodeWTest, SquaredEqualsTheChiSquareDropOfExcludingTheSignal) {
 // A DD group whose code covariance does not factorise is not w-tested, and says so: the group is
 // counted, its hypotheses stay untested (w = 0), the other groups are tested as before.
 TEST(CodeWTest, GroupWhoseCovarianceDoesNotFactoriseIsCounted) {
-  Scenario sc;
-  LowSatOutlier bad{sc};
-  const auto t = testing::kStart() + 60.0;
-  const auto eb = testing::synth_epoch(sc.nav, t, sc.base, 2e-4, 1, sc.rng, sc.so);
-  auto er = testing::synth_epoch(sc.nav, t, sc.rover0, -5e-4, 2, sc.rng, sc.so);
-  bad(er);
-  RtkOptions opt;
-  const GeometryOptions gopt{opt.troposphere_model, opt.ionosphere_model, opt.troposphere_rel_humidity};
-  auto geometry_at = [&](const gnss::ObsEpoch& e, const gnss::Vec3& r) {
-    auto g = compute_geometry(e, sc.nav, r, 0.0, gopt);
-    if (const auto clk = estimate_clock_s(e, g)) g = compute_geometry(e, sc.nav, r, *clk, gopt);
-    return g;
-  };
-  const auto bgeo = geometry_at(eb, sc.base);
-  const auto rgeo = geometry_at(er, sc.rover0 + gnss::Vec3(0.4, -0.3, 0.2));
-  DdCandidates c = make_candidates(er, rgeo, eb, bgeo, opt, {});
+  WTestEpoch e;
+  const auto& opt = e.opt;
+  const auto& rgeo = e.rgeo;
+  DdCandidates& c = e.c;
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
   R.diagonal() << 2.0, 2.5, 1.5, 1.0, 1.0, 1.0;
   const DdSystem sys = build_dd_system(c, rgeo, std::vector<bool>(c.list.size(), true), opt);
