@@ -71,7 +71,10 @@ std::optional<double> col_opt(sqlite3_stmt* s, int i) {
 
 std::string signals_text(const std::vector<gnss::Signal>& v) {
   std::string out;
-  for (const auto& s : v) out += (out.empty() ? "" : " ") + s.to_string();
+  for (const auto& s : v) {  // appended piecewise: GCC 12 -O3 reports a false -Wrestrict on "a" + b
+    if (!out.empty()) out += ' ';
+    out += s.to_string();
+  }
   return out;
 }
 std::vector<gnss::Signal> parse_signals(const std::string& t) {

@@ -34,7 +34,10 @@ std::string format_table(const std::vector<ScoredSolution>& rows) {
     const auto& c = r.score;
     s += fmt::format("{:<{}} {:>7} {:>8} {} {} {}", r.label, lw, c.epochs, c.epochs_without_truth, num(c.p_v, 100, 2, 7),
                      num(c.p_s, 100, 2, 7), num(c.p_f, 100, 2, 7));
-    if (ints) s += " " + num(r.integers ? r.integers->p_f_integer : std::nullopt, 100, 2, 7);
+    if (ints) {  // appended piecewise: GCC 12 -O3 reports a false -Wrestrict on " " + string
+      s += ' ';
+      s += num(r.integers ? r.integers->p_f_integer : std::nullopt, 100, 2, 7);
+    }
     s += fmt::format(" {} {} {} {} {} {}\n", num(c.p_u, 100, 2, 7), num(c.fixed_error.d95_3d_m, 100, 2, 9),
                      num(c.fixed_error.d95_h_m, 100, 2, 9), num(c.fixed_error.d95_v_m, 100, 2, 9),
                      num(c.gaps.p99_s, 1, 1, 9), num(c.gaps.max_s, 1, 1, 9));

@@ -1,5 +1,6 @@
 #include "common/nav/codecs/inav.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -143,8 +144,11 @@ Bits inav_page_symbols(const Bits& word) {
   odd[1] = 0;
   for (int i = 0; i < 16; ++i) odd[static_cast<size_t>(2 + i)] = word[static_cast<size_t>(112 + i)];
   // reserved 1 (40), SAR (22), spare (2) zero; CRC over even(114) + odd(82)
-  Bits crc_in(even);
-  crc_in.insert(crc_in.end(), odd.begin(), odd.begin() + 82);
+  // Filled by copy into a sized vector: GCC 12 -O3 reports a false -Warray-bounds on
+  // vector::insert after a copy here.
+  Bits crc_in(114 + 82);
+  std::copy(even.begin(), even.end(), crc_in.begin());
+  std::copy(odd.begin(), odd.begin() + 82, crc_in.begin() + 114);
   put_u(odd, 82, 24, crc24q(crc_in, 0, 196));
   Bits out = part_symbols(even);
   Bits o = part_symbols(odd);
