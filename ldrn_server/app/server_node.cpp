@@ -307,10 +307,13 @@ class Node {
       next_retention_ = now + 60 * kS;
     }
     // Heartbeats carry the network time (rovers align their clocks to it): at once when it first
-    // becomes known, then every second.
-    const bool first_time = !hb_had_time_ && queue_.network_time(now).has_value();
-    if (now >= next_hb_ || first_time) {
-      hb_had_time_ = hb_had_time_ || first_time;
+    // becomes known, then every second of wall time and every second of data time, whichever
+    // comes first (a replay at 20x would otherwise leave rovers 20 s of data between two).
+    const auto nt = queue_.network_time(now);
+    const bool first_time = !hb_last_time_ && nt.has_value();
+    const bool data_second = hb_last_time_ && nt && *nt - *hb_last_time_ >= 1.0;
+    if (now >= next_hb_ || first_time || data_second) {
+      if (nt) hb_last_time_ = nt;
       HeartbeatMsg h;
       h.node_id = cfg_.id;
       h.kind = SourceKind::kServer;
@@ -422,7 +425,7 @@ class Node {
   FusionStats fusion_predicted_, fusion_observed_;
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0;
   uint32_t hb_seq_ = 0;
-  bool hb_had_time_ = false;
+  std::optional<gnss::GpsTime> hb_last_time_;  // network time of the last heartbeat
   int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0;
 };
 

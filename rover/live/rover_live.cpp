@@ -114,6 +114,7 @@ class Live {
       // early: keep the pair that puts the network furthest ahead (it only moves forward).
       if (!valid(d, sum_.invalid_heartbeat, topics::kHeartbeat)) return;
       if (d.value->kind != SourceKind::kServer || !d.value->last_data_time) return;
+      ++network_time_heartbeats_;
       const auto p = std::make_pair(*d.value->last_data_time, d.value->wall_ns);
       if (!network_time_) {
         network_time_ = p;
@@ -166,6 +167,7 @@ class Live {
   // network_time_updates() counts how often a later heartbeat moved it forward.
   const std::optional<std::pair<gnss::GpsTime, int64_t>>& network_time() const { return network_time_; }
   uint64_t network_time_updates() const { return network_time_updates_; }
+  uint64_t network_time_heartbeats() const { return network_time_heartbeats_; }
 
   // The base epoch for rover time t: newest of the current station with time <= t (1 ms).
   // Only epochs that had arrived by `deadline_wall_ns` count: when the rover epoch was due plus
@@ -352,7 +354,7 @@ class Live {
   size_t age_n_ = 0;
   bool warned_no_assist_ = false;
   uint32_t req_seq_ = 0, hb_seq_ = 0;
-  uint64_t network_time_updates_ = 0;
+  uint64_t network_time_updates_ = 0, network_time_heartbeats_ = 0;
   int64_t next_request_ = 0, next_hb_ = 0;
 };
 
@@ -415,8 +417,11 @@ ReplayClock align_clock(const RoverLiveArgs& a, const LiveOptions& o, Live& live
                         std::optional<gnss::ObsEpoch>& re, const std::atomic<bool>& stop) {
   if (a.sync_wall_s) return ReplayClock{re->time, wall_from_unix_s(*a.sync_wall_s), a.speed};
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o.start_timeout_s * 1000));
-  while (!live.network_time() && Clock::now() < deadline && !stop.load())
-    live.wait_until(Clock::now() + std::chrono::milliseconds(20), stop);
+  // Two heartbeats: the first network time a server knows can come from a station epoch that
+  // reached it late (before discovery completed); the next one, a second of data later at most,
+  // is the better of the two when it puts the network further ahead.
+  while ((!live.network_time() || live.network_time_heartbeats() < 2) && Clock::now() < deadline && !stop.load())
+    live.wait_until(Clock::now() + std::chrono::milliseconds(5), stop);
   const auto& f = live.network_time() ? live.network_time() : live.first_assist();
   if (!f) {
     fmt::print(stderr, "ldrn_rover[{}]: no assistance received within {} s: running without (no RTK solutions)\n",
