@@ -4,3 +4,4 @@ ldrn_library(ldrn_sdr SOURCES codes.cpp sha256.cpp acquisition.cpp ${CMAKE_CURRE
              DEPS ldrn_gnss PkgConfig::FFTW3F)
 ldrn_test(sdr_codes_test SOURCES tests/codes_test.cpp DEPS ldrn_sdr LABELS unit)
 ldrn_test(sdr_acquisition_test SOURCES tests/acquisition_test.cpp DEPS ldrn_sdr LABELS unit)
+add_subdirectory(io)

@@ -1,0 +1,73 @@
+#pragma once
+// --realtime pacing: a source delivers each block no earlier than the instant its last sample
+// would have arrived from a front end running at the stream's sample rate (times speed_factor),
+// measured on a steady clock from the first block. A consumer slower than that is never held
+// back further; the lag is counted (PacingStats) so overruns can be reported.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+
+#include "common/sdr/io/sample_source.hpp"
+
+namespace ldrn::sdr::io {
+
+struct PacingOptions {
+  double speed_factor = 1.0;                        // 1 = real time, 2 = twice as fast
+  std::chrono::nanoseconds late_threshold{10'000'000};  // a block this late counts as late
+};
+
+// The clock pacing runs on; tests inject a fake one.
+class PacingClock {
+ public:
+  virtual ~PacingClock() = default;
+  virtual std::chrono::nanoseconds now() const = 0;
+  virtual void sleep_until(std::chrono::nanoseconds t) = 0;
+};
+// std::chrono::steady_clock.
+std::shared_ptr<PacingClock> steady_pacing_clock();
+
+// The pacing arithmetic: when the sample with index `samples_delivered - 1` is due.
+class Pacer {
+ public:
+  Pacer(double sample_rate_hz, const PacingOptions& opt);
+  // Due time of a block ending before sample index end_index, relative to the start instant.
+  std::chrono::nanoseconds due_after_start(std::int64_t end_index) const;
+
+ private:
+  double samples_per_ns_;
+};
+
+struct PacingStats {
+  std::int64_t blocks = 0;
+  std::int64_t blocks_waited = 0;  // delivered after a sleep
+  std::int64_t blocks_late = 0;    // delivered more than late_threshold after their due time
+  std::chrono::nanoseconds max_lag{0};
+};
+
+// Wraps a source; the first block starts the clock.
+class PacedSampleSource final : public SampleSource {
+ public:
+  PacedSampleSource(std::unique_ptr<SampleSource> inner, const PacingOptions& opt,
+                    std::shared_ptr<PacingClock> clock);
+  const StreamFormat& format() const override { return inner_->format(); }
+  const std::string& name() const override { return inner_->name(); }
+  std::int64_t next_sample_index() const override { return inner_->next_sample_index(); }
+  std::optional<std::int64_t> total_samples() const override { return inner_->total_samples(); }
+  gnss::Result<std::optional<BlockInfo>> next_block(std::size_t max_samples, std::vector<SampleI16>& out) override;
+  gnss::Result<std::optional<BlockInfo>> next_block(std::size_t max_samples, std::vector<SampleF32>& out) override;
+  gnss::Result<std::int64_t> skip(std::int64_t samples) override { return inner_->skip(samples); }
+  const PacingStats& stats() const { return stats_; }
+
+ private:
+  void pace(const std::optional<BlockInfo>& block);
+
+  std::unique_ptr<SampleSource> inner_;
+  PacingOptions opt_;
+  std::shared_ptr<PacingClock> clock_;
+  Pacer pacer_;
+  std::optional<std::chrono::nanoseconds> start_;
+  std::int64_t start_index_ = 0;
+  PacingStats stats_;
+};
+
+}  // namespace ldrn::sdr::io

@@ -1,0 +1,99 @@
+#include "common/sdr/io/pacing.hpp"
+
+#include <gtest/gtest.h>
+
+#include "common/sdr/io/tests/io_test_util.hpp"
+
+namespace ldrn::sdr::io {
+namespace {
+using std::chrono::milliseconds;
+using std::chrono::nanoseconds;
+
+// A clock that only moves when the test (or a sleep) moves it.
+class FakeClock final : public PacingClock {
+ public:
+  nanoseconds now() const override { return now_; }
+  void sleep_until(nanoseconds t) override {
+    sleeps.push_back(t);
+    if (t > now_) now_ = t;
+  }
+  void advance(nanoseconds d) { now_ += d; }
+  std::vector<nanoseconds> sleeps;
+
+ private:
+  nanoseconds now_{std::chrono::seconds(1000)};
+};
+
+TEST(Pacing, DueTimeIsSampleIndexOverRate) {
+  const Pacer rt(4e6, {});
+  EXPECT_EQ(rt.due_after_start(4'000'000), std::chrono::seconds(1));
+  EXPECT_EQ(rt.due_after_start(4'000), milliseconds(1));
+  EXPECT_EQ(rt.due_after_start(1), nanoseconds(250));
+  PacingOptions fast;
+  fast.speed_factor = 2.0;
+  EXPECT_EQ(Pacer(4e6, fast).due_after_start(4'000'000), milliseconds(500));
+}
+
+std::unique_ptr<PacedSampleSource> paced_file(const std::filesystem::path& dir, std::int64_t samples, double rate_hz,
+                                              std::shared_ptr<FakeClock> clock) {
+  auto rec = open_sigmf(testutil::write_sigmf(dir / "p", testutil::meta_json(SampleType::kCi8, rate_hz), samples));
+  EXPECT_TRUE(rec.ok());
+  return std::make_unique<PacedSampleSource>(std::move(rec->source), PacingOptions{}, std::move(clock));
+}
+
+TEST(Pacing, FastConsumerWaitsForEachBlocksLastSample) {
+  auto clock = std::make_shared<FakeClock>();
+  const auto t0 = clock->now();
+  auto src = paced_file(testutil::scratch_dir(), 1000, 1000.0, clock);  // 1 s at 1 kHz
+  std::vector<SampleI16> buf;
+  for (int k = 1; k <= 10; ++k) {
+    auto b = src->next_block(100, buf);
+    ASSERT_TRUE(b.ok() && b->has_value());
+    // Sample index (k*100) over 1 kHz: the block is handed over k*100 ms after the start.
+    EXPECT_EQ(clock->now() - t0, milliseconds(100 * k));
+  }
+  auto end = src->next_block(100, buf);
+  ASSERT_TRUE(end.ok());
+  EXPECT_FALSE(end->has_value());
+  EXPECT_EQ(src->stats().blocks, 10);
+  EXPECT_EQ(src->stats().blocks_waited, 10);
+  EXPECT_EQ(src->stats().blocks_late, 0);
+}
+
+TEST(Pacing, SlowConsumerIsNotHeldBackAndIsCountedLate) {
+  auto clock = std::make_shared<FakeClock>();
+  auto src = paced_file(testutil::scratch_dir(), 1000, 1000.0, clock);
+  std::vector<SampleI16> buf;
+  ASSERT_TRUE(src->next_block(100, buf).ok());  // starts the clock at t0; due t0 + 100 ms
+  const auto after_first = clock->now();
+  clock->advance(milliseconds(250));          // processing takes 2.5 blocks
+  ASSERT_TRUE(src->next_block(100, buf).ok());  // due 200 ms after start; now 350 ms
+  EXPECT_EQ(clock->now(), after_first + milliseconds(250));  // no sleep
+  EXPECT_EQ(src->stats().blocks_late, 1);
+  EXPECT_EQ(src->stats().max_lag, milliseconds(150));
+  ASSERT_TRUE(src->next_block(100, buf).ok());  // due 300 ms: still late by 50 ms
+  EXPECT_EQ(src->stats().blocks_late, 2);
+  ASSERT_TRUE(src->next_block(500, buf).ok());  // due 800 ms: waits
+  EXPECT_EQ(clock->sleeps.back(), after_first - milliseconds(100) + milliseconds(800));
+}
+
+// The real steady clock: only a lower bound (a sleep never ends early), so load cannot fail it.
+TEST(Pacing, SteadyClockNeverDeliversEarly) {
+  auto rec = open_sigmf(
+      testutil::write_sigmf(testutil::scratch_dir() / "s", testutil::meta_json(SampleType::kCi8, 10'000.0), 500));
+  ASSERT_TRUE(rec.ok());
+  PacedSampleSource src(std::move(rec->source), {}, steady_pacing_clock());
+  std::vector<SampleI16> buf;
+  ASSERT_TRUE(src.next_block(100, buf).ok());
+  const auto t_first = std::chrono::steady_clock::now();
+  while (true) {
+    auto b = src.next_block(100, buf);
+    ASSERT_TRUE(b.ok());
+    if (!b->has_value()) break;
+  }
+  // 400 samples after the first block at 10 kHz: at least 40 ms.
+  EXPECT_GE(std::chrono::steady_clock::now() - t_first, milliseconds(40));
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::io
