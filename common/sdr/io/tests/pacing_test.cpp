@@ -84,15 +84,14 @@ TEST(Pacing, SteadyClockNeverDeliversEarly) {
   ASSERT_TRUE(rec.ok());
   PacedSampleSource src(std::move(rec->source), {}, steady_pacing_clock());
   std::vector<SampleI16> buf;
-  ASSERT_TRUE(src.next_block(100, buf).ok());
-  const auto t_first = std::chrono::steady_clock::now();
+  const auto t_before = std::chrono::steady_clock::now();  // the pacing clock starts after this
   while (true) {
     auto b = src.next_block(100, buf);
     ASSERT_TRUE(b.ok());
     if (!b->has_value()) break;
   }
-  // 400 samples after the first block at 10 kHz: at least 40 ms.
-  EXPECT_GE(std::chrono::steady_clock::now() - t_first, milliseconds(40));
+  // The last block ends at sample 500: at 10 kHz not before 50 ms after the start.
+  EXPECT_GE(std::chrono::steady_clock::now() - t_before, milliseconds(50));
 }
 
 }  // namespace
