@@ -257,3 +257,47 @@ TEST(SampleSource, GnssSdrRawCf32FirstBlockIsZeroMeanIntegers) {
 
 }  // namespace
 }  // namespace ldrn::sdr::io
+
+namespace ldrn::sdr::io {
+namespace {
+
+// A stream of `total` zero bytes that records the largest read it was asked for.
+class CountingStream final : public ByteStream {
+ public:
+  explicit CountingStream(std::uint64_t total) : left_(total) {}
+  gnss::Result<ReadChunk> read_some(std::span<std::byte> dst) override {
+    largest_request = std::max(largest_request, dst.size());
+    if (left_ == 0) return ReadChunk{0, true};
+    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(left_, dst.size()));
+    std::fill_n(dst.begin(), n, std::byte{0});
+    left_ -= n;
+    return ReadChunk{n, false};
+  }
+  const std::string& name() const override { return name_; }
+  std::optional<std::uint64_t> size_bytes() const override { return std::nullopt; }
+  std::size_t largest_request = 0;
+
+ private:
+  std::uint64_t left_;
+  std::string name_ = "counting";
+};
+
+// 64 MB of ci16 read in 1000-sample blocks: no read asks for more than one block.
+TEST(SampleSource, ReadsInBlocksNeverTheWholeStream) {
+  auto owned = std::make_unique<CountingStream>(64ull << 20);
+  auto* stream = owned.get();
+  auto src = make_stream_source(std::move(owned), {SampleType::kCi16Le, 4e6});
+  std::vector<SampleI16> buf;
+  std::int64_t n = 0;
+  for (;;) {
+    auto b = src->next_block(1000, buf);
+    ASSERT_TRUE(b.ok());
+    if (!b->has_value()) break;
+    n += static_cast<std::int64_t>((*b)->samples);
+  }
+  EXPECT_EQ(n, (64ll << 20) / 4);
+  EXPECT_EQ(stream->largest_request, 4000u);
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::io
