@@ -59,3 +59,38 @@ TEST(IfgenRoundTrip, NoiseRecordingReadsWithItsRmsAndStart) {
 
 }  // namespace
 }  // namespace ldrn::sdr::io
+
+#include <cstdio>
+#include <filesystem>
+
+namespace ldrn::sdr::io {
+namespace {
+
+// ldrn_ifgen --out - streams ci8 IF to stdout; read it through a pipe as a receiver station would.
+TEST(IfgenRoundTrip, IfgenStdoutThroughAPipe) {
+  const std::string nav = "sim/data/SEPT1890.23P";  // bundled; tests run from the source dir
+  if (!std::filesystem::exists(nav)) GTEST_SKIP() << nav << " absent";
+  const std::string cmd = std::string("'") + LDRN_IFGEN_BIN + "' --nav " + nav +
+                          " --start-week 2269 --start-tow 534600 --duration 0.02 --out - 2>/dev/null";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  auto src = open_fd_source(::fileno(pipe), false, "ldrn_ifgen stdout", {SampleType::kCi8, 5e6});
+  std::vector<SampleI16> buf;
+  std::int64_t n = 0;
+  double pow = 0;
+  for (;;) {
+    auto b = src->next_block(5000, buf);
+    ASSERT_TRUE(b.ok()) << b.error().message();
+    if (!b->has_value()) break;
+    EXPECT_EQ((*b)->first_sample_index, n);
+    n += static_cast<std::int64_t>((*b)->samples);
+    for (auto s : buf) pow += static_cast<double>(s.real()) * s.real() + static_cast<double>(s.imag()) * s.imag();
+  }
+  EXPECT_EQ(::pclose(pipe), 0);
+  EXPECT_EQ(n, 100'000);  // 0.02 s at the default 5 MHz
+  const double rms = std::sqrt(pow / (2.0 * static_cast<double>(n)));
+  EXPECT_NEAR(rms, 24.0, 6.0);  // the generator's ci8 AGC target
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::io
