@@ -9,18 +9,18 @@ gnss::Result<AlignmentPlan> plan_alignment(const std::vector<StreamTiming>& stre
   if (streams.empty()) return gnss::Error{"plan_alignment", "no streams"};
   for (const auto& s : streams)
     if (!(s.sample_rate_hz > 0)) return gnss::Error{s.name, "sample_rate_hz must be positive"};
-  const auto latest = std::max_element(streams.begin(), streams.end(), [](const auto& a, const auto& b) {
-    return a.start_gpst < b.start_gpst;
-  });
+  const auto latest = std::max_element(streams.begin(), streams.end(),
+                                       [](const auto& a, const auto& b) { return a.start_gpst < b.start_gpst; });
   AlignmentPlan plan;
   plan.common_start_gpst = latest->start_gpst;
   for (const auto& s : streams) {
     const double head_s = plan.common_start_gpst - s.start_gpst;
     const auto skip = static_cast<std::int64_t>(std::llround(head_s * s.sample_rate_hz));
     if (s.total_samples && skip >= *s.total_samples)
-      return gnss::Error{s.name, "does not overlap " + latest->name + ": it ends at " +
-                                     (s.start_gpst + static_cast<double>(*s.total_samples) / s.sample_rate_hz).to_string() +
-                                     ", before that starts at " + plan.common_start_gpst.to_string()};
+      return gnss::Error{s.name,
+                         "does not overlap " + latest->name + ": it ends at " +
+                             (s.start_gpst + static_cast<double>(*s.total_samples) / s.sample_rate_hz).to_string() +
+                             ", before that starts at " + plan.common_start_gpst.to_string()};
     plan.skip_samples.push_back(skip);
     plan.residual_s.push_back(static_cast<double>(skip) / s.sample_rate_hz - head_s);
   }

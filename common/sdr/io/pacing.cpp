@@ -12,8 +12,8 @@ class SteadyPacingClock final : public PacingClock {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch());
   }
   void sleep_until(std::chrono::nanoseconds t) override {
-    std::this_thread::sleep_until(std::chrono::steady_clock::time_point(
-        std::chrono::duration_cast<std::chrono::steady_clock::duration>(t)));
+    std::this_thread::sleep_until(
+        std::chrono::steady_clock::time_point(std::chrono::duration_cast<std::chrono::steady_clock::duration>(t)));
   }
 };
 
@@ -21,7 +21,8 @@ class SteadyPacingClock final : public PacingClock {
 
 std::shared_ptr<PacingClock> steady_pacing_clock() { return std::make_shared<SteadyPacingClock>(); }
 
-Pacer::Pacer(double sample_rate_hz, const PacingOptions& opt) : samples_per_ns_(sample_rate_hz * opt.speed_factor * 1e-9) {}
+Pacer::Pacer(double sample_rate_hz, const PacingOptions& opt)
+    : samples_per_ns_(sample_rate_hz * opt.speed_factor * 1e-9) {}
 
 std::chrono::nanoseconds Pacer::due_after_start(std::int64_t end_index) const {
   return std::chrono::nanoseconds(std::llround(static_cast<double>(end_index) / samples_per_ns_));
@@ -29,20 +30,17 @@ std::chrono::nanoseconds Pacer::due_after_start(std::int64_t end_index) const {
 
 PacedSampleSource::PacedSampleSource(std::unique_ptr<SampleSource> inner, const PacingOptions& opt,
                                      std::shared_ptr<PacingClock> clock)
-    : inner_(std::move(inner)),
-      opt_(opt),
-      clock_(std::move(clock)),
-      pacer_(inner_->format().sample_rate_hz, opt) {}
+    : inner_(std::move(inner)), opt_(opt), clock_(std::move(clock)), pacer_(inner_->format().sample_rate_hz, opt) {}
 
 gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t max_samples,
-                                                                    std::vector<SampleI16>& out) {
+                                                                     std::vector<SampleI16>& out) {
   auto r = inner_->next_block(max_samples, out);
   if (r) pace(*r);
   return r;
 }
 
 gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t max_samples,
-                                                                    std::vector<SampleF32>& out) {
+                                                                     std::vector<SampleF32>& out) {
   auto r = inner_->next_block(max_samples, out);
   if (r) pace(*r);
   return r;

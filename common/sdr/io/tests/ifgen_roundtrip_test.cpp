@@ -17,7 +17,8 @@ TEST(IfgenRoundTrip, NoiseRecordingReadsWithItsRmsAndStart) {
   const auto t0 = gnss::GpsTime::from_week_tow(2269, 3600.25);
   sim::LinearSource src(t0, {});
   nav::NavStore empty;
-  for (auto [fmt, rms_target] : {std::pair{sim::SampleFormat::kCi8, 24.0}, std::pair{sim::SampleFormat::kCi16, 2000.0}}) {
+  for (auto [fmt, rms_target] :
+       {std::pair{sim::SampleFormat::kCi8, 24.0}, std::pair{sim::SampleFormat::kCi16, 2000.0}}) {
     sim::IfOptions o;
     o.sample_rate_hz = 1e6;
     o.center_frequency_hz = gnss::kFreqL2_hz;

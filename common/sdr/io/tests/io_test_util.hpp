@@ -53,10 +53,14 @@ inline std::vector<char> pattern_bytes(SampleType type, std::int64_t samples) {
 
 // Expected values as read back (ci16 pattern is scaled by 300, cf32 by 0.25).
 inline double expected_i(SampleType type, std::int64_t k) {
-  return type == SampleType::kCi8 ? pattern_i(k) : type == SampleType::kCi16Le ? pattern_i(k) * 300 : pattern_i(k) * 0.25;
+  return type == SampleType::kCi8      ? pattern_i(k)
+         : type == SampleType::kCi16Le ? pattern_i(k) * 300
+                                       : pattern_i(k) * 0.25;
 }
 inline double expected_q(SampleType type, std::int64_t k) {
-  return type == SampleType::kCi8 ? pattern_q(k) : type == SampleType::kCi16Le ? pattern_q(k) * 300 : pattern_q(k) * 0.25;
+  return type == SampleType::kCi8      ? pattern_q(k)
+         : type == SampleType::kCi16Le ? pattern_q(k) * 300
+                                       : pattern_q(k) * 0.25;
 }
 
 inline void write_file(const std::filesystem::path& p, const std::vector<char>& bytes) {
