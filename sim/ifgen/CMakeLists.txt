@@ -5,6 +5,11 @@ set_target_properties(ldrn_ifgen_app PROPERTIES OUTPUT_NAME ldrn_ifgen)
 target_compile_options(ldrn_ifgen_app PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_ifgen_app PRIVATE ldrn_ifgen CLI11::CLI11)
 ldrn_test(ifgen_test SOURCES tests/ifgen_test.cpp DEPS ldrn_ifgen LABELS unit)
+# The receiver's sample sources (common/sdr/io) read what the IF generator writes: SigMF files
+# (sigmf_meta_json) and `ldrn_ifgen --out -` through a pipe. Here, not in common/: it needs sim/.
+ldrn_test(sdr_io_ifgen_test SOURCES tests/sdr_io_roundtrip_test.cpp DEPS ldrn_sdr_io ldrn_ifgen LABELS unit)
+add_dependencies(sdr_io_ifgen_test ldrn_ifgen_app)
+target_compile_definitions(sdr_io_ifgen_test PRIVATE LDRN_IFGEN_BIN="$<TARGET_FILE:ldrn_ifgen_app>")
 # GNSS-SDR acceptance (deploy/gnss-sdr/run_acceptance.sh): ~35 s, ~1 GB of temporary IF; skips
 # (exit 77) without gnss-sdr or the shared nav file.
 add_test(NAME gnss_sdr_acceptance
