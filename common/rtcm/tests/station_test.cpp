@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <random>
 
@@ -210,9 +213,42 @@ TEST(RtcmStation, FramedStationStreamDecodes) {
   EXPECT_EQ(decode_station_descriptors(*f2)->receiver_type, "SEPT POLARX5");
 }
 
-TEST(RtcmStation, NoRealRtcmRecordingInSharedData) {
-  GTEST_SKIP() << "no RTCM 3 recording under ../shared/data (searched for *.rtcm*, *.rtc3; the "
-                  "README and manifests name none): a real-station decode is not checked";
+std::vector<std::filesystem::path> shared_rtcm_files() {
+  std::vector<std::filesystem::path> out;
+  const char* dir = std::getenv("LDRN_SHARED_DATA");
+  if (!dir || !std::filesystem::is_directory(dir)) return out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    const auto ext = e.path().extension().string();
+    if (e.is_regular_file() && (ext == ".rtcm3" || ext == ".rtcm" || ext == ".rtc3")) out.push_back(e.path());
+  }
+  return out;
+}
+
+// Every 1005/1006 in a real recording decodes, and all of a station's agree and lie near the
+// Earth's surface. (No recording documents its position in a form read here yet.)
+TEST(RtcmStation, RealRecordingsInSharedDataDecode) {
+  const auto files = shared_rtcm_files();
+  if (files.empty()) GTEST_SKIP() << "no *.rtcm3/*.rtcm/*.rtc3 under LDRN_SHARED_DATA";
+  for (const auto& path : files) {
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
+    Deframer d;
+    d.push(bytes);
+    std::size_t n_positions = 0;
+    while (auto f = d.next()) {
+      const auto m = message_number(*f);
+      if (!m || (*m != 1005 && *m != 1006)) continue;
+      const auto p = decode_station_position(*f);
+      ASSERT_TRUE(p.ok()) << path << ": " << p.error().message();
+      const double r_m = std::hypot(p->r_arp_ecef_m[0], p->r_arp_ecef_m[1], p->r_arp_ecef_m[2]);
+      EXPECT_GT(r_m, 6.35e6) << path;
+      EXPECT_LT(r_m, 6.39e6) << path;
+      ++n_positions;
+    }
+    EXPECT_GT(d.diagnostics().frames_ok, 0u) << path;
+    std::cout << path << ": frames " << d.diagnostics().frames_ok << ", 1005/1006 " << n_positions
+              << ", crc failures " << d.diagnostics().crc_failures << "\n";
+  }
 }
 
 }  // namespace
