@@ -58,6 +58,14 @@ TEST(RtcmStation, Message1005LayoutAndRoundTrip) {
   EXPECT_DOUBLE_EQ(back->r_arp_ecef_m[0], -39572401234 * 1e-4);
 }
 
+// Bytes packed field by field (DF002 12, DF003 12, DF021 6, DF022-DF024 and DF141 1 each,
+// DF025 38, DF142 1, DF001 1, DF026 38, DF364 2, DF027 38) by an independent script.
+TEST(RtcmStation, Message1005MatchesHandPackedBytes) {
+  const std::vector<uint8_t> expected{0x3E, 0xD7, 0xD3, 0x3A, 0xB6, 0xC9, 0x4D, 0x13, 0xAE, 0x87,
+                                      0xB5, 0x22, 0x71, 0x01, 0x88, 0xB3, 0xBD, 0x54, 0x32};
+  EXPECT_EQ(*encode_station_position(example_position()), expected);
+}
+
 TEST(RtcmStation, Message1006CarriesAntennaHeight) {
   auto p = example_position();
   p.antenna_height_m = 1.5432;
