@@ -7,30 +7,16 @@
 
 #include "common/gnss/constants.hpp"
 #include "common/gnss/frames.hpp"
-#include "common/nav/rinex_nav.hpp"
-#include "common/rinex/antenna_delta.hpp"
-#include "common/rinex/obs.hpp"
-#include "proto/dds.hpp"
+#include "common/nav/nav_store.hpp"
+#include "ldrn_station/frontend/rinex_replay_source.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
-#include "ldrn_station/pipeline/observed_symbols.hpp"
-#include "common/gnss/replay_clock.hpp"
+#include "proto/dds.hpp"
 
 namespace ldrn::station {
 
 namespace {
 
 using Clock = std::chrono::system_clock;
-
-std::vector<gnss::Signal> header_signals(const rinex::ObsHeader& h) {
-  std::vector<gnss::Signal> out;
-  for (const auto& [sys, codes] : h.obs_types)
-    for (const auto& c : codes)
-      if (c.size() == 3 && c[0] == 'C') {
-        gnss::Signal s{sys, c[1], c[2]};
-        if (std::find(out.begin(), out.end(), s) == out.end() && out.size() < proto::kMaxStationSignals) out.push_back(s);
-      }
-  return out;
-}
 
 struct Publishers {
   proto::MsgWriter<proto::StationInfoMsg> info;
@@ -55,13 +41,29 @@ gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
   return Publishers{std::move(*info), std::move(*obs), std::move(*eph), std::move(*hb), std::move(*bits)};
 }
 
+// The station's publishing side: everything it knows arrives through on_ephemeris /
+// on_klobuchar / on_symbols / publish_epoch (from an ObservationSource, frontend/), and it
+// publishes StationInfo, Ephemeris and Heartbeat periodically (service) and the rest as it comes.
 class Node {
  public:
-  Node(const StationArgs& a, StationConfig cfg, Publishers pubs, proto::StationInfoMsg info, nav::NavFile nav,
-       std::optional<ObservedSymbols> observed)
-      : a_(a), cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)), nav_(std::move(nav)),
-        observed_(std::move(observed)) {
-    nav::load_into(store_, nav_);
+  Node(StationConfig cfg, Publishers pubs, proto::StationInfoMsg info)
+      : cfg_(std::move(cfg)), pubs_(std::move(pubs)), info_(std::move(info)) {}
+
+  // A broadcast ephemeris the station now knows: used for LNAV predictions and republished
+  // every ephemeris_period_s with the others.
+  void on_ephemeris(const nav::Ephemeris& e) {
+    ephemerides_.push_back(e);
+    store_.add(e);
+  }
+  void on_klobuchar(const nav::KlobucharCoeffs& k) { store_.set_klobuchar(k); }
+  void on_navigation(const NavigationUpdate& u) {
+    for (const auto& e : u.ephemerides) on_ephemeris(e);
+    if (u.klobuchar) on_klobuchar(*u.klobuchar);
+  }
+  // Navigation symbols as observed (BitStream kind observed): published with the next epoch,
+  // after that epoch's LNAV predictions (the order a station has always published them in).
+  void on_symbols(std::vector<proto::BitStreamMsg> msgs) {
+    for (auto& m : msgs) pending_symbols_.push_back(std::move(m));
   }
 
   // Publishes the periodic messages that are due; called often from the replay loop.
@@ -71,7 +73,7 @@ class Node {
       next_info_ = now + secs(cfg_.station_info_period_s);
     }
     if (now >= next_eph_) {
-      for (const auto& e : nav_.ephemerides) {
+      for (const auto& e : ephemerides_) {
         if (report(pubs_.eph.write(proto::EphemerisMsg{cfg_.id, e}))) ++sum_.ephemerides_published;
       }
       next_eph_ = now + secs(cfg_.ephemeris_period_s);
@@ -125,16 +127,15 @@ class Node {
     }
   }
 
-  // Symbols of the seconds received by epoch e, as this station observed them.
-  void observe_symbols(const gnss::ObsEpoch& e) {
-    if (!observed_) return;
-    for (auto& m : observed_->on_epoch(e))
+  void publish_symbols() {
+    for (const auto& m : pending_symbols_)
       if (report(pubs_.bits.write(m))) ++sum_.observed_streams_published;
+    pending_symbols_.clear();
   }
 
   bool publish_epoch(gnss::ObsEpoch e) {
     predict_bits(e);
-    observe_symbols(e);
+    publish_symbols();
     proto::ObservationMsg m;
     m.source_id = cfg_.id;
     m.kind = proto::SourceKind::kStation;
@@ -149,8 +150,7 @@ class Node {
     return false;
   }
 
-  StationSummary& summary() { return sum_; }
-  const std::optional<ObservedSymbols>& observed() const { return observed_; }
+  const StationSummary& summary() const { return sum_; }
 
  private:
   static Clock::duration secs(double s) {
@@ -163,18 +163,115 @@ class Node {
     return false;
   }
 
-  const StationArgs& a_;
   StationConfig cfg_;
   Publishers pubs_;
   proto::StationInfoMsg info_;
-  nav::NavFile nav_;
+  std::vector<nav::Ephemeris> ephemerides_;  // as received, republished periodically
   nav::NavStore store_;
-  std::optional<ObservedSymbols> observed_;
+  std::vector<proto::BitStreamMsg> pending_symbols_;
   std::optional<gnss::GpsTime> last_edge_;
   StationSummary sum_;
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
 };
+
+// StationInfo from the configuration, falling back to what the source knows.
+gnss::Result<proto::StationInfoMsg> station_info(const StationConfig& cfg, const SourceMetadata& m,
+                                                 const std::string& config_path) {
+  proto::StationInfoMsg info;
+  info.station_id = cfg.id;
+  info.name = cfg.name.empty() ? m.marker_name.substr(0, proto::kMaxNameChars) : cfg.name;
+  if (cfg.arp_ecef_m) {
+    info.arp_ecef_m = {(*cfg.arp_ecef_m)[0], (*cfg.arp_ecef_m)[1], (*cfg.arp_ecef_m)[2]};
+  } else if (cfg.arp_llh) {
+    info.arp_ecef_m = gnss::ecef_from_geodetic(
+        {(*cfg.arp_llh)[0] * gnss::kDegToRad, (*cfg.arp_llh)[1] * gnss::kDegToRad, (*cfg.arp_llh)[2]});
+  } else if (m.approx_arp_ecef_m) {
+    info.arp_ecef_m = *m.approx_arp_ecef_m;  // e.g. APPROX POSITION XYZ + ANTENNA: DELTA H/E/N
+  } else {
+    return gnss::Error{config_path,
+                       fmt::format("no station.arp_ecef_m/arp_llh and no APPROX POSITION XYZ in {}", m.origin)};
+  }
+  info.antenna_type = (cfg.antenna_type.empty() ? m.antenna_type : cfg.antenna_type).substr(0, proto::kMaxIdChars);
+  info.receiver_type = (cfg.receiver_type.empty() ? m.receiver_type : cfg.receiver_type).substr(0, proto::kMaxIdChars);
+  info.signals = m.signals;
+  return info;
+}
+
+gnss::Result<std::unique_ptr<RinexReplaySource>> open_rinex_source(const StationArgs& a, const StationConfig& cfg) {
+  RinexReplayOptions o;
+  o.rinex_path = a.rinex_path;
+  o.nav_paths = a.nav_paths;
+  o.speed = a.speed;
+  o.start = a.start;
+  o.sync_wall_s = a.sync_wall_s;
+  o.loop = a.loop;
+  const std::string symbols_path = a.symbols_path.empty() ? cfg.symbols_log : a.symbols_path;
+  if (!symbols_path.empty()) o.symbols_path = symbols_path;
+  o.symbol_options.signals = cfg.symbol_signals;
+  o.symbol_options.error_model = cfg.symbol_errors_cn0 ? SymbolErrorModel::kCn0 : SymbolErrorModel::kNone;
+  o.symbol_options.extra_error_rate = cfg.symbol_extra_error_rate;
+  o.symbol_options.seed = cfg.symbol_seed;
+  o.station_id = cfg.id;
+  return RinexReplaySource::open(std::move(o));
+}
+
+// Participant and writers; waits for the configured number of observation readers. The exit
+// code on failure (2 setup, 3 not enough subscribers), 0 when ready.
+int connect(const StationConfig& cfg, std::optional<proto::Participant>* part, std::optional<Publishers>* pubs) {
+  auto p = proto::Participant::create(cfg.domain_id);
+  if (!p) {
+    fmt::print(stderr, "error: {}\n", p.error().message());
+    return 2;
+  }
+  part->emplace(std::move(*p));
+  auto w = make_publishers(**part);
+  if (!w) {
+    fmt::print(stderr, "error: {}\n", w.error().message());
+    return 2;
+  }
+  pubs->emplace(std::move(*w));
+  if (cfg.wait_subscribers > 0) {
+    const int m = (*pubs)->obs.wait_matched(cfg.wait_subscribers,
+                                            std::chrono::milliseconds(static_cast<int64_t>(cfg.wait_timeout_s * 1000)));
+    if (m < cfg.wait_subscribers) {
+      fmt::print(stderr, "error: ldrn_station[{}]: {} of {} subscribers matched after {} s\n", cfg.id, m,
+                 cfg.wait_subscribers, cfg.wait_timeout_s);
+      return 3;
+    }
+  }
+  return 0;
+}
+
+// Epochs from the source to the node until the stream ends, max_epochs have been published or
+// stop becomes true. 0, or 2 on a source error.
+int run_loop(ObservationSource& src, Node& node, const std::atomic<bool>& stop, std::optional<size_t> max_epochs) {
+  std::optional<gnss::GpsTime> published_t;
+  for (;;) {
+    auto item = src.next();
+    if (!item) {
+      fmt::print(stderr, "error: {}\n", item.error().message());
+      return 2;
+    }
+    if (!*item) return 0;
+    SourceEpoch& se = **item;
+    if (auto u = src.take_navigation(); !u.empty()) node.on_navigation(u);
+    if (!node.wait_until(se.due_wall, stop, published_t)) return 0;
+    node.on_symbols(src.take_symbols(se.epoch));
+    const gnss::GpsTime t = se.epoch.time;
+    if (node.publish_epoch(std::move(se.epoch))) published_t = t;
+    if (max_epochs && node.summary().epochs_published >= *max_epochs) return 0;
+  }
+}
+
+void print_summary(const std::string& id, const StationSummary& s, const ObservationSource& src) {
+  fmt::print(stderr,
+             "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published ({} not encodable), "
+             "{} write errors\n",
+             id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.lnav_prediction_errors,
+             s.write_errors);
+  for (const auto& l : src.summary_lines(s.observed_streams_published)) fmt::print(stderr, "ldrn_station[{}]: {}\n", id, l);
+}
 
 }  // namespace
 
@@ -185,165 +282,28 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     return 2;
   }
   if (a.domain_id) cfg->domain_id = *a.domain_id;
-  if (!(a.speed > 0) || a.speed > 1000) {
-    fmt::print(stderr, "error: --speed must be in (0, 1000]\n");
+  auto src = open_rinex_source(a, *cfg);
+  if (!src) {
+    fmt::print(stderr, "error: {}\n", src.error().message());
     return 2;
   }
-  nav::NavFile nav;
-  for (const auto& p : a.nav_paths) {
-    auto nf = nav::read_nav(p);
-    if (!nf) {
-      fmt::print(stderr, "error: {}\n", nf.error().message());
-      return 2;
-    }
-    for (auto& e : nf->ephemerides) nav.ephemerides.push_back(std::move(e));
-    if (nf->klobuchar.valid) nav.klobuchar = nf->klobuchar;
-  }
-  auto reader = rinex::ObsReader::open(a.rinex_path);
-  if (!reader) {
-    fmt::print(stderr, "error: {}\n", reader.error().message());
+  auto info = station_info(*cfg, (*src)->metadata(), a.config_path);
+  if (!info) {
+    fmt::print(stderr, "error: {}\n", info.error().message());
     return 2;
   }
-  const auto& h = reader->header();
-  proto::StationInfoMsg info;
-  info.station_id = cfg->id;
-  info.name = cfg->name.empty() ? h.marker_name.substr(0, proto::kMaxNameChars) : cfg->name;
-  if (cfg->arp_ecef_m) {
-    info.arp_ecef_m = {(*cfg->arp_ecef_m)[0], (*cfg->arp_ecef_m)[1], (*cfg->arp_ecef_m)[2]};
-  } else if (cfg->arp_llh) {
-    info.arp_ecef_m = gnss::ecef_from_geodetic(
-        {(*cfg->arp_llh)[0] * gnss::kDegToRad, (*cfg->arp_llh)[1] * gnss::kDegToRad, (*cfg->arp_llh)[2]});
-  } else if (const auto arp = rinex::header_arp_ecef_m(h)) {
-    info.arp_ecef_m = *arp;  // APPROX POSITION XYZ + ANTENNA: DELTA H/E/N, as `ldrn_rover rtk` takes it
-  } else {
-    fmt::print(stderr, "error: {}: no station.arp_ecef_m/arp_llh and no APPROX POSITION XYZ in {}\n", a.config_path,
-               a.rinex_path);
-    return 2;
-  }
-  info.antenna_type = (cfg->antenna_type.empty() ? h.antenna_type : cfg->antenna_type).substr(0, proto::kMaxIdChars);
-  info.receiver_type = (cfg->receiver_type.empty() ? h.receiver_type : cfg->receiver_type).substr(0, proto::kMaxIdChars);
-  info.signals = header_signals(h);
-
-  std::optional<ObservedSymbols> observed;
-  const std::string symbols_path = a.symbols_path.empty() ? cfg->symbols_log : a.symbols_path;
-  if (!symbols_path.empty()) {
-    auto log = nav::codecs::SymbolLogReader::open(symbols_path);
-    if (!log) {
-      fmt::print(stderr, "error: {}\n", log.error().message());
-      return 2;
-    }
-    ObservedSymbolOptions so;
-    so.signals = cfg->symbol_signals;
-    so.error_model = cfg->symbol_errors_cn0 ? SymbolErrorModel::kCn0 : SymbolErrorModel::kNone;
-    so.extra_error_rate = cfg->symbol_extra_error_rate;
-    so.seed = cfg->symbol_seed;
-    observed.emplace(std::move(*log), so, cfg->id);
-  }
-
-  auto part = proto::Participant::create(cfg->domain_id);
-  if (!part) {
-    fmt::print(stderr, "error: {}\n", part.error().message());
-    return 2;
-  }
-  auto pubs = make_publishers(*part);
-  if (!pubs) {
-    fmt::print(stderr, "error: {}\n", pubs.error().message());
-    return 2;
-  }
-  if (cfg->wait_subscribers > 0) {
-    const int m = pubs->obs.wait_matched(cfg->wait_subscribers,
-                                         std::chrono::milliseconds(static_cast<int64_t>(cfg->wait_timeout_s * 1000)));
-    if (m < cfg->wait_subscribers) {
-      fmt::print(stderr, "error: ldrn_station[{}]: {} of {} subscribers matched after {} s\n", cfg->id, m,
-                 cfg->wait_subscribers, cfg->wait_timeout_s);
-      return 3;
-    }
-  }
-  const std::string id = cfg->id;
-  Node node(a, *cfg, std::move(*pubs), info, std::move(nav), std::move(observed));
-
-  // First epoch and the start time.
-  std::optional<gnss::ObsEpoch> ep = reader->next();
-  if (!ep) {
-    fmt::print(stderr, "error: {}: no observation epochs\n", a.rinex_path);
-    return 2;
-  }
-  const gnss::GpsTime file_t0 = ep->time;
-  gnss::GpsTime start_t = file_t0;
-  if (!a.start.empty()) {
-    char* end = nullptr;
-    const double off = std::strtod(a.start.c_str(), &end);
-    if (end && *end == 0 && end != a.start.c_str()) {
-      start_t = file_t0 + off;
-    } else {
-      auto t = gnss::parse_gps_time(a.start);
-      if (!t) {
-        fmt::print(stderr, "error: --start: {}\n", t.error().message());
-        return 2;
-      }
-      start_t = *t;
-    }
-  }
-  while (ep && ep->time < start_t - 1e-6) ep = reader->next();
-  if (!ep) {
-    fmt::print(stderr, "error: --start {} is after the last epoch of {}\n", a.start, a.rinex_path);
-    return 2;
-  }
-  gnss::ReplayClock clock{ep->time, a.sync_wall_s ? gnss::wall_from_unix_s(*a.sync_wall_s) : Clock::now(), a.speed};
+  std::optional<proto::Participant> part;
+  std::optional<Publishers> pubs;
+  if (const int rc = connect(*cfg, &part, &pubs)) return rc;
+  Node node(*cfg, std::move(*pubs), std::move(*info));
   if (!a.quiet)
-    fmt::print(stderr, "ldrn_station[{}]: replaying {} from {} at {}x (domain {})\n", id, a.rinex_path,
-               ep->time.to_string(), a.speed, cfg->domain_id);
-  double shift_s = 0;  // --loop: added to every time of later passes
-  gnss::GpsTime last_t = ep->time;
-  std::optional<gnss::GpsTime> published_t;
-  int rc = 0;
-  for (;;) {
-    if (!ep) {
-      if (!a.loop) break;
-      auto r2 = rinex::ObsReader::open(a.rinex_path);
-      if (!r2) {
-        fmt::print(stderr, "error: {}\n", r2.error().message());
-        rc = 2;
-        break;
-      }
-      *reader = std::move(*r2);
-      ep = reader->next();
-      const double interval = reader->header().interval_s.value_or(1.0);
-      shift_s = (last_t - ep->time) + interval;
-      continue;
-    }
-    ep->time = ep->time + shift_s;
-    last_t = ep->time;
-    if (!node.wait_until(clock.wall_at(ep->time), stop, published_t)) break;
-    const gnss::GpsTime t = ep->time;
-    if (node.publish_epoch(std::move(*ep))) published_t = t;
-    if (a.max_epochs && node.summary().epochs_published >= *a.max_epochs) break;
-    ep = reader->next();
-  }
-  if (reader->fatal_error()) {
-    fmt::print(stderr, "error: {}\n", reader->fatal_error()->message());
-    rc = 2;
-  }
+    fmt::print(stderr, "ldrn_station[{}]: replaying {} from {} at {}x (domain {})\n", cfg->id, a.rinex_path,
+               (*src)->start_time().to_string(), a.speed, cfg->domain_id);
+  const int rc = run_loop(**src, node, stop, a.max_epochs);
   // Let reliable readers acknowledge the last samples before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto& s = node.summary();
-  if (!a.quiet) {
-    fmt::print(stderr,
-               "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published ({} not encodable), "
-               "{} write errors\n",
-               id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.lnav_prediction_errors,
-               s.write_errors);
-    if (const auto& o = node.observed()) {
-      const auto& c = o->counts();
-      fmt::print(stderr,
-                 "ldrn_station[{}]: observed symbols from {}: {} streams published, {} symbols in error, {} seconds not "
-                 "tracked, {} before the start or in gaps, {} bad log lines\n",
-                 id, o->log().path(), s.observed_streams_published, c.symbols_flipped, c.not_tracked,
-                 c.before_start_or_gap, o->log().bad_lines());
-      for (const auto& e : o->log().first_errors()) fmt::print(stderr, "ldrn_station[{}]: skipped: {}\n", id, e);
-    }
-  }
-  if (summary_out) *summary_out = s;
+  if (!a.quiet) print_summary(cfg->id, node.summary(), **src);
+  if (summary_out) *summary_out = node.summary();
   return rc;
 }
 
