@@ -9,6 +9,9 @@
 // the station tracks, with its C/N0's symbol errors (pipeline/observed_symbols.hpp), one
 // BitStream per satellite signal and second, once that second has been received. With the
 // software receiver (a later issue) they will come from its decoder instead.
+// Observations, ephemerides and observed symbols reach the node through the observation-source
+// seam (frontend/observation_source.hpp); today's source is RINEX replay
+// (frontend/rinex_replay_source.hpp), which also does the pacing (--speed/--start/--loop/--sync-wall).
 #include <atomic>
 #include <optional>
 #include <string>
