@@ -145,6 +145,17 @@ TEST(RtcmStation, WrongMessageNumberIsAnError) {
   EXPECT_EQ(r.error().where, "rtcm 1033:DF002 message_number");
 }
 
+// Every 1033 field of `back` equals `d`'s (what names the case on failure).
+void expect_same_descriptors(const StationDescriptors& back, const StationDescriptors& d, const std::string& what) {
+  EXPECT_EQ(back.station_id, d.station_id) << what;
+  EXPECT_EQ(back.antenna_descriptor, d.antenna_descriptor) << what;
+  EXPECT_EQ(back.antenna_setup_id, d.antenna_setup_id) << what;
+  EXPECT_EQ(back.antenna_serial, d.antenna_serial) << what;
+  EXPECT_EQ(back.receiver_type, d.receiver_type) << what;
+  EXPECT_EQ(back.receiver_firmware, d.receiver_firmware) << what;
+  EXPECT_EQ(back.receiver_serial, d.receiver_serial) << what;
+}
+
 TEST(RtcmStation, Message1033RoundTrip) {
   const auto d = example_descriptors();
   const auto payload = encode_station_descriptors(d);
@@ -152,13 +163,7 @@ TEST(RtcmStation, Message1033RoundTrip) {
   EXPECT_EQ(payload->size(), (24 + 6 * 8 + 8 * (20 + 10 + 12 + 5 + 7)) / 8u);
   const auto back = decode_station_descriptors(*payload);
   ASSERT_TRUE(back.ok()) << back.error().message();
-  EXPECT_EQ(back->station_id, d.station_id);
-  EXPECT_EQ(back->antenna_descriptor, d.antenna_descriptor);
-  EXPECT_EQ(back->antenna_setup_id, d.antenna_setup_id);
-  EXPECT_EQ(back->antenna_serial, d.antenna_serial);
-  EXPECT_EQ(back->receiver_type, d.receiver_type);
-  EXPECT_EQ(back->receiver_firmware, d.receiver_firmware);
-  EXPECT_EQ(back->receiver_serial, d.receiver_serial);
+  expect_same_descriptors(*back, d, "");
 }
 
 TEST(RtcmStation, Message1033PropertyRoundTrip) {
@@ -175,13 +180,7 @@ TEST(RtcmStation, Message1033PropertyRoundTrip) {
                                static_cast<uint8_t>(rng()), text(), text(), text(), text()};
     const auto back = decode_station_descriptors(*encode_station_descriptors(d));
     ASSERT_TRUE(back.ok()) << "seed " << seed << ": " << back.error().message();
-    EXPECT_EQ(back->station_id, d.station_id);
-    EXPECT_EQ(back->antenna_descriptor, d.antenna_descriptor);
-    EXPECT_EQ(back->antenna_setup_id, d.antenna_setup_id);
-    EXPECT_EQ(back->antenna_serial, d.antenna_serial);
-    EXPECT_EQ(back->receiver_type, d.receiver_type);
-    EXPECT_EQ(back->receiver_firmware, d.receiver_firmware);
-    EXPECT_EQ(back->receiver_serial, d.receiver_serial) << "seed " << seed;
+    expect_same_descriptors(*back, d, "seed " + std::to_string(seed));
   }
 }
 
