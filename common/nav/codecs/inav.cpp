@@ -19,7 +19,7 @@ int sisa_index(double m) {
   if (m <= 0.49) return static_cast<int>(std::round(m * 100));
   if (m <= 0.98) return 50 + static_cast<int>(std::round((m - 0.5) * 50));
   if (m <= 2.0) return 75 + static_cast<int>(std::round((m - 1.0) * 25));
-  if (m <= 6.0) return 100 + static_cast<int>(std::round((m - 2.0) * 12.5));
+  if (m <= 6.0) return 100 + static_cast<int>(std::round((m - 2.0) / 0.16));
   return 255;
 }
 double sisa_m(int i) {

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "common/nav/codecs/cnav.hpp"
 #include "common/nav/codecs/fec.hpp"
@@ -97,6 +99,27 @@ TEST(Inav, PageRoundTripAndEphemeris) {
   EXPECT_DOUBLE_EQ(d->crs_m, e.crs_m);
   EXPECT_DOUBLE_EQ(d->af0_s, e.af0_s);
   EXPECT_EQ(d->iode, e.iode & 0x3FF);
+}
+
+// SISA (Galileo OS SIS ICD 5.1.12): 1 cm steps to 0.49 m, 2 cm to 0.98 m, 4 cm to 1.96 m,
+// 16 cm from 2 m to 6 m. Each value must come back within half its step.
+TEST(Inav, SisaRoundTripOverEveryRange) {
+  std::mt19937_64 rng(7);
+  KeplerEph e = testing::random_eph(rng, gnss::System::Galileo, 11);
+  e.toc = e.toe;
+  for (const auto& [acc_m, step_m] : std::vector<std::pair<double, double>>{
+           {0.23, 0.01}, {0.74, 0.02}, {1.52, 0.04}, {2.0, 0.16}, {3.1, 0.16}, {5.9, 0.16}}) {
+    e.accuracy_m = acc_m;
+    InavEphAccumulator acc;
+    for (int type = 1; type <= 5; ++type) {
+      auto w = inav_word(e, type, e.toe + 600.0);
+      ASSERT_TRUE(w) << w.error().message();
+      acc.w[type] = *w;
+    }
+    auto d = inav_ephemeris(acc, 11);
+    ASSERT_TRUE(d) << d.error().message();
+    EXPECT_NEAR(d->accuracy_m, acc_m, step_m / 2 + 1e-9) << "SISA " << acc_m << " m";
+  }
 }
 
 TEST(Inav, CorruptedPageRejected) {
