@@ -7,15 +7,36 @@ ldrn_library(ldrn_server_archive SOURCES archive/archive.cpp archive/archive_wri
              DEPS ldrn_proto ldrn_nav SQLite::SQLite3 fmt::fmt Threads::Threads)
 ldrn_library(ldrn_server_aggregate SOURCES aggregate/aggregate.cpp DEPS ldrn_proto fmt::fmt)
 ldrn_library(ldrn_server_http SOURCES http/status_http.cpp DEPS ldrn_gnss fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
+# ntrip/: the NTRIP caster. protocol/users/mount_stream/upload are pure; caster.cpp is the only
+# Asio user (standalone Asio, Debian libasio-dev, header-only) and, with users.cpp, the OpenSSL user.
+find_package(OpenSSL REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
+ldrn_library(ldrn_server_ntrip_protocol SOURCES ntrip/protocol.cpp ntrip/users.cpp ntrip/mount_stream.cpp ntrip/upload.cpp
+             DEPS ldrn_gnss ldrn_rtcm ldrn_nav fmt::fmt OpenSSL::Crypto)
+ldrn_library(ldrn_server_ntrip SOURCES ntrip/caster.cpp DEPS ldrn_server_ntrip_protocol OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
+target_include_directories(ldrn_server_ntrip SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ldrn_server_ntrip PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
+ldrn_library(ldrn_server_ntrip_service SOURCES ntrip/ntrip_service.cpp DEPS ldrn_server_ntrip ldrn_server_config ldrn_proto fmt::fmt)
 ldrn_library(ldrn_server_node SOURCES app/server_node.cpp
              DEPS ldrn_server_config ldrn_server_archive ldrn_server_aggregate ldrn_server_http ldrn_proto
-                  nlohmann_json::nlohmann_json fmt::fmt)
+                  ldrn_server_ntrip_service nlohmann_json::nlohmann_json fmt::fmt)
 add_executable(ldrn_server app/main.cpp)
 target_compile_options(ldrn_server PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_server PRIVATE ldrn_server_node CLI11::CLI11)
 
 ldrn_test(server_test SOURCES tests/archive_test.cpp tests/archive_writer_test.cpp tests/aggregate_test.cpp tests/server_config_test.cpp
           DEPS ldrn_server_archive ldrn_server_aggregate ldrn_server_config LABELS unit)
+
+ldrn_test(ntrip_test SOURCES ntrip/tests/protocol_test.cpp ntrip/tests/users_test.cpp ntrip/tests/mount_stream_test.cpp
+          ntrip/tests/upload_test.cpp DEPS ldrn_server_ntrip_protocol ldrn_rinex LABELS unit)
+ldrn_test(ntrip_caster_test SOURCES ntrip/tests/caster_test.cpp DEPS ldrn_server_ntrip LABELS unit)
+target_include_directories(ntrip_caster_test SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ntrip_caster_test PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
+
+# ldrn_ntrip: users file (adduser), our RTCM -> RINEX decode, RINEX comparison (deploy/ntrip/interop.sh).
+add_executable(ldrn_ntrip ntrip/tool_main.cpp)
+target_compile_options(ldrn_ntrip PRIVATE ${LDRN_WARNINGS})
+target_link_libraries(ldrn_ntrip PRIVATE ldrn_server_ntrip_protocol ldrn_rinex CLI11::CLI11 fmt::fmt)
 
 # Archive write throughput benchmark (a program, not a test): build/bin/bench_archive.
 add_executable(bench_archive archive/bench_archive.cpp)

@@ -11,6 +11,8 @@
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
 #include "ldrn_server/http/status_http.hpp"
+#include "ldrn_server/ntrip/ntrip_service.hpp"
+#include "proto/convert.hpp"
 #include "common/gnss/replay_clock.hpp"
 #include "proto/dds.hpp"
 
@@ -68,6 +70,15 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
                    std::move(*a_bits), std::move(*assign), std::move(*hb_out)};
 }
 
+// A message that did not come over DDS (an NTRIP upload) gets the checks a DDS sample gets:
+// to_wire validates the domain value, from_wire the sample (and rounds C/N0 as the wire does).
+template <class T>
+Decoded<T> validated(const T& m) {
+  auto w = to_wire(m);
+  if (!w) return Decoded<T>::bad(RejectReason::kOutOfRange, w.error());
+  return from_wire(*w->get());
+}
+
 struct BitKey {
   gnss::SatId sat;
   gnss::Signal sig;
@@ -103,7 +114,11 @@ class Node {
     ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
     ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
     for (auto& m : queue_.pop_due(now)) publish(ep_.a_obs.write(m));
-    for (auto& e : ar_.take_new_ephemerides()) publish(ep_.a_eph.write(e));  // archived just now
+    for (auto& e : ar_.take_new_ephemerides()) {  // archived just now
+      if (ntrip) ntrip->on_ephemeris(e.eph);
+      publish(ep_.a_eph.write(e));
+    }
+    if (ntrip) poll_ntrip(now);
     periodic(now);
   }
 
@@ -111,11 +126,16 @@ class Node {
   void replay_info(const StationInfoMsg& s) {
     reg_.on_info(s);
     publish(ep_.a_info.write(s));
+    if (ntrip) ntrip->on_info(s, false);
   }
-  void replay_eph(const EphemerisMsg& e) { publish(ep_.a_eph.write(e)); }
+  void replay_eph(const EphemerisMsg& e) {
+    publish(ep_.a_eph.write(e));
+    if (ntrip) ntrip->on_ephemeris(e.eph);
+  }
   void replay_epoch(ObservationMsg m, int64_t now) {
     m.publish_wall_ns = now;
     reg_.on_epoch(m, now);
+    if (ntrip) ntrip->on_epoch(m);
     queue_.push(std::move(m), now);
   }
 
@@ -132,6 +152,7 @@ class Node {
   }
   int http_port = 0;
   StatusHttp* http = nullptr;
+  ntrip::NtripService* ntrip = nullptr;
 
  private:
   void reject(RejectReason r, const gnss::Error& e) {
@@ -145,12 +166,24 @@ class Node {
     if (!s && ++publish_errors_ <= 10) fmt::print(stderr, "ldrn_server: publish: {}\n", s.error().message());
   }
 
-  void on_info(Decoded<StationInfoMsg>&& d, int64_t now) {
+  // NTRIP uploads: validated like DDS samples, then the same path (archive, assistance, caster).
+  void poll_ntrip(int64_t now) {
+    ntrip->set_network_time(queue_.network_time(now));
+    auto up = ntrip->take_uploads();
+    for (const auto& e : up.errors)
+      if (++ntrip_upload_errors_ <= 10) fmt::print(stderr, "ldrn_server: ntrip: refused upload: {}\n", e);
+    for (const auto& s : up.infos) on_info(validated(s), now, true);
+    for (const auto& m : up.epochs) on_obs(validated(m), now);
+    for (const auto& e : up.ephemerides) on_eph(validated(e), now);
+  }
+
+  void on_info(Decoded<StationInfoMsg>&& d, int64_t now, bool from_upload = false) {
     if (!d.ok()) return reject(d.reason, d.error);
     const auto& s = *d.value;
     reg_.on_info(s);
     report(ar_.put_station(s, now));
     publish(ep_.a_info.write(s));
+    if (ntrip) ntrip->on_info(s, from_upload);
     auto it = pending_.find(s.station_id);
     if (it != pending_.end()) {
       auto held = std::move(it->second);
@@ -204,6 +237,7 @@ class Node {
       report(ar_.push_epoch(m, recv));
     }
     reg_.on_epoch(m, recv);
+    if (ntrip) ntrip->on_epoch(m);
     queue_.push(std::move(m), recv);
   }
 
@@ -406,6 +440,28 @@ class Node {
     j["pending_assist_epochs"] = queue_.pending();
     j["errors"] = errors_;
     j["publish_errors"] = publish_errors_;
+    if (ntrip) {
+      const auto& n = ntrip->stats();
+      j["ntrip"] = {{"port", ntrip->port()},
+                    {"mountpoints", ntrip->mountpoints()},
+                    {"clients", n.clients_now.load()},
+                    {"connections", n.connections.load()},
+                    {"streams_served", n.streams_served.load()},
+                    {"sourcetables_served", n.sourcetables_served.load()},
+                    {"bad_requests", n.bad_requests.load()},
+                    {"auth_failures", n.auth_failures.load()},
+                    {"not_found", n.not_found.load()},
+                    {"refused_limits", n.refused_limits.load()},
+                    {"timeouts", n.timeouts.load()},
+                    {"evicted_slow", n.evicted_slow.load()},
+                    {"bytes_sent", n.bytes_sent.load()},
+                    {"uploads_accepted", n.uploads_accepted.load()},
+                    {"uploads_rejected", n.uploads_rejected.load()},
+                    {"upload_bytes", n.upload_bytes.load()},
+                    {"near_switches", n.near_switches.load()},
+                    {"near_no_gga", n.near_no_gga.load()},
+                    {"encode_errors", ntrip->encode_errors()}};
+    }
     return j.dump();
   }
 
@@ -424,7 +480,7 @@ class Node {
   };
   std::map<BitKey, FusionSlot> fusion_;
   FusionStats fusion_predicted_, fusion_observed_;
-  uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0;
+  uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0, ntrip_upload_errors_ = 0;
   uint32_t hb_seq_ = 0;
   std::optional<gnss::GpsTime> hb_last_time_;  // network time of the last heartbeat
   int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0;
@@ -441,6 +497,7 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
   if (a.domain_id) cfg->domain_id = *a.domain_id;
   if (a.archive_path) cfg->archive_path = *a.archive_path;
   if (a.http_port) cfg->http_port = *a.http_port;
+  if (a.ntrip_port) cfg->ntrip.port = *a.ntrip_port;
   if (a.age_of_data_ms) {
     if (*a.age_of_data_ms < 0 || *a.age_of_data_ms > 1000) {
       fmt::print(stderr, "error: --age-ms must be in [0, 1000]\n");
@@ -526,6 +583,21 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
     node.refresh_status(wall_now_ns());
     if (!a.port_file.empty()) std::ofstream(a.port_file) << *port << "\n";
   }
+  std::unique_ptr<ntrip::NtripService> caster;
+  if (cfg->ntrip.port != 0) {
+    if (replay) cfg->ntrip.max_uploads = 0;  // a replay archives nothing: no uploads
+    auto c = ntrip::NtripService::start(cfg->ntrip);
+    if (!c) {
+      fmt::print(stderr, "error: ntrip: {}\n", c.error().message());
+      return 2;
+    }
+    caster = std::move(*c);
+    node.ntrip = caster.get();
+    if (!a.quiet)
+      fmt::print(stderr, "ldrn_server[{}]: NTRIP caster on {}:{} ({}{})\n", cfg->id, cfg->ntrip.bind, caster->port(),
+                 cfg->ntrip.users_file.empty() ? "open mountpoints" : "users " + cfg->ntrip.users_file,
+                 cfg->ntrip.tls_cert.empty() ? "" : ", TLS");
+  }
   if (!a.quiet)
     fmt::print(stderr, "ldrn_server[{}]: {} on domain {}, archive {}, age of data {} ms, http {}\n", cfg->id,
                replay ? "replay" : "live", cfg->domain_id, cfg->archive_path, cfg->age_of_data_ms,
@@ -556,6 +628,8 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
     node.poll(now);
   }
   node.finish();
+  node.ntrip = nullptr;
+  caster.reset();
   http.stop();
   if (!a.quiet) fmt::print(stderr, "ldrn_server[{}]: stopped\n", cfg->id);
   return 0;

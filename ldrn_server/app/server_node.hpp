@@ -16,6 +16,7 @@ struct ServerArgs {
   std::optional<uint32_t> domain_id;  // overrides
   std::optional<std::string> archive_path;
   std::optional<int> http_port;
+  std::optional<int> ntrip_port;      // overrides [ntrip] port (0 = off)
   std::optional<int> age_of_data_ms;
   std::optional<std::string> replay_from, replay_to;  // GPST times (gnss::parse_gps_time)
   double speed = 1.0;
