@@ -28,7 +28,15 @@ ldrn_test(server_test SOURCES tests/archive_test.cpp tests/archive_writer_test.c
           DEPS ldrn_server_archive ldrn_server_aggregate ldrn_server_config LABELS unit)
 
 ldrn_test(ntrip_test SOURCES ntrip/tests/protocol_test.cpp ntrip/tests/users_test.cpp ntrip/tests/mount_stream_test.cpp
-          ntrip/tests/upload_test.cpp DEPS ldrn_server_ntrip_protocol ldrn_rinex LABELS unit)
+          ntrip/tests/upload_test.cpp ntrip/tests/fuzz_regression_test.cpp ntrip/fuzz/ntrip_fuzz_body.cpp
+          DEPS ldrn_server_ntrip_protocol ldrn_rinex LABELS unit)
+# libFuzzer target of the caster's input (top-level LDRN_FUZZ; run with deploy/fuzz/run.sh ntrip).
+if(LDRN_FUZZ)
+  add_executable(fuzz_ntrip ntrip/fuzz/ntrip_fuzz.cpp ntrip/fuzz/ntrip_fuzz_body.cpp)
+  target_compile_options(fuzz_ntrip PRIVATE ${LDRN_WARNINGS})
+  target_link_options(fuzz_ntrip PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_ntrip PRIVATE ldrn_server_ntrip_protocol)
+endif()
 ldrn_test(ntrip_caster_test SOURCES ntrip/tests/caster_test.cpp DEPS ldrn_server_ntrip LABELS unit)
 target_include_directories(ntrip_caster_test SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
 target_compile_definitions(ntrip_caster_test PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs one libFuzzer target (clang-14, ASan + UBSan, every library instrumented):
 #   deploy/fuzz/run.sh [target] [-runs=N] [other libFuzzer flags ...]
-# targets: rtcm (default), rinex_obs, rinex_nav, toml. N defaults to 1000000.
+# targets: rtcm (default), rinex_obs, rinex_nav, toml, ntrip. N defaults to 1000000.
 # Build dir: build-fuzz/ (configured with -DLDRN_FUZZ=ON on first use). Corpus: build-fuzz/corpus/
 # <target>/ (seeded from our encoders or the bundled data on first use, grown by libFuzzer).
 # Crash/leak/timeout inputs land in build-fuzz/artifacts/<target>/. The last line:
@@ -25,7 +25,8 @@ case $target in
   rinex_obs) exe=fuzz_rinex_obs; max_len=8192 ;;
   rinex_nav) exe=fuzz_rinex_nav; max_len=8192 ;;
   toml) exe=fuzz_toml; max_len=4096 ;;
-  *) echo "unknown target '$target' (rtcm, rinex_obs, rinex_nav, toml)" >&2; exit 2 ;;
+  ntrip) exe=fuzz_ntrip; max_len=4096 ;;
+  *) echo "unknown target '$target' (rtcm, rinex_obs, rinex_nav, toml, ntrip)" >&2; exit 2 ;;
 esac
 build=$root/build-fuzz
 if [[ ! -f $build/CMakeCache.txt ]]; then
@@ -50,6 +51,12 @@ if [[ -z $(ls -A "$corpus") ]]; then
       for f in tests/data/*/*.nav tests/data/*/*.rnx; do
         if [[ -f $f ]]; then head -c $max_len "$f" > "$corpus/$(echo "$f" | tr / _)"; fi
       done ;;
+    ntrip) # requests of each kind (the caster's own tests hold more)
+      printf 'GET / HTTP/1.0\r\n\r\n' > "$corpus/sourcetable"
+      printf 'GET /BASE1 HTTP/1.1\r\nNtrip-Version: Ntrip/2.0\r\nAuthorization: Basic YTpi\r\n\r\n' > "$corpus/v2"
+      printf 'SOURCE pw /NEW\r\nSource-Agent: NTRIP x\r\n\r\n' > "$corpus/source"
+      printf 'POST /NEW HTTP/1.1\r\nNtrip-Version: Ntrip/2.0\r\nTransfer-Encoding: chunked\r\n\r\n5\r\nabcde\r\n0\r\n\r\n' > "$corpus/post"
+      printf 'GET /NEAR HTTP/1.0\r\n\r\n$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47\r\n' > "$corpus/near" ;;
     toml)
       for f in deploy/configs/*.toml sim/scenarios/*.toml; do
         if [[ -f $f ]]; then head -c $max_len "$f" > "$corpus/$(echo "$f" | tr / _)"; fi

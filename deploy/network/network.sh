@@ -2,7 +2,7 @@
 # Starts an LDRN network on one machine -- N stations + server + rover -- and stops it by PID.
 #
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
-#                    [--rover-pcv FILE]
+#                    [--rover-pcv FILE] [--ntrip-port P]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -17,6 +17,8 @@
 # station ANTEX is applied (the station pattern is inside the relative table). Without it the
 # rover applies the stations' ANTEX entry and no rover PCV. The simulator's true table
 # (rover_pcv.csv) is never handed to the rover.
+# --ntrip-port P: the server also runs its NTRIP caster on 127.0.0.1:P (open mountpoints, one per
+# station, plus NEAR; uploads accepted), e.g. for deploy/ntrip/interop.sh.
 # Every process runs with CYCLONEDDS_URI=deploy/dds/loopback.xml (loopback only). Binaries come
 # from $LDRN_BIN (default <repo>/build/bin). PIDs and logs live in RUNDIR (default /tmp/ldrn-network).
 set -euo pipefail
@@ -26,7 +28,7 @@ BIN="${LDRN_BIN:-$REPO/build/bin}"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
-N=2; SPEED=1; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
+N=2; SPEED=1; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -37,6 +39,7 @@ while [[ $# -gt 0 ]]; do
     --scenario) SCEN="$2"; shift 2;;
     --station) STATION="$2"; shift 2;;
     --rover-pcv) ROVER_PCV="$2"; shift 2;;
+    --ntrip-port) NTRIP_PORT="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -99,7 +102,7 @@ PY
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
-  "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
+  "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
   for s in "${ST[@]}"; do
     IFS='|' read -r id obs ecef ant <<< "$s"

@@ -132,6 +132,13 @@ gnss::Result<Request> parse_request(std::string_view head) {
       return err(1, "request line", "expected 'SOURCE <password> /<mountpoint>'");
     }
     r.kind = RequestKind::kUpload;
+    // RTKLIB (str2str -out ntrips://) and other NTRIP 1.0 servers send the mountpoint without '/'.
+    if (parts.size() == 3 && !target.empty() && target.front() != '/') {
+      auto path = parse_path("/" + std::string(target), 1);
+      if (!path) return path.error();
+      r.mountpoint = *path;
+      target = {};
+    }
   } else if (method == "GET" || method == "POST") {
     if (parts.size() != 3) return err(1, "request line", "expected '<method> /<path> HTTP/1.x'");
     target = parts[1];
@@ -140,9 +147,11 @@ gnss::Result<Request> parse_request(std::string_view head) {
   } else {
     return err(1, "method", fmt::format("'{}' not supported (GET, POST, SOURCE)", method.substr(0, 16)));
   }
-  auto path = parse_path(target, 1);
-  if (!path) return path.error();
-  r.mountpoint = *path;
+  if (!target.empty()) {
+    auto path = parse_path(target, 1);
+    if (!path) return path.error();
+    r.mountpoint = *path;
+  }
   // Headers.
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const auto l = trim(lines[i]);

@@ -5,7 +5,8 @@
 // Versions (NTRIP 1.0, RTCM 10410.0; NTRIP 2.0, RTCM 10410.1):
 //  * v1: a request without "Ntrip-Version: Ntrip/2.0". A client gets "ICY 200 OK" and raw bytes;
 //    the sourcetable comes as "SOURCETABLE 200 OK" with Content-Length; an unknown mountpoint is
-//    answered with the sourcetable. Uploads: "SOURCE <password> /<mount>" (no user name).
+//    answered with the sourcetable. Uploads: "SOURCE <password> /<mount>" (no user name; the '/' is optional,
+//    RTKLIB's str2str sends "SOURCE <password> <mount>").
 //  * v2: "Ntrip-Version: Ntrip/2.0"; HTTP/1.1 status lines, data with
 //    "Transfer-Encoding: chunked", 404 for an unknown mountpoint. Uploads: "POST /<mount>" with
 //    Basic authorization, body raw or chunked.

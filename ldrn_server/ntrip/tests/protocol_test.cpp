@@ -53,6 +53,10 @@ TEST(NtripProtocol, V2RequestsAndUploads) {
   EXPECT_EQ(s->version, Version::kV1);
   EXPECT_EQ(*s->source_password, "letmein");
   EXPECT_EQ(s->user_agent, "NTRIP x");
+  auto rtklib = parse_request("SOURCE pw NEW\r\nSource-Agent: NTRIP RTKLIB/2.4.3\r\nSTR: \r\n\r\n");  // str2str's form
+  ASSERT_TRUE(rtklib.ok()) << rtklib.error().message();
+  EXPECT_EQ(rtklib->mountpoint, "NEW");
+  EXPECT_EQ(*rtklib->source_password, "pw");
 }
 
 TEST(NtripProtocol, MalformedRequestsNameTheField) {
@@ -75,6 +79,7 @@ TEST(NtripProtocol, MalformedRequestsNameTheField) {
       {"POST / HTTP/1.1\r\nNtrip-Version: Ntrip/2.0\r\n\r\n", "path"},
       {"POST /X HTTP/1.1\r\nNtrip-Version: Ntrip/2.0\r\nTransfer-Encoding: gzip\r\n\r\n", "Transfer-Encoding"},
       {"SOURCE\r\n\r\n", "request line"},
+      {"SOURCE pw\r\n\r\n", "path"},
       {std::string("GET /A HTTP/1.0\r\nX: a\x01\r\n\r\n"), ""},
   };
   for (const auto& c : cases) {
