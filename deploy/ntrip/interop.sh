@@ -71,6 +71,10 @@ for m in "${MOUNTS[@]}"; do
   curl -s -N --raw "${V2[@]}" -D "$OUT/$m.v2.headers" -o "$OUT/$m.v2.raw" "http://127.0.0.1:$PORT/$m" &
   PIDS+=($!)
 done
+# NEAR: str2str sends its position as GGA every second (-p, -n); the caster picks the station.
+read -r BLAT BLON BH < "$D/base_position.txt"
+str2str -in "ntrip://127.0.0.1:$PORT/NEAR" -p "$BLAT" "$BLON" "$BH" -n 1000 -out "file://$OUT/NEAR.rtcm" > "$OUT/str2str_NEAR.log" 2>&1 &
+PIDS+=($!)
 # 4. RTKLIB relays the first mountpoint as a third-party station uploading to NEW (v1 SOURCE).
 str2str -in "ntrip://127.0.0.1:$PORT/${MOUNTS[0]}" -out "ntrips://:upload@127.0.0.1:$PORT/NEW" > "$OUT/str2str_upload.log" 2>&1 &
 PIDS+=($!)
@@ -142,6 +146,12 @@ rnx2rtkp -k "$OUT/rtklib.conf" -o "$OUT/rnx2rtkp_files.pos" "$D/rover.obs" "$D/b
 PV_FILES="$(pv "$OUT/rnx2rtkp_files.pos")"
 PV_ROVER=n/a; [[ -s "$RUN/rover.pos" ]] && PV_ROVER="$(pv "$RUN/rover.pos")"
 echo "interop.sh: P_V rnx2rtkp on the pulled base $PV %, rnx2rtkp on the original files $PV_FILES %, ldrn rover over DDS (same run) $PV_ROVER %"
+
+if "$BIN/ldrn_ntrip" decode "$OUT/NEAR.rtcm" --ref "$REF" --out "$OUT/NEAR_ldrn.obs" > "$OUT/decode_NEAR.log" 2>&1; then
+  echo "interop.sh: NEAR (str2str sending GGA): $(cat "$OUT/decode_NEAR.log")"
+else
+  echo "interop.sh: NEAR (str2str sending GGA): nothing decodable received ($(tail -1 "$OUT/decode_NEAR.log"))"
+fi
 
 # 4 (check). The upload: listed in the sourcetable and archived.
 up=no
