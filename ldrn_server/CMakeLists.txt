@@ -17,6 +17,9 @@ ldrn_library(ldrn_server_ntrip SOURCES ntrip/caster.cpp DEPS ldrn_server_ntrip_p
 target_include_directories(ldrn_server_ntrip SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
 target_compile_definitions(ldrn_server_ntrip PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
 ldrn_library(ldrn_server_ntrip_service SOURCES ntrip/ntrip_service.cpp DEPS ldrn_server_ntrip ldrn_server_config ldrn_proto fmt::fmt)
+ldrn_test(ntrip_service_test SOURCES ntrip/tests/service_test.cpp DEPS ldrn_server_ntrip_service ldrn_rinex LABELS unit)
+target_include_directories(ntrip_service_test SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ntrip_service_test PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
 ldrn_library(ldrn_server_node SOURCES app/server_node.cpp
              DEPS ldrn_server_config ldrn_server_archive ldrn_server_aggregate ldrn_server_http ldrn_proto
                   ldrn_server_ntrip_service nlohmann_json::nlohmann_json fmt::fmt)
