@@ -72,7 +72,7 @@ for m in "${MOUNTS[@]}"; do
   PIDS+=($!)
 done
 # NEAR: str2str sends its position as GGA every second (-p, -n); the caster picks the station.
-read -r BLAT BLON BH < "$D/base_position.txt"
+read -r BLAT BLON BH < "$D/base_position.txt" || true  # no final newline
 str2str -in "ntrip://127.0.0.1:$PORT/NEAR" -p "$BLAT" "$BLON" "$BH" -n 1000 -out "file://$OUT/NEAR.rtcm" > "$OUT/str2str_NEAR.log" 2>&1 &
 PIDS+=($!)
 # 4. RTKLIB relays the first mountpoint as a third-party station uploading to NEW (v1 SOURCE).
@@ -111,7 +111,7 @@ done
 [[ $pulled -eq ${#MOUNTS[@]} ]] || match=no
 
 # 6. rnx2rtkp on the rover against the pulled base (and, for reference, against the original files).
-read -r TLAT TLON TH < "$D/rover_position.txt"
+read -r TLAT TLON TH < "$D/rover_position.txt" || true
 cat > "$OUT/rtklib.conf" <<CONF
 pos1-posmode       =kinematic
 pos1-frequency     =l1+2
