@@ -7,12 +7,17 @@
 #include <map>
 
 #include "common/nav/rinex_nav.hpp"
+#include "ldrn_server/archive/obs_codec.hpp"
+#include "ldrn_server/archive/obs_sql.hpp"
 #include "proto/convert.hpp"
 
 namespace ldrn::server {
 
 namespace {
 
+// Version 2. The epochs table is a rowid table: rows arrive in time order and are appended at
+// the right end of its B-tree (pages filled completely); the unique index makes (station, time)
+// unique and serves station/time-window reads, the time index serves replay.
 const char* kSchema = R"SQL(
 CREATE TABLE IF NOT EXISTS schema_version(version INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS stations(
@@ -20,13 +25,15 @@ CREATE TABLE IF NOT EXISTS stations(
   antenna_type TEXT, receiver_type TEXT, signals TEXT, updated_wall_ns INTEGER);
 CREATE TABLE IF NOT EXISTS epochs(
   station TEXT NOT NULL, gps_ns INTEGER NOT NULL, seq INTEGER, flag INTEGER, rx_clock_s REAL,
-  n_signals INTEGER, publish_wall_ns INTEGER, recv_wall_ns INTEGER,
-  PRIMARY KEY(station, gps_ns)) WITHOUT ROWID;
-CREATE INDEX IF NOT EXISTS epochs_by_time ON epochs(gps_ns);
-CREATE TABLE IF NOT EXISTS observations(
-  station TEXT NOT NULL, gps_ns INTEGER NOT NULL, sat TEXT NOT NULL, signal TEXT NOT NULL,
-  pseudorange_m REAL, carrier_cyc REAL, doppler_hz REAL, cn0_dbhz REAL, lock_stat REAL, lli INTEGER,
-  PRIMARY KEY(station, gps_ns, sat, signal)) WITHOUT ROWID;
+  n_signals INTEGER NOT NULL, publish_wall_ns INTEGER, recv_wall_ns INTEGER, obs BLOB NOT NULL);
+CREATE UNIQUE INDEX IF NOT EXISTS epochs_by_station ON epochs(station, gps_ns);
+CREATE INDEX IF NOT EXISTS epochs_by_time ON epochs(gps_ns, station);
+CREATE VIEW IF NOT EXISTS observations AS
+  SELECT e.station AS station, e.gps_ns AS gps_ns, s.sat AS sat, s.signal AS signal,
+         s.pseudorange_m AS pseudorange_m, s.carrier_cyc AS carrier_cyc, s.doppler_hz AS doppler_hz,
+         s.cn0_dbhz AS cn0_dbhz, s.lock_stat AS lock_stat, s.lli AS lli
+  FROM epochs e, obs_signals(e.obs) s;
+CREATE TABLE IF NOT EXISTS totals(name TEXT PRIMARY KEY, n INTEGER NOT NULL) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS ephemerides(
   sat TEXT NOT NULL, kind INTEGER NOT NULL, toe_ns INTEGER NOT NULL, iode INTEGER NOT NULL,
   source TEXT, toc_ns INTEGER, record TEXT, recv_wall_ns INTEGER,
@@ -43,6 +50,19 @@ CREATE TABLE IF NOT EXISTS heartbeats(
   node TEXT NOT NULL, wall_ns INTEGER NOT NULL, kind INTEGER, seq INTEGER, health INTEGER, detail TEXT,
   PRIMARY KEY(node, wall_ns)) WITHOUT ROWID;
 )SQL";
+
+// What a version 2 file must hold (the cheap check at open).
+const char* const kRequiredObjects[] = {"schema_version", "stations",    "epochs",    "epochs_by_station",
+                                        "epochs_by_time", "observations", "totals",    "ephemerides",
+                                        "bitstreams",     "solutions",    "heartbeats"};
+// The totals rows, in ArchiveCounts order.
+struct TotalName {
+  const char* name;
+  int64_t ArchiveCounts::*count;
+};
+const TotalName kTotals[] = {{"stations", &ArchiveCounts::stations},       {"epochs", &ArchiveCounts::epochs},
+                             {"observations", &ArchiveCounts::observations}, {"ephemerides", &ArchiveCounts::ephemerides},
+                             {"bitstreams", &ArchiveCounts::bitstreams},   {"solutions", &ArchiveCounts::solutions}};
 
 struct StmtDeleter {
   void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
@@ -92,13 +112,17 @@ struct Archive::Impl {
   bool in_txn = false;
   bool read_only = false;
   std::optional<ArchiveCounts> tracked;  // see tracked_counts()
-  Stmt ins_station, ins_epoch, ins_obs, ins_eph, ins_bits, ins_sol, ins_hb;
+  bool totals_dirty = false;
+  Stmt ins_station, ins_epoch, ins_eph, ins_bits, ins_sol, ins_hb, upd_total;
 
   ~Impl() {
     if (db) {
-      if (in_txn) sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
-      ins_station.reset(), ins_epoch.reset(), ins_obs.reset(), ins_eph.reset(), ins_bits.reset(), ins_sol.reset(),
-          ins_hb.reset();
+      if (in_txn) {
+        write_totals();
+        sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
+      }
+      ins_station.reset(), ins_epoch.reset(), ins_eph.reset(), ins_bits.reset(), ins_sol.reset(), ins_hb.reset(),
+          upd_total.reset();
       sqlite3_close(db);
     }
   }
@@ -112,7 +136,7 @@ struct Archive::Impl {
     }
     return {};
   }
-  gnss::Result<Stmt> prepare(const char* sql) {
+  gnss::Result<Stmt> prepare(const char* sql) const {
     sqlite3_stmt* s = nullptr;
     if (sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) != SQLITE_OK) return err("prepare");
     return Stmt(s);
@@ -124,6 +148,25 @@ struct Archive::Impl {
     in_txn = true;
     return {};
   }
+  // The tracked counts into the totals table (inside the open transaction).
+  gnss::Status write_totals() {
+    if (!totals_dirty || !tracked || !upd_total) return {};
+    for (const auto& t : kTotals) {
+      auto* q = upd_total.get();
+      sqlite3_bind_text(q, 1, t.name, -1, SQLITE_STATIC);
+      sqlite3_bind_int64(q, 2, (*tracked).*t.count);
+      const int rc = sqlite3_step(q);
+      sqlite3_reset(q);
+      if (rc != SQLITE_DONE) return err("totals");
+    }
+    totals_dirty = false;
+    return {};
+  }
+  void add(int64_t ArchiveCounts::*count, int64_t n) {
+    if (!tracked) return;
+    (*tracked).*count += n;
+    totals_dirty = true;
+  }
   // Runs a bound insert; returns whether a row was inserted. Every parameter of the inserts is
   // bound before each step (absent values as NULL), so no sqlite3_clear_bindings is needed.
   gnss::Result<bool> step(sqlite3_stmt* s, int64_t ArchiveCounts::*count = nullptr) {
@@ -131,7 +174,7 @@ struct Archive::Impl {
     sqlite3_reset(s);
     if (rc != SQLITE_DONE) return err("insert");
     const bool inserted = sqlite3_changes(db) > 0;
-    if (inserted && count && tracked) ++((*tracked).*count);
+    if (inserted && count) add(count, 1);
     return inserted;
   }
   int64_t scalar(const char* sql) const {
@@ -142,12 +185,123 @@ struct Archive::Impl {
     sqlite3_finalize(s);
     return v;
   }
+  std::string text(const char* sql) const {
+    sqlite3_stmt* s = nullptr;
+    std::string r;
+    if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
+      r = col_text(s, 0);
+    else
+      r = sqlite3_errmsg(db);
+    sqlite3_finalize(s);
+    return r;
+  }
+  // All rows of a one-column PRAGMA check joined ("ok" when fine).
+  std::string check_pragma(const char* sql) const {
+    sqlite3_stmt* s = nullptr;
+    std::string r;
+    if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK) return sqlite3_errmsg(db);
+    int rc;
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) r += (r.empty() ? "" : "; ") + col_text(s, 0);
+    if (rc != SQLITE_DONE) r += (r.empty() ? "" : "; ") + std::string(sqlite3_errmsg(db));
+    sqlite3_finalize(s);
+    return r;
+  }
+  bool has_object(const std::string& name) const {
+    sqlite3_stmt* s = nullptr;
+    bool found = false;
+    if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE name = ?", -1, &s, nullptr) == SQLITE_OK) {
+      sqlite3_bind_text(s, 1, name.c_str(), -1, SQLITE_TRANSIENT);
+      found = sqlite3_step(s) == SQLITE_ROW;
+    }
+    sqlite3_finalize(s);
+    return found;
+  }
+  // The version of an existing file (nullopt: no LDRN schema_version table).
+  std::optional<int64_t> file_version() const {
+    if (!has_object("schema_version")) return std::nullopt;
+    return scalar("SELECT max(version) FROM schema_version");
+  }
+  ArchiveCounts read_totals() const {
+    ArchiveCounts c;
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v2(db, "SELECT n FROM totals WHERE name = ?", -1, &s, nullptr) != SQLITE_OK) return c;
+    for (const auto& t : kTotals) {
+      sqlite3_bind_text(s, 1, t.name, -1, SQLITE_STATIC);
+      if (sqlite3_step(s) == SQLITE_ROW) c.*t.count = sqlite3_column_int64(s, 0);
+      sqlite3_reset(s);
+    }
+    sqlite3_finalize(s);
+    return c;
+  }
+  gnss::Result<proto::ObservationMsg> epoch_from_row(sqlite3_stmt* e) const;
+  gnss::Status cheap_check() const;
 };
+
+namespace {
+// Columns of every epoch read, in epoch_from_row's order.
+constexpr const char* kEpochCols = "station,gps_ns,seq,flag,rx_clock_s,publish_wall_ns,obs";
+
+gnss::Error locked(const std::string& path) {
+  return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
+}
+bool busy(sqlite3* db) {
+  const int ec = sqlite3_errcode(db);
+  return ec == SQLITE_BUSY || ec == SQLITE_LOCKED;
+}
+gnss::Error version_error(const std::string& path, int64_t v) {
+  if (v == 1)
+    return gnss::Error{path,
+                       "archive schema version 1 (one row per signal, ~67 bytes per observation): this server "
+                       "reads version 2 (packed epoch records). Convert it with `ldrn_server migrate --from " +
+                           path + " --to NEW.sqlite`, or start a new archive"};
+  return gnss::Error{path, fmt::format("archive schema version {} (this server reads version {})", v, kArchiveSchemaVersion)};
+}
+}  // namespace
+
+gnss::Result<proto::ObservationMsg> Archive::Impl::epoch_from_row(sqlite3_stmt* e) const {
+  proto::ObservationMsg m;
+  m.source_id = col_text(e, 0);
+  const int64_t t = sqlite3_column_int64(e, 1);
+  m.epoch.time = gnss::gps_from_ns(t);
+  m.seq = static_cast<uint32_t>(sqlite3_column_int64(e, 2));
+  m.epoch.flag = sqlite3_column_int(e, 3);
+  m.epoch.rx_clock_offset_s = col_opt(e, 4);
+  m.publish_wall_ns = sqlite3_column_int64(e, 5);
+  const auto* blob = static_cast<const uint8_t*>(sqlite3_column_blob(e, 6));
+  const auto n = static_cast<size_t>(sqlite3_column_bytes(e, 6));
+  auto sats = obs_codec::decode(blob, n, fmt::format("{}:epochs({}, {})", path, m.source_id, t));
+  if (!sats) return sats.error();
+  m.epoch.sats = std::move(*sats);
+  return m;
+}
+
+// Schema objects present, quick_check of the small tables, the newest epoch record decodes.
+gnss::Status Archive::Impl::cheap_check() const {
+  for (const char* o : kRequiredObjects)
+    if (!has_object(o)) return gnss::Error{path, fmt::format("archive schema version 2 but {} is missing", o)};
+  for (const char* t : {"schema_version", "stations", "totals"}) {
+    const std::string r = check_pragma(fmt::format("PRAGMA quick_check({})", t).c_str());
+    if (r != "ok") return gnss::Error{path, fmt::format("archive failed PRAGMA quick_check({}): {}", t, r)};
+  }
+  auto q = prepare(fmt::format("SELECT {} FROM epochs ORDER BY rowid DESC LIMIT 1", kEpochCols).c_str());
+  if (!q) return q.error();
+  const int rc = sqlite3_step(q->get());
+  if (rc == SQLITE_ROW) {
+    if (auto m = epoch_from_row(q->get()); !m) return gnss::Error{path, "the newest epoch record: " + m.error().message()};
+  } else if (rc != SQLITE_DONE) {
+    return err("archive is corrupt (reading the newest epoch)");
+  }
+  return {};
+}
 
 Archive::Archive(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Archive::Archive(Archive&&) noexcept = default;
 Archive& Archive::operator=(Archive&&) noexcept = default;
 Archive::~Archive() = default;
+
+std::string to_string(OpenCheck c) { return c == OpenCheck::kCheap ? "cheap" : "quick_check"; }
+
+bool ArchiveCheckReport::ok() const { return integrity == "ok" && epochs_bad == 0 && counted == recorded; }
 
 gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOptions& opt) {
   auto impl = std::make_unique<Impl>();
@@ -160,12 +314,12 @@ gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOption
   }
   sqlite3_busy_timeout(impl->db, opt.busy_timeout_ms);
   auto& I = *impl;
+  if (register_obs_signals(I.db) != SQLITE_OK) return I.err("cannot register obs_signals");
   // The first statement reading the file detects "file is not a database".
-  const int64_t user_tables = I.scalar("SELECT count(*) FROM sqlite_master");
+  const int64_t n_objects = I.scalar("SELECT count(*) FROM sqlite_master");
   if (sqlite3_errcode(I.db) == SQLITE_NOTADB || sqlite3_errcode(I.db) == SQLITE_CORRUPT)
     return gnss::Error{path, std::string("archive is corrupt or not an SQLite database: ") + sqlite3_errmsg(I.db)};
-  if (sqlite3_errcode(I.db) == SQLITE_BUSY || sqlite3_errcode(I.db) == SQLITE_LOCKED)
-    return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
+  if (busy(I.db)) return locked(path);
   if (!opt.read_only) {
     const std::string pragmas =
         "PRAGMA locking_mode=EXCLUSIVE; PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;" +
@@ -173,44 +327,39 @@ gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOption
         (opt.wal_autocheckpoint_pages > 0 ? fmt::format(" PRAGMA wal_autocheckpoint={};", opt.wal_autocheckpoint_pages)
                                           : std::string());
     if (auto s = I.exec(pragmas.c_str()); !s) {
-      const int ec = sqlite3_errcode(I.db);
-      if (ec == SQLITE_BUSY || ec == SQLITE_LOCKED)
-        return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
+      if (busy(I.db)) return locked(path);
       return gnss::Error{path, "cannot set WAL mode: " + s.error().what};
     }
     // Take the exclusive lock now (a write transaction), so a second server fails here.
     if (auto s = I.exec("BEGIN IMMEDIATE"); !s) {
-      const int ec = sqlite3_errcode(I.db);
-      if (ec == SQLITE_BUSY || ec == SQLITE_LOCKED)
-        return gnss::Error{path, "archive is locked by another process (another ldrn_server?)"};
+      if (busy(I.db)) return locked(path);
       return gnss::Error{path, "cannot lock the archive: " + s.error().what};
     }
-    if (auto s = I.exec(kSchema); !s) {
-      I.exec("ROLLBACK");
-      return gnss::Error{path, "cannot create the schema (corrupt file?): " + s.error().what};
-    }
-    const int64_t nver = I.scalar("SELECT count(*) FROM schema_version");
-    if (nver == 0) {
-      if (auto s = I.exec(fmt::format("INSERT INTO schema_version VALUES({})", kArchiveSchemaVersion).c_str()); !s)
+    if (n_objects == 0) {  // a new file
+      if (auto s = I.exec(kSchema); !s) {
+        I.exec("ROLLBACK");
+        return gnss::Error{path, "cannot create the schema: " + s.error().what};
+      }
+      std::string init = fmt::format("INSERT INTO schema_version VALUES({});", kArchiveSchemaVersion);
+      for (const auto& t : kTotals) init += fmt::format("INSERT INTO totals VALUES('{}', 0);", t.name);
+      if (auto s = I.exec(init.c_str()); !s) {
+        I.exec("ROLLBACK");
         return s.error();
+      }
     }
     if (auto s = I.exec("COMMIT"); !s) return s.error();
   }
-  (void)user_tables;
-  const int64_t ver = I.scalar("SELECT max(version) FROM schema_version");
-  if (ver != kArchiveSchemaVersion)
-    return gnss::Error{path, fmt::format("archive schema version {} (this server reads version {})", ver, kArchiveSchemaVersion)};
-  const std::string qc = [&] {
-    sqlite3_stmt* s = nullptr;
-    std::string r = "?";
-    if (sqlite3_prepare_v2(I.db, "PRAGMA quick_check", -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
-      r = col_text(s, 0);
-    else
-      r = sqlite3_errmsg(I.db);
-    sqlite3_finalize(s);
-    return r;
-  }();
-  if (qc != "ok") return gnss::Error{path, "archive failed PRAGMA quick_check: " + qc};
+  const auto ver = I.file_version();
+  if (!ver) {
+    if (n_objects == 0) return gnss::Error{path, "archive is empty (not created by ldrn_server)"};
+    return gnss::Error{path, "not an LDRN archive (no schema_version table)"};
+  }
+  if (*ver != kArchiveSchemaVersion) return version_error(path, *ver);
+  if (auto s = I.cheap_check(); !s) return s.error();
+  if (opt.check == OpenCheck::kQuickCheck) {
+    const std::string qc = I.check_pragma("PRAGMA quick_check");
+    if (qc != "ok") return gnss::Error{path, "archive failed PRAGMA quick_check: " + qc};
+  }
   if (!opt.read_only) {
     struct P {
       Stmt* dst;
@@ -218,18 +367,21 @@ gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOption
     };
     const P ps[] = {
         {&I.ins_station, "INSERT OR REPLACE INTO stations VALUES(?,?,?,?,?,?,?,?,?)"},
-        {&I.ins_epoch, "INSERT OR IGNORE INTO epochs VALUES(?,?,?,?,?,?,?,?)"},
-        {&I.ins_obs, "INSERT OR IGNORE INTO observations VALUES(?,?,?,?,?,?,?,?,?,?)"},
+        {&I.ins_epoch,
+         "INSERT OR IGNORE INTO epochs(station,gps_ns,seq,flag,rx_clock_s,n_signals,publish_wall_ns,recv_wall_ns,obs) "
+         "VALUES(?,?,?,?,?,?,?,?,?)"},
         {&I.ins_eph, "INSERT OR IGNORE INTO ephemerides VALUES(?,?,?,?,?,?,?,?)"},
         {&I.ins_bits, "INSERT OR IGNORE INTO bitstreams VALUES(?,?,?,?,?,?,?,?,?,?)"},
         {&I.ins_sol, "INSERT OR IGNORE INTO solutions VALUES(?,?,?,?,?,?,?,?,?,?,?,?)"},
         {&I.ins_hb, "INSERT OR IGNORE INTO heartbeats VALUES(?,?,?,?,?,?)"},
+        {&I.upd_total, "INSERT OR REPLACE INTO totals VALUES(?,?)"},
     };
     for (const auto& p : ps) {
       auto s = I.prepare(p.sql);
       if (!s) return s.error();
       *p.dst = std::move(*s);
     }
+    I.tracked = I.read_totals();
   }
   return Archive(std::move(impl));
 }
@@ -249,7 +401,7 @@ gnss::Status Archive::put_station(const proto::StationInfoMsg& s, int64_t wall_n
   sqlite3_bind_int64(q, 9, wall_ns);
   auto r = I.step(q);
   if (!r) return r.error();
-  if (I.tracked) I.tracked->stations = I.scalar("SELECT count(*) FROM stations");  // small; REPLACE
+  if (I.tracked) I.tracked->stations = I.scalar("SELECT count(*) FROM stations"), I.totals_dirty = true;  // REPLACE
   return {};
 }
 
@@ -257,50 +409,24 @@ gnss::Result<bool> Archive::put_epoch(const proto::ObservationMsg& m, int64_t re
   auto& I = *impl_;
   if (auto st = I.begin(); !st) return st.error();
   const int64_t t = gnss::gps_ns(m.epoch.time);
-  size_t n = 0;
-  for (const auto& s : m.epoch.sats) n += s.signals.size();
+  auto blob = obs_codec::encode(m.epoch.sats, "ObservationEpoch(" + m.source_id + ")");
+  if (!blob) return blob.error();
+  int64_t n = 0;
+  for (const auto& s : m.epoch.sats) n += static_cast<int64_t>(s.signals.size());
   auto* q = I.ins_epoch.get();
-  bind_text(q, 1, m.source_id);
+  bind_static(q, 1, m.source_id.data(), m.source_id.size());
   sqlite3_bind_int64(q, 2, t);
   sqlite3_bind_int64(q, 3, m.seq);
   sqlite3_bind_int(q, 4, m.epoch.flag);
   bind_opt(q, 5, m.epoch.rx_clock_offset_s);
-  sqlite3_bind_int64(q, 6, static_cast<int64_t>(n));
+  sqlite3_bind_int64(q, 6, n);
   sqlite3_bind_int64(q, 7, m.publish_wall_ns);
   sqlite3_bind_int64(q, 8, recv_wall_ns);
+  sqlite3_bind_blob(q, 9, blob->data(), static_cast<int>(blob->size()), SQLITE_STATIC);
   auto r = I.step(q, &ArchiveCounts::epochs);
-  if (!r || !*r) return r;
-  // One row per signal: station and time are bound once, the texts without copies (they live
-  // until the end of this function; the bindings are cleared before it returns).
-  auto* o = I.ins_obs.get();
-  bind_static(o, 1, m.source_id.data(), m.source_id.size());
-  sqlite3_bind_int64(o, 2, t);
-  gnss::Status st;
-  for (const auto& sat : m.epoch.sats) {
-    const std::string sid = sat.sat.to_string();
-    bind_static(o, 3, sid.data(), sid.size());
-    for (const auto& so : sat.signals) {
-      const char code[2] = {so.sig.band, so.sig.attr};
-      bind_static(o, 4, code, 2);
-      bind_opt(o, 5, so.pseudorange_m);
-      bind_opt(o, 6, so.carrier_cyc);
-      bind_opt(o, 7, so.doppler_hz);
-      bind_opt(o, 8, so.cn0_dbhz);
-      bind_opt(o, 9, so.lock_stat);
-      sqlite3_bind_int(o, 10, so.lli);
-      const int rc = sqlite3_step(o);
-      sqlite3_reset(o);
-      if (rc != SQLITE_DONE) {
-        st = I.err("insert");
-        break;
-      }
-      if (I.tracked && sqlite3_changes(I.db) > 0) ++I.tracked->observations;
-    }
-    if (!st) break;
-  }
-  sqlite3_clear_bindings(o);
-  if (!st) return st.error();
-  return true;
+  sqlite3_clear_bindings(q);  // the station text and the blob are not copied
+  if (r && *r) I.add(&ArchiveCounts::observations, n);
+  return r;
 }
 
 gnss::Result<bool> Archive::put_ephemeris(const proto::EphemerisMsg& m, int64_t recv_wall_ns) {
@@ -389,6 +515,7 @@ gnss::Status Archive::put_heartbeat(const proto::HeartbeatMsg& m) {
 gnss::Status Archive::commit() {
   auto& I = *impl_;
   if (!I.in_txn) return {};
+  if (auto s = I.write_totals(); !s) return s;
   I.in_txn = false;
   return I.exec("COMMIT");
 }
@@ -397,12 +524,20 @@ gnss::Result<int64_t> Archive::delete_before(int64_t lim) {
   auto& I = *impl_;
   if (auto st = I.begin(); !st) return st.error();
   int64_t n = 0;
+  {
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v2(I.db, "SELECT count(*), total(n_signals) FROM epochs WHERE gps_ns < ?", -1, &s, nullptr) !=
+        SQLITE_OK)
+      return I.err("prepare");
+    sqlite3_bind_int64(s, 1, lim);
+    if (sqlite3_step(s) == SQLITE_ROW) I.add(&ArchiveCounts::observations, -sqlite3_column_int64(s, 1));
+    sqlite3_finalize(s);
+  }
   struct D {
     const char* sql;
     int64_t ArchiveCounts::*count;
   };
-  for (const D& d : {D{"DELETE FROM observations WHERE gps_ns < ?", &ArchiveCounts::observations},
-                     D{"DELETE FROM epochs WHERE gps_ns < ?", &ArchiveCounts::epochs},
+  for (const D& d : {D{"DELETE FROM epochs WHERE gps_ns < ?", &ArchiveCounts::epochs},
                      D{"DELETE FROM bitstreams WHERE t_first_ns < ?", &ArchiveCounts::bitstreams},
                      D{"DELETE FROM solutions WHERE gps_ns < ?", &ArchiveCounts::solutions}}) {
     sqlite3_stmt* s = nullptr;
@@ -413,7 +548,7 @@ gnss::Result<int64_t> Archive::delete_before(int64_t lim) {
     if (rc != SQLITE_DONE) return I.err("delete");
     const int64_t k = sqlite3_changes64(I.db);
     n += k;
-    if (I.tracked) (*I.tracked).*d.count -= k;
+    I.add(d.count, -k);
   }
   return n;
 }
@@ -422,7 +557,7 @@ ArchiveCounts Archive::counts() const {
   ArchiveCounts c;
   c.stations = impl_->scalar("SELECT count(*) FROM stations");
   c.epochs = impl_->scalar("SELECT count(*) FROM epochs");
-  c.observations = impl_->scalar("SELECT count(*) FROM observations");
+  c.observations = impl_->scalar("SELECT total(n_signals) FROM epochs");
   c.ephemerides = impl_->scalar("SELECT count(*) FROM ephemerides");
   c.bitstreams = impl_->scalar("SELECT count(*) FROM bitstreams");
   c.solutions = impl_->scalar("SELECT count(*) FROM solutions");
@@ -430,7 +565,7 @@ ArchiveCounts Archive::counts() const {
 }
 
 ArchiveCounts Archive::tracked_counts() {
-  if (!impl_->tracked) impl_->tracked = counts();
+  if (!impl_->tracked) return impl_->read_totals();  // read-only
   return *impl_->tracked;
 }
 
@@ -444,13 +579,29 @@ int64_t Archive::size_bytes() const {
   return n;
 }
 
-std::string Archive::integrity_check() const {
+std::string Archive::integrity_check() const { return impl_->check_pragma("PRAGMA integrity_check"); }
+
+ArchiveCheckReport Archive::check(bool full) const {
+  auto& I = *impl_;
+  ArchiveCheckReport r;
+  r.integrity = I.check_pragma(full ? "PRAGMA integrity_check" : "PRAGMA quick_check");
+  r.recorded = I.read_totals();
+  r.counted = counts();
   sqlite3_stmt* s = nullptr;
-  std::string r;
-  if (sqlite3_prepare_v2(impl_->db, "PRAGMA integrity_check", -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
-    r = col_text(s, 0);
-  else
-    r = sqlite3_errmsg(impl_->db);
+  if (sqlite3_prepare_v2(I.db, fmt::format("SELECT {} FROM epochs", kEpochCols).c_str(), -1, &s, nullptr) != SQLITE_OK) {
+    r.first_bad = sqlite3_errmsg(I.db);
+    ++r.epochs_bad;
+    return r;
+  }
+  int rc;
+  while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    if (auto m = I.epoch_from_row(s)) {
+      ++r.epochs_decoded;
+    } else {
+      if (r.epochs_bad++ == 0) r.first_bad = m.error().message();
+    }
+  }
+  if (rc != SQLITE_DONE && r.epochs_bad++ == 0) r.first_bad = sqlite3_errmsg(I.db);
   sqlite3_finalize(s);
   return r;
 }
@@ -489,63 +640,59 @@ gnss::Result<std::vector<proto::EphemerisMsg>> Archive::read_ephemerides() const
   return out;
 }
 
-gnss::Status Archive::read_epochs(int64_t from, int64_t to, const std::function<bool(proto::ObservationMsg&&)>& fn) const {
-  auto* db = impl_->db;
-  sqlite3_stmt* e = nullptr;
-  sqlite3_stmt* o = nullptr;
-  if (sqlite3_prepare_v2(db,
-                         "SELECT station,gps_ns,seq,flag,rx_clock_s,publish_wall_ns FROM epochs "
-                         "WHERE gps_ns BETWEEN ? AND ? ORDER BY gps_ns, station",
-                         -1, &e, nullptr) != SQLITE_OK ||
-      sqlite3_prepare_v2(db,
-                         "SELECT sat,signal,pseudorange_m,carrier_cyc,doppler_hz,cn0_dbhz,lock_stat,lli FROM observations "
-                         "WHERE station = ? AND gps_ns = ? ORDER BY sat, signal",
-                         -1, &o, nullptr) != SQLITE_OK) {
-    sqlite3_finalize(e);
-    return impl_->err("read epochs");
+namespace {
+// Runs a bound epoch query, handing each decoded epoch to fn until it returns false.
+gnss::Status for_each_epoch(const Archive::Impl& I, sqlite3_stmt* e,
+                            const std::function<bool(proto::ObservationMsg&&)>& fn) {
+  int rc;
+  while ((rc = sqlite3_step(e)) == SQLITE_ROW) {
+    auto m = I.epoch_from_row(e);
+    if (!m) return m.error();
+    if (!fn(std::move(*m))) return {};
   }
-  sqlite3_bind_int64(e, 1, from);
-  sqlite3_bind_int64(e, 2, to);
-  while (sqlite3_step(e) == SQLITE_ROW) {
-    proto::ObservationMsg m;
-    m.source_id = col_text(e, 0);
-    const int64_t t = sqlite3_column_int64(e, 1);
-    m.epoch.time = gnss::gps_from_ns(t);
-    m.seq = static_cast<uint32_t>(sqlite3_column_int64(e, 2));
-    m.epoch.flag = sqlite3_column_int(e, 3);
-    m.epoch.rx_clock_offset_s = col_opt(e, 4);
-    m.publish_wall_ns = sqlite3_column_int64(e, 5);
-    sqlite3_bind_text(o, 1, m.source_id.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(o, 2, t);
-    while (sqlite3_step(o) == SQLITE_ROW) {
-      auto sat = gnss::SatId::parse(col_text(o, 0));
-      const std::string code = col_text(o, 1);
-      if (!sat || code.size() != 2) continue;
-      gnss::SignalObs so;
-      so.sig = gnss::Signal{sat->sys, code[0], code[1]};
-      so.pseudorange_m = col_opt(o, 2);
-      so.carrier_cyc = col_opt(o, 3);
-      so.doppler_hz = col_opt(o, 4);
-      so.cn0_dbhz = col_opt(o, 5);
-      so.lock_stat = col_opt(o, 6);
-      so.lli = static_cast<uint8_t>(sqlite3_column_int(o, 7));
-      if (m.epoch.sats.empty() || m.epoch.sats.back().sat != *sat) m.epoch.sats.push_back({*sat, {}});
-      m.epoch.sats.back().signals.push_back(so);
-    }
-    sqlite3_reset(o);
-    if (!fn(std::move(m))) break;
-  }
-  sqlite3_finalize(e);
-  sqlite3_finalize(o);
+  if (rc != SQLITE_DONE) return I.err("read epochs");
   return {};
 }
+}  // namespace
 
+gnss::Status Archive::read_epochs(int64_t from, int64_t to, const std::function<bool(proto::ObservationMsg&&)>& fn) const {
+  auto q = impl_->prepare(
+      fmt::format("SELECT {} FROM epochs WHERE gps_ns BETWEEN ? AND ? ORDER BY gps_ns, station", kEpochCols).c_str());
+  if (!q) return q.error();
+  sqlite3_bind_int64(q->get(), 1, from);
+  sqlite3_bind_int64(q->get(), 2, to);
+  return for_each_epoch(*impl_, q->get(), fn);
+}
+
+gnss::Status Archive::read_station_epochs(const std::string& station, int64_t from, int64_t to,
+                                          const std::function<bool(proto::ObservationMsg&&)>& fn) const {
+  auto q = impl_->prepare(
+      fmt::format("SELECT {} FROM epochs WHERE station = ? AND gps_ns BETWEEN ? AND ? ORDER BY gps_ns", kEpochCols)
+          .c_str());
+  if (!q) return q.error();
+  bind_text(q->get(), 1, station);
+  sqlite3_bind_int64(q->get(), 2, from);
+  sqlite3_bind_int64(q->get(), 3, to);
+  return for_each_epoch(*impl_, q->get(), fn);
+}
+
+// One index seek per station (the next station after the last, then its max time): O(stations
+// log n), not a scan of the index as GROUP BY would be.
 std::map<std::string, int64_t> Archive::latest_epoch_times() const {
   std::map<std::string, int64_t> out;
-  sqlite3_stmt* s = nullptr;
-  if (sqlite3_prepare_v2(impl_->db, "SELECT station, max(gps_ns) FROM epochs GROUP BY station", -1, &s, nullptr) == SQLITE_OK)
-    while (sqlite3_step(s) == SQLITE_ROW) out[col_text(s, 0)] = sqlite3_column_int64(s, 1);
-  sqlite3_finalize(s);
+  auto next = impl_->prepare("SELECT station FROM epochs WHERE station > ? ORDER BY station LIMIT 1");
+  auto last = impl_->prepare("SELECT max(gps_ns) FROM epochs WHERE station = ?");
+  if (!next || !last) return out;
+  std::string st;
+  for (;;) {
+    bind_text(next->get(), 1, st);
+    if (sqlite3_step(next->get()) != SQLITE_ROW) break;
+    st = col_text(next->get(), 0);
+    sqlite3_reset(next->get());
+    bind_text(last->get(), 1, st);
+    if (sqlite3_step(last->get()) == SQLITE_ROW) out[st] = sqlite3_column_int64(last->get(), 0);
+    sqlite3_reset(last->get());
+  }
   return out;
 }
 
