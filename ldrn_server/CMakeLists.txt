@@ -4,7 +4,7 @@ find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)  # Debian libcpp-httplib-dev (compiled library)
 ldrn_library(ldrn_server_config SOURCES config/server_config.cpp DEPS ldrn_proto ldrn_config)
 ldrn_library(ldrn_server_archive SOURCES archive/archive.cpp archive/archive_writer.cpp archive/obs_codec.cpp
-             archive/obs_sql.cpp archive/export_rinex.cpp
+             archive/obs_sql.cpp archive/export_rinex.cpp archive/archive_tool.cpp
              DEPS ldrn_proto ldrn_nav ldrn_rinex SQLite::SQLite3 fmt::fmt Threads::Threads)
 # The obs_signals table-valued function as a loadable extension for the sqlite3 shell
 # (`.load build/lib/libldrn_obs_sql`, archive/obs_sql.hpp): the codec and the signal ids compiled in.

@@ -4,6 +4,7 @@
 #include <csignal>
 
 #include "ldrn_server/app/server_node.hpp"
+#include "ldrn_server/archive/archive_tool.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -29,7 +30,26 @@ int main(int argc, char** argv) {
   auto* sw = app.add_option("--sync-wall", sync_wall, "replay: UNIX time (s) at which FROM plays");
   app.add_option("--port-file", a.port_file, "write the HTTP port to this file once listening");
   app.add_flag("--quiet", a.quiet, "only errors on stderr");
+  // Archive tools (archive/archive_tool.hpp): export RINEX, full check, schema 1 -> 2 migration.
+  ldrn::server::ExportArgs ex;
+  auto* exc = app.add_subcommand("export", "write one station's archived epochs as RINEX 3.04");
+  exc->add_option("--archive", ex.archive, "SQLite archive file")->required();
+  exc->add_option("--station", ex.station, "station id")->required();
+  exc->add_option("--from", ex.from, "first epoch (GPST 'YYYY/MM/DD HH:MM:SS' or WEEK:TOW)")->required();
+  exc->add_option("--to", ex.to, "last epoch (inclusive)")->required();
+  exc->add_option("--out", ex.out, "RINEX observation file to write")->required();
+  ldrn::server::CheckArgs ck;
+  auto* ckc = app.add_subcommand("check", "check a whole archive (reads all of it; the server's open check is cheap)");
+  ckc->add_option("--archive", ck.archive, "SQLite archive file")->required();
+  ckc->add_flag("--full", ck.full, "PRAGMA integrity_check instead of quick_check");
+  ldrn::server::MigrateArgs mg;
+  auto* mgc = app.add_subcommand("migrate", "convert a schema 1 archive (a row per signal) to schema 2");
+  mgc->add_option("--from", mg.from, "schema 1 archive")->required()->check(CLI::ExistingFile);
+  mgc->add_option("--to", mg.to, "new schema 2 archive (must not exist)")->required();
   CLI11_PARSE(app, argc, argv);
+  if (exc->parsed()) return ldrn::server::run_export(ex);
+  if (ckc->parsed()) return ldrn::server::run_check(ck);
+  if (mgc->parsed()) return ldrn::server::run_migrate(mg);
   if (dm->count()) a.domain_id = domain;
   if (ap->count()) a.archive_path = archive;
   if (hp->count()) a.http_port = port;

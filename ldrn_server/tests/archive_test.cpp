@@ -10,6 +10,7 @@
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "ldrn_server/archive/archive.hpp"
+#include "ldrn_server/archive/archive_tool.hpp"
 #include "ldrn_server/archive/export_rinex.hpp"
 #include "ldrn_server/archive/obs_codec.hpp"
 #include "ldrn_server/archive/obs_sql.hpp"
@@ -279,6 +280,69 @@ TEST(Archive, ExportRinexOfARealStation) {
   EXPECT_GT(compared, 1000u);
   o.station = "nobody";
   EXPECT_FALSE(export_rinex(*a, o).ok());
+}
+
+
+// A schema 1 file (one row per signal) converts to schema 2 with the same epochs and values.
+TEST(Archive, MigrateVersion1) {
+  const auto v1 = tmp_path("mig_v1.sqlite");
+  const auto v2 = tmp_path("mig_v2.sqlite");
+  std::string sql =
+      "CREATE TABLE schema_version(version INTEGER NOT NULL); INSERT INTO schema_version VALUES(1);"
+      "CREATE TABLE stations(station TEXT PRIMARY KEY, name TEXT, x_m REAL, y_m REAL, z_m REAL, antenna_type TEXT, "
+      "receiver_type TEXT, signals TEXT, updated_wall_ns INTEGER);"
+      "CREATE TABLE epochs(station TEXT NOT NULL, gps_ns INTEGER NOT NULL, seq INTEGER, flag INTEGER, rx_clock_s REAL,"
+      " n_signals INTEGER, publish_wall_ns INTEGER, recv_wall_ns INTEGER, PRIMARY KEY(station, gps_ns)) WITHOUT ROWID;"
+      "CREATE TABLE observations(station TEXT NOT NULL, gps_ns INTEGER NOT NULL, sat TEXT NOT NULL, signal TEXT NOT "
+      "NULL, pseudorange_m REAL, carrier_cyc REAL, doppler_hz REAL, cn0_dbhz REAL, lock_stat REAL, lli INTEGER, "
+      "PRIMARY KEY(station, gps_ns, sat, signal)) WITHOUT ROWID;"
+      "CREATE TABLE ephemerides(sat TEXT NOT NULL, kind INTEGER NOT NULL, toe_ns INTEGER NOT NULL, iode INTEGER NOT "
+      "NULL, source TEXT, toc_ns INTEGER, record TEXT, recv_wall_ns INTEGER, PRIMARY KEY(sat, kind, toe_ns, iode)) "
+      "WITHOUT ROWID;"
+      "CREATE TABLE bitstreams(source TEXT NOT NULL, sat TEXT NOT NULL, signal TEXT NOT NULL, t_first_ns INTEGER NOT "
+      "NULL, kind INTEGER NOT NULL, symbol_period_ns INTEGER, n_symbols INTEGER, packed BLOB, sources TEXT, n_agree "
+      "INTEGER, PRIMARY KEY(source, sat, signal, t_first_ns, kind)) WITHOUT ROWID;"
+      "CREATE TABLE solutions(rover TEXT NOT NULL, gps_ns INTEGER NOT NULL, x_m REAL, y_m REAL, z_m REAL, fix "
+      "INTEGER, n_dd INTEGER, n_sats INTEGER, test_statistic REAL, ratio REAL, age_of_data_s REAL, reference_station "
+      "TEXT, PRIMARY KEY(rover, gps_ns)) WITHOUT ROWID;"
+      "CREATE TABLE heartbeats(node TEXT NOT NULL, wall_ns INTEGER NOT NULL, kind INTEGER, seq INTEGER, health "
+      "INTEGER, detail TEXT, PRIMARY KEY(node, wall_ns)) WITHOUT ROWID;"
+      "INSERT INTO stations VALUES('A','a',1,2,3,'ANT','RX','G1C',7);";
+  for (int i = 0; i < 5; ++i) {
+    const auto m = epoch("A", i);
+    const int64_t t = gnss::gps_ns(m.epoch.time);
+    sql += fmt::format("INSERT INTO epochs VALUES('A',{},{},0,NULL,3,11,12);", t, i);
+    for (const auto& s : m.epoch.sats)
+      for (const auto& o : s.signals)
+        sql += fmt::format("INSERT INTO observations VALUES('A',{},'{}','{}',{:.3f},{:.3f},NULL,{:.3f},NULL,{});", t,
+                           s.sat.to_string(), o.sig.code(), *o.pseudorange_m, *o.carrier_cyc, *o.cn0_dbhz, i % 2);
+  }
+  exec_raw(v1, sql);
+  auto r = migrate_v1(v1, v2);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->epochs, 5);
+  EXPECT_EQ(r->observations, 15);
+  auto a = Archive::open(v2, {true, 0});
+  ASSERT_TRUE(a.ok()) << a.error().message();
+  EXPECT_EQ(a->tracked_counts(), a->counts());
+  EXPECT_EQ(a->counts().stations, 1);
+  std::vector<proto::ObservationMsg> got;
+  ASSERT_TRUE(a->read_station_epochs("A", 0, INT64_MAX, [&](proto::ObservationMsg&& m) {
+                 got.push_back(std::move(m));
+                 return true;
+               }).ok());
+  ASSERT_EQ(got.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    const auto want = epoch("A", i);
+    EXPECT_EQ(got[static_cast<size_t>(i)].seq, static_cast<uint32_t>(i));
+    EXPECT_EQ(got[static_cast<size_t>(i)].publish_wall_ns, 11);
+    ASSERT_EQ(got[static_cast<size_t>(i)].epoch.sats.size(), 3u);
+    const auto& o = got[static_cast<size_t>(i)].epoch.sats[2].signals.at(0);
+    EXPECT_EQ(*o.pseudorange_m, *want.epoch.sats[2].signals[0].pseudorange_m);
+    EXPECT_EQ(*o.carrier_cyc, *want.epoch.sats[2].signals[0].carrier_cyc);
+    EXPECT_EQ(o.lli, i % 2);
+  }
+  EXPECT_FALSE(migrate_v1(v1, v2).ok());  // the target exists
 }
 
 }  // namespace
