@@ -322,6 +322,8 @@ gnss::Result<Archive> Archive::open(const std::string& path, const ArchiveOption
   if (busy(I.db)) return locked(path);
   if (!opt.read_only) {
     const std::string pragmas =
+        (n_objects == 0 && opt.page_size_bytes > 0 ? fmt::format("PRAGMA page_size={};", opt.page_size_bytes)
+                                                   : std::string()) +
         "PRAGMA locking_mode=EXCLUSIVE; PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;" +
         (opt.cache_size_mib > 0 ? fmt::format(" PRAGMA cache_size=-{};", opt.cache_size_mib * 1024) : std::string()) +
         (opt.wal_autocheckpoint_pages > 0 ? fmt::format(" PRAGMA wal_autocheckpoint={};", opt.wal_autocheckpoint_pages)

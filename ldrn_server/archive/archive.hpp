@@ -68,8 +68,12 @@ struct ArchiveOptions {
   // append at 500 places of the observations B-tree: their leaf pages must stay cached.
   int cache_size_mib = 64;
   // WAL pages after which a commit checkpoints (PRAGMA wal_autocheckpoint; 0: SQLite's 1000).
-  int wal_autocheckpoint_pages = 8000;
+  int wal_autocheckpoint_pages = 2000;  // 32 MiB of 16 KiB pages
   OpenCheck check = OpenCheck::kCheap;
+  // Page size of a new file (PRAGMA page_size; an existing file keeps its own). Epoch rows are
+  // ~0.4-1 kB: on 4 KiB pages a page holds 4-9 of them and the unused tail costs ~1.5 bytes per
+  // observation; on 16 KiB pages a few tenths (bench_archive BM_Size).
+  int page_size_bytes = 16384;
 };
 
 

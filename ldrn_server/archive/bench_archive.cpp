@@ -4,7 +4,16 @@
 // L1C/L2L), written in time order (all stations' epoch k, then k+1, ...) to a new file in /tmp,
 // with a commit every C epochs. BM_PutEpoch calls Archive::put_epoch on the calling thread (the
 // server's path before the writer thread); BM_Writer pushes the same epochs into an ArchiveWriter
-// and includes stop() (drain + final commit) in the time.
+// and includes stop() (drain + final commit) in the time. BM_Size writes S stations x E epochs and
+// reports the file size per signal observation (bytes_per_obs = database bytes after the final
+// checkpoint / observations) for the synthetic epochs and for a real station's epochs
+// (tests/data/matrtklib_static/base.obs: GPS, GLONASS, Galileo, BeiDou, QZSS, 1-3 bands, cycled).
+//
+// Two modes besides the benchmarks (not timed by Google Benchmark):
+//   bench_archive make PATH N_OBS        writes an archive of ~N_OBS real-data observations
+//                                        (1000 stations, 5 Hz) for open-time measurements
+//   bench_archive open PATH              Archive::open (read-write, as the server) + the first
+//                                        tracked_counts + latest_epoch_times, wall and CPU time
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -15,6 +24,8 @@
 
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
+#include "common/rinex/obs.hpp"
+#include <sys/resource.h>
 #include "tests/dds/bench/synthetic_epoch.hpp"
 
 namespace {
@@ -137,7 +148,115 @@ void BM_Writer(benchmark::State& state) {
   state.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(rows), benchmark::Counter::kIsRate);
 }
 
+// The real station's epochs (read once), cycled over stations and time.
+const std::vector<gnss::ObsEpoch>& real_epochs() {
+  static const std::vector<gnss::ObsEpoch> e = [] {
+    auto r = rinex::read_obs("tests/data/matrtklib_static/base.obs");
+    return r ? std::move(*r) : std::vector<gnss::ObsEpoch>{};
+  }();
+  return e;
+}
+proto::ObservationMsg real_epoch(int station, int k) {
+  const auto& src = real_epochs();
+  proto::ObservationMsg m;
+  m.source_id = fmt::format("st{:04d}", station);
+  m.seq = static_cast<uint32_t>(k);
+  m.epoch = src[static_cast<size_t>(k + station) % src.size()];
+  m.epoch.time = gnss::GpsTime::from_week_tow(2320, 100000.0) + k * 0.2;
+  m.publish_wall_ns = 1700000000000000000 + k * 200000000LL;
+  return m;
+}
+
+int64_t file_size(const std::string& p) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(p, ec);
+  return ec ? 0 : static_cast<int64_t>(n);
+}
+
+// Args: stations, epochs per station, data (0 synthetic 40 signals, 1 real station).
+void BM_Size(benchmark::State& state) {
+  const int stations = static_cast<int>(state.range(0)), rounds = static_cast<int>(state.range(1));
+  const bool real = state.range(2) != 0;
+  if (real && real_epochs().empty()) return state.SkipWithError("tests/data/matrtklib_static/base.obs not found");
+  int64_t obs = 0, bytes = 0;
+  for (auto _ : state) {
+    const auto path = fresh_path();
+    {
+      server::ArchiveWriter w(server::Archive::open(path).value(), server::ArchiveWriterOptions{});
+      for (int k = 0; k < rounds; ++k)
+        for (int s = 0; s < stations; ++s) {
+          auto m = real ? real_epoch(s, k) : make_epoch(s, static_cast<uint32_t>(k), gnss::GpsTime::from_week_tow(2320, 100000.0) + k * 0.2);
+          const int64_t recv_wall_ns = m.publish_wall_ns + 15000000;
+          (void)w.push_epoch(std::move(m), recv_wall_ns);
+        }
+      w.stop();
+      obs = w.stats().counts.observations;
+    }  // closed: the WAL is checkpointed into the database file and removed
+    bytes = file_size(path) + file_size(path + "-wal");
+    remove_file(path);
+  }
+  state.counters["observations"] = static_cast<double>(obs);
+  state.counters["file_MB"] = static_cast<double>(bytes) / 1e6;
+  state.counters["bytes_per_obs"] = static_cast<double>(bytes) / static_cast<double>(std::max<int64_t>(obs, 1));
+  state.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(obs), benchmark::Counter::kIsRate);
+}
+
+double cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+int make_archive(const std::string& path, int64_t n_obs) {
+  if (real_epochs().empty()) return fmt::print(stderr, "tests/data/matrtklib_static/base.obs not found\n"), 2;
+  auto opened = server::Archive::open(path);
+  if (!opened) return fmt::print(stderr, "{}\n", opened.error().message()), 2;
+  const int64_t have0 = opened->tracked_counts().observations;
+  const int start_round = static_cast<int>(opened->tracked_counts().epochs / 1000);
+  server::ArchiveCounts c;
+  {
+    server::ArchiveWriter w(std::move(*opened), server::ArchiveWriterOptions{});
+    int64_t have = have0;
+    for (int k = start_round; have < n_obs; ++k)
+      for (int s = 0; s < 1000; ++s) {
+        auto m = real_epoch(s, k);
+        for (const auto& so : m.epoch.sats) have += static_cast<int64_t>(so.signals.size());
+        (void)w.push_epoch(std::move(m), 1);
+      }
+    w.stop();
+    c = w.stats().counts;
+  }  // closed: checkpointed, the WAL removed
+  fmt::print("make: {} epochs, {} observations, {:.1f} MB ({:.2f} bytes per observation)\n", c.epochs, c.observations,
+             static_cast<double>(file_size(path) + file_size(path + "-wal")) / 1e6,
+             static_cast<double>(file_size(path) + file_size(path + "-wal")) / static_cast<double>(c.observations));
+  return 0;
+}
+
+int time_open(const std::string& path) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_s();
+  auto a = server::Archive::open(path);
+  if (!a) return fmt::print(stderr, "{}\n", a.error().message()), 2;
+  const double t_open = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto c = a->tracked_counts();
+  const auto latest = a->latest_epoch_times();
+  const double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fmt::print("open: {:.1f} MB, {} epochs, {} observations, {} stations: Archive::open {:.3f} s, + counts + "
+             "latest_epoch_times {:.3f} s wall, {:.3f} s CPU\n",
+             static_cast<double>(file_size(path)) / 1e6, c.epochs, c.observations, latest.size(), t_open, t_all,
+             cpu_s() - c0);
+  return 0;
+}
+
 }  // namespace
+
+BENCHMARK(BM_Size)
+    ->ArgNames({"stations", "epochs", "real"})
+    ->Args({1000, 100, 0})
+    ->Args({1000, 100, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 BENCHMARK(BM_Writer)
     ->ArgNames({"stations", "epochs", "commit_ms", "tuned"})
@@ -160,4 +279,12 @@ BENCHMARK(BM_PutEpoch)
     ->UseRealTime()
     ->Iterations(1);
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "make") return make_archive(argv[2], std::atoll(argv[3]));
+  if (argc == 3 && std::string(argv[1]) == "open") return time_open(argv[2]);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
