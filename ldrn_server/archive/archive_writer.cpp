@@ -43,8 +43,11 @@ gnss::Status ArchiveWriter::enqueue(Item it) {
   queue_.push_back(std::move(it));
   stats_.queued = queue_.size();
   if (queue_.size() > stats_.max_queued_seen) stats_.max_queued_seen = queue_.size();
+  // The writer takes the whole queue at once: only the first item after it did needs a wake-up
+  // (a futex wake and a context switch per epoch cost more than the insert at 5000 epochs/s).
+  const bool first = queue_.size() == 1;
   l.unlock();
-  cv_work_.notify_one();
+  if (first) cv_work_.notify_one();
   return {};
 }
 
