@@ -70,6 +70,7 @@ struct Config {
   double drain_timeout_s = 60;
   std::string json_out;
   bool keep_archive = false;
+  double max_rss_mb = 4000;  // stop publishing when the server or this process grows beyond it
 };
 
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
@@ -119,6 +120,13 @@ std::pair<double, double> proc_sched_s(pid_t pid) {
     if (in >> r >> w) run += r * 1e-9, wait += w * 1e-9;
   }
   return {run, wait};
+}
+double proc_rss_mb(pid_t pid) {
+  std::istringstream in(slurp(fmt::format("/proc/{}/status", pid)));
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0;
 }
 double proc_peak_rss_mb(pid_t pid) {
   std::istringstream in(slurp(fmt::format("/proc/{}/status", pid)));
@@ -245,10 +253,14 @@ int run(const Config& c) {
   });
   // Archive queue sampled once a second while publishing.
   uint64_t writer_max_queued = 0;
+  std::atomic<bool> memory_abort{false};
   std::thread mon([&] {
     httplib::Client h("127.0.0.1", port);
     while (!done.load()) {
       if (auto s = get_status(h)) writer_max_queued = std::max(writer_max_queued, s->max_queued);
+      // Unacknowledged samples pile up in the writers' histories when the server falls behind:
+      // a bounded run stops publishing before it takes the machine's memory.
+      if (proc_rss_mb(srv) > c.max_rss_mb || proc_rss_mb(::getpid()) > c.max_rss_mb) memory_abort = true;
       for (int i = 0; i < 10 && !done.load(); ++i) std::this_thread::sleep_for(100ms);
     }
   });
@@ -260,7 +272,8 @@ int run(const Config& c) {
   count_from_ns = wall_now_ns() + static_cast<int64_t>(c.warmup_s * 1e9);
   const gnss::GpsTime g0 = gnss::GpsTime::from_week_tow(2320, 100000.0);
   double late_max_s = 0;  // how late the generator started an epoch (it must keep pace)
-  for (int k = 0; k < n_epochs; ++k) {
+  int epochs_sent = 0;
+  for (int k = 0; k < n_epochs && !memory_abort.load(); ++k, ++epochs_sent) {
     const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(k / c.rate_hz));
     std::this_thread::sleep_until(due);
     late_max_s = std::max(late_max_s, std::chrono::duration<double>(Clock::now() - due).count());
@@ -276,6 +289,7 @@ int run(const Config& c) {
   const double elapsed_s = std::chrono::duration<double>(t_end - t0).count();
   const double srv_cpu = proc_cpu_s(srv) - srv_cpu0, self_cpu = self_cpu_s() - self_cpu0;
   const auto sched1 = proc_sched_s(srv), self_sched1 = proc_sched_s(::getpid());
+  (void)epochs_sent;
   // Drain: until the archive holds every published epoch.
   Status last;
   double behind_s = -1;
@@ -290,6 +304,7 @@ int run(const Config& c) {
     std::this_thread::sleep_for(20ms);
   }
   std::this_thread::sleep_for(1s);  // the last assistance samples
+  const double srv_cpu_all = proc_cpu_s(srv) - srv_cpu0;  // publishing window + drain
   done = true;
   rx.join();
   mon.join();
@@ -327,6 +342,8 @@ int run(const Config& c) {
                    {"archive_behind_s", behind_s},
                    {"writer_max_queued", writer_max_queued},
                    {"server_cpu_pct_of_one_core", 100.0 * srv_cpu / elapsed_s},
+                   {"server_cpu_us_per_epoch", 1e6 * srv_cpu_all / static_cast<double>(std::max<uint64_t>(last.archived, 1))},
+                   {"aborted_memory", memory_abort.load()},
                    {"server_peak_rss_mb", server_peak_rss_mb},
                    {"server_runqueue_wait_s", sched1.second - sched0.second},
                    {"server_run_s", sched1.first - sched0.first},
@@ -347,7 +364,7 @@ int run(const Config& c) {
   if (!c.json_out.empty()) std::ofstream(c.json_out) << j.dump(2) << "\n";
   if (!c.keep_archive)
     for (const char* ext : {"", "-wal", "-shm", ".port"}) std::filesystem::remove(db + ext);
-  return (lost == 0 && missing == 0 && behind_s >= 0) ? 0 : 1;
+  return (lost == 0 && missing == 0 && behind_s >= 0 && behind_s <= 1.0 && p99 <= 100.0) ? 0 : 1;
 }
 
 }  // namespace
@@ -368,6 +385,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 600.0));
   app.add_option("--json", c.json_out, "also write the figures as JSON here");
   app.add_flag("--keep-archive", c.keep_archive, "keep the archive file");
+  app.add_option("--max-rss-mb", c.max_rss_mb, "stop publishing when the server or this process exceeds it")
+      ->check(CLI::Range(100.0, 16000.0));
   CLI11_PARSE(app, argc, argv);
   return run(c);
 }

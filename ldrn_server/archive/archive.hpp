@@ -23,8 +23,9 @@
 //   solutions(rover, gps_ns, x_m, y_m, z_m, fix, n_dd, n_sats, test_statistic, ratio,
 //       age_of_data_s, reference_station) PRIMARY KEY (rover, gps_ns)
 //   heartbeats(node, wall_ns, kind, seq, health, detail) PRIMARY KEY (node, wall_ns)
-// Size (bench_archive): ~10 bytes per signal observation with real receivers' data (version 1:
-// 67 bytes).
+// Size (bench_archive BM_Size, file size / signal observations, 16 KiB pages): 12.0 bytes for a
+// real station's data (tests/data/matrtklib_static/base.obs; the packed records alone 10.2), 12.5
+// for the load benchmark's synthetic epochs; version 1 stored 67 bytes.
 // gps_ns: nanoseconds since the GPS epoch (gnss::gps_ns). Times of day are GPST.
 //
 // Writes are batched: the first write opens a transaction, commit() ends it. In the server an

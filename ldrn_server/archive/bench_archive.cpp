@@ -12,12 +12,18 @@
 // Two modes besides the benchmarks (not timed by Google Benchmark):
 //   bench_archive make PATH N_OBS        writes an archive of ~N_OBS real-data observations
 //                                        (1000 stations, 5 Hz) for open-time measurements
+//   bench_archive realtime S SECONDS     the server's ingest path without DDS: S stations' synthetic
+//                                        epochs pushed into an ArchiveWriter at 5 Hz in real time;
+//                                        prints lost, how far behind the archive was at the end
+//                                        (last push -> every epoch archived), queue high-water
+//                                        mark, CPU time and bytes per observation
 //   bench_archive open PATH              Archive::open (read-write, as the server) + the first
 //                                        tracked_counts + latest_epoch_times, wall and CPU time
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <thread>
 #include <filesystem>
 #include <optional>
 #include <fmt/format.h>
@@ -248,6 +254,51 @@ int time_open(const std::string& path) {
   return 0;
 }
 
+int realtime(int stations, double seconds) {
+  const auto path = fresh_path();
+  auto opened = server::Archive::open(path);
+  if (!opened) return fmt::print(stderr, "{}\n", opened.error().message()), 2;
+  const int rounds = static_cast<int>(seconds * 5);
+  uint64_t pushed = 0;
+  double behind_s = -1, push_max_s = 0;
+  const double c0 = cpu_s();
+  server::ArchiveWriterStats st;
+  {
+    server::ArchiveWriter w(std::move(*opened), server::ArchiveWriterOptions{});
+    const auto t0 = std::chrono::steady_clock::now();
+    const gnss::GpsTime g0 = gnss::GpsTime::from_week_tow(2320, 100000.0);
+    for (int k = 0; k < rounds; ++k) {
+      std::this_thread::sleep_until(t0 + std::chrono::milliseconds(200 * k));
+      for (int s = 0; s < stations; ++s) {
+        auto m = make_epoch(s, static_cast<uint32_t>(k), g0 + k * 0.2);  // made as the DDS thread decodes it
+        const auto p0 = std::chrono::steady_clock::now();
+        (void)w.push_epoch(std::move(m), 2);
+        push_max_s = std::max(push_max_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - p0).count());
+        ++pushed;
+      }
+    }
+    const auto t_end = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - t_end < std::chrono::seconds(120)) {
+      if (w.stats().epochs_archived >= pushed) {
+        behind_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_end).count();
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    w.stop();
+    st = w.stats();
+  }
+  const double bytes = static_cast<double>(file_size(path));
+  fmt::print("realtime: {} stations x 5 Hz x 40 signals for {:.0f} s through ArchiveWriter: pushed {}, archived {}, "
+             "lost {}, archive behind at the end {:.3f} s (stats refresh after each batch), queue high-water {}, "
+             "longest push {:.1f} ms, {} commits, CPU {:.1f} s ({:.1f} % of one core), {:.1f} MB, {:.2f} bytes/obs\n",
+             stations, seconds, pushed, st.epochs_archived, static_cast<int64_t>(pushed) - static_cast<int64_t>(st.epochs_archived),
+             behind_s, st.max_queued_seen, push_max_s * 1e3, st.commits, cpu_s() - c0, 100.0 * (cpu_s() - c0) / seconds,
+             bytes / 1e6, bytes / static_cast<double>(std::max<int64_t>(st.counts.observations, 1)));
+  remove_file(path);
+  return 0;
+}
+
 }  // namespace
 
 BENCHMARK(BM_Size)
@@ -282,6 +333,7 @@ BENCHMARK(BM_PutEpoch)
 int main(int argc, char** argv) {
   if (argc == 4 && std::string(argv[1]) == "make") return make_archive(argv[2], std::atoll(argv[3]));
   if (argc == 3 && std::string(argv[1]) == "open") return time_open(argv[2]);
+  if (argc == 4 && std::string(argv[1]) == "realtime") return realtime(std::atoi(argv[2]), std::atof(argv[3]));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -36,7 +36,8 @@
 // not stored. Decoding checks every length against the blob and fails with an error, never
 // reading past it (fuzz-safe).
 //
-// Size: ~9-11 bytes per signal for real receivers (phase within ~100 m of the pseudorange).
+// Size: 10.2 bytes per signal on a real multi-GNSS station (obs_codec_test prints it), where the
+// receiver starts its phase at the pseudorange; a phase far from it costs up to 4 bytes more.
 #include <cstdint>
 #include <string>
 #include <vector>
