@@ -18,7 +18,12 @@
 //   - take_symbols(e) hands over the navigation symbols received by the time of epoch e (the
 //     epoch next() just returned), as symbol streams of kind observed (the station publishes them
 //     as its BitStream messages; the rover receives its symbols from the network instead).
+//   - set_symbol_sink(f): a source whose symbols are due between epochs (the software receiver:
+//     its demodulated SBAS symbols in batches of a few tens of ms) calls f from inside next() as
+//     soon as they are due, each stream with the wall time at which each symbol's last sample
+//     arrived (for the latency to publication). Sources without such symbols ignore it.
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,6 +70,13 @@ struct NavigationUpdate {
   bool empty() const { return ephemerides.empty() && !klobuchar && lnav_subframes.empty(); }
 };
 
+// Observed symbols due now (set_symbol_sink).
+struct DueSymbols {
+  nav::SymbolStream stream;
+  std::vector<std::chrono::system_clock::time_point> last_sample_wall;  // one per symbol
+};
+using SymbolSink = std::function<void(std::vector<DueSymbols>)>;
+
 class ObservationSource {
  public:
   virtual ~ObservationSource() = default;
@@ -73,6 +85,7 @@ class ObservationSource {
   virtual gnss::Result<std::optional<SourceEpoch>> next() = 0;
   virtual NavigationUpdate take_navigation() = 0;
   virtual std::vector<nav::SymbolStream> take_symbols(const gnss::ObsEpoch& e) = 0;
+  virtual void set_symbol_sink(SymbolSink) {}
   // Lines for the end-of-run summary on stderr (counts, skipped input); may be empty.
   // symbol_streams_published: how many of take_symbols()' streams the node published.
   virtual std::vector<std::string> summary_lines(size_t symbol_streams_published) const = 0;

@@ -1,6 +1,9 @@
 #include "ldrn_station/app/station_node.hpp"
 
 #include <chrono>
+#include <algorithm>
+#include <cstdio>
+#include <memory>
 #include <map>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -14,6 +17,7 @@
 #include "ldrn_station/frontend/receiver_source.hpp"
 #include "ldrn_station/frontend/rinex_replay_source.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
+#include "ldrn_station/pipeline/sbas_batches.hpp"
 #include "proto/dds.hpp"
 
 namespace ldrn::station {
@@ -74,6 +78,29 @@ class Node {
   // after that epoch's LNAV predictions (the order a station has always published them in).
   void on_symbols(std::vector<nav::SymbolStream> streams) {
     for (auto& s : streams) pending_symbols_.push_back(std::move(s));
+  }
+  // Observed symbols due now (the receiver's SBAS batches): published at once, each symbol's
+  // latency from its last sample's arrival to the write's return recorded.
+  void on_due_symbols(std::vector<DueSymbols> due) {
+    for (auto& d : due) {
+      const size_t n = d.stream.size();
+      std::optional<nav::SymbolStream> logged;
+      if (published_log_) logged = d.stream;
+      if (!report(pubs_.bits.write(own(std::move(d.stream))))) continue;
+      const auto now = Clock::now();
+      ++sum_.observed_streams_published;
+      ++sum_.sbas_streams_published;
+      sum_.sbas_symbols_published += n;
+      for (const auto& w : d.last_sample_wall) latency_.add(std::chrono::duration<double>(now - w).count());
+      if (logged && !d.last_sample_wall.empty())
+        log_published(*logged, std::chrono::duration<double>(now - d.last_sample_wall.front()).count(),
+                      std::chrono::duration<double>(now - d.last_sample_wall.back()).count());
+    }
+  }
+  bool open_published_log(const std::string& path) {
+    published_log_.reset(std::fopen(path.c_str(), "a"));
+    if (published_log_) std::fputs("# week tow_first_s sat code period_s n hex latency_first_ms latency_last_ms\n", published_log_.get());
+    return published_log_ != nullptr;
   }
 
   // Publishes the periodic messages that are due; called often from the replay loop.
@@ -195,13 +222,29 @@ class Node {
     return false;
   }
 
-  const StationSummary& summary() const { return sum_; }
+  const StationSummary& summary() const {
+    sum_.sbas_latency_p50_s = latency_.quantile_s(0.5);
+    sum_.sbas_latency_p99_s = latency_.quantile_s(0.99);
+    sum_.sbas_latency_max_s = latency_.max_s();
+    return sum_;
+  }
 
  private:
   // A stream as this station's BitStream.
   proto::BitStreamMsg own(nav::SymbolStream s) const { return proto::BitStreamMsg{cfg_.id, std::move(s), {cfg_.id}, 1}; }
   static Clock::duration secs(double s) {
     return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  }
+  void log_published(const nav::SymbolStream& s, double lat_first_s, double lat_last_s) {
+    std::string hex;
+    for (size_t k = 0; k < s.size(); k += 4) {
+      unsigned v = 0;
+      for (size_t j = 0; j < 4; ++j) v = (v << 1) | (k + j < s.size() ? s.symbols()[k + j] : 0u);
+      hex.push_back("0123456789ABCDEF"[v]);
+    }
+    const gnss::GpsTime t = s.t_first();
+    fmt::print(published_log_.get(), "{} {:.3f} {} {} {:g} {} {} {:.3f} {:.3f}\n", t.week(), t.tow_s(), s.sat().to_string(),
+               s.sig().code(), s.symbol_period_s(), s.size(), hex, lat_first_s * 1e3, lat_last_s * 1e3);
   }
   bool report(const gnss::Status& s) {
     if (s) return true;
@@ -218,7 +261,9 @@ class Node {
   std::vector<nav::SymbolStream> pending_symbols_;
   std::optional<gnss::GpsTime> last_edge_;
   std::map<gnss::SatId, nav::codecs::LnavObservedCopies> observed_;  // LNAV subframes as received
-  StationSummary sum_;
+  mutable StationSummary sum_;
+  LatencyHistogram latency_;  // SBAS symbols: last sample to publication
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> published_log_{nullptr, &std::fclose};
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
 };
@@ -283,6 +328,15 @@ gnss::Result<std::unique_ptr<ObservationSource>> open_receiver_source(const Stat
   o.realtime = cfg.source_realtime;
   o.marker_name = cfg.id;
   o.antenna_type = cfg.antenna_type;
+  if (std::find(cfg.symbol_signals.begin(), cfg.symbol_signals.end(), gnss::signals::kSbasL1) != cfg.symbol_signals.end()) {
+    SbasBatchOptions b;
+    b.batch_symbols = cfg.symbol_batch_symbols;
+    b.max_latency_s = cfg.symbol_max_latency_s;
+    b.corrected = cfg.symbol_corrected;
+    b.extra_error_rate = cfg.symbol_extra_error_rate;
+    b.seed = cfg.symbol_seed;
+    o.sbas = b;
+  }
   if (cfg.source_kind == "sigmf") {
     for (const auto& p : cfg.source_paths) o.streams.push_back(sdr::sigmf_stream(p));
   } else {
@@ -372,6 +426,12 @@ void print_summary(const std::string& id, const StationSummary& s, const Observa
              id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.lnav_predictions_observed,
              s.lnav_predictions_from_nav_store, s.lnav_predictions_withheld, s.lnav_prediction_errors,
              s.lnav_content_changes, s.write_errors);
+  if (s.sbas_streams_published)
+    fmt::print(stderr,
+               "ldrn_station[{}]: SBAS symbols published as demodulated: {} streams, {} symbols; latency from a symbol's "
+               "last sample to its publication p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms\n",
+               id, s.sbas_streams_published, s.sbas_symbols_published, s.sbas_latency_p50_s.value_or(0) * 1e3,
+               s.sbas_latency_p99_s.value_or(0) * 1e3, s.sbas_latency_max_s.value_or(0) * 1e3);
   for (const auto& l : src.summary_lines(s.observed_streams_published)) fmt::print(stderr, "ldrn_station[{}]: {}\n", id, l);
 }
 
@@ -398,6 +458,11 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   std::optional<Publishers> pubs;
   if (const int rc = connect(*cfg, &part, &pubs)) return rc;
   Node node(*cfg, std::move(*pubs), std::move(*info));
+  if (!cfg->symbols_published_log.empty() && !node.open_published_log(cfg->symbols_published_log)) {
+    fmt::print(stderr, "error: {}: symbols.published_log: cannot open for appending\n", cfg->symbols_published_log);
+    return 2;
+  }
+  (*src)->set_symbol_sink([&node](std::vector<DueSymbols> d) { node.on_due_symbols(std::move(d)); });
   if (!a.quiet) fmt::print(stderr, "ldrn_station[{}]: {} (domain {})\n", cfg->id, (*src)->describe(), cfg->domain_id);
   const int rc = run_loop(**src, node, stop, a.max_epochs);
   // Let reliable readers acknowledge the last samples before the participant goes away.

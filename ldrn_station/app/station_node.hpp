@@ -12,7 +12,8 @@
 // a symbol log ([symbols] log or --symbols: the simulator's nav_symbols.txt) for the satellites
 // the station tracks, with its C/N0's symbol errors (pipeline/observed_symbols.hpp), one
 // BitStream per satellite signal and second, once that second has been received. With the
-// software receiver (a later issue) they will come from its decoder instead.
+// software receiver as source they are its demodulated SBAS symbols, in batches of a few tens of
+// ms published as soon as due (frontend/receiver_source.hpp, pipeline/sbas_batches.hpp).
 // Observations, ephemerides and observed symbols reach the node through the observation-source
 // seam (frontend/observation_source.hpp); today's source is RINEX replay
 // (frontend/rinex_replay_source.hpp), which also does the pacing (--speed/--start/--loop/--sync-wall).
@@ -48,7 +49,11 @@ struct StationSummary {
   size_t lnav_predictions_from_nav_store = 0;  // ... encoded from the nav store (no observed copy of the satellite yet)
   size_t lnav_predictions_withheld = 0;     // observed satellite, but no copy of that subframe/page yet or a stale one
   size_t lnav_content_changes = 0;          // received subframes whose content differed from the copy held
-  size_t observed_streams_published = 0;    // observed symbols (one per satellite signal and second)
+  size_t observed_streams_published = 0;    // observed symbols (a log: one per satellite signal and second; the receiver: its batches)
+  size_t sbas_streams_published = 0;        // ... of those, the receiver's SBAS batches (and corrected messages)
+  size_t sbas_symbols_published = 0;
+  // Latency from an SBAS symbol's last sample to its publication (the write's return).
+  std::optional<double> sbas_latency_p50_s, sbas_latency_p99_s, sbas_latency_max_s;
   size_t write_errors = 0;
 };
 

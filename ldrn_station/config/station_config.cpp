@@ -37,6 +37,10 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   int64_t seed = 1;
   f.get("symbols", "seed", seed, 0, 9.0e15);
   c.symbol_seed = static_cast<uint64_t>(seed);
+  f.get("symbols", "batch_symbols", c.symbol_batch_symbols, 1, 250);
+  f.get("symbols", "max_latency_s", c.symbol_max_latency_s, 0.002, 2.0);
+  f.get("symbols", "corrected", c.symbol_corrected);
+  f.get("symbols", "published_log", c.symbols_published_log);
   f.get("source", "kind", c.source_kind);
   bool has_paths = false;
   f.get_strings("source", "paths", c.source_paths, has_paths);
@@ -77,6 +81,12 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   }
   if (!c.symbols_log.empty() && std::filesystem::path(c.symbols_log).is_relative())
     c.symbols_log = (std::filesystem::path(name).parent_path() / c.symbols_log).string();
+  if (!c.symbols_published_log.empty() && std::filesystem::path(c.symbols_published_log).is_relative())
+    c.symbols_published_log = (std::filesystem::path(name).parent_path() / c.symbols_published_log).string();
+  if (500 % c.symbol_batch_symbols != 0)
+    return gnss::Error{name + ":symbols.batch_symbols", std::to_string(c.symbol_batch_symbols) + " does not divide 500"};
+  if (c.symbol_max_latency_s < c.symbol_batch_symbols * 0.002 - 1e-12)
+    return gnss::Error{name + ":symbols.max_latency_s", "shorter than a batch (batch_symbols x 2 ms)"};
   if (auto s = proto::check_id(c.id, name + ":station.id"); !s) return s.error();
   if (c.name.size() > proto::kMaxNameChars) return gnss::Error{name + ":station.name", "longer than 63 characters"};
   if (c.arp_ecef_m && c.arp_llh) return gnss::Error{name + ":station.arp_llh", "give arp_ecef_m or arp_llh, not both"};

@@ -30,6 +30,18 @@
 //                                  # "none": the symbols as transmitted
 //   extra_error_rate = 0.0         # additional symbol flip probability [0, 0.5] (fault injection)
 //   seed             = 1           # of the error draws (mixed with the station id)
+//                                  # With the software receiver as source (kind != "rinex"), S1C in
+//                                  # `signals` publishes the SBAS symbols it demodulated
+//                                  # (pipeline/sbas_batches.hpp; error_model and log unused there,
+//                                  # extra_error_rate and seed flip its raw symbols):
+//   batch_symbols    = 25          # raw 2 ms decisions per batch (divides 500; batches on a GPS-time
+//                                  # grid shared by all stations, so the server votes them)
+//   max_latency_s    = 0.1         # an incomplete batch goes when its oldest symbol is this old
+//                                  # (>= batch_symbols x 2 ms, <= 2 s)
+//   corrected        = false       # also the Viterbi-corrected messages re-encoded (500 symbols,
+//                                  # about 0.26 s after the message's last symbol)
+//   published_log    = ""          # append every observed stream published to this file ("" = none):
+//                                  # <week> <tow_first_s> <sat> <code> <period_s> <n> <hex> <latency_first_ms> <latency_last_ms>
 //   [source]                       # where observations come from
 //   kind             = "rinex"     # "rinex": replay --rinex (with --nav); "sigmf": the software
 //                                  # receiver on SigMF recordings; "pipe": on raw I/Q from a FIFO
@@ -71,6 +83,10 @@ struct StationConfig {
   bool symbol_errors_cn0 = true;
   double symbol_extra_error_rate = 0;
   uint64_t symbol_seed = 1;
+  int symbol_batch_symbols = 25;
+  double symbol_max_latency_s = 0.1;
+  bool symbol_corrected = false;
+  std::string symbols_published_log;  // resolved against the config file's directory
   // [source]
   std::string source_kind = "rinex";  // rinex | sigmf | pipe | tcp
   std::vector<std::string> source_paths;  // resolved against the config file's directory

@@ -5,9 +5,11 @@
 
 namespace ldrn::station {
 
+using source::DueSymbols;
 using source::NavigationUpdate;
 using source::ObservationSource;
 using source::SourceEpoch;
 using source::SourceMetadata;
+using source::SymbolSink;
 
 }  // namespace ldrn::station

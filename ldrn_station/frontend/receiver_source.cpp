@@ -31,6 +31,10 @@ gnss::Result<std::unique_ptr<ReceiverSource>> ReceiverSource::open(ReceiverSourc
   src->meta_.antenna_type = opt.antenna_type;
   src->meta_.approx_arp_ecef_m = opt.receiver.position_ecef_m;
   src->meta_.signals = opt.receiver.signals;
+  if (opt.sbas) {
+    if (auto st = validate(*opt.sbas); !st.ok()) return st.error();
+    src->sbas_ = std::make_unique<SbasSymbolBatcher>(*opt.sbas, opt.marker_name);
+  }
   src->opt_ = std::move(opt);
   return src;
 }
@@ -48,8 +52,12 @@ gnss::Result<std::optional<SourceEpoch>> ReceiverSource::next() {
         break;
       }
       if (auto st = rx_->push(static_cast<int>(i), (*r)->first_sample_index, block_); !st.ok()) return st.error();
-      if (i == 0) samples_ = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
+      if (i == 0) {
+        samples_ = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
+        if (sbas_) arrivals_.emplace_back(samples_, std::chrono::system_clock::now());
+      }
     }
+    if (sbas_) hand_over_sbas(ended_);
     for (auto& e : rx_->take_epochs()) queue_.push_back(std::move(e));
   }
   if (queue_pos_ >= queue_.size()) return std::optional<SourceEpoch>{};
@@ -112,7 +120,43 @@ std::string ReceiverSource::describe() const {
                      opt_.realtime ? ", paced at the sample rate" : "");
 }
 
-std::vector<nav::SymbolStream> ReceiverSource::take_symbols(const gnss::ObsEpoch&) { return {}; }
+std::chrono::system_clock::time_point ReceiverSource::arrival_of(int64_t end_sample) const {
+  // The block holding the symbol's last sample (end_sample − 1): the first with end >= end_sample.
+  const auto it = std::lower_bound(arrivals_.begin(), arrivals_.end(), end_sample,
+                                   [](const auto& a, int64_t n) { return a.first < n; });
+  if (it == arrivals_.end()) return arrivals_.empty() ? std::chrono::system_clock::now() : arrivals_.back().second;
+  if (!opt_.realtime) return it->second;
+  const double after_s = static_cast<double>(it->first - end_sample) / streams_.front().band.sample_rate_hz;
+  return it->second - std::chrono::duration_cast<std::chrono::system_clock::duration>(std::chrono::duration<double>(after_s));
+}
+
+void ReceiverSource::hand_over_sbas(bool at_end) {
+  for (const auto& d : rx_->take_sbas_symbols()) sbas_->add(d);
+  for (const auto& c : rx_->take_sbas_corrected()) sbas_->add(c);
+  const double fs = streams_.front().band.sample_rate_hz;
+  auto due = at_end ? sbas_->take_all() : sbas_->take_due(samples_, fs);
+  if (!due.empty()) {
+    std::vector<DueSymbols> out;
+    out.reserve(due.size());
+    for (auto& b : due) {
+      DueSymbols d{std::move(b.stream), {}};
+      d.last_sample_wall.reserve(b.end_samples.size());
+      for (int64_t n : b.end_samples) d.last_sample_wall.push_back(arrival_of(n));
+      out.push_back(std::move(d));
+    }
+    if (sink_) {
+      sink_(std::move(out));
+    } else {
+      for (auto& d : out) sbas_pending_.push_back(std::move(d.stream));
+    }
+  }
+  // Arrival times are needed back to the oldest symbol a batch may still hold (max latency) and
+  // a re-encoded message (about 1.3 s): 3 s kept.
+  const auto keep = static_cast<int64_t>(std::llround(3.0 * fs));
+  while (!arrivals_.empty() && arrivals_.front().first < samples_ - keep) arrivals_.pop_front();
+}
+
+std::vector<nav::SymbolStream> ReceiverSource::take_symbols(const gnss::ObsEpoch&) { return std::exchange(sbas_pending_, {}); }
 
 std::vector<std::string> ReceiverSource::summary_lines(size_t) const {
   const auto& d = rx_->diagnostics();
@@ -123,6 +167,14 @@ std::vector<std::string> ReceiverSource::summary_lines(size_t) const {
   int64_t clipped = 0;
   for (const auto& s : streams_) clipped += s.clipped;
   if (clipped) v.push_back(fmt::format("receiver: {} samples clipped to the kernel range", clipped));
+  if (sbas_) {
+    const auto& n = sbas_->counts();
+    v.push_back(fmt::format("SBAS symbols as demodulated: {} decisions, {} dropped before their time was known, {} late, "
+                            "{} duplicate; {} batches ({} of incomplete batches) of {} symbols, {} flipped (fault injection); "
+                            "{} corrected messages",
+                            n.decisions, n.dropped_before_time_known, n.dropped_late, n.duplicates, n.batches,
+                            n.incomplete_batches, n.symbols, n.symbols_flipped, n.corrected_streams));
+  }
   return v;
 }
 

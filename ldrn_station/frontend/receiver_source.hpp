@@ -8,7 +8,14 @@
 // front end); a pipe or socket is paced by its writer. An epoch is due as soon as it is formed.
 // take_navigation() also hands over every LNAV subframe and page the receiver decoded since the
 // last call (the decoders' last copies: Receiver::lnav_decoders), for the station's predictions.
-// take_symbols(): the receiver's demodulated symbols are not yet published (empty).
+// SBAS symbols as demodulated (options sbas): the receiver's raw 2 ms decisions (and, asked, its
+// re-encoded messages) cut into batches on the shared GPS-time grid (pipeline/sbas_batches.hpp);
+// after every pushed block the due batches go to the symbol sink at once (bounded latency, not
+// the next epoch), each symbol with the wall time its last sample arrived (paced source: the
+// block's read time less the samples after it; unpaced: the block's read time). Without a sink
+// take_symbols() hands them over at the next epoch. At the end of the stream the open batches go.
+#include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
 #include <set>
@@ -19,6 +26,7 @@
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "ldrn_station/frontend/observation_source.hpp"
+#include "ldrn_station/pipeline/sbas_batches.hpp"
 
 namespace ldrn::station {
 
@@ -27,6 +35,7 @@ struct ReceiverSourceOptions {
   bool realtime = false;
   sdr::ReceiverOptions receiver;         // position_ecef_m: the station's ARP
   std::string marker_name, antenna_type;
+  std::optional<SbasBatchOptions> sbas;  // publish SBAS symbols as demodulated; nullopt: not
 };
 
 class ReceiverSource final : public ObservationSource {
@@ -38,12 +47,16 @@ class ReceiverSource final : public ObservationSource {
   gnss::Result<std::optional<SourceEpoch>> next() override;
   NavigationUpdate take_navigation() override;
   std::vector<nav::SymbolStream> take_symbols(const gnss::ObsEpoch& e) override;
+  void set_symbol_sink(SymbolSink sink) override { sink_ = std::move(sink); }
   std::vector<std::string> summary_lines(size_t symbol_streams_published) const override;
+  const SbasBatchCounts* sbas_counts() const { return sbas_ ? &sbas_->counts() : nullptr; }
   std::string describe() const override;
 
  private:
   ReceiverSource() = default;
   void take_lnav_subframes(NavigationUpdate& u);
+  void hand_over_sbas(bool at_end);
+  std::chrono::system_clock::time_point arrival_of(int64_t end_sample) const;
   ReceiverSourceOptions opt_;
   SourceMetadata meta_;
   std::vector<sdr::ReceiverStream> streams_;
@@ -57,6 +70,11 @@ class ReceiverSource final : public ObservationSource {
   std::map<std::tuple<gnss::SatId, int, int>, int64_t> lnav_handed_;  // (sat, subframe, page) -> start sample given out
   std::optional<gnss::GpsTime> last_epoch_t_;  // resolves the week of a subframe's TOW
   std::vector<std::complex<int16_t>> block_;
+  // SBAS symbols as demodulated
+  std::unique_ptr<SbasSymbolBatcher> sbas_;
+  SymbolSink sink_;
+  std::vector<nav::SymbolStream> sbas_pending_;  // no sink: for take_symbols
+  std::deque<std::pair<int64_t, std::chrono::system_clock::time_point>> arrivals_;  // (band 0 block end, read wall time)
 };
 
 }  // namespace ldrn::station

@@ -108,5 +108,22 @@ TEST(StationConfig, SourceKindsAndTheirRequiredKeys) {
   EXPECT_NE(err("kind = \"rinex\"\nbogus = 1\n").find("bogus"), std::string::npos);
 }
 
+TEST(StationConfig, SbasBatchKeys) {
+  const std::string head = "[station]\nid = \"st1\"\n[symbols]\n";
+  auto c = parse_station_config(head + "batch_symbols = 50\nmax_latency_s = 0.2\ncorrected = true\npublished_log = \"pub.txt\"\n",
+                                "cfg/s.toml");
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  EXPECT_EQ(c->symbol_batch_symbols, 50);
+  EXPECT_DOUBLE_EQ(c->symbol_max_latency_s, 0.2);
+  EXPECT_TRUE(c->symbol_corrected);
+  EXPECT_EQ(c->symbols_published_log, "cfg/pub.txt");
+  auto d = parse_station_config(head + "batch_symbols = 30\n", "s.toml");
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message().find("s.toml:symbols.batch_symbols"), std::string::npos) << d.error().message();
+  auto e = parse_station_config(head + "batch_symbols = 50\nmax_latency_s = 0.05\n", "s.toml");
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message().find("symbols.max_latency_s"), std::string::npos) << e.error().message();
+}
+
 }  // namespace
 }  // namespace ldrn::station

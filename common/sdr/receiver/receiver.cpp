@@ -101,6 +101,10 @@ struct Receiver::Impl {
   nav::NavStore nav;
   std::map<std::pair<gnss::SatId, gnss::Signal>, Decoder> decoders;
   std::vector<SbasSymbolDecision> sbas_symbols;
+  std::vector<SbasCorrectedSymbols> sbas_corrected;
+  // Per SBAS satellite since its decoder's last reset: (first symbol index, GPS second) of the
+  // last dated message (SbasSymbolDecision::t_transmit).
+  std::map<gnss::SatId, std::pair<int64_t, gnss::GpsTime>> sbas_dating;
   std::optional<StreamClock> clock;  // receiver time of band 0's sample index (bands are aligned)
   bool clock_solved = false;
   std::optional<std::pair<double, gnss::GpsTime>> last_fix;  // (sample index, GPS time)
@@ -270,6 +274,7 @@ struct Receiver::Impl {
     auto it = decoders.find(key);
     if (it != decoders.end()) {
       std::visit([](auto& d) { d.reset_lost_lock(); }, it->second);
+      sbas_dating.erase(c.sat);  // symbol indices restart
     } else if (auto d = make_decoder(c.sat, c.signal, code_epoch_sample)) {
       decoders.emplace(key, std::move(*d));
     }
@@ -323,30 +328,59 @@ struct Receiver::Impl {
   }
   std::optional<FrameEvent> decode(telemetry::SbasDecoder& dec, const Slot& s, const ChannelSymbol& sym) {
     const auto u = dec.push(sym.soft, sym.end_sample);
+    const gnss::SatId& sat = s.ch->spec().sat;
     const std::optional<gnss::GpsTime> t_end = time_of(static_cast<double>(sym.end_sample));
+    std::optional<gnss::GpsTime> t_msg;  // the GPS second the decoded message starts on
+    if (u.message) {
+      if (const auto t = time_of(static_cast<double>(u.message->frame.start_sample)))
+        t_msg = telemetry::sbas_message_time(u.message->message.preamble_index, *t - kGeoTravel_s);
+      if (t_msg) date_sbas(sat, u.message->frame.first_symbol, *t_msg);
+    }
     if (sbas_symbols.size() >= kSbasSymbolsKept) {
       sbas_symbols.erase(sbas_symbols.begin(), sbas_symbols.begin() + static_cast<std::ptrdiff_t>(kSbasSymbolsKept / 4));
       diag.sbas_symbols_dropped += static_cast<int64_t>(kSbasSymbolsKept / 4);
     }
-    sbas_symbols.push_back({s.ch->spec().sat, u.symbol.end_sample, t_end, u.symbol.soft, u.symbol.bit,
-                            u.symbol.polarity_known});
+    std::optional<gnss::GpsTime> t_tx;
+    if (const auto d = sbas_dating.find(sat); d != sbas_dating.end() && u.symbol.polarity_known)
+      t_tx = d->second.second + sbas_symbols_s(u.symbol.index - d->second.first);
+    sbas_symbols.push_back({sat, u.symbol.end_sample, t_end, u.symbol.soft, u.symbol.bit, u.symbol.polarity_known, t_tx});
     if (!u.message) return std::nullopt;
     ++diag.sbas_messages;
+    const auto& fr = u.message->frame;
+    if (sbas_corrected.size() >= kSbasSymbolsKept / 500) {
+      sbas_corrected.erase(sbas_corrected.begin());  // untaken: the oldest goes
+      ++diag.sbas_corrected_dropped;
+    }
+    if (t_msg && fr.reencoded_symbols)
+      sbas_corrected.push_back({sat, *t_msg, *fr.reencoded_symbols, fr.start_sample,
+                                fr.end_sample, u.symbol.end_sample});
     if (u.message->geo) {
       // MT9's t0 is a time of day, resolved by the decoder against its time reference (the
       // receiver's time at channel start, or the wall clock when that was unknown): re-resolved
       // here against the receiver's time of the message; without one the day is unknown.
-      if (const auto t_msg = time_of(static_cast<double>(u.message->frame.start_sample))) {
+      if (const auto t = time_of(static_cast<double>(fr.start_sample))) {
         nav::SbasGeoEph g = *u.message->geo;
-        g.t0 = *t_msg + std::remainder(g.t0 - *t_msg, 86400.0);
+        g.t0 = *t + std::remainder(g.t0 - *t, 86400.0);
         add_ephemeris(g, s);
       }
     }
-    FrameEvent ev{u.message->frame.inverted, u.message->frame.start_sample, std::nullopt, std::nullopt};
+    FrameEvent ev{fr.inverted, fr.start_sample, std::nullopt, std::nullopt};
     // Messages start on whole GPS seconds: the receiver's time of the first symbol, less the GEO
     // travel time, names the second (needs the receiver's time from another system's telemetry).
-    if (const auto t = time_of(static_cast<double>(ev.sample))) ev.tow_s = u.message->anchor(*t - kGeoTravel_s).tow_s;
+    if (t_msg) ev.tow_s = static_cast<int>(std::lround(t_msg->tow_s())) % 604800;
     return ev;
+  }
+  static double sbas_symbols_s(int64_t k) { return static_cast<double>(k) * telemetry::kSbasSymbolPeriod_s; }
+  // A dated message of sat: (first symbol index, GPS second); counted when it moves the dating.
+  void date_sbas(const gnss::SatId& sat, int64_t first_symbol, const gnss::GpsTime& t) {
+    auto it = sbas_dating.find(sat);
+    if (it != sbas_dating.end()) {
+      const gnss::GpsTime predicted = it->second.second + sbas_symbols_s(first_symbol - it->second.first);
+      if (std::fabs(predicted - t) > 1e-6) ++diag.sbas_dating_changes;
+      it->second = {first_symbol, t};
+    } else {
+      sbas_dating.emplace(sat, std::make_pair(first_symbol, t));
+    }
   }
   std::optional<FrameEvent> decode(telemetry::CnavDecoder& dec, const Slot& s, const ChannelSymbol& sym) {
     const auto u = dec.push(sym.soft, sym.end_sample);
@@ -618,6 +652,7 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
 std::vector<gnss::ObsEpoch> Receiver::take_epochs() { return std::exchange(impl_->epochs, {}); }
 
 std::vector<SbasSymbolDecision> Receiver::take_sbas_symbols() { return std::exchange(impl_->sbas_symbols, {}); }
+std::vector<SbasCorrectedSymbols> Receiver::take_sbas_corrected() { return std::exchange(impl_->sbas_corrected, {}); }
 
 std::vector<ChannelStatus> Receiver::channels() const {
   std::vector<ChannelStatus> v;

@@ -82,6 +82,25 @@ struct SbasSymbolDecision {
   float soft = 0;                         // the prompt's I summed over the symbol
   uint8_t bit = 0;                        // hard decision, 1 = level −1; polarity removed when polarity_known
   bool polarity_known = false;            // the decoder is in message sync
+  // Transmit GPS time of the symbol's leading edge, when polarity_known and a message of this
+  // sync has been dated: t = T_m + (k − k_m) · 2 ms, T_m the GPS second on which the last dated
+  // message starts (named from the receiver's time of its first symbol less the GEO travel time,
+  // sbas_message_time), k_m that message's first symbol index, k this symbol's. Exact on the
+  // 2 ms grid (no range or clock model), and the same at every station.
+  std::optional<gnss::GpsTime> t_transmit;
+};
+
+// The 500 symbols of one decoded SBAS message, re-encoded from its Viterbi-decoded, CRC-checked
+// bits (telemetry::ConvFrame::reencoded_symbols): what the satellite sent if the CRC is right,
+// available once the Viterbi traceback has decided the message's last bit (≈ 256 ms after its
+// last symbol ended).
+struct SbasCorrectedSymbols {
+  gnss::SatId sat;
+  gnss::GpsTime t_first;          // transmit GPS time of the first symbol (the message's second)
+  std::vector<uint8_t> symbols;   // 0/1, 1 = level −1
+  int64_t start_sample = 0;       // sample index at the start of the message's first symbol
+  int64_t end_sample = 0;         // ... at the end of its last symbol
+  int64_t decided_sample = 0;     // ... at the end of the symbol whose push completed the decoding
 };
 
 struct ChannelStatus {
@@ -113,6 +132,8 @@ struct ReceiverDiagnostics {
   int64_t sample_gaps = 0;        // blocks that did not follow the previous one
   int64_t sbas_messages = 0;
   int64_t sbas_symbols_dropped = 0;  // untaken decisions beyond the kept number (oldest dropped)
+  int64_t sbas_corrected_dropped = 0;  // untaken re-encoded messages beyond the kept number
+  int64_t sbas_dating_changes = 0;   // a dated message whose second disagreed with the running dating
   int64_t cross_band_handovers = 0;  // L2C channels started from the satellite's L1 C/A
   int64_t cross_band_anchors = 0;    // signals dated from the satellite's dated signal on another band
   int64_t cross_band_anchor_mismatches = 0;  // ... whose own telemetry later disagreed by > 1 µs
@@ -135,6 +156,8 @@ class Receiver {
   std::vector<gnss::ObsEpoch> take_epochs();
   // SBAS symbol decisions since the last call, in order of processing (per satellite in time order).
   std::vector<SbasSymbolDecision> take_sbas_symbols();
+  // Re-encoded SBAS messages since the last call (dated messages with re-encoded symbols only).
+  std::vector<SbasCorrectedSymbols> take_sbas_corrected();
 
   std::vector<ChannelStatus> channels() const;
   const nav::NavStore& nav() const;
