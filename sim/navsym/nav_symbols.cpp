@@ -82,6 +82,26 @@ void lnav_stream(const nav::NavStore& nav, Draft& s, const GpsTime& t_end, const
   }
 }
 
+}  // namespace
+
+codecs::SbasFastCorrections sbas_simulated_fast_corrections(int type, const GpsTime& t) {
+  codecs::SbasFastCorrections fc;
+  fc.type = type;
+  const int64_t sec = t.whole_s();
+  fc.iodf = static_cast<int>((sec / 4) % 3);
+  fc.iodp = 0;
+  const double ts = static_cast<double>(sec % 86400);
+  for (int i = 0; i < 13; ++i) {
+    const int slot = 13 * (type - 2) + i;  // mask slot: a different phase per satellite
+    const double x = 4.0 * std::sin(2 * M_PI * ts / 300.0 + 0.7 * slot) + 0.6 * std::sin(2 * M_PI * ts / 17.0 + 1.3 * slot);
+    fc.prc_m[static_cast<size_t>(i)] = std::round(x / 0.125) * 0.125;
+    fc.udrei[static_cast<size_t>(i)] = 4 + slot % 3;
+  }
+  return fc;
+}
+
+namespace {
+
 void sbas_stream(const nav::NavStore& nav, Draft& s, const GpsTime& t_end) {
   codecs::ConvEncoder enc;
   for (GpsTime t = s.t_first; t < t_end; t += 1.0) {
@@ -94,6 +114,10 @@ void sbas_stream(const nav::NavStore& nav, Draft& s, const GpsTime& t_end) {
         if (r) m = *r;
         else s.warnings.push_back(r.error().message());
       }
+    } else {
+      auto r = codecs::sbas_fast_corrections(sbas_simulated_fast_corrections(sec % 4 == 1 ? 2 : 3, t));
+      if (r) m = *r;
+      else s.warnings.push_back(r.error().message());
     }
     m.preamble_index = static_cast<int>(sec % 3);
     for (auto b : codecs::sbas_frame(m)) enc.push(b, s.symbols);

@@ -13,8 +13,11 @@
 //               (reissued_ephemeris: new IODE/IODC, toe/toc at the upload, the same orbit and
 //               clock) in subframes 1-3; the store (the simulator's truth and output nav file)
 //               keeps the original.
-//   SBAS L1:    one 250-bit message per GPS second (MT9 from the GEO record on even seconds when
-//               it encodes, MT63 otherwise), preamble part = second mod 3, K=7 FEC -> 500 sps
+//   SBAS L1:    one 250-bit message per GPS second, preamble part = second mod 3, K=7 FEC ->
+//               500 sps: MT9 from the GEO record on even seconds (MT63 when it has none), fast
+//               corrections on odd ones (MT2 when second mod 4 = 1, MT3 when 3:
+//               sbas_simulated_fast_corrections), so the content changes every message, as the
+//               real ones' does (a receiver cannot predict it; ../shared/notes/bit-prediction.md)
 //   Galileo E1-B: I/NAV nominal pages at even GST seconds, 250 sps (E1-C carries no data)
 //   GPS L2C CM: CNAV types 10/11/30 at 12-s epochs, K=7 FEC -> 50 sps (CL carries no data)
 // The symbols are a nav::SymbolStream (common/nav/symbol_stream.hpp: 0/1, bit 1 sent as level -1,
@@ -34,6 +37,7 @@
 #include "common/gnss/time.hpp"
 #include "common/nav/codecs/bits.hpp"
 #include "common/nav/codecs/lnav.hpp"
+#include "common/nav/codecs/sbas.hpp"
 #include "common/nav/nav_store.hpp"
 #include "common/nav/rinex_nav.hpp"
 #include "common/nav/symbol_stream.hpp"
@@ -56,6 +60,12 @@ std::optional<gnss::GpsTime> lnav_almanac_reference(const nav::NavStore& nav);
 // to the new toe (M0 + n·Δ, Ω0 + Ω̇·Δ, i0 + IDOT·Δ, af0 + af1·Δ + af2·Δ², af1 + 2·af2·Δ) so the
 // orbit and clock are the same functions of time (IS-GPS-200 Table 20-IV).
 nav::KeplerEph reissued_ephemeris(const nav::KeplerEph& e, const gnss::GpsTime& t);
+
+// The fast corrections the simulated GEOs send in type `type` (2 or 3) at second t: IODF = (t/4)
+// mod 3 (so each message of a type differs from the last), IODP 0, per mask slot j a correction
+// 4 sin(2πt/300 s + 0.7 j) + 0.6 sin(2πt/17 s + 1.3 j) m rounded to 0.125 m, UDREI 4 + j mod 3.
+// Not a model of any real correction: content that changes and decodes.
+nav::codecs::SbasFastCorrections sbas_simulated_fast_corrections(int type, const gnss::GpsTime& t);
 
 struct TransmittedSymbols {
   nav::SymbolStream stream;           // sig: the data-carrying component (1C, 1B, 2S)

@@ -72,14 +72,32 @@ TEST(TelemetryOnSimSymbols, Sbas) {
   ch.es_n0_db = 4;
   ch.samples_per_symbol = 8000;
   SbasDecoder dec({sat.prn, f.t0, 64, 2});
-  int msgs = 0;
+  int msgs = 0, fast = 0;
+  std::optional<nav::codecs::SbasFastCorrections> last_fc[2];
   feed(s, 777, ch, dec, [&](const SbasUpdate& u, int64_t off) {
     if (!u.message) return;
     const gnss::GpsTime truth = s.symbol_start(static_cast<size_t>(off + u.message->frame.first_symbol));
     EXPECT_EQ(sbas_message_time(u.message->message.preamble_index, truth + 0.9), truth);
     ++msgs;
+    // Odd seconds carry fast corrections (MT2 / MT3), each differing from the last of its type.
+    const int type = u.message->message.type;
+    EXPECT_EQ(type, truth.whole_s() % 2 == 0 ? 9 : (truth.whole_s() % 4 == 1 ? 2 : 3)) << truth.to_string();
+    if (type == 2 || type == 3) {
+      auto fc = nav::codecs::sbas_parse_fast_corrections(u.message->message);
+      ASSERT_TRUE(fc.ok());
+      const auto want = sim::sbas_simulated_fast_corrections(type, truth);
+      EXPECT_EQ(fc->iodf, want.iodf);
+      EXPECT_EQ(fc->prc_m, want.prc_m);
+      auto& last = last_fc[type - 2];
+      if (last) {
+        EXPECT_NE(last->iodf, fc->iodf);
+      }
+      last = *fc;
+      ++fast;
+    }
   });
   EXPECT_GE(msgs, 17);
+  EXPECT_GE(fast, 8);
   ASSERT_TRUE(dec.geo_ephemeris());
   EXPECT_EQ(dec.geo_ephemeris()->sat, sat);
 }

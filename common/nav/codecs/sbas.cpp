@@ -85,4 +85,34 @@ gnss::Result<SbasGeoEph> sbas_parse_mt9(const SbasMessage& m, const GpsTime& ref
   return e;
 }
 
+gnss::Result<SbasMessage> sbas_fast_corrections(const SbasFastCorrections& fc) {
+  if (fc.type < 2 || fc.type > 5) return Error{"sbas:fast_corrections.type", std::to_string(fc.type) + " not 2..5"};
+  if (fc.iodf < 0 || fc.iodf > 3) return Error{"sbas:fast_corrections.iodf", std::to_string(fc.iodf) + " not 0..3"};
+  if (fc.iodp < 0 || fc.iodp > 3) return Error{"sbas:fast_corrections.iodp", std::to_string(fc.iodp) + " not 0..3"};
+  SbasMessage m;
+  m.type = fc.type;
+  FieldWriter w(m.data);
+  w.u(2, static_cast<uint64_t>(fc.iodf));
+  w.u(2, static_cast<uint64_t>(fc.iodp));
+  for (double prc : fc.prc_m) w.scaled(12, prc, 0.125, true, "prc");
+  for (int u : fc.udrei) {
+    if (u < 0 || u > 15) w.fail("udrei");
+    w.u(4, static_cast<uint64_t>(u & 15));
+  }
+  if (w.bad_field()) return Error{"sbas:fast_corrections", std::string("field out of range: ") + w.bad_field()};
+  return m;
+}
+
+gnss::Result<SbasFastCorrections> sbas_parse_fast_corrections(const SbasMessage& m) {
+  if (m.type < 2 || m.type > 5 || m.data.size() != 212) return Error{"sbas:fast_corrections", "not a type 2-5 message"};
+  FieldReader r(m.data);
+  SbasFastCorrections fc;
+  fc.type = m.type;
+  fc.iodf = static_cast<int>(r.u(2));
+  fc.iodp = static_cast<int>(r.u(2));
+  for (double& prc : fc.prc_m) prc = r.ss(12, 0.125);
+  for (int& u : fc.udrei) u = static_cast<int>(r.u(4));
+  return fc;
+}
+
 }  // namespace ldrn::nav::codecs

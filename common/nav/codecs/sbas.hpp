@@ -32,4 +32,18 @@ gnss::Result<SbasGeoEph> sbas_parse_mt9(const SbasMessage& m, const GpsTime& ref
 // Type 63 null message.
 SbasMessage sbas_null_message();
 
+// Types 2-5 fast corrections (DO-229 A.4.4.3, Table A-7): IODF (2 bits), IODP (2 bits), 13 fast
+// corrections (12-bit two's complement, 0.125 m: −256 … +255.875 m) and 13 UDREIs (4 bits) of
+// the satellites 13·(type−2)+1 … 13·(type−2)+13 of the PRN mask IODP names.
+struct SbasFastCorrections {
+  int type = 2;                    // 2..5
+  int iodf = 0;                    // 0..3
+  int iodp = 0;                    // 0..3
+  std::array<double, 13> prc_m{};  // pseudorange corrections, m
+  std::array<int, 13> udrei{};     // 0..15
+};
+// Fails when the type, an IOD or a UDREI is out of range or a correction does not fit.
+gnss::Result<SbasMessage> sbas_fast_corrections(const SbasFastCorrections& fc);
+gnss::Result<SbasFastCorrections> sbas_parse_fast_corrections(const SbasMessage& m);
+
 }  // namespace ldrn::nav::codecs

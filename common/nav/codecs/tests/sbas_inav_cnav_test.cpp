@@ -64,6 +64,40 @@ TEST(Sbas, Mt9RoundTripThroughFecWithErrors) {
   EXPECT_NEAR(d->agf0_s, e.agf0_s, 1e-15);
 }
 
+TEST(Sbas, FastCorrectionsRoundTripAndRangeChecks) {
+  SbasFastCorrections fc;
+  fc.type = 3;
+  fc.iodf = 2;
+  fc.iodp = 1;
+  for (int i = 0; i < 13; ++i) {
+    fc.prc_m[static_cast<size_t>(i)] = -256.0 + 39.375 * i;  // multiples of 0.125 m across the range
+    fc.udrei[static_cast<size_t>(i)] = i;
+  }
+  fc.prc_m[12] = 255.875;
+  auto m = sbas_fast_corrections(fc);
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  EXPECT_EQ(m->type, 3);
+  m->preamble_index = 2;
+  auto p = sbas_parse(sbas_frame(*m));
+  ASSERT_TRUE(p.ok());
+  auto back = sbas_parse_fast_corrections(*p);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back->type, 3);
+  EXPECT_EQ(back->iodf, 2);
+  EXPECT_EQ(back->iodp, 1);
+  for (size_t i = 0; i < 13; ++i) {
+    EXPECT_DOUBLE_EQ(back->prc_m[i], fc.prc_m[i]) << i;
+    EXPECT_EQ(back->udrei[i], fc.udrei[i]) << i;
+  }
+  fc.prc_m[0] = 256.0;  // one LSB beyond the field
+  ASSERT_FALSE(sbas_fast_corrections(fc).ok());
+  EXPECT_NE(sbas_fast_corrections(fc).error().message().find("prc"), std::string::npos);
+  fc.prc_m[0] = 0;
+  fc.type = 6;
+  EXPECT_FALSE(sbas_fast_corrections(fc).ok());
+  EXPECT_FALSE(sbas_parse_fast_corrections(sbas_null_message()).ok());
+}
+
 TEST(Inav, PageRoundTripAndEphemeris) {
   const uint64_t seed = 99;
   std::mt19937_64 rng(seed);
