@@ -97,6 +97,54 @@ TEST(ReceiverSimSbas, TracksTheVisibleGeosDecodesTheirMessagesAndHandsOutTheirSy
     EXPECT_GE(wn.second, 2000) << sat.to_string();  // ≥ 4 s of symbols with polarity and time
     EXPECT_LT(wn.first, wn.second / 100 + 1) << sat.to_string();
   }
+
+  // The transmit time the receiver gives each decision (t_transmit, from the dated messages):
+  // exactly the leading edge of the symbol it decided, on the 2 ms grid.
+  auto sent_at = [&](const gnss::SatId& sat, const GpsTime& t) -> std::optional<uint8_t> {
+    for (const auto& st : r.transmitted)
+      if (st.sat() == sat)
+        if (auto b = st.symbol_at(t + 1e-4)) return b;  // 0.1 ms into the symbol
+    return std::nullopt;
+  };
+  std::map<gnss::SatId, std::pair<int, int>> dated_wrong_of;
+  for (const auto& d : r.sbas_symbols) {
+    if (!d.t_transmit) continue;
+    EXPECT_TRUE(d.polarity_known);
+    const auto tr = truth_at(src, *d.end_time);
+    ASSERT_TRUE(tr.count(d.sat));
+    // The symbol's end in transmit time is its receive time less the true delay: within the
+    // receiver's clock error (µs) of t_transmit + 2 ms.
+    EXPECT_NEAR((*d.end_time - tr.at(d.sat).paths[0].delay_s) - (*d.t_transmit + 0.002), 0.0, 1e-4) << d.sat.to_string();
+    EXPECT_EQ(gnss::gps_ns(*d.t_transmit) % 2'000'000, 0) << d.t_transmit->to_string();
+    const auto b = sent_at(d.sat, *d.t_transmit);
+    if (!b) continue;
+    auto& [w, n] = dated_wrong_of[d.sat];
+    ++n;
+    w += *b != d.bit;
+  }
+  EXPECT_EQ(dated_wrong_of.size(), geos.size());
+  for (const auto& [sat, wn] : dated_wrong_of) {
+    std::printf("%s dated decisions: %d of %d differ\n", sat.to_string().c_str(), wn.first, wn.second);
+    EXPECT_GE(wn.second, 2000) << sat.to_string();
+    EXPECT_LT(wn.first, wn.second / 100 + 1) << sat.to_string();
+  }
+  // The re-encoded messages: the transmitted symbols of that second, exactly.
+  std::map<gnss::SatId, int> corrected_of;
+  for (const auto& c : r.sbas_corrected) {
+    ASSERT_EQ(c.symbols.size(), 500u);
+    EXPECT_EQ(gnss::gps_ns(c.t_first) % 1'000'000'000, 0);
+    EXPECT_GT(c.decided_sample, c.end_sample);  // after the traceback
+    int wrong = 0;
+    for (size_t k = 0; k < 500; ++k) {
+      const auto b = sent_at(c.sat, c.t_first + 0.002 * static_cast<double>(k));
+      ASSERT_TRUE(b);
+      wrong += *b != c.symbols[k];
+    }
+    EXPECT_EQ(wrong, 0) << c.sat.to_string() << " " << c.t_first.to_string();
+    ++corrected_of[c.sat];
+  }
+  EXPECT_EQ(corrected_of.size(), geos.size());
+  for (const auto& [sat, n] : corrected_of) EXPECT_GE(n, 4) << sat.to_string();
 }
 
 }  // namespace

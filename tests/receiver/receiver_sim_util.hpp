@@ -43,6 +43,7 @@ struct SimRun {
   sdr::ReceiverDiagnostics diag;
   nav::NavStore decoded;
   std::vector<sdr::SbasSymbolDecision> sbas_symbols;
+  std::vector<sdr::SbasCorrectedSymbols> sbas_corrected;
   std::vector<nav::SymbolStream> transmitted;  // the simulator's symbol streams, every band
 };
 
@@ -115,6 +116,7 @@ inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<Sim
     index += static_cast<int64_t>(block.size());
     for (auto& e : (*rx)->take_epochs()) r.epochs.push_back(std::move(e));
     for (auto& s : (*rx)->take_sbas_symbols()) r.sbas_symbols.push_back(s);
+    for (auto& s : (*rx)->take_sbas_corrected()) r.sbas_corrected.push_back(std::move(s));
   }
   r.channels = (*rx)->channels();
   r.diag = (*rx)->diagnostics();
