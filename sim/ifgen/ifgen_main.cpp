@@ -34,6 +34,15 @@ int main(int argc, char** argv) {
   app.add_option("--cn0-zenith", cn0_z, "dB-Hz");
   app.add_option("--cn0-horizon", cn0_h, "dB-Hz");
   app.add_option("--mask", mask, "elevation mask, deg");
+  std::vector<double> sbas_cn0;
+  app.add_option("--sbas-cn0", sbas_cn0,
+                 "C/N0 (dB-Hz) of the SBAS satellites above the mask at the start, in PRN order, one value each "
+                 "(cycled when fewer); printed as 'sbas_cn0 SAT DBHZ'")
+      ->delimiter(',');
+  double sbas_cn0_after = 0;
+  app.add_option("--sbas-cn0-after", sbas_cn0_after,
+                 "seconds from the start after which --sbas-cn0 applies (before: the elevation model, so a "
+                 "receiver acquires and syncs first; an attenuation step)");
   app.add_option("--seed", seed, "noise seed");
   app.add_option("--out", out, "output base path ('-' = raw samples to stdout)");
   bool iodc_equals_iode = false;
@@ -88,8 +97,18 @@ int main(int argc, char** argv) {
     so.signals.push_back(gnss::signals::kGpsL2CML);
     io.center_frequency_hz = gnss::kFreqL2_hz;
   }
-  sim::OpenSkySource src(store, so);
   const auto start = gnss::GpsTime::from_week_tow(week, tow);
+  if (!sbas_cn0.empty()) {
+    if (sbas_cn0_after > 0) so.cn0_of_from = start + sbas_cn0_after;
+    const sim::OpenSkySource probe(store, so);
+    size_t i = 0;
+    for (const auto& c : probe.channels_at(start)) {  // in satellite order
+      if (c.sat.sys != gnss::System::Sbas || so.cn0_dbhz_of.count(c.sat)) continue;
+      so.cn0_dbhz_of[c.sat] = sbas_cn0[i++ % sbas_cn0.size()];
+      std::fprintf(out == "-" ? stderr : stdout, "sbas_cn0 %s %.2f\n", c.sat.to_string().c_str(), so.cn0_dbhz_of[c.sat]);
+    }
+  }
+  sim::OpenSkySource src(store, so);
   if (!truth_at.empty()) {
     for (double t : truth_at) {
       const auto tr = gnss::GpsTime::from_week_tow(week, t);

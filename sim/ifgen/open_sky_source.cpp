@@ -70,6 +70,9 @@ std::vector<ChannelState> OpenSkySource::channels_at(const gnss::GpsTime& t_rx) 
       const double delay = g->tau_s - (g->st.clock_s - nav::group_delay_s(*eph, sig)) + opt_.rx_clock_bias_s;
       cs.t_tx = t_rx - delay;
       cs.cn0_dbhz = opt_.cn0_horizon_dbhz + (opt_.cn0_zenith_dbhz - opt_.cn0_horizon_dbhz) * std::sin(g->el_rad);
+      if (const auto fixed = opt_.cn0_dbhz_of.find(sat);
+          fixed != opt_.cn0_dbhz_of.end() && (!opt_.cn0_of_from || !(t_rx < *opt_.cn0_of_from)))
+        cs.cn0_dbhz = fixed->second;
       cs.state = PathState::kLineOfSight;
       SignalPath p;
       p.delay_s = delay;

@@ -8,9 +8,11 @@
 //   delay_s           = tau - (dt_sv(t_tx) - group_delay(sig)) + rx_clock_bias_s   (= pseudorange / c)
 //   carrier_phase_cyc = delay_s * f_carrier       (ambiguity 0; RINEX sign, no ionosphere)
 //   doppler_hz        = -(d tau/dt) f_carrier from the satellite velocity and clock drift
-//   cn0_dbhz          = cn0_horizon + (cn0_zenith - cn0_horizon) sin(el)
+//   cn0_dbhz          = cn0_horizon + (cn0_zenith - cn0_horizon) sin(el), or cn0_dbhz_of[sat]
 // t_tx in ChannelState is t_rx - delay_s (the satellite-clock transmit time that selects code chip
 // and data symbol).
+#include <map>
+#include <optional>
 #include <vector>
 
 #include "common/gnss/frames.hpp"
@@ -27,6 +29,8 @@ struct OpenSkyOptions {
   double cn0_zenith_dbhz = 47.0;
   double cn0_horizon_dbhz = 39.0;
   double rx_clock_bias_s = 0.0;
+  std::map<gnss::SatId, double> cn0_dbhz_of;  // these satellites at a fixed C/N0 (every signal; sweeps) ...
+  std::optional<gnss::GpsTime> cn0_of_from;   // ... from this receive time on (before: the elevation model)
   std::vector<gnss::SatId> exclude;  // satellites never emitted
   // GPS PRNs without L2C (Block IIR, constellation of 2023): no L2 signal is emitted for them.
   std::vector<int> no_l2c_prns{2, 13, 16, 19, 20, 21, 22};
