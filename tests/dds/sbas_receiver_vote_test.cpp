@@ -56,7 +56,10 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
   auto assist = proto::MsgReader<proto::BitStreamMsg>::create(*part, proto::topics::kAssistBitStream, proto::QosProfile::kAssist);
   ASSERT_TRUE(assist.ok()) << assist.error().message();
 
-  Server srv(d, kDomain, d / "a.sqlite");
+  // A vote window long enough for the stations' batches to meet on a loaded test machine (their
+  // latency p99 reached 165 ms, max 0.8 s with two cores shared; the default window is 200 ms).
+  write_file(d / "server.toml", "[bits]\nfusion_window_ms = 3000\n");
+  Server srv(d, kDomain, d / "a.sqlite", {"--config", d / "server.toml"});
   ASSERT_GT(srv.port(), 0) << srv.proc->log();
   write_file(d / "receiver.toml", "signals = [\"G1C\", \"S1C\"]\nchannels = 16\nsbas_prns = [122, 130, 137, 143, 144]\n");
   std::vector<std::unique_ptr<Proc>> st;
@@ -82,7 +85,7 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
     }
     ASSERT_EQ(p->wait(60s), 0) << p->log();
   }
-  for (int i = 0; i < 20; ++i) {  // the last fusion window
+  for (int i = 0; i < 80; ++i) {  // the last fusion window
     drain();
     std::this_thread::sleep_for(50ms);
   }
@@ -105,6 +108,7 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
 
   // The fused streams the server hands rovers: the transmitted symbols, every one.
   size_t compared = 0, wrong = 0;
+  std::map<std::string, std::pair<size_t, size_t>> by_sat;  // (wrong, compared)
   for (const auto& m : fused) {
     EXPECT_EQ(m.stream.kind(), nav::SymbolKind::kFused);
     EXPECT_EQ(m.sources.size(), 3u);
@@ -113,10 +117,16 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
       const auto it = sent.find({m.stream.sat().to_string(), t_ms / 1000});
       if (it == sent.end()) continue;
       ++compared;
-      wrong += it->second[static_cast<size_t>((t_ms % 1000) / 2)] != m.stream.symbols()[k];
+      const bool w = it->second[static_cast<size_t>((t_ms % 1000) / 2)] != m.stream.symbols()[k];
+      wrong += w;
+      auto& bs = by_sat[m.stream.sat().to_string()];
+      bs.first += w;
+      ++bs.second;
+      if (w && bs.first <= 3) std::printf("%s wrong at %s\n", m.stream.sat().to_string().c_str(), m.stream.symbol_start(k).to_string().c_str());
     }
   }
   std::printf("fused SBAS streams received %zu, symbols compared %zu, wrong %zu\n", fused.size(), compared, wrong);
+  for (const auto& [sat, wn] : by_sat) std::printf("  %s: %zu wrong of %zu\n", sat.c_str(), wn.first, wn.second);
   EXPECT_GT(compared, 10000u);
   EXPECT_EQ(wrong, 0u);
 }
