@@ -74,6 +74,7 @@ struct NavigationUpdate {
 struct DueSymbols {
   nav::SymbolStream stream;
   std::vector<std::chrono::system_clock::time_point> last_sample_wall;  // one per symbol
+  bool corrected = false;  // decoded and re-encoded (error-corrected, later) rather than raw decisions
 };
 using SymbolSink = std::function<void(std::vector<DueSymbols>)>;
 

@@ -21,6 +21,7 @@ set xrange [STATS_min - 1:STATS_max + 1]
 set yrange [1e-7:0.2]
 plot ser(x) with lines lw 2 title "coherent BPSK, T_s = 2 ms", \
      data using 1:($4 > 0 ? $2 : 1/0) with points pt 7 ps 1.5 title "measured", \
+     data using 1:($4 > 0 && $6 < $2 ? $6 : 1/0) with points pt 6 ps 1.8 title "measured, half-cycle slips (inverted runs) left out", \
      data using 1:($4 == 0 ? 1.0 / $5 : 1/0) with points pt 10 ps 1.5 title "none wrong (< 1/n)"
 unset logscale y
 set format y "%g"

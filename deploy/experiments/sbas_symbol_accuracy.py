@@ -68,6 +68,7 @@ def main():
     sent = read_sent(a.sent)
 
     raw = {}   # sat -> [wrong, compared, unmatched]
+    wrong_t = {}  # sat -> transmit times (ms) of the wrong raw symbols
     corr = {}  # sat -> [wrong, compared, streams]
     lat_first, lat_last = [], []
     with open(a.published) as f:
@@ -96,11 +97,14 @@ def main():
                     if not is_corr:
                         acc[2] += 1
                     continue
-                acc[0] += s[off // 2] != b
+                w_ = s[off // 2] != b
+                acc[0] += w_
                 acc[1] += 1
+                if w_ and not is_corr:
+                    wrong_t.setdefault(sat, []).append(t_ms)
 
-    print('| satellite | simulated C/N0 | symbols compared | wrong | SER measured | coherent BPSK SER | corrected messages (wrong symbols) |')
-    print('|---|---|---|---|---|---|---|')
+    print('| satellite | simulated C/N0 | symbols compared | wrong | SER measured | inverted runs (symbols) | SER without them | coherent BPSK SER | corrected messages (wrong symbols) |')
+    print('|---|---|---|---|---|---|---|---|---|')
     rows = []
     for sat in sorted(set(raw) | set(cn0)):
         c = cn0.get(sat)
@@ -108,13 +112,29 @@ def main():
         es_n0 = 10 ** (c / 10) * 0.002 if c is not None else None
         theory = 0.5 * math.erfc(math.sqrt(es_n0)) if es_n0 is not None else None
         ser = wrong / n if n else None
+        # Runs of >= 20 consecutive wrong symbols: the carrier loop slipped half a cycle and the
+        # symbols came out inverted until the next message re-resolved the polarity.
+        runs, cur = [], 0
+        prev = None
+        for t in wrong_t.get(sat, []):
+            cur = cur + 1 if prev is not None and t - prev == 2 else 1
+            if cur == 1 and runs and runs[-1] < 20:
+                runs.pop()
+            if cur == 1:
+                runs.append(1)
+            else:
+                runs[-1] = cur
+            prev = t
+        inv = [r for r in runs if r >= 20]
+        ser_x = (wrong - sum(inv)) / (n - sum(inv)) if n else None
         cw, cn, cs = corr.get(sat, [0, 0, 0])
-        print('| {} | {} | {} | {} | {} | {} | {} |'.format(
+        print('| {} | {} | {} | {} | {} | {} | {} | {} | {} |'.format(
             sat, f'{c:.1f} dB-Hz' if c is not None else '?', n, wrong,
-            f'{ser:.2e}' if ser is not None else '-', f'{theory:.2e}' if theory is not None else '-',
+            f'{ser:.2e}' if ser is not None else '-', f'{len(inv)} ({sum(inv)})',
+            f'{ser_x:.2e}' if ser_x is not None else '-', f'{theory:.2e}' if theory is not None else '-',
             f'{cs} ({cw} of {cn})' if cs else '-'))
         if c is not None:
-            rows.append((c, ser, theory, wrong, n, cs, cw))
+            rows.append((c, ser, theory, wrong, n, ser_x))
     if lat_first:
         print()
         print(f'raw batches: {len(lat_first)}; latency of a batch\'s first symbol p50 {quantile(lat_first, 0.5):.1f} ms, '
@@ -123,13 +143,13 @@ def main():
     if a.station_log:
         with open(a.station_log) as f:
             for line in f:
-                if 'SBAS symbols' in line:
+                if 'SBAS symbols' in line or 'SBAS corrected' in line:
                     print(line.rstrip().split(']: ', 1)[-1])
     if a.dat:
         with open(a.dat, 'w') as f:
-            f.write('# cn0_dbhz ser_measured ser_theory wrong compared (ser 0: none wrong)\n')
-            for c, ser, th, wrong, n, _, _ in sorted(rows):
-                f.write(f'{c:.2f} {ser if ser is not None else 0:.6e} {th:.6e} {wrong} {n}\n')
+            f.write('# cn0_dbhz ser_measured ser_theory wrong compared ser_without_inverted_runs (ser 0: none wrong)\n')
+            for c, ser, th, wrong, n, ser_x in sorted(rows):
+                f.write(f'{c:.2f} {ser if ser is not None else 0:.6e} {th:.6e} {wrong} {n} {ser_x if ser_x is not None else 0:.6e}\n')
     if a.latency_dat:
         with open(a.latency_dat, 'w') as f:
             f.write('# latency_first_ms latency_last_ms (per raw batch)\n')

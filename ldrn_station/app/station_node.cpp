@@ -91,7 +91,8 @@ class Node {
       ++sum_.observed_streams_published;
       ++sum_.sbas_streams_published;
       sum_.sbas_symbols_published += n;
-      for (const auto& w : d.last_sample_wall) latency_.add(std::chrono::duration<double>(now - w).count());
+      auto& hist = d.corrected ? latency_corrected_ : latency_;
+      for (const auto& w : d.last_sample_wall) hist.add(std::chrono::duration<double>(now - w).count());
       if (logged && !d.last_sample_wall.empty())
         log_published(*logged, std::chrono::duration<double>(now - d.last_sample_wall.front()).count(),
                       std::chrono::duration<double>(now - d.last_sample_wall.back()).count());
@@ -226,6 +227,8 @@ class Node {
     sum_.sbas_latency_p50_s = latency_.quantile_s(0.5);
     sum_.sbas_latency_p99_s = latency_.quantile_s(0.99);
     sum_.sbas_latency_max_s = latency_.max_s();
+    sum_.sbas_corrected_latency_p50_s = latency_corrected_.quantile_s(0.5);
+    sum_.sbas_corrected_latency_p99_s = latency_corrected_.quantile_s(0.99);
     return sum_;
   }
 
@@ -262,7 +265,8 @@ class Node {
   std::optional<gnss::GpsTime> last_edge_;
   std::map<gnss::SatId, nav::codecs::LnavObservedCopies> observed_;  // LNAV subframes as received
   mutable StationSummary sum_;
-  LatencyHistogram latency_;  // SBAS symbols: last sample to publication
+  LatencyHistogram latency_;            // SBAS raw symbols: last sample to publication
+  LatencyHistogram latency_corrected_;  // SBAS re-encoded messages' symbols
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> published_log_{nullptr, &std::fclose};
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
@@ -432,6 +436,9 @@ void print_summary(const std::string& id, const StationSummary& s, const Observa
                "last sample to its publication p50 {:.1f} ms, p99 {:.1f} ms, max {:.1f} ms\n",
                id, s.sbas_streams_published, s.sbas_symbols_published, s.sbas_latency_p50_s.value_or(0) * 1e3,
                s.sbas_latency_p99_s.value_or(0) * 1e3, s.sbas_latency_max_s.value_or(0) * 1e3);
+  if (s.sbas_corrected_latency_p50_s)
+    fmt::print(stderr, "ldrn_station[{}]: SBAS corrected (re-encoded) symbols: latency p50 {:.1f} ms, p99 {:.1f} ms\n", id,
+               *s.sbas_corrected_latency_p50_s * 1e3, s.sbas_corrected_latency_p99_s.value_or(0) * 1e3);
   for (const auto& l : src.summary_lines(s.observed_streams_published)) fmt::print(stderr, "ldrn_station[{}]: {}\n", id, l);
 }
 

@@ -53,7 +53,8 @@ struct StationSummary {
   size_t sbas_streams_published = 0;        // ... of those, the receiver's SBAS batches (and corrected messages)
   size_t sbas_symbols_published = 0;
   // Latency from an SBAS symbol's last sample to its publication (the write's return).
-  std::optional<double> sbas_latency_p50_s, sbas_latency_p99_s, sbas_latency_max_s;
+  std::optional<double> sbas_latency_p50_s, sbas_latency_p99_s, sbas_latency_max_s;  // raw decisions
+  std::optional<double> sbas_corrected_latency_p50_s, sbas_corrected_latency_p99_s;    // re-encoded messages
   size_t write_errors = 0;
 };
 

@@ -139,7 +139,7 @@ void ReceiverSource::hand_over_sbas(bool at_end) {
     std::vector<DueSymbols> out;
     out.reserve(due.size());
     for (auto& b : due) {
-      DueSymbols d{std::move(b.stream), {}};
+      DueSymbols d{std::move(b.stream), {}, b.corrected};
       d.last_sample_wall.reserve(b.end_samples.size());
       for (int64_t n : b.end_samples) d.last_sample_wall.push_back(arrival_of(n));
       out.push_back(std::move(d));
