@@ -11,6 +11,11 @@
 //   cn0_dbhz          = cn0_horizon + (cn0_zenith - cn0_horizon) sin(el)
 // t_tx in ChannelState is t_rx - delay_s (the satellite-clock transmit time that selects code chip
 // and data symbol).
+// The record is the store's selection at t_rx (NavStore::select). Where the selection changes,
+// two records' orbits and clocks disagree (SBAS GEOs: metres; GPS/Galileo: centimetres to
+// decimetres), so delay and Doppler are blended over ±10 s around the change with a smoothstep
+// weight h(u) = 3u² − 2u³ (Doppler including the −f·ḣ·(delay_new − delay_old) term): the
+// signal stays continuous, as a satellite's is, instead of stepping (a 2 m step made a PLL slip).
 #include <vector>
 
 #include "common/gnss/frames.hpp"

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -264,5 +265,51 @@ TEST(IfGen, AcquisitionPeakConsistentWithCn0) {
     EXPECT_LT(cs.cn0_dbhz - est, 4.5) << cs.sat.to_string();
   }
 }
+}  // namespace
+}  // namespace ldrn::sim
+
+
+namespace ldrn::sim {
+namespace {
+using gnss::GpsTime;
+namespace sig = gnss::signals;
+
+// Across a change of the selected broadcast record (SBAS S37: records at 04:30:24 and 04:31:28,
+// the selection changes at 04:30:56 = TOW 534656, where the two orbits differ by about 2 m) the
+// rendered carrier phase follows its Doppler: no step (before the blend: 11.7 cycles).
+TEST(OpenSkySource, CarrierContinuousAcrossEphemerisRecordChange) {
+  auto nf = nav::read_nav("sim/data/SEPT1890.23P");
+  ASSERT_TRUE(nf.ok());
+  nav::NavStore store;
+  nav::load_into(store, *nf);
+  OpenSkyOptions so;
+  so.r_rx_ecef_m = gnss::ecef_from_geodetic({35.68 * gnss::kDegToRad, 139.77 * gnss::kDegToRad, 40.0});
+  OpenSkySource src(store, so);
+  const gnss::SatId s37{gnss::System::Sbas, 137};
+  const GpsTime t_switch = GpsTime::from_week_tow(2269, 534656.0);
+  ASSERT_NE(store.select(s37, t_switch - 1.0, true), store.select(s37, t_switch + 1.0, true));
+  auto states = [&](const GpsTime& t) {
+    std::map<std::pair<gnss::SatId, gnss::Signal>, SignalPath> m;
+    for (const auto& c : src.channels_at(t)) m[{c.sat, c.sig}] = c.paths.at(0);
+    return m;
+  };
+  const double dt = 0.01;
+  auto prev = states(t_switch - 12.0);
+  ASSERT_TRUE(prev.count({s37, sig::kSbasL1}));
+  double worst_cyc = 0;
+  for (double x = -12.0 + dt; x <= 12.0; x += dt) {
+    const auto cur = states(t_switch + x);
+    for (const auto& [key, p] : cur) {
+      const auto it = prev.find(key);
+      if (it == prev.end()) continue;
+      // RINEX sign: dφ/dt = −f_D (trapezoid over dt).
+      const double predicted = it->second.carrier_phase_cyc - 0.5 * (it->second.doppler_hz + p.doppler_hz) * dt;
+      worst_cyc = std::max(worst_cyc, std::abs(p.carrier_phase_cyc - predicted));
+    }
+    prev = cur;
+  }
+  EXPECT_LT(worst_cyc, 2e-3);
+}
+
 }  // namespace
 }  // namespace ldrn::sim
