@@ -7,7 +7,7 @@
 #
 #   deploy/experiments/receiver_baseline.sh [OUT_DIR]
 #
-# Environment: DURATION (s of IF, default 180), RATE (Hz, 4e6), KEEP_IF=1 keeps the IF files
+# Environment: DURATION (s of IF, default 300), RATE (Hz, 4e6), KEEP_IF=1 keeps the IF files
 # (4 Msps ci8: 8 MB/s per band and station), BIN (build/bin), NICE (5).
 # The base receiver is given its position (a station: clock-only solution); the rover receiver is
 # not (it solves position and clock by SPP). Both get the nav file as assistance (acquisition
@@ -17,7 +17,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 OUT=${1:-$ROOT/out/receiver_baseline}
-DURATION=${DURATION:-180}
+DURATION=${DURATION:-300}
 RATE=${RATE:-4e6}
 BIN=${BIN:-$ROOT/build/bin}
 NICE=${NICE:-5}

@@ -61,5 +61,44 @@ TEST(ReceiverSim, TracksEveryVisibleGpsSignalWithUnbiasedCodeAndSlipFreeFullCycl
   }
 }
 
+// Time-assisted LNAV sync: with the receiver's time already solved (here from SBAS, dated on the
+// SigMF start time, and the assistance's GEO ephemerides), GPS L1 C/A is dated and its half
+// cycle resolved by the first TLM/HOW (6 s + 1.2 s into the run: the start is a subframe edge,
+// and bit sync misses the first), not by a second one 6 s later (before: the first GPS
+// observation at 13.4 s). The pseudoranges are then right to the code noise (a wrong TOW would
+// be off by ≥ 20 ms = 6000 km).
+TEST(ReceiverSim, LnavDatesGpsOnTheFirstTlmHowOnceTheTimeIsKnown) {
+  const nav::NavStore nav = bundled_nav();
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}}};
+  sdr::ReceiverOptions ro;
+  ro.max_channels_per_band = 16;
+  const SimRun r = run_receiver_bands(nav, bands, 9.0, /*assistance=*/true, 31, ro);
+  const sim::OpenSkySource src(nav, sky(bands[0]));
+  std::optional<double> first_gps_s;
+  int gps_checked = 0;
+  for (const auto& e : r.epochs) {
+    std::vector<double> code_minus_truth;
+    int gps = 0;
+    for (const auto& so : e.sats) {
+      if (so.sat.sys != gnss::System::Gps) continue;
+      const auto* s = find_signal(so, gnss::signals::kGpsL1CA);
+      if (!s || (s->lli & 2)) continue;
+      ++gps;
+      for (const auto& c : src.channels_at(e.time))
+        if (c.sat == so.sat && c.sig == gnss::signals::kGpsL1CA)
+          code_minus_truth.push_back(*s->pseudorange_m - c.paths[0].delay_s * gnss::kSpeedOfLight_mps);
+    }
+    if (gps >= 4 && !first_gps_s) first_gps_s = e.time - kStart;
+    if (code_minus_truth.size() >= 2) {
+      const auto [lo, hi] = std::minmax_element(code_minus_truth.begin(), code_minus_truth.end());
+      EXPECT_LT(*hi - *lo, 20.0) << "epoch " << (e.time - kStart);
+      ++gps_checked;
+    }
+  }
+  ASSERT_TRUE(first_gps_s) << "no epoch with 4 dated, half-cycle-resolved GPS signals in 9 s";
+  std::printf("first epoch with >= 4 dated GPS L1 C/A signals at %.1f s (%d epochs checked)\n", *first_gps_s, gps_checked);
+  EXPECT_LT(*first_gps_s, 8.5);
+}
+
 }  // namespace
 }  // namespace ldrn::receiver_test

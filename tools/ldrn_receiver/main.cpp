@@ -35,7 +35,7 @@ struct Args {
   std::vector<std::string> if_meta;
   std::string raw, datatype = "ci8";
   double rate_hz = 0, frequency_hz = 0;
-  std::string rinex, json, config, nav;
+  std::string rinex, json, config, nav, nav_out;
   std::vector<std::string> sets;
   std::vector<double> position;
   bool realtime = false;
@@ -142,6 +142,13 @@ int run(const Args& a) {
                                                opt->epoch_interval_s);
     if (!st.ok()) return fail(st.error().message());
   }
+  if (!a.nav_out.empty()) {  // the receiver's nav store: decoded from the air (plus any --nav assistance)
+    nav::NavFile nf;
+    for (const auto& sat : (*rx)->nav().satellites())
+      for (const auto& e : (*rx)->nav().records(sat)) nf.ephemerides.push_back(e);
+    nf.klobuchar = (*rx)->nav().klobuchar();
+    if (auto st = nav::write_nav(a.nav_out, nf); !st.ok()) return fail(st.error().message());
+  }
   nlohmann::json j;
   std::vector<std::string> tracked;
   nlohmann::json chans = nlohmann::json::array();
@@ -207,6 +214,7 @@ int main(int argc, char** argv) {
   app.add_option("--set", a.sets, "override one configuration key: key=value (repeatable)");
   app.add_option("--position", a.position, "known antenna position X,Y,Z (ECEF, m): clock-only solution")->delimiter(',');
   app.add_option("--nav", a.nav, "RINEX navigation file as assistance (ephemerides are decoded from the signals anyway)");
+  app.add_option("--nav-out", a.nav_out, "RINEX 3 navigation output: the ephemerides the receiver holds at the end");
   app.add_flag("--realtime", a.realtime, "pace the input at its sample rate, as a front end delivers it");
   app.add_option("--duration", a.duration_s, "process at most this many seconds of samples");
   app.add_option("--marker", a.marker, "RINEX marker name");

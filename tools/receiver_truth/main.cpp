@@ -5,7 +5,7 @@
 // signal the arcs, cycle slips, half-cycle consistency, code biases; the receiver clock.
 //
 //   ldrn_receiver_truth --obs R.obs --nav NAV --llh LAT,LON,H [--config receiver.toml] [--set k=v]
-//                       [--settle-s 5] [--band-db 2] [--out-dir DIR]
+//                       [--settle-s 5] [--band-db 2] [--out-dir DIR] [--decoded-nav RX.nav]
 //
 // DIR gets residuals.csv (every signal and epoch), arcs.csv, table.md (also printed) and
 // summary.json. --settle-s leaves each arc's first seconds (the loops' transients after
@@ -91,8 +91,66 @@ double pct(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size())) - 1))];
 }
 
+// Decoded ephemerides against the simulated ones: each decoded record against the simulated
+// record(s) of the same satellite and reference time (the closest of them: Galileo's file has
+// I/NAV and F/NAV records of one toe), satellite position and clock at the reference time and
+// ± half an hour (SBAS ± 60 s). The LNAV/I/NAV/SBAS quantisation leaves sub-millimetre orbits.
+std::string compare_nav(const std::string& decoded_path, const nav::NavStore& sim, nlohmann::json& j) {
+  auto df = nav::read_nav(decoded_path);
+  if (!df) return "decoded nav: " + df.error().message() + "\n";
+  struct Sys {
+    int records = 0, matched = 0, iod_equal = 0;
+    double max_dr_m = 0, max_dclk_m = 0;
+    std::vector<std::string> unmatched;
+  };
+  std::map<char, Sys> by;
+  for (const auto& d : df->ephemerides) {
+    const auto sat = nav::sat_of(d);
+    auto& s = by[sat.to_string()[0]];
+    ++s.records;
+    const gnss::GpsTime t0 = nav::reference_time(d);
+    const double span = sat.sys == gnss::System::Sbas ? 60.0 : 1800.0;
+    double best_dr = 1e30, best_dclk = 0;
+    bool best_iod = false;
+    for (const auto& e : sim.records(sat)) {
+      if (std::abs(nav::reference_time(e) - t0) > 0.5) continue;
+      double dr = 0, dclk = 0;
+      for (double off : {-span, 0.0, span}) {
+        const auto a = nav::ephemeris_state(d, t0 + off), b = nav::ephemeris_state(e, t0 + off);
+        dr = std::max(dr, (a.r_ecef_m - b.r_ecef_m).norm());
+        dclk = std::max(dclk, std::abs(a.clock_s - b.clock_s) * gnss::kSpeedOfLight_mps);
+      }
+      if (dr + dclk < best_dr + best_dclk) {
+        best_dr = dr;
+        best_dclk = dclk;
+        const auto* kd = std::get_if<nav::KeplerEph>(&d);
+        const auto* ke = std::get_if<nav::KeplerEph>(&e);
+        best_iod = kd && ke ? kd->iode == ke->iode : std::get<nav::SbasGeoEph>(d).iodn == std::get<nav::SbasGeoEph>(e).iodn;
+      }
+    }
+    if (best_dr > 1e29) {
+      s.unmatched.push_back(sat.to_string() + "@" + fmt::format("{:.0f}", t0.tow_s()));
+      continue;
+    }
+    ++s.matched;
+    s.iod_equal += best_iod;
+    s.max_dr_m = std::max(s.max_dr_m, best_dr);
+    s.max_dclk_m = std::max(s.max_dclk_m, best_dclk);
+  }
+  std::string t = "\n| decoded ephemerides | records | equal to a simulated record (toe, IOD) | max position difference m | max clock difference m | no simulated record |\n|---|---|---|---|---|---|\n";
+  for (const auto& [c, s] : by) {
+    t += fmt::format("| {} | {} | {} ({} same IOD) | {:.2e} | {:.2e} | {} |\n", c, s.records, s.matched, s.iod_equal, s.max_dr_m,
+                     s.max_dclk_m, fmt::join(s.unmatched, " "));
+    j["decoded_nav"].push_back({{"system", std::string(1, c)}, {"records", s.records}, {"matched", s.matched},
+                                {"iod_equal", s.iod_equal}, {"max_position_diff_m", s.max_dr_m},
+                                {"max_clock_diff_m", s.max_dclk_m}, {"unmatched", s.unmatched}});
+  }
+  return t;
+}
+
 int run(const std::string& obs_path, const std::string& nav_path, const std::vector<double>& llh, const std::string& config,
-        const std::vector<std::string>& sets, double settle_s, double band_db, const std::string& out_dir) {
+        const std::vector<std::string>& sets, double settle_s, double band_db, const std::string& out_dir,
+        const std::string& decoded_nav) {
   auto opt = sdr::receiver_options(config, sets);
   if (!opt) {
     std::fprintf(stderr, "ldrn_receiver_truth: %s\n", opt.error().message().c_str());
@@ -231,6 +289,7 @@ int run(const std::string& obs_path, const std::string& nav_path, const std::vec
   j["clock_residual_ns_max"] = pct(clk_ns, 1.0);
   j["clock_minus_field_ns_max"] = pct(clk_vs_field_ns, 1.0);
   j["epochs"] = epochs->size();
+  if (!decoded_nav.empty()) t << compare_nav(decoded_nav, store, j);
   std::fputs(t.str().c_str(), stdout);
   std::ofstream(out_dir + "/table.md") << t.str();
   std::ofstream(out_dir + "/summary.json") << j.dump(2) << "\n";
@@ -254,6 +313,8 @@ int main(int argc, char** argv) {
   app.add_option("--settle-s", settle_s, "seconds of each arc left out of the statistics");
   app.add_option("--band-db", band_db, "width of the C/N0 bands, dB")->check(CLI::PositiveNumber);
   app.add_option("--out-dir", out_dir, "output directory");
+  std::string decoded_nav;
+  app.add_option("--decoded-nav", decoded_nav, "the receiver's decoded ephemerides (ldrn_receiver --nav-out) to compare");
   CLI11_PARSE(app, argc, argv);
-  return run(obs, nav_path, llh, config, sets, settle_s, band_db, out_dir);
+  return run(obs, nav_path, llh, config, sets, settle_s, band_db, out_dir, decoded_nav);
 }

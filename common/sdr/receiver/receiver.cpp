@@ -100,8 +100,10 @@ struct Receiver::Impl {
   std::vector<Band> bands;
   nav::NavStore nav;
   std::map<std::pair<gnss::SatId, gnss::Signal>, Decoder> decoders;
+  std::map<std::pair<gnss::SatId, gnss::Signal>, int64_t> lnav_sync_anchor;  // last time-assisted anchor reported
   std::vector<SbasSymbolDecision> sbas_symbols;
   std::optional<StreamClock> clock;  // receiver time of band 0's sample index (bands are aligned)
+  std::optional<gnss::Vec3> spp_position;  // last single-point position (no known position)
   bool clock_solved = false;
   std::optional<std::pair<double, gnss::GpsTime>> last_fix;  // (sample index, GPS time)
   double rate_error = 0.0;
@@ -281,7 +283,9 @@ struct Receiver::Impl {
       telemetry::LnavDecoderOptions o;
       o.prn = sat.prn;
       o.week_reference = t_ref;
-      return Decoder(std::in_place_type<telemetry::LnavDecoder>, o);
+      Decoder d(std::in_place_type<telemetry::LnavDecoder>, o);
+      std::get<telemetry::LnavDecoder>(d).set_time_hint([this, sat](int64_t k) { return predicted_transmit_tow(sat, k); });
+      return d;
     }
     if (sat.sys == gnss::System::Galileo && sig.band == '1' && sig.attr != 'C') {
       telemetry::InavDecoderOptions o;
@@ -304,12 +308,41 @@ struct Receiver::Impl {
 
   // --- telemetry -----------------------------------------------------------------------------
 
+  // The satellite-clock transmit time (s of week) of the signal arriving at sample n, predicted
+  // from the solved receiver time, the known position and the ephemeris (LNAV time-assisted
+  // sync); nullopt without all three. The position: the known one, else the last SPP fix (metres:
+  // the travel time to 0.1 µs). Good to microseconds; the hint's tolerance is 10 ms.
+  std::optional<double> predicted_transmit_tow(const gnss::SatId& sat, int64_t n) const {
+    const std::optional<gnss::Vec3>& pos = opt.position_ecef_m ? opt.position_ecef_m : spp_position;
+    if (!clock_solved || !pos) return std::nullopt;
+    const auto t = time_of(static_cast<double>(n));
+    if (!t) return std::nullopt;
+    double tau = kNominalTravel_s;
+    std::optional<nav::SatState> st;
+    for (int it = 0; it < 2; ++it) {
+      st = nav.sat_state(sat, *t - tau);
+      if (!st) return std::nullopt;
+      tau = gnss::range_sagnac_m(*pos, st->r_ecef_m) / gnss::kSpeedOfLight_mps;
+    }
+    return (*t - tau + st->clock_s).tow_s();
+  }
+
   // One symbol into the signal's decoder: ephemerides into the nav store, and the frame event.
   std::optional<FrameEvent> decode(telemetry::LnavDecoder& dec, const Slot& s, const ChannelSymbol& sym) {
     const auto u = dec.push(sym.soft, sym.end_sample);
     if (u.ephemeris && dec.ephemeris()) add_ephemeris(*dec.ephemeris(), s);
     if (u.iono && dec.klobuchar()) nav.set_klobuchar(*dec.klobuchar());
-    if (!u.frame) return std::nullopt;
+    if (!u.frame) {
+      // A time-assisted sync knows the TOW and polarity from the first TLM/HOW, a subframe
+      // before its first frame completes: reported once per new anchor.
+      const auto a = dec.sync().anchor();
+      const auto inv = dec.sync().inverted();
+      if (!a || !inv || dec.sync().diagnostics().syncs_time_assisted == 0) return std::nullopt;
+      auto& last = lnav_sync_anchor[{s.ch->spec().sat, s.ch->spec().signal}];
+      if (last == a->sample) return std::nullopt;
+      last = a->sample;
+      return FrameEvent{*inv, a->sample, a->tow_s, dec.week()};
+    }
     const auto a = u.frame->anchor();
     return FrameEvent{u.frame->inverted, a.sample, a.tow_s, dec.week()};
   }
@@ -501,6 +534,7 @@ struct Receiver::Impl {
       if (!n || !channels_past(*n)) return;
       gnss::ObsEpoch e = measure(*next_epoch, *n);
       if (const auto fix = solve_clock(e, nav, opt.position_ecef_m, {})) {
+        if (fix->r_ecef_m) spp_position = fix->r_ecef_m;
         if (!clock_solved || std::abs(fix->bias_s) > opt.clock_steer_threshold_s) {
           steer(*n, *next_epoch - fix->bias_s);
           const auto n2 = clock->index_at(*next_epoch);

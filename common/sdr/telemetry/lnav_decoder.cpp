@@ -101,6 +101,24 @@ std::optional<LnavFrame> LnavFrameSync::search_at(int64_t p) {
   std::erase_if(candidates_, stale);
   if (!c) return std::nullopt;
   ++diag_.candidates;
+  if (hint_) {
+    const int64_t start = hist_.start_sample(p).value_or(hist_.end_sample(p));
+    const int tow_start = (c->tow_count * 6 - 6 + kWeek_s) % kWeek_s;
+    if (const auto predicted = hint_(start);
+        predicted && std::abs(std::remainder(*predicted - tow_start, static_cast<double>(kWeek_s))) <= kLnavHintTolerance_s) {
+      ++diag_.syncs;
+      ++diag_.syncs_time_assisted;
+      state_ = SyncState::kSynced;
+      inverted_ = inv;
+      next_start_ = p;  // decoded by in_sync() once the subframe is complete
+      expected_tow_count_ = c->tow_count;
+      expected_id_ = c->subframe_id;
+      missed_ = 0;
+      candidates_.clear();
+      anchor_ = TowAnchor{start, tow_start, kLnavSymbolPeriod_s};
+      return std::nullopt;
+    }
+  }
   for (const auto& q : candidates_) {
     if (q.start != p - kSubframe || q.inverted != inv || (q.tow_count + 1) % kTowCounts != c->tow_count ||
         q.subframe_id % 5 + 1 != c->subframe_id)

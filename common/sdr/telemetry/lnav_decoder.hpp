@@ -13,6 +13,13 @@
 //     (corrected) bits are 0 0 (end of the previous subframe's word 10).
 //   sync:      a second candidate exactly 300 symbols later with the same polarity, the next
 //     subframe ID (id mod 5 + 1) and the TOW count + 1 (mod 100800).
+//   time-assisted sync (set_time_hint): when the receiver already knows its time, the satellite's
+//     transmit time at the candidate's first sample is predicted (receiver time − predicted travel
+//     time); a candidate whose subframe start (HOW TOW − 6 s) is within kLnavHintTolerance_s of
+//     the prediction is synced at once, 60 symbols into the subframe instead of 360: its TOW
+//     and polarity are known 6 s earlier (anchor(), inverted()); the subframe itself is decoded
+//     and emitted at its end as in sync. A random candidate also matching the hint: one TOW
+//     value in 100800 at most, on top of the 2.3e-7 per symbol below.
 //   A random 60-bit window passes one candidate test with probability about
 //   2·2^-8·2^-12·(5/8)·(100800/131072)·(1/4) ≈ 2.3e-7 per symbol, and sync needs a second,
 //   TOW-consistent candidate 300 symbols later (a further ≈ 2^-8·2^-12·2^-17·(1/5)): no false
@@ -31,6 +38,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <optional>
 #include <vector>
@@ -43,6 +51,7 @@
 namespace ldrn::sdr::telemetry {
 
 inline constexpr double kLnavSymbolPeriod_s = 0.02;
+inline constexpr double kLnavHintTolerance_s = 0.01;  // time-assisted sync: |predicted − candidate| transmit time
 
 struct LnavFrameSyncOptions {
   int max_missed_subframes = 1;  // consecutive TLM/HOW failures tolerated in sync (≥ 0)
@@ -67,6 +76,7 @@ struct LnavSyncDiagnostics {
   uint64_t candidates = 0;               // ... that also passed TLM/HOW parity and HOW range checks
   uint64_t candidates_unconfirmed = 0;   // candidates with no follow-up 300 symbols later
   uint64_t syncs = 0;                    // sync declared
+  uint64_t syncs_time_assisted = 0;      // ... of them on one candidate that matched the time hint
   uint64_t sync_losses = 0;              // sync lost after missed TLM/HOW
   uint64_t subframes_ok = 0;             // emitted
   uint64_t subframe_parity_failures = 0; // TLM/HOW good, a data word failed parity: not emitted
@@ -83,6 +93,10 @@ class LnavFrameSync {
   std::optional<LnavFrame> push(float soft, int64_t end_sample);
   // Loss of lock reported by the channel: symbols, candidates and sync dropped.
   void reset();
+  // Time-assisted sync: the predicted transmit time (s of GPS week, satellite time) at a sample
+  // index, nullopt when the receiver cannot predict it (no solved time, position or ephemeris).
+  using TimeHint = std::function<std::optional<double>(int64_t sample)>;
+  void set_time_hint(TimeHint hint) { hint_ = std::move(hint); }
 
   SyncState state() const { return state_; }
   // Polarity of the input while synced (true: negated; the channel's Costas loop sits on the
@@ -117,6 +131,7 @@ class LnavFrameSync {
   int expected_id_ = 0;
   int missed_ = 0;
   std::optional<TowAnchor> anchor_;
+  TimeHint hint_;
   LnavSyncDiagnostics diag_;
 };
 
@@ -152,6 +167,7 @@ class LnavDecoder {
   LnavUpdate push(float soft, int64_t end_sample);
   // Loss of lock: sync restarts; decoded content is kept.
   void reset_lost_lock() { sync_.reset(); }
+  void set_time_hint(LnavFrameSync::TimeHint hint) { sync_.set_time_hint(std::move(hint)); }
 
   const LnavFrameSync& sync() const { return sync_; }
   const std::optional<nav::KeplerEph>& ephemeris() const { return eph_; }

@@ -321,3 +321,49 @@ TEST(LnavFrameSync, LowSnrEmitsOnlyCorrectSubframesAndCountsTheRest) {
 
 }  // namespace
 }  // namespace ldrn::sdr::telemetry
+
+namespace ldrn::sdr::telemetry {
+namespace {
+
+// Time-assisted sync: with a correct transmit-time prediction the TOW and polarity are known 60
+// symbols into the first whole subframe (not 360), and that subframe is still decoded at its end;
+// a prediction 6 s off (the wrong subframe) or 20 ms off (outside the tolerance) does not sync early.
+TEST(LnavFrameSync, TimeHintSyncsOnTheFirstTlmHow) {
+  const auto* store = testing::nav_store();
+  if (!store) GTEST_SKIP() << "SEPT1890.23P not found";
+  const codecs::Bits bits = lnav_bits(content(*store), 4);
+  for (const double hint_error_s : {0.0, 6.0, 0.02}) {
+    Channel ch{std::mt19937_64(testing::seed(8101))};
+    ch.es_n0_db = 20;
+    ch.inverted = true;
+    LnavFrameSync sync;
+    const int64_t first = 100;  // pushed symbol j is stream symbol first + j
+    sync.set_time_hint([&](int64_t sample) -> std::optional<double> {
+      return kTow0 + (static_cast<double>(first) + static_cast<double>(sample - ch.start_sample(0)) / ch.samples_per_symbol) * 0.02 +
+             hint_error_s;
+    });
+    std::optional<int64_t> synced_at;  // stream symbol after which the anchor was known
+    std::vector<LnavFrame> frames;
+    for (int64_t k = first; k < 4 * 300; ++k) {
+      const int64_t j = k - first;
+      if (auto f = sync.push(ch.soft(bits[static_cast<size_t>(k)]), ch.end_sample(j))) frames.push_back(*f);
+      if (!synced_at && sync.anchor()) synced_at = k + 1;
+    }
+    ASSERT_TRUE(synced_at) << hint_error_s;
+    const auto a = *sync.anchor();
+    if (hint_error_s == 0.0) {
+      EXPECT_EQ(*synced_at, 300 + 60);
+      EXPECT_EQ(sync.diagnostics().syncs_time_assisted, 1u);
+      EXPECT_EQ(sync.inverted(), true);
+      ASSERT_FALSE(frames.empty());
+      EXPECT_EQ(frames.front().tow_start_s, kTow0 + 6);  // the subframe synced on, decoded at its end
+    } else {
+      EXPECT_EQ(*synced_at, 600 + 60) << hint_error_s;  // the ordinary rule: a second TLM/HOW 300 symbols on
+      EXPECT_EQ(sync.diagnostics().syncs_time_assisted, 0u);
+    }
+    EXPECT_EQ((a.tow_s - kTow0) % 6, 0);
+  }
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::telemetry
