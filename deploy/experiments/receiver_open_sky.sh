@@ -10,7 +10,8 @@
 #   deploy/experiments/receiver_open_sky.sh [OUT_DIR]
 #
 # Environment: DURATION (s, default 600), RATE (4e6), KEEP_IF=1 keeps the IF files (8 MB/s per
-# band), BIN (build/bin), NICE (5). Writes OUT_DIR/station.obs, decoded.nav, receiver.json,
+# band), REUSE_IF=1 uses OUT_DIR/L1.sigmf-* and L2.sigmf-* already there (ldrn_ifgen of this
+# station, e.g. receiver_baseline.sh's base with KEEP_IF=1), BIN (build/bin), NICE (5). Writes OUT_DIR/station.obs, decoded.nav, receiver.json,
 # table.md (+ residuals.csv, arcs.csv, summary.json), spp.pos, receiver_open_sky.png.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -36,6 +37,7 @@ n=a/math.sqrt(1-e2*math.sin(p)**2)
 print('%.4f,%.4f,%.4f'%((n+h)*math.cos(p)*math.cos(l),(n+h)*math.cos(p)*math.sin(l),(n*(1-e2)+h)*math.sin(p)))")
 
 for band in L1 L2; do
+  [ "${REUSE_IF:-0}" = 1 ] && [ -f "$OUT/$band.sigmf-data" ] && continue
   nice -n "$NICE" "$BIN/ldrn_ifgen" --nav "$NAV" --llh "$LLH" --start-week $WEEK --start-tow $TOW --duration "$DURATION" \
     --rate "$RATE" --format ci8 --band $band --systems GES --seed $((7 + ${#band})) --out "$OUT/$band" > "$OUT/$band.ifgen.log"
 done
