@@ -8,7 +8,8 @@
 #   deploy/experiments/receiver_baseline.sh [OUT_DIR]
 #
 # Environment: DURATION (s of IF, default 300), RATE (Hz, 4e6), KEEP_IF=1 keeps the IF files
-# (4 Msps ci8: 8 MB/s per band and station), BIN (build/bin), NICE (5).
+# (4 Msps ci8: 8 MB/s per band and station), REUSE_OBS=1 keeps OUT_DIR/{base,rover}.obs of an
+# earlier run (scoring only), BIN (build/bin), NICE (5).
 # The base receiver is given its position (a station: clock-only solution); the rover receiver is
 # not (it solves position and clock by SPP). Both get the nav file as assistance (acquisition
 # windows, an early clock fix); ephemerides are decoded from the air regardless.
@@ -57,6 +58,7 @@ SIGNALS='["G1C","E1X","S1C","G2X"]'
 station() {  # name llh seed [--position X,Y,Z]
   local name=$1 llh=$2 seed=$3
   shift 3
+  [ "${REUSE_OBS:-0}" = 1 ] && [ -f "$OUT/$name.obs" ] && return
   for band in L1 L2; do
     nice -n "$NICE" "$BIN/ldrn_ifgen" --nav "$NAV" --llh "$llh" --start-week $WEEK --start-tow $TOW --duration "$DURATION" \
       --rate "$RATE" --format ci8 --band $band --systems GES --seed $((seed + ${#band})) --out "$OUT/${name}_$band" \
@@ -74,6 +76,10 @@ station rover $ROVER_LLH 200
 
 nice -n "$NICE" "$BIN/ldrn_rover" rtk --quiet --no-progress --rover "$OUT/rover.obs" --base "$OUT/base.obs" --nav "$NAV" \
   "--base-ecef=$BASE_XYZ" --out "$OUT/ldrn.pos"
+# Diagnostic: the simulated sky has no atmosphere, so the engines' troposphere models are an error
+# of their own (elevation differences of 1e-4 rad at 2.5 km: mm at low elevations).
+nice -n "$NICE" "$BIN/ldrn_rover" rtk --quiet --no-progress --rover "$OUT/rover.obs" --base "$OUT/base.obs" --nav "$NAV" \
+  "--base-ecef=$BASE_XYZ" --set troposphere_model=false --out "$OUT/ldrn_no_tropo_model.pos"
 read -r BX BY BZ <<< "${BASE_XYZ//,/ }"
 for mode in kinematic static; do
   cat > "$OUT/rtklib_$mode.conf" << CONF
@@ -109,11 +115,34 @@ done
   --solution "$OUT/ldrn.pos" --label ldrn_rover \
   --solution "$OUT/rtklib_kinematic.pos" --label rnx2rtkp_kinematic \
   --solution "$OUT/rtklib_static.pos" --label rnx2rtkp_static \
+  --solution "$OUT/ldrn_no_tropo_model.pos" --label ldrn_rover_no_tropo_model \
   --json "$OUT/scores.json" | tee "$OUT/table.md"
+# The same after the receivers' start-up: from the rover file's first epoch with GPS (before it,
+# only SBAS and Galileo are dated: too few DDs to fix).
+python3 - "$OUT/rover.obs" "$OUT/rover_after_startup.obs" << 'PY' | tee -a "$OUT/table.md"
+import sys
+lines = open(sys.argv[1]).read().splitlines(True)
+i = next(k for k, l in enumerate(lines) if 'END OF HEADER' in l) + 1
+eps = []
+for l in lines[i:]:
+    if l.startswith('>'):
+        eps.append([l])
+    elif eps:
+        eps[-1].append(l)
+k = next(j for j, e in enumerate(eps) if any(x.startswith('G') for x in e[1:]))
+print(f'\nreceivers\' start-up: rover file from {eps[0][0].split()[6]} s, first epoch with GPS at {eps[k][0].split()[6]} s '
+      f'({k} of {len(eps)} epochs before); scored from there:')
+open(sys.argv[2], 'w').write(''.join(lines[:i]) + ''.join(''.join(e) for e in eps[k:]))
+PY
+"$BIN/ldrn_eval" "--truth-ecef=$ROVER_XYZ" --schedule "$OUT/rover_after_startup.obs" \
+  --solution "$OUT/ldrn.pos" --label ldrn_rover \
+  --solution "$OUT/rtklib_kinematic.pos" --label rnx2rtkp_kinematic \
+  --solution "$OUT/rtklib_static.pos" --label rnx2rtkp_static | tee -a "$OUT/table.md"
 python3 - "$OUT/scores.json" << 'PY'
 import json, sys
 ok = True
 for s in json.load(open(sys.argv[1])):
+    if s["label"].endswith("no_tropo_model"): continue
     good = s["P_V"] >= 0.99 and s["d95_3d_m"] is not None and s["d95_3d_m"] <= 0.01
     ok &= good
     print(f'{s["label"]:20s} fixed {100 * s["P_V"]:6.2f} %  d95 3D {1000 * (s["d95_3d_m"] or float("nan")):6.1f} mm  '
