@@ -42,6 +42,7 @@ struct PacingStats {
   std::int64_t blocks_waited = 0;  // delivered after a sleep
   std::int64_t blocks_late = 0;    // delivered more than late_threshold after their due time
   std::chrono::nanoseconds max_lag{0};
+  std::chrono::nanoseconds waited{0};  // total time slept waiting for blocks to be due
 };
 
 // Wraps a source; the first block starts the clock.
@@ -57,6 +58,9 @@ class PacedSampleSource final : public SampleSource {
   gnss::Result<std::optional<BlockInfo>> next_block(std::size_t max_samples, std::vector<SampleF32>& out) override;
   gnss::Result<std::int64_t> skip(std::int64_t samples) override { return inner_->skip(samples); }
   const PacingStats& stats() const { return stats_; }
+  // The clock instant at which sample `index` is (or was) due: the first block's delivery instant
+  // + (index - its first index) / (fs * speed_factor). None before the first block.
+  std::optional<std::chrono::nanoseconds> due_at(std::int64_t index) const;
 
  private:
   void pace(const std::optional<BlockInfo>& block);

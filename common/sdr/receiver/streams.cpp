@@ -67,7 +67,8 @@ gnss::Result<ReceiverStream> open_one(const StreamSpec& sp) {
 
 }  // namespace
 
-gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamSpec>& specs, bool realtime) {
+gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamSpec>& specs,
+                                                       const std::optional<StreamPacing>& pacing) {
   if (specs.empty()) return gnss::Error{"receiver input", "no sample stream"};
   std::vector<ReceiverStream> streams;
   for (const auto& sp : specs) {
@@ -87,9 +88,10 @@ gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamS
     if (auto st = io::apply_alignment(*plan, ptrs); !st.ok()) return st.error();
     for (auto& s : streams) s.band.start_time = plan->common_start_gpst;
   }
-  if (realtime) {
+  if (pacing) {
+    if (!(pacing->options.speed_factor > 0)) return gnss::Error{"receiver input: pacing.speed_factor", "must be > 0"};
     for (auto& s : streams) {
-      auto p = std::make_unique<io::PacedSampleSource>(std::move(s.source), io::PacingOptions{}, io::steady_pacing_clock());
+      auto p = std::make_unique<io::PacedSampleSource>(std::move(s.source), pacing->options, pacing->clock);
       s.paced = p.get();
       s.source = std::move(p);
     }
@@ -116,14 +118,17 @@ gnss::Result<std::optional<io::BlockInfo>> read_block(ReceiverStream& s, size_t 
       s.scale = peak <= 2047 || rms == 0 ? 1.0 : 256.0 / rms;
     }
     if (s.scale != 1.0) {
-      for (auto& v : out) {
-        const auto q = [&](int16_t x) {
-          const long y = std::lround(x * s.scale);
-          if (std::abs(y) > 2047) ++s.clipped;
-          return static_cast<int16_t>(std::clamp(y, -2047L, 2047L));
-        };
-        v = {q(v.real()), q(v.imag())};
+      // fixed point (Q16 scale, rounded) rather than lround per value: this loop was a third of
+      // the receiver's CPU on ci16 input (perf)
+      const auto m = static_cast<int32_t>(std::lround(s.scale * 65536.0));
+      auto* p = reinterpret_cast<int16_t*>(out.data());
+      int64_t clipped = 0;
+      for (size_t i = 0; i < 2 * out.size(); ++i) {
+        const auto y = static_cast<int32_t>((int64_t{p[i]} * m + 32768) >> 16);
+        clipped += (y > 2047) | (y < -2047);
+        p[i] = static_cast<int16_t>(std::clamp(y, -2047, 2047));
       }
+      s.clipped += clipped;
     }
     return r;
   }

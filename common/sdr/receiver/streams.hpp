@@ -49,9 +49,20 @@ struct ReceiverStream {
   std::vector<std::complex<float>> float_buf;
 };
 
+// Pacing of every stream (--realtime): one clock for all, so their due times compare.
+struct StreamPacing {
+  io::PacingOptions options;
+  std::shared_ptr<io::PacingClock> clock = io::steady_pacing_clock();
+};
+
 // Opens every stream; aligns them by start time when all have one (io/align.hpp); wraps them in
-// a pacer when realtime. Errors name the stream and the field.
-gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamSpec>& specs, bool realtime);
+// a pacer when pacing is given. Errors name the stream and the field.
+gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamSpec>& specs,
+                                                       const std::optional<StreamPacing>& pacing);
+// The same, paced at the sample rate on the steady clock when realtime.
+inline gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamSpec>& specs, bool realtime) {
+  return open_streams(specs, realtime ? std::optional<StreamPacing>(StreamPacing{}) : std::nullopt);
+}
 
 // The next block of up to n samples in kernel units (|x| <= 2047): ci8 as read; ci16 and cf32
 // scaled once, from the first block's RMS, to an RMS of 256 (ci16 already in range unchanged);
