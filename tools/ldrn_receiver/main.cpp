@@ -9,8 +9,9 @@
 // epochs, realtime_factor, wall_s and, with --realtime, latency_ms_p50/p99/max and overruns.
 // --realtime paces the file (common/sdr/io/pacing). Epoch latency = the instant the epoch is
 // returned by the receiver minus the instant its sample (band 0's index of the epoch time on the
-// receiver clock) was due from the pacer. Behind the source, work is shed (load_shedding.hpp:
-// searches first, then the lowest-C/N0 channels down to 4) and counted under "shedding".
+// receiver clock) was due from the pacer. Behind the source, work is shed
+// (common/sdr/receiver/realtime.hpp: searches first, then the lowest-C/N0 channels down to 4)
+// and counted under "shedding".
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -25,10 +26,10 @@
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "common/sdr/io/sample_format.hpp"
+#include "common/sdr/receiver/realtime.hpp"
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "common/sdr/config/receiver_config.hpp"
-#include "tools/ldrn_receiver/load_shedding.hpp"
 #include "tools/ldrn_receiver/rinex_output.hpp"
 
 namespace {
@@ -54,12 +55,7 @@ int fail(const std::string& msg) {
   return 1;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size())) - 1));
-  return v[i];
-}
+nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 int run(const Args& a) {
   auto opt = sdr::receiver_options(a.config, a.sets);
@@ -109,16 +105,11 @@ int run(const Args& a) {
   const auto max_samples = a.duration_s > 0 ? static_cast<int64_t>(a.duration_s * fs) : INT64_MAX;
   std::vector<std::complex<int16_t>> k;
   std::vector<gnss::ObsEpoch> all_epochs;
-  std::vector<double> latency_ms;
-  int64_t epochs_without_latency = 0;
-  receiver_app::LoadSheddingOptions shed_opt;
-  shed_opt.max_channels = opt->max_channels_per_band;
-  shed_opt.min_channels = std::min(shed_opt.min_channels, opt->max_channels_per_band);
-  receiver_app::LoadShedder shedder(shed_opt);
-  const auto clock_s = [&] { return std::chrono::duration<double>(pacing_clock->now()).count(); };
-  // busy fraction over the last second: 1 - (time waiting for the source) / (time elapsed)
-  std::optional<std::pair<double, double>> busy_mark;  // (clock s, waited s) at the window start
-  double busy = 0.0;
+  sdr::RealtimeOptions rt_opt;
+  rt_opt.shedding.max_channels = opt->max_channels_per_band;
+  rt_opt.shedding.min_channels = std::min(rt_opt.shedding.min_channels, opt->max_channels_per_band);
+  rt_opt.latency_window = 1u << 20;  // the whole run (5 Hz: 58 h)
+  sdr::RealtimeMonitor monitor(rt_opt, pacing_clock);
   int64_t done = 0;
   double next_progress_s = 10;
   const auto t0 = Clock::now();
@@ -136,36 +127,13 @@ int run(const Args& a) {
     }
     auto eps = (*rx)->take_epochs();
     if (a.realtime) {
-      const auto* paced = streams.front().paced;
-      // Epoch latency: the epoch is out now; its instant's sample (band 0's index of the epoch
-      // time on the receiver clock) was due from the front end at the pacer's due time.
-      const double now_s = clock_s();
-      for (const auto& e : eps) {
-        const auto idx = (*rx)->sample_index_of(e.time);
-        const auto due = idx ? paced->due_at(std::llround(*idx)) : std::nullopt;
-        if (!due) {
-          ++epochs_without_latency;
-          continue;
-        }
-        latency_ms.push_back((now_s - std::chrono::duration<double>(*due).count()) * 1e3);
-      }
-      // Backlog behind the front end: the newest sample pushed was due this long ago.
-      if (const auto due = paced->due_at(done)) {
-        int running = 0;
-        for (const auto& c : (*rx)->channels()) running += c.state != sdr::ChannelState::kLost;
-        const double lag_s = now_s - std::chrono::duration<double>(*due).count();
-        const double waited_s = std::chrono::duration<double>(paced->stats().waited).count();
-        if (!busy_mark) busy_mark = {now_s, waited_s};
-        if (now_s - busy_mark->first >= 1.0) {
-          busy = 1.0 - (waited_s - busy_mark->second) / (now_s - busy_mark->first);
-          busy_mark = {now_s, waited_s};
-        }
-        const auto before = shedder.current().channel_cap;
-        (*rx)->set_shedding(shedder.update(now_s, lag_s, busy, running));
-        const auto after = shedder.current().channel_cap;
-        if (before != after)
-          std::fprintf(stderr, "ldrn_receiver: at %.3f s of samples, %.0f ms behind the source, busy %.0f %%: channel cap %s\n",
-                       static_cast<double>(done) / fs, lag_s * 1e3, busy * 1e2, after ? std::to_string(*after).c_str() : "lifted");
+      // The epochs are out now; then the backlog, the busy share and what to shed.
+      for (const auto& e : eps) monitor.epoch_out(monitor.due_of(**rx, streams, e.time));
+      if (monitor.after_round(**rx, streams, done)) {
+        const auto cap = monitor.shedding().channel_cap;
+        std::fprintf(stderr, "ldrn_receiver: at %.3f s of samples, %.0f ms behind the source, busy %.0f %%: channel cap %s\n",
+                     static_cast<double>(done) / fs, monitor.lag_s() * 1e3, monitor.busy() * 1e2,
+                     cap ? std::to_string(*cap).c_str() : "lifted");
       }
     }
     for (auto& e : eps) all_epochs.push_back(std::move(e));
@@ -218,31 +186,25 @@ int run(const Args& a) {
   for (const auto& s : streams) clipped += s.clipped;
   j["clipped_samples"] = clipped;
   if (a.realtime) {
-    j["latency_ms_p50"] = percentile(latency_ms, 0.5);
-    j["latency_ms_p99"] = percentile(latency_ms, 0.99);
-    j["latency_ms_max"] = latency_ms.empty() ? 0.0 : *std::max_element(latency_ms.begin(), latency_ms.end());
-    j["latency_epochs"] = latency_ms.size();
-    j["epochs_without_latency"] = epochs_without_latency;
+    const auto c = monitor.counters(**rx, streams);
+    j["latency_ms_p50"] = opt_json(c.latency_ms_p50);
+    j["latency_ms_p99"] = opt_json(c.latency_ms_p99);
+    j["latency_ms_max"] = opt_json(c.latency_ms_max);
+    j["latency_epochs"] = c.epochs_measured;
+    j["epochs_without_latency"] = c.epochs_without_due;
     j["realtime_speed"] = a.realtime_speed;
-    const auto& ss = shedder.stats();
+    j["processing_rtf"] = opt_json(c.processing_rtf);
     j["shedding"] = {{"order", "1 searches paused, 2 channel cap (lowest C/N0 released first)"},
-                     {"search_pause_events", ss.pause_events},
-                     {"searches_paused_s", shedder.searches_paused_s(clock_s())},
-                     {"search_rounds_skipped", diag.shed_search_rounds},
-                     {"cap_steps", ss.cap_steps},
-                     {"lowest_channel_cap", ss.lowest_cap ? nlohmann::json(*ss.lowest_cap) : nlohmann::json()},
-                     {"channels_released", diag.shed_channels},
-                     {"max_backlog_ms", ss.max_lag_s * 1e3},
-                     {"shedding_at_end", shedder.current().searches_paused || shedder.current().channel_cap.has_value()}};
-    int64_t overruns = 0;
-    double max_source_lag_ms = 0;
-    for (const auto& s : streams) {
-      if (!s.paced) continue;
-      overruns += s.paced->stats().blocks_late;
-      max_source_lag_ms = std::max(max_source_lag_ms, std::chrono::duration<double>(s.paced->stats().max_lag).count() * 1e3);
-    }
-    j["overruns"] = overruns;  // blocks delivered > 10 ms after their due time (the receiver was behind)
-    j["max_source_lag_ms"] = max_source_lag_ms;
+                     {"search_pause_events", c.search_pause_events},
+                     {"searches_paused_s", c.searches_paused_s},
+                     {"search_rounds_skipped", c.search_rounds_skipped},
+                     {"cap_steps", c.cap_steps},
+                     {"lowest_channel_cap", c.lowest_channel_cap ? nlohmann::json(*c.lowest_channel_cap) : nlohmann::json()},
+                     {"channels_released", c.channels_released},
+                     {"max_backlog_ms", c.max_backlog_ms},
+                     {"shedding_at_end", c.shedding_now.searches_paused || c.shedding_now.channel_cap.has_value()}};
+    j["overruns"] = c.overruns;  // blocks delivered > 10 ms after their due time (the receiver was behind)
+    j["max_source_lag_ms"] = c.max_source_lag_ms;
   }
   if (!a.json.empty()) {
     std::ofstream f(a.json);

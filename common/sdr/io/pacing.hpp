@@ -61,6 +61,10 @@ class PacedSampleSource final : public SampleSource {
   // The clock instant at which sample `index` is (or was) due: the first block's delivery instant
   // + (index - its first index) / (fs * speed_factor). None before the first block.
   std::optional<std::chrono::nanoseconds> due_at(std::int64_t index) const;
+  // The first delivered block's first sample index; none before it.
+  std::optional<std::int64_t> first_index() const {
+    return start_ ? std::optional<std::int64_t>(start_index_) : std::nullopt;
+  }
 
  private:
   void pace(const std::optional<BlockInfo>& block);
