@@ -1,7 +1,7 @@
 # ldrn_station: reference station node (RINEX replay publisher).
 ldrn_library(ldrn_station_config SOURCES config/station_config.cpp DEPS ldrn_proto ldrn_config)
-ldrn_library(ldrn_station_pipeline SOURCES pipeline/lnav_prediction.cpp pipeline/observed_symbols.cpp
-             DEPS ldrn_proto ldrn_nav ldrn_navcodec fmt::fmt)
+ldrn_library(ldrn_station_pipeline SOURCES pipeline/lnav_prediction.cpp pipeline/observed_symbols.cpp pipeline/realtime_report.cpp
+             DEPS ldrn_proto ldrn_nav ldrn_navcodec ldrn_source fmt::fmt)
 # frontend/: where observations come from (the ObservationSource seam): the software receiver or RINEX replay.
 ldrn_library(ldrn_station_frontend SOURCES frontend/rinex_replay_source.cpp frontend/receiver_source.cpp
              DEPS ldrn_source ldrn_station_pipeline ldrn_proto ldrn_rinex ldrn_nav ldrn_sdr_receiver_io fmt::fmt)
@@ -11,5 +11,5 @@ add_executable(ldrn_station app/main.cpp)
 target_compile_options(ldrn_station PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_station PRIVATE ldrn_station_node CLI11::CLI11)
 ldrn_test(station_config_test SOURCES tests/station_config_test.cpp DEPS ldrn_station_config LABELS unit)
-ldrn_test(station_pipeline_test SOURCES tests/lnav_prediction_test.cpp tests/observed_symbols_test.cpp DEPS ldrn_station_pipeline LABELS unit)
+ldrn_test(station_pipeline_test SOURCES tests/lnav_prediction_test.cpp tests/observed_symbols_test.cpp tests/realtime_report_test.cpp DEPS ldrn_station_pipeline LABELS unit)
 ldrn_test(station_frontend_test SOURCES frontend/tests/rinex_replay_source_test.cpp DEPS ldrn_station_frontend LABELS unit)

@@ -15,6 +15,9 @@
 //     or an Error naming what failed.
 //   - take_navigation() hands over the ephemerides (and ionosphere) that became known since the
 //     last call, and (a receiver) the LNAV subframes decoded since then; a node calls it after every next(), before it uses the epoch.
+//   - epoch_published(t): the node says the epoch at time t (one next() gave) is now published;
+//     a paced receiver measures its latency then. realtime_status(): what a paced source measured
+//     and shed (none for sources that are not paced receivers).
 //   - take_symbols(e) hands over the navigation symbols received by the time of epoch e (the
 //     epoch next() just returned), as symbol streams of kind observed (the station publishes them
 //     as its BitStream messages; the rover receives its symbols from the network instead).
@@ -65,6 +68,21 @@ struct NavigationUpdate {
   bool empty() const { return ephemerides.empty() && !klobuchar && lnav_subframes.empty(); }
 };
 
+// Strict real time of a paced receiver source (common/sdr/receiver/realtime.hpp has the
+// definitions): latency from an epoch's last sample to its publication, ms (p50/p99 over the
+// recent epochs, max over the run), the processing real-time factor, source overruns and what
+// was shed.
+struct RealtimeStatus {
+  int64_t epochs_measured = 0;
+  std::optional<double> latency_ms_p50, latency_ms_p99, latency_ms_max;
+  std::optional<double> processing_rtf;  // data seconds / busy seconds
+  int64_t overruns = 0;                  // blocks delivered > 10 ms after their due time
+  int64_t search_rounds_skipped = 0;     // shed 1: acquisition search rounds not run
+  int64_t channels_released = 0;         // shed 2: channels released by the channel cap
+  bool searches_paused = false;          // shedding now
+  std::optional<int> channel_cap;        // shedding now
+};
+
 class ObservationSource {
  public:
   virtual ~ObservationSource() = default;
@@ -73,6 +91,8 @@ class ObservationSource {
   virtual gnss::Result<std::optional<SourceEpoch>> next() = 0;
   virtual NavigationUpdate take_navigation() = 0;
   virtual std::vector<nav::SymbolStream> take_symbols(const gnss::ObsEpoch& e) = 0;
+  virtual void epoch_published(const gnss::GpsTime& /*t*/) {}
+  virtual std::optional<RealtimeStatus> realtime_status() const { return std::nullopt; }
   // Lines for the end-of-run summary on stderr (counts, skipped input); may be empty.
   // symbol_streams_published: how many of take_symbols()' streams the node published.
   virtual std::vector<std::string> summary_lines(size_t symbol_streams_published) const = 0;

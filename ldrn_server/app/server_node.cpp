@@ -257,6 +257,7 @@ class Node {
     if (!d.ok()) return reject(d.reason, d.error);
     if (d.value->node_id == cfg_.id) return;
     if (d.value->kind == SourceKind::kRover) reg_.on_rover(d.value->node_id, now);
+    if (d.value->kind == SourceKind::kStation) station_hb_[d.value->node_id] = *d.value;  // for the status page
     if (!replay_) report(ar_.put_heartbeat(*d.value));
   }
 
@@ -356,6 +357,12 @@ class Node {
                     {"epochs", s.epochs},
                     {"seq_gaps", s.seq_gaps},
                     {"live", s.last_epoch_time && now - s.last_recv_wall_ns <= silent}});
+      // The station's own word (its last heartbeat): health and detail (a receiver station's
+      // strict-real-time figures: latency to publication, processing factor, overruns, shedding).
+      if (auto h = station_hb_.find(id); h != station_hb_.end()) {
+        st.back()["health"] = to_string(h->second.health);
+        st.back()["heartbeat"] = h->second.detail;
+      }
     }
     j["stations"] = st;
     nlohmann::json rv = nlohmann::json::array();
@@ -416,6 +423,7 @@ class Node {
   Registry reg_;
   AgeOfDataQueue queue_;
   RejectCounts rejected_{};
+  std::map<std::string, HeartbeatMsg> station_hb_;  // last heartbeat per station
   std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
   std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;
   struct FusionSlot {

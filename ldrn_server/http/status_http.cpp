@@ -19,12 +19,18 @@ std::string html_page(const std::string& json_text) {
                    j.value("network_time", ""), j.value("age_of_data_ms", 0),
                    j["archive"].value("size_bytes", 0), j["archive"].value("epochs", 0));
   h += "<h2>Stations</h2><table><tr><th>id</th><th>last epoch</th><th>rate Hz</th><th>latency ms</th>"
-       "<th>sats</th><th>signals</th><th>epochs</th><th>seq gaps</th><th>live</th></tr>";
+       "<th>sats</th><th>signals</th><th>epochs</th><th>seq gaps</th><th>live</th><th>health</th><th>heartbeat</th></tr>";
+  const auto esc = [](const std::string& x) {
+    std::string o;
+    for (char c : x) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+    return o;
+  };
   for (const auto& s : j["stations"])
-    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+                     "<td>{}</td><td>{}</td></tr>",
                      s.value("id", ""), s.value("last_epoch", ""), s.value("rate_hz", 0.0), s.value("latency_ms", 0.0),
                      s.value("satellites", 0), s.value("signals", 0), s.value("epochs", 0), s.value("seq_gaps", 0),
-                     s.value("live", false) ? "yes" : "no");
+                     s.value("live", false) ? "yes" : "no", esc(s.value("health", "")), esc(s.value("heartbeat", "")));
   h += "</table><h2>Rovers</h2><table><tr><th>id</th><th>station</th><th>last fix</th><th>age s</th><th>connected</th></tr>";
   for (const auto& r : j["rovers"])
     h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3f}</td><td>{}</td></tr>", r.value("id", ""),

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <map>
 #include <cstdlib>
+#include <functional>
 #include <fmt/format.h>
 #include <thread>
 
@@ -14,6 +15,7 @@
 #include "ldrn_station/frontend/receiver_source.hpp"
 #include "ldrn_station/frontend/rinex_replay_source.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
+#include "ldrn_station/pipeline/realtime_report.hpp"
 #include "proto/dds.hpp"
 
 namespace ldrn::station {
@@ -60,6 +62,8 @@ class Node {
     store_.add(e);
   }
   void on_klobuchar(const nav::KlobucharCoeffs& k) { store_.set_klobuchar(k); }
+  // Where the heartbeat's strict-real-time figures come from (a paced receiver source).
+  void set_realtime(std::function<std::optional<source::RealtimeStatus>()> f) { realtime_ = std::move(f); }
   void on_navigation(const NavigationUpdate& u) {
     for (const auto& e : u.ephemerides) on_ephemeris(e);
     if (u.klobuchar) on_klobuchar(*u.klobuchar);
@@ -98,6 +102,12 @@ class Node {
       h.published = sum_.epochs_published;
       h.health = sum_.write_errors ? proto::Health::kDegraded : proto::Health::kOk;
       h.detail = fmt::format("{} epochs, {} write errors", sum_.epochs_published, sum_.write_errors);
+      if (const auto rt = realtime_ ? realtime_() : std::nullopt) {
+        h.detail += "; " + realtime_detail(*rt);
+        if (realtime_degraded(*rt, overruns_at_hb_)) h.health = proto::Health::kDegraded;
+        overruns_at_hb_ = rt->overruns;
+        sum_.realtime = rt;
+      }
       report(pubs_.hb.write(h));
       next_hb_ = now + secs(cfg_.heartbeat_period_s);
     }
@@ -219,6 +229,8 @@ class Node {
   std::optional<gnss::GpsTime> last_edge_;
   std::map<gnss::SatId, nav::codecs::LnavObservedCopies> observed_;  // LNAV subframes as received
   StationSummary sum_;
+  std::function<std::optional<source::RealtimeStatus>()> realtime_;
+  int64_t overruns_at_hb_ = 0;
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
 };
@@ -359,7 +371,10 @@ int run_loop(ObservationSource& src, Node& node, const std::atomic<bool>& stop, 
     if (!node.wait_until(se.due_wall, stop, published_t)) return 0;
     node.on_symbols(src.take_symbols(se.epoch));
     const gnss::GpsTime t = se.epoch.time;
-    if (node.publish_epoch(std::move(se.epoch))) published_t = t;
+    if (node.publish_epoch(std::move(se.epoch))) {
+      published_t = t;
+      src.epoch_published(t);
+    }
     if (max_epochs && node.summary().epochs_published >= *max_epochs) return 0;
   }
 }
@@ -398,12 +413,16 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   std::optional<Publishers> pubs;
   if (const int rc = connect(*cfg, &part, &pubs)) return rc;
   Node node(*cfg, std::move(*pubs), std::move(*info));
+  node.set_realtime([&s = **src] { return s.realtime_status(); });
   if (!a.quiet) fmt::print(stderr, "ldrn_station[{}]: {} (domain {})\n", cfg->id, (*src)->describe(), cfg->domain_id);
   const int rc = run_loop(**src, node, stop, a.max_epochs);
   // Let reliable readers acknowledge the last samples before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   if (!a.quiet) print_summary(cfg->id, node.summary(), **src);
-  if (summary_out) *summary_out = node.summary();
+  if (summary_out) {
+    *summary_out = node.summary();
+    summary_out->realtime = (*src)->realtime_status();
+  }
   return rc;
 }
 

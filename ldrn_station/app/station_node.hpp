@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "common/source/observation_source.hpp"
 #include "ldrn_station/config/station_config.hpp"
 
 namespace ldrn::station {
@@ -50,6 +51,8 @@ struct StationSummary {
   size_t lnav_content_changes = 0;          // received subframes whose content differed from the copy held
   size_t observed_streams_published = 0;    // observed symbols (one per satellite signal and second)
   size_t write_errors = 0;
+  // A paced receiver source's strict-real-time figures (also in every heartbeat's detail).
+  std::optional<source::RealtimeStatus> realtime;
 };
 
 // Runs until end of file (or forever with --loop) or until stop becomes true. 0 on success.

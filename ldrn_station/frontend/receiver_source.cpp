@@ -8,13 +8,16 @@
 #include <variant>
 
 #include "common/gnss/constants.hpp"
+#include "ldrn_station/pipeline/realtime_report.hpp"
 
 namespace ldrn::station {
 
 gnss::Result<std::unique_ptr<ReceiverSource>> ReceiverSource::open(ReceiverSourceOptions opt) {
   if (!opt.receiver.position_ecef_m)
     return gnss::Error{"station receiver", "the station's antenna position is needed (station.arp_ecef_m or arp_llh)"};
-  auto streams = sdr::open_streams(opt.streams, opt.realtime);
+  std::optional<sdr::StreamPacing> pacing;
+  if (opt.realtime) pacing = sdr::StreamPacing{{opt.realtime_speed}, sdr::io::steady_pacing_clock()};
+  auto streams = sdr::open_streams(opt.streams, pacing);
   if (!streams) return streams.error();
   std::vector<sdr::BandConfig> bands;
   for (const auto& s : *streams) bands.push_back(s.band);
@@ -31,6 +34,12 @@ gnss::Result<std::unique_ptr<ReceiverSource>> ReceiverSource::open(ReceiverSourc
   src->meta_.antenna_type = opt.antenna_type;
   src->meta_.approx_arp_ecef_m = opt.receiver.position_ecef_m;
   src->meta_.signals = opt.receiver.signals;
+  if (pacing) {
+    auto ro = opt.realtime_options;
+    ro.shedding.max_channels = opt.receiver.max_channels_per_band;
+    ro.shedding.min_channels = std::min(ro.shedding.min_channels, ro.shedding.max_channels);
+    src->rt_.emplace(ro, pacing->clock);
+  }
   src->opt_ = std::move(opt);
   return src;
 }
@@ -51,6 +60,10 @@ gnss::Result<std::optional<SourceEpoch>> ReceiverSource::next() {
       if (i == 0) samples_ = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
     }
     for (auto& e : rx_->take_epochs()) queue_.push_back(std::move(e));
+    if (rt_) {
+      for (size_t k = queue_pos_; k < queue_.size(); ++k) due_.emplace_back(queue_[k].time, rt_->due_of(*rx_, streams_, queue_[k].time));
+      rt_->after_round(*rx_, streams_, samples_);
+    }
   }
   if (queue_pos_ >= queue_.size()) return std::optional<SourceEpoch>{};
   last_epoch_t_ = queue_[queue_pos_].time;
@@ -123,7 +136,34 @@ std::vector<std::string> ReceiverSource::summary_lines(size_t) const {
   int64_t clipped = 0;
   for (const auto& s : streams_) clipped += s.clipped;
   if (clipped) v.push_back(fmt::format("receiver: {} samples clipped to the kernel range", clipped));
+  if (const auto rt = realtime_status())
+    v.push_back(fmt::format("receiver: {} epochs timed; {}", rt->epochs_measured, realtime_detail(*rt)));
   return v;
+}
+
+void ReceiverSource::epoch_published(const gnss::GpsTime& t) {
+  if (!rt_) return;
+  while (!due_.empty() && due_.front().first < t) due_.pop_front();  // given out, not published
+  if (due_.empty() || !(due_.front().first == t)) return;
+  rt_->epoch_out(due_.front().second);
+  due_.pop_front();
+}
+
+std::optional<source::RealtimeStatus> ReceiverSource::realtime_status() const {
+  if (!rt_) return std::nullopt;
+  const auto c = rt_->counters(*rx_, streams_);
+  source::RealtimeStatus s;
+  s.epochs_measured = c.epochs_measured;
+  s.latency_ms_p50 = c.latency_ms_p50;
+  s.latency_ms_p99 = c.latency_ms_p99;
+  s.latency_ms_max = c.latency_ms_max;
+  s.processing_rtf = c.processing_rtf;
+  s.overruns = c.overruns;
+  s.search_rounds_skipped = c.search_rounds_skipped;
+  s.channels_released = c.channels_released;
+  s.searches_paused = c.shedding_now.searches_paused;
+  s.channel_cap = c.shedding_now.channel_cap;
+  return s;
 }
 
 }  // namespace ldrn::station

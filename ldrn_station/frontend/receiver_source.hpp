@@ -9,6 +9,9 @@
 // take_navigation() also hands over every LNAV subframe and page the receiver decoded since the
 // last call (the decoders' last copies: Receiver::lnav_decoders), for the station's predictions.
 // take_symbols(): the receiver's demodulated symbols are not yet published (empty).
+// Strict real time (realtime): the receiver sheds work behind its source and the source measures
+// each epoch's latency from its sample's due time to epoch_published() (common/sdr/receiver/realtime.hpp).
+#include <deque>
 #include <map>
 #include <memory>
 #include <set>
@@ -16,6 +19,7 @@
 #include <tuple>
 #include <vector>
 
+#include "common/sdr/receiver/realtime.hpp"
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "ldrn_station/frontend/observation_source.hpp"
@@ -25,6 +29,8 @@ namespace ldrn::station {
 struct ReceiverSourceOptions {
   std::vector<sdr::StreamSpec> streams;  // one per band
   bool realtime = false;
+  double realtime_speed = 1.0;           // pacing at this multiple of the sample rate (tests)
+  sdr::RealtimeOptions realtime_options;  // shedding thresholds; max_channels from receiver
   sdr::ReceiverOptions receiver;         // position_ecef_m: the station's ARP
   std::string marker_name, antenna_type;
 };
@@ -40,6 +46,8 @@ class ReceiverSource final : public ObservationSource {
   std::vector<nav::SymbolStream> take_symbols(const gnss::ObsEpoch& e) override;
   std::vector<std::string> summary_lines(size_t symbol_streams_published) const override;
   std::string describe() const override;
+  void epoch_published(const gnss::GpsTime& t) override;
+  std::optional<source::RealtimeStatus> realtime_status() const override;
 
  private:
   ReceiverSource() = default;
@@ -57,6 +65,8 @@ class ReceiverSource final : public ObservationSource {
   std::map<std::tuple<gnss::SatId, int, int>, int64_t> lnav_handed_;  // (sat, subframe, page) -> start sample given out
   std::optional<gnss::GpsTime> last_epoch_t_;  // resolves the week of a subframe's TOW
   std::vector<std::complex<int16_t>> block_;
+  std::optional<sdr::RealtimeMonitor> rt_;  // realtime
+  std::deque<std::pair<gnss::GpsTime, std::optional<std::chrono::nanoseconds>>> due_;  // given out, not yet published
 };
 
 }  // namespace ldrn::station

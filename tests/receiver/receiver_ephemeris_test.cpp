@@ -5,6 +5,8 @@
 
 #include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "common/nav/codecs/lnav_prediction.hpp"
@@ -132,6 +134,56 @@ TEST(StationReceiverSourceSlow, PublishesEpochsAndTheEphemeridesItDecoded) {
   EXPECT_GE(subframes, 30u);
   EXPECT_GT(predicted, 0u);
   for (const auto& l : (*src)->summary_lines(0)) std::printf("%s\n", l.c_str());
+}
+
+// A paced run long enough for epochs: every epoch the node says it published, and only those, is
+// timed from its sample's due time (latency > 0 and, paced at 2x on a shared core, below 1 s).
+TEST(StationReceiverSourceSlow, TimesEveryPublishedEpochFromItsSampleOnAPacedSource) {
+  const double duration_s = 40.0;  // epochs need the clock solved from decoded ephemerides (~30 s)
+  const auto path = std::filesystem::temp_directory_path() / ("ldrn_rs_epochs_" + std::to_string(::getpid()) + ".ci8");
+  {
+    StationIf sky(bundled_nav_cached(), duration_s, 4);
+    std::ofstream f(path, std::ios::binary);
+    std::vector<int8_t> iq;
+    for (int ms = 0; ms < static_cast<int>(duration_s * 1000); ++ms) {
+      sky.gen.next_block(iq);
+      f.write(reinterpret_cast<const char*>(iq.data()), static_cast<std::streamsize>(iq.size()));
+    }
+  }
+  station::ReceiverSourceOptions o;
+  o.receiver.position_ecef_m = station();
+  o.realtime = true;
+  o.realtime_speed = 2.0;
+  sdr::StreamSpec sp;
+  sp.kind = sdr::StreamKind::kRawFile;
+  sp.path = path.string();
+  sp.type = sdr::io::SampleType::kCi8;
+  sp.sample_rate_hz = kFs;
+  sp.center_frequency_hz = gnss::kFreqL1_hz;
+  sp.start_time = kStart;
+  o.streams.push_back(sp);
+  auto src = station::ReceiverSource::open(o);
+  ASSERT_TRUE(src.ok()) << src.error().message();
+  int64_t offered = 0, published = 0;
+  for (;;) {
+    auto e = (*src)->next();
+    ASSERT_TRUE(e.ok()) << e.error().message();
+    if (!*e) break;
+    if (offered++ % 3 == 2) continue;  // as if its DDS write had failed: not published, not timed
+    (*src)->epoch_published((**e).epoch.time);
+    ++published;
+  }
+  std::filesystem::remove(path);
+  const auto rt = (*src)->realtime_status();
+  ASSERT_TRUE(rt);
+  std::printf("%lld epochs timed; p50 %.2f p99 %.2f max %.2f ms, rtf %.1f, overruns %lld\n",
+              static_cast<long long>(rt->epochs_measured), rt->latency_ms_p50.value_or(-1), rt->latency_ms_p99.value_or(-1),
+              rt->latency_ms_max.value_or(-1), rt->processing_rtf.value_or(-1), static_cast<long long>(rt->overruns));
+  EXPECT_GT(published, 10);
+  EXPECT_EQ(rt->epochs_measured, published);
+  ASSERT_TRUE(rt->latency_ms_p50 && rt->latency_ms_max);
+  EXPECT_GT(*rt->latency_ms_p50, 0.0);
+  EXPECT_LT(*rt->latency_ms_max, 1000.0);
 }
 
 }  // namespace
