@@ -3,6 +3,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -156,76 +157,137 @@ gnss::Result<Acquirer> Acquirer::create(const gnss::SatId& sat, const gnss::Sign
 // (4 for 250-Hz bins over 1 ms), and each bin costs one product and one inverse FFT per period
 // and component. A per-period constant phase (the wipeoff restarts at j = 0 each period) leaves
 // |.|^2 unchanged. Same grid, same metric as the direct search.
-gnss::Result<AcqResult> Acquirer::search(std::span<const cf> x) const {
-  auto& m = *impl_;
-  const auto n = static_cast<size_t>(m.n);
-  const int periods = std::min<int>(m.opt.noncoherent, static_cast<int>(x.size() / n));
-  if (periods < 1) return gnss::Error{"acquisition:PRN " + std::to_string(m.prn), "fewer samples than one code period"};
-  const int nbins = 2 * static_cast<int>(std::floor(m.opt.doppler_max_hz / m.opt.doppler_step_hz)) + 1;
-  const double df = m.opt.sample_rate_hz / static_cast<double>(n);
-  if (m.spectra_periods < static_cast<size_t>(periods)) {
-    m.spectra = fftw_buffer(m.stride * static_cast<size_t>(periods));
-    m.spectra_periods = static_cast<size_t>(periods);
-  }
-  // bins grouped by residual frequency (in bin order within a group)
+// The search's state between slices (Acquirer::begin_search / step_search): the samples, the
+// bins grouped by residual frequency, where it is, and the running grid sum and peak.
+struct Acquirer::SearchState {
   struct Bin {
     double fd = 0;
     long q = 0;
   };
+  std::vector<cf> x;
+  int periods = 0, nbins = 0;
   std::vector<std::pair<double, std::vector<Bin>>> groups;
-  for (int bin = 0; bin < nbins; ++bin) {
-    const double fd = m.opt.doppler_center_hz + (bin - nbins / 2) * m.opt.doppler_step_hz;
-    const double f = m.opt.if_hz + fd;
-    const long q = std::lround(std::floor(f / df + 0.5));
-    const double r = f - static_cast<double>(q) * df;
-    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& e) { return std::abs(e.first - r) < 1e-6; });
-    if (g == groups.end()) g = groups.insert(groups.end(), {r, {}});
-    g->second.push_back({fd, q});
-  }
+  size_t group = 0, bin = 0;  // next bin: groups[group].second[bin]
+  bool spectra_ready = false; // the period spectra of groups[group] are computed
+  int bins_done = 0;
   double grid_sum = 0;
   float best = -1;
   int best_k = 0;
   double best_f = 0;
   int best_bin_order = 0;  // ties go to the lowest bin, as in a search in bin order
-  for (const auto& [r, bins] : groups) {
-    fill_phasor(m.phasor, r, m.opt.sample_rate_hz);
-    for (int per = 0; per < periods; ++per) {
-      const size_t off = static_cast<size_t>(per) * n;
-      multiply(x.data() + off, m.phasor.data(), m.wiped.get(), n);
-      fftwf_execute_dft(m.plans.fwd, fc(m.wiped.get()), fc(m.spectra.get() + static_cast<size_t>(per) * m.stride));
+};
+
+gnss::Status Acquirer::init_search(SearchState& st, std::span<const cf> x) const {
+  auto& m = *impl_;
+  const auto n = static_cast<size_t>(m.n);
+  st = SearchState{};
+  st.periods = std::min<int>(m.opt.noncoherent, static_cast<int>(x.size() / n));
+  if (st.periods < 1) return gnss::Error{"acquisition:PRN " + std::to_string(m.prn), "fewer samples than one code period"};
+  st.x.assign(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(st.periods) * n));
+  st.nbins = 2 * static_cast<int>(std::floor(m.opt.doppler_max_hz / m.opt.doppler_step_hz)) + 1;
+  const double df = m.opt.sample_rate_hz / static_cast<double>(n);
+  if (m.spectra_periods < static_cast<size_t>(st.periods)) {
+    m.spectra = fftw_buffer(m.stride * static_cast<size_t>(st.periods));
+    m.spectra_periods = static_cast<size_t>(st.periods);
+  }
+  // bins grouped by residual frequency (in bin order within a group)
+  for (int bin = 0; bin < st.nbins; ++bin) {
+    const double fd = m.opt.doppler_center_hz + (bin - st.nbins / 2) * m.opt.doppler_step_hz;
+    const double f = m.opt.if_hz + fd;
+    const long q = std::lround(std::floor(f / df + 0.5));
+    const double r = f - static_cast<double>(q) * df;
+    auto g = std::find_if(st.groups.begin(), st.groups.end(), [&](const auto& e) { return std::abs(e.first - r) < 1e-6; });
+    if (g == st.groups.end()) g = st.groups.insert(st.groups.end(), {r, {}});
+    g->second.push_back({fd, q});
+  }
+  return {};
+}
+
+bool Acquirer::advance_search(SearchState& st, int max_bins) const {
+  auto& m = *impl_;
+  const auto n = static_cast<size_t>(m.n);
+  for (int done = 0; done < max_bins && st.group < st.groups.size(); ++done) {
+    const auto& [r, bins] = st.groups[st.group];
+    if (!st.spectra_ready) {
+      fill_phasor(m.phasor, r, m.opt.sample_rate_hz);
+      for (int per = 0; per < st.periods; ++per) {
+        const size_t off = static_cast<size_t>(per) * n;
+        multiply(st.x.data() + off, m.phasor.data(), m.wiped.get(), n);
+        fftwf_execute_dft(m.plans.fwd, fc(m.wiped.get()), fc(m.spectra.get() + static_cast<size_t>(per) * m.stride));
+      }
+      st.spectra_ready = true;
     }
-    for (const auto& b : bins) {
-      const auto shift = static_cast<size_t>(((b.q % m.n) + m.n) % m.n);
-      std::fill(m.power.begin(), m.power.end(), 0.0f);
-      for (int per = 0; per < periods; ++per) {
-        const cf* X = m.spectra.get() + static_cast<size_t>(per) * m.stride;
-        for (const auto& rep : m.replica_fft) {
-          // prod[k] = X[(k + shift) mod n] * conj(R[k])
-          multiply(X + shift, rep.data(), m.prod.get(), n - shift);
-          multiply(X, rep.data() + (n - shift), m.prod.get() + (n - shift), shift);
-          fftwf_execute_dft(m.plans.inv, fc(m.prod.get()), fc(m.corr.get()));
-          detail::acq_add_power(m.corr.get(), m.power.data(), n);
-        }
+    const auto& b = bins[st.bin];
+    const auto shift = static_cast<size_t>(((b.q % m.n) + m.n) % m.n);
+    std::fill(m.power.begin(), m.power.end(), 0.0f);
+    for (int per = 0; per < st.periods; ++per) {
+      const cf* X = m.spectra.get() + static_cast<size_t>(per) * m.stride;
+      for (const auto& rep : m.replica_fft) {
+        // prod[k] = X[(k + shift) mod n] * conj(R[k])
+        multiply(X + shift, rep.data(), m.prod.get(), n - shift);
+        multiply(X, rep.data() + (n - shift), m.prod.get() + (n - shift), shift);
+        fftwf_execute_dft(m.plans.inv, fc(m.prod.get()), fc(m.corr.get()));
+        detail::acq_add_power(m.corr.get(), m.power.data(), n);
       }
-      const int order = static_cast<int>(std::lround((b.fd - m.opt.doppler_center_hz) / m.opt.doppler_step_hz));
-      const auto sm = detail::acq_sum_max(m.power.data(), n);
-      grid_sum += sm.sum;
-      if (sm.max > best || (sm.max == best && order < best_bin_order)) {  // first k of the bin's maximum
-        best = sm.max;
-        best_k = static_cast<int>(std::find(m.power.begin(), m.power.end(), sm.max) - m.power.begin());
-        best_f = b.fd;
-        best_bin_order = order;
-      }
+    }
+    const int order = static_cast<int>(std::lround((b.fd - m.opt.doppler_center_hz) / m.opt.doppler_step_hz));
+    const auto sm = detail::acq_sum_max(m.power.data(), n);
+    st.grid_sum += sm.sum;
+    if (sm.max > st.best || (sm.max == st.best && order < st.best_bin_order)) {  // first k of the bin's maximum
+      st.best = sm.max;
+      st.best_k = static_cast<int>(std::find(m.power.begin(), m.power.end(), sm.max) - m.power.begin());
+      st.best_f = b.fd;
+      st.best_bin_order = order;
+    }
+    ++st.bins_done;
+    if (++st.bin == bins.size()) {
+      st.bin = 0;
+      ++st.group;
+      st.spectra_ready = false;
     }
   }
+  return st.group >= st.groups.size();
+}
+
+AcqResult Acquirer::finish_search(const SearchState& st) const {
+  const auto& m = *impl_;
   AcqResult res;
   res.prn = m.prn;
-  const double mean = grid_sum / (static_cast<double>(nbins) * m.n);
-  res.peak_metric = mean > 0 ? best / mean : 0;
-  res.doppler_hz = best_f;
-  res.code_phase_samples = best_k;
-  res.code_phase_chips = best_k * m.chips_per_period / m.n;
+  const double mean = st.grid_sum / (static_cast<double>(st.nbins) * m.n);
+  res.peak_metric = mean > 0 ? st.best / mean : 0;
+  res.doppler_hz = st.best_f;
+  res.code_phase_samples = st.best_k;
+  res.code_phase_chips = st.best_k * m.chips_per_period / m.n;
   return res;
+}
+
+void Acquirer::SearchStateDeleter::operator()(SearchState* p) const { delete p; }
+
+gnss::Result<AcqResult> Acquirer::search(std::span<const cf> x) const {
+  SearchState st;
+  if (auto s = init_search(st, x); !s.ok()) return s.error();
+  advance_search(st, std::numeric_limits<int>::max());
+  return finish_search(st);
+}
+
+gnss::Status Acquirer::begin_search(std::span<const cf> x) {
+  pending_.reset(new SearchState());
+  if (auto s = init_search(*pending_, x); !s.ok()) {
+    pending_.reset();
+    return s.error();
+  }
+  return {};
+}
+
+std::optional<AcqResult> Acquirer::step_search(int max_bins) {
+  if (!pending_ || !advance_search(*pending_, std::max(1, max_bins))) return std::nullopt;
+  const auto r = finish_search(*pending_);
+  pending_.reset();
+  return r;
+}
+
+int64_t Acquirer::points_per_bin() const {
+  return static_cast<int64_t>(impl_->n) * impl_->opt.noncoherent * static_cast<int64_t>(impl_->replica_fft.size());
 }
 
 std::vector<cf> from_ci8(std::span<const int8_t> iq) {

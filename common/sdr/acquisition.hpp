@@ -21,6 +21,7 @@
 #include <complex>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -59,10 +60,30 @@ class Acquirer {
   // Needs noncoherent * period_samples() samples (fewer periods are used if shorter; error if < 1).
   gnss::Result<AcqResult> search(std::span<const std::complex<float>> samples) const;
 
+  // The same search a few Doppler bins at a time (bounded work per call: a receiver on a paced
+  // source spreads one search over several sample blocks). begin_search copies the samples and
+  // replaces a search in progress (errors as search()); step_search processes up to max_bins
+  // (at least 1) more bins and returns the result once every bin is done — the same grid,
+  // metric and result as search() on the same samples. One search at a time per Acquirer.
+  gnss::Status begin_search(std::span<const std::complex<float>> samples);
+  std::optional<AcqResult> step_search(int max_bins);
+  bool searching() const { return pending_ != nullptr; }
+  // Cost of one Doppler bin: correlation points (period samples x periods x components), the
+  // unit a slice budget is counted in.
+  int64_t points_per_bin() const;
+
  private:
   Acquirer();
   struct Impl;
+  struct SearchState;
+  struct SearchStateDeleter {
+    void operator()(SearchState* p) const;
+  };
+  gnss::Status init_search(SearchState& st, std::span<const std::complex<float>> x) const;
+  bool advance_search(SearchState& st, int max_bins) const;
+  AcqResult finish_search(const SearchState& st) const;
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<SearchState, SearchStateDeleter> pending_;
 };
 
 // Readers for the raw sample files used in tests: interleaved int8 I,Q; interleaved float32

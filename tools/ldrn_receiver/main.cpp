@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <ctime>
 #include <set>
 
 #include "common/nav/rinex_nav.hpp"
@@ -46,6 +47,7 @@ struct Args {
   std::vector<double> position;
   bool realtime = false;
   double realtime_speed = 1.0;
+  int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
   double duration_s = 0;
   std::string marker = "LDRN";
 };
@@ -53,6 +55,26 @@ struct Args {
 int fail(const std::string& msg) {
   std::fprintf(stderr, "ldrn_receiver: %s\n", msg.c_str());
   return 1;
+}
+
+// This thread's CPU time, s: beside a push's wall time it tells the receiver's own work from
+// time the thread was not running (other processes, the host).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The longest pushes (wall, CPU, s of samples), longest first.
+struct PushTime {
+  double wall_s = 0, cpu_s = 0, data_s = 0;
+};
+std::vector<PushTime> g_longest_pushes;
+void note_push(double wall_s, double cpu_s, double data_s) {
+  if (g_longest_pushes.size() == 5 && wall_s <= g_longest_pushes.back().wall_s) return;
+  if (g_longest_pushes.size() == 5) g_longest_pushes.pop_back();
+  g_longest_pushes.push_back({wall_s, cpu_s, data_s});
+  std::sort(g_longest_pushes.begin(), g_longest_pushes.end(), [](const PushTime& a, const PushTime& b) { return a.wall_s > b.wall_s; });
 }
 
 nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
@@ -109,6 +131,7 @@ int run(const Args& a) {
   rt_opt.shedding.max_channels = opt->max_channels_per_band;
   rt_opt.shedding.min_channels = std::min(rt_opt.shedding.min_channels, opt->max_channels_per_band);
   rt_opt.latency_window = 1u << 20;  // the whole run (5 Hz: 58 h)
+  rt_opt.shedding.search_slice_points = a.slice_points;
   sdr::RealtimeMonitor monitor(rt_opt, pacing_clock);
   int64_t done = 0;
   double next_progress_s = 10;
@@ -122,7 +145,10 @@ int run(const Args& a) {
         end = true;
         break;
       }
+      const auto w0 = Clock::now();
+      const double c0 = thread_cpu_s();
       if (auto st = (*rx)->push(static_cast<int>(i), (*r)->first_sample_index, k); !st.ok()) return fail(st.error().message());
+      note_push(std::chrono::duration<double>(Clock::now() - w0).count(), thread_cpu_s() - c0, static_cast<double>(done) / fs);
       if (i == 0) done = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
     }
     auto eps = (*rx)->take_epochs();
@@ -202,9 +228,23 @@ int run(const Args& a) {
                      {"lowest_channel_cap", c.lowest_channel_cap ? nlohmann::json(*c.lowest_channel_cap) : nlohmann::json()},
                      {"channels_released", c.channels_released},
                      {"max_backlog_ms", c.max_backlog_ms},
+                     {"search_slice_points", a.slice_points},
+                     {"search_slices", diag.search_slices},
+                     {"searches_outlived", diag.searches_outlived},
                      {"shedding_at_end", c.shedding_now.searches_paused || c.shedding_now.channel_cap.has_value()}};
     j["overruns"] = c.overruns;  // blocks delivered > 10 ms after their due time (the receiver was behind)
     j["max_source_lag_ms"] = c.max_source_lag_ms;
+    j["max_read_ms"] = c.max_read_ms;  // the source's own stalls (file I/O)
+    j["reads_over_10ms"] = c.reads_over_late_threshold;
+    j["max_oversleep_ms"] = c.max_oversleep_ms;  // woken late from the pacer's sleep (scheduling)
+    nlohmann::json wl = nlohmann::json::array();
+    for (const auto& [t, ms] : c.worst_lags) wl.push_back({{"data_s", std::round(t * 1000) / 1000}, {"backlog_ms", std::round(ms * 100) / 100}});
+    j["worst_backlogs"] = wl;
+    nlohmann::json lp = nlohmann::json::array();
+    for (const auto& p : g_longest_pushes)
+      lp.push_back({{"data_s", std::round(p.data_s * 1000) / 1000}, {"wall_ms", std::round(p.wall_s * 1e5) / 100},
+                    {"cpu_ms", std::round(p.cpu_s * 1e5) / 100}});
+    j["longest_pushes"] = lp;  // wall >> cpu: the thread was not running (scheduling), not our work
   }
   if (!a.json.empty()) {
     std::ofstream f(a.json);
@@ -235,6 +275,9 @@ int main(int argc, char** argv) {
   app.add_option("--nav", a.nav, "RINEX navigation file as assistance (ephemerides are decoded from the signals anyway)");
   app.add_flag("--realtime", a.realtime, "pace the input at its sample rate, as a front end delivers it");
   app.add_option("--realtime-speed", a.realtime_speed, "with --realtime: pace at this multiple of the sample rate (tests of shedding)");
+  app.add_option("--realtime-slice-points", a.slice_points,
+                 "with --realtime: acquisition work per block, correlation points (default 160000; 0 = whole searches, "
+                 "for comparison)");
   app.add_option("--duration", a.duration_s, "process at most this many seconds of samples");
   app.add_option("--marker", a.marker, "RINEX marker name");
   CLI11_PARSE(app, argc, argv);

@@ -1,5 +1,6 @@
 #include "common/sdr/io/pacing.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -34,14 +35,18 @@ PacedSampleSource::PacedSampleSource(std::unique_ptr<SampleSource> inner, const 
 
 gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t max_samples,
                                                                      std::vector<SampleI16>& out) {
+  const auto t0 = clock_->now();
   auto r = inner_->next_block(max_samples, out);
+  note_read(clock_->now() - t0);
   if (r) pace(*r);
   return r;
 }
 
 gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t max_samples,
                                                                      std::vector<SampleF32>& out) {
+  const auto t0 = clock_->now();
   auto r = inner_->next_block(max_samples, out);
+  note_read(clock_->now() - t0);
   if (r) pace(*r);
   return r;
 }
@@ -49,6 +54,11 @@ gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t
 std::optional<std::chrono::nanoseconds> PacedSampleSource::due_at(std::int64_t index) const {
   if (!start_) return std::nullopt;
   return *start_ + pacer_.due_after_start(index - start_index_);
+}
+
+void PacedSampleSource::note_read(std::chrono::nanoseconds d) {
+  stats_.max_read = std::max(stats_.max_read, d);
+  if (d > opt_.late_threshold) ++stats_.reads_over_late_threshold;
 }
 
 void PacedSampleSource::pace(const std::optional<BlockInfo>& block) {
@@ -64,6 +74,7 @@ void PacedSampleSource::pace(const std::optional<BlockInfo>& block) {
   if (now < due) {
     stats_.waited += due - now;
     clock_->sleep_until(due);
+    stats_.max_oversleep = std::max(stats_.max_oversleep, clock_->now() - due);
     ++stats_.blocks_waited;
     return;
   }

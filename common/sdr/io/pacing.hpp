@@ -43,6 +43,12 @@ struct PacingStats {
   std::int64_t blocks_late = 0;    // delivered more than late_threshold after their due time
   std::chrono::nanoseconds max_lag{0};
   std::chrono::nanoseconds waited{0};  // total time slept waiting for blocks to be due
+  // Time inside the wrapped source's reads (a file's I/O, a pipe's writer): a slow read is the
+  // source's stall, not the consumer's.
+  std::chrono::nanoseconds max_read{0};
+  std::int64_t reads_over_late_threshold = 0;
+  // How long after the due time a sleep returned (the thread was woken late: scheduling).
+  std::chrono::nanoseconds max_oversleep{0};
 };
 
 // Wraps a source; the first block starts the clock.
@@ -68,6 +74,7 @@ class PacedSampleSource final : public SampleSource {
 
  private:
   void pace(const std::optional<BlockInfo>& block);
+  void note_read(std::chrono::nanoseconds d);
 
   std::unique_ptr<SampleSource> inner_;
   PacingOptions opt_;

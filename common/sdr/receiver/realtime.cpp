@@ -86,6 +86,7 @@ bool RealtimeMonitor::after_round(Receiver& rx, const std::vector<ReceiverStream
   if (first_index_ < 0) first_index_ = paced->first_index().value_or(0);
   const double now = now_s();
   lag_s_ = now - std::chrono::duration<double>(*due).count();
+  note_lag(static_cast<double>(end_index - first_index_) / fs_, lag_s_ * 1e3);
   const double waited = waited_s(streams);
   if (!busy_mark_) busy_mark_ = {now, waited};
   if (now - busy_mark_->first >= 1.0) {
@@ -97,6 +98,22 @@ bool RealtimeMonitor::after_round(Receiver& rx, const std::vector<ReceiverStream
   const auto before = shedder_.current().channel_cap;
   rx.set_shedding(shedder_.update(now, lag_s_, busy_, running));
   return before != shedder_.current().channel_cap;
+}
+
+void RealtimeMonitor::note_lag(double data_s, double lag_ms) {
+  if (lag_ms <= 0) return;
+  // the same peak (within 1 s of samples) keeps its largest value
+  for (auto& w : worst_)
+    if (std::abs(w.first - data_s) < 1.0) {
+      if (lag_ms > w.second) w = {data_s, lag_ms};
+      std::sort(worst_.begin(), worst_.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+      return;
+    }
+  if (worst_.size() < kWorstLags || lag_ms > worst_.back().second) {
+    if (worst_.size() == kWorstLags) worst_.pop_back();
+    worst_.push_back({data_s, lag_ms});
+    std::sort(worst_.begin(), worst_.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  }
 }
 
 std::optional<std::chrono::nanoseconds> RealtimeMonitor::due_of(const Receiver& rx, const std::vector<ReceiverStream>& streams,
@@ -132,7 +149,11 @@ RealtimeCounters RealtimeMonitor::counters(const Receiver& rx, const std::vector
     if (!s.paced) continue;
     c.overruns += s.paced->stats().blocks_late;
     c.max_source_lag_ms = std::max(c.max_source_lag_ms, std::chrono::duration<double>(s.paced->stats().max_lag).count() * 1e3);
+    c.max_read_ms = std::max(c.max_read_ms, std::chrono::duration<double>(s.paced->stats().max_read).count() * 1e3);
+    c.reads_over_late_threshold += s.paced->stats().reads_over_late_threshold;
+    c.max_oversleep_ms = std::max(c.max_oversleep_ms, std::chrono::duration<double>(s.paced->stats().max_oversleep).count() * 1e3);
   }
+  c.worst_lags = worst_;
   const auto& ss = shedder_.stats();
   c.search_pause_events = ss.pause_events;
   c.searches_paused_s = shedder_.searches_paused_s(now_s());

@@ -57,6 +57,10 @@ struct LoadSheddingOptions {
   int max_channels = 12;  // the configured channels per band
   double recover_lag_s = 0.02;
   double recover_hold_s = 5.0;
+  // Bounded work (always, on a paced source): searches in slices of at most this many
+  // correlation points per block (Shedding::search_slice_points): 4 C/A bins at 4 Msps
+  // (~0.4 ms), one E1 B+C or L2 CM bin. 0: whole searches.
+  int64_t search_slice_points = 160'000;
 };
 
 struct LoadSheddingStats {
@@ -69,7 +73,9 @@ struct LoadSheddingStats {
 
 class LoadShedder {
  public:
-  explicit LoadShedder(const LoadSheddingOptions& opt) : opt_(opt) {}
+  explicit LoadShedder(const LoadSheddingOptions& opt) : opt_(opt) {
+    if (opt.search_slice_points > 0) cur_.search_slice_points = opt.search_slice_points;
+  }
   // now_s: a steady clock, s; channels: channels running now. Returns the shedding to apply.
   Shedding update(double now_s, double lag_s, double busy, int channels);
   const Shedding& current() const { return cur_; }
@@ -129,6 +135,12 @@ struct RealtimeCounters {
   int64_t channels_released = 0;      // ReceiverDiagnostics::shed_channels
   double max_backlog_ms = 0;
   Shedding shedding_now;
+  // Where the backlog peaked: the kWorstLags largest peaks at least 1 s of samples apart, as
+  // (s of samples since the first block, backlog ms), largest first.
+  std::vector<std::pair<double, double>> worst_lags;
+  double max_read_ms = 0;              // the longest read inside a source (its own stall)
+  int64_t reads_over_late_threshold = 0;
+  double max_oversleep_ms = 0;  // the latest wake-up after a pacer's sleep (scheduling)
 };
 
 class RealtimeMonitor {
@@ -161,6 +173,9 @@ class RealtimeMonitor {
   int64_t without_due_ = 0;
   std::optional<std::pair<double, double>> busy_mark_;  // (clock s, waited s) at the window start
   double busy_ = 0, lag_s_ = 0;
+  void note_lag(double data_s, double lag_ms);
+  static constexpr size_t kWorstLags = 5;
+  std::vector<std::pair<double, double>> worst_;  // (data s, lag ms)
   int64_t first_index_ = -1, end_index_ = 0;
   double fs_ = 0;
 };

@@ -85,8 +85,18 @@ struct Slot {
   bool anchor_from_other_band = false;  // anchor_from_other_band(): until the signal's own telemetry dates it
 };
 
+// A sliced search in progress (Shedding::search_slice_points).
+struct PendingSearch {
+  gnss::SatId sat;
+  gnss::Signal signal;
+  Acquirer acq;
+  int64_t n0 = 0;   // first sample searched
+  int64_t end = 0;  // window end when it began
+};
+
 struct Band {
   BandConfig cfg;
+  std::optional<PendingSearch> pending;
   SampleWindow window{0};
   std::vector<Slot> slots;
   std::vector<Candidate> candidates;
@@ -176,10 +186,46 @@ struct Receiver::Impl {
     b.slots.erase(b.slots.begin() + static_cast<std::ptrdiff_t>(cap), b.slots.end());
   }
 
+  // A search's outcome for its candidate: a channel when found, else the next try (the wait
+  // doubles per consecutive failure, up to kMaxRetry_s).
+  void conclude(Band& b, Candidate& c, const std::optional<AcqResult>& r, int64_t n0, int64_t end) {
+    const bool found = r && r->peak_metric >= opt.acquisition.threshold;
+    c.failures = found ? 0 : std::min(c.failures + 1, 16);
+    const double wait_s = std::min(kMaxRetry_s, opt.acquisition.retry_s * std::ldexp(1.0, std::max(0, c.failures - 1)));
+    c.next_try_sample = end + static_cast<int64_t>(wait_s * b.cfg.sample_rate_hz);
+    c.unlisted_deferred = false;
+    c.doppler_hint_hz.reset();
+    if (found && static_cast<int>(b.slots.size()) < channel_limit())
+      start_channel(b, c, static_cast<double>(n0) + r->code_phase_samples, r->doppler_hz);
+  }
+
+  // The next slice of the band's search in progress; concluded when its last bin is done.
+  void continue_search(Band& b) {
+    auto& p = *b.pending;
+    const int bins = static_cast<int>(std::max<int64_t>(1, *shedding.search_slice_points / std::max<int64_t>(1, p.acq.points_per_bin())));
+    ++diag.search_slices;
+    const auto r = p.acq.step_search(bins);
+    if (!r) return;
+    auto c = std::find_if(b.candidates.begin(), b.candidates.end(), [&](const Candidate& x) { return x.sat == p.sat && x.signal == p.signal; });
+    if (c != b.candidates.end() && !tracked(b, p.sat, p.signal)) {
+      if (p.n0 < b.window.first_index()) {  // the channel could not start from its samples any more
+        ++diag.searches_outlived;
+        c->next_try_sample = b.window.end_index();
+      } else {
+        conclude(b, *c, r, p.n0, p.end);
+      }
+    }
+    b.pending.reset();
+  }
+
   void search(Band& b) {
     if (shedding.searches_paused) {
       ++diag.shed_search_rounds;
       return;
+    }
+    if (b.pending) {
+      if (shedding.search_slice_points) return continue_search(b);
+      b.pending.reset();  // slicing switched off: the search starts over whole
     }
     const int64_t end = b.window.end_index();
     int budget = opt.acquisition.searches_per_block;
@@ -237,16 +283,17 @@ struct Receiver::Impl {
       std::transform(view.begin(), view.end(), xf.begin(), [](std::complex<int16_t> s) {
         return std::complex<float>(s.real(), s.imag());
       });
+      if (shedding.search_slice_points) {
+        if (!acq->begin_search(xf).ok()) {
+          conclude(b, c, std::nullopt, n0, end);
+          continue;
+        }
+        b.pending.emplace(PendingSearch{c.sat, c.signal, std::move(*acq), n0, end});
+        continue_search(b);  // its first slice now; one search in progress per band
+        break;
+      }
       const auto r = acq->search(xf);
-      const bool found = r && r->peak_metric >= opt.acquisition.threshold;
-      // Not found: the wait doubles per consecutive failure, up to kMaxRetry_s.
-      c.failures = found ? 0 : std::min(c.failures + 1, 16);
-      const double wait_s = std::min(kMaxRetry_s, opt.acquisition.retry_s * std::ldexp(1.0, std::max(0, c.failures - 1)));
-      c.next_try_sample = end + static_cast<int64_t>(wait_s * b.cfg.sample_rate_hz);
-      c.unlisted_deferred = false;
-      c.doppler_hint_hz.reset();
-      if (!found) continue;
-      start_channel(b, c, static_cast<double>(n0) + r->code_phase_samples, r->doppler_hz);
+      conclude(b, c, r ? std::optional<AcqResult>(*r) : std::nullopt, n0, end);
     }
     // Searched candidates go to the back of the list so every signal gets its turn.
     std::stable_partition(b.candidates.begin(), b.candidates.end(),

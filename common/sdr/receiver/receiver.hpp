@@ -118,17 +118,25 @@ struct ReceiverDiagnostics {
   int64_t cross_band_anchor_mismatches = 0;  // ... whose own telemetry later disagreed by > 1 µs
   int64_t shed_search_rounds = 0; // search rounds skipped while Shedding::searches_paused
   int64_t shed_channels = 0;      // channels released by Shedding::channel_cap
+  int64_t search_slices = 0;      // search slices run (Shedding::search_slice_points)
+  int64_t searches_outlived = 0;  // sliced searches whose samples left the retention before the end (retried)
 };
 
-// Load shedding for strict real time, set by the caller that owns the pacing (ldrn_receiver
-// --realtime) when the receiver falls behind its source. The order, cheapest loss first:
-//   1. searches_paused: no acquisition searches (new signals and re-acquisitions) at all;
+// Bounded work and load shedding for strict real time, set by the caller that owns the pacing
+// (common/sdr/receiver/realtime.hpp: ldrn_receiver --realtime, ldrn_station's paced source).
+// Bounded work: with search_slice_points, an acquisition search runs a few Doppler bins per
+// pushed block (at most this many correlation points, at least one bin: Acquirer::step_search),
+// one search in progress per band, so no block waits for a whole search (a cold C/A search at
+// 4 Msps is ~4 ms of CPU, E1 B+C ~36 ms, L2 CM ~160 ms). Shedding, cheapest loss first:
+//   1. searches_paused: no acquisition searches (new signals and re-acquisitions) at all; a
+//      search in progress waits;
 //   2. channel_cap: at most this many channels per band; beyond it the lowest-C/N0 channels
 //      (those without an estimate yet first) are released, counted, and not restarted while the
 //      cap holds. Their signals are searched again near their last Doppler once it is lifted.
 struct Shedding {
   bool searches_paused = false;
   std::optional<int> channel_cap;
+  std::optional<int64_t> search_slice_points;  // none: whole searches (searches_per_block per block)
 };
 
 class Receiver {

@@ -135,5 +135,64 @@ TEST(Acquisition, PocketSdrRealL2cCm) {
   EXPECT_GE(found, 2);
 }
 
+// A search in slices of a few Doppler bins (a paced receiver's bounded work per block) gives the
+// search()'s result exactly: real L1 C/A (present and absent PRNs, an off-grid assisted centre
+// with an IF) and the gnss-sdr E1 B+C file.
+TEST(Acquisition, SlicedSearchEqualsTheWholeSearch) {
+  auto p = shared("if_pocketsdr_samples/L1_20211202_084700_4MHz_IQ.bin");
+  if (p.empty()) GTEST_SKIP() << "shared data if_pocketsdr_samples absent";
+  const auto x = *read_ci8(p, 40000);
+  AcqOptions cold;
+  AcqOptions assisted;
+  assisted.doppler_center_hz = -733.0;
+  assisted.doppler_max_hz = 800.0;
+  assisted.if_hz = 1250.0;
+  const auto same = [](const AcqResult& a, const AcqResult& b) {
+    return a.peak_metric == b.peak_metric && a.doppler_hz == b.doppler_hz && a.code_phase_samples == b.code_phase_samples;
+  };
+  for (const auto& o : {cold, assisted})
+    for (int prn : {26, 31, 1}) {
+      auto acq = Acquirer::create({gnss::System::Gps, prn}, sig::kGpsL1CA, o);
+      ASSERT_TRUE(acq.ok());
+      const auto whole = *acq->search(x);
+      for (int slice : {1, 3, 40}) {
+        ASSERT_TRUE(acq->begin_search(x).ok());
+        std::optional<AcqResult> r;
+        int calls = 0;
+        while (!(r = acq->step_search(slice))) {
+          ASSERT_TRUE(acq->searching());
+          ++calls;
+        }
+        EXPECT_FALSE(acq->searching());
+        const int bins = 2 * static_cast<int>(o.doppler_max_hz / o.doppler_step_hz) + 1;
+        EXPECT_EQ(calls + 1, (bins + slice - 1) / slice) << "slice " << slice;
+        EXPECT_TRUE(same(*r, whole)) << "PRN " << prn << " slice " << slice << ": " << r->peak_metric << " vs " << whole.peak_metric;
+      }
+    }
+  auto e1 = shared("if_gnss-sdr_signal_samples/Galileo_E1_ID_1_Fs_4Msps_8ms.dat");
+  if (e1.empty()) return;
+  const auto xe = *read_cf32(e1);
+  AcqOptions o;
+  o.noncoherent = 2;
+  auto acq = Acquirer::create({gnss::System::Galileo, 1}, sig::kGalE1BC, o);
+  ASSERT_TRUE(acq.ok());
+  EXPECT_EQ(acq->points_per_bin(), 16000 * 2 * 2);  // 4 ms at 4 Msps, 2 periods, B and C
+  const auto whole = *acq->search(xe);
+  ASSERT_TRUE(acq->begin_search(xe).ok());
+  std::optional<AcqResult> r;
+  while (!(r = acq->step_search(2))) {
+  }
+  EXPECT_TRUE(same(*r, whole));
+}
+
+TEST(Acquisition, ASlicedSearchNeedsOneCodePeriod) {
+  auto acq = Acquirer::create({gnss::System::Gps, 1}, sig::kGpsL1CA, AcqOptions{});
+  ASSERT_TRUE(acq.ok());
+  std::vector<cf> few(100);
+  EXPECT_FALSE(acq->begin_search(few).ok());
+  EXPECT_FALSE(acq->searching());
+  EXPECT_FALSE(acq->step_search(5));
+}
+
 }  // namespace
 }  // namespace ldrn::sdr
