@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "common/source/observation_source.hpp"
 #include "ldrn_station/config/station_config.hpp"
 
 namespace ldrn::station {
@@ -56,6 +57,8 @@ struct StationSummary {
   std::optional<double> sbas_latency_p50_s, sbas_latency_p99_s, sbas_latency_max_s;  // raw decisions
   std::optional<double> sbas_corrected_latency_p50_s, sbas_corrected_latency_p99_s;    // re-encoded messages
   size_t write_errors = 0;
+  // A paced receiver source's strict-real-time figures (also in every heartbeat's detail).
+  std::optional<source::RealtimeStatus> realtime;
 };
 
 // Runs until end of file (or forever with --loop) or until stop becomes true. 0 on success.

@@ -14,6 +14,8 @@
 // the next epoch), each symbol with the wall time its last sample arrived (paced source: the
 // block's read time less the samples after it; unpaced: the block's read time). Without a sink
 // take_symbols() hands them over at the next epoch. At the end of the stream the open batches go.
+// Strict real time (realtime): the receiver sheds work behind its source and the source measures
+// each epoch's latency from its sample's due time to epoch_published() (common/sdr/receiver/realtime.hpp).
 #include <chrono>
 #include <deque>
 #include <map>
@@ -23,6 +25,7 @@
 #include <tuple>
 #include <vector>
 
+#include "common/sdr/receiver/realtime.hpp"
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "ldrn_station/frontend/observation_source.hpp"
@@ -33,6 +36,8 @@ namespace ldrn::station {
 struct ReceiverSourceOptions {
   std::vector<sdr::StreamSpec> streams;  // one per band
   bool realtime = false;
+  double realtime_speed = 1.0;           // pacing at this multiple of the sample rate (tests)
+  sdr::RealtimeOptions realtime_options;  // shedding thresholds; max_channels from receiver
   sdr::ReceiverOptions receiver;         // position_ecef_m: the station's ARP
   std::string marker_name, antenna_type;
   std::optional<SbasBatchOptions> sbas;  // publish SBAS symbols as demodulated; nullopt: not
@@ -51,6 +56,8 @@ class ReceiverSource final : public ObservationSource {
   std::vector<std::string> summary_lines(size_t symbol_streams_published) const override;
   const SbasBatchCounts* sbas_counts() const { return sbas_ ? &sbas_->counts() : nullptr; }
   std::string describe() const override;
+  void epoch_published(const gnss::GpsTime& t) override;
+  std::optional<source::RealtimeStatus> realtime_status() const override;
 
  private:
   ReceiverSource() = default;
@@ -75,6 +82,8 @@ class ReceiverSource final : public ObservationSource {
   SymbolSink sink_;
   std::vector<nav::SymbolStream> sbas_pending_;  // no sink: for take_symbols
   std::deque<std::pair<int64_t, std::chrono::system_clock::time_point>> arrivals_;  // (band 0 block end, read wall time)
+  std::optional<sdr::RealtimeMonitor> rt_;  // realtime
+  std::deque<std::pair<gnss::GpsTime, std::optional<std::chrono::nanoseconds>>> due_;  // given out, not yet published
 };
 
 }  // namespace ldrn::station

@@ -6,7 +6,12 @@
 //
 // Reads the streams block by block (never a whole file), runs the receiver and writes RINEX 3.04
 // observations; the summary JSON has signals_tracked (signals in lock at the end of the input),
-// epochs, realtime_factor, wall_s and, with --realtime, latency_ms_p50/p99 and overruns.
+// epochs, realtime_factor, wall_s and, with --realtime, latency_ms_p50/p99/max and overruns.
+// --realtime paces the file (common/sdr/io/pacing). Epoch latency = the instant the epoch is
+// returned by the receiver minus the instant its sample (band 0's index of the epoch time on the
+// receiver clock) was due from the pacer. Behind the source, work is shed
+// (common/sdr/receiver/realtime.hpp: searches first, then the lowest-C/N0 channels down to 4)
+// and counted under "shedding".
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -16,11 +21,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <ctime>
 #include <set>
 
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "common/sdr/io/sample_format.hpp"
+#include "common/sdr/receiver/realtime.hpp"
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "common/sdr/config/receiver_config.hpp"
@@ -39,6 +46,8 @@ struct Args {
   std::vector<std::string> sets;
   std::vector<double> position;
   bool realtime = false;
+  double realtime_speed = 1.0;
+  int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
   double duration_s = 0;
   std::string marker = "LDRN";
 };
@@ -48,12 +57,27 @@ int fail(const std::string& msg) {
   return 1;
 }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size())) - 1));
-  return v[i];
+// This thread's CPU time, s: beside a push's wall time it tells the receiver's own work from
+// time the thread was not running (other processes, the host).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+// The longest pushes (wall, CPU, s of samples), longest first.
+struct PushTime {
+  double wall_s = 0, cpu_s = 0, data_s = 0;
+};
+std::vector<PushTime> g_longest_pushes;
+void note_push(double wall_s, double cpu_s, double data_s) {
+  if (g_longest_pushes.size() == 5 && wall_s <= g_longest_pushes.back().wall_s) return;
+  if (g_longest_pushes.size() == 5) g_longest_pushes.pop_back();
+  g_longest_pushes.push_back({wall_s, cpu_s, data_s});
+  std::sort(g_longest_pushes.begin(), g_longest_pushes.end(), [](const PushTime& a, const PushTime& b) { return a.wall_s > b.wall_s; });
+}
+
+nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 int run(const Args& a) {
   auto opt = sdr::receiver_options(a.config, a.sets);
@@ -76,7 +100,14 @@ int run(const Args& a) {
     specs.push_back(sp);
   }
   if (specs.empty()) return fail("no input: give --if FILE.sigmf-meta or --raw FILE");
-  auto opened = sdr::open_streams(specs, a.realtime);
+  std::optional<sdr::StreamPacing> pacing;
+  if (a.realtime) {
+    if (!(a.realtime_speed > 0)) return fail("--realtime-speed: must be > 0");
+    pacing.emplace();
+    pacing->options.speed_factor = a.realtime_speed;
+  }
+  const auto pacing_clock = pacing ? pacing->clock : sdr::io::steady_pacing_clock();
+  auto opened = sdr::open_streams(specs, pacing);
   if (!opened) return fail(opened.error().message());
   auto& streams = *opened;
   std::vector<sdr::BandConfig> bands;
@@ -96,7 +127,12 @@ int run(const Args& a) {
   const auto max_samples = a.duration_s > 0 ? static_cast<int64_t>(a.duration_s * fs) : INT64_MAX;
   std::vector<std::complex<int16_t>> k;
   std::vector<gnss::ObsEpoch> all_epochs;
-  std::vector<double> latency_ms;
+  sdr::RealtimeOptions rt_opt;
+  rt_opt.shedding.max_channels = opt->max_channels_per_band;
+  rt_opt.shedding.min_channels = std::min(rt_opt.shedding.min_channels, opt->max_channels_per_band);
+  rt_opt.latency_window = 1u << 20;  // the whole run (5 Hz: 58 h)
+  rt_opt.shedding.search_slice_points = a.slice_points;
+  sdr::RealtimeMonitor monitor(rt_opt, pacing_clock);
   int64_t done = 0;
   double next_progress_s = 10;
   const auto t0 = Clock::now();
@@ -109,18 +145,21 @@ int run(const Args& a) {
         end = true;
         break;
       }
+      const auto w0 = Clock::now();
+      const double c0 = thread_cpu_s();
       if (auto st = (*rx)->push(static_cast<int>(i), (*r)->first_sample_index, k); !st.ok()) return fail(st.error().message());
+      note_push(std::chrono::duration<double>(Clock::now() - w0).count(), thread_cpu_s() - c0, static_cast<double>(done) / fs);
       if (i == 0) done = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
     }
     auto eps = (*rx)->take_epochs();
-    if (a.realtime && !eps.empty()) {
-      // Latency: now minus the instant the epoch's sample arrived from the (paced) front end.
-      const double now_s = std::chrono::duration<double>(Clock::now() - t0).count();
-      for (const auto& e : eps) {
-        // The epoch instant's sample arrived at (t_e - start) after the first sample; without a
-        // start time, the newest sample pushed bounds it from below.
-        const double due_s = bands.front().start_time ? e.time - *bands.front().start_time : static_cast<double>(done) / fs;
-        latency_ms.push_back(std::max(0.0, (now_s - due_s) * 1e3));
+    if (a.realtime) {
+      // The epochs are out now; then the backlog, the busy share and what to shed.
+      for (const auto& e : eps) monitor.epoch_out(monitor.due_of(**rx, streams, e.time));
+      if (monitor.after_round(**rx, streams, done)) {
+        const auto cap = monitor.shedding().channel_cap;
+        std::fprintf(stderr, "ldrn_receiver: at %.3f s of samples, %.0f ms behind the source, busy %.0f %%: channel cap %s\n",
+                     static_cast<double>(done) / fs, monitor.lag_s() * 1e3, monitor.busy() * 1e2,
+                     cap ? std::to_string(*cap).c_str() : "lifted");
       }
     }
     for (auto& e : eps) all_epochs.push_back(std::move(e));
@@ -180,12 +219,39 @@ int run(const Args& a) {
   for (const auto& s : streams) clipped += s.clipped;
   j["clipped_samples"] = clipped;
   if (a.realtime) {
-    j["latency_ms_p50"] = percentile(latency_ms, 0.5);
-    j["latency_ms_p99"] = percentile(latency_ms, 0.99);
-    int64_t overruns = 0;
-    for (const auto& s : streams)
-      if (s.paced) overruns += s.paced->stats().blocks_late;
-    j["overruns"] = overruns;
+    const auto c = monitor.counters(**rx, streams);
+    j["latency_ms_p50"] = opt_json(c.latency_ms_p50);
+    j["latency_ms_p99"] = opt_json(c.latency_ms_p99);
+    j["latency_ms_max"] = opt_json(c.latency_ms_max);
+    j["latency_epochs"] = c.epochs_measured;
+    j["epochs_without_latency"] = c.epochs_without_due;
+    j["realtime_speed"] = a.realtime_speed;
+    j["processing_rtf"] = opt_json(c.processing_rtf);
+    j["shedding"] = {{"order", "1 searches paused, 2 channel cap (lowest C/N0 released first)"},
+                     {"search_pause_events", c.search_pause_events},
+                     {"searches_paused_s", c.searches_paused_s},
+                     {"search_rounds_skipped", c.search_rounds_skipped},
+                     {"cap_steps", c.cap_steps},
+                     {"lowest_channel_cap", c.lowest_channel_cap ? nlohmann::json(*c.lowest_channel_cap) : nlohmann::json()},
+                     {"channels_released", c.channels_released},
+                     {"max_backlog_ms", c.max_backlog_ms},
+                     {"search_slice_points", a.slice_points},
+                     {"search_slices", diag.search_slices},
+                     {"searches_outlived", diag.searches_outlived},
+                     {"shedding_at_end", c.shedding_now.searches_paused || c.shedding_now.channel_cap.has_value()}};
+    j["overruns"] = c.overruns;  // blocks delivered > 10 ms after their due time (the receiver was behind)
+    j["max_source_lag_ms"] = c.max_source_lag_ms;
+    j["max_read_ms"] = c.max_read_ms;  // the source's own stalls (file I/O)
+    j["reads_over_10ms"] = c.reads_over_late_threshold;
+    j["max_oversleep_ms"] = c.max_oversleep_ms;  // woken late from the pacer's sleep (scheduling)
+    nlohmann::json wl = nlohmann::json::array();
+    for (const auto& [t, ms] : c.worst_lags) wl.push_back({{"data_s", std::round(t * 1000) / 1000}, {"backlog_ms", std::round(ms * 100) / 100}});
+    j["worst_backlogs"] = wl;
+    nlohmann::json lp = nlohmann::json::array();
+    for (const auto& p : g_longest_pushes)
+      lp.push_back({{"data_s", std::round(p.data_s * 1000) / 1000}, {"wall_ms", std::round(p.wall_s * 1e5) / 100},
+                    {"cpu_ms", std::round(p.cpu_s * 1e5) / 100}});
+    j["longest_pushes"] = lp;  // wall >> cpu: the thread was not running (scheduling), not our work
   }
   if (!a.json.empty()) {
     std::ofstream f(a.json);
@@ -216,6 +282,10 @@ int main(int argc, char** argv) {
   app.add_option("--nav", a.nav, "RINEX navigation file as assistance (ephemerides are decoded from the signals anyway)");
   app.add_option("--nav-out", a.nav_out, "RINEX 3 navigation output: the ephemerides the receiver holds at the end");
   app.add_flag("--realtime", a.realtime, "pace the input at its sample rate, as a front end delivers it");
+  app.add_option("--realtime-speed", a.realtime_speed, "with --realtime: pace at this multiple of the sample rate (tests of shedding)");
+  app.add_option("--realtime-slice-points", a.slice_points,
+                 "with --realtime: acquisition work per block, correlation points (default 160000; 0 = whole searches, "
+                 "for comparison)");
   app.add_option("--duration", a.duration_s, "process at most this many seconds of samples");
   app.add_option("--marker", a.marker, "RINEX marker name");
   CLI11_PARSE(app, argc, argv);

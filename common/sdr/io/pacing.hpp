@@ -42,6 +42,13 @@ struct PacingStats {
   std::int64_t blocks_waited = 0;  // delivered after a sleep
   std::int64_t blocks_late = 0;    // delivered more than late_threshold after their due time
   std::chrono::nanoseconds max_lag{0};
+  std::chrono::nanoseconds waited{0};  // total time slept waiting for blocks to be due
+  // Time inside the wrapped source's reads (a file's I/O, a pipe's writer): a slow read is the
+  // source's stall, not the consumer's.
+  std::chrono::nanoseconds max_read{0};
+  std::int64_t reads_over_late_threshold = 0;
+  // How long after the due time a sleep returned (the thread was woken late: scheduling).
+  std::chrono::nanoseconds max_oversleep{0};
 };
 
 // Wraps a source; the first block starts the clock.
@@ -57,9 +64,17 @@ class PacedSampleSource final : public SampleSource {
   gnss::Result<std::optional<BlockInfo>> next_block(std::size_t max_samples, std::vector<SampleF32>& out) override;
   gnss::Result<std::int64_t> skip(std::int64_t samples) override { return inner_->skip(samples); }
   const PacingStats& stats() const { return stats_; }
+  // The clock instant at which sample `index` is (or was) due: the first block's delivery instant
+  // + (index - its first index) / (fs * speed_factor). None before the first block.
+  std::optional<std::chrono::nanoseconds> due_at(std::int64_t index) const;
+  // The first delivered block's first sample index; none before it.
+  std::optional<std::int64_t> first_index() const {
+    return start_ ? std::optional<std::int64_t>(start_index_) : std::nullopt;
+  }
 
  private:
   void pace(const std::optional<BlockInfo>& block);
+  void note_read(std::chrono::nanoseconds d);
 
   std::unique_ptr<SampleSource> inner_;
   PacingOptions opt_;
