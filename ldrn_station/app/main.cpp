@@ -23,11 +23,17 @@ int main(int argc, char** argv) {
   app.add_option("--nav", a.nav_paths, "RINEX navigation file(s): ephemerides to publish")->check(CLI::ExistingFile);
   app.add_option("--symbols", a.symbols_path, "navigation symbol log to publish observed symbols from (overrides [symbols] log)")
       ->check(CLI::ExistingFile);
-  app.add_option("--speed", a.speed, "replay speed factor (1 = real time)")->check(CLI::Range(0.001, 1000.0));
-  app.add_option("--start", a.start, "start at: seconds from the file start, GPST 'YYYY/MM/DD HH:MM:SS' or WEEK:TOW");
+  app.add_option("--speed", a.speed, "replay speed factor (1 = real time; receiver source: publication pace with --start/--sync-wall*)")->check(CLI::Range(0.001, 1000.0));
+  app.add_option("--start", a.start, "start at: seconds from the file start, GPST 'YYYY/MM/DD HH:MM:SS' or WEEK:TOW (receiver source: GPST of "
+                 "the first published epoch; earlier ones are warm-up)");
   auto* sw = app.add_option("--sync-wall", sync_wall, "UNIX time (s) at which the first replayed epoch plays");
   auto* dm = app.add_option("--domain", domain, "DDS domain id (overrides [dds] domain_id)")->check(CLI::Range(0, 230));
   auto* me = app.add_option("--max-epochs", max_epochs, "stop after this many epochs");
+  app.add_option("--sync-wall-file", a.sync_wall_file,
+                 "receiver source: read the UNIX time at which the --start epoch is due from this file, waiting "
+                 "for it once the receiver is warm");
+  app.add_option("--ready-file", a.ready_file,
+                 "receiver source: write this file when the first epoch at or after --start is formed");
   app.add_flag("--loop", a.loop, "start over at the end of the file");
   app.add_flag("--quiet", a.quiet, "only errors on stderr");
   CLI11_PARSE(app, argc, argv);

@@ -4,6 +4,7 @@
 #include <map>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <thread>
 
 #include "common/gnss/constants.hpp"
@@ -11,6 +12,7 @@
 #include "common/nav/codecs/lnav_prediction.hpp"
 #include "common/nav/nav_store.hpp"
 #include "common/sdr/config/receiver_config.hpp"
+#include "ldrn_station/frontend/paced_source.hpp"
 #include "ldrn_station/frontend/receiver_source.hpp"
 #include "ldrn_station/frontend/rinex_replay_source.hpp"
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
@@ -185,6 +187,10 @@ class Node {
     m.source_id = cfg_.id;
     m.kind = proto::SourceKind::kStation;
     m.seq = seq_++;
+    last_signals_.clear();
+    for (const auto& so : e.sats)
+      for (const auto& g : so.signals)
+        if (g.carrier_cyc) last_signals_.push_back(so.sat.to_string() + ":" + g.sig.code());
     m.epoch = std::move(e);
     // Drop signals beyond the wire bound rather than the whole epoch.
     m.publish_wall_ns = proto::wall_now_ns();
@@ -196,6 +202,8 @@ class Node {
   }
 
   const StationSummary& summary() const { return sum_; }
+  // The signals with a carrier phase in the last published epoch ("G05:1C").
+  const std::vector<std::string>& last_signals() const { return last_signals_; }
 
  private:
   // A stream as this station's BitStream.
@@ -216,6 +224,7 @@ class Node {
   std::vector<nav::Ephemeris> ephemerides_;  // as received, republished periodically
   nav::NavStore store_;
   std::vector<nav::SymbolStream> pending_symbols_;
+  std::vector<std::string> last_signals_;
   std::optional<gnss::GpsTime> last_edge_;
   std::map<gnss::SatId, nav::codecs::LnavObservedCopies> observed_;  // LNAV subframes as received
   StationSummary sum_;
@@ -308,8 +317,34 @@ gnss::Result<std::unique_ptr<ObservationSource>> open_receiver_source(const Stat
   return std::unique_ptr<ObservationSource>(std::move(*src));
 }
 
-gnss::Result<std::unique_ptr<ObservationSource>> open_source(const StationArgs& a, const StationConfig& cfg) {
-  if (cfg.source_kind != "rinex") return open_receiver_source(cfg);
+// The receiver's epochs on the station's replay clock (frontend/paced_source.hpp): --start
+// (GPST: earlier epochs are warm-up), --speed, --sync-wall or --sync-wall-file, --ready-file.
+gnss::Result<PacingOptions> receiver_pacing(const StationArgs& a) {
+  PacingOptions p;
+  if (!a.start.empty()) {
+    auto t = gnss::parse_gps_time(a.start);
+    if (!t) return gnss::Error{"--start", "with a receiver source: a GPS time (\"WEEK:TOW\" or a GPST date), " + t.error().what};
+    p.start = *t;
+  }
+  p.speed = a.speed;
+  p.sync_wall_s = a.sync_wall_s;
+  p.sync_wall_file = a.sync_wall_file;
+  p.ready_file = a.ready_file;
+  return p;
+}
+
+gnss::Result<std::unique_ptr<ObservationSource>> open_source(const StationArgs& a, const StationConfig& cfg,
+                                                              const std::atomic<bool>& stop) {
+  if (cfg.source_kind != "rinex") {
+    auto pacing = receiver_pacing(a);
+    if (!pacing) return pacing.error();
+    auto rx = open_receiver_source(cfg);
+    if (!rx) return rx.error();
+    if (!pacing->active()) return rx;
+    return std::unique_ptr<ObservationSource>(std::make_unique<PacedSource>(std::move(*rx), *pacing, &stop));
+  }
+  if (!a.sync_wall_file.empty() || !a.ready_file.empty())
+    return gnss::Error{a.config_path, "--sync-wall-file and --ready-file are for a receiver source (source.kind)"};
   if (a.rinex_path.empty()) return gnss::Error{a.config_path, "source.kind = \"rinex\" needs --rinex FILE"};
   auto src = open_rinex_source(a, cfg);
   if (!src) return src.error();
@@ -364,7 +399,8 @@ int run_loop(ObservationSource& src, Node& node, const std::atomic<bool>& stop, 
   }
 }
 
-void print_summary(const std::string& id, const StationSummary& s, const ObservationSource& src) {
+void print_summary(const std::string& id, const StationSummary& s, const ObservationSource& src,
+                   const std::vector<std::string>& last_signals) {
   fmt::print(stderr,
              "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published ({} from observed "
              "subframes, {} from the nav store; {} withheld: no or stale copy; {} not encodable; {} content changes seen), "
@@ -373,6 +409,8 @@ void print_summary(const std::string& id, const StationSummary& s, const Observa
              s.lnav_predictions_from_nav_store, s.lnav_predictions_withheld, s.lnav_prediction_errors,
              s.lnav_content_changes, s.write_errors);
   for (const auto& l : src.summary_lines(s.observed_streams_published)) fmt::print(stderr, "ldrn_station[{}]: {}\n", id, l);
+  fmt::print(stderr, "ldrn_station[{}]: signals in its last epoch: {} ({})\n", id, last_signals.size(),
+             fmt::join(last_signals, " "));
 }
 
 }  // namespace
@@ -384,7 +422,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     return 2;
   }
   if (a.domain_id) cfg->domain_id = *a.domain_id;
-  auto src = open_source(a, *cfg);
+  auto src = open_source(a, *cfg, stop);
   if (!src) {
     fmt::print(stderr, "error: {}\n", src.error().message());
     return 2;
@@ -402,7 +440,7 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
   const int rc = run_loop(**src, node, stop, a.max_epochs);
   // Let reliable readers acknowledge the last samples before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  if (!a.quiet) print_summary(cfg->id, node.summary(), **src);
+  if (!a.quiet) print_summary(cfg->id, node.summary(), **src, node.last_signals());
   if (summary_out) *summary_out = node.summary();
   return rc;
 }

@@ -14,8 +14,11 @@
 // BitStream per satellite signal and second, once that second has been received. With the
 // software receiver (a later issue) they will come from its decoder instead.
 // Observations, ephemerides and observed symbols reach the node through the observation-source
-// seam (frontend/observation_source.hpp); today's source is RINEX replay
-// (frontend/rinex_replay_source.hpp), which also does the pacing (--speed/--start/--loop/--sync-wall).
+// seam (frontend/observation_source.hpp): RINEX replay (frontend/rinex_replay_source.hpp), which
+// also does the pacing (--speed/--start/--loop/--sync-wall), or the software receiver
+// (frontend/receiver_source.hpp), which forms epochs as fast as its samples come; with --start
+// (GPST), --speed, --sync-wall or --sync-wall-file its epochs are published on the same replay
+// clock (frontend/paced_source.hpp: warm-up epochs before --start unpublished, lateness counted).
 #include <atomic>
 #include <optional>
 #include <string>
@@ -32,7 +35,12 @@ struct StationArgs {
   std::string symbols_path;           // overrides [symbols] log ("" = the config's)
   double speed = 1.0;                 // > 0
   std::string start;                  // "" = file start; seconds from file start, or GPST time
+                                      // (receiver source: GPST of the first published epoch)
   std::optional<double> sync_wall_s;  // UNIX time at which the first replayed epoch plays
+  // Receiver source only (frontend/paced_source.hpp): the UNIX time of --start read from this
+  // file once the receiver is warm (waited for), and the file written when it is.
+  std::string sync_wall_file;
+  std::string ready_file;
   bool loop = false;                  // at end of file start over (times shifted by the file span)
   std::optional<uint32_t> domain_id;  // overrides [dds] domain_id
   std::optional<size_t> max_epochs;   // stop after publishing this many epochs

@@ -46,4 +46,71 @@ gnss::Result<std::vector<ManifestEntry>> run_if(World& w, const IfRunOptions& op
   return files;
 }
 
+namespace {
+
+// The channel states of a source, restricted to a set of signals.
+class SignalFilter final : public ChannelSource {
+ public:
+  SignalFilter(const ChannelSource& src, std::vector<gnss::Signal> keep) : src_(src), keep_(std::move(keep)) {}
+  std::vector<ChannelState> channels_at(const gnss::GpsTime& t_rx) const override {
+    auto v = src_.channels_at(t_rx);
+    if (keep_.empty()) return v;
+    std::erase_if(v, [&](const ChannelState& c) { return std::find(keep_.begin(), keep_.end(), c.sig) == keep_.end(); });
+    return v;
+  }
+
+ private:
+  const ChannelSource& src_;
+  std::vector<gnss::Signal> keep_;
+};
+
+}  // namespace
+
+gnss::Result<std::vector<gnss::Signal>> parse_signal_list(const std::string& text) {
+  std::vector<gnss::Signal> out;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string s = text.substr(pos, comma - pos);
+    const auto sys = s.size() == 3 ? gnss::system_from_rinex_char(s[0]) : std::nullopt;
+    if (!sys) return gnss::Error{"--signals", "\"" + s + "\": expected system letter + RINEX code, e.g. G1C"};
+    out.push_back(gnss::Signal{*sys, s[1], s[2]});
+    pos = comma + 1;
+  }
+  return out;
+}
+
+gnss::Result<IfReport> stream_if(World& w, const IfStreamOptions& opt) {
+  std::optional<ReceiverModel> model;
+  if (opt.receiver_id == "rover") model = w.rover_model();
+  for (const auto& s : w.stations)
+    if (s.spec.id == opt.receiver_id) model = w.station_model(s);
+  if (!model) {
+    std::string ids = "rover";
+    for (const auto& s : w.stations) ids += ", " + s.spec.id;
+    return gnss::Error{"--receiver", "\"" + opt.receiver_id + "\" is not a receiver of " + w.sc.name + " (" + ids + ")"};
+  }
+  const World& cw = w;
+  ScenarioChannelSource scen(*w.geo, w.sc, *model, [&cw](const gnss::GpsTime& t, gnss::Vec3& p, gnss::Vec3& v) {
+    const RouteState s = cw.rover_at(std::max(0.0, t - cw.sc.start_time));
+    p = s.p_enu_m;
+    v = s.v_enu_mps;
+  });
+  SignalFilter src(scen, opt.signals);
+  IfOptions io;
+  io.sample_rate_hz = opt.sample_rate_hz;
+  io.filter_bandwidth_hz = opt.filter_bandwidth_hz.value_or(std::min(4.0e6, 0.8 * opt.sample_rate_hz));
+  io.center_frequency_hz = opt.l2 ? gnss::kFreqL2_hz : gnss::kFreqL1_hz;
+  io.format = opt.format;
+  uint64_t id_hash = 0;
+  for (char c : opt.receiver_id) id_hash = id_hash * 131 + static_cast<unsigned char>(c);
+  io.noise_seed = w.seed * 1000003 + id_hash * 2 + (opt.l2 ? 1 : 0);
+  io.nav_data = nav_data_options(w);
+  io.description = w.sc.name + " " + model->id + (opt.l2 ? " L2" : " L1");
+  const gnss::GpsTime start = w.sc.start_time + opt.from_s;
+  const double seconds = opt.seconds.value_or(w.duration_s - opt.from_s);
+  if (!(seconds > 0)) return gnss::Error{"--seconds", "the span ends before it starts"};
+  return generate_if(src, w.sky->store(), io, start, seconds, opt.out);
+}
+
 }  // namespace ldrn::sim

@@ -1,6 +1,7 @@
 // ldrn_sim: the urban scenario and GNSS signal simulator (observation level; IF via sim/ifgen).
 //   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if] [--static-session-s S]
 //   ldrn_sim stats SCENARIO [--length short|full] [--seed N]
+//   ldrn_sim if SCENARIO --receiver ID [--out -|BASE] [--from-s F] [--seconds S] [--rate-hz R] [--signals G1C,S1C]
 // SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
 #include <cstdio>
 #include <cstdlib>
@@ -80,7 +81,53 @@ int main(int argc, char** argv) {
   stats->add_option("scenario", s_scenario, "scenario name or TOML path")->required();
   stats->add_option("--length", s_length, "short or full")->check(CLI::IsMember({"short", "full"}));
   stats->add_option("--seed", s_seed, "random seed (default: the scenario's)");
+#ifdef LDRN_SIM_HAVE_IFGEN
+  // One receiver's IF of one band, streamed to stdout (a station's receiver on a pipe) or to SigMF.
+  ldrn::sim::IfStreamOptions is;
+  std::string i_scenario, i_length = "short", i_signals, i_band = "L1", i_format = "ci8";
+  std::optional<uint64_t> i_seed;
+  auto* ifc = app.add_subcommand("if", "stream one receiver's IF (raw I/Q to stdout, or a SigMF recording)");
+  ifc->add_option("scenario", i_scenario, "scenario name or TOML path")->required();
+  ifc->add_option("--length", i_length, "short or full")->check(CLI::IsMember({"short", "full"}));
+  ifc->add_option("--seed", i_seed, "random seed (default: the scenario's; the same as the run it goes with)");
+  ifc->add_option("--receiver", is.receiver_id, "station id (MAST, ALTM, NW01..) or rover")->required();
+  ifc->add_option("--out", is.out, "'-' = raw interleaved I/Q to stdout (default), else a SigMF base path");
+  ifc->add_option("--from-s", is.from_s, "first sample at scenario start + this, s (negative: a pre-roll)");
+  ifc->add_option("--seconds", is.seconds, "span, s (default: to the scenario's end)")->check(CLI::PositiveNumber);
+  ifc->add_option("--rate-hz", is.sample_rate_hz, "complex sample rate, Hz (multiple of 1 kHz, default 2e6)")
+      ->check(CLI::PositiveNumber);
+  ifc->add_option("--bandwidth-hz", is.filter_bandwidth_hz, "two-sided filter pass band, Hz (default min(4e6, 0.8 rate))")
+      ->check(CLI::PositiveNumber);
+  ifc->add_option("--band", i_band, "L1 or L2")->check(CLI::IsMember({"L1", "L2"}));
+  ifc->add_option("--signals", i_signals, "signals kept, e.g. G1C,S1C (default: every simulated one of the band)");
+  ifc->add_option("--format", i_format, "ci8 or ci16")->check(CLI::IsMember({"ci8", "ci16"}));
+#endif
   CLI11_PARSE(app, argc, argv);
+
+#ifdef LDRN_SIM_HAVE_IFGEN
+  if (ifc->parsed()) {
+    if (!i_signals.empty()) {
+      auto sigs = ldrn::sim::parse_signal_list(i_signals);
+      if (!sigs) {
+        std::fprintf(stderr, "ldrn_sim: %s\n", sigs.error().message().c_str());
+        return 2;
+      }
+      is.signals = *sigs;
+    }
+    is.l2 = i_band == "L2";
+    is.format = i_format == "ci16" ? ldrn::sim::SampleFormat::kCi16 : ldrn::sim::SampleFormat::kCi8;
+    auto w = load(i_scenario, i_length, i_seed);
+    if (!w) return 2;
+    auto r = ldrn::sim::stream_if(*w, is);
+    if (!r) {
+      std::fprintf(stderr, "ldrn_sim: IF: %s\n", r.error().message().c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "ldrn_sim: IF of %s: %lld samples, up to %d signals, %lld clipped\n", is.receiver_id.c_str(),
+                 static_cast<long long>(r->samples), r->max_signals, static_cast<long long>(r->clipped_samples));
+    return 0;
+  }
+#endif
 
   if (run->parsed()) {
 #ifndef LDRN_SIM_HAVE_IFGEN
