@@ -2,7 +2,8 @@
 # Starts an LDRN network on one machine -- N stations + server + rover -- and stops it by PID.
 #
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
-#                    [--rover-pcv FILE]
+#                    [--rover-pcv FILE] [--source receiver|recording|rinex] [--if-rate HZ]
+#                    [--if-signals LIST] [--preroll S] [--ready-timeout S]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -10,8 +11,30 @@
 # Data: the bundled real RINEX (tests/data/matrtklib_static: every station replays base.obs,
 # ids base1..baseN, the header position), or a simulator scenario directory holding
 # manifest.json (ldrn_sim run): one station per "station_obs" file (position and antenna from
-# manifest "stations"), the "rover_obs" file, the "nav" file and the "nav_symbols" file (the
-# stations publish its SBAS symbols as observed, the server votes them).
+# manifest "stations"), the "rover_obs" file, the "nav" file and the "nav_symbols" file.
+# Station sources (--source; scenario mode default "receiver"):
+#   receiver   every station runs the software receiver on its own antenna's IF, streamed by the
+#              simulator through a FIFO (`ldrn_sim if SCENARIO --receiver ID --out -`, the scenario,
+#              length and seed of manifest.json), GPS L1 band, --if-signals (default G1C,S1C) at
+#              --if-rate complex samples/s (default 2e6, ci8), starting --preroll s (default 45)
+#              before the scenario start: the stations have acquired, decoded time and
+#              ephemerides and solved their clocks when the rover starts. The station publishes
+#              what its receiver observed and decoded (observations, ephemerides, LNAV predictions
+#              from the subframes it received); no navigation file, no symbol log.
+#   recording  the same receiver on the scenario's SigMF recordings ("if_meta" files of
+#              `ldrn_sim run --if`, per station id, L1 and L2 bands), from the scenario start.
+#   rinex      RINEX replay of the "station_obs" files with --nav (the nav file) and the symbol log
+#              (SBAS symbols published as observed). The bundled data is always replayed.
+# Timing (receiver/recording): a receiver forms epochs as fast as its samples come; its epochs
+# before the scenario start are warm-up (not published). Once every station has formed its
+# first epoch at the scenario start (RUNDIR/ID.ready; --ready-timeout s, default 900, at most),
+# one wall time W is written to RUNDIR/sync_wall: every station publishes the epoch at t at
+# W + (t - start) / SPEED, and the rover replays its RINEX on the same clock (--sync-wall W), so
+# the rover's age-of-data control sees the timing of a real network. A station that falls behind
+# publishes late and says so (its log's "paced at" line): SPEED must stay below what the machine
+# sustains for all stations at once. -s auto (the default with receiver stations) takes 80 % of
+# the pace measured during the pre-roll (8 stations of IF generation + receiver on a loaded
+# 2-core machine: docs/binaries/network.md gives the measured figures).
 # Rover antenna (scenario mode): --rover-pcv FILE, a table calibrated from data relative to the
 # station antenna (deploy/experiments/calibrate_pcv.sh), is the rover's rover_pcv_file and no
 # station ANTEX is applied (the station pattern is inside the relative table). Without it the
@@ -26,7 +49,8 @@ BIN="${LDRN_BIN:-$REPO/build/bin}"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
-N=2; SPEED=1; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
+N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
+SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C"; PREROLL=40; READY_TIMEOUT=900
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -37,11 +61,24 @@ while [[ $# -gt 0 ]]; do
     --scenario) SCEN="$2"; shift 2;;
     --station) STATION="$2"; shift 2;;
     --rover-pcv) ROVER_PCV="$2"; shift 2;;
+    --source) SOURCE="$2"; shift 2;;
+    --if-rate) IF_RATE="$2"; shift 2;;
+    --if-signals) IF_SIGNALS="$2"; shift 2;;
+    --preroll) PREROLL="$2"; shift 2;;
+    --ready-timeout) READY_TIMEOUT="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
 
 die() { echo "network.sh: $*" >&2; exit 2; }
+[[ -z "$SOURCE" ]] && { [[ -n "$SCEN" ]] && SOURCE=receiver || SOURCE=rinex; }
+[[ -z "$SPEED" ]] && { [[ "$SOURCE" == rinex ]] && SPEED=1 || SPEED=auto; }
+[[ "$SPEED" == auto && "$SOURCE" == rinex ]] && die "-s auto is for receiver stations (--source receiver|recording)"
+case "$SOURCE" in
+  receiver|recording) [[ -n "$SCEN" ]] || die "--source $SOURCE needs --scenario DIR (the bundled data has no IF)";;
+  rinex) ;;
+  *) die "--source $SOURCE: expected receiver, recording or rinex";;
+esac
 
 stop_all() {
   [[ -d "$RUNDIR" ]] || return 0
@@ -64,15 +101,69 @@ rover_cmd() {
   if "$BIN/ldrn_rover" --help 2>/dev/null | grep -qE '^ +live( |$)'; then echo "$BIN/ldrn_rover live"; else echo "$BIN/ldrn_rover_live"; fi
 }
 
+# The receiver's options for the demo's stations: the signals of --if-signals, enough channels for
+# the GPS and SBAS satellites in view, the SBAS PRNs of the navigation file (searched: the
+# receiver's own nav store knows no GEO before it has decoded one).
+write_receiver_toml() {
+  local nav="$1" out="$2" sigs prns
+  sigs="$(python3 -c 'import sys; print(", ".join(f"\"{s}\"" for s in sys.argv[1].split(",") if s))' "$IF_SIGNALS")"
+  prns="$(awk '/END OF HEADER/{h=1; next} h && /^S[0-9][0-9] /{print 100 + substr($1, 2) + 0}' "$nav" | sort -un | paste -sd, -)"
+  { printf '# written by network.sh: the stations'"'"' receiver (docs/binaries/ldrn_receiver.md)\n'
+    printf 'signals = [%s]\nchannels = 16\n' "$sigs"
+    [[ -n "$prns" ]] && printf 'sbas_prns = [%s]\n' "$prns"
+    true; } > "$out"
+}
+
+# Waits until every receiver station has written its ready file (or died, or READY_TIMEOUT s
+# passed), then names the one wall time the stations and the rover start from. Prints it.
+sync_receivers() {
+  local ids=("$@") t0 id all
+  t0=$(date +%s)
+  while :; do
+    all=1
+    for id in "${ids[@]}"; do
+      [[ -s "$RUNDIR/$id.ready" ]] && continue
+      if ! kill -0 "$(cat "$RUNDIR/station_$id.pid")" 2>/dev/null; then
+        echo "network.sh: station $id exited before it was ready: $(tail -n 3 "$RUNDIR/$id.log" | tr '\n' ' ')" >&2
+        continue
+      fi
+      all=0
+    done
+    [[ $all == 1 ]] && break
+    if (( $(date +%s) - t0 > READY_TIMEOUT )); then
+      echo "network.sh: not every station was ready after ${READY_TIMEOUT} s: starting anyway (the late ones publish late)" >&2
+      break
+    fi
+    sleep 0.5
+  done
+  local warm_s=$(( $(date +%s) - t0 )) w
+  # -s auto: 80 % of the pace the machine sustained for all stations during the pre-roll
+  # (PREROLL s of IF each in warm_s s of wall time), within [0.1, 2].
+  if [[ "$SPEED" == auto ]]; then
+    SPEED="$(python3 -c 'import sys; p, w = float(sys.argv[1]), max(1.0, float(sys.argv[2])); print(f"{min(2.0, max(0.1, 0.8 * p / w)):.2f}")' \
+      "$([[ "$SOURCE" == receiver ]] && echo "$PREROLL" || echo 40)" "$warm_s")"
+    echo "network.sh: -s auto: ${SPEED}x (80 % of the pace sustained during the pre-roll)" >&2
+  fi
+  w="$(python3 -c 'import time; print(f"{time.time()+2:.3f}")')"
+  echo "$w $SPEED" > "$RUNDIR/sync_wall.tmp" && mv "$RUNDIR/sync_wall.tmp" "$RUNDIR/sync_wall"
+  echo "network.sh: stations warm after ${warm_s} s of pre-roll processing" >&2
+  echo "$w $SPEED" > "$RUNDIR/sync_and_speed"
+}
+
+manifest_get() {  # manifest_get DIR EXPR: a python expression over the manifest m
+  python3 -c 'import json,sys,os; m=json.load(open(os.path.join(sys.argv[1], "manifest.json"))); print(eval(sys.argv[2]))' "$1" "$2"
+}
+
 start_all() {
   for b in ldrn_server ldrn_station; do [[ -x "$BIN/$b" ]] || die "$BIN/$b not built (set LDRN_BIN)"; done
+  [[ "$SOURCE" == receiver && ! -x "$BIN/ldrn_sim" ]] && die "$BIN/ldrn_sim not built (set LDRN_BIN)"
   mkdir -p "$RUNDIR"
   ls "$RUNDIR"/*.pid >/dev/null 2>&1 && die "$RUNDIR has running processes: network.sh stop -r $RUNDIR first"
   # A fresh archive per run: replaying the same files into an old archive would be rejected
   # as duplicate epochs (and not republished).
-  rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite*
+  rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite* "$RUNDIR"/*.ready "$RUNDIR/sync_wall" "$RUNDIR"/*.fifo
   local sync; sync="$(python3 -c 'import time; print(f"{time.time()+3:.3f}")')"
-  # stations: id|obs|ecef (ecef "" = header)
+  # stations: id|obs|ecef|antenna|if_meta (ecef "" = header; if_meta: the L1 and L2 recordings, comma-separated)
   local -a ST=(); local ROVER_OBS NAV SYMBOLS=""
   if [[ -n "$SCEN" ]]; then
     [[ -f "$SCEN/manifest.json" ]] || die "$SCEN/manifest.json not found"
@@ -80,38 +171,85 @@ start_all() {
 import json, sys, os
 d = sys.argv[1]; m = json.load(open(os.path.join(d, "manifest.json")))
 pos = {s["id"]: s for s in m.get("stations", [])}
+meta = {}
+for f in m["files"]:
+    if f["kind"] == "if_meta":
+        meta.setdefault(f["id"], []).append(os.path.join(d, f["path"]))
 for f in m["files"]:
     if f["kind"] == "station_obs":
         s = pos.get(f["id"], {})
         e = s.get("ecef_m")
-        print("|".join([f["id"], os.path.join(d, f["path"]), ",".join(f"{v:.4f}" for v in e) if e else "", s.get("antenna_type", "")[:31]]))
+        print("|".join([f["id"], os.path.join(d, f["path"]), ",".join(f"{v:.4f}" for v in e) if e else "",
+                        s.get("antenna_type", "")[:31], ",".join(sorted(meta.get(f["id"], [])))]))
 PY
 )
-    ROVER_OBS="$SCEN/$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print([f["path"] for f in m["files"] if f["kind"]=="rover_obs"][0])' "$SCEN/manifest.json")"
-    NAV="$SCEN/$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print([f["path"] for f in m["files"] if f["kind"]=="nav"][0])' "$SCEN/manifest.json")"
-    # The satellites' transmitted symbols (SBAS): the stations publish them as observed.
-    SYMBOLS="$(python3 -c 'import json,sys,os; m=json.load(open(sys.argv[1])); print("".join(os.path.join(os.path.dirname(sys.argv[1]), f["path"]) for f in m["files"] if f["kind"]=="nav_symbols"))' "$SCEN/manifest.json")"
+    ROVER_OBS="$SCEN/$(manifest_get "$SCEN" '[f["path"] for f in m["files"] if f["kind"]=="rover_obs"][0]')"
+    NAV="$SCEN/$(manifest_get "$SCEN" '[f["path"] for f in m["files"] if f["kind"]=="nav"][0]')"
+    # The satellites' transmitted symbols (SBAS): RINEX-replay stations publish them as observed.
+    SYMBOLS="$(manifest_get "$SCEN" '"".join(os.path.join(sys.argv[1], f["path"]) for f in m["files"] if f["kind"]=="nav_symbols")')"
     [[ ${#ST[@]} -gt 0 ]] || die "no station_obs files in $SCEN/manifest.json"
   else
     local D="$REPO/tests/data/matrtklib_static"
-    for i in $(seq 1 "$N"); do ST+=("base$i|$D/base.obs||"); done
+    for i in $(seq 1 "$N"); do ST+=("base$i|$D/base.obs|||"); done
     ROVER_OBS="$D/rover.obs"; NAV="$D/base.nav"
+  fi
+  local T0="" SIM_ARGS=()
+  if [[ "$SOURCE" != rinex ]]; then
+    # The scenario start (the rover's first epoch): the stations' first published epoch.
+    T0="$(manifest_get "$SCEN" '"%d:%.3f" % (m["gps_week"], m["start_tow_s"])')"
+    write_receiver_toml "$NAV" "$RUNDIR/receiver.toml"
+  fi
+  if [[ "$SOURCE" == receiver ]]; then
+    local sf; sf="$(manifest_get "$SCEN" 'm.get("scenario_file", "")')"
+    [[ -f "$sf" ]] || sf="$(manifest_get "$SCEN" 'm["scenario"]')"
+    [[ "$(manifest_get "$SCEN" '"static_session_s" in m')" == False ]] || die "$SCEN is a static session: not a network scenario"
+    SIM_ARGS=(if "$sf" --length "$(manifest_get "$SCEN" 'm["length"]')" --seed "$(manifest_get "$SCEN" 'm["seed"]')"
+              --from-s "-$PREROLL" --rate-hz "$IF_RATE" --signals "$IF_SIGNALS" --format ci8 --out -)
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
   "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
+  local -a IDS=()
   for s in "${ST[@]}"; do
-    IFS='|' read -r id obs ecef ant <<< "$s"
+    IFS='|' read -r id obs ecef ant meta <<< "$s"
+    IDS+=("$id")
     { printf '[station]\nid = "%s"\n' "$id"
       [[ -n "$ecef" ]] && printf 'arp_ecef_m = [%s]\n' "$ecef"
       [[ -n "$ant" ]] && printf 'antenna_type = "%s"\n' "$ant"
-      printf '[dds]\ndomain_id = %s\n[publish]\nwait_subscribers = 1\n' "$DOMAIN"; } > "$RUNDIR/$id.toml"
-    local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
-    "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
-      --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
+      printf '[dds]\ndomain_id = %s\n[publish]\nwait_subscribers = 1\n' "$DOMAIN"
+      if [[ "$SOURCE" == receiver ]]; then
+        printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/$id.fifo" "$IF_RATE"
+        printf 'center_frequency_hz = 1575.42e6\nstart_gpst = "%s"\nreceiver_config = "%s"\n' \
+          "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$PREROLL")" \
+          "$RUNDIR/receiver.toml"
+      elif [[ "$SOURCE" == recording ]]; then
+        [[ -n "$meta" ]] || die "no if_meta recording of $id in $SCEN/manifest.json (ldrn_sim run --if)"
+        printf '[source]\nkind = "sigmf"\npaths = [%s]\nreceiver_config = "%s"\n' \
+          "$(python3 -c 'import sys; print(", ".join(f"\"{p}\"" for p in sys.argv[1].split(",")))' "$meta")" "$RUNDIR/receiver.toml"
+      fi
+      true; } > "$RUNDIR/$id.toml"
+    if [[ "$SOURCE" == rinex ]]; then
+      local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
+      "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
+        --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
+      echo $! > "$RUNDIR/station_$id.pid"
+      continue
+    fi
+    if [[ "$SOURCE" == receiver ]]; then
+      mkfifo "$RUNDIR/$id.fifo"
+      "$BIN/ldrn_sim" "${SIM_ARGS[@]}" --receiver "$id" > "$RUNDIR/$id.fifo" 2> "$RUNDIR/${id}_if.log" &
+      echo $! > "$RUNDIR/ifgen_$id.pid"
+    fi
+    # The speed and start time come from the sync file (-s auto: measured during the pre-roll).
+    "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --start "$T0" --sync-wall-file "$RUNDIR/sync_wall" \
+      --ready-file "$RUNDIR/$id.ready" > "$RUNDIR/$id.log" 2>&1 &
     echo $! > "$RUNDIR/station_$id.pid"
   done
+  if [[ "$SOURCE" != rinex ]]; then
+    sync_receivers "${IDS[@]}"
+    read -r sync SPEED < "$RUNDIR/sync_and_speed"
+  fi
   printf '[live]\nrover_id = "rover"\n[dds]\ndomain_id = %s\n' "$DOMAIN" > "$RUNDIR/rover.toml"
   # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
   if [[ -n "$ROVER_PCV" ]]; then
@@ -127,8 +265,43 @@ PY
     --sync-wall "$sync" --out "$RUNDIR/rover.pos" > "$RUNDIR/rover.log" 2>&1 &
   echo $! > "$RUNDIR/rover.pid"
   for _ in $(seq 50); do [[ -s "$RUNDIR/http_port" ]] && break; sleep 0.1; done
-  echo "network.sh: ${#ST[@]} stations + server + rover started (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
+  echo "network.sh: ${#ST[@]} stations ($SOURCE) + server + rover started (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
   [[ -s "$RUNDIR/http_port" ]] && echo "network.sh: status http://127.0.0.1:$(cat "$RUNDIR/http_port")/"
+  true
+}
+
+# One line per station from its log: what its receiver tracked, decoded and predicted.
+station_summary() {
+  python3 - "$RUNDIR" <<'PY'
+import glob, os, re, sys
+d = sys.argv[1]
+PATTERNS = {
+    "signals": r"signals in its last epoch: (\d+ \([^)]*\))",
+    "eph": r"(\d+) ephemerides decoded",
+    "lnav": r"(\d+) LNAV bit predictions published",
+    "lnav_obs": r"\((\d+) from observed subframes",
+    "eph_rx": r"(\d+) ephemerides received from the source",
+    "epochs": r"(\d+) epochs, \d+ ephemeris messages",
+    "speed": r"paced at ([0-9.]+)x",
+    "late": r"(\d+) formed after their due time",
+    "late_max": r"at most ([0-9.]+) s late",
+}
+for log in sorted(glob.glob(os.path.join(d, "*.log"))):
+    name = os.path.basename(log)[:-4]
+    if name in ("server", "rover") or name.endswith("_if"):
+        continue
+    text = open(log, errors="replace").read()
+    if "software receiver" not in text:
+        continue
+    v = {}
+    for k, pat in PATTERNS.items():
+        m = re.search(pat, text)
+        v[k] = m.group(1) if m else "?"
+    print(f"station {name}: signals tracked at the end {v['signals']}; {v['eph']} ephemeris decodes; "
+          f"{v['eph_rx']} ephemerides published; "
+          f"{v['lnav']} LNAV predictions published ({v['lnav_obs']} from observed subframes); "
+          f"{v['epochs']} epochs published at {v['speed']}x, {v['late']} late (at most {v['late_max']} s)")
+PY
 }
 
 case "$cmd" in
@@ -146,7 +319,8 @@ case "$cmd" in
     [[ -s "$RUNDIR/http_port" ]] && curl -s "http://127.0.0.1:$(cat "$RUNDIR/http_port")/api/status" > "$RUNDIR/status.json" || true
     tail -n 1 "$RUNDIR/rover.log"
     stop_all
+    [[ "$SOURCE" != rinex ]] && station_summary
     trap - EXIT
     echo "network.sh: stopped; solution $RUNDIR/rover.pos, status $RUNDIR/status.json";;
-  *) sed -n '2,16p' "$0"; exit 2;;
+  *) sed -n '2,44p' "$0"; exit 2;;
 esac

@@ -58,6 +58,7 @@ class Node {
   // A broadcast ephemeris the station now knows: used for LNAV predictions and republished
   // every ephemeris_period_s with the others.
   void on_ephemeris(const nav::Ephemeris& e) {
+    ++sum_.ephemerides_received;
     ephemerides_.push_back(e);
     store_.add(e);
   }
@@ -402,10 +403,11 @@ int run_loop(ObservationSource& src, Node& node, const std::atomic<bool>& stop, 
 void print_summary(const std::string& id, const StationSummary& s, const ObservationSource& src,
                    const std::vector<std::string>& last_signals) {
   fmt::print(stderr,
-             "ldrn_station[{}]: {} epochs, {} ephemeris messages, {} LNAV bit predictions published ({} from observed "
+             "ldrn_station[{}]: {} epochs, {} ephemeris messages ({} ephemerides received from the source), {} LNAV bit "
+             "predictions published ({} from observed "
              "subframes, {} from the nav store; {} withheld: no or stale copy; {} not encodable; {} content changes seen), "
              "{} write errors\n",
-             id, s.epochs_published, s.ephemerides_published, s.bitstreams_published, s.lnav_predictions_observed,
+             id, s.epochs_published, s.ephemerides_published, s.ephemerides_received, s.bitstreams_published, s.lnav_predictions_observed,
              s.lnav_predictions_from_nav_store, s.lnav_predictions_withheld, s.lnav_prediction_errors,
              s.lnav_content_changes, s.write_errors);
   for (const auto& l : src.summary_lines(s.observed_streams_published)) fmt::print(stderr, "ldrn_station[{}]: {}\n", id, l);

@@ -50,6 +50,7 @@ struct StationArgs {
 struct StationSummary {
   size_t epochs_published = 0;
   size_t ephemerides_published = 0;
+  size_t ephemerides_received = 0;          // distinct records from the source (receiver: decoded from the air)
   size_t bitstreams_published = 0;          // LNAV predictions
   size_t lnav_prediction_errors = 0;        // subframes not predicted: a value did not fit its LNAV field
   size_t lnav_predictions_observed = 0;     // ... of bitstreams_published: from the subframes this station received

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cerrno>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -36,11 +34,18 @@ gnss::Status PacedSource::begin_timeline(const gnss::GpsTime& first) {
       std::ifstream f(opt_.sync_wall_file);
       std::string text;
       if (f && std::getline(f, text) && !text.empty()) {
-        char* end = nullptr;
-        errno = 0;
-        const double v = std::strtod(text.c_str(), &end);
-        if (errno != 0 || end == text.c_str() || !(v > 0))
-          return gnss::Error{opt_.sync_wall_file + ":1", "\"" + text + "\": expected a UNIX time in seconds"};
+        std::istringstream in(text);
+        double v = 0, speed = 0;
+        std::string rest;
+        if (!(in >> v) || !(v > 0))
+          return gnss::Error{opt_.sync_wall_file + ":1", "\"" + text + "\": expected a UNIX time in seconds [and a speed]"};
+        if (in >> speed) {
+          if (!(speed > 0) || speed > 1000 || (in >> rest))
+            return gnss::Error{opt_.sync_wall_file + ":1", "\"" + text + "\": the speed must be in (0, 1000], nothing after it"};
+          opt_.speed = speed;
+        } else if (!in.eof()) {
+          return gnss::Error{opt_.sync_wall_file + ":1", "\"" + text + "\": expected a UNIX time in seconds [and a speed]"};
+        }
         wall_s = v;
         break;
       }

@@ -7,10 +7,11 @@
 //   * Warm-up: epochs before `start` are formed (the receiver acquires, tracks, decodes time and
 //     ephemerides) but not published; navigation data decoded meanwhile passes through.
 //   * Timeline: the epoch at time t is due at wall W + (t − start) / speed (gnss::ReplayClock),
-//     W = sync_wall_s, or the UNIX time read from sync_wall_file. The file is waited for (polled)
-//     once the first epoch at or after `start` has been formed: a launcher that waits for every
-//     station to be warm (ready_file) then names one W for all of them and the rover. Without
-//     `start` the reference is the first epoch formed.
+//     W = sync_wall_s, or the UNIX time read from sync_wall_file ("<W> [<speed>]": a speed there
+//     replaces `speed`). The file is waited for (polled) once the first epoch at or after `start`
+//     has been formed: a launcher that waits for every station to be warm (ready_file) then names
+//     one W (and speed) for all of them and the rover. Without `start` the reference is the
+//     first epoch formed.
 //   * Readiness: when that first epoch is formed, ready_file is written ("<GPST> <UNIX wall s>").
 //   * Lateness: an epoch formed after its due time is published at once; such epochs are counted
 //     and the largest lateness kept (the summary says it), so a station that cannot keep up
@@ -31,7 +32,7 @@ struct PacingOptions {
   std::optional<gnss::GpsTime> start;   // first published epoch time (earlier ones: warm-up)
   double speed = 1.0;                   // data seconds per wall second, > 0
   std::optional<double> sync_wall_s;    // UNIX time (s) at which the epoch at start is due
-  std::string sync_wall_file;           // ... or read from this file ("<UNIX s>"), waited for
+  std::string sync_wall_file;           // ... or read from this file ("<UNIX s> [speed]"), waited for
   std::string ready_file;               // written when the first epoch at or after start is formed
   double sync_wait_timeout_s = 3600.0;  // waiting for sync_wall_file longer than this is an error
   bool active() const { return start || sync_wall_s || !sync_wall_file.empty(); }

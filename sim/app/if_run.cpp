@@ -1,6 +1,7 @@
 #include "sim/app/if_run.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "sim/ifgen/ifgen.hpp"
@@ -64,6 +65,69 @@ class SignalFilter final : public ChannelSource {
   std::vector<gnss::Signal> keep_;
 };
 
+// The channel states of a source evaluated every step_s and interpolated in between: delay and
+// carrier phase by cubic Hermite interpolation with the Doppler as slope (d delay/dt =
+// -doppler lambda / c, d phase/dt = -doppler: the RINEX sign of sim/channel_state.hpp), Doppler,
+// amplitude and C/N0 linearly. The Hermite error is h^4/384 times the largest fourth derivative:
+// over h = 20 ms far below a micrometre for a satellite range. A signal whose state, path count
+// or presence differs between the two bracketing evaluations makes the call exact at t (a
+// transition is never smeared). The IF generator asks every 1 ms; the geometry (orbits,
+// atmosphere, antenna, reflections) then runs once per step instead of once per block.
+class InterpolatedSource final : public ChannelSource {
+ public:
+  InterpolatedSource(const ChannelSource& src, double step_s) : src_(src), step_s_(step_s) {}
+  std::vector<ChannelState> channels_at(const gnss::GpsTime& t) const override {
+    if (!(step_s_ > 1e-3)) return src_.channels_at(t);
+    if (!ta_ || t < *ta_ || t > *tb_) bracket(t);
+    const double h = step_s_, u = (t - *ta_) / h;
+    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u), h01 = u * u * (3 - 2 * u),
+                 h11 = u * u * (u - 1);
+    std::vector<ChannelState> out;
+    out.reserve(a_.size());
+    for (const auto& ca : a_) {
+      const auto it = std::find_if(b_.begin(), b_.end(), [&](const ChannelState& c) { return c.sat == ca.sat && c.sig == ca.sig; });
+      if (it == b_.end() || it->state != ca.state || it->paths.size() != ca.paths.size()) return src_.channels_at(t);
+      const ChannelState& cb = *it;
+      const double k = ca.sig.wavelength_m() / gnss::kSpeedOfLight_mps;  // s of delay per cycle
+      ChannelState c = ca;
+      c.t_rx = t;
+      c.t_tx = ca.t_tx + u * (cb.t_tx - ca.t_tx);
+      c.cn0_dbhz = ca.cn0_dbhz + u * (cb.cn0_dbhz - ca.cn0_dbhz);
+      for (size_t i = 0; i < ca.paths.size(); ++i) {
+        const SignalPath &pa = ca.paths[i], &pb = cb.paths[i];
+        SignalPath& p = c.paths[i];
+        p.delay_s = h00 * pa.delay_s + h10 * h * (-pa.doppler_hz * k) + h01 * pb.delay_s + h11 * h * (-pb.doppler_hz * k);
+        p.carrier_phase_cyc =
+            h00 * pa.carrier_phase_cyc + h10 * h * (-pa.doppler_hz) + h01 * pb.carrier_phase_cyc + h11 * h * (-pb.doppler_hz);
+        p.doppler_hz = pa.doppler_hz + u * (pb.doppler_hz - pa.doppler_hz);
+        p.amplitude = pa.amplitude + u * (pb.amplitude - pa.amplitude);
+      }
+      out.push_back(std::move(c));
+    }
+    if (out.size() != b_.size()) return src_.channels_at(t);
+    return out;
+  }
+
+ private:
+  // Evaluations at the grid points ta <= t <= tb = ta + step (the grid is fixed in GPS time).
+  void bracket(const gnss::GpsTime& t) const {
+    const gnss::GpsTime ref = gnss::GpsTime::from_week_tow(t.week(), 0.0);
+    const gnss::GpsTime ta = ref + std::floor((t - ref) / step_s_) * step_s_;
+    if (tb_ && std::abs(*tb_ - ta) < 1e-9) {
+      a_ = std::move(b_);
+    } else {
+      a_ = src_.channels_at(ta);
+    }
+    ta_ = ta;
+    tb_ = ta + step_s_;
+    b_ = src_.channels_at(*tb_);
+  }
+  const ChannelSource& src_;
+  double step_s_;
+  mutable std::optional<gnss::GpsTime> ta_, tb_;
+  mutable std::vector<ChannelState> a_, b_;
+};
+
 }  // namespace
 
 gnss::Result<std::vector<gnss::Signal>> parse_signal_list(const std::string& text) {
@@ -96,7 +160,8 @@ gnss::Result<IfReport> stream_if(World& w, const IfStreamOptions& opt) {
     p = s.p_enu_m;
     v = s.v_enu_mps;
   });
-  SignalFilter src(scen, opt.signals);
+  SignalFilter filtered(scen, opt.signals);
+  InterpolatedSource src(filtered, opt.geometry_step_s);
   IfOptions io;
   io.sample_rate_hz = opt.sample_rate_hz;
   io.filter_bandwidth_hz = opt.filter_bandwidth_hz.value_or(std::min(4.0e6, 0.8 * opt.sample_rate_hz));

@@ -35,6 +35,10 @@ struct IfStreamOptions {
   bool l2 = false;                       // the L2 band instead of L1
   std::vector<gnss::Signal> signals;     // simulated signals kept (empty: every one of the band)
   SampleFormat format = SampleFormat::kCi8;
+  // The scenario geometry is evaluated every geometry_step_s and interpolated in between for the
+  // generator's 1 ms blocks (cubic Hermite on delay and carrier phase with the Doppler as slope;
+  // a change of path state is taken exactly). <= 1 ms: every block, exactly.
+  double geometry_step_s = 0.02;
   std::string out = "-";                 // "-": raw samples to stdout; else a SigMF base path
 };
 

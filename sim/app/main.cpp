@@ -101,6 +101,10 @@ int main(int argc, char** argv) {
   ifc->add_option("--band", i_band, "L1 or L2")->check(CLI::IsMember({"L1", "L2"}));
   ifc->add_option("--signals", i_signals, "signals kept, e.g. G1C,S1C (default: every simulated one of the band)");
   ifc->add_option("--format", i_format, "ci8 or ci16")->check(CLI::IsMember({"ci8", "ci16"}));
+  double geometry_step_ms = 20;
+  ifc->add_option("--geometry-step-ms", geometry_step_ms,
+                  "scenario geometry every this many ms, interpolated in between (1 = every 1 ms block, exact; default 20)")
+      ->check(CLI::Range(1.0, 1000.0));
 #endif
   CLI11_PARSE(app, argc, argv);
 
@@ -115,6 +119,7 @@ int main(int argc, char** argv) {
       is.signals = *sigs;
     }
     is.l2 = i_band == "L2";
+    is.geometry_step_s = geometry_step_ms * 1e-3;
     is.format = i_format == "ci16" ? ldrn::sim::SampleFormat::kCi16 : ldrn::sim::SampleFormat::kCi8;
     auto w = load(i_scenario, i_length, i_seed);
     if (!w) return 2;

@@ -112,6 +112,22 @@ TEST(PacedSource, WritesReadyThenWaitsForTheSyncFile) {
   std::filesystem::remove(sync);
 }
 
+TEST(PacedSource, TheSyncFileCanSetTheSpeed) {
+  const std::string sync = tmp("speed_sync");
+  std::ofstream(sync) << "1000000000.5 0.25\n";
+  PacingOptions o;
+  o.start = kT0;
+  o.speed = 1.0;
+  o.sync_wall_file = sync;
+  PacedSource s(std::make_unique<FakeReceiver>(kT0, 6), o);
+  const auto v = drain(s);
+  ASSERT_EQ(v.size(), 6u);
+  // 0.2 s of data at 0.25x: 0.8 s of wall time per epoch.
+  EXPECT_NEAR(std::chrono::duration<double>(v[5].due_wall - gnss::wall_from_unix_s(1000000000.5)).count(), 4.0, 1e-6);
+  EXPECT_NE(s.describe().find("0.25x"), std::string::npos) << s.describe();
+  std::filesystem::remove(sync);
+}
+
 TEST(PacedSource, RefusesAMalformedSyncFile) {
   const std::string sync = tmp("bad_sync");
   std::ofstream(sync) << "soon\n";
@@ -121,6 +137,11 @@ TEST(PacedSource, RefusesAMalformedSyncFile) {
   auto r = s.next();
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find(sync + ":1"), std::string::npos) << r.error().message();
+  for (const char* bad : {"1000000000 fast\n", "1000000000 0\n", "1000000000 1 2\n"}) {
+    std::ofstream(sync) << bad;
+    PacedSource t(std::make_unique<FakeReceiver>(kT0, 3), o);
+    EXPECT_FALSE(t.next()) << bad;
+  }
   std::filesystem::remove(sync);
 }
 
