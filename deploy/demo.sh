@@ -2,9 +2,14 @@
 # The main job, end to end on embedded defaults, in two parts:
 #  1. the rover's RTK engine on the bundled real dataset (tests/data/matrtklib_static, MIT), scored
 #     by ldrn_eval beside Debian's rnx2rtkp on the same files;
-#  2. the network: a short simulated urban drive (ldrn_sim, observation level) → 8 stations →
-#     server (SQLite archive) → rover over Cyclone DDS on loopback → ldrn_eval, beside the same
-#     files post-processed. The rover antenna is calibrated from data first (a static open-sky
+#  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations, each running the
+#     software receiver on its own antenna's simulated IF (GPS L1 C/A + SBAS, 2.1 Msps, piped from
+#     `ldrn_sim if`; deploy/network/network.sh --source receiver) → server (SQLite archive) →
+#     rover over Cyclone DDS on loopback → ldrn_eval, beside the rover's RINEX post-processed
+#     against the simulator's master-station RINEX. The stations' receiver summary (signals
+#     tracked, ephemerides decoded, LNAV predictions published) is printed. The rover replays the
+#     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=rinex` replays the
+#     stations' RINEX instead. The rover antenna is calibrated from data first (a static open-sky
 #     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
 #     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
 #     gap-CDF plots for both. Builds first if needed.
@@ -16,6 +21,7 @@ OUT=$ROOT/out/demo
 [ "${1:-}" = "--out" ] && OUT=$2
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
 NEED=(ldrn_rover ldrn_eval ldrn_sim ldrn_station ldrn_server)
+STATIONS=${LDRN_DEMO_STATIONS:-receiver}
 for b in "${NEED[@]}"; do
   if [ ! -x "$BUILD_DIR/bin/$b" ]; then
     "$ROOT/deploy/setup.sh"
@@ -43,7 +49,7 @@ SOLS=(--solution "$OUT/ldrn_paper.pos" --label ldrn_paper --solution "$OUT/compa
   --json "$OUT/scores.json" --plots "$OUT/plots"
 
 echo
-echo "== the network: simulated urban drive -> 8 stations -> server -> rover over DDS (loopback)"
+echo "== the network: simulated urban drive -> 8 stations ($STATIONS) -> server -> rover over DDS (loopback)"
 SIM=$OUT/sim
 "$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
 "$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
@@ -54,7 +60,8 @@ LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/experiments/calibrate_pcv.sh" urban-core-d
 sed -n '/^calibrated/,$p' "$OUT/pcv.log"
 PCV=$OUT/pcv/rover_pcv_calibrated.csv
 echo
-LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" -s 10 -d 35 -r "$OUT/network" --rover-pcv "$PCV"
+if [ "$STATIONS" = rinex ]; then NET=(--source rinex -s 10); else NET=(--source "$STATIONS"); fi
+LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" "${NET[@]}" -d 35 -r "$OUT/network" --rover-pcv "$PCV"
 python3 - "$OUT/network/status.json" <<'PY'
 import json, sys
 try:

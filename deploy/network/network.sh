@@ -32,7 +32,7 @@
 # W + (t - start) / SPEED, and the rover replays its RINEX on the same clock (--sync-wall W), so
 # the rover's age-of-data control sees the timing of a real network. A station that falls behind
 # publishes late and says so (its log's "paced at" line): SPEED must stay below what the machine
-# sustains for all stations at once. -s auto (the default with receiver stations) takes 80 % of
+# sustains for all stations at once. -s auto (the default with receiver stations) takes 60 % of
 # the pace measured during the pre-roll (8 stations of IF generation + receiver on a loaded
 # 2-core machine: docs/binaries/network.md gives the measured figures).
 # Rover antenna (scenario mode): --rover-pcv FILE, a table calibrated from data relative to the
@@ -137,12 +137,12 @@ sync_receivers() {
     sleep 0.5
   done
   local warm_s=$(( $(date +%s) - t0 )) w
-  # -s auto: 80 % of the pace the machine sustained for all stations during the pre-roll
+  # -s auto: 60 % of the pace the machine sustained for all stations during the pre-roll
   # (PREROLL s of IF each in warm_s s of wall time), within [0.1, 2].
   if [[ "$SPEED" == auto ]]; then
-    SPEED="$(python3 -c 'import sys; p, w = float(sys.argv[1]), max(1.0, float(sys.argv[2])); print(f"{min(2.0, max(0.1, 0.8 * p / w)):.2f}")' \
+    SPEED="$(python3 -c 'import sys; p, w = float(sys.argv[1]), max(1.0, float(sys.argv[2])); print(f"{min(2.0, max(0.1, 0.6 * p / w)):.2f}")' \
       "$([[ "$SOURCE" == receiver ]] && echo "$PREROLL" || echo 40)" "$warm_s")"
-    echo "network.sh: -s auto: ${SPEED}x (80 % of the pace sustained during the pre-roll)" >&2
+    echo "network.sh: -s auto: ${SPEED}x (60 % of the pace sustained during the pre-roll)" >&2
   fi
   w="$(python3 -c 'import time; print(f"{time.time()+2:.3f}")')"
   echo "$w $SPEED" > "$RUNDIR/sync_wall.tmp" && mv "$RUNDIR/sync_wall.tmp" "$RUNDIR/sync_wall"
