@@ -15,8 +15,9 @@
 # Station sources (--source; scenario mode default "receiver"):
 #   receiver   every station runs the software receiver on its own antenna's IF, streamed by the
 #              simulator through a FIFO (`ldrn_sim if SCENARIO --receiver ID --out -`, the scenario,
-#              length and seed of manifest.json), GPS L1 band, --if-signals (default G1C,S1C) at
-#              --if-rate complex samples/s (default 2e6, ci8), starting --preroll s (default 45)
+#              length and seed of manifest.json), L1 band, --if-signals (default G1C,S1C,E1X: GPS
+#              L1 C/A, SBAS L1, Galileo E1 B+C) at --if-rate complex samples/s (default 2.1e6, ci8,
+#              filter pass band 0.95 x rate), starting --preroll s (default 40)
 #              before the scenario start: the stations have acquired, decoded time and
 #              ephemerides and solved their clocks when the rover starts. The station publishes
 #              what its receiver observed and decoded (observations, ephemerides, LNAV predictions
@@ -50,7 +51,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
-SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C"; PREROLL=40; READY_TIMEOUT=900
+SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -109,7 +110,7 @@ write_receiver_toml() {
   sigs="$(python3 -c 'import sys; print(", ".join(f"\"{s}\"" for s in sys.argv[1].split(",") if s))' "$IF_SIGNALS")"
   prns="$(awk '/END OF HEADER/{h=1; next} h && /^S[0-9][0-9] /{print 100 + substr($1, 2) + 0}' "$nav" | sort -un | paste -sd, -)"
   { printf '# written by network.sh: the stations'"'"' receiver (docs/binaries/ldrn_receiver.md)\n'
-    printf 'signals = [%s]\nchannels = 16\n' "$sigs"
+    printf 'signals = [%s]\nchannels = 24\n' "$sigs"
     [[ -n "$prns" ]] && printf 'sbas_prns = [%s]\n' "$prns"
     true; } > "$out"
 }
@@ -204,7 +205,8 @@ PY
     [[ -f "$sf" ]] || sf="$(manifest_get "$SCEN" 'm["scenario"]')"
     [[ "$(manifest_get "$SCEN" '"static_session_s" in m')" == False ]] || die "$SCEN is a static session: not a network scenario"
     SIM_ARGS=(if "$sf" --length "$(manifest_get "$SCEN" 'm["length"]')" --seed "$(manifest_get "$SCEN" 'm["seed"]')"
-              --from-s "-$PREROLL" --rate-hz "$IF_RATE" --signals "$IF_SIGNALS" --format ci8 --out -)
+              --from-s "-$PREROLL" --rate-hz "$IF_RATE" --bandwidth-hz "$(python3 -c 'import sys; print(0.95 * float(sys.argv[1]))' "$IF_RATE")"
+              --signals "$IF_SIGNALS" --format ci8 --out -)
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
@@ -224,6 +226,8 @@ PY
           "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$PREROLL")" \
           "$RUNDIR/receiver.toml"
       elif [[ "$SOURCE" == recording ]]; then
+        # The L1 recording; the L2 one too when --if-signals asks for an L2 signal (G2S, G2L, G2X).
+        [[ "$IF_SIGNALS" == *G2* ]] || meta="$(tr ',' '\n' <<< "$meta" | grep '_L1\.sigmf-meta$' | paste -sd, -)"
         [[ -n "$meta" ]] || die "no if_meta recording of $id in $SCEN/manifest.json (ldrn_sim run --if)"
         printf '[source]\nkind = "sigmf"\npaths = [%s]\nreceiver_config = "%s"\n' \
           "$(python3 -c 'import sys; print(", ".join(f"\"{p}\"" for p in sys.argv[1].split(",")))' "$meta")" "$RUNDIR/receiver.toml"
@@ -250,7 +254,10 @@ PY
     sync_receivers "${IDS[@]}"
     read -r sync SPEED < "$RUNDIR/sync_and_speed"
   fi
-  printf '[live]\nrover_id = "rover"\n[dds]\ndomain_id = %s\n' "$DOMAIN" > "$RUNDIR/rover.toml"
+  # The rover's silence test is in wall time: below real time a station's epochs come 0.2 / SPEED
+  # s apart, so "silent" means one second of data (at most 10 s of wall time).
+  local silent; silent="$(python3 -c 'import sys; print(f"{min(10.0, max(1.0, 1.0 / float(sys.argv[1]))):.2f}")' "$SPEED")"
+  printf '[live]\nrover_id = "rover"\nstation_silent_s = %s\n[dds]\ndomain_id = %s\n' "$silent" "$DOMAIN" > "$RUNDIR/rover.toml"
   # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
   if [[ -n "$ROVER_PCV" ]]; then
     [[ -f "$ROVER_PCV" ]] || die "--rover-pcv $ROVER_PCV not found"
