@@ -3,7 +3,7 @@
 #  1. the rover's RTK engine on the bundled real dataset (tests/data/matrtklib_static, MIT), scored
 #     by ldrn_eval beside Debian's rnx2rtkp on the same files;
 #  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations, each running the
-#     software receiver on its own antenna's simulated IF (GPS L1 C/A + SBAS, 2.1 Msps, piped from
+#     software receiver on its own antenna's simulated IF (GPS L1 C/A + SBAS + Galileo E1, 2.1 Msps, piped from
 #     `ldrn_sim if`; deploy/network/network.sh --source receiver) → server (SQLite archive) →
 #     rover over Cyclone DDS on loopback → ldrn_eval, beside the rover's RINEX post-processed
 #     against the simulator's master-station RINEX. The stations' receiver summary (signals

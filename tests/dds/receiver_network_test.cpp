@@ -3,7 +3,8 @@
 // 20 s of pre-roll before the scenario start), and publish what it observed; the server archives
 // and relays; the rover replays its RINEX on the same clock (the stations' sync file and its
 // --sync-wall) and fixes on the receiver station's data. What deploy/network/network.sh does
-// with 8 stations, on a 20 s open-sky scenario.
+// with 8 stations, on a 20 s open-sky scenario (where GPS L1 C/A + SBAS suffice; network.sh adds
+// Galileo E1 for the urban drive).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
