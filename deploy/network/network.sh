@@ -329,5 +329,5 @@ case "$cmd" in
     [[ "$SOURCE" != rinex ]] && station_summary
     trap - EXIT
     echo "network.sh: stopped; solution $RUNDIR/rover.pos, status $RUNDIR/status.json";;
-  *) sed -n '2,44p' "$0"; exit 2;;
+  *) sed -n '2,45p' "$0"; exit 2;;
 esac
