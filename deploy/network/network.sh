@@ -2,7 +2,7 @@
 # Starts an LDRN network on one machine -- N stations + server + rover -- and stops it by PID.
 #
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
-#                    [--rover-pcv FILE] [--source receiver|recording|rinex] [--if-rate HZ]
+#                    [--rover-pcv FILE] [--ntrip-port P] [--source receiver|recording|rinex] [--if-rate HZ]
 #                    [--if-signals LIST] [--preroll S] [--ready-timeout S]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
@@ -41,6 +41,8 @@
 # station ANTEX is applied (the station pattern is inside the relative table). Without it the
 # rover applies the stations' ANTEX entry and no rover PCV. The simulator's true table
 # (rover_pcv.csv) is never handed to the rover.
+# --ntrip-port P: the server also runs its NTRIP caster on 127.0.0.1:P (open mountpoints, one per
+# station, plus NEAR; uploads accepted), e.g. for deploy/ntrip/interop.sh.
 # Every process runs with CYCLONEDDS_URI=deploy/dds/loopback.xml (loopback only). Binaries come
 # from $LDRN_BIN (default <repo>/build/bin). PIDs and logs live in RUNDIR (default /tmp/ldrn-network).
 set -euo pipefail
@@ -50,7 +52,7 @@ BIN="${LDRN_BIN:-$REPO/build/bin}"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
-N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""
+N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -62,6 +64,7 @@ while [[ $# -gt 0 ]]; do
     --scenario) SCEN="$2"; shift 2;;
     --station) STATION="$2"; shift 2;;
     --rover-pcv) ROVER_PCV="$2"; shift 2;;
+    --ntrip-port) NTRIP_PORT="$2"; shift 2;;
     --source) SOURCE="$2"; shift 2;;
     --if-rate) IF_RATE="$2"; shift 2;;
     --if-signals) IF_SIGNALS="$2"; shift 2;;
@@ -210,7 +213,7 @@ PY
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
-  "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
+  "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
   local -a IDS=()
   for s in "${ST[@]}"; do
@@ -329,5 +332,5 @@ case "$cmd" in
     [[ "$SOURCE" != rinex ]] && station_summary
     trap - EXIT
     echo "network.sh: stopped; solution $RUNDIR/rover.pos, status $RUNDIR/status.json";;
-  *) sed -n '2,45p' "$0"; exit 2;;
+  *) sed -n '2,47p' "$0"; exit 2;;
 esac
