@@ -30,7 +30,11 @@
 //    once per table and chunk); the code values are looked up in-register (one window load and a
 //    lane permutation per vector) when a vector's taps span fewer slots than lanes, else gathered;
 //  - products x r_l T in int32 lanes (|.| <= 2^11 x 2^11 x sqrt(2) = 2^22.5), summed exactly per
-//    chunk (256 x 2^22.5 < 2^31 even in one lane).
+//    chunk (256 x 2^22.5 < 2^31 even in one lane). The wipe-off x r_l is one pairwise int16
+//    multiply-add per component (x86 madd: (x_i, x_q) . (re r_l, -im r_l) and its twin); the taps
+//    and tables of a call are summed in one pass over the chunk (the channel's shapes, 1 or 2
+//    tables x 3 taps, fully fused; others tap by tap), sharing the wiped samples, the window
+//    loads and the code positions. Same integers as one tap of one table at a time.
 // Quantisation (what separates the fast kernel from the reference, tested in
 // tests/correlator_test.cpp): per sample the carrier phasor differs from exp(-j theta) by at most
 // carrier_error_bound() (the rounding of r_l); a code index differs only for a sample whose exact

@@ -48,40 +48,86 @@ HWY_INLINE void widen_window(D di, const std::vector<int8_t>& slots, int64_t sta
   }
 }
 
-// Sum over samples of y * code for one tap of one chunk; pos0 = Q8.24 window position of sample 0.
-// Permute path: every index of a vector lies within `lanes` of its first lane's index, so one
-// unaligned load of the window and an in-register table lookup replace the gather.
+// Sums over the samples of one chunk of y * code for K taps of T tables at once: the taps share
+// the wiped-off samples and, per table, the window; the tables share the taps' code positions
+// (one code phase for every table). pos0[k] = Q8.24 window position of tap k at sample 0;
+// out[t * K + k]. Permute path: every index of a vector lies within `lanes` of its first lane's
+// index (pos_first: the earliest position over the taps), so one unaligned load of each window
+// and an in-register table lookup replace the gathers. The integer sums are those of one tap and
+// one table at a time (the same lanes, the same order): fusing changes no result bit.
 struct Sum {
   double re, im;
 };
-template <bool kPermute, class D>
-HWY_INLINE Sum tap_sum(D di, const int32_t* HWY_RESTRICT yre, const int32_t* HWY_RESTRICT yim,
-                                        const int32_t* HWY_RESTRICT window, size_t m_pad, uint32_t pos0,
-                                        uint32_t pos_first0, uint32_t dpos) {
+template <bool kPermute, size_t T, size_t K, class D>
+HWY_INLINE void tap_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* HWY_RESTRICT yim,
+                         const int32_t* const* windows, size_t m_pad, const uint32_t* pos0, uint32_t pos_first0,
+                         uint32_t dpos, Sum* HWY_RESTRICT out) {
+  using V = hn::Vec<D>;
   const auto du = du_of(di);
+  using VU = hn::Vec<decltype(du)>;
   const size_t lanes = hn::Lanes(di);
   const uint32_t vstep = static_cast<uint32_t>(lanes) * dpos;
-  auto v_pos = hn::Add(hn::Set(du, pos0), hn::Mul(hn::Iota(du, 0), hn::Set(du, dpos)));
+  const auto v_lane_pos = hn::Mul(hn::Iota(du, 0), hn::Set(du, dpos));
+  VU v_pos[K];
+  HWY_UNROLL(8) for (size_t k = 0; k < K; ++k) v_pos[k] = hn::Add(hn::Set(du, pos0[k]), v_lane_pos);
   const auto v_vstep = hn::Set(du, vstep);
-  auto acc_re = hn::Zero(di), acc_im = hn::Zero(di);
+  V acc_re[T * K], acc_im[T * K];
+  HWY_UNROLL(8) for (size_t j = 0; j < T * K; ++j) acc_re[j] = hn::Zero(di), acc_im[j] = hn::Zero(di);
   uint32_t pos_first = pos_first0;
   for (size_t i = 0; i < m_pad; i += lanes) {
-    const auto idx = hn::BitCast(di, hn::ShiftRight<kCodeFracBits>(v_pos));
-    hn::Vec<D> code;
+    const auto y_re = hn::Load(di, yre + i);
+    const auto y_im = hn::Load(di, yim + i);
+    V reg[T];
+    int32_t first = 0;
     if constexpr (kPermute) {
-      const auto first = static_cast<int32_t>(pos_first >> kCodeFracBits);
-      const auto reg = hn::LoadU(di, window + first);
-      code = hn::TableLookupLanes(reg, hn::IndicesFromVec(di, hn::Sub(idx, hn::Set(di, first))));
+      first = static_cast<int32_t>(pos_first >> kCodeFracBits);
+      HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) reg[t] = hn::LoadU(di, windows[t] + first);
       pos_first += vstep;
-    } else {
-      code = hn::GatherIndex(di, window, idx);
     }
-    acc_re = hn::Add(acc_re, hn::Mul(hn::Load(di, yre + i), code));
-    acc_im = hn::Add(acc_im, hn::Mul(hn::Load(di, yim + i), code));
-    v_pos = hn::Add(v_pos, v_vstep);
+    HWY_UNROLL(8) for (size_t k = 0; k < K; ++k) {
+      const auto idx = hn::BitCast(di, hn::ShiftRight<kCodeFracBits>(v_pos[k]));
+      v_pos[k] = hn::Add(v_pos[k], v_vstep);
+      if constexpr (kPermute) {
+        const auto ind = hn::IndicesFromVec(di, hn::Sub(idx, hn::Set(di, first)));
+        HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) {
+          const auto code = hn::TableLookupLanes(reg[t], ind);
+          acc_re[t * K + k] = hn::Add(acc_re[t * K + k], hn::Mul(y_re, code));
+          acc_im[t * K + k] = hn::Add(acc_im[t * K + k], hn::Mul(y_im, code));
+        }
+      } else {
+        HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) {
+          const auto code = hn::GatherIndex(di, windows[t], idx);
+          acc_re[t * K + k] = hn::Add(acc_re[t * K + k], hn::Mul(y_re, code));
+          acc_im[t * K + k] = hn::Add(acc_im[t * K + k], hn::Mul(y_im, code));
+        }
+      }
+    }
   }
-  return {static_cast<double>(hn::GetLane(hn::SumOfLanes(di, acc_re))),
-          static_cast<double>(hn::GetLane(hn::SumOfLanes(di, acc_im)))};
+  HWY_UNROLL(8) for (size_t j = 0; j < T * K; ++j) {
+    out[j] = {static_cast<double>(hn::GetLane(hn::SumOfLanes(di, acc_re[j]))),
+              static_cast<double>(hn::GetLane(hn::SumOfLanes(di, acc_im[j])))};
+  }
+}
+
+// The chunk's sums of every table and tap, out[t * n_taps + k]: the channel's shapes (one or two
+// tables, three taps) fused; other shapes tap by tap (two tables fused) or one by one.
+template <bool kPermute, class D>
+HWY_INLINE void chunk_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* HWY_RESTRICT yim,
+                           const int32_t* const* windows, size_t n_tables, size_t n_taps, size_t m_pad,
+                           const uint32_t* pos0, uint32_t pos_first, uint32_t dpos, Sum* HWY_RESTRICT out) {
+  if (n_taps == 3 && n_tables == 1) return tap_sums<kPermute, 1, 3>(di, yre, yim, windows, m_pad, pos0, pos_first, dpos, out);
+  if (n_taps == 3 && n_tables == 2) return tap_sums<kPermute, 2, 3>(di, yre, yim, windows, m_pad, pos0, pos_first, dpos, out);
+  size_t t = 0;
+  for (; t + 2 <= n_tables; t += 2)
+    for (size_t k = 0; k < n_taps; ++k) {
+      Sum s[2];
+      tap_sums<kPermute, 2, 1>(di, yre, yim, windows + t, m_pad, pos0 + k, pos_first, dpos, s);
+      out[t * n_taps + k] = s[0];
+      out[(t + 1) * n_taps + k] = s[1];
+    }
+  for (; t < n_tables; ++t)
+    for (size_t k = 0; k < n_taps; ++k)
+      tap_sums<kPermute, 1, 1>(di, yre, yim, windows + t, m_pad, pos0 + k, pos_first, dpos, out + t * n_taps + k);
 }
 }  // namespace
 
@@ -117,7 +163,13 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
   HWY_ALIGN int32_t rs[kChunkSamples];
   HWY_ALIGN int32_t yre[kChunkSamples];
   HWY_ALIGN int32_t yim[kChunkSamples];
-  HWY_ALIGN int32_t window[kWindowMax + 16] = {};
+  // the windows of the tables, widened per chunk
+  HWY_ALIGN int32_t window_store[detail::kMaxTables][kWindowMax + 16];
+  int32_t* windows[detail::kMaxTables];
+  for (size_t t = 0; t < a.n_tables; ++t) {
+    windows[t] = window_store[t];
+    std::fill(window_store[t], window_store[t] + kWindowMax + 16, 0);
+  }
   HWY_ALIGN int16_t xpad[2 * kChunkSamples];
 
   const size_t n_taps = a.n_taps;
@@ -131,6 +183,17 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
   // chunk-relative carrier: (rc + j rs)[l] = round(A exp(j 2 pi dphi l)), the same in every chunk
   const double dphi = a.nco.carrier_step_cyc;
   carrier_phasors(dphi, chunk_len, rc, rs);
+#if HWY_TARGET != HWY_SCALAR
+  // the same carrier as int16 pairs for the madd wipe-off: (rc, rs) and (-rs, rc) per sample
+  const hn::Repartition<int16_t, decltype(di)> d16;
+  HWY_ALIGN int16_t cs[2 * kChunkSamples];
+  HWY_ALIGN int16_t sc[2 * kChunkSamples];
+  for (size_t l = 0; l < chunk_len; ++l) {
+    cs[2 * l] = static_cast<int16_t>(rc[l]), cs[2 * l + 1] = static_cast<int16_t>(rs[l]);
+    sc[2 * l] = static_cast<int16_t>(-rs[l]), sc[2 * l + 1] = static_cast<int16_t>(rc[l]);
+  }
+  auto v16_max = hn::Set(d16, int16_t{0}), v16_min = hn::Set(d16, int16_t{0});
+#endif
   // chunk start phasor exp(-j 2 pi (phi0 + n0 dphi)) by recurrence, re-anchored every 32 chunks
   const double w_re = std::cos(2 * M_PI * dphi * static_cast<double>(chunk_len));
   const double w_im = -std::sin(2 * M_PI * dphi * static_cast<double>(chunk_len));
@@ -171,6 +234,7 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
       z_re = r;
     }
     // carrier wipe-off, chunk-relative: y = x (rc - j rs)
+#if HWY_TARGET == HWY_SCALAR
     for (size_t i = 0; i < m_pad; i += lanes) {
       // one I/Q pair per int32 lane (Highway loads through memcpy / may_alias intrinsics)
       const auto v = hn::LoadU(di, reinterpret_cast<const int32_t*>(xp + 2 * i));
@@ -182,6 +246,21 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
       hn::Store(hn::Add(hn::Mul(xi, c), hn::Mul(xq, s)), di, yre + i);
       hn::Store(hn::Sub(hn::Mul(xq, c), hn::Mul(xi, s)), di, yim + i);
     }
+#else
+    // The same integers by pairwise int16 products (x86 madd): y_re = (xi, xq) . (rc, rs),
+    // y_im = (xi, xq) . (-rs, rc); the input bound from the int16 lanes' max and min.
+    for (size_t i = 0; i < m_pad; i += lanes) {
+      const auto v = hn::LoadU(d16, xp + 2 * i);
+      v16_max = hn::Max(v16_max, v);
+      v16_min = hn::Min(v16_min, v);
+      auto unused = hn::Zero(di);
+      const auto re = hn::ReorderWidenMulAccumulate(di, v, hn::Load(d16, cs + 2 * i), hn::Zero(di), unused);
+      hn::Store(hn::RearrangeToOddPlusEven(re, unused), di, yre + i);
+      unused = hn::Zero(di);
+      const auto im = hn::ReorderWidenMulAccumulate(di, v, hn::Load(d16, sc + 2 * i), hn::Zero(di), unused);
+      hn::Store(hn::RearrangeToOddPlusEven(im, unused), di, yim + i);
+    }
+#endif
     // code: window = the slots this chunk touches (from the earliest position of the latest tap)
     const auto nn = static_cast<int64_t>(n0);
     const int64_t pmin = p0_min + nn * step40;
@@ -191,24 +270,34 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
                               static_cast<double>(m_pad - 1) * dc;
     const int w = std::min(kWindowMax - 16, static_cast<int>(span_slots) + 3);
     const auto pos_first = static_cast<uint32_t>((pmin - base40 + (1 << 15)) >> 16);
+    uint32_t pos0[detail::kMaxTaps];
+    for (size_t k = 0; k < n_taps; ++k) pos0[k] = static_cast<uint32_t>((p0[k] + nn * step40 - base40 + (1 << 15)) >> 16);
     for (size_t t = 0; t < a.n_tables; ++t) {
       const auto& slots = a.tables[t]->slots;
       const auto len = static_cast<int64_t>(slots.size());
       start[t] += base - base_prev;
       while (start[t] >= len) start[t] -= len;
-      widen_window(di, slots, start[t], w, window);
-      for (size_t k = 0; k < n_taps; ++k) {
-        const auto pos0 = static_cast<uint32_t>((p0[k] + nn * step40 - base40 + (1 << 15)) >> 16);
-        const auto sum = permute ? tap_sum<true>(di, yre, yim, window, m_pad, pos0, pos_first, dpos)
-                                 : tap_sum<false>(di, yre, yim, window, m_pad, pos0, pos_first, dpos);
-        double* o = acc + 2 * (t * n_taps + k);
-        o[0] += z_re * sum.re - z_im * sum.im;
-        o[1] += z_re * sum.im + z_im * sum.re;
-      }
+      widen_window(di, slots, start[t], w, windows[t]);
+    }
+    Sum sums[detail::kMaxTables * detail::kMaxTaps];
+    if (permute)
+      chunk_sums<true>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
+    else
+      chunk_sums<false>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
+    for (size_t j = 0; j < a.n_tables * n_taps; ++j) {
+      double* o = acc + 2 * j;
+      o[0] += z_re * sums[j].re - z_im * sums[j].im;
+      o[1] += z_re * sums[j].im + z_im * sums[j].re;
     }
     base_prev = base;
   }
+#if HWY_TARGET == HWY_SCALAR
   return hn::GetLane(hn::MaxOfLanes(di, v_max));
+#else
+  (void)v_max;
+  const int32_t hi = hn::GetLane(hn::MaxOfLanes(d16, v16_max)), lo = hn::GetLane(hn::MinOfLanes(d16, v16_min));
+  return std::max(hi, -lo);
+#endif
 }
 
 }  // namespace ldrn::sdr::HWY_NAMESPACE
