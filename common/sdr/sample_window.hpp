@@ -18,31 +18,36 @@ class SampleWindow {
 
   // Appends a block whose first sample has index first_index; a gap (first_index > end_index())
   // restarts the window at first_index (the caller counts the lost samples).
+  // Addressable: [first_index(), end_index()), trimmed to the retention when it exceeds 1.5x the
+  // retention. The buffer itself drops the samples before first_index() only when it holds more
+  // than kBufferFactor x the retention, so the samples kept are moved (memmove) a few times less
+  // often than the window is trimmed; what is addressable does not depend on it.
   void append(int64_t first_index, std::span<const Sample> block) {
     if (buf_.empty() || first_index != end_index()) {
       buf_.clear();
-      first_ = first_index;
+      first_ = buf_first_ = first_index;
     }
-    // Trim only when the buffer exceeds 1.5x the retention, so the erase is amortised.
-    const int64_t total = static_cast<int64_t>(buf_.size() + block.size());
-    if (total > retain_ + retain_ / 2) {
-      const int64_t drop = std::min<int64_t>(total - retain_, static_cast<int64_t>(buf_.size()));
-      buf_.erase(buf_.begin(), buf_.begin() + drop);
-      first_ += drop;
+    const int64_t total = end_index() - first_ + static_cast<int64_t>(block.size());
+    if (total > retain_ + retain_ / 2) first_ += std::min<int64_t>(total - retain_, end_index() - first_);
+    if (static_cast<int64_t>(buf_.size() + block.size()) > kBufferFactor * retain_ && first_ > buf_first_) {
+      buf_.erase(buf_.begin(), buf_.begin() + (first_ - buf_first_));
+      buf_first_ = first_;
     }
     buf_.insert(buf_.end(), block.begin(), block.end());
   }
   int64_t first_index() const { return first_; }
-  int64_t end_index() const { return first_ + static_cast<int64_t>(buf_.size()); }
+  int64_t end_index() const { return buf_first_ + static_cast<int64_t>(buf_.size()); }
   bool contains(int64_t begin, int64_t end) const { return begin >= first_ && end <= end_index() && begin <= end; }
   // Samples [begin, end); precondition contains(begin, end).
   std::span<const Sample> view(int64_t begin, int64_t end) const {
-    return std::span<const Sample>(buf_).subspan(static_cast<size_t>(begin - first_), static_cast<size_t>(end - begin));
+    return std::span<const Sample>(buf_).subspan(static_cast<size_t>(begin - buf_first_), static_cast<size_t>(end - begin));
   }
 
  private:
+  static constexpr int64_t kBufferFactor = 4;
   int64_t retain_;
-  int64_t first_ = 0;
+  int64_t first_ = 0;      // first addressable sample
+  int64_t buf_first_ = 0;  // index of buf_[0] (<= first_)
   std::vector<Sample> buf_;
 };
 

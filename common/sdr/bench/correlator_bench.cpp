@@ -1,5 +1,6 @@
-// Correlator speed per channel: one call = 1 ms of samples (one C/A period; a quarter of an E1
-// period), counters in samples per second of one channel. Run on one core:
+// Correlator speed per channel and sample rate (range(0), Msps): one call = 1 ms of samples (one
+// C/A period; a quarter of an E1 period), counters in samples per second of one channel. Run on
+// one core:
 //   taskset -c 0 build/bin/bench_correlator
 // "Msps" = million samples correlated per second (all taps and tables of one channel);
 // "rt_channels" = channels one core keeps in real time at that sample rate (Msps / (fs / 1e6)).
@@ -37,12 +38,21 @@ void run(benchmark::State& st, const gnss::SatId& sat, const gnss::Signal& g, st
   st.counters["rt_channels"] = benchmark::Counter(samples / fs, benchmark::Counter::kIsRate);
 }
 
-void BM_CaThreeTaps(benchmark::State& st) { run(st, {gnss::System::Gps, 1}, sig::kGpsL1CA, {0.5, 0.0, -0.5}, true); }
-void BM_E1bcFiveTapsTwoTables(benchmark::State& st) {
-  run(st, {gnss::System::Galileo, 1}, sig::kGalE1BC, {2.0, 0.5, 0.0, -0.5, -2.0}, true);
+// The channel's shapes (tracking_channel.cpp: E/P/L, every component of the signal in one call):
+// GPS L1 C/A and SBAS (one table, taps +-0.25 chip: early_late_spacing_chips 0.5), Galileo E1 B+C
+// (two tables, taps +-0.1 chip = +-0.2 slot: boc_spacing_chips 0.2), GPS L2C CM+CL (two tables,
+// taps +-0.25 slot). The cost hardly depends on the spacing.
+void BM_CaThreeTaps(benchmark::State& st) { run(st, {gnss::System::Gps, 1}, sig::kGpsL1CA, {0.25, 0.0, -0.25}, true); }
+void BM_SbasThreeTaps(benchmark::State& st) { run(st, {gnss::System::Sbas, 133}, sig::kSbasL1, {0.25, 0.0, -0.25}, true); }
+void BM_E1bcThreeTapsTwoTables(benchmark::State& st) {
+  run(st, {gnss::System::Galileo, 1}, sig::kGalE1BC, {0.2, 0.0, -0.2}, true);
 }
 void BM_L2cmlThreeTapsTwoTables(benchmark::State& st) {
-  run(st, {gnss::System::Gps, 1}, sig::kGpsL2CML, {1.0, 0.0, -1.0}, true);
+  run(st, {gnss::System::Gps, 1}, sig::kGpsL2CML, {0.25, 0.0, -0.25}, true);
+}
+// E1 B+C with very early / very late taps (E, P, L, VE, VL: five taps of two tables).
+void BM_E1bcFiveTapsTwoTables(benchmark::State& st) {
+  run(st, {gnss::System::Galileo, 1}, sig::kGalE1BC, {2.0, 0.5, 0.0, -0.5, -2.0}, true);
 }
 void BM_CaThreeTapsReference(benchmark::State& st) {
   run(st, {gnss::System::Gps, 1}, sig::kGpsL1CA, {0.5, 0.0, -0.5}, false);
@@ -54,9 +64,11 @@ void BM_CaTaps(benchmark::State& st) {
   run(st, {gnss::System::Gps, 1}, sig::kGpsL1CA, taps, true);
 }
 BENCHMARK(BM_CaThreeTaps)->Arg(4)->Arg(5)->Arg(10);
-BENCHMARK(BM_CaTaps)->Args({4, 1})->Args({4, 6});
+BENCHMARK(BM_SbasThreeTaps)->Arg(4)->Arg(5);
+BENCHMARK(BM_E1bcThreeTapsTwoTables)->Arg(4)->Arg(5);
 BENCHMARK(BM_E1bcFiveTapsTwoTables)->Arg(4)->Arg(5)->Arg(10);
-BENCHMARK(BM_L2cmlThreeTapsTwoTables)->Arg(5);
+BENCHMARK(BM_L2cmlThreeTapsTwoTables)->Arg(4)->Arg(5);
+BENCHMARK(BM_CaTaps)->Args({4, 1})->Args({4, 6});
 BENCHMARK(BM_CaThreeTapsReference)->Arg(4);
 
 }  // namespace

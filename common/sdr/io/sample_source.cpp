@@ -29,13 +29,23 @@ T component(SampleType type, const std::byte* p) {
   return T{};
 }
 
-template <class T>
-void decode(SampleType type, const std::byte* src, std::size_t samples, std::vector<std::complex<T>>& out) {
-  const std::size_t half = bytes_per_sample(type) / 2;
-  out.resize(samples);
+// One loop per datatype (the type switch outside it, so the compiler vectorises the widening).
+template <class T, SampleType kType>
+void decode_as(const std::byte* src, std::size_t samples, std::complex<T>* out) {
+  constexpr std::size_t half = kType == SampleType::kCi8 ? 1 : kType == SampleType::kCi16Le ? 2 : 4;
   for (std::size_t k = 0; k < samples; ++k) {
     const std::byte* p = src + k * 2 * half;
-    out[k] = {component<T>(type, p), component<T>(type, p + half)};
+    out[k] = {component<T>(kType, p), component<T>(kType, p + half)};
+  }
+}
+
+template <class T>
+void decode(SampleType type, const std::byte* src, std::size_t samples, std::vector<std::complex<T>>& out) {
+  out.resize(samples);
+  switch (type) {
+    case SampleType::kCi8: return decode_as<T, SampleType::kCi8>(src, samples, out.data());
+    case SampleType::kCi16Le: return decode_as<T, SampleType::kCi16Le>(src, samples, out.data());
+    case SampleType::kCf32Le: return decode_as<T, SampleType::kCf32Le>(src, samples, out.data());
   }
 }
 
