@@ -15,8 +15,10 @@ static_assert(sizeof(std::complex<int16_t>) == 2 * sizeof(int16_t), "complex<int
 
 namespace {
 
-void check(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("sdr::correlate: " + what);
+// A message literal, not a std::string: the checks run on every call (a few thousand per channel
+// and second), and building the strings cost more than the checks.
+void check(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("sdr::correlate: ") + what);
 }
 
 void validate(const NcoSegment& nco, std::span<const CodeTable* const> tables, std::span<const double> offsets,
@@ -93,7 +95,8 @@ void correlate(std::span<const std::complex<int16_t>> x, const NcoSegment& nco, 
     a.acc = acc.data();
     max_abs = std::max(max_abs, detail::correlate_kernel(a));
   }
-  check(max_abs <= kMaxInputAbs, "input sample magnitude " + std::to_string(max_abs) + " > kMaxInputAbs");
+  if (max_abs > kMaxInputAbs)
+    throw std::invalid_argument("sdr::correlate: input sample magnitude " + std::to_string(max_abs) + " > kMaxInputAbs");
   for (size_t i = 0; i < out.size(); ++i)
     out[i] = std::complex<double>(acc[2 * i], acc[2 * i + 1]) / static_cast<double>(kCarrierAmplitude);
 }

@@ -18,24 +18,18 @@ float le_f32(const std::byte* p) {
   return f;
 }
 
-// One I or Q value at p as T (ci8/ci16 integers keep their value).
-template <class T>
-T component(SampleType type, const std::byte* p) {
-  switch (type) {
-    case SampleType::kCi8: return static_cast<T>(static_cast<std::int8_t>(p[0]));
-    case SampleType::kCi16Le: return static_cast<T>(le_i16(p));
-    case SampleType::kCf32Le: return static_cast<T>(le_f32(p));
-  }
-  return T{};
-}
-
 // One loop per datatype (the type switch outside it, so the compiler vectorises the widening).
 template <class T, SampleType kType>
 void decode_as(const std::byte* src, std::size_t samples, std::complex<T>* out) {
   constexpr std::size_t half = kType == SampleType::kCi8 ? 1 : kType == SampleType::kCi16Le ? 2 : 4;
   for (std::size_t k = 0; k < samples; ++k) {
     const std::byte* p = src + k * 2 * half;
-    out[k] = {component<T>(kType, p), component<T>(kType, p + half)};
+    if constexpr (kType == SampleType::kCi8)
+      out[k] = {static_cast<T>(static_cast<std::int8_t>(p[0])), static_cast<T>(static_cast<std::int8_t>(p[1]))};
+    else if constexpr (kType == SampleType::kCi16Le)
+      out[k] = {static_cast<T>(le_i16(p)), static_cast<T>(le_i16(p + 2))};
+    else
+      out[k] = {static_cast<T>(le_f32(p)), static_cast<T>(le_f32(p + 4))};
   }
 }
 
