@@ -18,24 +18,28 @@ float le_f32(const std::byte* p) {
   return f;
 }
 
-// One I or Q value at p as T (ci8/ci16 integers keep their value).
-template <class T>
-T component(SampleType type, const std::byte* p) {
-  switch (type) {
-    case SampleType::kCi8: return static_cast<T>(static_cast<std::int8_t>(p[0]));
-    case SampleType::kCi16Le: return static_cast<T>(le_i16(p));
-    case SampleType::kCf32Le: return static_cast<T>(le_f32(p));
+// One loop per datatype (the type switch outside it, so the compiler vectorises the widening).
+template <class T, SampleType kType>
+void decode_as(const std::byte* src, std::size_t samples, std::complex<T>* out) {
+  constexpr std::size_t half = kType == SampleType::kCi8 ? 1 : kType == SampleType::kCi16Le ? 2 : 4;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const std::byte* p = src + k * 2 * half;
+    if constexpr (kType == SampleType::kCi8)
+      out[k] = {static_cast<T>(static_cast<std::int8_t>(p[0])), static_cast<T>(static_cast<std::int8_t>(p[1]))};
+    else if constexpr (kType == SampleType::kCi16Le)
+      out[k] = {static_cast<T>(le_i16(p)), static_cast<T>(le_i16(p + 2))};
+    else
+      out[k] = {static_cast<T>(le_f32(p)), static_cast<T>(le_f32(p + 4))};
   }
-  return T{};
 }
 
 template <class T>
 void decode(SampleType type, const std::byte* src, std::size_t samples, std::vector<std::complex<T>>& out) {
-  const std::size_t half = bytes_per_sample(type) / 2;
   out.resize(samples);
-  for (std::size_t k = 0; k < samples; ++k) {
-    const std::byte* p = src + k * 2 * half;
-    out[k] = {component<T>(type, p), component<T>(type, p + half)};
+  switch (type) {
+    case SampleType::kCi8: return decode_as<T, SampleType::kCi8>(src, samples, out.data());
+    case SampleType::kCi16Le: return decode_as<T, SampleType::kCi16Le>(src, samples, out.data());
+    case SampleType::kCf32Le: return decode_as<T, SampleType::kCf32Le>(src, samples, out.data());
   }
 }
 
