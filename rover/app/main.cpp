@@ -2,6 +2,7 @@
 //   rtk     post-processing from RINEX files (like rnx2rtkp)
 //   config  print every RTK option with its default (a documented TOML file)
 //   calibrate-pcv, calibrate-noise  rover antenna PCV / code and phase noise model from a static session
+//   consistency  empirical distributions of the engine's test statistics on fixed-correct epochs
 // --profile NAME (rtk, config, calibrate-pcv; live: rover/app/live_cmd.cpp) names the starting options
 // (rover/config/rtk_profiles.hpp);
 // --config and --set apply on top of it.
@@ -20,6 +21,8 @@ CLI::App* add_live_command(CLI::App& app);  // rover/app/live_cmd.cpp: `ldrn_rov
 int run_live_command();
 CLI::App* add_calibrate_noise_command(CLI::App& app);  // rover/app/calibrate_noise_cmd.cpp
 int run_calibrate_noise_command();
+CLI::App* add_consistency_command(CLI::App& app);  // rover/app/consistency_cmd.cpp
+int run_consistency_command();
 }  // namespace ldrn::rover
 
 namespace {
@@ -100,10 +103,12 @@ int main(int argc, char** argv) {
 
   auto* live = ldrn::rover::add_live_command(app);
   auto* noise = ldrn::rover::add_calibrate_noise_command(app);
+  auto* consistency = ldrn::rover::add_consistency_command(app);
 
   CLI11_PARSE(app, argc, argv);
   if (live->parsed()) return ldrn::rover::run_live_command();
   if (noise->parsed()) return ldrn::rover::run_calibrate_noise_command();
+  if (consistency->parsed()) return ldrn::rover::run_consistency_command();
 
   auto position = [](const std::string& ecef, const std::string& llh, const char* what) -> std::optional<ldrn::gnss::Vec3> {
     if (!ecef.empty()) {

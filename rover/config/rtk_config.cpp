@@ -19,7 +19,8 @@ using rtk::RtkOptions;
 namespace {
 
 using Field = std::variant<double RtkOptions::*, int RtkOptions::*, bool RtkOptions::*, std::string RtkOptions::*,
-                           ElevationWeighting RtkOptions::*, rtk::AmbiguityMode RtkOptions::*>;
+                           ElevationWeighting RtkOptions::*, rtk::AmbiguityMode RtkOptions::*,
+                           rtk::TestThresholds RtkOptions::*>;
 struct Key {
   const char* name;
   Field field;
@@ -58,6 +59,11 @@ const std::vector<Key>& keys() {
       {"float_exclusion_max_m", &RtkOptions::float_exclusion_max_m, "float test: N-choose-m up to this m"},
       {"float_wtest_max", &RtkOptions::float_wtest_max, "float test: max |w| of a DD code row (Baarda w-test; flagged signal excluded first; 0 = off, the paper)"},
       {"float_wtest_exclusion_max", &RtkOptions::float_wtest_exclusion_max, "float test: most w-test exclusions per epoch (more flags: undone, search then reset)"},
+      {"test_thresholds", &RtkOptions::test_thresholds, "thresholds of the NIS, w- and fit tests: constant (nis_threshold, float_wtest_max, fix_q1_per_dim_max) | rates (from float_nis_alpha, wtest_alpha, fix_fit_alpha per epoch's dof) | b_method (NIS alpha from wtest_alpha and test_md_beta)"},
+      {"float_nis_alpha", &RtkOptions::float_nis_alpha, "float test: false-alarm probability of the NIS test (test_thresholds = rates)"},
+      {"wtest_alpha", &RtkOptions::wtest_alpha, "w-test: two-sided false-alarm probability per code hypothesis (rates, b_method; 0 = no w-test)"},
+      {"test_md_beta", &RtkOptions::test_md_beta, "B-method: missed-detection probability shared by the w-test and the NIS test (b_method)"},
+      {"fix_fit_alpha", &RtkOptions::fix_fit_alpha, "integer-fit test: probability of refusing the right integers, q1 > chi2 quantile (rates, b_method; 0 = off)"},
       {"pf_bar", &RtkOptions::pf_bar, "difference test fixed failure rate"},
       {"aperture_exclusion", &RtkOptions::aperture_exclusion, "N-choose-1 exclusion on aperture failure"},
       {"aperture_table_file", &RtkOptions::aperture_table_file, "difference-test table (ldrn_aperture_table output); \"\" = built-in"},
@@ -87,6 +93,13 @@ const std::vector<Key>& keys() {
 std::optional<rtk::AmbiguityMode> ambiguity_mode_from(std::string_view s) {
   if (s == "epoch") return rtk::AmbiguityMode::kEpoch;
   if (s == "persistent") return rtk::AmbiguityMode::kPersistent;
+  return std::nullopt;
+}
+
+std::optional<rtk::TestThresholds> test_thresholds_from(std::string_view s) {
+  if (s == "constant") return rtk::TestThresholds::kConstant;
+  if (s == "rates") return rtk::TestThresholds::kRates;
+  if (s == "b_method") return rtk::TestThresholds::kBMethod;
   return std::nullopt;
 }
 
@@ -123,6 +136,12 @@ void read_keys(config::Table& t, RtkOptions& o) {
             t.get(k.name, s);
             if (auto m = ambiguity_mode_from(s)) o.*member = *m;
             else t.fail(k.name, "expected one of epoch, persistent");
+          } else if constexpr (std::is_same_v<T, rtk::TestThresholds>) {
+            if (!t.has(k.name)) return (void)t.node(k.name);
+            std::string s;
+            t.get(k.name, s);
+            if (auto m = test_thresholds_from(s)) o.*member = *m;
+            else t.fail(k.name, "expected one of constant, rates, b_method");
           } else {
             t.get(k.name, o.*member);
           }
@@ -176,6 +195,10 @@ gnss::Status validate(const RtkOptions& o) {
                         range("float_exclusion_max_m", o.float_exclusion_max_m, 1, 4),
                         range("float_wtest_max", o.float_wtest_max, 0, 1e3),
                         range("float_wtest_exclusion_max", o.float_wtest_exclusion_max, 1, 64),
+                        range("float_nis_alpha", o.float_nis_alpha, 1e-12, 0.5),
+                        range("wtest_alpha", o.wtest_alpha, 0, 0.5),
+                        range("test_md_beta", o.test_md_beta, 1e-6, 0.5),
+                        range("fix_fit_alpha", o.fix_fit_alpha, 0, 0.5),
                         range("pf_bar", o.pf_bar, 1e-6, 0.5),
                         range("min_ambiguities_to_fix", o.min_ambiguities_to_fix, 1, 100),
                         range("fix_q1_per_dim_max", o.fix_q1_per_dim_max, 0, 1e6),
@@ -267,6 +290,7 @@ std::string dump_toml(const RtkOptions& o) {
           else if constexpr (std::is_same_v<T, std::string>) os << '"' << o.*member << '"';
           else if constexpr (std::is_same_v<T, ElevationWeighting>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, rtk::AmbiguityMode>) os << '"' << rtk::to_string(o.*member) << '"';
+          else if constexpr (std::is_same_v<T, rtk::TestThresholds>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, double>) os << toml::value<double>(o.*member);
           else os << o.*member;
         },

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "common/gnss/constants.hpp"
+#include "rover/rtk/numerics/distributions.hpp"
 #include "rover/rtk/numerics/lambda.hpp"
 #include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/phase_continuity.hpp"
@@ -26,13 +27,25 @@ struct RtkEngine::FloatSolve {
   DdSystem sys;
   MixedSolve ms;
   double nis_per_dof = 0;
-  double w_max = 0;   // largest |w| of the code rows (float_wtest_max > 0 only)
+  int dof = 0;
+  double nis_threshold = 0;  // per dof, for this solve's dof
+  double w_max = 0;   // largest |w| of the code rows (w-test on only)
+  std::vector<double> w;  // every tested w (signed), in candidate order
   int w_groups_skipped = 0;  // DD groups the w-test could not whiten (CodeWTest::groups_skipped)
-  int w_flagged = -1; // candidate whose |w| exceeds float_wtest_max, else -1
+  int w_flagged = -1; // candidate whose |w| exceeds the w-test threshold, else -1
   bool passed = false;
   std::vector<int> prior_from;  // persistent mode: per ambiguity column, PriorRows::from
   int n_carried = 0;
 };
+
+std::string to_string(TestThresholds t) {
+  switch (t) {
+    case TestThresholds::kConstant: return "constant";
+    case TestThresholds::kRates: return "rates";
+    case TestThresholds::kBMethod: return "b_method";
+  }
+  return "?";
+}
 
 std::string to_string(AmbiguityMode m) {
   switch (m) {
@@ -113,7 +126,36 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
 
 RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
                      DifferenceTestTable table)
-    : opt_(std::move(opt)), nav_(nav), base_ecef_m_(base_ecef_m), ant_(std::move(antennas)), table_(std::move(table)) {}
+    : opt_(std::move(opt)), nav_(nav), base_ecef_m_(base_ecef_m), ant_(std::move(antennas)), table_(std::move(table)) {
+  if (opt_.test_thresholds == TestThresholds::kConstant) wtest_threshold_ = opt_.float_wtest_max;
+  else wtest_threshold_ = opt_.wtest_alpha > 0 ? normal_two_sided_z(opt_.wtest_alpha) : 0.0;
+}
+
+double RtkEngine::nis_threshold_per_dof(int dof) const {
+  if (opt_.test_thresholds == TestThresholds::kConstant) return opt_.nis_threshold;
+  if (dof <= 0) return 0.0;
+  const auto k = static_cast<size_t>(dof);
+  if (nis_thr_cache_.size() <= k) nis_thr_cache_.resize(k + 1, 0.0);
+  double& t = nis_thr_cache_[k];
+  if (t == 0.0) {
+    const double a = opt_.test_thresholds == TestThresholds::kRates
+                         ? opt_.float_nis_alpha
+                         : b_method_alpha(opt_.wtest_alpha, opt_.test_md_beta, dof);
+    t = chi2_upper_quantile(a, dof) / dof;
+  }
+  return t;
+}
+
+double RtkEngine::fit_threshold(int n) const {
+  if (n <= 0) return 0.0;
+  if (opt_.test_thresholds == TestThresholds::kConstant) return opt_.fix_q1_per_dim_max * n;
+  if (!(opt_.fix_fit_alpha > 0)) return 0.0;
+  const auto k = static_cast<size_t>(n);
+  if (fit_thr_cache_.size() <= k) fit_thr_cache_.resize(k + 1, 0.0);
+  double& t = fit_thr_cache_[k];
+  if (t == 0.0) t = chi2_upper_quantile(opt_.fix_fit_alpha, n);
+  return t;
+}
 
 bool RtkEngine::reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d) {
   const gnss::Vec3 start = initialized_ ? gnss::Vec3(x_.head<3>()) : base_ecef_m_;
@@ -184,13 +226,18 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
     f.ms = solve_mixed(SrifState{R_, Eigen::VectorXd::Zero(6)}, Hx, f.sys.H_amb, f.sys.y);
   }
   const int dof = static_cast<int>(m) + pr.n_carried - f.sys.n_phase;
+  f.dof = dof;
   f.nis_per_dof = dof > 0 ? f.ms.chi2 / dof : 0.0;
-  f.passed = f.ms.ok && f.nis_per_dof <= opt_.nis_threshold;
-  if (opt_.float_wtest_max > 0 && f.ms.ok) {
+  f.nis_threshold = nis_threshold_per_dof(dof);
+  f.passed = f.ms.ok && (dof <= 0 || f.nis_per_dof <= f.nis_threshold);
+  if (wtest_threshold_ > 0 && f.ms.ok) {
     const CodeWTest w = code_wtest(R_, f.sys, c);
     f.w_max = w.w_max;
     f.w_groups_skipped = w.groups_skipped;
-    if (w.cand >= 0 && w.w_max > opt_.float_wtest_max) {
+    f.w.clear();
+    for (size_t i = 0; i < w.w.size(); ++i)
+      if (w.w[i] != 0.0) f.w.push_back(w.w[i]);
+    if (w.cand >= 0 && w.w_max > wtest_threshold_) {
       f.w_flagged = w.cand;
       f.passed = false;
     }
@@ -215,7 +262,7 @@ bool RtkEngine::float_search(const DdCandidates& c, const std::vector<nav::SatGe
   ++d.float_trials;
   if (out.passed || opt_.exclusion_depth <= 0) return out.passed;
   FloatSolve best = out;
-  // Beyond the paper (float_wtest_max > 0): data snooping. While the code w-test flags a
+  // Beyond the paper (w-test on): data snooping. While the code w-test flags a
   // satellite-signal, exclude it (cumulatively) and re-test, spending the exclusion depth; the
   // score-ordered search below then starts from what is left.
   std::vector<bool> base = active;
@@ -407,7 +454,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   EpochSolution sol;
   sol.time = rover.time;
   EpochDiagnostics& d = sol.diag;
-  d.nis_threshold = opt_.nis_threshold;
+  d.wtest_threshold = wtest_threshold_;
   if (rover.flag > 1) return sol;
 
   if (!initialized_) {
@@ -482,6 +529,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   }
   if (!fs.ms.ok) return sol;
   d.nis_per_dof = fs.nis_per_dof;
+  d.nis_dof = fs.dof;
+  d.nis_threshold = fs.nis_threshold;
 
   // Integer least squares and the difference test, with N-choose-1 exclusion on failure.
   bool fixed = false;
@@ -498,7 +547,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     d.pf_ils = ils.pf_bootstrap;
     d.mu = difference_threshold(table_, n, ils.pf_bootstrap);
     sol.ratio = ils.q_best > 0 ? ils.q_second / ils.q_best : 0.0;
-    if (opt_.fix_q1_per_dim_max > 0 && ils.q_best / n > opt_.fix_q1_per_dim_max) {
+    d.fit_threshold = fit_threshold(n);
+    if (d.fit_threshold > 0 && ils.q_best > d.fit_threshold) {
       d.fit_rejected = true;
       return false;
     }
@@ -612,6 +662,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   }
   d.n_dd = fs.sys.n_phase;
   d.wtest_max = fs.w_max;
+  d.wtest_w = fs.w;
   d.wtest_groups_skipped = fs.w_groups_skipped;
   sol.status = fixed ? FixStatus::kFixed : FixStatus::kFloat;
   int n_sats = 0;

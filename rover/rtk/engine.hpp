@@ -81,11 +81,15 @@ struct EpochDiagnostics {
   std::vector<ScreenedSignal> screened;
   int n_dd = 0;                   // DD combinations used in the final solution
   std::vector<Exclusion> excluded;
-  double nis_per_dof = 0;         // float test statistic (accepted subset)
-  double wtest_max = 0;           // largest |w| of the DD code rows (accepted subset; float_wtest_max > 0)
+  double nis_per_dof = 0;         // float test statistic (accepted subset): χ²/dof
+  int nis_dof = 0;                // its degrees of freedom (rows incl. carried priors − ambiguities)
+  double wtest_max = 0;           // largest |w| of the DD code rows (accepted subset; w-test on)
+  std::vector<double> wtest_w;    // every tested w of the accepted subset (~N(0,1) under the model)
+  double wtest_threshold = 0;     // |w| threshold in force (0 = no w-test)
   int wtest_groups_skipped = 0;   // DD groups of the accepted subset whose code covariance did not factorise
                                   // (Cholesky failed): their signals were not w-tested
-  double nis_threshold = 0;
+  double nis_threshold = 0;       // per dof, at nis_dof (test_thresholds: constant or from the rate)
+  double fit_threshold = 0;       // integer-fit test: refuse when q1 > this (0 = off), at ils_dim
   int float_trials = 0;           // subsets tried at the float level
   int aperture_trials = 0;
   int ils_dim = 0;
@@ -171,12 +175,17 @@ class RtkEngine {
   PriorRows carried_prior(const DdSystem& sys, const DdCandidates& c) const;
   std::vector<bool> continuity(const DdCandidates& c, const gnss::ObsEpoch& rover, const gnss::ObsEpoch& base) const;
   void carry(const FloatSolve& f);
+  // Thresholds in force (RtkOptions::test_thresholds), cached per dof / dimension.
+  double nis_threshold_per_dof(int dof) const;
+  double fit_threshold(int n) const;
 
   RtkOptions opt_;
   const nav::NavStore& nav_;
   gnss::Vec3 base_ecef_m_;
   AntennaModels ant_;
   DifferenceTestTable table_;
+  double wtest_threshold_ = 0;  // |w| threshold, 0 = no w-test
+  mutable std::vector<double> nis_thr_cache_, fit_thr_cache_;  // by dof / n, 0 = not yet computed
   bool initialized_ = false;
   gnss::GpsTime t_last_;
   Vec6 x_ = Vec6::Zero();   // state estimate

@@ -26,6 +26,20 @@ std::string to_string(ElevationWeighting w);
 enum class AmbiguityMode { kEpoch, kPersistent };
 std::string to_string(AmbiguityMode m);
 
+// How the thresholds of the float NIS test, the code w-test and the integer-fit test are set
+// (issue 11: thresholds from target rates, numerics/distributions.hpp):
+//  kConstant: hand-set constants, nis_threshold (per dof), float_wtest_max, fix_q1_per_dim_max
+//             (the paper's NIS threshold 2 per dof; the profile "paper");
+//  kRates:    from false-alarm probabilities, per epoch with that epoch's degrees of freedom:
+//             NIS: χ²/dof ≤ χ²_α(dof)/dof with α = float_nis_alpha;
+//             w-test: |w| ≤ z with P(|N(0,1)| > z) = wtest_alpha (0 = no w-test);
+//             integer fit: q(ň₁) ≤ χ²_α(n) with α = fix_fit_alpha (0 = no fit test);
+//  kBMethod:  as kRates, but the NIS α per epoch from Baarda's B-method: the α at which the
+//             dof-dimensional test detects the bias the w-test (wtest_alpha) detects with
+//             missed-detection probability test_md_beta, with the same power.
+enum class TestThresholds { kConstant, kRates, kBMethod };
+std::string to_string(TestThresholds t);
+
 struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
@@ -82,6 +96,13 @@ struct RtkOptions {
   // and the paper's search (then a reset) takes over, instead of excluding the very measurements
   // that would correct the state.
   int float_wtest_exclusion_max = 3;
+  // Thresholds from target rates (TestThresholds above); the constants above and
+  // fix_q1_per_dim_max apply with kConstant only.
+  TestThresholds test_thresholds = TestThresholds::kConstant;
+  double float_nis_alpha = 0.001;  // false-alarm probability of the float NIS test (kRates)
+  double wtest_alpha = 6.3e-5;     // two-sided false alarm of each code w-test (z = 4.0: float_wtest_max's)
+  double test_md_beta = 0.2;       // missed-detection probability of the B-method (kBMethod)
+  double fix_fit_alpha = 0.001;    // false rejection of the right integers by the fit test
 
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test
