@@ -10,6 +10,7 @@
 # ORIGINAL rover file's epochs (an epoch the degradation emptied counts as unfixed for all).
 #
 #   bench/realdata/run.sh [--out DIR] [--seeds "1 2 ..."] [--held-back] [--datasets "a b"] [--jobs N]
+#                         [--set "key=value ..."] [--no-rtklib]
 #
 #   --out DIR       outputs (default: a new /tmp/ldrn_realdata.XXXXXX): results.md, results.csv, realdata.png,
 #                   runs/<dataset>/<scenario>/ (solutions, degraded RINEX, degrade.json, eval.json)
@@ -17,6 +18,8 @@
 #   --held-back     also run the held-back seeds, reported in their own table section
 #   --datasets LIST subset of: matrtklib_static cssrlib_2021078 rtklib_gsi_2005092
 #   --jobs N        scenarios run in parallel (default 1: a shared machine)
+#   --set LIST      extra `--set key=value` for every ldrn_rover run but ldrn_paper (space-separated), e.g. to compare a change
+#   --no-rtklib     leave the rnx2rtkp runs out (while iterating on our engine; the table then has no RTKLIB rows)
 #
 # HELD-BACK SEEDS: 9001-9005 are never used for tuning anything (engine options, thresholds,
 # the blockage model's own parameters). Tune on the tuning seeds; look at the held-back section
@@ -34,6 +37,8 @@ SEEDS=$TUNING_SEEDS
 HELD=0
 DATASETS="matrtklib_static cssrlib_2021078 rtklib_gsi_2005092"
 JOBS=1
+EXTRA_SETS=
+NO_RTKLIB=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
@@ -41,7 +46,9 @@ while [ $# -gt 0 ]; do
     --held-back) HELD=1; shift ;;
     --datasets) DATASETS=$2; shift 2 ;;
     --jobs) JOBS=$2; shift 2 ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    --set) EXTRA_SETS=$2; shift 2 ;;
+    --no-rtklib) NO_RTKLIB=1; shift ;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -108,14 +115,17 @@ run_scenario() {
   cfg+=([ldrn_persist]="$P" [ldrn_rtklib_cfg_persist]="--config $RC $P"
         [ldrn_persist_L1]="--set use_gps_l2c=false $P"
         [ldrn_rtklib_cfg_persist_L1]="--config $RC --set use_gps_l2w=false --set use_galileo_e5b=false $P")
+  local extra=()
+  for kv in $EXTRA_SETS; do extra+=(--set "$kv"); done
   for tool in ldrn_default ldrn_paper ldrn_rtklib_cfg ldrn_persist ldrn_rtklib_cfg_persist \
               ldrn_default_L1 ldrn_rtklib_cfg_L1 ldrn_persist_L1 ldrn_rtklib_cfg_persist_L1; do
+    local ex=("${extra[@]}"); [ "$tool" = ldrn_paper ] && ex=()  # the paper's engine stays the paper's
     # shellcheck disable=SC2086
-    "$BIN/ldrn_rover" rtk --quiet --no-progress ${cfg[$tool]} --rover "$R" --base "$BASE" "${NAVS[@]/#/--nav=}" \
+    "$BIN/ldrn_rover" rtk --quiet --no-progress ${cfg[$tool]} "${ex[@]}" --rover "$R" --base "$BASE" "${NAVS[@]/#/--nav=}" \
       "$BASE_ARG" --out "$W/$tool.pos" 2>> "$W/tools.log" || echo "$tool exit $?" >> "$W/tools.log"
     sols+=(--solution "$W/$tool.pos" --label "$tool")
   done
-  if command -v rnx2rtkp >/dev/null; then
+  if [ "$NO_RTKLIB" = 0 ] && command -v rnx2rtkp >/dev/null; then
     for mode in instantaneous continuous fix-and-hold; do
       local conf=$CONFS/kin_$mode.conf
       [ -f "$conf" ] || continue
@@ -131,12 +141,13 @@ run_scenario() {
   echo "  $ds $sc ($section): $(tail -n +2 "$W/eval.txt" | awk '{printf "%s %s%% ", $1, $4}')"
 }
 export -f run_scenario dataset_def
-export OUT BIN ROOT SHARED
+export OUT BIN ROOT SHARED EXTRA_SETS NO_RTKLIB
 
 echo "real-data bench -> $OUT"
 echo "datasets: $DATASETS"
 echo "tuning seeds: $SEEDS"
 [ $HELD = 1 ] && echo "held-back seeds: $HELD_BACK_SEEDS (never used for tuning)"
+[ -n "$EXTRA_SETS" ] && echo "every ldrn_rover run with: $EXTRA_SETS"
 LIST=$OUT/scenarios.txt; : > "$LIST"
 for ds in $DATASETS; do
   echo "$ds clean clean" >> "$LIST"; echo "$ds rewrite clean" >> "$LIST"

@@ -539,6 +539,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     const int n = f.sys.n_phase;
     d.ils_dim = n;
     d.fit_rejected = false;
+    d.geometry_rejected = false;
     if (n < opt_.min_ambiguities_to_fix || !f.passed) return false;
     const IlsResult ils = ils_lambda_sqrt_info(f.ms.n_float, f.ms.R_n, 2);
     if (!ils.ok) return false;
@@ -552,11 +553,19 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       d.fit_rejected = true;
       return false;
     }
-    if (ils.q_second - ils.q_best >= d.mu) {
-      n_fix = ils.best;
-      return true;
+    if (ils.q_second - ils.q_best < d.mu) return false;
+    if (opt_.fix_phase_geometry_min > 0 && f.n_carried > 0) {
+      // A fix on carried ambiguities: the carrier must fix all three position directions
+      // (options.hpp fix_phase_geometry_min).
+      const Eigen::MatrixXd& H = f.sys.phase_H_pos_m;
+      d.phase_geometry_min = H.rows() >= 3 ? Eigen::JacobiSVD<Eigen::MatrixXd>(H).singularValues()(2) : 0.0;
+      if (d.phase_geometry_min < opt_.fix_phase_geometry_min) {
+        d.geometry_rejected = true;
+        return false;
+      }
     }
-    return false;
+    n_fix = ils.best;
+    return true;
   };
   fixed = try_fix(fs);
   ++d.aperture_trials;

@@ -100,7 +100,9 @@ struct EpochDiagnostics {
                                     // the state was reset from the code solution (reset = true) or, when that
                                     // failed too, dropped (status none; the next epoch starts afresh)
   bool float_test_failed = false;
-  bool fit_rejected = false;      // a candidate fix failed fix_q1_per_dim_max (last trial)
+  bool fit_rejected = false;      // a candidate fix failed the integer-fit test (last trial)
+  bool geometry_rejected = false; // a candidate fix's carrier geometry was short of 3-D (fix_phase_geometry_min; last trial)
+  double phase_geometry_min = 0;  // smallest singular value of the last fix trial's carrier DD geometry
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs

@@ -114,6 +114,17 @@ struct RtkOptions {
   // 6 m wrong fix for an hour. 0 = off (the paper's engine); 2 by default (measured in README).
   double fix_q1_per_dim_max = 2.0;
   std::string aperture_table_file;  // "" = the built-in table (generated for pf_bar = 0.001)
+  // Beyond the paper (ambiguity_mode = persistent): a fix that rests on carried ambiguities is
+  // published only when its carrier DDs determine the position in all three directions: the
+  // smallest singular value of the fixed DDs' geometry H (rows ∂(DD range)/∂r, unit-free
+  // line-of-sight differences) at least this. Without it a fix on, e.g., one GPS and one Galileo
+  // satellite pair (4 DDs on two carriers, but two directions) leaves the third direction to the
+  // code and the prior while the carried floats make the difference test confident: measured on
+  // the real bench (matrtklib_static blockage seed 1) a "fix" with σ_up 0.28 m, 0.48 m off for 8 s.
+  // One-epoch fixes are not tested (their diffuse ambiguities already make the difference test
+  // fail there; on the bench the test would only have removed correct fixes). 0.02 chosen on the
+  // tuning seeds (0.1: also 0 wrong, 1-3 points fewer fixes). 0 = off (the paper's engine).
+  double fix_phase_geometry_min = 0.02;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
