@@ -26,6 +26,20 @@ std::string to_string(ElevationWeighting w);
 enum class AmbiguityMode { kEpoch, kPersistent };
 std::string to_string(AmbiguityMode m);
 
+// How the thresholds of the float NIS test, the code w-test and the integer-fit test are set
+// (issue 11: thresholds from target rates, numerics/distributions.hpp):
+//  kConstant: hand-set constants, nis_threshold (per dof), float_wtest_max, fix_q1_per_dim_max
+//             (the paper's NIS threshold 2 per dof; the profile "paper");
+//  kRates:    from false-alarm probabilities, per epoch with that epoch's degrees of freedom:
+//             NIS: χ²/dof ≤ χ²_α(dof)/dof with α = float_nis_alpha;
+//             w-test: |w| ≤ z with P(|N(0,1)| > z) = wtest_alpha (0 = no w-test);
+//             integer fit: q(ň₁) ≤ χ²_α(n) with α = fix_fit_alpha (0 = no fit test);
+//  kBMethod:  as kRates, but the NIS α per epoch from Baarda's B-method: the α at which the
+//             dof-dimensional test detects the bias the w-test (wtest_alpha) detects with
+//             missed-detection probability test_md_beta, with the same power.
+enum class TestThresholds { kConstant, kRates, kBMethod };
+std::string to_string(TestThresholds t);
+
 struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
@@ -82,6 +96,13 @@ struct RtkOptions {
   // and the paper's search (then a reset) takes over, instead of excluding the very measurements
   // that would correct the state.
   int float_wtest_exclusion_max = 3;
+  // Thresholds from target rates (TestThresholds above); the constants above and
+  // fix_q1_per_dim_max apply with kConstant only.
+  TestThresholds test_thresholds = TestThresholds::kConstant;
+  double float_nis_alpha = 0.001;  // false-alarm probability of the float NIS test (kRates)
+  double wtest_alpha = 6.3e-5;     // two-sided false alarm of each code w-test (z = 4.0: float_wtest_max's)
+  double test_md_beta = 0.2;       // missed-detection probability of the B-method (kBMethod)
+  double fix_fit_alpha = 0.001;    // false rejection of the right integers by the fit test
 
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test
@@ -93,6 +114,17 @@ struct RtkOptions {
   // 6 m wrong fix for an hour. 0 = off (the paper's engine); 2 by default (measured in README).
   double fix_q1_per_dim_max = 2.0;
   std::string aperture_table_file;  // "" = the built-in table (generated for pf_bar = 0.001)
+  // Beyond the paper (ambiguity_mode = persistent): a fix that rests on carried ambiguities is
+  // published only when its carrier DDs determine the position in all three directions: the
+  // smallest singular value of the fixed DDs' geometry H (rows ∂(DD range)/∂r, unit-free
+  // line-of-sight differences) at least this. Without it a fix on, e.g., one GPS and one Galileo
+  // satellite pair (4 DDs on two carriers, but two directions) leaves the third direction to the
+  // code and the prior while the carried floats make the difference test confident: measured on
+  // the real bench (matrtklib_static blockage seed 1) a "fix" with σ_up 0.28 m, 0.48 m off for 8 s.
+  // One-epoch fixes are not tested (their diffuse ambiguities already make the difference test
+  // fail there; on the bench the test would only have removed correct fixes). 0.02 chosen on the
+  // tuning seeds (0.1: also 0 wrong, 1-3 points fewer fixes). 0 = off (the paper's engine).
+  double fix_phase_geometry_min = 0.02;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
