@@ -33,7 +33,7 @@ TEST(SampleWindow, AddressableSamplesFollowTheRetentionRule) {
   SCOPED_TRACE("seed " + std::to_string(seed));
   for (int64_t retain : {1, 7, 1000}) {
     SampleWindow w(retain);
-    Model m{retain};
+    Model m{retain, 0, {}};
     int64_t next = 0;
     for (int b = 0; b < 3000; ++b) {
       const auto n = static_cast<size_t>(std::uniform_int_distribution<int>(0, static_cast<int>(retain) / 3 + 2)(rng));
