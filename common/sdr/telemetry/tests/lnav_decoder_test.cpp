@@ -339,7 +339,7 @@ TEST(LnavFrameSync, TimeHintSyncsOnTheFirstTlmHow) {
     LnavFrameSync sync;
     const int64_t first = 100;  // pushed symbol j is stream symbol first + j
     sync.set_time_hint([&](int64_t sample) -> std::optional<double> {
-      return kTow0 + (static_cast<double>(first) + static_cast<double>(sample - ch.start_sample(0)) / ch.samples_per_symbol) * 0.02 +
+      return kTow0 + (static_cast<double>(first) + static_cast<double>(sample - ch.start_sample(0)) / static_cast<double>(ch.samples_per_symbol)) * 0.02 +
              hint_error_s;
     });
     std::optional<int64_t> synced_at;  // stream symbol after which the anchor was known
