@@ -162,7 +162,9 @@ StrRecord MountStream::str_record(char authentication) const {
   r.carrier = bands.empty() ? 0 : (bands.size() > 1 ? 2 : 1);
   std::string ns;
   auto add = [&](gnss::System s, const char* n) {
-    if (sys.count(s)) ns += (ns.empty() ? "" : "+") + std::string(n);
+    if (!sys.count(s)) return;
+    if (!ns.empty()) ns.push_back('+');
+    ns.append(n);
   };
   add(gnss::System::Gps, "GPS");
   add(gnss::System::Galileo, "GAL");
