@@ -1,0 +1,153 @@
+#!/usr/bin/env bash
+# Makes the DDS Security PKI of an LDRN network with the openssl command (docs/security.md).
+#
+#   make-pki.sh OUT_DIR [--stations ID,ID,...] [--rovers ID,...] [--days N]
+#
+# Writes into OUT_DIR (created; existing CA keys are reused, so stations can be added later by
+# running it again with a longer --stations list):
+#   identity_ca.{pem,key}       the identity CA (signs every node certificate)
+#   permissions_ca.{pem,key}    the permissions CA (signs governance and permissions documents)
+#   <node>.{pem,key}            a certificate + key per node: server, station_<ID>, rover_<ID>
+#   governance.p7s              the governance document (governance.xml), S/MIME-signed
+#   permissions_<node>.p7s      one permissions document per node (permissions_<node>.xml), signed
+# Keys are P-256 (prime256v1), unencrypted (file mode 600). Certificates are valid --days days
+# (default 3650). Subjects: "CN=<node>,O=LDRN" (RFC 2253 order, as the permissions grants name them).
+#
+# Rules (Cyclone 0.10 access control matches topic names and partitions; LDRN uses the default
+# partition and one topic per message kind, the station id being a key field):
+#   server        publishes ldrn_v1_assist_*, ldrn_v1_station_assignment, ldrn_v1_heartbeat;
+#                 subscribes every ldrn_v1_* topic.
+#   station_<ID>  publishes ldrn_v1_observation, ldrn_v1_ephemeris, ldrn_v1_bits (observations,
+#                 ephemerides, symbols), ldrn_v1_station_info, ldrn_v1_heartbeat; subscribes
+#                 ldrn_v1_heartbeat only.
+#   rover_<ID>    publishes ldrn_v1_solution, ldrn_v1_station_request, ldrn_v1_heartbeat;
+#                 subscribes ldrn_v1_assist_*, ldrn_v1_station_assignment, ldrn_v1_heartbeat.
+# NOT enforced by DDS: that a station publishes only under its own id. All stations write the
+# same topics in the same partition, and Cyclone's access control cannot look at key values; a
+# certified station can write samples carrying another station's id. Enforcing it needs either a
+# partition per station (partition "station/<ID>" in the station's writer QoS and the server's
+# reader; the grant below would then name it) or a server-side check of the sample's
+# station_id against the writer's authenticated identity -- neither exists in the code yet.
+set -euo pipefail
+usage() { sed -n '2,4p' "$0" >&2; exit 2; }
+[[ $# -ge 1 ]] || usage
+OUT="$1"; shift
+STATIONS="base1,base2"; ROVERS="rover"; DAYS=3650
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --stations) STATIONS="$2"; shift 2;;
+    --rovers) ROVERS="$2"; shift 2;;
+    --days) DAYS="$2"; shift 2;;
+    *) echo "make-pki.sh: unknown option $1" >&2; usage;;
+  esac
+done
+for id in ${STATIONS//,/ } ${ROVERS//,/ }; do
+  [[ "$id" =~ ^[A-Za-z0-9_.-]+$ ]] || { echo "make-pki.sh: id '$id': only letters, digits, _ . -" >&2; exit 2; }
+done
+command -v openssl >/dev/null || { echo "make-pki.sh: openssl not found (Debian package openssl)" >&2; exit 2; }
+mkdir -p "$OUT"; cd "$OUT"
+umask 077
+
+# Validity window of the permissions grants (ISO 8601, UTC).
+NOT_BEFORE="$(date -u +%Y-%m-%dT%H:%M:%S)"
+NOT_AFTER="$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)"
+
+make_ca() {  # make_ca NAME CN
+  [[ -s "$1.key" && -s "$1.pem" ]] && return 0
+  openssl ecparam -name prime256v1 -genkey -noout -out "$1.key" 2>/dev/null
+  openssl req -x509 -new -key "$1.key" -sha256 -days "$DAYS" -subj "/O=LDRN/CN=$2" \
+    -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" -out "$1.pem"
+}
+make_node() {  # make_node NAME: key + certificate signed by the identity CA
+  [[ -s "$1.key" && -s "$1.pem" ]] && return 0
+  openssl ecparam -name prime256v1 -genkey -noout -out "$1.key" 2>/dev/null
+  openssl req -new -key "$1.key" -sha256 -subj "/O=LDRN/CN=$1" -out "$1.csr"
+  printf 'basicConstraints=CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\n' > "$1.ext"
+  openssl x509 -req -in "$1.csr" -CA identity_ca.pem -CAkey identity_ca.key -CAcreateserial -sha256 \
+    -days "$DAYS" -extfile "$1.ext" -out "$1.pem" 2>/dev/null
+  rm -f "$1.csr" "$1.ext"
+}
+sign() {  # sign FILE.xml -> FILE.p7s (S/MIME, clear text, by the permissions CA)
+  openssl smime -sign -text -in "$1.xml" -signer permissions_ca.pem -inkey permissions_ca.key -out "$1.p7s"
+}
+
+make_ca identity_ca "LDRN identity CA"
+make_ca permissions_ca "LDRN permissions CA"
+
+cat > governance.xml <<'XML'
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+sign governance
+
+topics_xml() { local t; for t in "$@"; do printf '            <topic>%s</topic>\n' "$t"; done; }
+permissions() {  # permissions NODE "PUB TOPICS" "SUB TOPICS"
+  local node="$1"
+  # shellcheck disable=SC2086
+  cat > "permissions_$node.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="${node}_grant">
+      <subject_name>CN=$node,O=LDRN</subject_name>
+      <validity><not_before>$NOT_BEFORE</not_before><not_after>$NOT_AFTER</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <publish>
+          <topics>
+$(topics_xml $2)
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+$(topics_xml $3)
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+XML
+  sign "permissions_$node"
+}
+
+make_node server
+permissions server "ldrn_v1_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat" "ldrn_v1_*"
+for id in ${STATIONS//,/ }; do
+  make_node "station_$id"
+  permissions "station_$id" "ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info ldrn_v1_heartbeat" \
+    "ldrn_v1_heartbeat"
+done
+for id in ${ROVERS//,/ }; do
+  make_node "rover_$id"
+  permissions "rover_$id" "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat" \
+    "ldrn_v1_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat"
+done
+rm -f identity_ca.srl
+chmod 644 ./*.pem ./*.p7s ./*.xml
+echo "make-pki.sh: PKI in $(pwd): server, stations ${STATIONS}, rovers ${ROVERS}"
