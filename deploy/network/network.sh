@@ -3,7 +3,7 @@
 #
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
 #                    [--rover-pcv FILE] [--ntrip-port P] [--source receiver|recording|rinex] [--if-rate HZ]
-#                    [--if-signals LIST] [--preroll S] [--ready-timeout S]
+#                    [--if-signals LIST] [--preroll S] [--ready-timeout S] [--secure [--pki DIR]]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -43,6 +43,9 @@
 # (rover_pcv.csv) is never handed to the rover.
 # --ntrip-port P: the server also runs its NTRIP caster on 127.0.0.1:P (open mountpoints, one per
 # station, plus NEAR; uploads accepted), e.g. for deploy/ntrip/interop.sh.
+# --secure: every node runs with DDS Security (deploy/security/secure.xml on top of loopback.xml,
+# its own certificate and permissions); the PKI is made in RUNDIR/pki by deploy/security/make-pki.sh
+# unless --pki DIR names one (docs/security.md).
 # Every process runs with CYCLONEDDS_URI=deploy/dds/loopback.xml (loopback only). Binaries come
 # from $LDRN_BIN (default <repo>/build/bin). PIDs and logs live in RUNDIR (default /tmp/ldrn-network).
 set -euo pipefail
@@ -53,7 +56,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
-SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
+SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -65,6 +68,8 @@ while [[ $# -gt 0 ]]; do
     --station) STATION="$2"; shift 2;;
     --rover-pcv) ROVER_PCV="$2"; shift 2;;
     --ntrip-port) NTRIP_PORT="$2"; shift 2;;
+    --secure) SECURE=1; shift;;
+    --pki) PKI="$2"; shift 2;;
     --source) SOURCE="$2"; shift 2;;
     --if-rate) IF_RATE="$2"; shift 2;;
     --if-signals) IF_SIGNALS="$2"; shift 2;;
@@ -75,6 +80,14 @@ while [[ $# -gt 0 ]]; do
 done
 
 die() { echo "network.sh: $*" >&2; exit 2; }
+# as NODE CMD... &: execs CMD (in the background subshell: its pid is $!) with NODE's DDS identity
+# (--secure), else plainly.
+as() {
+  local node="$1"; shift
+  [[ $SECURE == 1 ]] || exec "$@"
+  [[ -s "$PKI/$node.pem" ]] || { echo "network.sh: no certificate $PKI/$node.pem (make-pki.sh --stations ...)" >&2; exit 2; }
+  exec env LDRN_PKI="$PKI" LDRN_NODE="$node" CYCLONEDDS_URI="$CYCLONEDDS_URI,file://$REPO/deploy/security/secure.xml" "$@"
+}
 [[ -z "$SOURCE" ]] && { [[ -n "$SCEN" ]] && SOURCE=receiver || SOURCE=rinex; }
 [[ -z "$SPEED" ]] && { [[ "$SOURCE" == rinex ]] && SPEED=1 || SPEED=auto; }
 [[ "$SPEED" == auto && "$SOURCE" == rinex ]] && die "-s auto is for receiver stations (--source receiver|recording)"
@@ -166,6 +179,11 @@ start_all() {
   # A fresh archive per run: replaying the same files into an old archive would be rejected
   # as duplicate epochs (and not republished).
   rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite* "$RUNDIR"/*.ready "$RUNDIR/sync_wall" "$RUNDIR"/*.fifo
+  if [[ $SECURE == 1 ]]; then
+    [[ -n "$PKI" ]] || { PKI="$RUNDIR/pki"; rm -rf "$PKI"; }
+    PKI="$(mkdir -p "$PKI" && cd "$PKI" && pwd)"
+    [[ -s "$PKI/governance.p7s" ]] || NEED_PKI=1
+  fi
   local sync; sync="$(python3 -c 'import time; print(f"{time.time()+3:.3f}")')"
   # stations: id|obs|ecef|antenna|if_meta (ecef "" = header; if_meta: the L1 and L2 recordings, comma-separated)
   local -a ST=(); local ROVER_OBS NAV SYMBOLS=""
@@ -213,7 +231,11 @@ PY
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
-  "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
+  if [[ $SECURE == 1 && ${NEED_PKI:-0} == 1 ]]; then
+    local ids; ids="$(for s in "${ST[@]}"; do printf '%s,' "${s%%|*}"; done)"
+    "$REPO/deploy/security/make-pki.sh" "$PKI" --stations "${ids%,}" --rovers rover > "$RUNDIR/pki.log" 2>&1 || die "make-pki.sh failed: $RUNDIR/pki.log"
+  fi
+  as server "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
   local -a IDS=()
   for s in "${ST[@]}"; do
@@ -238,7 +260,7 @@ PY
       true; } > "$RUNDIR/$id.toml"
     if [[ "$SOURCE" == rinex ]]; then
       local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
-      "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
+      as "station_$id" "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
         --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
       echo $! > "$RUNDIR/station_$id.pid"
       continue
@@ -249,7 +271,7 @@ PY
       echo $! > "$RUNDIR/ifgen_$id.pid"
     fi
     # The speed and start time come from the sync file (-s auto: measured during the pre-roll).
-    "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --start "$T0" --sync-wall-file "$RUNDIR/sync_wall" \
+    as "station_$id" "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --start "$T0" --sync-wall-file "$RUNDIR/sync_wall" \
       --ready-file "$RUNDIR/$id.ready" > "$RUNDIR/$id.log" 2>&1 &
     echo $! > "$RUNDIR/station_$id.pid"
   done
@@ -271,11 +293,11 @@ PY
   fi
   local sel=(--nearest); [[ -n "$STATION" ]] && sel=(--station "$STATION")
   # shellcheck disable=SC2046
-  $(rover_cmd) --config "$RUNDIR/rover.toml" --rinex "$ROVER_OBS" --nav "$NAV" "${sel[@]}" --speed "$SPEED" \
+  as rover_rover $(rover_cmd) --config "$RUNDIR/rover.toml" --rinex "$ROVER_OBS" --nav "$NAV" "${sel[@]}" --speed "$SPEED" \
     --sync-wall "$sync" --out "$RUNDIR/rover.pos" > "$RUNDIR/rover.log" 2>&1 &
   echo $! > "$RUNDIR/rover.pid"
   for _ in $(seq 50); do [[ -s "$RUNDIR/http_port" ]] && break; sleep 0.1; done
-  echo "network.sh: ${#ST[@]} stations ($SOURCE) + server + rover started (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
+  echo "network.sh: ${#ST[@]} stations ($SOURCE) + server + rover started$([[ $SECURE == 1 ]] && echo " with DDS Security (PKI $PKI)") (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
   [[ -s "$RUNDIR/http_port" ]] && echo "network.sh: status http://127.0.0.1:$(cat "$RUNDIR/http_port")/"
   true
 }
@@ -332,5 +354,5 @@ case "$cmd" in
     [[ "$SOURCE" != rinex ]] && station_summary
     trap - EXIT
     echo "network.sh: stopped; solution $RUNDIR/rover.pos, status $RUNDIR/status.json";;
-  *) sed -n '2,47p' "$0"; exit 2;;
+  *) sed -n '2,50p' "$0"; exit 2;;
 esac
