@@ -19,3 +19,11 @@ foreach(b latency load)
   target_link_libraries(ldrn_bench_${b} PRIVATE ldrn_dds_bench CLI11::CLI11)
   add_dependencies(ldrn_bench_${b} ldrn_server)
 endforeach()
+
+# DDS Security end to end (deploy/security, network.sh --secure): a script on the build's
+# programs (the ones dds_network_test depends on), ~30 s; leases its own DDS domain.
+if(BUILD_TESTING)
+  add_test(NAME dds_security_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${CMAKE_BINARY_DIR}/bin
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(dds_security_test PROPERTIES LABELS dds TIMEOUT 120)
+endif()

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# DDS Security end to end (label dds): a PKI from deploy/security/make-pki.sh in a temp dir, a
+# secured server + station base1 + rover (deploy/network/network.sh start --secure, the bundled
+# RINEX at 8x, ~25 s), and beside them two rogue stations replaying the same data:
+#   base2  run with the rover's valid certificate (no publish permission on station topics),
+#   base3  run without any certificate (plain loopback configuration).
+# Checks: (a) the rover received assistance (RTK fixes from base1; the server archived base1);
+# (b) nothing of base2 or base3 reached the archive, and base2 was refused by access control.
+# With security off both rogues would be archived: the test fails then.
+#   security_test.sh BIN_DIR
+set -euo pipefail
+BIN="$(cd "$1" && pwd)"
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+TMP="$(mktemp -d /tmp/ldrn-security-test.XXXXXX)"
+RUN="$TMP/net"; PKI="$TMP/pki"
+fail() { echo "security_test: FAIL: $*" >&2; exit 1; }
+
+# A DDS domain of our own: the lease of proto/tests/domain_lease.hpp (flock on /tmp/ldrn-dds-domain-N.lock,
+# 50..99); descriptor 9 is inherited by every program started here.
+DOMAIN=""
+for d in $(seq 50 99); do
+  lock="/tmp/ldrn-dds-domain-$d.lock"
+  [[ -e "$lock" ]] || : > "$lock" 2>/dev/null || continue
+  exec 9<"$lock"
+  if flock -n 9; then DOMAIN=$d; break; fi
+  exec 9<&-
+done
+[[ -n "$DOMAIN" ]] || fail "every DDS test domain 50..99 is in use"
+
+ROGUES=()
+cleanup() {
+  local p
+  for p in "${ROGUES[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" stop -r "$RUN" >/dev/null 2>&1 || true
+  for p in "${ROGUES[@]}"; do
+    for _ in $(seq 30); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$p" 2>/dev/null || true
+  done
+  [[ "${KEEP:-0}" == 1 ]] || rm -rf "$TMP"
+}
+trap cleanup EXIT
+
+"$REPO/deploy/security/make-pki.sh" "$PKI" --stations base1 --rovers rover > "$TMP/pki.log"
+mkdir -p "$RUN"
+LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" start --secure --pki "$PKI" -n 1 -s 8 -d "$DOMAIN" -r "$RUN" > "$TMP/start.log"
+
+LOOP="file://$REPO/deploy/dds/loopback.xml"
+D="$REPO/tests/data/matrtklib_static"
+for id in base2 base3; do
+  sed "s/^id = \"base1\"/id = \"$id\"/" "$RUN/base1.toml" > "$TMP/$id.toml"
+done
+# base2: a valid certificate of the same CA (the rover's), not allowed to publish observations.
+LDRN_PKI="$PKI" LDRN_NODE=rover_rover CYCLONEDDS_URI="$LOOP,file://$REPO/deploy/security/secure.xml" \
+  "$BIN/ldrn_station" --config "$TMP/base2.toml" --rinex "$D/base.obs" --nav "$D/base.nav" --speed 8 > "$TMP/base2.log" 2>&1 &
+ROGUES+=($!)
+# base3: no certificate at all.
+CYCLONEDDS_URI="$LOOP" "$BIN/ldrn_station" --config "$TMP/base3.toml" --rinex "$D/base.obs" --nav "$D/base.nav" --speed 8 \
+  > "$TMP/base3.log" 2>&1 &
+ROGUES+=($!)
+
+rover_pid="$(cat "$RUN/rover.pid")"
+for _ in $(seq 600); do kill -0 "$rover_pid" 2>/dev/null || break; sleep 0.1; done
+kill -0 "$rover_pid" 2>/dev/null && fail "rover still running after 60 s"
+rm -f "$RUN/rover.pid"
+LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" stop -r "$RUN" > /dev/null
+
+summary="$(tail -n 1 "$RUN/rover.log")"
+echo "rover: $summary"
+fixed="$(sed -nE 's/.* ([0-9]+) epochs: ([0-9]+) fixed.*/\2/p' <<< "$summary")"
+[[ -n "$fixed" && "$fixed" -ge 100 ]] || fail "(a) the rover fixed ${fixed:-?} epochs (expected >= 100 of 180 with assistance)"
+
+counts="$(python3 - "$RUN/archive.sqlite" <<'PY'
+import sqlite3, sys
+c = sqlite3.connect(sys.argv[1])
+n = dict(c.execute("select station, count(*) from epochs group by station").fetchall())
+print(" ".join(f"{s}={n.get(s, 0)}" for s in ("base1", "base2", "base3")))
+PY
+)"
+echo "archived epochs: $counts"
+[[ "$counts" =~ base1=([0-9]+) ]] && (( BASH_REMATCH[1] >= 100 )) || fail "(a) base1 archived: $counts"
+[[ "$counts" == *"base2=0"* ]] || fail "(b) samples of base2 (rover certificate) were archived: $counts"
+[[ "$counts" == *"base3=0"* ]] || fail "(b) samples of base3 (no certificate) were archived: $counts"
+# base2 must have been refused (not merely slow): its writer creation fails under access control.
+grep -qiE "error|denied|not permitted|fail" "$TMP/base2.log" || fail "(b) base2 log shows no refusal: $(tail -n 3 "$TMP/base2.log")"
+echo "base2 (rover certificate): $(grep -iE "error|denied|not permitted|fail" "$TMP/base2.log" | head -n 2 | tr '\n' ' ')"
+echo "base3 (no certificate): $(tail -n 1 "$TMP/base3.log")"
+echo "security_test: PASS (domain $DOMAIN)"
