@@ -3,10 +3,11 @@
 # secured server + station base1 + rover (deploy/network/network.sh start --secure, the bundled
 # RINEX at 8x, ~25 s), and beside them two rogue stations replaying the same data:
 #   base2  run with the rover's valid certificate (no publish permission on station topics),
-#   base3  run without any certificate (plain loopback configuration).
+#   base3  run without any certificate (plain loopback configuration),
+#   base4  run with a complete PKI of its own (another identity and permissions CA, a station grant).
 # Checks: (a) the rover received assistance (RTK fixes from base1; the server archived base1);
-# (b) nothing of base2 or base3 reached the archive, and base2 was refused by access control.
-# With security off both rogues would be archived: the test fails then.
+# (b) nothing of base2, base3 or base4 reached the archive, and base2 was refused by access control.
+# With security off the rogues are archived: the test fails then (checked by hand once).
 #   security_test.sh BIN_DIR
 set -euo pipefail
 BIN="$(cd "$1" && pwd)"
@@ -41,12 +42,13 @@ cleanup() {
 trap cleanup EXIT
 
 "$REPO/deploy/security/make-pki.sh" "$PKI" --stations base1 --rovers rover > "$TMP/pki.log"
+"$REPO/deploy/security/make-pki.sh" "$TMP/rogue_pki" --stations base4 --rovers rover >> "$TMP/pki.log"
 mkdir -p "$RUN"
 LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" start --secure --pki "$PKI" -n 1 -s 8 -d "$DOMAIN" -r "$RUN" > "$TMP/start.log"
 
 LOOP="file://$REPO/deploy/dds/loopback.xml"
 D="$REPO/tests/data/matrtklib_static"
-for id in base2 base3; do
+for id in base2 base3 base4; do
   sed "s/^id = \"base1\"/id = \"$id\"/" "$RUN/base1.toml" > "$TMP/$id.toml"
 done
 # base2: a valid certificate of the same CA (the rover's), not allowed to publish observations.
@@ -56,6 +58,11 @@ ROGUES+=($!)
 # base3: no certificate at all.
 CYCLONEDDS_URI="$LOOP" "$BIN/ldrn_station" --config "$TMP/base3.toml" --rinex "$D/base.obs" --nav "$D/base.nav" --speed 8 \
   > "$TMP/base3.log" 2>&1 &
+ROGUES+=($!)
+
+# base4: certified, with a station grant, but by another CA.
+LDRN_PKI="$TMP/rogue_pki" LDRN_NODE=station_base4 CYCLONEDDS_URI="$LOOP,file://$REPO/deploy/security/secure.xml" \
+  "$BIN/ldrn_station" --config "$TMP/base4.toml" --rinex "$D/base.obs" --nav "$D/base.nav" --speed 8 > "$TMP/base4.log" 2>&1 &
 ROGUES+=($!)
 
 rover_pid="$(cat "$RUN/rover.pid")"
@@ -73,15 +80,17 @@ counts="$(python3 - "$RUN/archive.sqlite" <<'PY'
 import sqlite3, sys
 c = sqlite3.connect(sys.argv[1])
 n = dict(c.execute("select station, count(*) from epochs group by station").fetchall())
-print(" ".join(f"{s}={n.get(s, 0)}" for s in ("base1", "base2", "base3")))
+print(" ".join(f"{s}={n.get(s, 0)}" for s in ("base1", "base2", "base3", "base4")))
 PY
 )"
 echo "archived epochs: $counts"
 [[ "$counts" =~ base1=([0-9]+) ]] && (( BASH_REMATCH[1] >= 100 )) || fail "(a) base1 archived: $counts"
 [[ "$counts" == *"base2=0"* ]] || fail "(b) samples of base2 (rover certificate) were archived: $counts"
 [[ "$counts" == *"base3=0"* ]] || fail "(b) samples of base3 (no certificate) were archived: $counts"
+[[ "$counts" == *"base4=0"* ]] || fail "(b) samples of base4 (another CA) were archived: $counts"
 # base2 must have been refused (not merely slow): its writer creation fails under access control.
 grep -qiE "error|denied|not permitted|fail" "$TMP/base2.log" || fail "(b) base2 log shows no refusal: $(tail -n 3 "$TMP/base2.log")"
 echo "base2 (rover certificate): $(grep -iE "error|denied|not permitted|fail" "$TMP/base2.log" | head -n 2 | tr '\n' ' ')"
 echo "base3 (no certificate): $(tail -n 1 "$TMP/base3.log")"
+echo "base4 (another CA): $(tail -n 1 "$TMP/base4.log")"
 echo "security_test: PASS (domain $DOMAIN)"
