@@ -20,10 +20,11 @@ foreach(b latency load)
   add_dependencies(ldrn_bench_${b} ldrn_server)
 endforeach()
 
-# DDS Security end to end (deploy/security, network.sh --secure): a script on the build's
-# programs (the ones dds_network_test depends on), ~30 s; leases its own DDS domain.
+# DDS Security end to end (deploy/security/check.sh: network.sh --secure and three rogue
+# stations) on the build's programs (the ones dds_network_test depends on), ~32 s; leases its
+# own DDS domain.
 if(BUILD_TESTING)
-  add_test(NAME dds_security_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security_test.sh ${CMAKE_BINARY_DIR}/bin
+  add_test(NAME dds_security_test COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/security/check.sh --bin ${CMAKE_BINARY_DIR}/bin
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(dds_security_test PROPERTIES LABELS dds TIMEOUT 120)
 endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# DDS Security end to end (label dds): a PKI from deploy/security/make-pki.sh in a temp dir, a
+# DDS Security end to end (issue 9, Show 3; ctest dds_security_test runs it): a PKI from deploy/security/make-pki.sh in a temp dir, a
 # secured server + station base1 + rover (deploy/network/network.sh start --secure, the bundled
 # RINEX at 8x, ~25 s), and beside them two rogue stations replaying the same data:
 #   base2  run with the rover's valid certificate (no publish permission on station topics),
@@ -8,13 +8,27 @@
 # Checks: (a) the rover received assistance (RTK fixes from base1; the server archived base1);
 # (b) nothing of base2, base3 or base4 reached the archive, and base2 was refused by access control.
 # With security off the rogues are archived: the test fails then (checked by hand once).
-#   security_test.sh BIN_DIR
+#   check.sh [--out DIR] [--bin DIR]
+# --out: keep PKIs, logs and the archive in DIR (default: a temp dir, removed); --bin: the programs
+# (default $LDRN_BIN or <repo>/build/bin). Exit status 0 when every check holds. Last line:
+#   security: unauthenticated_refused=yes|no rogue_ca_refused=yes|no rover_publish_refused=yes|no
 set -euo pipefail
-BIN="$(cd "$1" && pwd)"
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-TMP="$(mktemp -d /tmp/ldrn-security-test.XXXXXX)"
+BIN="${LDRN_BIN:-$REPO/build/bin}"; OUT=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) OUT="$2"; shift 2;;
+    --bin) BIN="$2"; shift 2;;
+    *) echo "check.sh: unknown option $1" >&2; exit 2;;
+  esac
+done
+BIN="$(cd "$BIN" && pwd)"
+if [[ -n "$OUT" ]]; then rm -rf "$OUT/net" "$OUT/pki" "$OUT/rogue_pki"; mkdir -p "$OUT"; TMP="$(cd "$OUT" && pwd)"; KEEP=1
+else TMP="$(mktemp -d /tmp/ldrn-security-check.XXXXXX)"; fi
 RUN="$TMP/net"; PKI="$TMP/pki"
-fail() { echo "security_test: FAIL: $*" >&2; exit 1; }
+FAILED=0
+fail() { echo "check.sh: FAIL: $*" >&2; FAILED=1; }
+abort() { echo "check.sh: $*" >&2; echo "security: unauthenticated_refused=no rogue_ca_refused=no rover_publish_refused=no"; exit 1; }
 
 # A DDS domain of our own: the lease of proto/tests/domain_lease.hpp (flock on /tmp/ldrn-dds-domain-N.lock,
 # 50..99); descriptor 9 is inherited by every program started here.
@@ -26,7 +40,7 @@ for d in $(seq 50 99); do
   if flock -n 9; then DOMAIN=$d; break; fi
   exec 9<&-
 done
-[[ -n "$DOMAIN" ]] || fail "every DDS test domain 50..99 is in use"
+[[ -n "$DOMAIN" ]] || abort "every DDS test domain 50..99 is in use"
 
 ROGUES=()
 cleanup() {
@@ -44,7 +58,8 @@ trap cleanup EXIT
 "$REPO/deploy/security/make-pki.sh" "$PKI" --stations base1 --rovers rover > "$TMP/pki.log"
 "$REPO/deploy/security/make-pki.sh" "$TMP/rogue_pki" --stations base4 --rovers rover >> "$TMP/pki.log"
 mkdir -p "$RUN"
-LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" start --secure --pki "$PKI" -n 1 -s 8 -d "$DOMAIN" -r "$RUN" > "$TMP/start.log"
+LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" start --secure --pki "$PKI" -n 1 -s 8 -d "$DOMAIN" -r "$RUN" > "$TMP/start.log" \
+  || abort "network.sh start --secure failed: $(tail -n 3 "$TMP/start.log")"
 
 LOOP="file://$REPO/deploy/dds/loopback.xml"
 D="$REPO/tests/data/matrtklib_static"
@@ -67,7 +82,7 @@ ROGUES+=($!)
 
 rover_pid="$(cat "$RUN/rover.pid")"
 for _ in $(seq 600); do kill -0 "$rover_pid" 2>/dev/null || break; sleep 0.1; done
-kill -0 "$rover_pid" 2>/dev/null && fail "rover still running after 60 s"
+kill -0 "$rover_pid" 2>/dev/null && abort "rover still running after 60 s"
 rm -f "$RUN/rover.pid"
 LDRN_BIN="$BIN" "$REPO/deploy/network/network.sh" stop -r "$RUN" > /dev/null
 
@@ -82,15 +97,18 @@ c = sqlite3.connect(sys.argv[1])
 n = dict(c.execute("select station, count(*) from epochs group by station").fetchall())
 print(" ".join(f"{s}={n.get(s, 0)}" for s in ("base1", "base2", "base3", "base4")))
 PY
-)"
+)" || abort "cannot read $RUN/archive.sqlite"
 echo "archived epochs: $counts"
 [[ "$counts" =~ base1=([0-9]+) ]] && (( BASH_REMATCH[1] >= 100 )) || fail "(a) base1 archived: $counts"
-[[ "$counts" == *"base2=0"* ]] || fail "(b) samples of base2 (rover certificate) were archived: $counts"
-[[ "$counts" == *"base3=0"* ]] || fail "(b) samples of base3 (no certificate) were archived: $counts"
-[[ "$counts" == *"base4=0"* ]] || fail "(b) samples of base4 (another CA) were archived: $counts"
-# base2 must have been refused (not merely slow): its writer creation fails under access control.
-grep -qiE "error|denied|not permitted|fail" "$TMP/base2.log" || fail "(b) base2 log shows no refusal: $(tail -n 3 "$TMP/base2.log")"
+unauth=yes; rogue=yes; rover=yes
+[[ "$counts" == *"base2=0"* ]] || { rover=no; fail "(b) samples of base2 (rover certificate) were archived: $counts"; }
+[[ "$counts" == *"base3=0"* ]] || { unauth=no; fail "(b) samples of base3 (no certificate) were archived: $counts"; }
+[[ "$counts" == *"base4=0"* ]] || { rogue=no; fail "(b) samples of base4 (another CA) were archived: $counts"; }
+# base2 must have been refused (not merely slow): its entity creation fails under access control.
+grep -qiE "error|denied|not permitted|fail" "$TMP/base2.log" || { rover=no; fail "(b) base2 log shows no refusal: $(tail -n 3 "$TMP/base2.log")"; }
 echo "base2 (rover certificate): $(grep -iE "error|denied|not permitted|fail" "$TMP/base2.log" | head -n 2 | tr '\n' ' ')"
 echo "base3 (no certificate): $(tail -n 1 "$TMP/base3.log")"
 echo "base4 (another CA): $(tail -n 1 "$TMP/base4.log")"
-echo "security_test: PASS (domain $DOMAIN)"
+[[ $FAILED == 0 ]] && echo "check.sh: PASS (domain $DOMAIN)"
+echo "security: unauthenticated_refused=$unauth rogue_ca_refused=$rogue rover_publish_refused=$rover"
+exit "$FAILED"
