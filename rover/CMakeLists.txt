@@ -5,7 +5,7 @@ ldrn_library(ldrn_rover_config SOURCES config/rtk_config.cpp config/rtk_profiles
              DEPS ldrn_rtk ldrn_antex ldrn_config)
 ldrn_library(ldrn_rover_app SOURCES app/rtk_postprocess.cpp
              DEPS ldrn_rover_config ldrn_rover_output ldrn_rinex ldrn_solution fmt::fmt)
-add_executable(ldrn_rover app/main.cpp app/calibrate_noise_cmd.cpp app/consistency_cmd.cpp)
+add_executable(ldrn_rover app/main.cpp app/calibrate_noise_cmd.cpp app/consistency_cmd.cpp app/known_position_session.cpp)
 target_compile_options(ldrn_rover PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_rover PRIVATE ldrn_rover_app CLI11::CLI11)
 # rover/assist: what the rover keeps of the network's assistance (navigation symbols).

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "common/gnss/constants.hpp"
+#include "rover/app/known_position_session.hpp"
 #include "rover/app/rtk_postprocess.hpp"
 #include "rover/config/rtk_config.hpp"
 #include "rover/config/rtk_profiles.hpp"
@@ -24,40 +25,17 @@
 namespace ldrn::rover {
 
 namespace {
-struct NoiseArgs {
-  PostprocessArgs pp;
-  std::string rover_ecef, rover_llh, base_ecef, base_llh, config, profile, out;
-  std::vector<std::string> sets;
+struct NoiseArgs : KnownPositionSession {
   double max_fix_error_m = 0.05;
 } g;
 
-std::optional<gnss::Vec3> position(const std::string& ecef, const std::string& llh) {
-  double a = 0, b = 0, c = 0;
-  char tail = 0;
-  const std::string& s = ecef.empty() ? llh : ecef;
-  if (s.empty() || std::sscanf(s.c_str(), "%lf,%lf,%lf%c", &a, &b, &c, &tail) != 3) return std::nullopt;
-  if (!ecef.empty()) return gnss::Vec3(a, b, c);
-  if (std::abs(a) > 90 || std::abs(b) > 360) return std::nullopt;
-  return gnss::ecef_from_geodetic({a * gnss::kDegToRad, b * gnss::kDegToRad, c});
-}
 }  // namespace
 
 CLI::App* add_calibrate_noise_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("calibrate-noise",
                                  "estimate the code and phase noise variance vs elevation and C/N0 from fixed DD "
                                  "residuals of a static session with a known rover position; writes a CSV model");
-  cmd->add_option("--rover", g.pp.rover_obs, "rover RINEX observation file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--base", g.pp.base_obs, "base RINEX observation file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--nav", g.pp.nav_files, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
-  auto* be = cmd->add_option("--base-ecef", g.base_ecef, "base position X,Y,Z (m)");
-  cmd->add_option("--base-llh", g.base_llh, "base position LAT,LON,H")->excludes(be);
-  auto* re = cmd->add_option("--rover-ecef", g.rover_ecef, "known rover antenna position X,Y,Z (m)");
-  cmd->add_option("--rover-llh", g.rover_llh, "known rover antenna position LAT,LON,H")->excludes(re);
-  cmd->add_option("--config", g.config, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
-  cmd->add_option("--set", g.sets, "override one option: key=value");
-  std::vector<std::string> names;
-  for (const auto& p : rtk_profiles()) names.push_back(p.name);
-  cmd->add_option("--profile", g.profile, "starting options: " + rtk_profile_names())->check(CLI::IsMember(names));
+  add_known_position_options(*cmd, g);
   cmd->add_option("--max-fix-error-m", g.max_fix_error_m,
                   "use fixed epochs within this distance of the known position (m)")
       ->check(CLI::PositiveNumber);
@@ -66,29 +44,11 @@ CLI::App* add_calibrate_noise_command(CLI::App& app) {
 }
 
 int run_calibrate_noise_command() {
-  std::vector<std::string> sets = g.sets;
-  if (!g.profile.empty()) sets.insert(sets.begin(), std::string(kProfileKey) + "=" + g.profile);
-  auto o = load_rtk_options(g.config, sets);
-  if (!o) {
-    fmt::print(stderr, "error: {}\n", o.error().message());
-    return 2;
-  }
-  g.pp.options = *o;
-  const auto known = position(g.rover_ecef, g.rover_llh);
+  const auto known = prepare_known_position_session(g, "calibrate-noise");
   if (!known) {
-    fmt::print(stderr, "error: calibrate-noise needs the known rover position (--rover-ecef X,Y,Z or --rover-llh)\n");
+    fmt::print(stderr, "error: {}\n", known.error().message());
     return 2;
   }
-  if (!g.base_ecef.empty() || !g.base_llh.empty()) {
-    g.pp.base_ecef_m = position(g.base_ecef, g.base_llh);
-    if (!g.pp.base_ecef_m) {
-      fmt::print(stderr, "error: --base-ecef/--base-llh: expected three comma-separated numbers\n");
-      return 2;
-    }
-  }
-  g.pp.out_pos = g.out + ".pos";
-  g.pp.progress = false;
-  g.pp.quiet = true;
   std::vector<rtk::NoiseSample> samples;
   size_t fixed = 0, fixed_used = 0;
   g.pp.on_epoch_context = [&](const EpochContext& c) {

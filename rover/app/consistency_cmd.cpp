@@ -31,6 +31,7 @@
 #include <fmt/format.h>
 
 #include "common/gnss/constants.hpp"
+#include "rover/app/known_position_session.hpp"
 #include "rover/app/rtk_postprocess.hpp"
 #include "rover/config/rtk_config.hpp"
 #include "rover/config/rtk_profiles.hpp"
@@ -39,23 +40,10 @@
 namespace ldrn::rover {
 
 namespace {
-struct ConsistencyArgs {
-  PostprocessArgs pp;
-  std::string rover_ecef, rover_llh, base_ecef, base_llh, config, profile, out;
-  std::vector<std::string> sets;
+struct ConsistencyArgs : KnownPositionSession {
   double max_fix_error_m = 0.05;
   bool open_tests = false;
 } g;
-
-std::optional<gnss::Vec3> position(const std::string& ecef, const std::string& llh) {
-  double a = 0, b = 0, c = 0;
-  char tail = 0;
-  const std::string& s = ecef.empty() ? llh : ecef;
-  if (s.empty() || std::sscanf(s.c_str(), "%lf,%lf,%lf%c", &a, &b, &c, &tail) != 3) return std::nullopt;
-  if (!ecef.empty()) return gnss::Vec3(a, b, c);
-  if (std::abs(a) > 90 || std::abs(b) > 360) return std::nullopt;
-  return gnss::ecef_from_geodetic({a * gnss::kDegToRad, b * gnss::kDegToRad, c});
-}
 
 struct Sample {
   const char* stat;
@@ -72,18 +60,7 @@ CLI::App* add_consistency_command(CLI::App& app) {
                                  "empirical distributions of the float NIS, the code w-test and the integer-fit "
                                  "statistic on fixed-correct epochs of a session with a known rover position, "
                                  "against their nominal chi-square / normal distributions");
-  cmd->add_option("--rover", g.pp.rover_obs, "rover RINEX observation file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--base", g.pp.base_obs, "base RINEX observation file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--nav", g.pp.nav_files, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
-  auto* be = cmd->add_option("--base-ecef", g.base_ecef, "base position X,Y,Z (m)");
-  cmd->add_option("--base-llh", g.base_llh, "base position LAT,LON,H")->excludes(be);
-  auto* re = cmd->add_option("--rover-ecef", g.rover_ecef, "known rover antenna position X,Y,Z (m)");
-  cmd->add_option("--rover-llh", g.rover_llh, "known rover antenna position LAT,LON,H")->excludes(re);
-  cmd->add_option("--config", g.config, "TOML configuration ([rtk] table)")->check(CLI::ExistingFile);
-  cmd->add_option("--set", g.sets, "override one option: key=value");
-  std::vector<std::string> names;
-  for (const auto& p : rtk_profiles()) names.push_back(p.name);
-  cmd->add_option("--profile", g.profile, "starting options: " + rtk_profile_names())->check(CLI::IsMember(names));
+  add_known_position_options(*cmd, g);
   cmd->add_option("--max-fix-error-m", g.max_fix_error_m, "fixed-correct: within this distance of the known position (m)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--open-tests", g.open_tests,
@@ -93,32 +70,15 @@ CLI::App* add_consistency_command(CLI::App& app) {
 }
 
 int run_consistency_command() {
-  std::vector<std::string> sets = g.sets;
-  if (!g.profile.empty()) sets.insert(sets.begin(), std::string(kProfileKey) + "=" + g.profile);
+  std::vector<std::string> open;
   if (g.open_tests)
     for (const char* s : {"test_thresholds=constant", "nis_threshold=1e6", "float_wtest_max=1e3", "fix_q1_per_dim_max=0"})
-      sets.emplace_back(s);
-  auto o = load_rtk_options(g.config, sets);
-  if (!o) {
-    fmt::print(stderr, "error: {}\n", o.error().message());
-    return 2;
-  }
-  g.pp.options = *o;
-  const auto known = position(g.rover_ecef, g.rover_llh);
+      open.emplace_back(s);
+  const auto known = prepare_known_position_session(g, "consistency", open);
   if (!known) {
-    fmt::print(stderr, "error: consistency needs the known rover position (--rover-ecef X,Y,Z or --rover-llh)\n");
+    fmt::print(stderr, "error: {}\n", known.error().message());
     return 2;
   }
-  if (!g.base_ecef.empty() || !g.base_llh.empty()) {
-    g.pp.base_ecef_m = position(g.base_ecef, g.base_llh);
-    if (!g.pp.base_ecef_m) {
-      fmt::print(stderr, "error: --base-ecef/--base-llh: expected three comma-separated numbers\n");
-      return 2;
-    }
-  }
-  g.pp.out_pos = g.out + ".pos";
-  g.pp.progress = false;
-  g.pp.quiet = true;
   std::vector<Sample> samples;
   size_t fixed = 0, correct = 0;
   g.pp.on_epoch = [&](const rtk::EpochSolution& s) {
