@@ -101,7 +101,8 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
   // The three receivers ran on one recording: the same batches (keys) from each, but not all of
   // them from every station: the stations are paced in real time, so when a GEO is acquired, and
   // from which batch on it is published, depends on scheduling. Measured in four runs on this
-  // 2-core machine: 100, 97, 95 and 80 % of the fused streams voted by all three.
+  // 2-core machine: 100 %, at least 95 %, at least 90 % (twice) and 80 % of the fused streams
+  // voted by all three.
   EXPECT_LE(obs["input_streams"].get<int>(), 3 * obs["fused_streams"].get<int>()) << obs.dump();
   const auto& outvoted = obs["outvoted_symbols_by_station"];
   EXPECT_EQ(outvoted.value("RX01", 0), 0) << obs.dump();
