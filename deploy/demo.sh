@@ -2,14 +2,16 @@
 # The main job, end to end on embedded defaults, in two parts:
 #  1. the rover's RTK engine on the bundled real dataset (tests/data/matrtklib_static, MIT), scored
 #     by ldrn_eval beside Debian's rnx2rtkp on the same files;
-#  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations, each running the
-#     software receiver on its own antenna's simulated IF (GPS L1 C/A + SBAS + Galileo E1, 2.1 Msps, piped from
-#     `ldrn_sim if`; deploy/network/network.sh --source receiver) → server (SQLite archive) →
+#  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations replaying the
+#     simulator's station RINEX (10× real time) → server (SQLite archive) →
 #     rover over Cyclone DDS on loopback → ldrn_eval, beside the rover's RINEX post-processed
 #     against the simulator's master-station RINEX. The stations' receiver summary (signals
 #     tracked, ephemerides decoded, LNAV predictions published) is printed. The rover replays the
-#     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=rinex` replays the
-#     stations' RINEX instead. The rover antenna is calibrated from data first (a static open-sky
+#     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=receiver` runs
+#     each station's software receiver on its own antenna's simulated IF instead (GPS L1 C/A +
+#     SBAS + Galileo E1, 2.1 Msps, piped from `ldrn_sim if`; network.sh --source receiver). It is
+#     not the default yet: on an idle machine (paced at 0.57x) the network rover fixed 2 of 613
+#     epochs (P_V 0.33 %, P_F 0.33 %), where a loaded machine (0.10x) gave 37.5 %, 0 wrong: not understood yet. The rover antenna is calibrated from data first (a static open-sky
 #     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
 #     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
 #     gap-CDF plots for both. Builds first if needed.
@@ -21,7 +23,7 @@ OUT=$ROOT/out/demo
 [ "${1:-}" = "--out" ] && OUT=$2
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
 NEED=(ldrn_rover ldrn_eval ldrn_sim ldrn_station ldrn_server)
-STATIONS=${LDRN_DEMO_STATIONS:-receiver}
+STATIONS=${LDRN_DEMO_STATIONS:-rinex}
 for b in "${NEED[@]}"; do
   if [ ! -x "$BUILD_DIR/bin/$b" ]; then
     "$ROOT/deploy/setup.sh"
