@@ -5,13 +5,14 @@
 #  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations replaying the
 #     simulator's station RINEX (10× real time) → server (SQLite archive) →
 #     rover over Cyclone DDS on loopback → ldrn_eval, beside the rover's RINEX post-processed
-#     against the simulator's master-station RINEX. The stations' receiver summary (signals
-#     tracked, ephemerides decoded, LNAV predictions published) is printed. The rover replays the
+#     against the simulator's master-station RINEX. The rover replays the
 #     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=receiver` runs
 #     each station's software receiver on its own antenna's simulated IF instead (GPS L1 C/A +
 #     SBAS + Galileo E1, 2.1 Msps, piped from `ldrn_sim if`; network.sh --source receiver). It is
 #     not the default yet: on an idle machine (paced at 0.57x) the network rover fixed 2 of 613
-#     epochs (P_V 0.33 %, P_F 0.33 %), where a loaded machine (0.10x) gave 37.5 %, 0 wrong: not understood yet. The rover antenna is calibrated from data first (a static open-sky
+#     epochs (P_V 0.33 %, P_F 0.33 %), where a loaded machine (0.10x) gave 37.5 %, 0 wrong: not
+#     understood yet. With receiver stations their summary (signals tracked, ephemerides decoded,
+#     LNAV predictions published) is printed. The rover antenna is calibrated from data first (a static open-sky
 #     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
 #     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
 #     gap-CDF plots for both. Builds first if needed.
