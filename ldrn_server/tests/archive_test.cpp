@@ -183,7 +183,7 @@ TEST(Archive, ObservationsViewAndTotals) {
   EXPECT_EQ(latest.at("B"), gnss::gps_ns(epoch("B", 3).epoch.time));
 }
 
-TEST(Archive, SchemaVersion1IsRefusedWithWhatToDo) {
+TEST(Archive, SchemaVersion1IsRefusedNamingTheMigrateCommand) {
   const auto path = tmp_path("v1.sqlite");
   exec_raw(path, "CREATE TABLE schema_version(version INTEGER NOT NULL); INSERT INTO schema_version VALUES(1);"
                  "CREATE TABLE observations(station TEXT, gps_ns INTEGER, sat TEXT, signal TEXT);");
