@@ -17,6 +17,7 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
   if (has) o.approx_ecef_m = v;
   f.get("live", "station_silent_s", o.station_silent_s, 0.1, 10);
   f.get("live", "request_period_s", o.request_period_s, 0.1, 60);
+  f.get("live", "nearer_switch_ratio", o.nearer_switch_ratio, 0, 1);
   f.get("live", "start_timeout_s", o.start_timeout_s, 0, 600);
   f.get("live", "base_wait_ms", o.base_wait_ms, 0, 5000);
   f.get("live", "max_base_age_s", o.max_base_age_s, 0.05, 30);

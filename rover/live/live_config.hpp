@@ -6,6 +6,9 @@
 //   approx_ecef_m     = [x, y, z] # approximate position for --nearest ("" = RINEX APPROX POSITION)
 //   station_silent_s  = 1.0       # current station silent this long (wall) -> switch (0.1..10)
 //   request_period_s  = 1.0       # StationRequest repeat period (0.1..60)
+//   nearer_switch_ratio = 0.5     # switch to the server's nearest live station when it is nearer than
+//                                 # this fraction of the current one's distance (0 = only on silence;
+//                                 # 0..1; rover/live/station_choice.hpp)
 //   start_timeout_s   = 10.0      # wait this long for assistance before starting without (0..600)
 //   base_wait_ms      = 50        # per epoch, wait up to this long for the base epoch of the same time
 //                                 # (data time: wall = base_wait_ms / speed, at least 1 ms) (0..5000)
@@ -29,6 +32,7 @@ struct LiveOptions {
   std::optional<std::array<double, 3>> approx_ecef_m;
   double station_silent_s = 1.0;
   double request_period_s = 1.0;
+  double nearer_switch_ratio = 0.5;
   double start_timeout_s = 10.0;
   int base_wait_ms = 50;
   double max_base_age_s = 2.0;

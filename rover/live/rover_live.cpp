@@ -19,6 +19,7 @@
 #include "rover/live/live_config.hpp"
 #include "rover/live/rinex_rover_source.hpp"
 #include "rover/live/solution_msg.hpp"
+#include "rover/live/station_choice.hpp"
 #include "rover/output/messages.hpp"
 #include "rover/output/solution_output.hpp"
 #include "rover/rtk/engine.hpp"
@@ -131,7 +132,7 @@ class Live {
     });
     ep_.assign.take([&](Decoded<StationAssignmentMsg>&& d) {
       if (valid(d, sum_.invalid_assignment, topics::kStationAssignment) && d.value->rover_id == o_.rover_id)
-        on_assignment(*d.value);
+        on_assignment(*d.value, now);
     });
     if (now >= next_request_) {
       request();
@@ -296,14 +297,29 @@ class Live {
     written(ep_.req.write(q), sum_.request_write_errors, "station request");
   }
 
-  void on_assignment(const StationAssignmentMsg& a) {
+  void on_assignment(const StationAssignmentMsg& a, int64_t now) {
     candidates_ = a.candidates;
     if (station_.empty() && !candidates_.empty()) {
       station_ = candidates_.front().station_id;
       if (!a_.quiet)
         fmt::print(stderr, "ldrn_rover[{}]: using station {} ({:.1f} m away)\n", o_.rover_id, station_,
                    candidates_.front().distance_m);
+      return;
     }
+    const auto nearer = nearer_station(station_, candidates_, [&](const std::string& id) { return alive(id, now); },
+                                       o_.nearer_switch_ratio);
+    if (!nearer) return;
+    const auto dist = [&](const std::string& id) {
+      for (const auto& c : candidates_)
+        if (c.station_id == id) return c.distance_m;
+      return 0.0;
+    };
+    if (!a_.quiet)
+      fmt::print(stderr, "ldrn_rover[{}]: station {} ({:.1f} m away) is nearer than {} ({:.1f} m): switching\n",
+                 o_.rover_id, *nearer, dist(*nearer), station_, dist(station_));
+    note_ = fmt::format("switch {}->{}: nearer", station_, *nearer);
+    station_ = *nearer;
+    ++sum_.switches;
   }
 
   bool alive(const std::string& id, int64_t now) const {

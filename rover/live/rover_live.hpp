@@ -13,7 +13,10 @@
 // Station choice: --station ID asks the server for station ID, --nearest (default) for the
 // station nearest to [live] approx_ecef_m (or the RINEX APPROX POSITION). The server answers
 // with a ranked candidate list; when the current station sends nothing for station_silent_s
-// (wall time), the rover switches to the next live candidate and says so on stderr.
+// (wall time), the rover switches to the next live candidate and says so on stderr. When the
+// list's front is markedly nearer than the current station ([live] nearer_switch_ratio;
+// station_choice.hpp: at start-up the first station to publish may be a distant one), it
+// switches to it.
 //
 // Without assistance it says so and computes no RTK solution (base = none: no fixed or float
 // solutions, only what the engine gives without a base), never using a base epoch older than
