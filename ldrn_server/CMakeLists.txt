@@ -15,7 +15,7 @@ target_include_directories(ldrn_obs_sql PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(ldrn_obs_sql PRIVATE fmt::fmt Eigen3::Eigen)
 set_target_properties(ldrn_obs_sql PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
                       POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
-ldrn_library(ldrn_server_aggregate SOURCES aggregate/aggregate.cpp DEPS ldrn_proto fmt::fmt)
+ldrn_library(ldrn_server_aggregate SOURCES aggregate/aggregate.cpp aggregate/fusion_collector.cpp DEPS ldrn_proto fmt::fmt)
 ldrn_library(ldrn_server_http SOURCES http/status_http.cpp DEPS ldrn_gnss fmt::fmt nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
 # ntrip/: the NTRIP caster. protocol/users/mount_stream/upload are pure; caster.cpp is the only
 # Asio user (standalone Asio, Debian libasio-dev, header-only) and, with users.cpp, the OpenSSL user.
@@ -37,7 +37,7 @@ add_executable(ldrn_server app/main.cpp)
 target_compile_options(ldrn_server PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_server PRIVATE ldrn_server_node CLI11::CLI11)
 
-ldrn_test(server_test SOURCES tests/archive_test.cpp tests/archive_writer_test.cpp tests/obs_codec_test.cpp tests/aggregate_test.cpp tests/server_config_test.cpp
+ldrn_test(server_test SOURCES tests/archive_test.cpp tests/archive_writer_test.cpp tests/obs_codec_test.cpp tests/aggregate_test.cpp tests/fusion_collector_test.cpp tests/server_config_test.cpp
           DEPS ldrn_server_archive ldrn_server_aggregate ldrn_server_config LABELS unit)
 
 ldrn_test(ntrip_test SOURCES ntrip/tests/protocol_test.cpp ntrip/tests/users_test.cpp ntrip/tests/mount_stream_test.cpp

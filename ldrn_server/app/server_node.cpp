@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "ldrn_server/aggregate/aggregate.hpp"
+#include "ldrn_server/aggregate/fusion_collector.hpp"
 #include "ldrn_server/archive/archive.hpp"
 #include "ldrn_server/archive/archive_writer.hpp"
 #include "ldrn_server/http/status_http.hpp"
@@ -78,16 +79,6 @@ Decoded<T> validated(const T& m) {
   if (!w) return Decoded<T>::bad(RejectReason::kOutOfRange, w.error());
   return from_wire(*w->get());
 }
-
-struct BitKey {
-  gnss::SatId sat;
-  gnss::Signal sig;
-  int64_t t_first_ns;
-  int64_t period_ns;
-  size_t n;
-  nav::SymbolKind kind;  // predictions and observations are voted separately
-  auto operator<=>(const BitKey&) const = default;
-};
 
 class Node {
  public:
@@ -262,28 +253,19 @@ class Node {
     if (!r) return report(r.error());
     const nav::SymbolStream& s = b.stream;
     if (s.kind() == nav::SymbolKind::kFused) return;  // another server's output: archived, not voted again
-    BitKey k{s.sat(), s.sig(), s.t_first_ns(), s.symbol_period_ns(), s.size(), s.kind()};
-    auto& slot = fusion_[k];
-    if (slot.streams.empty()) slot.first_wall_ns = now;
-    slot.streams.push_back(std::move(b));
+    fusion_.add(std::move(b), now);
   }
 
   void fuse_due(int64_t now) {
-    for (auto it = fusion_.begin(); it != fusion_.end();) {
-      if (now - it->second.first_wall_ns < cfg_.fusion_window_ms * kMs) {
-        ++it;
-        continue;
-      }
+    for (auto& streams : fusion_.take_due(now)) {
       FusionReport rep;
-      auto f = fuse_bits(it->second.streams, cfg_.id, &rep);
-      if (f) {
-        (it->first.kind == nav::SymbolKind::kObserved ? fusion_observed_ : fusion_predicted_)
-            .add(rep, it->second.streams.size());
-        report(ar_.put_bitstream(*f).ok() ? gnss::Status{} : gnss::Status{gnss::Error{"archive", "fused bits"}});
-        publish(ep_.a_bits.write(*f));
-        ++fused_;
-      }
-      it = fusion_.erase(it);
+      auto f = fuse_bits(streams, cfg_.id, &rep);
+      if (!f) continue;
+      (streams.front().stream.kind() == nav::SymbolKind::kObserved ? fusion_observed_ : fusion_predicted_)
+          .add(rep, streams.size());
+      report(ar_.put_bitstream(*f).ok() ? gnss::Status{} : gnss::Status{gnss::Error{"archive", "fused bits"}});
+      publish(ep_.a_bits.write(*f));
+      ++fused_;
     }
   }
 
@@ -444,6 +426,10 @@ class Node {
                             {"outvoted_symbols_by_station", f.outvoted}};
     };
     j["bit_fusion"] = {{"predicted", fusion_json(fusion_predicted_)}, {"observed", fusion_json(fusion_observed_)}};
+    // Spans voted once every regular station had sent them / when fusion_window_ms ran out.
+    j["bit_fusion_spans"] = {{"complete", fusion_.closed_complete()},
+                             {"by_window", fusion_.closed_by_window()},
+                             {"pending", fusion_.pending()}};
     j["pending_assist_epochs"] = queue_.pending();
     j["errors"] = errors_;
     j["publish_errors"] = publish_errors_;
@@ -482,11 +468,7 @@ class Node {
   std::map<std::string, HeartbeatMsg> station_hb_;  // last heartbeat per station
   std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
   std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;
-  struct FusionSlot {
-    int64_t first_wall_ns = 0;
-    std::vector<BitStreamMsg> streams;
-  };
-  std::map<BitKey, FusionSlot> fusion_;
+  FusionCollector fusion_{{cfg_.fusion_window_ms, cfg_.fusion_expect_recent_s}};
   FusionStats fusion_predicted_, fusion_observed_;
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0, ntrip_upload_errors_ = 0;
   uint32_t hb_seq_ = 0;

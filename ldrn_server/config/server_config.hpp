@@ -16,7 +16,9 @@
 //   max_time_offset_s  = 300          # reject epochs further than this from the network time (1..1e6)
 //   unknown_station_grace_s = 2.0     # hold epochs of a station without StationInfo this long (0..60)
 //   [bits]
-//   fusion_window_ms   = 200          # collect stations' streams of one span this long, then vote (1..10000)
+//   fusion_window_ms   = 1000         # vote a span when every regular station has sent it, at the latest
+//                                   # this long after its first stream (1..10000; fusion_collector.hpp)
+//   fusion_expect_recent_s = 10      # "regular": sent a stream of the satellite/signal within this (0.1..3600)
 //   [http]
 //   enabled            = true
 //   bind               = "127.0.0.1"  # loopback by default
@@ -73,7 +75,8 @@ struct ServerConfig {
   double silent_after_s = 1.0;
   double max_time_offset_s = 300;
   double unknown_station_grace_s = 2.0;
-  int fusion_window_ms = 200;
+  int fusion_window_ms = 1000;
+  double fusion_expect_recent_s = 10.0;
   bool http_enabled = true;
   std::string http_bind = "127.0.0.1";
   int http_port = 8470;
