@@ -143,9 +143,15 @@ gnss::Result<proto::BitStreamMsg> fuse_bits(const std::vector<proto::BitStreamMs
   }
   int n_agree = 0;
   for (const auto& b : in) {
-    size_t lost = 0;
-    for (size_t i = 0; i < b.stream.size(); ++i) lost += b.stream.symbols()[i] != out.symbols[i] ? 1 : 0;
-    if (lost == 0) ++n_agree;
+    size_t differ = 0, lost = 0;
+    for (size_t i = 0; i < b.stream.size(); ++i) {
+      if (b.stream.symbols()[i] == out.symbols[i]) continue;
+      ++differ;
+      int ones = 0;
+      for (const auto& c : in) ones += c.stream.symbols()[i];
+      if (2 * ones != static_cast<int>(in.size())) ++lost;  // a strict majority was against it (not a tie)
+    }
+    if (differ == 0) ++n_agree;
     rep.outvoted[b.source_id] += lost;
   }
   if (report) *report = std::move(rep);

@@ -86,7 +86,9 @@ struct FusionReport {
   size_t symbols = 0;
   size_t disagreeing_symbols = 0;
   size_t tied_symbols = 0;
-  std::map<std::string, size_t> outvoted;  // source id -> symbols that differ from the fused ones
+  // source id -> symbols a strict majority voted against (a tie, where the first stream's symbol
+  // is kept, is in tied_symbols and outvotes nobody: two streams cannot say which is wrong)
+  std::map<std::string, size_t> outvoted;
 };
 
 // Majority vote over bit streams of the same satellite, signal, first-symbol time, period and

@@ -3,47 +3,58 @@
 #include <algorithm>
 
 namespace ldrn::server {
-
-bool FusionCollector::Slot::complete() const {
-  // Nobody expected (the first span of a signal): wait for the window, where the others come.
-  return !expected.empty() && std::all_of(expected.begin(), expected.end(), [&](const std::string& id) {
-    return std::any_of(streams.begin(), streams.end(), [&](const proto::BitStreamMsg& m) { return m.source_id == id; });
-  });
+namespace {
+constexpr size_t kVotedKept = 1024;  // spans remembered per signal to recognise late streams
 }
 
-void FusionCollector::add(proto::BitStreamMsg m, int64_t now_ns) {
+bool FusionCollector::add(proto::BitStreamMsg m, int64_t now_ns) {
   const nav::SymbolStream& s = m.stream;
   const SigKey sk{s.sat(), s.sig(), s.kind()};
-  const SpanKey k{sk, s.t_first_ns(), s.symbol_period_ns(), s.size()};
-  auto& heard = heard_[sk];
-  auto [it, fresh] = slots_.try_emplace(k);
-  Slot& slot = it->second;
-  if (fresh) {
-    slot.first_wall_ns = now_ns;
-    const auto recent = static_cast<int64_t>(o_.expect_recent_s * 1e9);
-    for (auto h = heard.begin(); h != heard.end();) {
-      if (now_ns - h->second > recent) {
-        h = heard.erase(h);  // not heard on this signal for a while: neither expected nor remembered
-        continue;
-      }
-      slot.expected.insert(h->first);
-      ++h;
-    }
+  const SpanId id{s.t_first_ns(), s.symbol_period_ns(), s.size()};
+  Heard& h = heard_[sk];
+  const auto recent = static_cast<int64_t>(o_.expect_recent_s * 1e9);
+  std::erase_if(h.last_ns, [&](const auto& kv) { return now_ns - kv.second > recent; });
+  if (h.last_ns.empty()) h.since_ns = now_ns;  // (re)heard after a silence: the hold-off restarts
+  h.last_ns[m.source_id] = now_ns;
+  if (std::find(h.voted.begin(), h.voted.end(), id) != h.voted.end()) {
+    ++late_;
+    return false;
   }
-  heard[m.source_id] = now_ns;
-  slot.streams.push_back(std::move(m));
+  auto [it, fresh] = slots_.try_emplace({sk, id});
+  if (fresh) it->second.first_wall_ns = now_ns;
+  it->second.streams.push_back(std::move(m));
+  return true;
+}
+
+bool FusionCollector::complete(const SigKey& sk, const Slot& slot, int64_t now_ns) const {
+  const auto hit = heard_.find(sk);
+  if (hit == heard_.end()) return false;
+  const Heard& h = hit->second;
+  if (now_ns - h.since_ns < static_cast<int64_t>(o_.window_ms) * 1'000'000) return false;
+  const auto recent = static_cast<int64_t>(o_.expect_recent_s * 1e9);
+  for (const auto& [station, last] : h.last_ns) {
+    if (now_ns - last > recent) continue;
+    const bool sent = std::any_of(slot.streams.begin(), slot.streams.end(),
+                                  [&](const proto::BitStreamMsg& m) { return m.source_id == station; });
+    if (!sent) return false;
+  }
+  return true;
 }
 
 std::vector<std::vector<proto::BitStreamMsg>> FusionCollector::take_due(int64_t now_ns) {
   std::vector<std::vector<proto::BitStreamMsg>> out;
   const int64_t window = static_cast<int64_t>(o_.window_ms) * 1'000'000;
   for (auto it = slots_.begin(); it != slots_.end();) {
-    const bool complete = it->second.complete();
-    if (!complete && now_ns - it->second.first_wall_ns < window) {
+    const auto& [sk, id] = it->first;
+    const bool done = complete(sk, it->second, now_ns);
+    if (!done && now_ns - it->second.first_wall_ns < window) {
       ++it;
       continue;
     }
-    ++(complete ? complete_ : by_window_);
+    ++(done ? complete_ : by_window_);
+    auto& voted = heard_[sk].voted;
+    voted.push_back(id);
+    if (voted.size() > kVotedKept) voted.pop_front();
     out.push_back(std::move(it->second.streams));
     it = slots_.erase(it);
   }

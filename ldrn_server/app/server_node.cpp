@@ -427,8 +427,10 @@ class Node {
     };
     j["bit_fusion"] = {{"predicted", fusion_json(fusion_predicted_)}, {"observed", fusion_json(fusion_observed_)}};
     // Spans voted once every regular station had sent them / when fusion_window_ms ran out.
+    // Streams of a span already voted are late: archived, not voted again.
     j["bit_fusion_spans"] = {{"complete", fusion_.closed_complete()},
                              {"by_window", fusion_.closed_by_window()},
+                             {"late_streams", fusion_.late()},
                              {"pending", fusion_.pending()}};
     j["pending_assist_epochs"] = queue_.pending();
     j["errors"] = errors_;

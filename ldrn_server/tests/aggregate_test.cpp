@@ -95,16 +95,26 @@ TEST(BitFusion, MajorityMakesOneBadStationHarmless) {
   EXPECT_EQ(rep.tied_symbols, 0u);
   EXPECT_EQ(rep.outvoted.at("B"), 2u);
   EXPECT_EQ(rep.outvoted.at("A"), 0u);
-  // Two streams that differ: a tie, the first stream's symbol is kept.
+  // Two streams that differ: a tie, the first stream's symbol is kept; nobody is outvoted.
   ASSERT_TRUE(fuse_bits({bits("B", bad), bits("A", truth)}, "srv", &rep).ok());
   EXPECT_EQ(rep.tied_symbols, 2u);
-  EXPECT_EQ(rep.outvoted.at("A"), 2u);
+  EXPECT_EQ(rep.outvoted.at("A"), 0u);
+  EXPECT_EQ(rep.outvoted.at("B"), 0u);
+  // Two bad of four at one symbol (a tie) and three against one at another.
+  auto bad2 = truth;
+  bad2[2] ^= 1u, bad2[6] ^= 1u;
+  auto bad3 = truth;
+  bad3[6] ^= 1u;
+  ASSERT_TRUE(fuse_bits({bits("A", truth), bits("B", bad), bits("C", bad2), bits("D", bad3)}, "srv", &rep).ok());
+  EXPECT_EQ(rep.tied_symbols, 2u);         // symbols 2 (B, C against A, D) and 6 (C, D against A, B)
+  EXPECT_EQ(rep.outvoted.at("B"), 1u);     // symbol 5: three against B
+  EXPECT_EQ(rep.outvoted.at("A"), 0u);
   FusionStats st;
-  st.add(rep, 2);
-  st.add(rep, 2);
+  st.add(rep, 4);
+  st.add(rep, 4);
   EXPECT_EQ(st.fused_streams, 2u);
-  EXPECT_EQ(st.input_streams, 4u);
-  EXPECT_EQ(st.outvoted.at("A"), 4u);
+  EXPECT_EQ(st.input_streams, 8u);
+  EXPECT_EQ(st.outvoted.at("B"), 2u);
   auto mismatch = bits("D", {1, 0});
   EXPECT_FALSE(fuse_bits({bits("A", truth), mismatch}, "srv").ok());
   EXPECT_FALSE(fuse_bits({}, "srv").ok());

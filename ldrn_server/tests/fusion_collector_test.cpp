@@ -21,26 +21,58 @@ proto::BitStreamMsg span(const std::string& src, double tow) {
 
 TEST(FusionCollector, VotesAsSoonAsEveryRegularStationHasSent) {
   FusionCollector c({.window_ms = 1000, .expect_recent_s = 10});
-  // First span: nobody is expected yet, so it waits for the window (three stations arrive).
+  // For the first window_ms of a signal nobody is known to be missing: spans wait the window.
   c.add(span("A", 100.0), 0);
   c.add(span("B", 100.0), 30 * kMs);
-  c.add(span("C", 100.0), 60 * kMs);
+  c.add(span("A", 100.1), 100 * kMs);  // B has sent before: still waits (hold-off)
+  c.add(span("C", 100.0), 600 * kMs);  // C starts late
   EXPECT_TRUE(c.take_due(999 * kMs).empty());
   auto d = c.take_due(1000 * kMs);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_EQ(d[0].size(), 3u);
-  EXPECT_EQ(c.closed_by_window(), 1u);
-  // Next span: A, B and C are expected; due the moment C's arrives, long before the window.
-  c.add(span("B", 100.1), 1100 * kMs);
-  c.add(span("A", 100.1), 1120 * kMs);
-  EXPECT_TRUE(c.take_due(1130 * kMs).empty());
-  c.add(span("C", 100.1), 1140 * kMs);
-  d = c.take_due(1140 * kMs);
+  EXPECT_EQ(c.closed_complete() + c.closed_by_window(), 1u);  // at 1000 ms both rules hold
+  const uint64_t complete0 = c.closed_complete();
+  // After the hold-off: A, B and C are regular; span 100.1 is due the moment B's and C's arrive,
+  // before its window (it started at 100 ms) ends.
+  c.add(span("B", 100.1), 1020 * kMs);
+  EXPECT_TRUE(c.take_due(1030 * kMs).empty());
+  c.add(span("C", 100.1), 1040 * kMs);
+  d = c.take_due(1040 * kMs);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_EQ(d[0].size(), 3u);
-  EXPECT_EQ(d[0][0].source_id, "B");  // arrival order kept
-  EXPECT_EQ(c.closed_complete(), 1u);
+  EXPECT_EQ(d[0][0].source_id, "A");  // arrival order kept
+  EXPECT_EQ(c.closed_complete(), complete0 + 1);
+  // The next span: due when the third arrives.
+  c.add(span("C", 100.2), 1100 * kMs);
+  c.add(span("A", 100.2), 1110 * kMs);
+  EXPECT_TRUE(c.take_due(1115 * kMs).empty());
+  c.add(span("B", 100.2), 1120 * kMs);
+  EXPECT_EQ(c.take_due(1120 * kMs).size(), 1u);
+  EXPECT_EQ(c.closed_complete(), complete0 + 2);
   EXPECT_EQ(c.pending(), 0u);
+}
+
+TEST(FusionCollector, AStreamOfAVotedSpanIsLateNotVotedAgainAndItsStationIsWaitedForNext) {
+  FusionCollector c({.window_ms = 500, .expect_recent_s = 10});
+  c.add(span("A", 100.0), 0);
+  c.add(span("B", 100.0), 10 * kMs);
+  ASSERT_EQ(c.take_due(500 * kMs).size(), 1u);
+  c.add(span("A", 100.1), 600 * kMs);
+  c.add(span("B", 100.1), 610 * kMs);
+  ASSERT_EQ(c.take_due(610 * kMs).size(), 1u);  // complete: A and B are the regular ones
+  // C appears, its first stream for a span already voted: dropped and counted.
+  EXPECT_FALSE(c.add(span("C", 100.1), 650 * kMs));
+  EXPECT_EQ(c.late(), 1u);
+  EXPECT_EQ(c.pending(), 0u);
+  EXPECT_TRUE(c.take_due(2000 * kMs).empty());
+  // From now on the spans wait for C too.
+  c.add(span("A", 100.2), 2100 * kMs);
+  c.add(span("B", 100.2), 2110 * kMs);
+  EXPECT_TRUE(c.take_due(2110 * kMs).empty());
+  EXPECT_TRUE(c.add(span("C", 100.2), 2150 * kMs));
+  auto d = c.take_due(2150 * kMs);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].size(), 3u);
 }
 
 TEST(FusionCollector, AStationThatStopsIsWaitedForOnlyUntilTheWindowThenForgotten) {
@@ -48,15 +80,15 @@ TEST(FusionCollector, AStationThatStopsIsWaitedForOnlyUntilTheWindowThenForgotte
   c.add(span("A", 100.0), 0);
   c.add(span("B", 100.0), 10 * kMs);
   ASSERT_EQ(c.take_due(500 * kMs).size(), 1u);
-  // B stops tracking the satellite: A's spans wait the window while B is still "recent" ...
+  // B stops tracking the satellite: A's spans wait the window while B is still regular ...
   c.add(span("A", 100.1), 600 * kMs);
   EXPECT_TRUE(c.take_due(1000 * kMs).empty());
   ASSERT_EQ(c.take_due(1100 * kMs).size(), 1u);
   // ... and once B has not been heard for expect_recent_s, A's span is complete on arrival.
   c.add(span("A", 100.2), 2100 * kMs);
   EXPECT_EQ(c.take_due(2100 * kMs).size(), 1u);
-  EXPECT_EQ(c.closed_complete(), 1u);
-  EXPECT_EQ(c.closed_by_window(), 2u);
+  EXPECT_EQ(c.closed_complete(), 2u);   // the first span (hold-off over at 500 ms) and this one
+  EXPECT_EQ(c.closed_by_window(), 1u);  // the span B did not send
 }
 
 TEST(FusionCollector, SpansOfOtherSatellitesOrKindsAreSeparate) {
@@ -64,13 +96,14 @@ TEST(FusionCollector, SpansOfOtherSatellitesOrKindsAreSeparate) {
   auto p = span("A", 100.0);
   c.add(span("A", 100.0), 0);
   ASSERT_EQ(c.take_due(1000 * kMs).size(), 1u);
-  // A predicted stream of the same span from B: not expected by A's observed spans.
+  // A predicted stream of the same span from B: B is not regular for A's observed spans, and the
+  // predicted signal is in its hold-off.
   nav::SymbolStreamFields f{p.stream.sat(), p.stream.sig(), p.stream.t_first(), p.stream.symbol_period_ns(),
                             p.stream.symbols(), nav::SymbolKind::kPredicted, p.stream.validity()};
-  c.add(proto::BitStreamMsg{"B", *nav::SymbolStream::make(std::move(f)), {"B"}, 1}, 1100 * kMs);
+  EXPECT_TRUE(c.add(proto::BitStreamMsg{"B", *nav::SymbolStream::make(std::move(f)), {"B"}, 1}, 1100 * kMs));
   c.add(span("A", 100.1), 1100 * kMs);
   auto d = c.take_due(1100 * kMs);
-  ASSERT_EQ(d.size(), 1u);  // A's observed span (only A expected); B's predicted one waits
+  ASSERT_EQ(d.size(), 1u);  // A's observed span; B's predicted one waits
   EXPECT_EQ(d[0][0].source_id, "A");
   EXPECT_EQ(c.pending(), 1u);
 }

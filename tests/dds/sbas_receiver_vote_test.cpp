@@ -7,6 +7,7 @@
 // report a faulty station but not correct it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <tuple>
 
@@ -107,12 +108,10 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
   const auto& outvoted = obs["outvoted_symbols_by_station"];
   EXPECT_EQ(outvoted.value("RX01", 0), 0) << obs.dump();
   EXPECT_EQ(outvoted.value("RX02", 0), 0) << obs.dump();
-  const double rate = outvoted["RX03"].get<double>() / obs["symbols"].get<double>();
-  EXPECT_NEAR(rate, 0.05, 0.01) << obs.dump();
 
   // The fused streams the server hands rovers: the transmitted symbols, every one.
   // Those voted by all three are compared (with two, a disagreement is a tie: not correctable).
-  size_t compared = 0, wrong = 0, three = 0;
+  size_t compared = 0, wrong = 0, three = 0, symbols_of_three = 0;
   std::map<std::string, std::pair<size_t, size_t>> by_sat;  // (wrong, compared)
   for (const auto& m : fused) {
     EXPECT_EQ(m.stream.kind(), nav::SymbolKind::kFused);
@@ -120,6 +119,7 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
     EXPECT_LE(m.sources.size(), 3u);
     if (m.sources.size() != 3) continue;
     ++three;
+    symbols_of_three += m.stream.size();
     for (size_t k = 0; k < m.stream.size(); ++k) {
       const int64_t t_ms = (gnss::gps_ns(m.stream.symbol_start(k)) + 500'000) / 1'000'000;
       const auto it = sent.find({m.stream.sat().to_string(), t_ms / 1000});
@@ -136,6 +136,9 @@ TEST(Network, StationsReceiverSbasSymbolsAreVotedAndTheFusedOnesAreWhatWasSent) 
   std::printf("fused SBAS streams received %zu, symbols compared %zu, wrong %zu\n", fused.size(), compared, wrong);
   for (const auto& [sat, wn] : by_sat) std::printf("  %s: %zu wrong of %zu\n", sat.c_str(), wn.first, wn.second);
   EXPECT_GE(static_cast<double>(three), 0.5 * static_cast<double>(fused.size()));
+  // RX03 flips 5 %: outvoted where three voted (with two a disagreement is a tie, outvoting nobody).
+  const double rate = outvoted["RX03"].get<double>() / static_cast<double>(std::max<size_t>(1, symbols_of_three));
+  EXPECT_NEAR(rate, 0.05, 0.01) << obs.dump();
   EXPECT_GT(compared, 10000u);
   EXPECT_EQ(wrong, 0u);
 }
