@@ -11,6 +11,8 @@ add_dependencies(golden_test ldrn_rover ldrn_eval ldrn_sim_app)
 # The software receiver on simulated IF against the simulator's truth (tests/receiver).
 ldrn_test(receiver_sim_test SOURCES receiver/receiver_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
 target_compile_definitions(receiver_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ldrn_test(receiver_low_doppler_test SOURCES receiver/receiver_low_doppler_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
+target_compile_definitions(receiver_low_doppler_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ldrn_test(receiver_ephemeris_test SOURCES receiver/receiver_ephemeris_test.cpp DEPS ldrn_sdr_receiver ldrn_station_frontend ldrn_ifgen ldrn_sim_navsym LABELS slow)
 target_compile_definitions(receiver_ephemeris_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The other signal families (Galileo E1 B+C, SBAS L1, GPS L2C on a second band) on simulated IF.

@@ -202,7 +202,26 @@ int run(const Args& a) {
                      {"transmit_time", c.has_transmit_time}});
   }
   std::sort(tracked.begin(), tracked.end());
+  // LNAV frame synchronisation per GPS satellite heard on L1 C/A (telemetry/lnav_decoder.hpp):
+  // why a tracked satellite has no transmit time yet.
+  nlohmann::json lnav = nlohmann::json::object();
+  for (const auto& [sat, dec] : (*rx)->lnav_decoders()) {
+    const auto& d = dec->sync().diagnostics();
+    lnav[sat.to_string()] = {{"symbols", d.symbols},
+                             {"preamble_matches", d.preamble_matches},
+                             {"candidates", d.candidates},
+                             {"candidates_unconfirmed", d.candidates_unconfirmed},
+                             {"syncs", d.syncs},
+                             {"syncs_time_assisted", d.syncs_time_assisted},
+                             {"sync_losses", d.sync_losses},
+                             {"subframes_ok", d.subframes_ok},
+                             {"subframe_parity_failures", d.subframe_parity_failures},
+                             {"tlm_how_misses", d.tlm_how_misses},
+                             {"polarity_flips", d.polarity_flips},
+                             {"resets", d.resets}};
+  }
   j["signals_tracked"] = tracked;
+  j["lnav_sync"] = lnav;
   j["channels"] = chans;
   j["epochs"] = all_epochs.size();
   j["samples"] = done;
