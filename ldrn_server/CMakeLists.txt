@@ -63,3 +63,16 @@ target_link_libraries(ldrn_ntrip PRIVATE ldrn_server_ntrip_protocol ldrn_rinex C
 add_executable(bench_archive archive/bench_archive.cpp)
 target_compile_options(bench_archive PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(bench_archive PRIVATE ldrn_server_archive ldrn_rinex benchmark::benchmark fmt::fmt)
+
+# Show 2 (load.hpp): N NTRIP clients per caster, a reference and a slow-client run side by side in
+# forked caster processes. Tests: 15 s (scenario) and 60 s (slow); bench_ntrip_load: 5 minutes.
+ldrn_library(ldrn_server_ntrip_load SOURCES ntrip/load.cpp DEPS ldrn_server_ntrip fmt::fmt Threads::Threads)
+target_include_directories(ldrn_server_ntrip_load SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ldrn_server_ntrip_load PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
+ldrn_test(ntrip_load_test SOURCES ntrip/tests/load_test.cpp DEPS ldrn_server_ntrip_load LABELS scenario)
+target_compile_definitions(ntrip_load_test PRIVATE LDRN_LOAD_SECONDS=15)
+ldrn_test(ntrip_load_slow_test SOURCES ntrip/tests/load_test.cpp DEPS ldrn_server_ntrip_load LABELS slow)
+target_compile_definitions(ntrip_load_slow_test PRIVATE LDRN_LOAD_SECONDS=60)
+add_executable(bench_ntrip_load ntrip/bench/load_main.cpp)
+target_compile_options(bench_ntrip_load PRIVATE ${LDRN_WARNINGS})
+target_link_libraries(bench_ntrip_load PRIVATE ldrn_server_ntrip_load CLI11::CLI11 fmt::fmt)
