@@ -1,37 +1,24 @@
 #pragma once
-// What a station's mountpoint sends, pure (no sockets): RTCM 3.3 frames built from what the
-// server receives over DDS (or from an upload), at the rates of StreamRates in data time.
-//
-//   MSM7 (1077 GPS, 1097 Galileo, 1107 SBAS)  every msm_interval_s (0 = every epoch)
-//   1006 (ARP + antenna height 0)             every arp_interval_s
-//   1033 (antenna and receiver descriptors)   every descriptor_interval_s
-//   1019 / 1045 / 1046 ephemerides            every ephemeris_interval_s: the latest record of
-//                                              each satellite; a new record (another IOD) at once
-// Periods are due on data time (the epochs' GPST), so a replay at 10x sends them 10x as often
-// in wall time, as a live station would if it were 10x as fast. The station and descriptor
-// frames and every current ephemeris are also kept as the "header" a new client receives first
-// (a rover needs the base position before it can use an MSM).
-// Failure modes: an epoch the MSM encoder refuses (time not a whole millisecond) is counted and
-// skipped; an ephemeris outside its message's fields is counted and skipped.
+// What a station's mountpoint sends, pure (no sockets): the station's RTCM 3.3 stream built by
+// common/rtcm/stream.hpp's StreamEncoder (the same encoder ldrn_station pushes to casters with)
+// from what the server receives over DDS (or from an upload), MSM7 at the rates of StreamRates
+// in data time; plus the mountpoint's sourcetable record. Failure modes: stream.hpp's.
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/gnss/observation.hpp"
 #include "common/nav/ephemeris.hpp"
-#include "common/rtcm/msm_obs.hpp"
+#include "common/rtcm/stream.hpp"
 #include "ldrn_server/ntrip/protocol.hpp"
 
 namespace ldrn::server::ntrip {
 
-struct StreamRates {
-  double msm_interval_s = 1.0;          // 0 = every epoch
-  double arp_interval_s = 10.0;         // 1006
-  double descriptor_interval_s = 30.0;  // 1033
-  double ephemeris_interval_s = 60.0;   // 1019, 1045, 1046
-};
+using rtcm::append_frame;
+using rtcm::EphemerisFrames;
+using rtcm::StreamRates;
+using MountStreamStats = rtcm::StreamStats;
 
 struct StationDescription {
   std::string mountpoint;
@@ -41,59 +28,26 @@ struct StationDescription {
   std::vector<gnss::Signal> signals;  // to describe the stream (systems, carriers)
 };
 
-struct MountStreamStats {
-  uint64_t epochs_in = 0, epochs_sent = 0, frames = 0, bytes = 0;
-  uint64_t encode_errors = 0, ephemeris_errors = 0;
-  std::optional<gnss::GpsTime> first_time, last_time;  // data time of the first and last epoch sent
-};
-
-// Latest ephemeris frame per satellite, shared by every mountpoint (the network's ephemerides).
-class EphemerisFrames {
- public:
-  // The frame of e if it is a new record for its satellite (another IOD or toe), else nothing.
-  // Error: the record does not fit its message (e.g. a GPS week before 1980).
-  gnss::Result<std::optional<std::vector<uint8_t>>> update(const nav::Ephemeris& e);
-  // Every current frame (satellite order).
-  std::vector<uint8_t> all() const;
-  std::size_t size() const { return frames_.size(); }
-
- private:
-  struct Entry {
-    int iod = -1;
-    double toe_s = 0;
-    std::vector<uint8_t> frame;
-  };
-  std::map<std::pair<gnss::SatId, int>, Entry> frames_;  // (satellite, message number)
-};
-
 class MountStream {
  public:
   MountStream(StationDescription d, uint16_t rtcm_station_id, StreamRates rates);
   void set_description(StationDescription d);
   const StationDescription& description() const { return desc_; }
-  uint16_t rtcm_station_id() const { return id_; }
+  uint16_t rtcm_station_id() const { return enc_.options().station_id; }
 
   // Frames due with this epoch (station messages first, then MSM), empty when none are due.
-  std::vector<uint8_t> on_epoch(const gnss::ObsEpoch& e, const EphemerisFrames& eph);
+  std::vector<uint8_t> on_epoch(const gnss::ObsEpoch& e, const EphemerisFrames& eph) { return enc_.on_epoch(e, eph); }
   // Frames a new client receives before the live stream: 1006, 1033, every current ephemeris.
-  std::vector<uint8_t> header(const EphemerisFrames& eph) const;
+  std::vector<uint8_t> header(const EphemerisFrames& eph) const { return enc_.header(eph); }
   // The sourcetable record (authentication and the bitrate measured so far).
   StrRecord str_record(char authentication) const;
   // "1006(10),1033(30),1077(1),1097(1),1019(60),1046(60)" for the systems of the signals.
-  std::string format_details() const;
-  const MountStreamStats& stats() const { return stats_; }
+  std::string format_details() const { return enc_.format_details(); }
+  const MountStreamStats& stats() const { return enc_.stats(); }
 
  private:
-  std::vector<uint8_t> station_frames(bool arp, bool descriptor) const;
   StationDescription desc_;
-  uint16_t id_;
-  StreamRates rates_;
-  rtcm::MsmEncoder enc_;
-  std::optional<gnss::GpsTime> last_msm_, last_arp_, last_desc_, last_eph_;
-  MountStreamStats stats_;
+  rtcm::StreamEncoder enc_;
 };
-
-// A frame around a payload (the payload must be <= 1023 bytes), appended to out.
-void append_frame(std::vector<uint8_t>& out, const std::vector<uint8_t>& payload);
 
 }  // namespace ldrn::server::ntrip

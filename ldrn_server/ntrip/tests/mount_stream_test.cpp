@@ -1,6 +1,6 @@
 // MountStream on the bundled real Septentrio base (tests/data/matrtklib_static): the frames it
 // sends decode (with UploadDecoder, i.e. our own decoder) back to the observations within MSM7
-// resolution, at the configured rates, and the sourcetable record describes them.
+// resolution, and the sourcetable record describes them (the rates: common/rtcm/tests/stream_test.cpp).
 #include "ldrn_server/ntrip/mount_stream.hpp"
 
 #include <gtest/gtest.h>
@@ -52,54 +52,6 @@ StationDescription describe() {
       for (const auto& o : s.signals)
         if (std::find(d.signals.begin(), d.signals.end(), o.sig) == d.signals.end()) d.signals.push_back(o.sig);
   return d;
-}
-
-std::multiset<int> message_numbers(const std::vector<uint8_t>& bytes) {
-  rtcm::Deframer d;
-  d.push(bytes);
-  std::multiset<int> out;
-  while (auto p = d.next()) out.insert(*rtcm::message_number(*p));
-  EXPECT_EQ(d.diagnostics().bytes_discarded, 0u);
-  return out;
-}
-
-TEST(NtripMountStream, RatesInDataTime) {
-  ASSERT_GE(data().epochs.size(), 31u);
-  EphemerisFrames eph;
-  for (const auto& e : data().eph) ASSERT_TRUE(eph.update(e).ok());
-  ASSERT_GT(eph.size(), 5u);
-  StreamRates r;
-  r.msm_interval_s = 2;
-  r.arp_interval_s = 10;
-  r.descriptor_interval_s = 30;
-  r.ephemeris_interval_s = 20;
-  MountStream m(describe(), 17, r);
-  std::multiset<int> all;
-  for (std::size_t i = 0; i < 31; ++i) {  // 1 Hz data: 0..30 s
-    const auto n = message_numbers(m.on_epoch(data().epochs[i], eph));
-    all.insert(n.begin(), n.end());
-  }
-  EXPECT_EQ(all.count(1077), 16u);  // 0, 2, ..., 30 s
-  EXPECT_EQ(all.count(1097), 16u);
-  EXPECT_EQ(all.count(1006), 4u);   // 0, 10, 20, 30 s
-  EXPECT_EQ(all.count(1033), 2u);   // 0, 30 s
-  EXPECT_EQ(all.count(1005), 0u);
-  // Ephemerides at 0 and 20 s: every current record each time.
-  std::size_t eph_msgs = all.count(1019) + all.count(1045) + all.count(1046);
-  EXPECT_EQ(eph_msgs, 2 * eph.size());
-  EXPECT_EQ(m.stats().encode_errors, 0u);
-  // A new ephemeris record yields its frame once; the same again yields nothing.
-  EphemerisFrames fresh;
-  auto first = fresh.update(data().eph.front());
-  ASSERT_TRUE(first.ok() && first->has_value());
-  auto again = fresh.update(data().eph.front());
-  ASSERT_TRUE(again.ok());
-  EXPECT_FALSE(again->has_value());
-  // Header for new clients: 1006, 1033 and the ephemerides.
-  const auto h = message_numbers(m.header(eph));
-  EXPECT_EQ(h.count(1006), 1u);
-  EXPECT_EQ(h.count(1033), 1u);
-  EXPECT_EQ(h.size(), 2 + eph.size());
 }
 
 TEST(NtripMountStream, SourcetableRecordDescribesTheStream) {
