@@ -22,7 +22,7 @@ ldrn_library(ldrn_server_http SOURCES http/status_http.cpp DEPS ldrn_gnss fmt::f
 find_package(OpenSSL REQUIRED)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
 ldrn_library(ldrn_server_ntrip_protocol SOURCES ntrip/protocol.cpp ntrip/users.cpp ntrip/mount_stream.cpp ntrip/upload.cpp
-             DEPS ldrn_gnss ldrn_rtcm ldrn_nav fmt::fmt OpenSSL::Crypto)
+             DEPS ldrn_gnss ldrn_rtcm ldrn_nav ldrn_ntrip_text fmt::fmt OpenSSL::Crypto)
 ldrn_library(ldrn_server_ntrip SOURCES ntrip/caster.cpp DEPS ldrn_server_ntrip_protocol OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 target_include_directories(ldrn_server_ntrip SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
 target_compile_definitions(ldrn_server_ntrip PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)

@@ -22,6 +22,7 @@
 
 #include "common/gnss/frames.hpp"
 #include "common/gnss/result.hpp"
+#include "common/ntrip/http_text.hpp"
 
 namespace ldrn::server::ntrip {
 
@@ -61,9 +62,11 @@ gnss::Result<std::optional<std::size_t>> find_head_end(std::string_view buf, std
 // Parses a complete request head (as delimited by find_head_end).
 gnss::Result<Request> parse_request(std::string_view head);
 
-// Base64 (RFC 4648, with padding). decode: error on a character outside the alphabet or bad length.
-std::string base64_encode(std::string_view in);
-gnss::Result<std::string> base64_decode(std::string_view in);
+// Base64 (RFC 4648) and HTTP chunks: common/ntrip/http_text.hpp (shared with ldrn_station's push).
+using ldrn::ntrip::base64_decode;
+using ldrn::ntrip::base64_encode;
+using ldrn::ntrip::chunk;
+using ldrn::ntrip::last_chunk;
 
 // ---- Responses. `server` is the Server header ("LDRN-caster/1").
 std::string stream_ok(Version v, const std::string& server);  // ICY 200 OK / HTTP/1.1 200 chunked
@@ -73,9 +76,6 @@ std::string sourcetable_response(Version v, const std::string& server, const std
 // v1 uses HTTP/1.0 status lines (and "ERROR - Bad Password" for a refused SOURCE upload).
 std::string error_response(Version v, int status, const std::string& server, const std::string& reason,
                            const std::string& realm = "", bool v1_source = false);
-// One HTTP chunk: hex length CRLF data CRLF. The last chunk is "0\r\n\r\n" (last_chunk()).
-std::string chunk(std::span<const uint8_t> data);
-std::string last_chunk();
 
 // Decoder of a chunked body (uploads). Chunk extensions are ignored, trailers refused.
 class ChunkedDecoder {
