@@ -6,8 +6,16 @@ ldrn_library(ldrn_station_pipeline SOURCES pipeline/lnav_prediction.cpp pipeline
 ldrn_library(ldrn_station_frontend SOURCES frontend/rinex_replay_source.cpp frontend/receiver_source.cpp
              frontend/paced_source.cpp
              DEPS ldrn_source ldrn_station_pipeline ldrn_proto ldrn_rinex ldrn_nav ldrn_sdr_receiver_io fmt::fmt)
+# push/: the NTRIP server role (the station's RTCM stream to casters); ntrip_push.cpp is the
+# station's only Asio user (standalone Asio, Debian libasio-dev, header-only).
+find_package(Threads REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
+ldrn_library(ldrn_station_push SOURCES push/ntrip_push.cpp push/rtcm_push.cpp
+             DEPS ldrn_station_config ldrn_ntrip_text ldrn_rtcm ldrn_nav fmt::fmt Threads::Threads)
+target_include_directories(ldrn_station_push SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ldrn_station_push PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
 ldrn_library(ldrn_station_node SOURCES app/station_node.cpp
-             DEPS ldrn_station_config ldrn_station_frontend ldrn_station_pipeline ldrn_sdr_config ldrn_proto ldrn_nav fmt::fmt)
+             DEPS ldrn_station_config ldrn_station_frontend ldrn_station_pipeline ldrn_station_push ldrn_sdr_config ldrn_proto ldrn_nav fmt::fmt)
 add_executable(ldrn_station app/main.cpp)
 target_compile_options(ldrn_station PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_station PRIVATE ldrn_station_node CLI11::CLI11)

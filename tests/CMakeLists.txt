@@ -27,3 +27,8 @@ ldrn_test(receiver_real_data_test SOURCES receiver/receiver_real_data_test.cpp D
 ldrn_test(station_receiver_source_test SOURCES receiver/station_receiver_source_test.cpp
           DEPS ldrn_station_frontend ldrn_ifgen LABELS unit)
 target_compile_definitions(station_receiver_source_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ldrn_station's RTCM push (NTRIP server role) into the server's caster on loopback, pulled back.
+ldrn_test(station_push_test SOURCES ntrip/station_push_test.cpp
+          DEPS ldrn_station_push ldrn_server_ntrip_service ldrn_rinex ldrn_nav LABELS unit)
+target_include_directories(station_push_test SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(station_push_test PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)

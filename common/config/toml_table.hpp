@@ -122,6 +122,8 @@ class TomlFields {
   void get_strings(const std::string& table, const std::string& key, std::vector<std::string>& out, bool& present);
   // A table of the document for a module that reads it itself (nullptr-like: present() false).
   Table table(const std::string& name) { return root_.sub(name); }
+  // An array of tables of the document ([[name]]) for the caller to read (and finish()).
+  std::vector<Table> tables(const std::string& name) { return root_.subs(name); }
   gnss::Status finish();
 
  private:

@@ -22,6 +22,7 @@
 #include "ldrn_station/pipeline/lnav_prediction.hpp"
 #include "ldrn_station/pipeline/sbas_batches.hpp"
 #include "ldrn_station/pipeline/realtime_report.hpp"
+#include "ldrn_station/push/rtcm_push.hpp"
 #include "proto/dds.hpp"
 
 namespace ldrn::station {
@@ -67,7 +68,15 @@ class Node {
     ++sum_.ephemerides_received;
     ephemerides_.push_back(e);
     store_.add(e);
+    for (auto& p : pushes_) p->on_ephemeris(e);
   }
+  // A caster this station pushes its RTCM stream to ([[ntrip_push]]), started.
+  void add_push(std::unique_ptr<RtcmPush> p) {
+    p->on_station(rtcm::StreamStation{info_.arp_ecef_m, info_.antenna_type, info_.receiver_type, info_.signals});
+    for (const auto& e : ephemerides_) p->on_ephemeris(e);
+    pushes_.push_back(std::move(p));
+  }
+  const std::vector<std::unique_ptr<RtcmPush>>& pushes() const { return pushes_; }
   void on_klobuchar(const nav::KlobucharCoeffs& k) { store_.set_klobuchar(k); }
   // Where the heartbeat's strict-real-time figures come from (a paced receiver source).
   void set_realtime(std::function<std::optional<source::RealtimeStatus>()> f) { realtime_ = std::move(f); }
@@ -231,6 +240,7 @@ class Node {
       for (const auto& g : so.signals)
         if (g.carrier_cyc) last_signals_.push_back(so.sat.to_string() + ":" + g.sig.code());
     m.epoch = std::move(e);
+    for (auto& p : pushes_) p->on_epoch(m.epoch);
     // Drop signals beyond the wire bound rather than the whole epoch.
     m.publish_wall_ns = proto::wall_now_ns();
     if (report(pubs_.obs.write(m))) {
@@ -289,6 +299,7 @@ class Node {
   LatencyHistogram latency_corrected_;  // SBAS re-encoded messages' symbols
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> published_log_{nullptr, &std::fclose};
   std::function<std::optional<source::RealtimeStatus>()> realtime_;
+  std::vector<std::unique_ptr<RtcmPush>> pushes_;
   int64_t overruns_at_hb_ = 0;
   uint32_t seq_ = 0, hb_seq_ = 0;
   Clock::time_point next_info_{}, next_eph_{}, next_hb_{};
@@ -524,12 +535,34 @@ int run_station(const StationArgs& a, const std::atomic<bool>& stop, StationSumm
     fmt::print(stderr, "error: {}: symbols.published_log: cannot open for appending\n", cfg->symbols_published_log);
     return 2;
   }
+  for (const auto& pc : cfg->ntrip_push) {
+    auto o = rtcm_push_options(pc);
+    if (!a.quiet) o.caster.log = [id = cfg->id](const std::string& m) { fmt::print(stderr, "ldrn_station[{}]: {}\n", id, m); };
+    auto p = std::make_unique<RtcmPush>(std::move(o));
+    if (auto st = p->start(); !st) {
+      fmt::print(stderr, "error: {}: ntrip_push: {}\n", a.config_path, st.error().message());
+      return 2;
+    }
+    node.add_push(std::move(p));
+  }
   (*src)->set_symbol_sink([&node](std::vector<DueSymbols> d) { node.on_due_symbols(std::move(d)); });
   node.set_realtime([&s = **src] { return s.realtime_status(); });
   if (!a.quiet) fmt::print(stderr, "ldrn_station[{}]: {} (domain {})\n", cfg->id, (*src)->describe(), cfg->domain_id);
   const int rc = run_loop(**src, node, stop, a.max_epochs);
   // Let reliable readers acknowledge the last samples before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  for (const auto& p : node.pushes()) {
+    p->stop();  // sends what is queued (bounded), then closes
+    if (a.quiet) continue;
+    const auto& ps = p->push_stats();
+    const auto& r = p->options().caster.request;
+    fmt::print(stderr,
+               "ldrn_station[{}]: ntrip push {}:{}/{} (v{}): {} epochs encoded, {} bytes sent, {} dropped, {} connections, {} refused, "
+               "{} failures{}\n",
+               cfg->id, r.host, r.port, r.mountpoint, ntrip::to_string(r.version), p->stream_stats().epochs_sent, ps.bytes_sent.load(),
+               ps.bytes_dropped.load(), ps.connects.load(), ps.refusals.load(), ps.failures.load(),
+               p->last_error().empty() ? "" : "; last error: " + p->last_error());
+  }
   if (!a.quiet) print_summary(cfg->id, node.summary(), **src, node.last_signals());
   if (summary_out) {
     *summary_out = node.summary();

@@ -1,5 +1,7 @@
 #include "ldrn_station/config/station_config.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 #include "common/config/toml_table.hpp"
@@ -9,7 +11,7 @@ namespace ldrn::station {
 
 gnss::Result<StationConfig> parse_station_config(const std::string& text, const std::string& name) {
   StationConfig c;
-  config::TomlFields f(text, name);
+  config::TomlFields f(text, name, {"ntrip_push"});
   f.get("station", "id", c.id);
   f.get("station", "name", c.name);
   std::array<double, 3> v{};
@@ -52,7 +54,33 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   f.get("source", "start_gpst", c.source_start_gpst);
   f.get("source", "realtime", c.source_realtime);
   f.get("source", "receiver_config", c.receiver_config);
+  for (auto& t : f.tables("ntrip_push")) {
+    NtripPushConfig p;
+    t.get("host", p.host);
+    t.get("port", p.port, 1, 65535);
+    t.get("mountpoint", p.mountpoint);
+    t.get("version", p.version, 1, 2);
+    t.get("user", p.user);
+    t.get("password", p.password);
+    t.get("msm", p.msm, 4, 7);
+    t.get("rtcm_station_id", p.rtcm_station_id, 0, 4095);
+    t.get("msm_interval_s", p.msm_interval_s, 0.0, 3600.0);
+    t.get("arp_interval_s", p.arp_interval_s, 1e-3, 3600.0);
+    t.get("descriptor_interval_s", p.descriptor_interval_s, 1e-3, 3600.0);
+    t.get("ephemeris_interval_s", p.ephemeris_interval_s, 1e-3, 3600.0);
+    t.get("reconnect_interval_s", p.reconnect_interval_s, 0.1, 3600.0);
+    t.get("queue_max_bytes", p.queue_max_bytes, 1024, int64_t{64} << 20);
+    if (p.host.empty()) t.fail("host", "required");
+    if (p.msm != 4 && p.msm != 7) t.fail("msm", "expected 4 or 7");
+    const auto mount_char = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-'; };
+    if (!std::all_of(p.mountpoint.begin(), p.mountpoint.end(), mount_char)) t.fail("mountpoint", "a character outside [A-Za-z0-9_.-]");
+    if (p.version == 1 && p.password.find(' ') != std::string::npos) t.fail("password", "a v1 SOURCE password cannot contain a space");
+    t.finish();
+    c.ntrip_push.push_back(std::move(p));
+  }
   if (auto s = f.finish(); !s) return s.error();
+  for (auto& p : c.ntrip_push)
+    if (p.mountpoint.empty()) p.mountpoint = c.id;
   if (c.source_kind != "rinex" && c.source_kind != "sigmf" && c.source_kind != "pipe" && c.source_kind != "tcp")
     return gnss::Error{name + ":source.kind", "\"" + c.source_kind + "\": expected rinex, sigmf, pipe or tcp"};
   if ((c.source_kind == "sigmf" || c.source_kind == "pipe") && c.source_paths.empty())

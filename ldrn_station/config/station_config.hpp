@@ -55,6 +55,24 @@
 //   realtime         = false       # sigmf: pace the recording at its sample rate
 //   receiver_config  = ""          # receiver TOML (common/sdr/config/receiver_config.hpp);
 //                                  # relative to this file; "" = defaults
+//   [[ntrip_push]]                 # push the station's stream as RTCM 3 to an NTRIP caster (the
+//                                  # NTRIP server role; ldrn_station/push/rtcm_push.hpp); one table
+//                                  # per caster, none = no push
+//   host             = ""          # the caster (required)
+//   port             = 2101
+//   mountpoint       = ""          # "" = the station id; [A-Za-z0-9_.-]
+//   version          = 2           # 1: "SOURCE <password> /<mount>"; 2: "POST" (chunked, Basic auth)
+//   user             = ""          # v2 only
+//   password         = ""          # v1: the mountpoint's password; v2: with user
+//   msm              = 7           # 4 (1074/1094/1104) or 7 (1077/1097/1107)
+//   rtcm_station_id  = 0           # DF003, 0..4095
+//   msm_interval_s   = 1.0         # data time between MSM epochs, 0 = every epoch, <= 3600
+//   arp_interval_s   = 10.0        # 1006 (ARP), (0, 3600]
+//   descriptor_interval_s = 30.0   # 1033 (antenna and receiver descriptors), (0, 3600]
+//   ephemeris_interval_s  = 60.0   # every current 1019/1045/1046 again (a new record goes at once)
+//   reconnect_interval_s  = 5.0    # after a refusal or a lost connection, [0.1, 3600]
+//   queue_max_bytes  = 262144      # bytes waiting for the socket; beyond, an epoch's frames are
+//                                  # dropped (counted) -- a slow caster never delays the station
 #include <array>
 #include <optional>
 #include <string>
@@ -64,6 +82,22 @@
 #include "common/gnss/result.hpp"
 
 namespace ldrn::station {
+
+struct NtripPushConfig {
+  std::string host;
+  int port = 2101;
+  std::string mountpoint;  // "" in the file = the station id (resolved by the parser)
+  int version = 2;         // 1 | 2
+  std::string user, password;
+  int msm = 7;             // 4 | 7
+  int rtcm_station_id = 0;
+  double msm_interval_s = 1.0;
+  double arp_interval_s = 10.0;
+  double descriptor_interval_s = 30.0;
+  double ephemeris_interval_s = 60.0;
+  double reconnect_interval_s = 5.0;
+  int64_t queue_max_bytes = 262144;
+};
 
 struct StationConfig {
   std::string id;
@@ -98,6 +132,7 @@ struct StationConfig {
   std::string source_start_gpst;
   bool source_realtime = false;
   std::string receiver_config;  // resolved against the config file's directory
+  std::vector<NtripPushConfig> ntrip_push;
 };
 
 gnss::Result<StationConfig> parse_station_config(const std::string& toml_text, const std::string& name);

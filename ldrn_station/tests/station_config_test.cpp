@@ -127,3 +127,57 @@ TEST(StationConfig, SbasBatchKeys) {
 
 }  // namespace
 }  // namespace ldrn::station
+
+namespace ldrn::station {
+namespace {
+
+TEST(StationConfig, NtripPushTables) {
+  auto c = parse_station_config(R"([station]
+id = "base1"
+[[ntrip_push]]
+host = "127.0.0.1"
+port = 2102
+version = 1
+password = "pw"
+msm = 4
+rtcm_station_id = 12
+msm_interval_s = 0
+arp_interval_s = 5
+descriptor_interval_s = 20
+ephemeris_interval_s = 30
+reconnect_interval_s = 1
+queue_max_bytes = 65536
+[[ntrip_push]]
+host = "caster.example"
+mountpoint = "LDRN_B1"
+user = "st"
+password = "secret"
+)", "s.toml");
+  ASSERT_TRUE(c.ok()) << c.error().message();
+  ASSERT_EQ(c->ntrip_push.size(), 2u);
+  const auto& a = c->ntrip_push[0];
+  EXPECT_EQ(a.port, 2102);
+  EXPECT_EQ(a.version, 1);
+  EXPECT_EQ(a.mountpoint, "base1");  // default: the station id
+  EXPECT_EQ(a.msm, 4);
+  EXPECT_EQ(a.rtcm_station_id, 12);
+  EXPECT_EQ(a.msm_interval_s, 0.0);
+  EXPECT_EQ(a.queue_max_bytes, 65536);
+  const auto& b = c->ntrip_push[1];
+  EXPECT_EQ(b.version, 2);
+  EXPECT_EQ(b.port, 2101);
+  EXPECT_EQ(b.mountpoint, "LDRN_B1");
+  EXPECT_EQ(b.msm, 7);
+  EXPECT_TRUE(parse_station_config("[station]\nid = \"a\"\n", "s.toml")->ntrip_push.empty());
+  // Errors name the table element and key.
+  auto e = parse_station_config("[station]\nid = \"a\"\n[[ntrip_push]]\nhost = \"h\"\nmsm = 5\n", "s.toml");
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().where.find("ntrip_push[0].msm"), std::string::npos) << e.error().message();
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[[ntrip_push]]\nport = 2101\n", "s.toml").ok());  // host required
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[[ntrip_push]]\nhost = \"h\"\ncolour = 1\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[[ntrip_push]]\nhost = \"h\"\nmountpoint = \"a b\"\n", "s.toml").ok());
+  EXPECT_FALSE(parse_station_config("[station]\nid = \"a\"\n[[ntrip_push]]\nhost = \"h\"\nversion = 3\n", "s.toml").ok());
+}
+
+}  // namespace
+}  // namespace ldrn::station
