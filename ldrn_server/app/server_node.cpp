@@ -172,6 +172,7 @@ class Node {
     auto up = ntrip->take_uploads();
     for (const auto& e : up.errors)
       if (++ntrip_upload_errors_ <= 10) fmt::print(stderr, "ldrn_server: ntrip: refused upload: {}\n", e);
+    for (const auto& m : up.removed) fmt::print(stderr, "ldrn_server: ntrip: finished upload {} left the sourcetable\n", m);
     for (const auto& s : up.infos) on_info(validated(s), now, true);
     for (const auto& m : up.epochs) on_obs(validated(m), now);
     for (const auto& e : up.ephemerides) on_eph(validated(e), now);

@@ -38,6 +38,7 @@ gnss::Result<ServerConfig> parse_server_config(const std::string& text, const st
   f.get("ntrip", "request_timeout_s", n.request_timeout_s, 0.1, 600);
   f.get("ntrip", "near_gga_timeout_s", n.near_gga_timeout_s, 1, 3600);
   f.get("ntrip", "near_switch_margin_m", n.near_switch_margin_m, 0, 1e6);
+  f.get("ntrip", "upload_mount_keep_s", n.upload_mount_keep_s, 0, 86400);
   if (auto s = f.finish(); !s) return s.error();
   if (n.tls_cert.empty() != n.tls_key.empty())
     return gnss::Error{name + ":ntrip." + (n.tls_cert.empty() ? "tls_cert" : "tls_key"), "tls_cert and tls_key go together"};

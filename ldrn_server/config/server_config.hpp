@@ -39,6 +39,8 @@
 //   request_timeout_s  = 10           # the request head must arrive within this (0.1..600)
 //   near_gga_timeout_s = 20           # NEAR clients without a GGA for this long are dropped (1..3600)
 //   near_switch_margin_m = 200        # NEAR switches when another station is closer by this (0..1e6)
+//   upload_mount_keep_s = 60          # a finished upload's mountpoint stays this long (wall s) for its
+//                                     # source to come back, then leaves the sourcetable (0..86400)
 #include <string>
 
 #include "common/gnss/result.hpp"
@@ -61,6 +63,7 @@ struct NtripConfig {
   double request_timeout_s = 10.0;
   double near_gga_timeout_s = 20.0;
   double near_switch_margin_m = 200.0;
+  double upload_mount_keep_s = 60.0;  // a finished upload's mountpoint stays this long (wall), 0 = removed at once
 };
 
 struct ServerConfig {

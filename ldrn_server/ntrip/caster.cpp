@@ -106,6 +106,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   const std::string& address() const { return address_; }
   const std::string& mount() const { return current_mount_; }
+  bool near() const { return near_; }
   void set_mount(const std::string& m) { current_mount_ = m; }
   bool counted_client = false;
   bool is_upload = false;
@@ -540,7 +541,18 @@ void Caster::set_mount(MountInfo m) {
 }
 
 void Caster::remove_mount(const std::string& name) {
-  asio::post(impl_->io, [impl = impl_, name] { impl->mounts.erase(name); });
+  asio::post(impl_->io, [impl = impl_, name] {
+    impl->mounts.erase(name);
+    auto it = impl->subscribers.find(name);
+    if (it == impl->subscribers.end()) return;
+    // Its clients: closed (a rover learns at once that the source is gone); NEAR clients stay and
+    // move to the nearest remaining station with their next GGA.
+    const std::vector<Session*> subs(it->second.begin(), it->second.end());
+    for (Session* s : subs) {
+      if (s->near()) impl->unsubscribe(s);
+      else s->close();
+    }
+  });
 }
 
 void Caster::publish(const std::string& mount, std::vector<uint8_t> bytes) {

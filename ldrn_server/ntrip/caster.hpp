@@ -95,6 +95,8 @@ class Caster {
   gnss::Result<int> start();
   void stop();
   void set_mount(MountInfo m);
+  // Leaves the sourcetable; its clients are closed (NEAR clients stay, unsubscribed, and move with
+  // their next GGA).
   void remove_mount(const std::string& name);
   // Bytes (whole RTCM frames) to every client of the mountpoint (and NEAR clients on it).
   void publish(const std::string& mount, std::vector<uint8_t> bytes);

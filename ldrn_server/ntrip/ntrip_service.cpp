@@ -134,9 +134,26 @@ uint64_t NtripService::encode_errors() const {
 }
 
 Uploaded NtripService::take_uploads() {
-  std::lock_guard lk(mu_);
-  Uploaded out = std::move(inbox_);
-  inbox_ = {};
+  Uploaded out;
+  {
+    std::lock_guard lk(mu_);
+    out = std::move(inbox_);
+    inbox_ = {};
+    const auto now = std::chrono::steady_clock::now();
+    const auto keep = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(cfg_.upload_mount_keep_s));
+    for (auto it = ended_.begin(); it != ended_.end();) {
+      if (now - it->second < keep) {
+        ++it;
+        continue;
+      }
+      out.removed.push_back(it->first);
+      it = ended_.erase(it);
+    }
+  }
+  for (const auto& id : out.removed) {  // the node's thread owns mounts_
+    mounts_.erase(id);
+    caster_->remove_mount(id);
+  }
   return out;
 }
 
@@ -148,14 +165,17 @@ gnss::Status NtripService::on_upload(UploadEvent&& e) {
       if (auto s = proto::check_id(id, "mountpoint"); !s) return s.error();
       if (dds_stations_.count(id)) return gnss::Error{"mountpoint " + id, "is a network (DDS) station"};
       uploads_[id] = UploadState{};
+      ended_.erase(id);  // back within upload_mount_keep_s: the mountpoint stays
       return {};
     }
     case UploadEvent::Kind::kError:
       inbox_.errors.push_back(e.error);
       uploads_.erase(id);
+      ended_[id] = std::chrono::steady_clock::now();
       return {};
     case UploadEvent::Kind::kEnd:
       uploads_.erase(id);
+      ended_[id] = std::chrono::steady_clock::now();
       return {};
     case UploadEvent::Kind::kData:
       break;

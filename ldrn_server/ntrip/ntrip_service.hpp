@@ -10,9 +10,14 @@
 // its signal list from the epochs; epochs are held (at most kMaxHeldEpochs) until a position has
 // arrived, then the StationInfo goes first. StationInfo is sent again when the position or the
 // signal set changes. Epoch seq counts from 0 per upload connection.
+// A finished upload (its source disconnected, or its stream was refused) keeps its mountpoint for
+// upload_mount_keep_s of wall time, so a source reconnecting finds its clients still there; then
+// the mountpoint leaves the sourcetable and its clients are closed (take_uploads() does it, and
+// lists the mountpoint in Uploaded::removed). The station stays in the node's registry and archive.
 // Threads: on_* and take_uploads are called from the node's thread; the caster thread pushes
 // decoded uploads into a mutex-protected inbox.
 #include <atomic>
+#include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -36,6 +41,7 @@ struct Uploaded {
   std::vector<proto::ObservationMsg> epochs;
   std::vector<proto::EphemerisMsg> ephemerides;
   std::vector<std::string> errors;  // refused streams ("upload NEW:frame 12:message 1077: ...")
+  std::vector<std::string> removed;  // mountpoints of finished uploads removed (upload_mount_keep_s)
 };
 
 class NtripService {
@@ -83,6 +89,7 @@ class NtripService {
     uint32_t seq = 0;
   };
   std::map<std::string, UploadState> uploads_;
+  std::map<std::string, std::chrono::steady_clock::time_point> ended_;  // finished uploads: when
   Uploaded inbox_;
 };
 

@@ -134,3 +134,102 @@ TEST(NtripService, StationStreamAndUploadBecomeNetworkStation) {
 
 }  // namespace
 }  // namespace ldrn::server::ntrip
+
+namespace ldrn::server::ntrip {
+namespace {
+
+std::string sourcetable(int port) {
+  asio::io_context io;
+  tcp::socket c(io);
+  c.connect({asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+  asio::write(c, asio::buffer(std::string("GET / HTTP/1.0\r\n\r\n")));
+  std::string out;
+  asio::error_code ec;
+  char buf[4096];
+  for (;;) {
+    const auto n = c.read_some(asio::buffer(buf), ec);
+    if (ec) break;
+    out.append(buf, n);
+  }
+  return out;
+}
+
+// An upload's mountpoint outlives its source by upload_mount_keep_s (a source coming back in
+// time keeps it), then leaves the sourcetable and its clients are closed.
+TEST(NtripService, FinishedUploadLeavesTheSourcetableAfterTheGracePeriod) {
+  NtripConfig c;
+  c.port = 0;
+  c.upload_mount_keep_s = 0.4;
+  auto svc = NtripService::start(c);
+  ASSERT_TRUE(svc.ok()) << svc.error().message();
+  auto& s = **svc;
+  s.set_network_time(data().epochs.front().time);
+  // The stream a station would upload: what MountStream sends.
+  MountStream ms(StationDescription{"x", "x", *data().h.approx_position_ecef_m, "ANT", "REC", {gnss::signals::kGpsL1CA}}, 7, StreamRates{0, 10, 30, 60});
+  EphemerisFrames eph;
+  std::vector<uint8_t> bytes;
+  for (const auto& e : data().epochs) {
+    auto b = ms.on_epoch(e, eph);
+    bytes.insert(bytes.end(), b.begin(), b.end());
+  }
+  asio::io_context io;
+  auto upload = [&](tcp::socket& up) {
+    up.connect({asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(s.port())});
+    asio::write(up, asio::buffer(std::string("SOURCE pw /GONE\r\n\r\n")));
+    ASSERT_EQ(read_n(up, 14), "ICY 200 OK\r\n\r\n");
+    asio::write(up, asio::buffer(bytes));
+  };
+  tcp::socket up1(io);
+  upload(up1);
+  Uploaded got;
+  for (int i = 0; i < 200 && got.infos.empty(); ++i) {
+    std::this_thread::sleep_for(10ms);
+    got = s.take_uploads();
+  }
+  ASSERT_FALSE(got.infos.empty());
+  s.on_info(got.infos.front(), true);  // as the node does once validated
+  std::this_thread::sleep_for(50ms);
+  ASSERT_NE(sourcetable(s.port()).find("STR;GONE;"), std::string::npos);
+  tcp::socket client(io);
+  client.connect({asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(s.port())});
+  asio::write(client, asio::buffer(std::string("GET /GONE HTTP/1.0\r\n\r\n")));
+  ASSERT_EQ(read_n(client, 14), "ICY 200 OK\r\n\r\n");
+
+  // The source leaves and comes back within the grace period: the mountpoint stays.
+  up1.close();
+  std::this_thread::sleep_for(100ms);
+  EXPECT_TRUE(s.take_uploads().removed.empty());
+  tcp::socket up2(io);
+  upload(up2);
+  std::this_thread::sleep_for(600ms);
+  EXPECT_TRUE(s.take_uploads().removed.empty());
+  EXPECT_NE(sourcetable(s.port()).find("STR;GONE;"), std::string::npos);
+
+  // It leaves for good: gone after the grace period, its client closed.
+  up2.close();
+  std::this_thread::sleep_for(200ms);
+  EXPECT_TRUE(s.take_uploads().removed.empty());
+  std::this_thread::sleep_for(400ms);
+  const auto r = s.take_uploads();
+  ASSERT_EQ(r.removed.size(), 1u);
+  EXPECT_EQ(r.removed.front(), "GONE");
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(sourcetable(s.port()).find("STR;GONE;"), std::string::npos);
+  EXPECT_EQ(s.mountpoints(), 0u);
+  client.non_blocking(true);
+  asio::error_code ec;
+  const auto end = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < end) {
+    char buf[65536];
+    client.read_some(asio::buffer(buf), ec);
+    if (ec == asio::error::would_block) {
+      std::this_thread::sleep_for(5ms);
+      continue;
+    }
+    if (ec) break;
+  }
+  EXPECT_EQ(ec, asio::error::eof);  // closed by the caster
+}
+
+}  // namespace
+}  // namespace ldrn::server::ntrip
