@@ -18,6 +18,11 @@
 #     rnx2rtkp on the original base files and our own network rover of the same run.
 #  7. v2 check: HTTP/1.1 200 status line, Transfer-Encoding: chunked, a well-formed chunk sequence
 #     whose payload is CRC-valid RTCM that decodes -> v2_chunked.
+#  8. ldrn_station's own push (NTRIP server role, [[ntrip_push]], v2 POST): one more station replaying
+#     the same base (on a DDS domain of its own, so the server knows it only through the caster)
+#     pushes to the mountpoint PUSHED; str2str pulls PUSHED, convbin turns it into RINEX, which must
+#     match the station's input within two MSM7 roundings plus RINEX's digits, and the archive must
+#     hold PUSHED's epochs. Its line: "interop.sh: station_push=yes|no ...".
 # Last line: interop: mountpoints=N pulled=N convbin_match=yes|no rnx2rtkp_P_V=X upload_archived=yes|no v2_chunked=yes|no
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -77,6 +82,18 @@ str2str -in "ntrip://127.0.0.1:$PORT/NEAR" -p "$BLAT" "$BLON" "$BH" -n 1000 -out
 PIDS+=($!)
 # 4. RTKLIB relays the first mountpoint as a third-party station uploading to NEW (v1 SOURCE).
 str2str -in "ntrip://127.0.0.1:$PORT/${MOUNTS[0]}" -out "ntrips://:upload@127.0.0.1:$PORT/NEW" > "$OUT/str2str_upload.log" 2>&1 &
+PIDS+=($!)
+# 8. ldrn_station pushing to PUSHED (v2 POST); str2str pulls it once it is in the sourcetable.
+printf '[station]\nid = "pushst"\n[dds]\ndomain_id = %s\n[publish]\nlnav_predictions = false\n[[ntrip_push]]\nhost = "127.0.0.1"\nport = %s\nmountpoint = "PUSHED"\nversion = 2\n' \
+  $((DOMAIN + 1)) "$PORT" > "$OUT/push_station.toml"
+CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml" "$BIN/ldrn_station" --config "$OUT/push_station.toml" --rinex "$D/base.obs" \
+  --nav "$D/base.nav" --speed "$SPEED" > "$OUT/push_station.log" 2>&1 &
+PIDS+=($!)
+for _ in $(seq 100); do
+  curl -s "${V2[@]}" "http://127.0.0.1:$PORT/" 2>/dev/null | grep -q '^STR;PUSHED;' && break
+  sleep 0.1
+done
+str2str -in "ntrip://127.0.0.1:$PORT/PUSHED" -out "file://$OUT/PUSHED.rtcm" > "$OUT/str2str_PUSHED.log" 2>&1 &
 PIDS+=($!)
 # Wait for the network's rover to finish (the stations stop with the data).
 rpid="$(cat "$RUN/rover.pid")"
@@ -186,5 +203,19 @@ PY
     echo "interop.sh: $m: v2 payload does not decode"; v2=no
   fi
 done
+
+# 8 (check). The station's push, pulled by str2str, through convbin, against the station's input.
+push=no; n_push="$(sqlite3 "$RUN/archive.sqlite" "SELECT COUNT(*) FROM epochs WHERE station='PUSHED';" 2>/dev/null || echo 0)"
+push_cmp="nothing pulled"
+if [[ -s "$OUT/PUSHED.rtcm" ]]; then
+  convbin -r rtcm3 -tr "$REF" -v 3.04 -od -os -o "$OUT/PUSHED_convbin.obs" -n "$OUT/PUSHED_convbin.nav" "$OUT/PUSHED.rtcm" > "$OUT/convbin_PUSHED.log" 2>&1 || true
+  # Two MSM7 roundings (station -> caster, caster -> client): code 2 x 0.28 mm, phase 2 x 0.07 mm, + RINEX's digits.
+  if [[ -s "$OUT/PUSHED_convbin.obs" ]] && "$BIN/ldrn_ntrip" compare "$OUT/PUSHED_convbin.obs" "$D/base.obs" --code-tol-m 0.0017 \
+       --phase-tol-cyc 0.0016 --cn0-tol-dbhz 0.26 --min-values 1000 > "$OUT/compare_PUSHED_input.txt"; then
+    [[ "${n_push:-0}" -gt 0 ]] && push=yes
+  fi
+  push_cmp="$(cat "$OUT/compare_PUSHED_input.txt" 2>/dev/null || echo "convbin wrote nothing")"
+fi
+echo "interop.sh: station_push=$push archived_epochs=${n_push:-0} convbin vs station input: $push_cmp; $(grep 'ntrip push' "$OUT/push_station.log" | tail -1)"
 
 echo "interop: mountpoints=${#MOUNTS[@]} pulled=$pulled convbin_match=$match rnx2rtkp_P_V=$PV upload_archived=$up v2_chunked=$v2"
