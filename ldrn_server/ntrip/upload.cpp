@@ -32,6 +32,8 @@ gnss::Result<UploadOutput> UploadDecoder::push(std::span<const uint8_t> bytes, c
       return gnss::Error{where(stats_.frames, msg), fmt::format("station ID {} in a stream of station {}", id, *station_id_)};
     return {};
   };
+  // The week: the caller's reference until the stream's first epoch, then the stream's own time.
+  auto ref = [&] { return stream_time_ ? *stream_time_ : reference; };
   while (auto payload = deframer_.next()) {
     ++stats_.frames;
     const auto& d = deframer_.diagnostics();
@@ -49,8 +51,9 @@ gnss::Result<UploadOutput> UploadDecoder::push(std::span<const uint8_t> bytes, c
       auto m = rtcm::decode_msm(*payload);
       if (!m) return gnss::Error{where(stats_.frames, n), m.error().message()};
       if (auto s = check_station(m->header.station_id, n); !s) return s.error();
-      for (auto& e : msm_.push(*m, reference)) {
+      for (auto& e : msm_.push(*m, ref())) {
         ++stats_.epochs;
+        if (!stream_time_ || e.time > *stream_time_) stream_time_ = e.time;
         out.epochs.push_back(std::move(e));
       }
     } else if (n == 1005 || n == 1006) {
@@ -64,12 +67,12 @@ gnss::Result<UploadOutput> UploadDecoder::push(std::span<const uint8_t> bytes, c
       if (auto s = check_station(p->station_id, n); !s) return s.error();
       out.descriptors = *p;
     } else if (n == 1019) {
-      auto e = rtcm::decode_gps_ephemeris(*payload, reference);
+      auto e = rtcm::decode_gps_ephemeris(*payload, ref());
       if (!e) return gnss::Error{where(stats_.frames, n), e.error().message()};
       ++stats_.ephemerides;
       out.ephemerides.emplace_back(*e);
     } else if (n == 1045 || n == 1046) {
-      auto e = rtcm::decode_galileo_ephemeris(*payload, reference);
+      auto e = rtcm::decode_galileo_ephemeris(*payload, ref());
       if (!e) return gnss::Error{where(stats_.frames, n), e.error().message()};
       ++stats_.ephemerides;
       out.ephemerides.emplace_back(*e);

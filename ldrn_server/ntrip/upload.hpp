@@ -12,8 +12,16 @@
 //  * more than max_leading_garbage_bytes before the first frame;
 //  * a CRC-valid frame of an accepted message that does not decode, or a station ID (DF003)
 //    other than the stream's first one.
-// Decoding times need a reference (MSM carries only the time of week): the caller passes the
-// network time (or the wall clock as GPST).
+// Decoding times need a reference (MSM carries only the time of week, 1019 a 10-bit week,
+// 1045/1046 a 12-bit week): the caller passes the network time (or the wall clock as GPST).
+// The week ambiguity: until the stream's first epoch has decoded, messages are resolved within
+// half a week of the caller's reference; after it, near the stream's own latest epoch, so one
+// upload is never split across weeks by a reference that moves under it (a replaying network
+// looping back, the wall clock taking over from the network time) and crosses a week rollover as
+// its data does. What stays ambiguous: a stream whose first epoch lies more than half a week from
+// the reference is placed whole weeks off. With a network time the node's time check
+// (max_time_offset_s) then refuses its epochs; with none yet (no DDS station), the reference is
+// the wall clock, and a replay of data older than half a week would be archived weeks off.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -60,6 +68,7 @@ class UploadDecoder {
   rtcm::Deframer deframer_;
   rtcm::MsmDecoder msm_;
   std::optional<uint16_t> station_id_;
+  std::optional<gnss::GpsTime> stream_time_;  // the latest epoch decoded: the reference after the first
   gnss::Status after_first_frame() const;
   std::size_t first_discarded_ = 0, first_crc_failures_ = 0;  // garbage before the first frame
   UploadStats stats_;

@@ -6,6 +6,7 @@
 
 #include "common/rtcm/frame.hpp"
 #include "common/rtcm/station.hpp"
+#include "common/rtcm/stream.hpp"
 
 namespace ldrn::server::ntrip {
 namespace {
@@ -84,6 +85,45 @@ TEST(NtripUpload, UndecodableFrameAndForeignStationAreFatal) {
   auto g = e.push(position_frame(6), kRef);
   ASSERT_FALSE(g.ok());
   EXPECT_NE(g.error().message().find("station ID 6"), std::string::npos);
+}
+
+// The week of an upload: the caller's reference places the first epoch; after it the stream
+// follows itself -- a reference that jumps 4 days ahead (a replaying network looping, or the wall
+// clock taking over) does not move the later epochs a week, and the stream crosses the week
+// rollover as its data does.
+TEST(NtripUpload, WeekFollowsTheStreamAfterItsFirstEpoch) {
+  const gnss::GpsTime t0 = gnss::GpsTime::from_week_tow(2320, 604800 - 5);  // 5 s before the rollover
+  rtcm::StreamStation st;
+  st.arp_ecef_m = {-3817680.727, 3562839.5216, 3650159.2407};
+  st.signals = {gnss::signals::kGpsL1CA};
+  rtcm::StreamOptions so;
+  so.station_id = 5;
+  so.rates.msm_interval_s = 0;
+  rtcm::StreamEncoder enc(st, so);
+  rtcm::EphemerisFrames eph;
+  UploadDecoder d("NEW");
+  std::vector<gnss::ObsEpoch> got;
+  for (int k = 0; k < 10; ++k) {
+    gnss::ObsEpoch e;
+    e.time = t0 + static_cast<double>(k);
+    gnss::SatObs s;
+    s.sat = gnss::SatId{gnss::System::Gps, 7};
+    gnss::SignalObs o;
+    o.sig = gnss::signals::kGpsL1CA;
+    o.pseudorange_m = 21'000'000.0 + 100.0 * k;
+    o.cn0_dbhz = 45;
+    s.signals.push_back(o);
+    e.sats.push_back(s);
+    // The reference: right for the first epoch, then 4 days ahead (nearer the next week's TOW).
+    const gnss::GpsTime ref = k == 0 ? t0 : t0 + 4 * 86400.0;
+    auto out = d.push(enc.on_epoch(e, eph), ref);
+    ASSERT_TRUE(out.ok()) << out.error().message();
+    for (auto& x : out->epochs) got.push_back(x);
+  }
+  if (auto last = d.flush()) got.push_back(*last);
+  ASSERT_EQ(got.size(), 10u);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(got[static_cast<std::size_t>(k)].time, t0 + static_cast<double>(k)) << k;
+  EXPECT_EQ(got.back().time.week(), 2321);
 }
 
 }  // namespace
