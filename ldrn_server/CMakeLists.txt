@@ -22,7 +22,7 @@ ldrn_library(ldrn_server_http SOURCES http/status_http.cpp DEPS ldrn_gnss fmt::f
 find_package(OpenSSL REQUIRED)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
 ldrn_library(ldrn_server_ntrip_protocol SOURCES ntrip/protocol.cpp ntrip/users.cpp ntrip/mount_stream.cpp ntrip/upload.cpp
-             DEPS ldrn_gnss ldrn_rtcm ldrn_nav fmt::fmt OpenSSL::Crypto)
+             DEPS ldrn_gnss ldrn_rtcm ldrn_nav ldrn_ntrip_text fmt::fmt OpenSSL::Crypto)
 ldrn_library(ldrn_server_ntrip SOURCES ntrip/caster.cpp DEPS ldrn_server_ntrip_protocol OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 target_include_directories(ldrn_server_ntrip SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
 target_compile_definitions(ldrn_server_ntrip PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
@@ -63,3 +63,16 @@ target_link_libraries(ldrn_ntrip PRIVATE ldrn_server_ntrip_protocol ldrn_rinex C
 add_executable(bench_archive archive/bench_archive.cpp)
 target_compile_options(bench_archive PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(bench_archive PRIVATE ldrn_server_archive ldrn_rinex benchmark::benchmark fmt::fmt)
+
+# Show 2 (load.hpp): N NTRIP clients per caster, a reference and a slow-client run side by side in
+# forked caster processes. Tests: 15 s (scenario) and 60 s (slow); bench_ntrip_load: 5 minutes.
+ldrn_library(ldrn_server_ntrip_load SOURCES ntrip/load.cpp DEPS ldrn_server_ntrip fmt::fmt Threads::Threads)
+target_include_directories(ldrn_server_ntrip_load SYSTEM PRIVATE ${ASIO_INCLUDE_DIR})
+target_compile_definitions(ldrn_server_ntrip_load PRIVATE ASIO_STANDALONE ASIO_NO_DEPRECATED)
+ldrn_test(ntrip_load_test SOURCES ntrip/tests/load_test.cpp DEPS ldrn_server_ntrip_load LABELS scenario)
+target_compile_definitions(ntrip_load_test PRIVATE LDRN_LOAD_SECONDS=15)
+ldrn_test(ntrip_load_slow_test SOURCES ntrip/tests/load_test.cpp DEPS ldrn_server_ntrip_load LABELS slow)
+target_compile_definitions(ntrip_load_slow_test PRIVATE LDRN_LOAD_SECONDS=60)
+add_executable(bench_ntrip_load ntrip/bench/load_main.cpp)
+target_compile_options(bench_ntrip_load PRIVATE ${LDRN_WARNINGS})
+target_link_libraries(bench_ntrip_load PRIVATE ldrn_server_ntrip_load CLI11::CLI11 fmt::fmt)
