@@ -3,7 +3,8 @@
 // client receives every frame in order, the slow client is evicted, and the others' latency p99
 // stays within the bound derived from the reference run. LDRN_LOAD_SECONDS is the publishing
 // time: 15 s in ntrip_load_test (label scenario), 60 s in ntrip_load_slow_test (label slow); the
-// full 5 minutes is bench_ntrip_load.
+// full 5 minutes is bench_ntrip_load. Checked: every reading client receives every frame in
+// order, the slow client is evicted, the others are not delayed.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -12,7 +13,8 @@
 namespace ldrn::server::ntrip {
 namespace {
 
-TEST(NtripLoad, TwoHundredClientsEveryFrameSlowOneEvictedOthersUndelayed) {
+// LDRN_LOAD_TEST: the test's name, one per binary (ctest names must differ for their labels).
+TEST(NtripLoad, LDRN_LOAD_TEST) {
   LoadOptions o;
   o.clients = 200;
   o.duration_s = LDRN_LOAD_SECONDS;
