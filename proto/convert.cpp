@@ -218,6 +218,12 @@ const ldrn_v1_ObservationEpoch* WireObservation::get() {
   msg.obs._release = false;
   return &msg;
 }
+const ldrn_v2_ObservationEpoch* WireObservationV2::get() {
+  msg.obs._buffer = obs.data();
+  msg.obs._length = msg.obs._maximum = static_cast<uint32_t>(obs.size());
+  msg.obs._release = false;
+  return &msg;
+}
 const ldrn_v1_Ephemeris* WireEphemeris::get() {
   msg.kepler._buffer = kepler.data();
   msg.kepler._length = msg.kepler._maximum = static_cast<uint32_t>(kepler.size());
@@ -289,10 +295,26 @@ Decoded<StationInfoMsg> from_wire(const ldrn_v1_StationInfo& w) {
 }
 
 // ---------------------------------------------------------------- ObservationEpoch
+// One implementation for both versions: v2 differs only by the SignalObs.tracking octet (and
+// its presence bit 5).
 namespace {
+constexpr uint8_t kPresentTracking = 0x20;
+constexpr uint8_t kTrackingCoherent = 0x01;
+constexpr int kTrackingWipeoffShift = 1;
+constexpr uint8_t kTrackingWipeoffMask = 0x06;
+
+template <class Sig>
+constexpr bool kHasTracking = requires(Sig s) { s.tracking; };
+
+uint8_t pack_tracking(const gnss::TrackingFlags& t) {
+  return static_cast<uint8_t>((t.coherent_code ? kTrackingCoherent : 0) |
+                              (static_cast<unsigned>(t.wipeoff) << kTrackingWipeoffShift));
+}
+
 // Fills the wire sample without validation (to_wire and validate check it with from_wire).
-WireObservation fill_observation(const ObservationMsg& m) {
-  WireObservation w;
+template <class W, class Sig>
+W fill_observation_as(const ObservationMsg& m) {
+  W w;
   put_chars(w.msg.source_id, m.source_id);
   w.msg.source_kind = static_cast<ldrn_v1_SourceKind>(m.kind);
   w.msg.time = to_wire_time(m.epoch.time);
@@ -303,7 +325,7 @@ WireObservation fill_observation(const ObservationMsg& m) {
   w.msg.publish_wall_ns = m.publish_wall_ns;
   for (const auto& sat : m.epoch.sats) {
     for (const auto& so : sat.signals) {
-      ldrn_v1_SignalObs o{};
+      Sig o{};
       o.prn = static_cast<uint8_t>(std::clamp(sat.sat.prn, 0, 255));
       o.sig = put_signal(so.sig);
       o.sig.sys = so.sig.sys == sat.sat.sys ? static_cast<uint8_t>(sat.sat.sys) : uint8_t{255};  // mismatch: rejected
@@ -313,6 +335,9 @@ WireObservation fill_observation(const ObservationMsg& m) {
       if (so.doppler_hz) p |= 4u, o.doppler_hz = *so.doppler_hz;
       if (so.cn0_dbhz) p |= 8u, o.cn0_dbhz = static_cast<float>(*so.cn0_dbhz);
       if (so.lock_stat) p |= 16u, o.lock_stat = static_cast<float>(*so.lock_stat);
+      if constexpr (kHasTracking<Sig>) {
+        if (so.tracking) p |= kPresentTracking, o.tracking = pack_tracking(*so.tracking);
+      }
       o.present = static_cast<uint8_t>(p);
       o.lli = so.lli;
       w.obs.push_back(o);
@@ -321,7 +346,8 @@ WireObservation fill_observation(const ObservationMsg& m) {
   return w;
 }
 
-gnss::Status precheck_observation(const ObservationMsg& m, const WireObservation& w, RejectReason* reason) {
+template <class W>
+gnss::Status precheck_observation(const ObservationMsg& m, const W& w, RejectReason* reason) {
   if (m.epoch.flag < 0 || m.epoch.flag > 255) {
     if (reason) *reason = RejectReason::kBadEnum;
     return gnss::Error{"ObservationEpoch(" + m.source_id + ").epoch_flag", "flag out of range"};
@@ -333,25 +359,18 @@ gnss::Status precheck_observation(const ObservationMsg& m, const WireObservation
   }
   return {};
 }
-}  // namespace
 
-gnss::Status validate(const ObservationMsg& m, RejectReason* reason) {
-  WireObservation w = fill_observation(m);
-  if (auto st = precheck_observation(m, w, reason); !st) return st;
-  auto d = from_wire(*w.get());
-  if (d.ok()) return {};
-  if (reason) *reason = d.reason;
-  return d.error;
-}
-
-gnss::Result<WireObservation> to_wire(const ObservationMsg& m) {
-  WireObservation w = fill_observation(m);
+template <class W, class Sig>
+gnss::Result<W> to_wire_observation(const ObservationMsg& m) {
+  W w = fill_observation_as<W, Sig>(m);
   if (auto st = precheck_observation(m, w, nullptr); !st) return st.error();
   return checked(std::move(w), from_wire(*w.get()));
 }
 
-Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) {
+template <class Epoch>
+Decoded<ObservationMsg> observation_from_wire(const Epoch& w) {
   using D = Decoded<ObservationMsg>;
+  using Sig = std::remove_cvref_t<decltype(*w.obs._buffer)>;
   ObservationMsg m;
   auto id = get_id(w.source_id, "ObservationEpoch.source_id");
   if (!id.ok()) return D::bad(id.reason, id.error);
@@ -372,6 +391,7 @@ Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) {
   m.publish_wall_ns = w.publish_wall_ns;
   if (w.obs._length > kMaxSignalsPerEpoch || (w.obs._length > 0 && !w.obs._buffer))
     return bad<ObservationMsg>(RejectReason::kBadLength, at + "obs", fmt::format("length {} > {}", w.obs._length, kMaxSignalsPerEpoch));
+  constexpr uint8_t kPresentMax = kHasTracking<Sig> ? 0x3F : 0x1F;
   std::set<std::pair<gnss::SatId, gnss::Signal>> seen;
   for (uint32_t i = 0; i < w.obs._length; ++i) {
     const auto& o = w.obs._buffer[i];
@@ -382,10 +402,20 @@ Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) {
     if (!sig.ok()) return D::bad(sig.reason, sig.error);
     if (!seen.insert({*sat.value, *sig.value}).second)
       return bad<ObservationMsg>(RejectReason::kDuplicateSignal, f, sat.value->to_string() + " " + sig.value->code() + " repeated");
-    if (o.present > 0x1F) return bad<ObservationMsg>(RejectReason::kOutOfRange, f + ".present", "unknown presence bits");
+    if (o.present > kPresentMax) return bad<ObservationMsg>(RejectReason::kOutOfRange, f + ".present", "unknown presence bits");
     gnss::SignalObs so;
     so.sig = *sig.value;
     so.lli = o.lli;
+    if constexpr (kHasTracking<Sig>) {
+      if (o.present & kPresentTracking) {
+        if (o.tracking & ~(kTrackingCoherent | kTrackingWipeoffMask))
+          return bad<ObservationMsg>(RejectReason::kBadEnum, f + ".tracking", fmt::format("unknown bits in 0x{:02x}", o.tracking));
+        so.tracking = gnss::TrackingFlags{(o.tracking & kTrackingCoherent) != 0,
+                                          static_cast<gnss::Wipeoff>((o.tracking & kTrackingWipeoffMask) >> kTrackingWipeoffShift)};
+      } else if (o.tracking != 0) {
+        return bad<ObservationMsg>(RejectReason::kOutOfRange, f + ".tracking", "set without its presence bit");
+      }
+    }
     struct Field {
       uint8_t bit;
       double v;
@@ -422,6 +452,27 @@ Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) {
   }
   return D::good(std::move(m));
 }
+}  // namespace
+
+gnss::Status validate(const ObservationMsg& m, RejectReason* reason) {
+  // The v2 form: it carries every field of the domain message (v1 drops the tracking flags).
+  WireObservationV2 w = fill_observation_as<WireObservationV2, ldrn_v2_SignalObs>(m);
+  if (auto st = precheck_observation(m, w, reason); !st) return st;
+  auto d = from_wire(*w.get());
+  if (d.ok()) return {};
+  if (reason) *reason = d.reason;
+  return d.error;
+}
+
+gnss::Result<WireObservation> to_wire(const ObservationMsg& m) {
+  return to_wire_observation<WireObservation, ldrn_v1_SignalObs>(m);
+}
+gnss::Result<WireObservationV2> to_wire_v2(const ObservationMsg& m) {
+  return to_wire_observation<WireObservationV2, ldrn_v2_SignalObs>(m);
+}
+
+Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w) { return observation_from_wire(w); }
+Decoded<ObservationMsg> from_wire(const ldrn_v2_ObservationEpoch& w) { return observation_from_wire(w); }
 
 // ---------------------------------------------------------------- Ephemeris
 ldrn_v1_EphKind eph_kind(const nav::Ephemeris& e) {

@@ -1,6 +1,12 @@
 #pragma once
 // Pure conversion between the domain messages (proto/messages.hpp) and the IDL types generated
-// from proto/idl/ldrn_v1.idl. No DDS calls, no I/O.
+// from proto/idl/ldrn_v1.idl and ldrn_v2.idl. No DDS calls, no I/O.
+//
+// Versions: ObservationMsg has two wire forms. ldrn_v2_ObservationEpoch (to_wire_v2) carries
+// everything, including each signal's tracking flags (gnss::TrackingFlags: coherent code,
+// wipeoff); ldrn_v1_ObservationEpoch (to_wire) carries the same but the tracking flags, which it
+// drops, and from_wire of a v1 sample gives signals without them (tracking = nullopt). Loss of
+// lock and the half-cycle flag travel in lli in both. Every other message is version 1 only.
 //
 // to_wire: validates the domain value (the same checks as from_wire) and returns a Wire holder
 //   that owns the sequence storage; get() returns the IDL sample (pointers into the holder,
@@ -16,7 +22,9 @@
 //                (kOutOfRange)
 //   every present floating value finite                                           kNonFinite
 //   pseudorange  (-1e6, 1e8) m, |carrier| < 1e12 cyc, |doppler| < 1e5 Hz,
-//   C/N0 [0, 100] dB-Hz, lock statistic [-1, 1], presence bits <= 0x1F             kOutOfRange
+//   C/N0 [0, 100] dB-Hz, lock statistic [-1, 1], presence bits <= 0x1F (v2: 0x3F)  kOutOfRange
+//   v2 tracking octet: bits above the wipeoff field                               kBadEnum
+//   v2 tracking octet non-zero without its presence bit                           kOutOfRange
 // C/N0 is a float on the wire; from_wire returns it rounded to 0.001 dB-Hz (RINEX resolution),
 // so RINEX values cross unchanged (bit for bit the double the RINEX reader gives).
 //   ARP / rover position: |r| in [6.0e6, 7.0e6] m (Earth surface +- ~600 km)       kOutOfRange
@@ -26,6 +34,7 @@
 
 #include "common/gnss/result.hpp"
 #include "ldrn_v1.h"
+#include "ldrn_v2.h"
 #include "proto/messages.hpp"
 #include "proto/reject.hpp"
 
@@ -49,6 +58,11 @@ struct WireObservation {
   ldrn_v1_ObservationEpoch msg{};
   std::vector<ldrn_v1_SignalObs> obs;
   const ldrn_v1_ObservationEpoch* get();
+};
+struct WireObservationV2 {
+  ldrn_v2_ObservationEpoch msg{};
+  std::vector<ldrn_v2_SignalObs> obs;
+  const ldrn_v2_ObservationEpoch* get();
 };
 struct WireEphemeris {
   ldrn_v1_Ephemeris msg{};
@@ -84,7 +98,8 @@ struct WireStationAssignment {
 ldrn_v1_EphKind eph_kind(const nav::Ephemeris& e);
 
 gnss::Result<WireStationInfo> to_wire(const StationInfoMsg& m);
-gnss::Result<WireObservation> to_wire(const ObservationMsg& m);
+gnss::Result<WireObservation> to_wire(const ObservationMsg& m);  // v1: tracking flags dropped
+gnss::Result<WireObservationV2> to_wire_v2(const ObservationMsg& m);
 gnss::Result<WireEphemeris> to_wire(const EphemerisMsg& m);
 gnss::Result<WireBitStream> to_wire(const BitStreamMsg& m);
 gnss::Result<WireSolution> to_wire(const SolutionMsg& m);
@@ -93,7 +108,8 @@ gnss::Result<WireStationRequest> to_wire(const StationRequestMsg& m);
 gnss::Result<WireStationAssignment> to_wire(const StationAssignmentMsg& m);
 
 Decoded<StationInfoMsg> from_wire(const ldrn_v1_StationInfo& w);
-Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w);
+Decoded<ObservationMsg> from_wire(const ldrn_v1_ObservationEpoch& w);  // tracking flags absent
+Decoded<ObservationMsg> from_wire(const ldrn_v2_ObservationEpoch& w);
 Decoded<EphemerisMsg> from_wire(const ldrn_v1_Ephemeris& w);
 Decoded<BitStreamMsg> from_wire(const ldrn_v1_BitStream& w);
 Decoded<SolutionMsg> from_wire(const ldrn_v1_Solution& w);
@@ -101,7 +117,7 @@ Decoded<HeartbeatMsg> from_wire(const ldrn_v1_Heartbeat& w);
 Decoded<StationRequestMsg> from_wire(const ldrn_v1_StationRequest& w);
 Decoded<StationAssignmentMsg> from_wire(const ldrn_v1_StationAssignment& w);
 
-// Domain-level validation used by to_wire (exposed for tests and the server).
+// Domain-level validation used by to_wire (exposed for tests and the server); checks the v2 form.
 gnss::Status validate(const ObservationMsg& m, RejectReason* reason = nullptr);
 
 // Symbol packing: MSB first, one bit per 0/1 symbol (1 = level -1, nav::symbol_level).

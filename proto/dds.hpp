@@ -9,6 +9,9 @@
 // Typed layer: MsgWriter<Msg> / MsgReader<Msg> combine a topic of the IDL type of Msg with the
 // validating conversion of proto/convert.hpp: write() rejects invalid domain values, take()
 // hands each received sample to a callback as Decoded<Msg> (valid or with its RejectReason).
+// A message with several wire versions (ObservationMsg: v1, v2) names the IDL type as the second
+// template argument (MsgWriter<ObservationMsg, ldrn_v2_ObservationEpoch>, or the aliases
+// ObservationWriterV2 / ObservationReaderV2 / ...V1); the default is MsgTraits<Msg>::Idl.
 #include <dds/dds.h>
 
 #include <chrono>
@@ -26,11 +29,13 @@ namespace ldrn::proto {
 // Topic names (versioned).
 namespace topics {
 inline constexpr const char* kStationInfo = "ldrn_v1_station_info";
-inline constexpr const char* kObservation = "ldrn_v1_observation";        // station -> server
+inline constexpr const char* kObservation = "ldrn_v1_observation";        // station -> server (older stations)
+inline constexpr const char* kObservationV2 = "ldrn_v2_observation";      // station -> server
 inline constexpr const char* kEphemeris = "ldrn_v1_ephemeris";            // station -> server
 inline constexpr const char* kBitStream = "ldrn_v1_bits";                 // station -> server
 inline constexpr const char* kHeartbeat = "ldrn_v1_heartbeat";            // every node
-inline constexpr const char* kAssistObservation = "ldrn_v1_assist_observation";  // server -> rover
+inline constexpr const char* kAssistObservation = "ldrn_v1_assist_observation";  // server -> rover (older rovers)
+inline constexpr const char* kAssistObservationV2 = "ldrn_v2_assist_observation";  // server -> rover
 inline constexpr const char* kAssistEphemeris = "ldrn_v1_assist_ephemeris";
 inline constexpr const char* kAssistStationInfo = "ldrn_v1_assist_station_info";
 inline constexpr const char* kAssistBitStream = "ldrn_v1_assist_bits";
@@ -81,13 +86,22 @@ gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, Qos
 gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q);
 
 template <class Msg>
-struct MsgTraits;
-#define LDRN_PROTO_TRAITS(MSG, IDL)                                              \
+struct MsgTraits;  // the default IDL type of a message
+template <class Idl>
+struct IdlTraits;  // its descriptor and conversion
+#define LDRN_PROTO_IDL(IDL, TO_WIRE)                                             \
   template <>                                                                    \
-  struct MsgTraits<MSG> {                                                        \
-    using Idl = IDL;                                                             \
+  struct IdlTraits<IDL> {                                                        \
     static const dds_topic_descriptor_t* desc() { return &IDL##_desc; }          \
+    template <class Msg>                                                         \
+    static auto to_wire(const Msg& m) { return TO_WIRE(m); }                     \
   };
+#define LDRN_PROTO_TRAITS(MSG, IDL) \
+  template <>                       \
+  struct MsgTraits<MSG> {           \
+    using Idl = IDL;                \
+  };                                \
+  LDRN_PROTO_IDL(IDL, ::ldrn::proto::to_wire)
 LDRN_PROTO_TRAITS(StationInfoMsg, ldrn_v1_StationInfo)
 LDRN_PROTO_TRAITS(ObservationMsg, ldrn_v1_ObservationEpoch)
 LDRN_PROTO_TRAITS(EphemerisMsg, ldrn_v1_Ephemeris)
@@ -96,16 +110,18 @@ LDRN_PROTO_TRAITS(SolutionMsg, ldrn_v1_Solution)
 LDRN_PROTO_TRAITS(HeartbeatMsg, ldrn_v1_Heartbeat)
 LDRN_PROTO_TRAITS(StationRequestMsg, ldrn_v1_StationRequest)
 LDRN_PROTO_TRAITS(StationAssignmentMsg, ldrn_v1_StationAssignment)
+LDRN_PROTO_IDL(ldrn_v2_ObservationEpoch, ::ldrn::proto::to_wire_v2)
+#undef LDRN_PROTO_IDL
 #undef LDRN_PROTO_TRAITS
 
 // Number of matched remote endpoints of a writer or reader.
 int matched_count(dds_entity_t writer_or_reader, bool is_writer);
 
-template <class Msg>
+template <class Msg, class Idl = typename MsgTraits<Msg>::Idl>
 class MsgWriter {
  public:
   static gnss::Result<MsgWriter> create(const Participant& p, const std::string& topic, QosProfile q) {
-    auto t = create_topic(p, MsgTraits<Msg>::desc(), topic);
+    auto t = create_topic(p, IdlTraits<Idl>::desc(), topic);
     if (!t) return t.error();
     auto w = create_writer(p, t->handle(), q);
     if (!w) return w.error();
@@ -114,7 +130,7 @@ class MsgWriter {
   // Validates, converts and writes. Errors: invalid message (the conversion's Error) or a DDS
   // failure (e.g. timeout of a blocked KEEP_ALL writer).
   gnss::Status write(const Msg& m) {
-    auto w = to_wire(m);
+    auto w = IdlTraits<Idl>::to_wire(m);
     if (!w) return w.error();
     const dds_return_t rc = dds_write(writer_.handle(), w->get());
     if (rc < 0) return gnss::Error{topic_, "dds_write: " + dds_error_string(rc)};
@@ -134,11 +150,11 @@ class MsgWriter {
 // take_raw: loans up to max samples of IDL type and calls fn(const void* sample, info) for each.
 int take_raw(dds_entity_t reader, size_t max, const std::function<void(const void*, const dds_sample_info_t&)>& fn);
 
-template <class Msg>
+template <class Msg, class Idl = typename MsgTraits<Msg>::Idl>
 class MsgReader {
  public:
   static gnss::Result<MsgReader> create(const Participant& p, const std::string& topic, QosProfile q) {
-    auto t = create_topic(p, MsgTraits<Msg>::desc(), topic);
+    auto t = create_topic(p, IdlTraits<Idl>::desc(), topic);
     if (!t) return t.error();
     auto r = create_reader(p, t->handle(), q);
     if (!r) return r.error();
@@ -148,7 +164,7 @@ class MsgReader {
   template <class Fn>
   int take(Fn&& fn, size_t max = 256) {
     return take_raw(reader_.handle(), max, [&](const void* s, const dds_sample_info_t&) {
-      fn(from_wire(*static_cast<const typename MsgTraits<Msg>::Idl*>(s)));
+      fn(from_wire(*static_cast<const Idl*>(s)));
     });
   }
   // Same, with the sample's source timestamp (ns since the UNIX epoch, the writer's clock):
@@ -156,14 +172,14 @@ class MsgReader {
   template <class Fn>
   int take_stamped(Fn&& fn, size_t max = 256) {
     return take_raw(reader_.handle(), max, [&](const void* s, const dds_sample_info_t& info) {
-      fn(from_wire(*static_cast<const typename MsgTraits<Msg>::Idl*>(s)), static_cast<int64_t>(info.source_timestamp));
+      fn(from_wire(*static_cast<const Idl*>(s)), static_cast<int64_t>(info.source_timestamp));
     });
   }
   // Same, with the raw IDL sample (for tests of the validation path).
   template <class Fn>
   int take_idl(Fn&& fn, size_t max = 256) {
     return take_raw(reader_.handle(), max, [&](const void* s, const dds_sample_info_t&) {
-      fn(*static_cast<const typename MsgTraits<Msg>::Idl*>(s));
+      fn(*static_cast<const Idl*>(s));
     });
   }
   int matched() const { return matched_count(reader_.handle(), false); }
@@ -198,8 +214,8 @@ class WaitSet {
   std::vector<Entity> conds_;
 };
 
-template <class Msg>
-int MsgWriter<Msg>::wait_matched(int n, std::chrono::milliseconds timeout) const {
+template <class Msg, class Idl>
+int MsgWriter<Msg, Idl>::wait_matched(int n, std::chrono::milliseconds timeout) const {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   int m = matched();
   while (m < n && std::chrono::steady_clock::now() < deadline) {
@@ -208,6 +224,11 @@ int MsgWriter<Msg>::wait_matched(int n, std::chrono::milliseconds timeout) const
   }
   return m;
 }
+
+using ObservationWriterV1 = MsgWriter<ObservationMsg, ldrn_v1_ObservationEpoch>;
+using ObservationReaderV1 = MsgReader<ObservationMsg, ldrn_v1_ObservationEpoch>;
+using ObservationWriterV2 = MsgWriter<ObservationMsg, ldrn_v2_ObservationEpoch>;
+using ObservationReaderV2 = MsgReader<ObservationMsg, ldrn_v2_ObservationEpoch>;
 
 // CLOCK_REALTIME in ns (publish timestamps for latency measurement).
 int64_t wall_now_ns();

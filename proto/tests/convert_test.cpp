@@ -95,6 +95,139 @@ TEST(ProtoObservation, RoundTrip) {
   EXPECT_DOUBLE_EQ(*r.epoch.rx_clock_offset_s, 1e-4);
 }
 
+// The sample with a software receiver's tracking flags on its first two signals (every wipeoff
+// kind and both coherent values are covered by ProtoObservationV2.EveryTrackingFlagRoundTrips).
+ObservationMsg sample_obs_flags() {
+  auto m = sample_obs();
+  m.epoch.sats[0].signals[0].tracking = gnss::TrackingFlags{true, gnss::Wipeoff::kPredicted};
+  m.epoch.sats[0].signals[0].lli = gnss::kLliLossOfLock | gnss::kLliHalfCycle;
+  m.epoch.sats[0].signals[1].tracking = gnss::TrackingFlags{false, gnss::Wipeoff::kNone};
+  return m;
+}
+
+// Field-by-field equality of two epochs' signals (what the conversion must keep).
+void expect_same_signals(const gnss::ObsEpoch& a, const gnss::ObsEpoch& b, bool with_tracking) {
+  ASSERT_EQ(a.sats.size(), b.sats.size());
+  for (size_t i = 0; i < a.sats.size(); ++i) {
+    ASSERT_EQ(a.sats[i].sat, b.sats[i].sat);
+    ASSERT_EQ(a.sats[i].signals.size(), b.sats[i].signals.size());
+    for (size_t j = 0; j < a.sats[i].signals.size(); ++j) {
+      const auto &x = a.sats[i].signals[j], &y = b.sats[i].signals[j];
+      EXPECT_EQ(x.sig, y.sig);
+      EXPECT_EQ(x.pseudorange_m, y.pseudorange_m);
+      EXPECT_EQ(x.carrier_cyc, y.carrier_cyc);
+      EXPECT_EQ(x.doppler_hz, y.doppler_hz);
+      EXPECT_EQ(x.cn0_dbhz, y.cn0_dbhz);
+      EXPECT_EQ(x.lock_stat, y.lock_stat);
+      EXPECT_EQ(x.lli, y.lli);
+      if (with_tracking) {
+        EXPECT_EQ(x.tracking, y.tracking) << i << " " << j;
+      } else {
+        EXPECT_FALSE(y.tracking.has_value());
+      }
+    }
+  }
+}
+
+TEST(ProtoObservationV2, RoundTripKeepsTrackingFlags) {
+  const auto m = sample_obs_flags();
+  auto w = to_wire_v2(m);
+  ASSERT_TRUE(w.ok()) << w.error().message();
+  EXPECT_EQ(w->get()->obs._buffer[0].present, 0x3F);
+  EXPECT_EQ(w->get()->obs._buffer[0].tracking, 0x01 | (1 << 1));
+  EXPECT_EQ(w->get()->obs._buffer[2].present & 0x20, 0);  // no flags: bit clear, octet zero
+  EXPECT_EQ(w->get()->obs._buffer[2].tracking, 0);
+  auto d = from_wire(*w->get());
+  ASSERT_TRUE(d.ok()) << d.error.message();
+  EXPECT_EQ(d.value->source_id, m.source_id);
+  EXPECT_EQ(d.value->seq, m.seq);
+  EXPECT_EQ(gps_ns(d.value->epoch.time), gps_ns(m.epoch.time));
+  EXPECT_EQ(d.value->epoch.rx_clock_offset_s, m.epoch.rx_clock_offset_s);
+  expect_same_signals(m.epoch, d.value->epoch, true);
+  const auto& a = d.value->epoch.sats[0].signals[0];
+  EXPECT_TRUE(a.loss_of_lock());
+  EXPECT_FALSE(a.half_cycle_resolved());
+  EXPECT_FALSE(d.value->epoch.sats[1].signals[0].tracking.has_value());
+}
+
+TEST(ProtoObservationV2, EveryTrackingFlagRoundTrips) {
+  for (bool coherent : {false, true})
+    for (auto wo : {gnss::Wipeoff::kNone, gnss::Wipeoff::kPredicted, gnss::Wipeoff::kObserved, gnss::Wipeoff::kOwnDecisions})
+      for (uint8_t lli = 0; lli <= 9; ++lli) {
+        auto m = sample_obs();
+        m.epoch.sats[0].signals[0].tracking = gnss::TrackingFlags{coherent, wo};
+        m.epoch.sats[0].signals[0].lli = lli;
+        auto w = to_wire_v2(m);
+        ASSERT_TRUE(w.ok()) << w.error().message();
+        auto d = from_wire(*w->get());
+        ASSERT_TRUE(d.ok()) << d.error.message();
+        const auto& a = d.value->epoch.sats[0].signals[0];
+        EXPECT_EQ(a.tracking, (gnss::TrackingFlags{coherent, wo})) << coherent << " " << gnss::to_string(wo);
+        EXPECT_EQ(a.lli, lli);
+      }
+}
+
+// v1 carries everything but the tracking flags; the loss-of-lock and half-cycle flags (lli)
+// cross both versions. A v1 sample decodes as a v2 sample of the same message without flags.
+TEST(ProtoObservationV2, V1DropsOnlyTrackingFlags) {
+  const auto m = sample_obs_flags();
+  auto w1 = to_wire(m);
+  ASSERT_TRUE(w1.ok()) << w1.error().message();
+  auto d1 = from_wire(*w1->get());
+  ASSERT_TRUE(d1.ok()) << d1.error.message();
+  expect_same_signals(m.epoch, d1.value->epoch, false);
+  EXPECT_TRUE(d1.value->epoch.sats[0].signals[0].loss_of_lock());
+  EXPECT_FALSE(d1.value->epoch.sats[0].signals[0].half_cycle_resolved());
+  // v1 -> domain -> v2 -> domain: the same as v1 -> domain.
+  auto w2 = to_wire_v2(*d1.value);
+  ASSERT_TRUE(w2.ok()) << w2.error().message();
+  auto d2 = from_wire(*w2->get());
+  ASSERT_TRUE(d2.ok()) << d2.error.message();
+  expect_same_signals(d1.value->epoch, d2.value->epoch, true);
+  // v2 -> domain -> v1 -> domain: the flags drop, nothing else changes.
+  auto w3 = to_wire_v2(m);
+  ASSERT_TRUE(w3.ok());
+  auto d3 = from_wire(*w3->get());
+  ASSERT_TRUE(d3.ok());
+  auto w4 = to_wire(*d3.value);
+  ASSERT_TRUE(w4.ok());
+  auto d4 = from_wire(*w4->get());
+  ASSERT_TRUE(d4.ok());
+  expect_same_signals(m.epoch, d4.value->epoch, false);
+}
+
+TEST(ProtoObservationV2, RejectsBadTrackingOctet) {
+  auto w = to_wire_v2(sample_obs_flags());
+  ASSERT_TRUE(w.ok());
+  ldrn_v2_ObservationEpoch e = *w->get();
+  std::vector<ldrn_v2_SignalObs> o(w->obs);
+  e.obs._buffer = o.data();
+  o[0].tracking = 0x08;  // a bit above the wipeoff field
+  auto d = from_wire(e);
+  EXPECT_EQ(d.reason, RejectReason::kBadEnum);
+  EXPECT_NE(d.error.message().find("obs[0].tracking"), std::string::npos) << d.error.message();
+  o[0].tracking = 0x01;
+  o[0].present = 0x40;  // unknown presence bit
+  EXPECT_EQ(from_wire(e).reason, RejectReason::kOutOfRange);
+  o[0].present = 0x1F;  // flags without their presence bit
+  d = from_wire(e);
+  EXPECT_EQ(d.reason, RejectReason::kOutOfRange);
+  EXPECT_NE(d.error.message().find("obs[0].tracking"), std::string::npos) << d.error.message();
+  o[0].tracking = 0;
+  EXPECT_TRUE(from_wire(e).ok());
+}
+
+// A v1 sample with v2's presence bit 5 (a publisher that mixed the versions) is refused.
+TEST(ProtoObservationV2, V1RefusesTrackingPresenceBit) {
+  auto w = to_wire(sample_obs());
+  ASSERT_TRUE(w.ok());
+  ldrn_v1_ObservationEpoch e = *w->get();
+  std::vector<ldrn_v1_SignalObs> o(w->obs);
+  e.obs._buffer = o.data();
+  o[0].present |= 0x20;
+  EXPECT_EQ(from_wire(e).reason, RejectReason::kOutOfRange);
+}
+
 // C/N0 values as the RINEX reader gives them (3 decimals, mantissa / 1000) arrive bit for bit,
 // though the wire carries a float (float(39.781) < 39.781).
 TEST(ProtoObservation, RinexCn0CrossesExactly) {

@@ -68,6 +68,16 @@ gnss::GpsTime wall_clock_gps() {
   return gnss::GpsTime::from_seconds(static_cast<int64_t>(unix_s) - 315964800, 0.0);
 }
 
+gnss::Wipeoff to_gnss(WipeoffMode m) {
+  switch (m) {
+    case WipeoffMode::kNone: return gnss::Wipeoff::kNone;
+    case WipeoffMode::kPredicted: return gnss::Wipeoff::kPredicted;
+    case WipeoffMode::kObserved: return gnss::Wipeoff::kObserved;
+    case WipeoffMode::kOwnDecisions: return gnss::Wipeoff::kOwnDecisions;
+  }
+  return gnss::Wipeoff::kNone;
+}
+
 struct Candidate {
   gnss::SatId sat;
   gnss::Signal signal;
@@ -506,7 +516,7 @@ struct Receiver::Impl {
 
   // A frame's polarity and transmit time into the slot: one path for every signal kind.
   void apply(Slot& s, const FrameEvent& ev) {
-    if (s.last_polarity && *s.last_polarity != ev.inverted) s.pending_lli |= 1;  // half-cycle slip (Costas)
+    if (s.last_polarity && *s.last_polarity != ev.inverted) s.pending_lli |= gnss::kLliLossOfLock;  // half-cycle slip (Costas)
     s.last_polarity = ev.inverted;
     s.ch->set_polarity(ev.inverted);
     ++diag.frames_by_signal[s.ch->spec().signal.to_string()];
@@ -597,8 +607,15 @@ struct Receiver::Impl {
         o.carrier_cyc = snap->carrier_phase_cyc;
         o.doppler_hz = snap->doppler_hz;
         o.cn0_dbhz = snap->cn0_dbhz;
+        // s_θ is filled for every tracking channel (docs/receiver.md "Observation flags"): a
+        // channel leaves pull-in only with s_θ > 0.5, and nothing resets it in tracking.
+        if (!snap->lock_stat) {
+          ++diag.signals_without_lock_stat;
+          continue;
+        }
         o.lock_stat = snap->lock_stat;
-        o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : 2));
+        o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : gnss::kLliHalfCycle));
+        o.tracking = gnss::TrackingFlags{snap->coherent_code, to_gnss(snap->wipeoff)};
         auto sit = std::find_if(e.sats.begin(), e.sats.end(), [&](const gnss::SatObs& so) { return so.sat == spec.sat; });
         if (sit == e.sats.end()) {
           e.sats.push_back({spec.sat, {}});
@@ -657,7 +674,8 @@ struct Receiver::Impl {
       if (clock_solved && !e.sats.empty()) {
         for (auto& b : bands)
           for (auto& s : b.slots)
-            if (s.anchor && e.find(s.ch->spec().sat)) s.pending_lli = 0;
+            if (const auto* so = s.anchor ? e.find(s.ch->spec().sat) : nullptr; so && so->find(s.ch->spec().signal))
+              s.pending_lli = 0;
         epochs.push_back(std::move(e));
         ++diag.epochs;
       }

@@ -22,7 +22,9 @@
 //      over from the satellite's L1 C/A once that knows its bit edges;
 //   5. epochs whose sample instant every live channel has passed are formed: GPS-time epochs
 //      every epoch_interval_s, each signal's pseudorange from its transmit time, carrier phase,
-//      Doppler, C/N0, s_θ and LLI. The receiver clock is solved from the pseudoranges (known
+//      Doppler, C/N0, s_θ (always), LLI (loss of lock since the signal's previous epoch,
+//      half-cycle unresolved) and the tracking flags (coherent code, wipeoff; docs/receiver.md
+//      "Observation flags"). The receiver clock is solved from the pseudoranges (known
 //      position: clock only) and steered, so epoch instants are on GPS time.
 // Bands are pushed in any order; an epoch is formed from the bands' channels at the same GPS time.
 #include <complex>
@@ -141,6 +143,7 @@ struct ReceiverDiagnostics {
   int64_t shed_channels = 0;      // channels released by Shedding::channel_cap
   int64_t search_slices = 0;      // search slices run (Shedding::search_slice_points)
   int64_t searches_outlived = 0;  // sliced searches whose samples left the retention before the end (retried)
+  int64_t signals_without_lock_stat = 0;  // tracking signals left out of an epoch for want of s_θ (0 by construction)
 };
 
 // Bounded work and load shedding for strict real time, set by the caller that owns the pacing
