@@ -15,13 +15,16 @@
 #
 # Rules (Cyclone 0.10 access control matches topic names and partitions; LDRN uses the default
 # partition and one topic per message kind, the station id being a key field):
-#   server        publishes ldrn_v1_assist_*, ldrn_v1_station_assignment, ldrn_v1_heartbeat;
-#                 subscribes every ldrn_v1_* topic.
-#   station_<ID>  publishes ldrn_v1_observation, ldrn_v1_ephemeris, ldrn_v1_bits (observations,
-#                 ephemerides, symbols), ldrn_v1_station_info, ldrn_v1_heartbeat; subscribes
-#                 ldrn_v1_heartbeat only.
+#   server        publishes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
+#                 ldrn_v1_heartbeat; subscribes every ldrn_v1_* and ldrn_v2_* topic.
+#   station_<ID>  publishes ldrn_v2_observation (ldrn_v1_observation: older stations),
+#                 ldrn_v1_ephemeris, ldrn_v1_bits (observations, ephemerides, symbols),
+#                 ldrn_v1_station_info, ldrn_v1_heartbeat; subscribes ldrn_v1_heartbeat only.
 #   rover_<ID>    publishes ldrn_v1_solution, ldrn_v1_station_request, ldrn_v1_heartbeat;
-#                 subscribes ldrn_v1_assist_*, ldrn_v1_station_assignment, ldrn_v1_heartbeat.
+#                 subscribes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
+#                 ldrn_v1_heartbeat.
+# (ldrn_v2: the observation topics with the receiver's tracking flags, proto/idl/ldrn_v2.idl;
+# the v1 observation topics stay granted during the change.)
 # NOT enforced by DDS: that a station publishes only under its own id. All stations write the
 # same topics in the same partition, and Cyclone's access control cannot look at key values; a
 # certified station can write samples carrying another station's id. Enforcing it needs either a
@@ -137,16 +140,16 @@ XML
 }
 
 make_node server
-permissions server "ldrn_v1_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat" "ldrn_v1_*"
+permissions server "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat" "ldrn_v1_* ldrn_v2_*"
 for id in ${STATIONS//,/ }; do
   make_node "station_$id"
-  permissions "station_$id" "ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info ldrn_v1_heartbeat" \
+  permissions "station_$id" "ldrn_v2_observation ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info ldrn_v1_heartbeat" \
     "ldrn_v1_heartbeat"
 done
 for id in ${ROVERS//,/ }; do
   make_node "rover_$id"
   permissions "rover_$id" "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat" \
-    "ldrn_v1_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat"
+    "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat"
 done
 rm -f identity_ca.srl
 chmod 644 ./*.pem ./*.p7s ./*.xml

@@ -33,14 +33,16 @@ constexpr size_t kArchiveTxnMaxEpochs = 5000;
 
 struct Endpoints {
   MsgReader<StationInfoMsg> info;
-  MsgReader<ObservationMsg> obs;
+  ObservationReaderV2 obs;     // ldrn_v2_observation (stations with tracking flags)
+  ObservationReaderV1 obs_v1;  // ldrn_v1_observation (older stations), read during the change
   MsgReader<EphemerisMsg> eph;
   MsgReader<BitStreamMsg> bits;
   MsgReader<HeartbeatMsg> hb;
   MsgReader<SolutionMsg> sol;
   MsgReader<StationRequestMsg> req;
   MsgWriter<StationInfoMsg> a_info;
-  MsgWriter<ObservationMsg> a_obs;
+  ObservationWriterV2 a_obs;     // ldrn_v2_assist_observation
+  ObservationWriterV1 a_obs_v1;  // ldrn_v1_assist_observation (older rovers), written during the change
   MsgWriter<EphemerisMsg> a_eph;
   MsgWriter<BitStreamMsg> a_bits;
   MsgWriter<StationAssignmentMsg> assign;
@@ -53,29 +55,37 @@ struct Endpoints {
 
 gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   LDRN_TRY_CREATE(info, MsgReader<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState))
-  LDRN_TRY_CREATE(obs, MsgReader<ObservationMsg>::create(p, topics::kObservation, QosProfile::kArchive))
+  LDRN_TRY_CREATE(obs, ObservationReaderV2::create(p, topics::kObservationV2, QosProfile::kArchive))
+  LDRN_TRY_CREATE(obs_v1, ObservationReaderV1::create(p, topics::kObservation, QosProfile::kArchive))
   LDRN_TRY_CREATE(eph, MsgReader<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState))
   LDRN_TRY_CREATE(bits, MsgReader<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive))
   LDRN_TRY_CREATE(hb, MsgReader<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat))
   LDRN_TRY_CREATE(sol, MsgReader<SolutionMsg>::create(p, topics::kSolution, QosProfile::kEvent))
   LDRN_TRY_CREATE(req, MsgReader<StationRequestMsg>::create(p, topics::kStationRequest, QosProfile::kEvent))
   LDRN_TRY_CREATE(a_info, MsgWriter<StationInfoMsg>::create(p, topics::kAssistStationInfo, QosProfile::kState))
-  LDRN_TRY_CREATE(a_obs, MsgWriter<ObservationMsg>::create(p, topics::kAssistObservation, QosProfile::kAssist))
+  LDRN_TRY_CREATE(a_obs, ObservationWriterV2::create(p, topics::kAssistObservationV2, QosProfile::kAssist))
+  LDRN_TRY_CREATE(a_obs_v1, ObservationWriterV1::create(p, topics::kAssistObservation, QosProfile::kAssist))
   LDRN_TRY_CREATE(a_eph, MsgWriter<EphemerisMsg>::create(p, topics::kAssistEphemeris, QosProfile::kState))
   LDRN_TRY_CREATE(a_bits, MsgWriter<BitStreamMsg>::create(p, topics::kAssistBitStream, QosProfile::kAssist))
   LDRN_TRY_CREATE(assign, MsgWriter<StationAssignmentMsg>::create(p, topics::kStationAssignment, QosProfile::kState))
   LDRN_TRY_CREATE(hb_out, MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat))
-  return Endpoints{std::move(*info), std::move(*obs), std::move(*eph),    std::move(*bits),   std::move(*hb),
-                   std::move(*sol),  std::move(*req), std::move(*a_info), std::move(*a_obs), std::move(*a_eph),
-                   std::move(*a_bits), std::move(*assign), std::move(*hb_out)};
+  return Endpoints{std::move(*info), std::move(*obs),  std::move(*obs_v1), std::move(*eph),    std::move(*bits),
+                   std::move(*hb),   std::move(*sol),  std::move(*req),    std::move(*a_info), std::move(*a_obs),
+                   std::move(*a_obs_v1), std::move(*a_eph), std::move(*a_bits), std::move(*assign), std::move(*hb_out)};
 }
 
 // A message that did not come over DDS (an NTRIP upload) gets the checks a DDS sample gets:
 // to_wire validates the domain value, from_wire the sample (and rounds C/N0 as the wire does).
 template <class T>
 Decoded<T> validated(const T& m) {
-  auto w = to_wire(m);
+  auto w = IdlTraits<typename MsgTraits<T>::Idl>::to_wire(m);
   if (!w) return Decoded<T>::bad(RejectReason::kOutOfRange, w.error());
+  return from_wire(*w->get());
+}
+template <>
+Decoded<ObservationMsg> validated(const ObservationMsg& m) {  // the form that keeps every field
+  auto w = to_wire_v2(m);
+  if (!w) return Decoded<ObservationMsg>::bad(RejectReason::kOutOfRange, w.error());
   return from_wire(*w->get());
 }
 
@@ -105,6 +115,7 @@ class Node {
     if (!replay_) {
       ep_.info.take([&](Decoded<StationInfoMsg>&& d) { on_info(std::move(d), now); });
       ep_.obs.take([&](Decoded<ObservationMsg>&& d) { on_obs(std::move(d), now); }, 4096);
+      ep_.obs_v1.take([&](Decoded<ObservationMsg>&& d) { on_obs(std::move(d), now); }, 4096);
       ep_.eph.take([&](Decoded<EphemerisMsg>&& d) { on_eph(std::move(d), now); });
       ep_.bits.take([&](Decoded<BitStreamMsg>&& d) { on_bits(std::move(d), now); });
       expire_pending(now);
@@ -113,7 +124,10 @@ class Node {
     ep_.hb.take([&](Decoded<HeartbeatMsg>&& d) { on_heartbeat(std::move(d), now); });
     ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
     ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
-    for (auto& m : queue_.pop_due(now)) publish(ep_.a_obs.write(m));
+    for (auto& m : queue_.pop_due(now)) {
+      publish(ep_.a_obs.write(m));
+      publish(ep_.a_obs_v1.write(m));  // the same epoch without the tracking flags
+    }
     for (auto& e : ar_.take_new_ephemerides()) {  // archived just now
       if (ntrip) ntrip->on_ephemeris(e.eph);
       publish(ep_.a_eph.write(e));

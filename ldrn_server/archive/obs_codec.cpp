@@ -27,6 +27,10 @@ std::optional<double>& field(gnss::SignalObs& o, int f) {
 }
 const std::optional<double>& field(const gnss::SignalObs& o, int f) { return field(const_cast<gnss::SignalObs&>(o), f); }
 
+uint8_t tracking_code(const gnss::TrackingFlags& t) {
+  return static_cast<uint8_t>((t.coherent_code ? 1u : 0u) | (static_cast<unsigned>(t.wipeoff) << 1));
+}
+
 uint64_t zigzag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63); }
 int64_t unzigzag(uint64_t u) { return static_cast<int64_t>(u >> 1) ^ -static_cast<int64_t>(u & 1); }
 
@@ -168,6 +172,7 @@ gnss::Result<std::vector<uint8_t>> encode(const std::vector<gnss::SatObs>& in, c
     std::array<bool, kNumFields> has{};
     std::array<int64_t, kNumFields> v{};
     uint8_t lli = 0;
+    std::optional<uint8_t> tracking;  // coherent | wipeoff << 1
   };
   std::vector<std::vector<Q>> q(sats.size());
   std::vector<Code> codes;
@@ -178,6 +183,7 @@ gnss::Result<std::vector<uint8_t>> encode(const std::vector<gnss::SatObs>& in, c
       Q x;
       x.sig = o.sig;
       x.lli = o.lli;
+      if (o.tracking) x.tracking = tracking_code(*o.tracking);
       for (int f = 0; f < kNumFields; ++f) {
         const auto& v = field(o, f);
         if (!v) continue;
@@ -196,7 +202,12 @@ gnss::Result<std::vector<uint8_t>> encode(const std::vector<gnss::SatObs>& in, c
   codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
   if (codes.size() > 64) return gnss::Error{where, fmt::format("{} signal codes in one epoch (at most 64)", codes.size())};
 
-  std::vector<uint8_t> out{kCodecVersion};
+  bool any_tracking = false;
+  for (const auto& sq : q)
+    for (const auto& x : sq) any_tracking |= x.tracking.has_value();
+  // Version 1 while no signal has tracking flags (the records of RINEX-replay stations stay
+  // readable by builds that know only version 1).
+  std::vector<uint8_t> out{any_tracking ? kCodecVersion : kCodecVersionNoTracking};
   BitWriter w(out);
   w.uvar(codes.size());
   for (const auto& c : codes) w.put(static_cast<uint8_t>(c.band), 8), w.put(static_cast<uint8_t>(c.attr), 8);
@@ -229,8 +240,17 @@ gnss::Result<std::vector<uint8_t>> encode(const std::vector<gnss::SatObs>& in, c
       for (const auto& sq : q)
         for (const auto& x : sq) w.put(x.has[f] ? 1 : 0, 1);
   }
+  if (any_tracking) {
+    size_t n = 0, total = 0;
+    for (const auto& sq : q)
+      for (const auto& x : sq) n += x.tracking.has_value(), ++total;
+    w.put(n == total ? 1 : 2, 2);
+    if (n != total)
+      for (const auto& sq : q)
+        for (const auto& x : sq) w.put(x.tracking ? 1 : 0, 1);
+  }
   // Values.
-  std::vector<int64_t> lli, pr_base, pr_diff, ph_pred, ph_raw, dop_base, dop_diff, cn0, lock;
+  std::vector<int64_t> lli, pr_base, pr_diff, ph_pred, ph_raw, dop_base, dop_diff, cn0, lock, tracking;
   for (size_t i = 0; i < sats.size(); ++i) {
     const Q* pr0 = nullptr;
     const Q* dop0 = nullptr;
@@ -250,17 +270,20 @@ gnss::Result<std::vector<uint8_t>> encode(const std::vector<gnss::SatObs>& in, c
       }
       if (x.has[kCn0]) cn0.push_back(x.v[kCn0]);
       if (x.has[kLock]) lock.push_back(x.v[kLock]);
+      if (x.tracking) tracking.push_back(*x.tracking);
     }
   }
-  for (const auto* v : {&lli, &pr_base, &pr_diff, &ph_pred, &ph_raw, &dop_base, &dop_diff, &cn0, &lock}) w.for_pack(*v);
+  for (const auto* v : {&lli, &pr_base, &pr_diff, &ph_pred, &ph_raw, &dop_base, &dop_diff, &cn0, &lock, &tracking}) w.for_pack(*v);
   w.finish();
   return out;
 }
 
 gnss::Result<std::vector<gnss::SatObs>> decode(const uint8_t* data, size_t size, const std::string& where) {
   if (size < 1) return gnss::Error{where, "empty observation record"};
-  if (data[0] != kCodecVersion)
-    return gnss::Error{where, fmt::format("observation record codec version {} (this build reads {})", data[0], kCodecVersion)};
+  if (data[0] != kCodecVersion && data[0] != kCodecVersionNoTracking)
+    return gnss::Error{where, fmt::format("observation record codec version {} (this build reads {} and {})", data[0],
+                                          kCodecVersionNoTracking, kCodecVersion)};
+  const bool with_tracking = data[0] == kCodecVersion;
   BitReader r(data + 1, size - 1);
   auto bad = [&](const char* what) { return gnss::Error{where, std::string("malformed observation record: ") + what}; };
   const uint64_t ncodes = r.uvar();
@@ -300,7 +323,16 @@ gnss::Result<std::vector<gnss::SatObs>> decode(const uint8_t* data, size_t size,
     if (mode == 2)
       for (size_t k = 0; k < nsig; ++k) has[f][k] = r.get(1) != 0;
   }
+  std::vector<bool> has_tracking(nsig, false);
+  if (with_tracking) {
+    const uint64_t mode = r.get(2);
+    if (mode == 3) return bad("tracking presence mode");
+    has_tracking.assign(nsig, mode == 1);
+    if (mode == 2)
+      for (size_t k = 0; k < nsig; ++k) has_tracking[k] = r.get(1) != 0;
+  }
   if (!r.ok()) return bad("presence");
+  const size_t n_tracking = static_cast<size_t>(std::count(has_tracking.begin(), has_tracking.end(), true));
   // Counts of each value stream, in the encoder's order.
   size_t n_prb = 0, n_prd = 0, n_php = 0, n_phr = 0, n_db = 0, n_dd = 0, n_cn0 = 0, n_lock = 0;
   {
@@ -320,8 +352,9 @@ gnss::Result<std::vector<gnss::SatObs>> decode(const uint8_t* data, size_t size,
   const auto ph_pred = r.for_unpack(n_php), ph_raw = r.for_unpack(n_phr);
   const auto dop_base = r.for_unpack(n_db), dop_diff = r.for_unpack(n_dd);
   const auto cn0 = r.for_unpack(n_cn0), lock = r.for_unpack(n_lock);
+  const auto tracking = r.for_unpack(n_tracking);
   if (!r.ok()) return bad("values");
-  size_t k = 0, i_prb = 0, i_prd = 0, i_php = 0, i_phr = 0, i_db = 0, i_dd = 0, i_cn0 = 0, i_lock = 0;
+  size_t k = 0, i_prb = 0, i_prd = 0, i_php = 0, i_phr = 0, i_db = 0, i_dd = 0, i_cn0 = 0, i_lock = 0, i_tr = 0;
   for (auto& s : sats) {
     std::optional<int64_t> pr0, d0;
     const gnss::Signal* d0_sig = nullptr;
@@ -346,6 +379,11 @@ gnss::Result<std::vector<gnss::SatObs>> decode(const uint8_t* data, size_t size,
       }
       if (has[kCn0][k]) o.cn0_dbhz = static_cast<double>(cn0[i_cn0++]) / kScale[kCn0];
       if (has[kLock][k]) o.lock_stat = static_cast<double>(lock[i_lock++]) / kScale[kLock];
+      if (has_tracking[k]) {
+        const int64_t t = tracking[i_tr++];
+        if (t < 0 || t > 7) return bad("tracking");
+        o.tracking = gnss::TrackingFlags{(t & 1) != 0, static_cast<gnss::Wipeoff>(t >> 1)};
+      }
       ++k;
     }
   }

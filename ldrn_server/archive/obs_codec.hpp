@@ -14,22 +14,30 @@
 //   cn0_dbhz       1e-3 dB-Hz  RINEX F14.3 (RTCM MSM7 gives 1/16 dB-Hz); estimator noise >= 0.1 dB.
 //   lock_stat      1e-3      s_theta in [-1, 1]; a lock statistic over 20 ms fluctuates by ~0.01.
 //   lli            exact     RINEX loss-of-lock bits (0..255 kept).
+//   tracking       exact     a software receiver's tracking flags (gnss::TrackingFlags: coherent
+//                            code, wipeoff), version 2 records only.
 // Values on these grids (every RINEX 3 F14.3 value; phases on the 1e-4 grid) decode to the same
 // double they were parsed as: value = n / 10^k is the correctly rounded nearest double.
 // Out of range: a non-finite value, or one whose scaled integer exceeds 2^52, is an error naming
 // the satellite, signal and field (never clamped).
 //
-// Layout (version 1): byte 0 = codec version, then a little-endian bit stream:
+// Layout: byte 0 = codec version (1: no signal has tracking flags; 2: some have), then a
+// little-endian bit stream:
 //   code table  K signal codes (band, attribute chars) of this epoch, sorted; K uvar + 16 bits each
 //   satellites  N (uvar), then the (system * 256 + prn) keys ascending as frame-of-reference (FOR)
 //               packed first differences; per satellite a K-bit mask of its codes
-//   presence    per field (pr, phase, Doppler, C/N0, lock): 2 bits: none / all / per-signal bitmap
+//   presence    per field (pr, phase, Doppler, C/N0, lock; version 2: then tracking flags): 2 bits:
+//               none / all / per-signal bitmap
 //   values      FOR-packed integer streams (min as zigzag uvar, 7-bit width, then width bits per
 //               value): LLI; pseudorange of each satellite's first signal, the others as
 //               differences to it; carrier phase as the difference to the signal's own
 //               pseudorange in cycles (pr_mm * 10 / wavelength, rounded; 0 without pseudorange
 //               or for a band with no wavelength); Doppler of the satellite's first signal, the
-//               others as differences to it scaled by the carrier frequency ratio; C/N0; lock.
+//               others as differences to it scaled by the carrier frequency ratio; C/N0; lock;
+//               version 2: tracking code (coherent | wipeoff << 1, 0..7).
+// The encoder writes version 1 when no signal has tracking flags (a RINEX-replay station's
+// records, readable by builds that know only version 1), version 2 otherwise; both decode. The
+// archive schema (its SQL tables) is unchanged: the codec version is in each record.
 //   A uvar is a 7-bit bit count followed by that many bits.
 // Each record decodes on its own (no state across epochs). The decoded order is canonical:
 // satellites by (system, PRN), signals by (band, attribute); satellites without signals are
@@ -47,7 +55,8 @@
 
 namespace ldrn::server::obs_codec {
 
-inline constexpr uint8_t kCodecVersion = 1;
+inline constexpr uint8_t kCodecVersion = 2;            // with tracking flags
+inline constexpr uint8_t kCodecVersionNoTracking = 1;  // without (the only version before issue 8)
 inline constexpr double kPseudorangeRes_m = 1e-3;
 inline constexpr double kCarrierRes_cyc = 1e-4;
 inline constexpr double kDopplerRes_hz = 1e-3;

@@ -39,6 +39,7 @@ void expect_same(const std::vector<gnss::SatObs>& a, const std::vector<gnss::Sat
       expect_same(x.cn0_dbhz, y.cn0_dbhz, w + " cn0");
       expect_same(x.lock_stat, y.lock_stat, w + " lock");
       EXPECT_EQ(x.lli, y.lli) << w;
+      EXPECT_EQ(x.tracking, y.tracking) << w;
     }
   }
 }
@@ -84,6 +85,67 @@ TEST(ObsCodec, RealRinexRoundTripIsBitExact) {
   std::printf("real data: %zu epochs, %zu signals, %.2f bytes per signal in the packed records\n", epochs.size(),
               signals, per_signal);
   EXPECT_LT(per_signal, 12.0);
+}
+
+// The receiver's tracking flags (issue 8): kept exactly; a record without any is written as
+// version 1 (what builds before the flags read), one with some as version 2, and the cost of the
+// flags on the real station's data is printed (every signal flagged alike, and mixed).
+TEST(ObsCodec, TrackingFlagsRoundTripAndCost) {
+  const auto epochs = real_epochs();
+  ASSERT_GT(epochs.size(), 100u);
+  size_t plain = 0, alike = 0, mixed = 0, signals = 0;
+  std::mt19937 rng(11);
+  for (const auto& ep : epochs) {
+    auto b0 = encode(ep.sats);
+    ASSERT_TRUE(b0.ok());
+    EXPECT_EQ((*b0)[0], kCodecVersionNoTracking);
+    auto same = ep.sats, mix = ep.sats;
+    for (auto& s : same)
+      for (auto& o : s.signals) o.tracking = gnss::TrackingFlags{true, gnss::Wipeoff::kNone};
+    int k = 0;
+    for (auto& s : mix)
+      for (auto& o : s.signals) {
+        const int c = static_cast<int>(rng() % 9);  // 8 flag values, and sometimes none
+        if (c < 8) o.tracking = gnss::TrackingFlags{(c & 1) != 0, static_cast<gnss::Wipeoff>(c >> 1)};
+        ++k;
+      }
+    for (const auto* v : {&same, &mix}) {
+      auto b = encode(*v);
+      ASSERT_TRUE(b.ok()) << b.error().message();
+      EXPECT_EQ((*b)[0], kCodecVersion);
+      auto d = decode(b->data(), b->size());
+      ASSERT_TRUE(d.ok()) << d.error().message();
+      expect_same(*d, canonical(*v));
+      (v == &same ? alike : mixed) += b->size();
+    }
+    plain += b0->size();
+    signals += static_cast<size_t>(k);
+  }
+  const double n = static_cast<double>(signals);
+  std::printf("tracking flags: %.2f bytes per signal without, %.2f all alike (+%.2f), %.2f mixed (+%.2f)\n",
+              static_cast<double>(plain) / n, static_cast<double>(alike) / n,
+              static_cast<double>(alike - plain) / n, static_cast<double>(mixed) / n,
+              static_cast<double>(mixed - plain) / n);
+  EXPECT_LT(static_cast<double>(alike - plain) / n, 0.3);
+  EXPECT_LT(static_cast<double>(mixed - plain) / n, 0.6);
+}
+
+TEST(ObsCodec, BadTrackingCodeAndUnknownVersionAreErrors) {
+  gnss::SatObs s{{gnss::System::Gps, 5}, {}};
+  gnss::SignalObs o;
+  o.sig = gnss::signals::kGpsL1CA;
+  o.pseudorange_m = 2.1e7;
+  o.tracking = gnss::TrackingFlags{true, gnss::Wipeoff::kObserved};
+  s.signals.push_back(o);
+  auto b = encode({s});
+  ASSERT_TRUE(b.ok());
+  auto v = *b;
+  v[0] = 3;
+  auto d = decode(v.data(), v.size());
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message().find("codec version 3"), std::string::npos) << d.error().message();
+  // Every truncation of a version 2 record is an error (the tracking stream comes last).
+  for (size_t n = 0; n < b->size(); ++n) EXPECT_FALSE(decode(b->data(), n).ok()) << n;
 }
 
 // Random epochs with full-precision values: every decoded value is within half a resolution step

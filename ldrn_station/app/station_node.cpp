@@ -32,7 +32,7 @@ using Clock = std::chrono::system_clock;
 
 struct Publishers {
   proto::MsgWriter<proto::StationInfoMsg> info;
-  proto::MsgWriter<proto::ObservationMsg> obs;
+  proto::ObservationWriterV2 obs;  // ldrn_v2_observation: with the receiver's tracking flags
   proto::MsgWriter<proto::EphemerisMsg> eph;
   proto::MsgWriter<proto::HeartbeatMsg> hb;
   proto::MsgWriter<proto::BitStreamMsg> bits;
@@ -42,7 +42,7 @@ gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
   using namespace proto;
   auto info = MsgWriter<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState);
   if (!info) return info.error();
-  auto obs = MsgWriter<ObservationMsg>::create(p, topics::kObservation, QosProfile::kArchive);
+  auto obs = ObservationWriterV2::create(p, topics::kObservationV2, QosProfile::kArchive);
   if (!obs) return obs.error();
   auto eph = MsgWriter<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState);
   if (!eph) return eph.error();

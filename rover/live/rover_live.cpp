@@ -35,7 +35,8 @@ constexpr int64_t kS = 1'000'000'000;
 
 struct Endpoints {
   MsgReader<StationInfoMsg> info;
-  MsgReader<ObservationMsg> obs;
+  ObservationReaderV2 obs;     // ldrn_v2_assist_observation
+  ObservationReaderV1 obs_v1;  // ldrn_v1_assist_observation (an older server), read during the change
   MsgReader<EphemerisMsg> eph;
   MsgReader<StationAssignmentMsg> assign;
   MsgReader<HeartbeatMsg> hb_in;
@@ -48,8 +49,10 @@ struct Endpoints {
 gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   auto info = MsgReader<StationInfoMsg>::create(p, topics::kAssistStationInfo, QosProfile::kState);
   if (!info) return info.error();
-  auto obs = MsgReader<ObservationMsg>::create(p, topics::kAssistObservation, QosProfile::kAssist);
+  auto obs = ObservationReaderV2::create(p, topics::kAssistObservationV2, QosProfile::kAssist);
   if (!obs) return obs.error();
+  auto obs_v1 = ObservationReaderV1::create(p, topics::kAssistObservation, QosProfile::kAssist);
+  if (!obs_v1) return obs_v1.error();
   auto eph = MsgReader<EphemerisMsg>::create(p, topics::kAssistEphemeris, QosProfile::kState);
   if (!eph) return eph.error();
   auto assign = MsgReader<StationAssignmentMsg>::create(p, topics::kStationAssignment, QosProfile::kState);
@@ -64,7 +67,7 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   if (!req) return req.error();
   auto hb = MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb) return hb.error();
-  return Endpoints{std::move(*info), std::move(*obs), std::move(*eph), std::move(*assign),
+  return Endpoints{std::move(*info), std::move(*obs), std::move(*obs_v1), std::move(*eph), std::move(*assign),
                    std::move(*hb_in), std::move(*bits), std::move(*sol), std::move(*req), std::move(*hb)};
 }
 
@@ -73,6 +76,7 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
 struct BaseEpoch {
   ObservationMsg msg;
   int64_t arrived_wall_ns = 0;
+  bool v2 = false;  // came on ldrn_v2_assist_observation (with the tracking flags)
 };
 
 struct StationFeed {
@@ -96,16 +100,13 @@ class Live {
     ep_.eph.take([&](Decoded<EphemerisMsg>&& d) {
       if (valid(d, sum_.invalid_ephemeris, topics::kAssistEphemeris)) nav_.add(d.value->eph);
     });
+    // A server during the version change publishes each epoch on both topics: v2 first, and a
+    // v1 copy of an epoch already held is dropped; a v2 copy replaces a v1 one (same time).
     ep_.obs.take_stamped(
-        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) {
-          if (!valid(d, sum_.invalid_observation, topics::kAssistObservation)) return;
-          auto& f = feeds_[d.value->source_id];
-          f.last_recv_wall_ns = now;
-          if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
-          if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().msg.epoch.time)
-            f.epochs.push_back({std::move(*d.value), source_ns > 0 ? std::min(source_ns, now) : now});
-          while (f.epochs.size() > 64) f.epochs.pop_front();
-        },
+        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, true); },
+        4096);
+    ep_.obs_v1.take_stamped(
+        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, false); },
         4096);
     ep_.bits.take([&](Decoded<BitStreamMsg>&& d) {
       if (valid(d, sum_.invalid_bit_stream, topics::kAssistBitStream)) on_bits(std::move(*d.value));
@@ -170,6 +171,25 @@ class Live {
   const std::optional<std::pair<gnss::GpsTime, int64_t>>& network_time() const { return network_time_; }
   uint64_t network_time_updates() const { return network_time_updates_; }
   uint64_t network_time_heartbeats() const { return network_time_heartbeats_; }
+
+  void on_base_epoch(Decoded<ObservationMsg>&& d, int64_t source_ns, int64_t now, bool v2) {
+    if (!valid(d, sum_.invalid_observation, v2 ? topics::kAssistObservationV2 : topics::kAssistObservation)) return;
+    auto& f = feeds_[d.value->source_id];
+    f.last_recv_wall_ns = now;
+    if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
+    if (v2) ++sum_.observations_v2; else ++sum_.observations_v1;
+    if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().msg.epoch.time) {
+      f.epochs.push_back({std::move(*d.value), source_ns > 0 ? std::min(source_ns, now) : now, v2});
+    } else if (v2) {
+      for (auto& e : f.epochs)
+        if (!e.v2 && e.msg.epoch.time == d.value->epoch.time) {
+          e.msg = std::move(*d.value);  // keeps the v1 copy's arrival time (it was there then)
+          e.v2 = true;
+          break;
+        }
+    }
+    while (f.epochs.size() > 64) f.epochs.pop_front();
+  }
 
   // The base epoch for rover time t: newest of the current station with time <= t (1 ms).
   // Only epochs that had arrived by `deadline_wall_ns` count: when the rover epoch was due plus
@@ -499,11 +519,11 @@ void print_summary(const RoverLiveArgs& a, const LiveOptions& o, const RoverLive
                    const LiveFiles& f) {
   fmt::print(stderr,
              "ldrn_rover[{}]: {} epochs: {} fixed, {} float, {} single, {} none; {} without assistance, {} station "
-             "switches, mean age of data {:.3f} s; {} navigation bit streams ({} SBAS); invalid samples discarded: "
+             "switches, mean age of data {:.3f} s; base epochs received {} v2, {} v1; {} navigation bit streams ({} SBAS); invalid samples discarded: "
              "{} station info, {} observation, {} ephemeris, {} bit stream, {} heartbeat, {} assignment; write "
              "errors: {} solution, {} heartbeat, {} station request -> {}, {}, {}, {}, {}\n",
              o.rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches, s.mean_age_s,
-             s.bit_streams, s.sbas_bit_streams, s.invalid_station_info, s.invalid_observation, s.invalid_ephemeris,
+             s.observations_v2, s.observations_v1, s.bit_streams, s.sbas_bit_streams, s.invalid_station_info, s.invalid_observation, s.invalid_ephemeris,
              s.invalid_bit_stream, s.invalid_heartbeat, s.invalid_assignment, s.solution_write_errors,
              s.heartbeat_write_errors, s.request_write_errors, a.out_pos, live.output().diag_path(),
              live.output().nmea_path(), f.age_path, f.bits_path);

@@ -54,6 +54,9 @@ struct RoverLiveSummary {
   size_t switches = 0;
   double mean_age_s = 0;
   size_t bit_streams = 0, sbas_bit_streams = 0;  // fused navigation bit streams received
+  // Valid base epochs received by observation topic version (a server during the version change
+  // sends each on both: the v2 copy is used, with the base's tracking flags).
+  size_t observations_v2 = 0, observations_v1 = 0;
   // Invalid DDS samples discarded, per topic (the first of each is logged with its field).
   size_t invalid_station_info = 0, invalid_observation = 0, invalid_ephemeris = 0, invalid_bit_stream = 0,
          invalid_heartbeat = 0, invalid_assignment = 0;

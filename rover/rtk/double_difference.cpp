@@ -138,7 +138,7 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
         reason = "lock";
       else if (gr->el_rad < el_min)
         reason = "elevation";
-      else if (opt.reject_half_cycle && ((ro->lli | bo->lli) & 0x2))
+      else if (opt.reject_half_cycle && !(ro->half_cycle_resolved() && bo->half_cycle_resolved()))
         reason = "half_cycle";
       if (reason) {
         out.screened.push_back({rs.sat, ro->sig, reason});
@@ -179,6 +179,7 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
       }
       c.cn0_dbhz = cn0;
       c.lock_stat = lock;
+      if (ro->tracking && bo->tracking) c.coherent_code = ro->tracking->coherent_code && bo->tracking->coherent_code;
       c.score = quality_score(cn0, lock, gr->el_rad, opt);
       c.geo_index = gi;
       out.list.push_back(c);

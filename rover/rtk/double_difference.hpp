@@ -3,7 +3,8 @@
 //
 // For every satellite seen by rover and base on a frequency group (system, band) the builder
 // chooses one signal per receiver (priority list below), screens it (C/N0, s_theta,
-// elevation, half-cycle flag), and keeps a DdCandidate. `build_dd_system` then forms, for a
+// elevation, half-cycle flag: SignalObs::half_cycle_resolved() of rover and base, RINEX LLI bit 1
+// or the receiver's own flag over ldrn_v2), and keeps a DdCandidate. `build_dd_system` then forms, for a
 // chosen subset, code and carrier double differences against the best-scored satellite of
 // each group, linearised about the rover position of the geometry, whitened by the Cholesky
 // factor of the DD covariance D Σ Dᵀ (Σ diagonal: undifferenced σ(el)² of rover and base).
@@ -43,6 +44,13 @@ struct DdCandidate {
   double var_code_sd_m2 = 0, var_phase_sd_m2 = 0;
   double cn0_dbhz = 0;      // lower of rover and base
   std::optional<double> lock_stat;
+  // Both receivers' code measurements came from a coherent DLL discriminator (both sent tracking
+  // flags: ldrn_v2, a software receiver); nullopt when either did not say (RINEX, ldrn_v1).
+  // Carried for the weighting, not used by it: the code noise follows the DLL bandwidth, and the
+  // coherent discriminator also runs in the wider post-lock transients (1 and 0.5 Hz against
+  // 0.2 Hz steady), so the flag alone does not give the variance (docs/receiver.md
+  // "Observation flags").
+  std::optional<bool> coherent_code;
   double score = 0;         // quality score in [0,1] (higher is better)
   int geo_index = -1;       // index into the rover geometry
 };

@@ -50,6 +50,26 @@ TEST(ReceiverSim, TracksEveryVisibleGpsSignalWithUnbiasedCodeAndSlipFreeFullCycl
       EXPECT_EQ(s.lli & 2, 0) << "half cycle unresolved " << so_.sat.to_string();
     }
   }
+  // The per-signal flags (docs/receiver.md "Observation flags"): s_θ and the tracking flags in
+  // every signal of every epoch; loss of lock (LLI bit 0) on a signal's first epoch only (open
+  // sky: no slip); after the first 5 s of a signal the code loop is coherent.
+  EXPECT_EQ(r.diag.signals_without_lock_stat, 0);
+  std::map<gnss::SatId, gnss::GpsTime> first_seen;
+  int coherent = 0, late = 0;
+  for (const auto& e : r.epochs)
+    for (const auto& so_ : e.sats)
+      for (const auto& s : so_.signals) {
+        const std::string w = so_.sat.to_string() + " " + e.time.to_string();
+        ASSERT_TRUE(s.lock_stat.has_value()) << w;
+        EXPECT_GT(*s.lock_stat, 0.2) << w;
+        ASSERT_TRUE(s.tracking.has_value()) << w;
+        EXPECT_EQ(s.tracking->wipeoff, gnss::Wipeoff::kNone) << w;
+        const bool first = first_seen.emplace(so_.sat, e.time).second;
+        EXPECT_EQ(s.loss_of_lock(), first) << w;
+        if (e.time - first_seen.at(so_.sat) > 5.0) ++late, coherent += s.tracking->coherent_code;
+      }
+  EXPECT_GT(late, 0);
+  EXPECT_EQ(coherent, late);
   for (const auto& [sat, v] : code_err) {
     std::printf("%s code SD error mean %+.2f m sd %.2f m; phase SD error mean %+.4f m sd %.4f m (%zu epochs)\n",
                 sat.to_string().c_str(), mean(v), sd(v), mean(phase_err[sat]), sd(phase_err[sat]), v.size());
