@@ -1,6 +1,7 @@
 #pragma once
 // Domain-side network messages (DESIGN §1). These are plain C++ values; proto/convert.hpp maps
-// them to and from the IDL types of proto/idl/ldrn_v1.idl with validation. Absent values are
+// them to and from the IDL types of proto/idl/ldrn_v1.idl (and ldrn_v2.idl for observations)
+// with validation. Absent values are
 // std::optional, never NaN. Identifiers are 1-31 characters of [A-Za-z0-9_.-].
 #include <cstdint>
 #include <optional>
@@ -16,6 +17,10 @@
 
 namespace ldrn::proto {
 
+// StationInfo.proto_version: the version of the StationInfo type itself (ldrn_v1), which every
+// node accepts; it does not say which observation topic version a station writes (a new station
+// writes ldrn_v2_observation, an older one ldrn_v1_observation; the server reads both), so it
+// stays 1 and older servers keep accepting new stations' StationInfo.
 inline constexpr uint32_t kProtoVersion = 1;
 inline constexpr size_t kMaxIdChars = 31;       // char[32] on the wire, NUL-terminated
 inline constexpr size_t kMaxNameChars = 63;
@@ -43,7 +48,7 @@ struct ObservationMsg {
   std::string source_id;
   SourceKind kind = SourceKind::kStation;
   uint32_t seq = 0;             // per source, +1 per published epoch
-  gnss::ObsEpoch epoch;         // lock_stat, lli, flag and clock offset carried through
+  gnss::ObsEpoch epoch;         // lock_stat, lli, tracking flags (v2 only), flag and clock offset carried through
   int64_t publish_wall_ns = 0;  // CLOCK_REALTIME of the publisher at write time
 };
 

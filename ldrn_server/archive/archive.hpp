@@ -7,10 +7,13 @@
 //   stations(station PK, name, x_m, y_m, z_m, antenna_type, receiver_type, signals, updated_wall_ns)
 //   epochs(rowid, station, gps_ns, seq, flag, rx_clock_s, n_signals, publish_wall_ns, recv_wall_ns,
 //       obs BLOB): one row per station-epoch; obs is the packed record of its signals
-//       (obs_codec.hpp: resolutions 1 mm, 1e-4 cycle, 1 mHz, 1e-3 dB-Hz, 1e-3 lock).
+//       (obs_codec.hpp: resolutions 1 mm, 1e-4 cycle, 1 mHz, 1e-3 dB-Hz, 1e-3 lock; LLI and a
+//       receiver's tracking flags exact: record codec 2 when an epoch has tracking flags, codec
+//       1 otherwise, both read; the flags need no column, so the schema stays 2).
 //       UNIQUE INDEX epochs_by_station(station, gps_ns); INDEX epochs_by_time(gps_ns, station)
 //   observations: a VIEW with the version 1 table's columns (station, gps_ns, sat, signal,
-//       pseudorange_m, carrier_cyc, doppler_hz, cn0_dbhz, lock_stat, lli), one row per signal,
+//       pseudorange_m, carrier_cyc, doppler_hz, cn0_dbhz, lock_stat, lli; not the tracking
+//       flags, which read_epochs returns), one row per signal,
 //       through the table-valued function obs_signals(obs) (obs_sql.hpp; the sqlite3 shell needs
 //       `.load build/lib/libldrn_obs_sql`).
 //   totals(name PK, n): the row counts of ArchiveCounts, written at every commit (O(1) counts at

@@ -67,6 +67,18 @@ TEST(ReceiverSimL2c, TracksL2cOnTheClPilotBesideL1InOneEpochPerSatellite) {
     EXPECT_GE(both[sat], 8) << sat.to_string();
   }
 
+  // s_θ and the tracking flags on every signal of every epoch, also on L2C dated from L1 (whose
+  // first epoch can come right after pull-in); the pilot-tracked L2C never flags a half cycle.
+  EXPECT_EQ(r.diag.signals_without_lock_stat, 0);
+  for (const auto& e : r.epochs)
+    for (const auto& so : e.sats)
+      for (const auto& s : so.signals) {
+        const std::string w = so.sat.to_string() + " " + s.sig.code() + " " + e.time.to_string();
+        EXPECT_TRUE(s.lock_stat.has_value()) << w;
+        EXPECT_TRUE(s.tracking.has_value()) << w;
+        if (s.sig.band == '2') EXPECT_TRUE(s.half_cycle_resolved()) << w;
+      }
+
   const gnss::SatId ref{gnss::System::Gps, 6};
   ASSERT_TRUE(visible.count(ref));
   for (const gnss::Signal sig : {gnss::signals::kGpsL2CML, gnss::signals::kGpsL2CL}) {
