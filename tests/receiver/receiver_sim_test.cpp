@@ -52,11 +52,11 @@ TEST(ReceiverSim, TracksEveryVisibleGpsSignalWithUnbiasedCodeAndSlipFreeFullCycl
   }
   // The per-signal flags (docs/receiver.md "Observation flags"): s_θ and the tracking flags in
   // every signal of every epoch; loss of lock (LLI bit 0) on a signal's first epoch only (open
-  // sky: no slip); after the first 5 s of a signal the code loop is coherent (s_θ ≥ 0.6: at
-  // least 95 % of the epochs).
+  // sky: no slip); the code loop is coherent (s_θ ≥ 0.6) in at least 95 % of the signal epochs
+  // (a signal's first epoch comes after its first subframe, 6 s or more of tracking).
   EXPECT_EQ(r.diag.signals_without_lock_stat, 0);
   std::map<gnss::SatId, gnss::GpsTime> first_seen;
-  int coherent = 0, late = 0;
+  int coherent = 0, n = 0;
   for (const auto& e : r.epochs)
     for (const auto& so_ : e.sats)
       for (const auto& s : so_.signals) {
@@ -67,11 +67,11 @@ TEST(ReceiverSim, TracksEveryVisibleGpsSignalWithUnbiasedCodeAndSlipFreeFullCycl
         EXPECT_EQ(s.tracking->wipeoff, gnss::Wipeoff::kNone) << w;
         const bool first = first_seen.emplace(so_.sat, e.time).second;
         EXPECT_EQ(s.loss_of_lock(), first) << w;
-        if (e.time - first_seen.at(so_.sat) > 5.0) ++late, coherent += s.tracking->coherent_code;
+        ++n, coherent += s.tracking->coherent_code;
       }
-  std::printf("coherent code in %d of %d signal epochs more than 5 s after the signal's first\n", coherent, late);
-  EXPECT_GT(late, 0);
-  EXPECT_GE(coherent, late * 95 / 100);
+  std::printf("coherent code in %d of %d signal epochs\n", coherent, n);
+  EXPECT_GT(n, 0);
+  EXPECT_GE(coherent, n * 95 / 100);
   for (const auto& [sat, v] : code_err) {
     std::printf("%s code SD error mean %+.2f m sd %.2f m; phase SD error mean %+.4f m sd %.4f m (%zu epochs)\n",
                 sat.to_string().c_str(), mean(v), sd(v), mean(phase_err[sat]), sd(phase_err[sat]), v.size());
