@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 
 #include "common/sdr/correlator.hpp"
 #include "common/sdr/tracking/discriminators.hpp"
@@ -54,6 +56,7 @@ struct SegmentRecord {
   double carrier_cyc = 0;     // accumulated Doppler phase at `start`
   double carrier_step_cyc = 0;  // Doppler cycles per sample
   double doppler_hz = 0;
+  WipeoffMode wipeoff = WipeoffMode::kNone;  // the mode of the interval the segment belongs to
 };
 
 // Interim estimators (replaced by common/sdr/tracking's when they land).
@@ -204,6 +207,25 @@ struct TrackingChannel::Impl {
   std::deque<SegmentRecord> history;
   ChannelDiagnostics diag;
 
+  // Data wipeoff (ChannelOptions::wipeoff; the section "Data wipeoff" below).
+  struct Piece {  // the part of one known symbol inside the current interval
+    int level = 1;
+    cd sum{};     // σ_pol · P summed over its periods (not wiped)
+    int n = 0;
+  };
+  std::map<int64_t, KnownSymbol> known;  // by the code epoch the symbol starts on
+  std::vector<Piece> pieces;
+  bool iv_wiped = false;                 // the current interval is wiped
+  WipeoffMode iv_mode = WipeoffMode::kNone;
+  WipeoffMode last_mode = WipeoffMode::kNone;  // of the last completed interval
+  double iv_t_s = 0;                     // length of the current interval so far
+  double last_iv_t_s = 0;                // length of the last completed one
+  int wiped_periods = 1;                 // K_w = lround(accumulation_s / P): wiped intervals cross symbol edges
+  double noise_var = 0;                  // per-period variance of Im of the wiped prompt
+  int64_t noise_n = 0;
+  cd acc_own{};                          // own-decision wiped data prompt over the interval (pilot signals)
+  int64_t end_limit = std::numeric_limits<int64_t>::max();  // advance_until
+
   explicit Impl(const ChannelOptions& o)
       : opt(o),
         pll(tracking::CarrierLoopOptions{tracking::LoopOrder::kThird, o.pullin_fll_bw_hz}),
@@ -236,6 +258,7 @@ struct TrackingChannel::Impl {
     const double in_period = std::fmod(code_phase_slots, period_slots);
     const double remaining = period_slots - in_period;
     const auto n = static_cast<int64_t>(std::ceil(remaining / step));
+    if (seg_start + n > end_limit) return false;  // advance_until: not past the caller's limit
     if (!w.contains(seg_start, seg_start + n)) {
       if (seg_start < w.first_index()) lose(LossReason::kLowCn0);
       return false;
@@ -355,6 +378,10 @@ struct TrackingChannel::Impl {
       pull_in_period(p, e, l, pd, t_s);
       return;
     }
+    if (wipeoff_path()) {
+      wipeoff_period(out, t_s);
+      return;
+    }
     acc[kEarly] += e;
     acc[kPrompt] += p;
     acc[kLate] += l;
@@ -366,6 +393,10 @@ struct TrackingChannel::Impl {
     const double sgn = pd.real() < 0 ? -1.0 : 1.0;
     for (int k : {kEarly, kPrompt, kLate})
       acc_code[static_cast<size_t>(k)] += tap(out, cc, k) + (joint ? sgn * tap(out, data_comp, k) : cd{});
+    if (own_decisions_active()) {
+      acc_own += sgn * pd;
+      history.back().wipeoff = WipeoffMode::kOwnDecisions;
+    }
     ++acc_n;
     if (data_comp >= 0) {
       sym_acc += pd.real();
@@ -436,19 +467,35 @@ struct TrackingChannel::Impl {
 
   void tracking_interval(double t_s) {
     const cd p = acc[kPrompt];
-    const cd e = acc_code[kEarly], l = acc_code[kLate], pc = acc_code[kPrompt];
     ++diag.intervals;
-    const double perr = costas() ? tracking::costas_atan_cyc(p) : tracking::pll_atan2_cyc(p);
+    // Own decisions (pilot signals): the decision-wiped data prompt joins the pilot's for the
+    // carrier discriminator only (C/N0 and s_θ stay the pilot's: unbiased by the decisions).
+    const bool own = own_decisions_active();
+    const cd pdisc = own ? p + acc_own : p;
+    if (own) ++diag.own_decision_intervals;
+    last_mode = own ? WipeoffMode::kOwnDecisions : WipeoffMode::kNone;
+    const double perr = costas() ? tracking::costas_atan_cyc(pdisc) : tracking::pll_atan2_cyc(pdisc);
+    const double s = costas() && p.real() < 0 ? -1.0 : 1.0;
+    finish_interval(perr, p, costas() ? p * (p.real() < 0 ? -1.0 : 1.0) : p, s, true, t_s);
+  }
+
+  // The loops' update after an interval's discriminators: carrier (perr), C/N0 (on cn0_p), s_θ
+  // (on lock_p), code (coherent on the E/P/L signed by code_sign, or non-coherent; none when
+  // !code_update: the Doppler-aided rate only), then the loss-of-lock test.
+  void finish_interval(double perr, cd cn0_p, cd lock_p, double code_sign, bool code_update, double t_s) {
+    const cd e = acc_code[kEarly], l = acc_code[kLate], pc = acc_code[kPrompt];
     doppler_hz = pll.update({perr, t_s, opt.pll_bw_hz, std::nullopt});
-    update_cn0(p, t_s);
-    update_lock(costas() ? p * (p.real() < 0 ? -1.0 : 1.0) : p);
+    update_cn0(cn0_p, t_s);
+    update_lock(lock_p);
     coherent = lock_stat && *lock_stat >= opt.coherent_lock_min;
     since_trauma_s = coherent ? since_trauma_s + t_s : 0.0;
-    if (coherent) {
+    if (!code_update) {
+      update_code_loop(0.0, t_s, coherent ? opt.dll_bw_hz : opt.dll_noncoherent_bw_hz);
+    } else if (coherent) {
       const double bw = since_trauma_s < opt.dll_transient1_s   ? opt.dll_transient1_bw_hz
                         : since_trauma_s < opt.dll_transient2_s ? opt.dll_transient2_bw_hz
                                                                 : opt.dll_bw_hz;
-      const double s = costas() && p.real() < 0 ? -1.0 : 1.0;
+      const double s = code_sign;
       update_code_loop(dll_unit_chips * tracking::dll_coherent_chips(s * e.real(), s * l.real(), s * pc.real(), modulation),
                        t_s, bw);
     } else {
@@ -458,10 +505,114 @@ struct TrackingChannel::Impl {
     acc = {};
     acc_code = {};
     acc_data_prompt = {};
+    acc_own = {};
     acc_n = 0;
     const bool bad = (cn0 && *cn0 < opt.loss_cn0_dbhz) || (lock_stat && *lock_stat < opt.loss_lock_min);
     bad_s = bad ? bad_s + t_s : 0.0;
     if (bad_s > opt.loss_after_s) lose(cn0 && *cn0 < opt.loss_cn0_dbhz ? LossReason::kLowCn0 : LossReason::kLowLockStatistic);
+  }
+
+  // --- Data wipeoff (header: "Data wipeoff") ---------------------------------------------------
+
+  bool wipeoff_path() const { return opt.wipeoff.enabled && pilot_comp < 0 && data_comp >= 0; }
+  bool own_decisions_active() const {
+    return opt.wipeoff.own_decisions && !costas() && data_comp >= 0 && periods_per_symbol == 1 && !pilot_only_loops;
+  }
+  int64_t symbol_offset(int64_t k) const {
+    return ((k - *symbol_phase) % periods_per_symbol + periods_per_symbol) % periods_per_symbol;
+  }
+
+  // One code period in tracking on a data-only signal with wipeoff enabled.
+  void wipeoff_period(const std::array<cd, 6>& out, double t_s) {
+    const int dc = data_comp;
+    const cd p = tap(out, dc, kPrompt);
+    const int64_t k = code_epoch - 1;  // the period just correlated
+    const bool sym_start = symbol_offset(k) == 0;
+    const int64_t k0 = k - symbol_offset(k);
+    while (!known.empty() && known.begin()->first < k0) known.erase(known.begin());
+    const auto it = known.find(k0);
+    const KnownSymbol* ks = it != known.end() ? &it->second : nullptr;
+    if (sym_start && inverted && !ks) ++diag.symbols_missing;
+    const bool wipe = ks && inverted.has_value();
+    if (acc_n > 0 && wipe != iv_wiped) wipeoff_interval(1);  // a symbol edge: the mode changes
+    if (acc_n == 0) {
+      iv_wiped = wipe;
+      iv_mode = wipe ? ks->mode : WipeoffMode::kNone;
+      pieces.clear();
+    }
+    const double pol = inverted.value_or(false) ? -1.0 : 1.0;
+    const double w = iv_wiped ? pol * ks->level : 1.0;
+    for (int j : {kEarly, kPrompt, kLate}) {
+      acc[static_cast<size_t>(j)] += w * tap(out, dc, j);
+      acc_code[static_cast<size_t>(j)] += w * tap(out, dc, j);
+    }
+    if (iv_wiped) {
+      if (sym_start || pieces.empty()) pieces.push_back({ks->level, cd{}, 0});
+      pieces.back().sum += pol * p;
+      ++pieces.back().n;
+      if (lock_stat && *lock_stat > 0.5) {  // Im of the wiped prompt: noise when phase locked
+        const double q2 = (w * p).imag() * (w * p).imag();
+        ++noise_n;
+        noise_var += (q2 - noise_var) / static_cast<double>(std::min<int64_t>(noise_n, kNoiseWindow));
+      }
+    }
+    history.back().wipeoff = iv_mode;
+    ++acc_n;
+    iv_t_s += t_s;
+    sym_acc += p.real();
+    ++sym_n;
+    if (at_symbol_end()) emit_symbol();
+    const bool end = iv_wiped ? acc_n >= wiped_periods : (acc_n >= interval_periods || at_symbol_end());
+    if (end) wipeoff_interval(0);
+  }
+  static constexpr int64_t kNoiseWindow = 500;  // periods (EWMA length of the noise estimate)
+  static constexpr int64_t kNoiseMin = 50;      // periods before the contradiction test applies
+
+  // The piece contradicts its symbol: level · Re(σ_pol P) < −κ σ √n.
+  bool contradicted(const Piece& pc) const {
+    if (noise_n < kNoiseMin) return false;
+    const double sigma = std::sqrt(noise_var * pc.n);
+    return pc.level * pc.sum.real() < -opt.wipeoff.contradiction_sigma * sigma;
+  }
+
+  // newer: segments in the history after the interval's (the period that closed it early).
+  void wipeoff_interval(size_t newer) {
+    const double t_s = std::exchange(iv_t_s, 0.0);
+    ++diag.intervals;
+    cd p = acc[kPrompt];
+    bool contra = false;
+    if (iv_wiped) {
+      for (const auto& pc : pieces)
+        if (contradicted(pc)) {
+          contra = true;
+          ++diag.symbols_contradicted;
+        }
+      diag.symbols_wiped += static_cast<int64_t>(pieces.size());
+    }
+    // A change of interval length (SBAS: 10 ms wiped, 2 ms Costas): C/N0 and s_θ sums restart.
+    if (last_iv_t_s > 0 && std::abs(t_s - last_iv_t_s) > 0.5 * period_s) {
+      cn0_est = MomentsCn0(std::max(10, static_cast<int>(std::lround(0.2 / t_s))));
+      lock = LockStat(opt.lock_intervals);
+    }
+    last_iv_t_s = t_s;
+    if (iv_wiped && !contra) {
+      ++diag.wiped_intervals;
+      last_mode = iv_mode;
+      finish_interval(tracking::pll_atan2_cyc(p), p, p, 1.0, true, t_s);
+      return;
+    }
+    if (contra) {
+      // Fall back to Costas on the receiver's own decisions; the wiped E/P/L are not used.
+      p = {};
+      for (const auto& pc : pieces) p += (pc.sum.real() < 0 ? -1.0 : 1.0) * pc.sum;
+      ++diag.contradicted_intervals;
+      for (size_t i = newer; i < newer + static_cast<size_t>(acc_n) && i < history.size(); ++i)
+        history[history.size() - 1 - i].wipeoff = WipeoffMode::kNone;
+    }
+    if (inverted) ++diag.fallback_intervals;
+    last_mode = WipeoffMode::kNone;
+    const double s = p.real() < 0 ? -1.0 : 1.0;
+    finish_interval(tracking::costas_atan_cyc(p), p, p * s, s, !contra, t_s);
   }
 
   void update_cn0(cd p, double t_s) {
@@ -552,6 +703,7 @@ gnss::Result<std::unique_ptr<TrackingChannel>> TrackingChannel::create(const Sig
     while (m.periods_per_symbol % k != 0) --k;
   }
   m.interval_periods = k;
+  m.wiped_periods = std::max(1, static_cast<int>(std::lround(opt.accumulation_s / sp.code_period_s)));
   m.cn0_est = MomentsCn0(std::max(10, static_cast<int>(std::lround(0.05 / sp.code_period_s))));
   // Hand-over: the first segment starts at the first whole sample after the code epoch.
   m.seg_start = static_cast<int64_t>(std::ceil(h.code_epoch_sample));
@@ -600,6 +752,7 @@ std::optional<ChannelSnapshot> TrackingChannel::snapshot_at(double n) const {
   s.lock_stat = m.lock_stat;
   s.coherent_code = m.coherent;
   s.half_cycle_resolved = !m.costas() || m.inverted.has_value();
+  s.wipeoff = it->wipeoff;
   s.state = m.state;
   return s;
 }
@@ -627,5 +780,34 @@ bool TrackingChannel::pilot_synced() const { return impl_->pilot_synced; }
 std::vector<ChannelSymbol> TrackingChannel::take_symbols() { return std::exchange(impl_->symbols, {}); }
 
 void TrackingChannel::set_polarity(bool inverted) { impl_->inverted = inverted; }
+
+// --- Data wipeoff ---------------------------------------------------------------------------
+
+void TrackingChannel::push_known_symbol(const KnownSymbol& s) {
+  Impl& m = *impl_;
+  if (s.code_epoch < m.code_epoch || (s.level != 1 && s.level != -1)) return;
+  m.known[s.code_epoch] = s;
+}
+
+bool TrackingChannel::has_known_symbol(int64_t code_epoch) const { return impl_->known.count(code_epoch) > 0; }
+
+std::optional<SymbolGrid> TrackingChannel::symbol_grid() const {
+  const Impl& m = *impl_;
+  if (!m.symbol_phase) return std::nullopt;
+  return SymbolGrid{((*m.symbol_phase % m.periods_per_symbol) + m.periods_per_symbol) % m.periods_per_symbol,
+                    m.periods_per_symbol};
+}
+
+int64_t TrackingChannel::next_code_epoch() const { return impl_->code_epoch; }
+
+double TrackingChannel::period_samples() const { return impl_->period_slots / impl_->code_step_slots(); }
+
+void TrackingChannel::advance_until(const SampleWindow& w, int64_t end_sample) {
+  impl_->end_limit = end_sample;
+  advance(w);
+  impl_->end_limit = std::numeric_limits<int64_t>::max();
+}
+
+WipeoffMode TrackingChannel::wipeoff_mode() const { return impl_->last_mode; }
 
 }  // namespace ldrn::sdr

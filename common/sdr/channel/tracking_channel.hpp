@@ -105,6 +105,16 @@ struct ChannelOptions {
   double loss_cn0_dbhz = 23.0;
   double loss_lock_min = 0.2;
   double loss_after_s = 1.5;
+  // Data wipeoff (below, "Data wipeoff"); off by default: the channel then behaves as without it.
+  struct Wipeoff {
+    // Accept known symbols (push_known_symbol) on a data-only signal (GPS L1 C/A, SBAS L1).
+    bool enabled = false;
+    // E1 1X and L2C 2X (pilot synced, not 2L): the data prompt, wiped by the sign of its own
+    // prompt (decision-directed), joins the pilot's in the carrier discriminator.
+    bool own_decisions = false;
+    // A symbol piece is contradicted when level · I_piece < −contradiction_sigma · σ_piece.
+    double contradiction_sigma = 3.0;
+  } wipeoff;
 };
 
 // Where acquisition (and its refinement) put the signal.
@@ -140,6 +150,31 @@ struct ChannelDiagnostics {
   int64_t symbols = 0;
   double pullin_s = 0;  // time spent in pull-in (last one)
   int64_t pilot_sync_attempts = 0;  // pilot-phase decisions taken (clear or not): 1 when the first was clear
+  // Data wipeoff (tracking intervals; ChannelOptions::wipeoff).
+  int64_t wiped_intervals = 0;         // intervals run wiped (atan2 on known symbols)
+  int64_t fallback_intervals = 0;      // intervals run Costas while wipeoff was enabled and the polarity known
+  int64_t symbols_wiped = 0;           // symbols (or symbol pieces within one interval) wiped off
+  int64_t symbols_missing = 0;         // symbol starts tracked with the polarity known but no known symbol
+  int64_t symbols_contradicted = 0;    // pieces failing the contradiction test
+  int64_t contradicted_intervals = 0;  // wiped intervals that fell back to Costas for a contradiction
+  int64_t own_decision_intervals = 0;  // pilot intervals with the decision-wiped data prompt added
+};
+
+// Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a
+// network-observed SBAS symbol; WipeoffSymbolSource), placed on the channel's code epochs by the
+// receiver. code_epoch: the channel's primary period index at which the symbol starts (on the
+// channel's symbol grid: (code_epoch − grid.phase) mod periods_per_symbol = 0).
+struct KnownSymbol {
+  int64_t code_epoch = 0;
+  int level = 1;  // +1 / −1 as transmitted (bit 0 = +1)
+  WipeoffMode mode = WipeoffMode::kPredicted;
+};
+
+// Where a channel's data symbols start, once its symbol edge is known (bit synchronisation; at
+// once for signals whose symbol is one code period).
+struct SymbolGrid {
+  int64_t phase = 0;           // code epoch index mod periods_per_symbol at a symbol start
+  int periods_per_symbol = 1;
 };
 
 class TrackingChannel {
@@ -178,6 +213,36 @@ class TrackingChannel {
   std::optional<double> lock_stat() const;
   double doppler_hz() const;
   const ChannelDiagnostics& diagnostics() const;
+
+  // --- Data wipeoff (ChannelOptions::wipeoff; issue 10) ---------------------------------------
+  // Tracking, data-only signal, wipeoff enabled, polarity known (set_polarity): each interval of
+  // T_a = lround(accumulation_s / code period) periods (10 ms for C/A and for SBAS: across its
+  // 2 ms symbol edges) whose every symbol is known is integrated with the symbols wiped off,
+  //   S = Σ_k σ_pol · d_k · P_k          (σ_pol = −1 when the loop sits on the inverted half cycle)
+  // and the carrier loop runs atan2(Im S, Re S) (four quadrants: no half-cycle ambiguity), the
+  // code loop coherently on the wiped E/P/L, s_θ on the unfolded S (a loop on the wrong half cycle
+  // shows s_θ ≈ −1). Intervals start on symbol edges; one whose symbol is not known (missing,
+  // late) runs Costas within its symbol (as without wipeoff; SBAS 2 ms) and is counted. A wiped
+  // interval is checked piece by piece (the part of each symbol inside it, n periods): with σ² the
+  // per-period variance of Im of the wiped prompt (estimated while wiped), the piece contradicts
+  // its symbol when d · σ_pol · Re P_piece < −contradiction_sigma · σ · √n; the interval then falls
+  // back to Costas on Σ sign(Re P_piece) · P_piece (the receiver's own decisions) and its code
+  // update is skipped (Doppler-aided only). A correct symbol fails with probability
+  // Q(κ + A/σ√n) ≤ Q(κ); a wrong one is caught with Q(κ − A/σ√n), → 1 at high C/N0.
+  // The mode of the interval a segment belongs to is in ChannelSnapshot::wipeoff (kNone for
+  // Costas and fallback intervals).
+  // Known symbols starting at code epoch >= next_code_epoch() are kept (others ignored).
+  void push_known_symbol(const KnownSymbol& s);
+  bool has_known_symbol(int64_t code_epoch) const;
+  std::optional<SymbolGrid> symbol_grid() const;
+  int64_t next_code_epoch() const;
+  // The replica's period in samples now (for the receiver's look-ahead).
+  double period_samples() const;
+  // As advance(), but only segments ending at or before end_sample (a channel run behind its
+  // samples: SBAS waiting for the network's observed symbols).
+  void advance_until(const SampleWindow& w, int64_t end_sample);
+  // The mode of the last completed tracking interval.
+  WipeoffMode wipeoff_mode() const;
 
  private:
   TrackingChannel();

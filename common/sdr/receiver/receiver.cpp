@@ -83,6 +83,7 @@ struct Slot {
   uint8_t pending_lli = 1;  // the first epoch of a channel is a new lock
   std::optional<bool> last_polarity;
   bool anchor_from_other_band = false;  // anchor_from_other_band(): until the signal's own telemetry dates it
+  ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
 };
 
 // A sliced search in progress (Shedding::search_slice_points).
@@ -126,6 +127,7 @@ struct Receiver::Impl {
   ReceiverDiagnostics diag;
   Shedding shedding;
   gnss::GpsTime week_reference = wall_clock_gps();
+  const WipeoffSymbolSource* wipeoff_source = nullptr;
 
   double fs() const { return bands.front().cfg.sample_rate_hz; }
 
@@ -338,6 +340,9 @@ struct Receiver::Impl {
     auto spec = signal_spec(c.sat, c.signal);
     if (!spec) return;
     ChannelOptions co = opt.channel;
+    co.wipeoff.enabled = wipeoff_active();
+    co.wipeoff.own_decisions = opt.wipeoff.own_decisions;
+    co.wipeoff.contradiction_sigma = opt.wipeoff.contradiction_sigma;
     co.sample_rate_hz = b.cfg.sample_rate_hz;
     co.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
     auto ch = TrackingChannel::create(*spec, Handover{code_epoch_sample, doppler_hz}, co);
@@ -576,6 +581,67 @@ struct Receiver::Impl {
       }
   }
 
+  // --- data wipeoff (WipeoffOptions) ---------------------------------------------------------
+
+  bool wipeoff_active() const { return opt.wipeoff.enabled && wipeoff_source != nullptr; }
+  static bool wipes_from_source(const gnss::Signal& s) {
+    return s == gnss::signals::kGpsL1CA || s == gnss::signals::kSbasL1;
+  }
+
+  // One channel over the band's samples: as far as they go, or sbas_lag_s short of them (SBAS with
+  // wipeoff), the known symbols of the periods it is about to integrate fed first.
+  void advance_slot(Band& b, Slot& s) {
+    if (!wipeoff_active()) {
+      s.ch->advance(b.window);
+      return;
+    }
+    const bool lagged = s.ch->spec().sat.sys == gnss::System::Sbas;
+    const int64_t limit =
+        b.window.end_index() - (lagged ? static_cast<int64_t>(std::lround(opt.wipeoff.sbas_lag_s * b.cfg.sample_rate_hz)) : 0);
+    feed_known_symbols(s, limit);
+    s.ch->advance_until(b.window, limit);
+    sum_wipeoff_diagnostics(s);
+  }
+
+  // The source's symbols for the symbol starts from the channel's next code epoch to the one at
+  // sample `limit` (and one period beyond), on the channel's grid, by transmit time.
+  void feed_known_symbols(Slot& s, int64_t limit) {
+    const auto& spec = s.ch->spec();
+    if (!wipes_from_source(spec.signal) || !s.anchor || !s.last_polarity || s.ch->state() != ChannelState::kTracking)
+      return;
+    const auto grid = s.ch->symbol_grid();
+    if (!grid) return;
+    const int64_t k_next = s.ch->next_code_epoch();
+    const double ahead = static_cast<double>(limit - s.ch->next_sample()) / s.ch->period_samples();
+    if (ahead < 0) return;
+    const int64_t k_last = k_next + static_cast<int64_t>(std::ceil(ahead)) + 1;
+    const int pps = grid->periods_per_symbol;
+    const double t_sym_s = pps * spec.code_period_s;
+    int64_t k = k_next + ((grid->phase - k_next) % pps + pps) % pps;  // first symbol start at or after k_next
+    for (; k <= k_last; k += pps) {
+      if (s.ch->has_known_symbol(k)) continue;
+      const gnss::GpsTime t = transmit_time(*s.anchor, {k, 0.0}, spec.code_period_s, spec.chip_rate_hz).rounded(t_sym_s);
+      ++diag.wipeoff_queries;
+      const auto sym = wipeoff_source->symbol_at(spec.sat, spec.signal, t);
+      if (!sym) {
+        ++diag.wipeoff_query_misses;
+        continue;
+      }
+      s.ch->push_known_symbol({k, sym->bit ? -1 : 1, sym->mode});
+    }
+  }
+
+  void sum_wipeoff_diagnostics(Slot& s) {
+    const ChannelDiagnostics& d = s.ch->diagnostics();
+    ChannelDiagnostics& o = s.wipeoff_seen;
+    diag.wipeoff_wiped_intervals += d.wiped_intervals - o.wiped_intervals;
+    diag.wipeoff_fallback_intervals += d.fallback_intervals - o.fallback_intervals;
+    diag.wipeoff_symbols_missing += d.symbols_missing - o.symbols_missing;
+    diag.wipeoff_symbols_contradicted += d.symbols_contradicted - o.symbols_contradicted;
+    diag.wipeoff_contradicted_intervals += d.contradicted_intervals - o.contradicted_intervals;
+    o = d;
+  }
+
   // --- epochs --------------------------------------------------------------------------------
 
   gnss::ObsEpoch measure(const gnss::GpsTime& t_e, double n_e) {
@@ -599,6 +665,7 @@ struct Receiver::Impl {
         o.cn0_dbhz = snap->cn0_dbhz;
         o.lock_stat = snap->lock_stat;
         o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : 2));
+        if (wipeoff_active() || opt.wipeoff.own_decisions) ++diag.wipeoff_obs_by_mode[to_string(snap->wipeoff)];
         auto sit = std::find_if(e.sats.begin(), e.sats.end(), [&](const gnss::SatObs& so) { return so.sat == spec.sat; });
         if (sit == e.sats.end()) {
           e.sats.push_back({spec.sat, {}});
@@ -672,6 +739,10 @@ Receiver::~Receiver() = default;
 gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandConfig>& bands,
                                                          const ReceiverOptions& opt) {
   if (bands.empty()) return gnss::Error{"receiver", "no sample streams"};
+  if (!(opt.wipeoff.sbas_lag_s >= 0.0 && opt.wipeoff.sbas_lag_s < 0.5))
+    return gnss::Error{"receiver", "wipeoff.sbas_lag_s " + std::to_string(opt.wipeoff.sbas_lag_s) + " s is outside [0, 0.5)"};
+  if (!(opt.wipeoff.contradiction_sigma > 0.0))
+    return gnss::Error{"receiver", "wipeoff.contradiction_sigma must be positive"};
   for (const auto& b : bands)
     if (b.sample_rate_hz != bands.front().sample_rate_hz)
       return gnss::Error{"receiver", "the bands' streams must share one sample rate (aligned front end)"};
@@ -683,7 +754,9 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
   for (const auto& bc : bands) {
     Band b;
     b.cfg = bc;
-    b.window = SampleWindow(static_cast<int64_t>(kRetention_s * bc.sample_rate_hz));
+    // With wipeoff the SBAS channels run sbas_lag_s behind: the window holds that much more.
+    const double retention_s = kRetention_s + (opt.wipeoff.enabled ? opt.wipeoff.sbas_lag_s : 0.0);
+    b.window = SampleWindow(static_cast<int64_t>(retention_s * bc.sample_rate_hz));
     for (const auto& sig : opt.signals) {
       const double off = sig.carrier_hz() - bc.center_frequency_hz;
       if (std::abs(off) > bc.sample_rate_hz / 2) continue;
@@ -723,7 +796,7 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
   if (b.window.end_index() != first_index && b.window.end_index() != b.window.first_index()) ++m.diag.sample_gaps;
   b.window.append(first_index, block);
   for (auto& s : b.slots) {
-    s.ch->advance(b.window);
+    m.advance_slot(b, s);
     m.telemetry(s);
   }
   // Release lost channels; search them again soon near their last Doppler.
@@ -751,7 +824,7 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
   m.search(b);
   // Newly started channels catch up over the retained samples.
   for (auto& s : b.slots) {
-    s.ch->advance(b.window);
+    m.advance_slot(b, s);
     m.telemetry(s);
   }
   m.form_epochs();
@@ -776,6 +849,7 @@ std::vector<ChannelStatus> Receiver::channels() const {
       c.doppler_hz = s.ch->doppler_hz();
       c.has_transmit_time = s.anchor.has_value();
       c.transmit_time_from_own_telemetry = s.anchor.has_value() && !s.anchor_from_other_band;
+      c.wipeoff = s.ch->wipeoff_mode();
       c.phase_locked = c.state == ChannelState::kTracking ||
                        (c.state == ChannelState::kPullIn && c.lock_stat && *c.lock_stat >= impl_->opt.channel.coherent_lock_min);
       v.push_back(c);
@@ -784,6 +858,8 @@ std::vector<ChannelStatus> Receiver::channels() const {
 }
 
 void Receiver::set_shedding(const Shedding& s) { impl_->shedding = s; }
+
+void Receiver::set_wipeoff_source(const WipeoffSymbolSource* source) { impl_->wipeoff_source = source; }
 
 std::optional<double> Receiver::sample_index_of(const gnss::GpsTime& t) const {
   if (!impl_->clock) return std::nullopt;

@@ -39,6 +39,7 @@
 #include "common/gnss/result.hpp"
 #include "common/nav/nav_store.hpp"
 #include "common/sdr/channel/tracking_channel.hpp"
+#include "common/sdr/receiver/wipeoff_source.hpp"
 #include "common/sdr/telemetry/lnav_decoder.hpp"
 
 namespace ldrn::sdr {
@@ -59,6 +60,33 @@ struct AcquisitionPolicy {
   int searches_per_block = 2;       // bounds the search work per pushed block
 };
 
+// Data wipeoff (issue 10; the paper's "Navigation data bit wipeoff"; TrackingChannel's "Data
+// wipeoff" for the channel's side). Off by default: the receiver is then what it was without it.
+//   * GPS L1 C/A and SBAS L1 (no pilot): with `enabled` and a source (set_wipeoff_source), each
+//     tracked channel whose telemetry has given it a transmit-time anchor and its polarity asks
+//     the source, before it integrates them, for the symbols starting on its next code epochs:
+//     symbol k starts at t = t_anchor + (k − k_anchor) · T_code (rounded to the symbol period),
+//     GPS transmit time, never arrival time. Known symbols are wiped off (atan2, T_a across symbol
+//     edges); an unknown one (missing, late) or a contradicted one falls back to Costas for that
+//     interval, counted in the diagnostics, and the snapshot of that interval says kNone.
+//     A channel started before the source was set does not ask it (set the source before push()).
+//   * SBAS: the network's observed symbols reach the rover after the signal (station latency
+//     25-60 ms + the network), so with wipeoff active every SBAS channel runs sbas_lag_s behind the
+//     newest sample of its band (the band's SampleWindow retains that much more); epochs are formed
+//     once every channel, the lagged ones included, has passed the epoch's instant, so all
+//     observables of an epoch are at one GPS instant and the epochs come out sbas_lag_s later.
+//   * Galileo E1 B+C and GPS L2C CM+CL: `own_decisions` wipes the data component (E1-B, CM) by the
+//     sign of its own prompt (decision-directed, symbol = one code period) and adds it to the
+//     pilot's prompt in the carrier discriminator (atan2): the pilot fixes the half cycle, the
+//     decisions double the power in the loop. The paper does so for CM ("symbol value estimates
+//     based ... merely on observation"); no network symbols are asked for these signals.
+struct WipeoffOptions {
+  bool enabled = false;
+  double sbas_lag_s = 0.1;   // [0, 0.5): the channels' snapshot history must still cover an epoch
+  bool own_decisions = false;
+  double contradiction_sigma = 3.0;  // > 0; ChannelOptions::Wipeoff::contradiction_sigma
+};
+
 struct ReceiverOptions {
   std::vector<gnss::Signal> signals{gnss::signals::kGpsL1CA};
   int max_channels_per_band = 12;
@@ -71,6 +99,7 @@ struct ReceiverOptions {
   // are searched too. Searching all 39 cold would cost 39 FFT searches per retry_s for the few
   // GEOs in view.
   std::vector<int> sbas_prns;
+  WipeoffOptions wipeoff;
 };
 
 // One raw SBAS 2 ms symbol decision as demodulated (telemetry::SbasDecoder), for the station to
@@ -115,6 +144,7 @@ struct ChannelStatus {
   // Phase locked now: tracking, or still in pull-in (e.g. a recording too short for bit
   // synchronisation) with s_θ at or above ChannelOptions::coherent_lock_min.
   bool phase_locked = false;
+  WipeoffMode wipeoff = WipeoffMode::kNone;  // the mode of the channel's last tracking interval
 };
 
 struct ReceiverDiagnostics {
@@ -141,6 +171,17 @@ struct ReceiverDiagnostics {
   int64_t shed_channels = 0;      // channels released by Shedding::channel_cap
   int64_t search_slices = 0;      // search slices run (Shedding::search_slice_points)
   int64_t searches_outlived = 0;  // sliced searches whose samples left the retention before the end (retried)
+  // Data wipeoff (WipeoffOptions): source look-ups (a symbol not known yet is asked again at the
+  // next push while the channel has not reached it), those it did not answer, and the channels'
+  // counts summed (ChannelDiagnostics: wiped / fallback intervals, missing and contradicted symbols).
+  int64_t wipeoff_queries = 0;
+  int64_t wipeoff_query_misses = 0;
+  int64_t wipeoff_wiped_intervals = 0;
+  int64_t wipeoff_fallback_intervals = 0;
+  int64_t wipeoff_symbols_missing = 0;
+  int64_t wipeoff_symbols_contradicted = 0;
+  int64_t wipeoff_contradicted_intervals = 0;
+  std::map<std::string, int64_t> wipeoff_obs_by_mode;  // observations in epochs, by the snapshot's WipeoffMode
 };
 
 // Bounded work and load shedding for strict real time, set by the caller that owns the pacing
@@ -183,6 +224,9 @@ class Receiver {
   std::vector<ChannelStatus> channels() const;
   // Applies from the next push().
   void set_shedding(const Shedding& s);
+  // Where GPS L1 C/A and SBAS L1 channels find known symbols (WipeoffOptions; not owned, nullptr =
+  // none). Used only with ReceiverOptions::wipeoff.enabled; set it before the first push().
+  void set_wipeoff_source(const WipeoffSymbolSource* source);
   // Band-0 sample index of a GPS instant on the receiver clock (after any steering); none before
   // the receiver has a time (SigMF start time or a decoded TOW).
   std::optional<double> sample_index_of(const gnss::GpsTime& t) const;
