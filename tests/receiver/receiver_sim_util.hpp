@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
@@ -80,7 +81,11 @@ struct StationIf {
 // duration_s of IF of every band into one receiver (known position; optionally with assistance).
 inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<SimBand>& bands, double duration_s,
                                  bool assistance, uint64_t noise_seed, sdr::ReceiverOptions ro = {},
-                                 const nav::NavStore* assistance_nav = nullptr, double fs_hz = kFs) {
+                                 const nav::NavStore* assistance_nav = nullptr, double fs_hz = kFs,
+                                 // Called before the first push with the band generators (whose symbol
+                                 // streams appear as they render).
+                                 const std::function<void(sdr::Receiver&, const std::vector<std::unique_ptr<sim::IfGenerator>>&)>&
+                                     before_run = {}) {
   std::vector<std::unique_ptr<sim::OpenSkySource>> srcs;
   std::vector<std::unique_ptr<sim::IfGenerator>> gens;
   std::vector<sdr::BandConfig> bcs;
@@ -99,6 +104,7 @@ inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<Sim
   auto rx = sdr::Receiver::create(bcs, ro);
   EXPECT_TRUE(rx.ok());
   if (assistance) (*rx)->add_assistance(assistance_nav ? *assistance_nav : nav);
+  if (before_run) before_run(**rx, gens);
   SimRun r;
   std::vector<int8_t> iq;
   std::vector<std::complex<int16_t>> block;

@@ -1,1 +1,5 @@
 ldrn_library(ldrn_sdr_channel SOURCES tracking_channel.cpp DEPS ldrn_sdr ldrn_sdr_tracking)
+# Data wipeoff against Costas on a synthetic IF (tests/synthetic_if.hpp, tests/wipeoff_harness.hpp).
+ldrn_test(sdr_channel_wipeoff_test SOURCES tests/tracking_channel_wipeoff_test.cpp DEPS ldrn_sdr_channel LABELS unit)
+add_executable(sdr_channel_wipeoff_sweep tests/wipeoff_sweep.cpp)
+target_link_libraries(sdr_channel_wipeoff_sweep PRIVATE ldrn_sdr_channel)

@@ -218,7 +218,8 @@ struct TrackingChannel::Impl {
   bool iv_wiped = false;                 // the current interval is wiped
   WipeoffMode iv_mode = WipeoffMode::kNone;
   WipeoffMode last_mode = WipeoffMode::kNone;  // of the last completed interval
-  double iv_t_s = 0;                     // length of the current interval so far
+  double iv_period_s = 0;                // length of the interval's last period (T = that × periods, as tracking_interval)
+  int64_t iv_start = 0;                  // first sample of the current interval
   double last_iv_t_s = 0;                // length of the last completed one
   int wiped_periods = 1;                 // K_w = lround(accumulation_s / P): wiped intervals cross symbol edges
   double noise_var = 0;                  // per-period variance of Im of the wiped prompt
@@ -536,6 +537,7 @@ struct TrackingChannel::Impl {
     const bool wipe = ks && inverted.has_value();
     if (acc_n > 0 && wipe != iv_wiped) wipeoff_interval(1);  // a symbol edge: the mode changes
     if (acc_n == 0) {
+      iv_start = history.back().start;
       iv_wiped = wipe;
       iv_mode = wipe ? ks->mode : WipeoffMode::kNone;
       pieces.clear();
@@ -558,7 +560,7 @@ struct TrackingChannel::Impl {
     }
     history.back().wipeoff = iv_mode;
     ++acc_n;
-    iv_t_s += t_s;
+    iv_period_s = t_s;
     sym_acc += p.real();
     ++sym_n;
     if (at_symbol_end()) emit_symbol();
@@ -577,7 +579,7 @@ struct TrackingChannel::Impl {
 
   // newer: segments in the history after the interval's (the period that closed it early).
   void wipeoff_interval(size_t newer) {
-    const double t_s = std::exchange(iv_t_s, 0.0);
+    const double t_s = iv_period_s * acc_n;
     ++diag.intervals;
     cd p = acc[kPrompt];
     bool contra = false;
@@ -809,5 +811,10 @@ void TrackingChannel::advance_until(const SampleWindow& w, int64_t end_sample) {
 }
 
 WipeoffMode TrackingChannel::wipeoff_mode() const { return impl_->last_mode; }
+
+int64_t TrackingChannel::settled_sample() const {
+  const Impl& m = *impl_;
+  return m.state == ChannelState::kTracking && m.wipeoff_path() && m.acc_n > 0 ? m.iv_start : m.seg_start;
+}
 
 }  // namespace ldrn::sdr

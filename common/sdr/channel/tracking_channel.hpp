@@ -243,6 +243,10 @@ class TrackingChannel {
   void advance_until(const SampleWindow& w, int64_t end_sample);
   // The mode of the last completed tracking interval.
   WipeoffMode wipeoff_mode() const;
+  // Samples before this one belong to completed intervals, whose snapshot wipeoff flag is final
+  // (a contradiction found at an interval's end re-flags its segments kNone): next_sample(), or
+  // the start of the open interval of a channel on the wipeoff path.
+  int64_t settled_sample() const;
 
  private:
   TrackingChannel();

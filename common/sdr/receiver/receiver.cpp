@@ -682,6 +682,11 @@ struct Receiver::Impl {
     for (const auto& b : bands)
       for (const auto& s : b.slots)
         if (s.ch->state() != ChannelState::kLost && static_cast<double>(s.ch->next_sample()) <= n_e + 1.0) return false;
+    // With wipeoff, also every interval holding the instant completed (its wipeoff flag final).
+    if (wipeoff_active())
+      for (const auto& b : bands)
+        for (const auto& s : b.slots)
+          if (s.ch->state() != ChannelState::kLost && static_cast<double>(s.ch->settled_sample()) <= n_e + 1.0) return false;
     for (const auto& b : bands)
       if (static_cast<double>(b.window.end_index()) <= n_e + 1.0) return false;
     return true;
