@@ -4,6 +4,9 @@
 // NoSourceLeavesTheRinexByteIdentical: without a WipeoffSymbolSource (and with the wipeoff options
 // at their defaults) the receiver's RINEX on this IF is byte-identical to the golden file written
 // by the receiver before wipeoff existed (commit da48a71; LDRN_WRITE_GOLDEN=1 rewrites it).
+// The other tests give the receiver the simulator's transmitted symbols as a WipeoffSymbolSource
+// (LNAV as predicted, SBAS as observed by a network `latency_s` after it received them at the
+// rover's place), right, wrong for a while, or late.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -11,6 +14,7 @@
 #include <sstream>
 
 #include "common/rinex/obs.hpp"
+#include "common/sdr/receiver/wipeoff_source.hpp"
 #include "tests/receiver/receiver_sim_util.hpp"
 
 namespace ldrn::receiver_test {
@@ -58,6 +62,162 @@ TEST(ReceiverWipeoff, NoSourceLeavesTheRinexByteIdentical) {
   want << in.rdbuf();
   EXPECT_TRUE(got == want.str()) << "RINEX differs from " << path << " (" << got.size() << " vs " << want.str().size()
                                  << " bytes)";
+}
+
+// The simulator's symbol streams (sim::IfGenerator, created as it renders) as the network's.
+class SimSymbolSource : public sdr::WipeoffSymbolSource {
+ public:
+  SimSymbolSource(const std::vector<std::unique_ptr<sim::IfGenerator>>& gens, const sim::OpenSkySource& sky)
+      : gens_(gens), sky_(sky) {}
+  // SBAS: known once received at the station (here the rover's place) and latency_s later.
+  double sbas_latency_s = 0.0;
+  // Flipped symbols (a wrong source).
+  std::function<bool(const gnss::SatId&, const gnss::GpsTime&)> flip = [](const auto&, const auto&) { return false; };
+  mutable int64_t flipped = 0;
+
+  std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
+                                              const gnss::GpsTime& t) const override {
+    for (const auto& g : gens_)
+      for (const auto* st : g->symbol_streams()) {
+        if (st->sat() != sat || !(st->sig() == sig)) continue;
+        const double period_s = st->symbol_period_s();
+        if (sat.sys == gnss::System::Sbas && !(transmit_time_now(sat) >= t + period_s + sbas_latency_s)) return std::nullopt;
+        const auto b = st->symbol_at(t + 0.25 * period_s);  // inside the symbol that starts at t
+        if (!b) return std::nullopt;
+        uint8_t bit = *b;
+        if (flip(sat, t)) bit ^= 1, ++flipped;
+        return sdr::WipeoffSymbol{bit, sat.sys == gnss::System::Sbas ? sdr::WipeoffMode::kObserved : sdr::WipeoffMode::kPredicted};
+      }
+    return std::nullopt;
+  }
+
+ private:
+  // The transmit time of the signal of sat arriving now (the newest rendered sample).
+  gnss::GpsTime transmit_time_now(const gnss::SatId& sat) const {
+    const gnss::GpsTime now = gens_.front()->next_block_time();
+    if (!(now == now_)) {
+      now_ = now;
+      tx_.clear();
+      for (const auto& c : sky_.channels_at(now)) tx_[c.sat] = c.t_tx;
+    }
+    const auto it = tx_.find(sat);
+    return it != tx_.end() ? it->second : now - 1.0;
+  }
+  const std::vector<std::unique_ptr<sim::IfGenerator>>& gens_;
+  const sim::OpenSkySource& sky_;
+  mutable gnss::GpsTime now_;
+  mutable std::map<gnss::SatId, gnss::GpsTime> tx_;
+};
+
+struct WipeoffRun {
+  SimRun r;
+  int64_t flipped = 0;
+};
+
+WipeoffRun run_with_source(uint64_t seed, double dur, sdr::WipeoffOptions wo, double sbas_latency_s,
+                           std::function<bool(const gnss::SatId&, const gnss::GpsTime&)> flip = {}) {
+  const nav::NavStore& nav = bundled_nav_cached();
+  std::printf("noise seed %llu, SBAS lag %.3f s, network latency %.3f s\n", static_cast<unsigned long long>(seed), wo.sbas_lag_s,
+              sbas_latency_s);
+  const nav::NavStore gps_only = only_system(nav, gnss::System::Gps);
+  sdr::ReceiverOptions ro = l1_options(nav);
+  ro.wipeoff = wo;
+  const sim::OpenSkySource sky_src(nav, sky(kL1Bands[0]));
+  std::unique_ptr<SimSymbolSource> source;
+  WipeoffRun out;
+  out.r = run_receiver_bands(nav, kL1Bands, dur, /*assistance=*/true, seed, ro, &gps_only, kFs,
+                             [&](sdr::Receiver& rx, const std::vector<std::unique_ptr<sim::IfGenerator>>& gens) {
+                               source = std::make_unique<SimSymbolSource>(gens, sky_src);
+                               source->sbas_latency_s = sbas_latency_s;
+                               if (flip) source->flip = flip;
+                               rx.set_wipeoff_source(source.get());
+                             });
+  out.flipped = source->flipped;
+  const auto& d = out.r.diag;
+  std::printf("queries %lld (misses %lld); intervals wiped %lld, fallback %lld; symbols missing %lld, contradicted %lld "
+              "(intervals %lld); flipped %lld\n",
+              static_cast<long long>(d.wipeoff_queries), static_cast<long long>(d.wipeoff_query_misses),
+              static_cast<long long>(d.wipeoff_wiped_intervals), static_cast<long long>(d.wipeoff_fallback_intervals),
+              static_cast<long long>(d.wipeoff_symbols_missing), static_cast<long long>(d.wipeoff_symbols_contradicted),
+              static_cast<long long>(d.wipeoff_contradicted_intervals), static_cast<long long>(out.flipped));
+  for (const auto& [mode, n] : d.wipeoff_obs_by_mode) std::printf("observations %s: %lld\n", mode.c_str(), static_cast<long long>(n));
+  return out;
+}
+
+// Code and carrier against G06 on L1 (as receiver_sbas_sim_test): full-cycle phase, no slip.
+void expect_clean_phase(const SimRun& r, const gnss::Signal& sig, size_t min_sats) {
+  const gnss::SatId ref{gnss::System::Gps, 6};
+  const SdErrors e = sd_errors(r, kL1Bands, sig, ref, gnss::signals::kGpsL1CA);
+  EXPECT_EQ(e.unresolved_half_cycles, 0) << sig.to_string();
+  EXPECT_GE(e.phase_m.size(), min_sats) << sig.to_string();
+  for (const auto& [sat, ph] : e.phase_m) {
+    if (sat == ref) continue;
+    EXPECT_GE(ph.size(), 5u) << sat.to_string();
+    for (double x : ph) EXPECT_LT(std::abs(x), 0.02) << sat.to_string();
+  }
+}
+
+// Right symbols, a network 50 ms behind, SBAS run 100 ms behind its samples: GPS L1 C/A wiped from
+// its predictions once LNAV dates it, SBAS from the observed symbols once its messages date it;
+// none contradicted (C/N0 ≥ 40 dB-Hz: a right 10 ms piece fails the 3σ test with Q(3 + 14) ≈ 0),
+// none late; the observables full-cycle and on the same epochs as GPS (a GEO's phase measured
+// 100 ms off would be metres off in the single differences).
+TEST(ReceiverWipeoff, RightSymbolsAreWipedOffGpsPredictedAndSbasObservedBehindTheLag) {
+  sdr::WipeoffOptions wo;
+  wo.enabled = true;
+  wo.sbas_lag_s = 0.1;
+  const auto w = run_with_source(41, 13.0, wo, 0.05);
+  const auto& d = w.r.diag;
+  EXPECT_GT(d.wipeoff_wiped_intervals, 2000);
+  EXPECT_EQ(d.wipeoff_symbols_contradicted, 0);
+  EXPECT_EQ(d.wipeoff_symbols_missing, 0);
+  ASSERT_TRUE(d.wipeoff_obs_by_mode.count("predicted"));
+  ASSERT_TRUE(d.wipeoff_obs_by_mode.count("observed"));
+  EXPECT_GT(d.wipeoff_obs_by_mode.at("predicted"), 50);
+  EXPECT_GT(d.wipeoff_obs_by_mode.at("observed"), 100);
+  int gps_wiped = 0, sbas_wiped = 0;
+  for (const auto& c : w.r.channels) {
+    gps_wiped += c.sat.sys == gnss::System::Gps && c.wipeoff == sdr::WipeoffMode::kPredicted;
+    sbas_wiped += c.sat.sys == gnss::System::Sbas && c.wipeoff == sdr::WipeoffMode::kObserved;
+  }
+  EXPECT_GE(gps_wiped, 5);
+  EXPECT_GE(sbas_wiped, 4);
+  expect_clean_phase(w.r, gnss::signals::kGpsL1CA, 5);
+  expect_clean_phase(w.r, gnss::signals::kSbasL1, 4);
+}
+
+// The same network without the lag: every SBAS symbol arrives after the channel needed it (late),
+// so SBAS falls back to Costas throughout (counted), while GPS is still wiped.
+TEST(ReceiverWipeoff, WithoutTheLagSbasSymbolsAreLateAndSbasRunsCostas) {
+  sdr::WipeoffOptions wo;
+  wo.enabled = true;
+  wo.sbas_lag_s = 0.0;
+  const auto w = run_with_source(41, 10.0, wo, 0.05);
+  const auto& d = w.r.diag;
+  EXPECT_GT(d.wipeoff_symbols_missing, 1000);  // SBAS: 500 a second per GEO
+  EXPECT_EQ(d.wipeoff_obs_by_mode.count("observed"), 0u);
+  EXPECT_GT(d.wipeoff_obs_by_mode.count("predicted") ? d.wipeoff_obs_by_mode.at("predicted") : 0, 20);
+  expect_clean_phase(w.r, gnss::signals::kSbasL1, 4);
+}
+
+// A source wrong about every GPS symbol for 1 s: each such interval is contradicted (C/N0 ≥ 40
+// dB-Hz: caught with certainty), falls back to Costas and is flagged kNone in the observables;
+// the phase stays full-cycle (no slip, no half cycle).
+TEST(ReceiverWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) {
+  sdr::WipeoffOptions wo;
+  wo.enabled = true;
+  const gnss::GpsTime from = kStart + 10.0, to = kStart + 11.0;
+  const auto w = run_with_source(41, 12.5, wo, 0.05, [&](const gnss::SatId& sat, const gnss::GpsTime& t) {
+    return sat.sys == gnss::System::Gps && from <= t && t < to;
+  });
+  const auto& d = w.r.diag;
+  ASSERT_GT(w.flipped, 100);
+  // Two 10 ms intervals per flipped 20 ms symbol, every one caught.
+  EXPECT_EQ(d.wipeoff_symbols_contradicted, 2 * w.flipped);
+  EXPECT_EQ(d.wipeoff_contradicted_intervals, 2 * w.flipped);
+  ASSERT_TRUE(d.wipeoff_obs_by_mode.count("none"));
+  EXPECT_GE(d.wipeoff_obs_by_mode.at("none"), 5 * 5);  // 5 epochs in the second, 5+ GPS satellites
+  expect_clean_phase(w.r, gnss::signals::kGpsL1CA, 5);
 }
 
 }  // namespace
