@@ -220,5 +220,32 @@ TEST(ReceiverWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) 
   expect_clean_phase(w.r, gnss::signals::kGpsL1CA, 5);
 }
 
+// Own decisions on Galileo E1 B+C (no source): the E1-B prompt, wiped by its own sign, joins the
+// E1-C pilot's in the carrier discriminator once the pilot is synced; the observables say so, and
+// the phase stays full-cycle and slip-free (single differences against the strongest E1 satellite).
+TEST(ReceiverWipeoff, OwnDecisionsOnE1KeepTheFullCyclePhase) {
+  const nav::NavStore& nav = bundled_nav_cached();
+  const uint64_t seed = 21;
+  std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}}};
+  sdr::ReceiverOptions ro;
+  ro.wipeoff.own_decisions = true;
+  const SimRun r = run_receiver_bands(nav, bands, 12.0, /*assistance=*/true, seed, ro);
+  ASSERT_TRUE(r.diag.wipeoff_obs_by_mode.count("own-decisions"));
+  EXPECT_GT(r.diag.wipeoff_obs_by_mode.at("own-decisions"), 50);
+  gnss::SatId ref{};
+  double best = -1;
+  for (const auto& c : r.channels)
+    if (c.cn0_dbhz && *c.cn0_dbhz > best) best = *c.cn0_dbhz, ref = c.sat;
+  const SdErrors e = sd_errors(r, bands, gnss::signals::kGalE1BC, ref, gnss::signals::kGalE1BC);
+  EXPECT_EQ(e.unresolved_half_cycles, 0);
+  EXPECT_GE(e.phase_m.size(), 3u);
+  for (const auto& [sat, ph] : e.phase_m) {
+    if (sat == ref) continue;
+    std::printf("%s-%s phase SD error sd %.4f m (%zu epochs)\n", sat.to_string().c_str(), ref.to_string().c_str(), sd(ph), ph.size());
+    for (double x : ph) EXPECT_LT(std::abs(x), 0.02) << sat.to_string();
+  }
+}
+
 }  // namespace
 }  // namespace ldrn::receiver_test

@@ -39,6 +39,15 @@ void load_acquisition(config::Table t, sdr::AcquisitionPolicy& a) {
   t.finish();
 }
 
+// Data wipeoff (WipeoffOptions in receiver.hpp): the paper's "bit prediction" switch of Table 1.
+void load_wipeoff(config::Table t, sdr::WipeoffOptions& w) {
+  t.get("enabled", w.enabled);
+  t.get("sbas_lag_s", w.sbas_lag_s, 0.0, 0.499);
+  t.get("own_decisions", w.own_decisions);
+  t.get("contradiction_sigma", w.contradiction_sigma, 0.5, 20.0);
+  t.finish();
+}
+
 }  // namespace
 
 gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt) {
@@ -66,6 +75,7 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   }
   load_channel(root.sub("channel"), opt.channel);
   load_acquisition(root.sub("acquisition"), opt.acquisition);
+  load_wipeoff(root.sub("wipeoff"), opt.wipeoff);
   root.finish();
   return root.status();
 }

@@ -13,6 +13,8 @@
 //              early_late_spacing_chips, boc_spacing_chips
 //   [acquisition] threshold, doppler_max_hz, doppler_step_hz, noncoherent, retry_s,
 //              assisted_window_hz, searches_per_block
+//   [wipeoff]  enabled (needs a WipeoffSymbolSource: the rover's network symbols), sbas_lag_s,
+//              own_decisions, contradiction_sigma (receiver.hpp WipeoffOptions)
 #include <string>
 #include <vector>
 
