@@ -1,7 +1,9 @@
 // Phase jitter and s_θ against C/N0 with and without data wipeoff (docs/receiver.md "Data
 // wipeoff"): one GPS L1 C/A (or SBAS L1) channel pair on SyntheticIf, pulled in at 40 dB-Hz, then
 // stepped down to the C/N0 under test; statistics from 1 s after the step. Prints CSV:
-//   signal,cn0_dbhz,seed,mode,n,sd_half_deg,wrong_half,mean_lock,sd_full_deg,theory_deg
+//   signal,cn0_dbhz,seed,mode,n,sd_half_deg,wrong_half,mean_lock,sd_full_deg,theory_deg,state,
+//   polarity_set (the harness's telemetry resolved the polarity: 0 = the lane never locked on the
+//   signal, e.g. a false lock after pull-in), doppler_err_hz (mean)
 // Usage: sdr_channel_wipeoff_sweep [C|S] [seconds] [seeds] [cn0...]
 // Blockages (GPS L1 C/A): sdr_channel_wipeoff_sweep B cn0 blockage_ms count seeds prints
 //   seed,blockage,mode,phase_lock_ms,stat_lock_ms   (empty: not within the 1.5 s to the next one)
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
   if (cn0s.empty()) cn0s = {22, 24, 26, 28, 30, 34, 38};
   const gnss::SatId sat = sbas ? gnss::SatId{gnss::System::Sbas, 129} : gnss::SatId{gnss::System::Gps, 7};
   const auto spec = signal_spec(sat, sbas ? gnss::signals::kSbasL1 : gnss::signals::kGpsL1CA).value();
-  std::printf("signal,cn0_dbhz,seed,mode,n,sd_half_deg,wrong_half,mean_lock,sd_full_deg,theory_deg,state\n");
+  std::printf("signal,cn0_dbhz,seed,mode,n,sd_half_deg,wrong_half,mean_lock,sd_full_deg,theory_deg,state,polarity_set,doppler_err_hz\n");
   for (double cn0 : cn0s)
     for (int seed = 1; seed <= seeds; ++seed) {
       test::SyntheticIfOptions io;
@@ -94,9 +96,13 @@ int main(int argc, char** argv) {
         const auto s = test::phase_stats(r[static_cast<size_t>(i)], 5.0);
         const double t_a = i == 0 ? (sbas ? 0.002 : 0.010) : 0.010;
         const double th = tracking::pll_thermal_jitter_rad(base.pll_bw_hz, cn0, t_a, i == 0) * 180 / M_PI;
-        std::printf("%s,%.1f,%d,%s,%zu,%.3f,%.4f,%.4f,%.3f,%.3f,%s\n", sbas ? "S1C" : "G1C", cn0, seed,
+        const auto& lr = r[static_cast<size_t>(i)];
+        double df = 0;
+        for (const auto& x : lr.samples) df += x.doppler_err_hz;
+        if (!lr.samples.empty()) df /= static_cast<double>(lr.samples.size());
+        std::printf("%s,%.1f,%d,%s,%zu,%.3f,%.4f,%.4f,%.3f,%.3f,%s,%d,%.2f\n", sbas ? "S1C" : "G1C", cn0, seed,
                     i == 0 ? "costas" : "wiped", s.n, s.sd_half_cyc * 360, s.wrong_half, s.mean_lock, s.sd_full_cyc * 360, th,
-                    to_string(r[static_cast<size_t>(i)].state));
+                    to_string(lr.state), lr.polarity_set ? 1 : 0, df);
       }
       std::fflush(stdout);
     }
