@@ -40,7 +40,9 @@
 //             Soft symbols (the data prompt's I summed over one symbol) go to telemetry.
 //             T_a = lround(accumulation_s / code period) periods (at least one): with the default
 //             10 ms, C/A 10 ms, SBAS 2 ms (capped at one 2 ms symbol: data only), E1 1X 12 ms
-//             (3 x 4 ms on the pilot), L2C 2X 20 ms (one CM period on the CL pilot).
+//             (3 x 4 ms on the pilot), L2C 2X 20 ms (one CM period on the CL pilot). With known
+//             symbols (data wipeoff, below) a data-only signal's intervals are T_a across symbol
+//             edges (SBAS 10 ms) on atan2.
 //   C/N0      is the whole signal's: the tracked component's estimate + 10 log10(1/power share)
 //             (E1-B/E1-C and CM/CL carry half each), over about 0.2 s of intervals (2 s at 20 ms).
 //   kLost     C/N0 below loss_cn0_dbhz or s_θ below loss_lock_min for loss_after_s. The receiver
