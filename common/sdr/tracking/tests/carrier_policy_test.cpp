@@ -1,0 +1,317 @@
+#include "common/sdr/tracking/carrier_policy.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "common/sdr/tracking/discriminators.hpp"
+
+namespace ldrn::sdr::tracking {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+using cd = std::complex<double>;
+
+CarrierPolicyOptions policy(bool adaptive = true) {
+  CarrierPolicyOptions p;
+  p.adaptive = adaptive;
+  return p;
+}
+
+// A prompt of amplitude z·σ (σ = 1 per component) at phase error e (cycles), plus noise.
+cd prompt(double z, double e_cyc, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return z * std::polar(1.0, kTwoPi * e_cyc) + cd{n(rng), n(rng)};
+}
+
+// The loop against a true carrier θ(t) = θ0 + f·t + ½ a t², amplitude z(t) per interval; the
+// discriminator is atan2 of the simulated prompt. Returns per interval the policy output and the
+// true frequency, after the same plant as loop_filter_test (constant NCO frequency per interval).
+struct Trace {
+  std::vector<CarrierPolicyOutput> out;
+  std::vector<double> true_freq_hz;
+  std::vector<double> phase_error_cyc;
+};
+struct Scenario {
+  double T = 0.01;
+  double f0_hz = 1000.0, rate_hzps = 0.0;
+  std::function<double(int)> z;                       // amplitude over σ per interval
+  std::function<std::optional<double>(double)> aid;   // f̄_D at time t
+  int intervals = 500;
+};
+Trace run(AdaptiveCarrierLoop& loop, const Scenario& s, std::mt19937_64& rng, double f_start_hz) {
+  Trace tr;
+  double p = 0, t = 0, f = f_start_hz;
+  for (int k = 0; k < s.intervals; ++k) {
+    const double T = s.T;
+    const double mean_theta = s.f0_hz * (t + 0.5 * T) + 0.5 * s.rate_hzps * (t * t + t * T + T * T / 3.0);
+    const double e = mean_theta - (p + 0.5 * f * T);
+    const cd pk = prompt(s.z(k), e, rng);
+    CarrierPolicyInput in;
+    in.prompt = pk;
+    in.phase_error_cyc = pll_atan2_cyc(pk);
+    in.interval_s = T;
+    if (s.aid) in.aid_hz = s.aid(t + 1.5 * T);  // the model over the next interval (its centre)
+    if (s.aid) in.aid_rate_hzps = s.rate_hzps;
+    const auto o = loop.update(in);
+    p += f * T;
+    t += T;
+    f = o.frequency_hz;
+    tr.out.push_back(o);
+    tr.true_freq_hz.push_back(s.f0_hz + s.rate_hzps * (t + 0.5 * T));
+    tr.phase_error_cyc.push_back(e);
+  }
+  return tr;
+}
+
+TEST(CarrierPolicy, ValidateNamesTheField) {
+  auto p = policy();
+  EXPECT_TRUE(validate(p).ok());
+  p.tiers.gamma0 = 5.0;  // above gamma1
+  ASSERT_FALSE(validate(p).ok());
+  EXPECT_EQ(validate(p).error().where, "gamma1");
+  p = policy();
+  p.hysteresis = 0.9;
+  EXPECT_EQ(validate(p).error().where, "hysteresis");
+  EXPECT_THROW(AdaptiveCarrierLoop({}, p), std::invalid_argument);
+}
+
+// Amplitude steps through the three tiers and back; the mean over N_L intervals sets the tier.
+TEST(CarrierPolicy, TiersFollowTheAmplitude) {
+  const uint64_t seed = 11;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  AdaptiveCarrierLoop loop({}, policy());
+  loop.seed_noise_power(2.0);  // σ = 1
+  loop.reset(1000.0, 0.0);
+  Scenario s;
+  s.intervals = 400;
+  s.z = [](int k) { return k < 100 ? 12.0 : k < 200 ? 3.0 : k < 300 ? 0.0 : 12.0; };
+  const auto tr = run(loop, s, rng, 1000.0);
+  // After the N_L = 10 window has filled with the new level (and a margin for noise).
+  for (int k = 20; k < 100; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal) << k;
+  for (int k = 120; k < 200; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kReduced) << k;
+  for (int k = 220; k < 300; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kOpenLoop) << k;
+  for (int k = 320; k < 400; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal) << k;
+  for (int k = 220; k < 300; ++k) EXPECT_EQ(tr.out[k].bandwidth_hz, 0.0);
+  EXPECT_EQ(tr.out[150].bandwidth_hz, loop.options().tiers.reduced_bw_hz);
+  EXPECT_EQ(tr.out[50].bandwidth_hz, loop.options().tiers.nominal_bw_hz);
+  // z̄ of the signal ≈ its amplitude (Rician mean), of noise alone ≈ √(π/2).
+  EXPECT_NEAR(*tr.out[99].amplitude_over_sigma, 12.0, 1.5);
+  EXPECT_NEAR(*tr.out[299].amplitude_over_sigma, 1.25, 0.5);
+}
+
+// At an amplitude hovering about γ1 the tier toggles without hysteresis and holds with it.
+TEST(CarrierPolicy, HysteresisStopsTogglingAtAThreshold) {
+  const uint64_t seed = 12;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  auto changes = [&](double hysteresis) {
+    std::mt19937_64 rng(seed);
+    auto p = policy();
+    p.hysteresis = hysteresis;
+    AdaptiveCarrierLoop loop({}, p);
+    loop.seed_noise_power(2.0);
+    loop.reset(1000.0, 0.0);
+    Scenario s;
+    s.intervals = 2000;
+    s.z = [](int k) { return 4.0 + 0.3 * std::sin(0.05 * k); };  // about γ1 = 4
+    const auto tr = run(loop, s, rng, 1000.0);
+    int n = 0;
+    for (std::size_t k = 1; k < tr.out.size(); ++k) n += tr.out[k].tier != tr.out[k - 1].tier;
+    return n;
+  };
+  const int without = changes(1.0), with = changes(1.2);
+  std::printf("tier changes over 2000 intervals at z = 4 ± 0.3: hysteresis 1.0: %d, 1.2: %d\n", without, with);
+  EXPECT_GT(without, 20);
+  EXPECT_LT(with, without / 4);
+}
+
+TEST(CarrierPolicy, FixedBandwidthNeverLeavesTheNominalTier) {
+  std::mt19937_64 rng(13);
+  AdaptiveCarrierLoop loop({}, policy(false));
+  loop.seed_noise_power(2.0);
+  loop.reset(1000.0, 0.0);
+  Scenario s;
+  s.intervals = 300;
+  s.z = [](int k) { return k < 100 ? 12.0 : 0.0; };
+  const auto tr = run(loop, s, rng, 1000.0);
+  for (const auto& o : tr.out) {
+    EXPECT_EQ(o.tier, CarrierTier::kNominal);
+    EXPECT_EQ(o.bandwidth_hz, loop.options().tiers.nominal_bw_hz);
+  }
+}
+
+// A tier change alters the gains only: the integrators carry over, so with no phase error the NCO
+// frequency is the same across the change, and otherwise differs by the proportional term alone.
+TEST(CarrierPolicy, BandwidthChangeKeepsTheNcoContinuous) {
+  AdaptiveCarrierLoop loop({}, policy());
+  loop.seed_noise_power(2.0);
+  loop.reset(1234.5, 3.0);
+  // Fill the amplitude window at the nominal level, error-free.
+  CarrierPolicyInput in;
+  in.interval_s = 0.01;
+  in.prompt = {12.0, 0.0};
+  CarrierPolicyOutput last{};
+  for (int k = 0; k < 10; ++k) last = loop.update(in);
+  ASSERT_EQ(last.tier, CarrierTier::kNominal);
+  const CarrierLoopState before = loop.filter().state();
+  // One interval at a low amplitude drops the mean below γ1 only after several: use z = 0.5 until
+  // the tier changes, with zero phase error.
+  in.prompt = {0.5, 0.0};
+  CarrierPolicyOutput o{};
+  int k = 0;
+  double expect_f = before.frequency_hz;
+  for (; k < 20; ++k) {
+    expect_f = loop.filter().state().freq_state_hz + loop.filter().state().rate_hzps * 0.01;
+    o = loop.update(in);
+    if (o.tier != CarrierTier::kNominal) break;
+  }
+  ASSERT_EQ(o.tier, CarrierTier::kReduced);
+  // Order 3 with e = 0: v ← v + w, f = v: the ramp continues, no jump from the new gains.
+  EXPECT_NEAR(o.frequency_hz, expect_f, 1e-9);
+  // With a phase error the change is the proportional term's: (K1_reduced − K1_nominal)·e/T.
+  AdaptiveCarrierLoop a({}, policy()), b({}, policy(false));
+  for (auto* l : {&a, &b}) {
+    l->seed_noise_power(2.0);
+    l->reset(100.0, 0.0);
+  }
+  CarrierPolicyInput strong;
+  strong.prompt = {12.0, 0.0};
+  for (int i = 0; i < 10; ++i) {
+    a.update(strong);
+    b.update(strong);
+  }
+  CarrierPolicyInput weak;
+  weak.prompt = {3.0, 0.0};
+  weak.phase_error_cyc = 0.02;
+  CarrierPolicyOutput oa{}, ob{};
+  for (int i = 0; i < 10 && oa.tier == CarrierTier::kNominal; ++i) {
+    const CarrierLoopState sa = a.filter().state();
+    oa = a.update(weak);
+    ob = b.update(weak);
+    if (oa.tier == CarrierTier::kReduced) {
+      const double T = 0.01, e = 0.02;
+      const auto gr = controlled_root_gains(3, loop.options().tiers.reduced_bw_hz * T);
+      // Same starting state, reduced gains: the output follows the filter equations exactly.
+      const double w = sa.rate_hzps * T * T + gr.k[2] * e;
+      const double v = sa.freq_state_hz * T + w + gr.k[1] * e;
+      EXPECT_NEAR(oa.frequency_hz, (v + gr.k[0] * e) / T, 1e-9);
+      EXPECT_LT(std::abs(oa.frequency_hz - ob.frequency_hz), std::abs(ob.frequency_hz - sa.freq_state_hz) + 1e-9);
+    }
+  }
+  EXPECT_EQ(oa.tier, CarrierTier::kReduced);
+}
+
+// Open loop with an aid: the residual is driven linearly to zero over N intervals and the NCO
+// then follows f̄_D exactly; without an aid the frequency is held.
+TEST(CarrierPolicy, OpenLoopFollowsTheAid) {
+  auto p = policy();
+  p.tiers.open_loop_relax_intervals = 5;
+  AdaptiveCarrierLoop loop({}, p);
+  loop.seed_noise_power(2.0);
+  const double aid0 = 2000.0, aid_rate = 4.0, T = 0.01;
+  loop.reset(aid0 + 3.0, 0.0, aid0);  // residual 3 Hz
+  CarrierPolicyInput in;
+  in.interval_s = T;
+  in.aid_rate_hzps = aid_rate;
+  // No signal from the start: the mean amplitude is below γ0 once the window holds it.
+  in.prompt = {0.0, 0.0};
+  std::vector<CarrierPolicyOutput> out;
+  for (int k = 0; k < 30; ++k) {
+    in.aid_hz = aid0 + aid_rate * k * T;
+    out.push_back(loop.update(in));
+  }
+  ASSERT_EQ(out[0].tier, CarrierTier::kOpenLoop);  // z̄ = 0 < γ0 at once
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(out[k].residual_hz, 3.0 * (4 - k) / 5.0, 1e-9) << k;
+  for (int k = 5; k < 30; ++k) {
+    EXPECT_EQ(out[k].residual_hz, 0.0);
+    EXPECT_DOUBLE_EQ(out[k].frequency_hz, aid0 + aid_rate * k * T);
+  }
+
+  AdaptiveCarrierLoop scalar({}, p);
+  scalar.seed_noise_power(2.0);
+  scalar.reset(1500.0, 0.0);
+  CarrierPolicyInput s;
+  s.phase_error_cyc = 0.1;
+  s.interval_s = T;
+  for (int k = 0; k < 30; ++k) EXPECT_DOUBLE_EQ(scalar.update(s).frequency_hz, 1500.0);
+}
+
+// An aid appearing or going rebases the integrators: the NCO frequency does not jump.
+TEST(CarrierPolicy, AidAppearingOrGoingKeepsTheFrequency) {
+  AdaptiveCarrierLoop loop({}, policy());
+  loop.seed_noise_power(2.0);
+  loop.reset(1500.0, 0.0);
+  CarrierPolicyInput in;
+  in.prompt = {12.0, 0.0};
+  EXPECT_DOUBLE_EQ(loop.update(in).frequency_hz, 1500.0);
+  in.aid_hz = 1490.0;
+  auto o = loop.update(in);
+  EXPECT_NEAR(o.frequency_hz, 1500.0, 1e-9);
+  EXPECT_NEAR(o.residual_hz, 10.0, 1e-9);
+  in.aid_hz.reset();
+  o = loop.update(in);
+  EXPECT_NEAR(o.frequency_hz, 1500.0, 1e-9);
+}
+
+// The noise floor is learnt from the prompts (M2M4) and held through a blockage: σ does not rise
+// while the signal is gone nor across the fade's edges.
+TEST(CarrierPolicy, NoiseFloorIsLearntAndHeldThroughAFade) {
+  const uint64_t seed = 14;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  AdaptiveCarrierLoop loop({}, policy());
+  loop.reset(1000.0, 0.0);
+  Scenario s;
+  s.intervals = 1500;
+  s.z = [](int k) { return k < 800 || k >= 1000 ? 10.0 : 0.0; };  // a 2 s fade
+  EXPECT_FALSE(loop.noise_sigma().has_value());
+  const auto tr = run(loop, s, rng, 1000.0);
+  ASSERT_TRUE(loop.noise_sigma().has_value());
+  EXPECT_NEAR(*loop.noise_sigma(), 1.0, 0.15);
+  for (int k = 0; k < 99; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal);  // no σ yet
+  for (int k = 820; k < 1000; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kOpenLoop) << k;
+  for (int k = 1030; k < 1500; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal) << k;
+}
+
+// Closed loop through a 1.5 s blockage of a carrier with a 5 Hz/s Doppler ramp: aided and
+// adaptive, the NCO stays on the true frequency (the aid) and the phase error is small as soon as
+// the signal returns; fixed and scalar, the loop fed noise walks off in frequency. Several seeds.
+TEST(CarrierPolicy, AidedOpenLoopBridgesABlockage) {
+  int aided_ok = 0, scalar_ok = 0;
+  const int n_seeds = 10;
+  for (int seed = 1; seed <= n_seeds; ++seed) {
+    Scenario s;
+    s.intervals = 400;
+    s.f0_hz = 1000.0;
+    s.rate_hzps = 5.0;
+    s.z = [](int k) { return k >= 100 && k < 250 ? 0.0 : 8.0; };
+    const double f0 = s.f0_hz, rate = s.rate_hzps;
+    auto freq_error_after = [&](bool aided) {
+      std::mt19937_64 rng(static_cast<uint64_t>(seed));
+      AdaptiveCarrierLoop loop({}, policy(aided));
+      loop.seed_noise_power(2.0);
+      Scenario si = s;
+      if (aided) si.aid = [&](double t) { return std::optional<double>(f0 + rate * t); };
+      loop.reset(f0, rate, aided ? std::optional<double>(f0) : std::nullopt);
+      const auto tr = run(loop, si, rng, f0);
+      // Frequency error at the end of the blockage.
+      return std::abs(tr.out[249].frequency_hz - tr.true_freq_hz[249]);
+    };
+    const double ea = freq_error_after(true), es = freq_error_after(false);
+    std::printf("seed %d: |frequency error| at the end of the blockage: aided %.3f Hz, fixed scalar %.3f Hz\n", seed, ea, es);
+    aided_ok += ea < 0.5;
+    scalar_ok += es < 0.5;
+  }
+  EXPECT_EQ(aided_ok, n_seeds);
+  EXPECT_LE(scalar_ok, n_seeds / 2);
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::tracking
