@@ -22,6 +22,7 @@ ldrn_test(sdr_sample_window_test SOURCES tests/sample_window_test.cpp DEPS ldrn_
 add_subdirectory(io)
 add_subdirectory(tracking)
 add_subdirectory(telemetry)
+add_subdirectory(vector_tracking)
 add_subdirectory(channel)
 add_subdirectory(receiver)
 add_subdirectory(config)

@@ -1,0 +1,275 @@
+#include "common/sdr/vector_tracking/vector_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "common/gnss/constants.hpp"
+
+namespace ldrn::sdr::vector_tracking {
+namespace {
+
+constexpr double kC = gnss::kSpeedOfLight_mps;
+const gnss::Signal kG1C = gnss::signals::kGpsL1CA;
+const gnss::Signal kE1X{gnss::System::Galileo, '1', 'X'};
+
+// Synthetic constellation: circular orbits of radius 26 560 km, inclination 55°, in ECEF
+// (Earth rotation included); satellite clocks with an offset and a drift.
+struct Sky {
+  struct Orbit {
+    gnss::SatId sat;
+    double raan_rad, phase_rad, clock_s, drift_sps;
+  };
+  std::vector<Orbit> orbits;
+  gnss::GpsTime t0 = gnss::GpsTime::from_week_tow(2270, 345600.0);
+  std::optional<nav::SatState> state(const gnss::SatId& s, const gnss::GpsTime& t) const {
+    for (const auto& o : orbits) {
+      if (!(o.sat == s)) continue;
+      const double a = 26.56e6, n = std::sqrt(3.986004418e14 / (a * a * a)), inc = 55.0 * gnss::kPi / 180.0;
+      const double dt = t - t0;
+      const double u = o.phase_rad + n * dt;
+      const double om = o.raan_rad - gnss::kOmegaEarth_radps * dt;
+      auto pos = [&](double uu, double oo) {
+        const double xp = a * std::cos(uu), yp = a * std::sin(uu);
+        return gnss::Vec3{xp * std::cos(oo) - yp * std::cos(inc) * std::sin(oo),
+                          xp * std::sin(oo) + yp * std::cos(inc) * std::cos(oo), yp * std::sin(inc)};
+      };
+      nav::SatState st;
+      st.r_ecef_m = pos(u, om);
+      const double h = 1e-3;
+      st.v_ecef_mps = (pos(u + n * h, om - gnss::kOmegaEarth_radps * h) - pos(u - n * h, om + gnss::kOmegaEarth_radps * h)) / (2 * h);
+      st.clock_s = o.clock_s + o.drift_sps * dt;
+      st.clock_drift_sps = o.drift_sps;
+      return st;
+    }
+    return std::nullopt;
+  }
+};
+
+Sky make_sky() {
+  Sky s;
+  int prn = 1;
+  for (int plane = 0; plane < 6; ++plane)
+    for (int k = 0; k < 4; ++k, ++prn)
+      s.orbits.push_back({gnss::SatId{prn % 2 ? gnss::System::Gps : gnss::System::Galileo, prn}, plane * gnss::kPi / 3.0,
+                          k * gnss::kPi / 2.0 + plane * 0.4, 1e-5 * (prn % 7 - 3), 1e-11 * (prn % 5 - 2)});
+  return s;
+}
+
+// The receiver's truth: a car driving at 12 m/s east-north with a slow turn, a clock with a
+// bias and a drift; Galileo pseudoranges carry an inter-signal bias.
+struct Truth {
+  gnss::Vec3 r0 = gnss::ecef_from_geodetic({35.68 * gnss::kPi / 180.0, 139.77 * gnss::kPi / 180.0, 40.0});
+  double b0_m = 3000.0, drift_mps = 15.0, isb_m = 12.0;
+  gnss::Vec3 velocity(double t) const {
+    const gnss::Vec3 east{-std::sin(139.77 * gnss::kPi / 180.0), std::cos(139.77 * gnss::kPi / 180.0), 0.0};
+    const gnss::Vec3 north = r0.normalized().cross(east);
+    const double w = 0.02;  // rad/s heading change
+    return 12.0 * (std::cos(w * t) * east + std::sin(w * t) * north);
+  }
+  gnss::Vec3 position(double t) const {
+    const double w = 0.02;
+    const gnss::Vec3 east{-std::sin(139.77 * gnss::kPi / 180.0), std::cos(139.77 * gnss::kPi / 180.0), 0.0};
+    const gnss::Vec3 north = r0.normalized().cross(east);
+    return r0 + 12.0 / w * (std::sin(w * t) * east + (1.0 - std::cos(w * t)) * north);
+  }
+  double bias(double t) const { return b0_m + drift_mps * t; }
+};
+
+struct TrueGeo {
+  double range_m = 0, range_rate_mps = 0, el_rad = 0;
+  nav::SatState st;
+};
+TrueGeo true_geo(const Sky& sky, const gnss::SatId& sat, const Truth& tr, double t) {
+  const gnss::Vec3 r = tr.position(t);
+  const gnss::GpsTime t_gps = sky.t0 + t;
+  double tau = 0.07;
+  TrueGeo g;
+  for (int it = 0; it < 6; ++it) {
+    g.st = *sky.state(sat, t_gps - tau);
+    const gnss::Vec3 rs = gnss::rotate_earth(g.st.r_ecef_m, tau);
+    g.range_m = (rs - r).norm();
+    tau = g.range_m / kC;
+    const gnss::Vec3 u = (rs - r) / g.range_m;
+    g.range_rate_mps = u.dot(gnss::rotate_earth(g.st.v_ecef_mps, tau) - tr.velocity(t));
+    g.el_rad = gnss::az_el(r, rs).el_rad;
+  }
+  return g;
+}
+
+struct EpochGen {
+  Sky sky = make_sky();
+  Truth truth;
+  double pr_sigma_m = 1.0, dopp_sigma_hz = 0.1;
+  std::mt19937_64 rng;
+  explicit EpochGen(uint64_t seed) : rng(seed) {}
+  // Receiver time tag of true instant t: GPS + bias.
+  gnss::GpsTime tag(double t) const { return sky.t0 + t + truth.bias(t) / kC; }
+  gnss::ObsEpoch epoch(double t) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    gnss::ObsEpoch e;
+    e.time = tag(t);
+    for (const auto& o : sky.orbits) {
+      const auto g = true_geo(sky, o.sat, truth, t);
+      if (g.el_rad < 10.0 * gnss::kPi / 180.0) continue;
+      const gnss::Signal sig = o.sat.sys == gnss::System::Gps ? kG1C : kE1X;
+      gnss::SignalObs so;
+      so.sig = sig;
+      so.pseudorange_m = g.range_m + truth.bias(t) - kC * g.st.clock_s + (sig == kE1X ? truth.isb_m : 0.0) + pr_sigma_m * n(rng);
+      const double rr = g.range_rate_mps + truth.drift_mps - kC * g.st.clock_drift_sps;
+      so.doppler_hz = -rr / sig.wavelength_m() + dopp_sigma_hz * n(rng);
+      so.cn0_dbhz = 40.0;
+      so.lock_stat = 0.95;
+      e.sats.push_back({o.sat, {so}});
+    }
+    return e;
+  }
+  double true_doppler(const gnss::SatId& sat, const gnss::Signal& sig, double t) const {
+    const auto g = true_geo(sky, sat, truth, t);
+    return -(g.range_rate_mps + truth.drift_mps - kC * g.st.clock_drift_sps) / sig.wavelength_m();
+  }
+};
+
+VectorFilterOptions test_options() {
+  VectorFilterOptions o;
+  o.troposphere = false;
+  o.pseudorange_sigma_floor_m = 1.0;
+  o.pseudorange_sigma_ref_m = 0.1;
+  o.doppler_sigma_ref_hz = 0.1;
+  o.accel_psd_m2ps3 = 1.0;
+  return o;
+}
+
+TEST(VectorFilter, ConvergesAndPredictsDopplerWithinItsCovariance) {
+  const uint64_t seed = 21;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  EpochGen gen(seed);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  const auto e0 = gen.epoch(0.0);
+  ASSERT_GE(e0.sats.size(), 6u);
+  std::printf("%zu satellites in view\n", e0.sats.size());
+  int inside = 0, total = 0;
+  double max_sigma = 0, sum_err2 = 0;
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.2 * k;
+    const auto d = f.update(gen.epoch(t));
+    ASSERT_TRUE(d.initialised) << k;
+    EXPECT_EQ(d.reinitialised, k == 0) << k;
+    EXPECT_TRUE(d.rejected.empty()) << k;
+    if (k < 25) continue;  // 5 s of convergence
+    // f̄_D 0.2 s ahead (the next epoch), every satellite in view.
+    for (const auto& so : e0.sats) {
+      const auto p = f.predict_doppler(so.sat, so.signals[0].sig, gen.tag(t + 0.2));
+      ASSERT_TRUE(p.has_value());
+      const double err = p->doppler_hz - gen.true_doppler(so.sat, so.signals[0].sig, t + 0.2);
+      inside += std::abs(err) <= 3.0 * p->sigma_hz;
+      ++total;
+      if (k > 200) max_sigma = std::max(max_sigma, p->sigma_hz);
+      sum_err2 += err * err;
+    }
+  }
+  const auto s = f.state();
+  ASSERT_TRUE(s.has_value());
+  const double t_end = 60.0;
+  const double dr = (s->r_ecef_m - gen.truth.position(t_end)).norm();
+  const double dv = (s->v_ecef_mps - gen.truth.velocity(t_end)).norm();
+  std::printf("after 60 s: position error %.2f m, velocity error %.3f m/s, clock %.2f m (truth %.2f), drift %.3f m/s, "
+              "isb E1X %.2f m (truth %.1f); Doppler 0.2 s ahead: rms error %.3f Hz, within 3 sigma %d of %d, largest sigma "
+              "%.3f Hz\n",
+              dr, dv, s->clock_bias_m, gen.truth.bias(t_end), s->clock_drift_mps, s->inter_signal_bias_m.at(kE1X),
+              gen.truth.isb_m, std::sqrt(sum_err2 / total), inside, total, max_sigma);
+  EXPECT_LT(dr, 2.0);
+  EXPECT_LT(dv, 0.1);
+  EXPECT_NEAR(s->clock_drift_mps, gen.truth.drift_mps, 0.05);
+  EXPECT_NEAR(s->inter_signal_bias_m.at(kE1X), gen.truth.isb_m, 2.0);
+  EXPECT_GE(inside, static_cast<int>(0.95 * total));
+  // 0.2 s ahead the NCV model's own velocity uncertainty dominates: σ_v ≈ √(q_a·Δt) per axis.
+  const double model_sigma_hz = std::sqrt(test_options().accel_psd_m2ps3 * 0.2) / kG1C.wavelength_m();
+  EXPECT_GT(max_sigma, model_sigma_hz);
+  EXPECT_LT(max_sigma, 1.1 * model_sigma_hz);
+  EXPECT_LT(std::sqrt(sum_err2 / total), 0.5);  // 10 cm/s: well inside a 10 Hz loop's pull-in
+}
+
+TEST(VectorFilter, RejectsABadChannel) {
+  const uint64_t seed = 22;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  EpochGen gen(seed);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  gnss::SatId bad_pr, bad_dopp;
+  for (int k = 0; k <= 150; ++k) {
+    const double t = 0.2 * k;
+    auto e = gen.epoch(t);
+    bad_pr = e.sats[0].sat;
+    bad_dopp = e.sats[1].sat;
+    if (k >= 100) {
+      *e.sats[0].signals[0].pseudorange_m += 150.0;  // a multipath / false-lock code error
+      *e.sats[1].signals[0].doppler_hz += 30.0;       // a channel pulled off frequency
+    }
+    const auto d = f.update(e);
+    ASSERT_FALSE(d.reinitialised && k > 0) << k;
+    if (k >= 100) {
+      bool pr = false, dp = false;
+      for (const auto& r : d.rejected) {
+        pr |= r.sat == bad_pr && r.kind == MeasurementKind::kPseudorange;
+        dp |= r.sat == bad_dopp && r.kind == MeasurementKind::kDoppler;
+      }
+      EXPECT_TRUE(pr) << k;
+      EXPECT_TRUE(dp) << k;
+      EXPECT_EQ(d.rejected.size(), 2u) << k;
+    }
+  }
+  const double dr = (f.state()->r_ecef_m - gen.truth.position(30.0)).norm();
+  std::printf("position error after 10 s with one bad pseudorange and one bad Doppler: %.2f m\n", dr);
+  EXPECT_LT(dr, 2.0);
+}
+
+TEST(VectorFilter, ABadChannelAtStartIsScreenedFromTheFix) {
+  EpochGen gen(23);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  auto e = gen.epoch(0.0);
+  *e.sats[2].signals[0].pseudorange_m += 300.0;
+  const auto d = f.update(e);
+  ASSERT_TRUE(d.initialised);
+  ASSERT_EQ(d.rejected.size(), 1u);
+  EXPECT_EQ(d.rejected[0].sat, e.sats[2].sat);
+  EXPECT_LT((f.state()->r_ecef_m - gen.truth.position(0.0)).norm(), 10.0);
+}
+
+TEST(VectorFilter, ReinitialisesAfterACoastOrAJump) {
+  EpochGen gen(24);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  for (int k = 0; k < 50; ++k) f.update(gen.epoch(0.2 * k));
+  // No epoch for 8 s (> max_coast_s 5 s): the next one starts from a fix.
+  auto d = f.update(gen.epoch(18.0));
+  EXPECT_TRUE(d.reinitialised);
+  for (int k = 1; k < 20; ++k) EXPECT_FALSE(f.update(gen.epoch(18.0 + 0.2 * k)).reinitialised);
+  // The clock jumps by 1 ms (300 km): every pseudorange fails the gate; the filter restarts.
+  gen.truth.b0_m += 1e-3 * kC;
+  d = f.update(gen.epoch(22.0));
+  EXPECT_TRUE(d.reinitialised);
+  EXPECT_FALSE(d.rejected.empty());
+  EXPECT_NEAR(f.state()->clock_bias_m, gen.truth.bias(22.0), 10.0);
+  f.reset();
+  EXPECT_FALSE(f.initialised());
+  EXPECT_FALSE(f.predict_doppler(gen.sky.orbits[0].sat, kG1C, gen.tag(22.0)).has_value());
+}
+
+// Dopplers of channels out of lock (s_θ below doppler_lock_min) are not used.
+TEST(VectorFilter, UnlockedDopplersAreNotUsed) {
+  EpochGen gen(25);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  f.update(gen.epoch(0.0));
+  auto e = gen.epoch(0.2);
+  const int n = static_cast<int>(e.sats.size());
+  for (auto& s : e.sats) s.signals[0].lock_stat = 0.1;
+  *e.sats[0].signals[0].doppler_hz += 500.0;
+  const auto d = f.update(e);
+  EXPECT_EQ(d.dopplers_used, 0);
+  EXPECT_EQ(d.pseudoranges_used, n);
+  EXPECT_TRUE(d.rejected.empty());
+}
+
+}  // namespace
+}  // namespace ldrn::sdr::vector_tracking

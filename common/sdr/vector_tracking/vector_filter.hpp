@@ -1,0 +1,161 @@
+#pragma once
+// The central estimator of hybrid vector tracking (the paper's "Carrier tracking", after Lashley,
+// Bevly & Hung, "Performance analysis of vector tracking algorithms for weak GPS signals in high
+// dynamics", IEEE JSTSP 3(4), 2009): an extended Kalman filter with a nearly-constant-velocity
+// model over the receiver's ECEF position and velocity and its clock, updated from every
+// channel's pseudorange and Doppler, that returns for each channel the model Doppler f̄_D around
+// which the channel closes its local phase loop (tracking/carrier_policy.hpp). Pure: no DDS, no
+// threads; the satellite states come from a callback (the receiver's nav store).
+//
+// States, by key (CONVENTIONS 8): position r_ecef_m (3), velocity v_ecef_mps (3), clock bias
+// b_m = c·(receiver time − GPS time) and drift d_mps = ḃ, and one inter-signal bias per signal
+// other than the first one seen (key: the signal, e.g. E1X, G2X): the system time offset, the
+// group delays and, for L2, the mean ionospheric difference; random walks.
+//
+// Process model over Δt (per axis; Brown & Hwang, "Introduction to Random Signals and Applied
+// Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4):
+//   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]              q_a (m²/s³)
+//   [b; d]: F = [1 Δt; 0 1], Q = [q_b Δt + q_d Δt³/3, q_d Δt²/2; q_d Δt²/2, q_d Δt]
+//           q_b = c²·h0/2 (m²/s), q_d = c²·2π²·h−2 (m²/s³): a TCXO's h0 ≈ 2e-19, h−2 ≈ 2e-20
+//   inter-signal bias: random walk q_isb (m²/s).
+//
+// Measurements of one epoch (gnss::ObsEpoch: the tag t is receiver time; the satellite state at
+// the transmit time t − b/c − τ, τ iterated, rotated for the Earth's turn over τ):
+//   pseudorange  ρ = |R(ωτ)·r_s − r| + b + β_sig − c·dt_s + T(el)        (m; T: troposphere model)
+//   Doppler      f_D = −(f_c/c)·(u·(v_s − v) + d − c·ḋt_s)                (Hz, the RINEX D sign:
+//                u the unit line of sight receiver → satellite; positive approaching)
+// Weights: σ_ρ² = σ_ρ,ref²·10^{(C/N0_ref − C/N0)/10} + σ_ρ,floor²; the Doppler is the carrier
+// loop's, trusted by its lock statistic (the paper: the estimator "relies less on Doppler
+// measurements when s_θ is low"): σ_f = σ_f,ref·10^{(C/N0_ref − C/N0)/20} / s_θ for s_θ ≥
+// doppler_lock_min, not used below (an open-loop channel's Doppler is the filter's own f̄_D).
+//
+// Quality control, as named stages: (1) pre-fit innovation test: every measurement whose
+// normalised innovation |ν|/√(HPHᵀ + R) exceeds innovation_gate is rejected (and reported);
+// (2) the update with the rest; (3) reinitialisation: from a least-squares fix of the epoch when
+// the filter is not initialised, when no update was possible for max_coast_s, or when at least
+// reinit_min_rejected pseudoranges (or Dopplers) and more than half of an epoch's were rejected
+// (the filter, not the channels, is wrong).
+//
+// Prediction: f̄_D of any channel at any instant t ≥ the last update (the state propagated with
+// F, no process noise added to the returned state; its variance from P(t) = F P Fᵀ + Q), and its
+// rate by a central difference over ±0.05 s, for a channel's linear aid model.
+//
+// Failure modes: no initialisation until an epoch has ≥ min_sats_init satellites with a
+// pseudorange and a satellite state (and ≥ 4 Dopplers for the velocity; else v = 0 with a large
+// variance); no prediction before that or for a satellite without a state.
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "common/gnss/frames.hpp"
+#include "common/gnss/ids.hpp"
+#include "common/gnss/observation.hpp"
+#include "common/gnss/time.hpp"
+#include "common/nav/ephemeris.hpp"
+#include "common/nav/nav_store.hpp"
+
+namespace ldrn::sdr::vector_tracking {
+
+// Satellite state (position, velocity, clock and drift) at a GPS transmit time.
+using SatStateFn = std::function<std::optional<nav::SatState>(const gnss::SatId&, const gnss::GpsTime&)>;
+// From a nav store (healthy records only); the store must outlive the function.
+SatStateFn sat_states_from(const nav::NavStore& nav);
+
+struct VectorFilterOptions {
+  double accel_psd_m2ps3 = 4.0;        // q_a: a car in town (σ_a ~ 2 m/s² over a second)
+  double clock_bias_psd_m2ps = 0.01;   // q_b
+  double clock_drift_psd_m2ps3 = 0.04; // q_d
+  double isb_psd_m2ps = 1e-4;          // q_isb
+  double pseudorange_sigma_ref_m = 0.6;    // at cn0_ref_dbhz
+  double pseudorange_sigma_floor_m = 3.0;  // multipath, unmodelled ionosphere
+  double doppler_sigma_ref_hz = 0.2;       // at cn0_ref_dbhz and s_θ = 1
+  double cn0_ref_dbhz = 40.0;
+  double doppler_lock_min = 0.3;           // s_θ below this: the Doppler is not used
+  double innovation_gate = 5.0;            // normalised innovation limit (σ)
+  int reinit_min_rejected = 3;
+  double max_coast_s = 5.0;                // no update for longer: reinitialise
+  int min_sats_init = 5;
+  double elevation_min_deg = 5.0;
+  bool troposphere = true;                 // model T(el) (nav::troposphere_delay_m)
+  std::optional<gnss::Vec3> initial_position_ecef_m;  // start of the least-squares iteration
+};
+
+enum class Rejection { kInnovation, kLowElevation };
+const char* to_string(Rejection r);
+enum class MeasurementKind { kPseudorange, kDoppler };
+const char* to_string(MeasurementKind k);
+
+struct RejectedMeasurement {
+  gnss::SatId sat;
+  gnss::Signal sig;
+  MeasurementKind kind = MeasurementKind::kPseudorange;
+  Rejection why = Rejection::kInnovation;
+  double normalised_innovation = 0;  // ν/√S (kInnovation)
+};
+
+struct UpdateDiagnostics {
+  bool initialised = false;     // the filter has a state after this call
+  bool reinitialised = false;   // this call (re)started it from a least-squares fix
+  int pseudoranges_used = 0;
+  int dopplers_used = 0;
+  std::vector<RejectedMeasurement> rejected;
+  double postfit_rms_m = 0;     // pseudorange residual rms after the update
+};
+
+struct DopplerPrediction {
+  double doppler_hz = 0;   // f̄_D (RINEX sign)
+  double sigma_hz = 0;     // from P(t) (position sensitivity neglected: mm/s per m)
+  double rate_hzps = 0;    // d f̄_D / dt at t
+};
+
+// The state at an instant (receiver time of the filter's time base).
+struct VectorState {
+  gnss::GpsTime t;
+  gnss::Vec3 r_ecef_m{0, 0, 0};
+  gnss::Vec3 v_ecef_mps{0, 0, 0};
+  double clock_bias_m = 0;
+  double clock_drift_mps = 0;
+  std::map<gnss::Signal, double> inter_signal_bias_m;
+  Eigen::MatrixXd covariance;   // order: r, v, b, d, biases in the map's order
+};
+
+class VectorFilter {
+ public:
+  VectorFilter(const VectorFilterOptions& opt, SatStateFn sat_states);
+
+  // One epoch of measurements (time tag = receiver time of the measurement instant).
+  UpdateDiagnostics update(const gnss::ObsEpoch& epoch);
+  // f̄_D for a satellite signal at receiver time t; none before initialisation or without a state.
+  std::optional<DopplerPrediction> predict_doppler(const gnss::SatId& sat, const gnss::Signal& sig,
+                                                   const gnss::GpsTime& t) const;
+  bool initialised() const { return initialised_; }
+  std::optional<VectorState> state() const;
+  // Forget the state: the next update reinitialises from a least-squares fix.
+  void reset();
+
+ private:
+  struct Row;
+  void propagate(const gnss::GpsTime& t);
+  Eigen::MatrixXd transition(double dt) const;
+  Eigen::MatrixXd process_noise(double dt) const;
+  int bias_index(const gnss::Signal& sig, bool create);
+  bool initialise(const gnss::ObsEpoch& epoch, UpdateDiagnostics& d);
+  std::vector<Row> rows(const gnss::ObsEpoch& epoch, const Eigen::VectorXd& x, bool with_doppler,
+                        UpdateDiagnostics* d) const;
+
+  VectorFilterOptions opt_;
+  SatStateFn sat_states_;
+  bool initialised_ = false;
+  gnss::GpsTime t_;
+  std::optional<gnss::GpsTime> last_update_;
+  Eigen::VectorXd x_;
+  Eigen::MatrixXd P_;
+  std::map<gnss::Signal, int> bias_;   // signal → state index (8, 9, ...)
+  std::optional<gnss::Signal> reference_signal_;
+};
+
+}  // namespace ldrn::sdr::vector_tracking
