@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/sdr/correlator.hpp"
+#include "common/sdr/tracking/carrier_policy.hpp"
 #include "common/sdr/tracking/discriminators.hpp"
 #include "common/sdr/tracking/loop_filter.hpp"
 
@@ -393,6 +394,7 @@ struct TrackingChannel::Impl {
   }
 
   void update_code_loop(double err_chips, double t_s, double bw_hz) {
+    if (carrier_open_loop()) err_chips = bw_hz = 0.0;  // open loop: the carrier aiding alone
     code_rate_chips_per_s = dll.update({err_chips, t_s, bw_hz, doppler_hz});
   }
 
@@ -421,6 +423,7 @@ struct TrackingChannel::Impl {
       diag.pullin_s = time_in_state_s;
       state = ChannelState::kTracking;
       time_in_state_s = 0;
+      if (opt.carrier_adaptive || aid) start_carrier_policy();
       // About 0.2 s of intervals, at least 10; at 20 ms intervals (L2C) 2 s: 10 would scatter by ±3 dB.
       const double ti = period_s * interval_periods;
       cn0_est = MomentsCn0(std::max(10, static_cast<int>(std::lround((ti >= 0.02 ? 2.0 : 0.2) / ti))));
@@ -439,7 +442,7 @@ struct TrackingChannel::Impl {
     const cd e = acc_code[kEarly], l = acc_code[kLate], pc = acc_code[kPrompt];
     ++diag.intervals;
     const double perr = costas() ? tracking::costas_atan_cyc(p) : tracking::pll_atan2_cyc(p);
-    doppler_hz = pll.update({perr, t_s, opt.pll_bw_hz, std::nullopt});
+    doppler_hz = carrier_update(acc[kPrompt], perr, t_s);
     update_cn0(p, t_s);
     update_lock(costas() ? p * (p.real() < 0 ? -1.0 : 1.0) : p);
     coherent = lock_stat && *lock_stat >= opt.coherent_lock_min;
@@ -461,8 +464,65 @@ struct TrackingChannel::Impl {
     acc_n = 0;
     const bool bad = (cn0 && *cn0 < opt.loss_cn0_dbhz) || (lock_stat && *lock_stat < opt.loss_lock_min);
     bad_s = bad ? bad_s + t_s : 0.0;
-    if (bad_s > opt.loss_after_s) lose(cn0 && *cn0 < opt.loss_cn0_dbhz ? LossReason::kLowCn0 : LossReason::kLowLockStatistic);
+    if (bad_s > loss_limit_s()) lose(cn0 && *cn0 < opt.loss_cn0_dbhz ? LossReason::kLowCn0 : LossReason::kLowLockStatistic);
   }
+
+  // --- Adaptive carrier loop and Doppler aid (ChannelOptions::carrier_*, set_doppler_aid) ------
+
+  std::optional<tracking::AdaptiveCarrierLoop> carrier;  // engaged in tracking when adaptive or aided
+  std::optional<DopplerAid> aid;
+  tracking::CarrierTier tier = tracking::CarrierTier::kNominal;
+  std::array<long, 3> tier_base{};  // tier counts of previous carrier loops of this channel
+
+  tracking::CarrierPolicyOptions policy_options() const {
+    tracking::CarrierPolicyOptions p;
+    p.adaptive = opt.carrier_adaptive;
+    p.tiers.nominal_bw_hz = opt.pll_bw_hz;
+    p.tiers.reduced_bw_hz = opt.carrier_reduced_bw_hz;
+    p.tiers.gamma1 = opt.carrier_gamma1;
+    p.tiers.gamma0 = opt.carrier_gamma0;
+    p.tiers.open_loop_relax_intervals = static_cast<std::size_t>(std::max(1, opt.carrier_open_loop_relax_intervals));
+    p.hysteresis = opt.carrier_hysteresis;
+    if (!opt.carrier_adaptive) {  // the fixed loop (aided or not) uses the nominal tier only
+      p.tiers = tracking::CarrierTierParams{};
+      p.tiers.nominal_bw_hz = opt.pll_bw_hz;
+      p.tiers.reduced_bw_hz = std::min(p.tiers.reduced_bw_hz, opt.pll_bw_hz);
+      p.hysteresis = std::max(1.0, p.hysteresis);
+    }
+    p.amplitude_window = static_cast<std::size_t>(std::max(1, opt.lock_intervals));
+    // About 1 s of intervals for the noise floor.
+    p.noise_window = static_cast<std::size_t>(std::max(10L, std::lround(1.0 / (period_s * interval_periods))));
+    return p;
+  }
+  // The aid at the centre of the interval that starts at the next segment.
+  std::optional<double> aid_hz() const {
+    if (!aid) return std::nullopt;
+    const double n = static_cast<double>(seg_start) + 0.5 * interval_periods * period_slots / code_step_slots();
+    if (n > aid->valid_until_sample) return std::nullopt;
+    return aid->doppler_hz + aid->rate_hzps * (n - aid->sample) / fs();
+  }
+  // Takes the scalar loop's state over exactly (its update uses only the integrators).
+  void start_carrier_policy() {
+    if (carrier) {
+      for (size_t i = 0; i < 3; ++i) tier_base[i] += carrier->tier_intervals()[i];
+    }
+    carrier.emplace(tracking::CarrierLoopOptions{tracking::LoopOrder::kThird, opt.pullin_fll_bw_hz}, policy_options());
+    carrier->reset(pll.state().freq_state_hz, pll.state().rate_hzps);
+  }
+  double carrier_update(cd prompt, double perr, double t_s) {
+    if (!carrier) return pll.update({perr, t_s, opt.pll_bw_hz, std::nullopt});
+    tracking::CarrierPolicyInput in;
+    in.prompt = prompt;
+    in.phase_error_cyc = perr;
+    in.interval_s = t_s;
+    in.aid_hz = aid_hz();
+    if (in.aid_hz) in.aid_rate_hzps = aid->rate_hzps;
+    const auto o = carrier->update(in);
+    tier = o.tier;
+    return o.frequency_hz;
+  }
+  bool carrier_open_loop() const { return carrier && state == ChannelState::kTracking && tier == tracking::CarrierTier::kOpenLoop; }
+  double loss_limit_s() const { return carrier_open_loop() && aid_hz() ? opt.aided_loss_after_s : opt.loss_after_s; }
 
   void update_cn0(cd p, double t_s) {
     if (const auto c = cn0_est.push(p, t_s)) cn0 = *c + cn0_offset_db;
@@ -552,6 +612,8 @@ gnss::Result<std::unique_ptr<TrackingChannel>> TrackingChannel::create(const Sig
     while (m.periods_per_symbol % k != 0) --k;
   }
   m.interval_periods = k;
+  if (const auto st = tracking::validate(m.policy_options()); !st.ok())
+    return gnss::Error{where, "carrier " + st.error().where + ": " + st.error().what};
   m.cn0_est = MomentsCn0(std::max(10, static_cast<int>(std::lround(0.05 / sp.code_period_s))));
   // Hand-over: the first segment starts at the first whole sample after the code epoch.
   m.seg_start = static_cast<int64_t>(std::ceil(h.code_epoch_sample));
@@ -627,5 +689,27 @@ bool TrackingChannel::pilot_synced() const { return impl_->pilot_synced; }
 std::vector<ChannelSymbol> TrackingChannel::take_symbols() { return std::exchange(impl_->symbols, {}); }
 
 void TrackingChannel::set_polarity(bool inverted) { impl_->inverted = inverted; }
+
+// --- Adaptive carrier loop and Doppler aid ----------------------------------------------------
+
+void TrackingChannel::set_doppler_aid(const DopplerAid& aid) {
+  Impl& m = *impl_;
+  m.aid = aid;
+  if (!m.carrier && m.state == ChannelState::kTracking) m.start_carrier_policy();
+}
+
+void TrackingChannel::clear_doppler_aid() { impl_->aid.reset(); }
+
+bool TrackingChannel::doppler_aided() const { return impl_->aid_hz().has_value(); }
+
+tracking::CarrierTier TrackingChannel::carrier_tier() const { return impl_->tier; }
+
+std::array<long, 3> TrackingChannel::carrier_tier_intervals() const {
+  const Impl& m = *impl_;
+  std::array<long, 3> n = m.tier_base;
+  if (m.carrier)
+    for (size_t i = 0; i < 3; ++i) n[i] += m.carrier->tier_intervals()[i];
+  return n;
+}
 
 }  // namespace ldrn::sdr

@@ -51,6 +51,7 @@
 // (snapshot_at). The carrier phase is minus the replica's accumulated Doppler phase (cycles, the
 // RINEX sign: L·λ grows with range, dL/dt = −f_D), continuous while the channel lives; a Costas loop's half-cycle ambiguity is resolved by
 // telemetry (set_polarity) and flagged until then.
+#include <array>
 #include <complex>
 #include <cstdint>
 #include <deque>
@@ -62,6 +63,7 @@
 #include "common/gnss/result.hpp"
 #include "common/sdr/sample_window.hpp"
 #include "common/sdr/replica.hpp"
+#include "common/sdr/tracking/tracking_params.hpp"
 
 namespace ldrn::sdr {
 
@@ -90,6 +92,22 @@ struct ChannelOptions {
   // Tracking.
   double accumulation_s = 0.010;  // T_a (rounded to whole code periods, at most one symbol without wipeoff)
   double pll_bw_hz = 10.0;
+  // Carrier loop in tracking (tracking/carrier_policy.hpp): fixed B_θ = pll_bw_hz (the station's
+  // loop), or adaptive in three tiers by the mean |S_k|/σ over lock_intervals intervals: pll_bw_hz,
+  // carrier_reduced_bw_hz below γ1, open loop (B_θ = 0) below γ0 — on the Doppler aid when one is
+  // set (set_doppler_aid: the residual driven to zero over carrier_open_loop_relax_intervals), the
+  // frequency held otherwise; a lower tier is left at γ·carrier_hysteresis. In open loop the code
+  // loop runs on the carrier aiding alone (B = 0). With an aid the carrier loop is closed around
+  // it (hybrid vector tracking) in every tier, adaptive or not.
+  bool carrier_adaptive = false;
+  double carrier_reduced_bw_hz = 3.0;
+  double carrier_gamma1 = 4.0;
+  double carrier_gamma0 = 2.0;
+  double carrier_hysteresis = 1.2;
+  int carrier_open_loop_relax_intervals = 5;
+  // While open loop on an aid the loss test waits this long instead of loss_after_s: the aid
+  // bridges a blockage.
+  double aided_loss_after_s = 6.0;
   // Code loop bandwidth by mode (the paper's four): pre-lock (pull-in, above), first and second
   // post-lock transients, steady state. A phase trauma (s_θ below coherent_lock_min) restarts
   // the transients; while it lasts the discriminator is non-coherent at dll_noncoherent_bw_hz.
@@ -132,6 +150,15 @@ struct ChannelSnapshot {
 struct ChannelSymbol {
   float soft = 0;
   int64_t end_sample = 0;
+};
+
+// The central estimator's model Doppler f̄_D for a channel (hybrid vector tracking), linear in
+// the sample index: f̄_D(n) = doppler_hz + rate_hzps · (n − sample) / f_s, valid for n ≤ valid_until_sample.
+struct DopplerAid {
+  double sample = 0;
+  double doppler_hz = 0;
+  double rate_hzps = 0;
+  double valid_until_sample = 0;
 };
 
 struct ChannelDiagnostics {
@@ -178,6 +205,17 @@ class TrackingChannel {
   std::optional<double> lock_stat() const;
   double doppler_hz() const;
   const ChannelDiagnostics& diagnostics() const;
+
+  // Hybrid vector tracking: the model Doppler to close the carrier loop around from the next
+  // interval on (replaces the previous aid); clear_doppler_aid() returns to scalar tracking.
+  // The NCO frequency does not jump at either (the loop's residual is rebased).
+  void set_doppler_aid(const DopplerAid& aid);
+  void clear_doppler_aid();
+  bool doppler_aided() const;
+  // The carrier tier of the last tracking interval (kNominal with the fixed loop), and the
+  // intervals spent in each tier (indexed by tracking::CarrierTier) since the channel started.
+  tracking::CarrierTier carrier_tier() const;
+  std::array<long, 3> carrier_tier_intervals() const;
 
  private:
   TrackingChannel();

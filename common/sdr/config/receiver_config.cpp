@@ -4,6 +4,37 @@ namespace ldrn::sdr {
 
 namespace {
 
+// The adaptive carrier loop (tracking/carrier_policy.hpp); its cross-field checks are the
+// channel's (TrackingChannel::create), repeated here so a bad file fails at start-up.
+void load_carrier_policy(config::Table& t, sdr::ChannelOptions& c) {
+  t.get("carrier_adaptive", c.carrier_adaptive);
+  t.get("carrier_reduced_bw_hz", c.carrier_reduced_bw_hz, 0.0, 50.0);
+  t.get("carrier_gamma1", c.carrier_gamma1, 0.0, 100.0);
+  t.get("carrier_gamma0", c.carrier_gamma0, 0.0, 100.0);
+  t.get("carrier_hysteresis", c.carrier_hysteresis, 1.0, 10.0);
+  t.get("carrier_open_loop_relax_intervals", c.carrier_open_loop_relax_intervals, 1, 1000);
+  t.get("aided_loss_after_s", c.aided_loss_after_s, 0.0, 600.0);
+  if (!c.carrier_adaptive) return;
+  if (c.carrier_reduced_bw_hz > c.pll_bw_hz) t.fail("carrier_reduced_bw_hz", "must not exceed pll_bw_hz (the nominal tier)");
+  if (!(c.carrier_gamma0 > 0.0)) t.fail("carrier_gamma0", "must be > 0");
+  if (!(c.carrier_gamma1 > c.carrier_gamma0)) t.fail("carrier_gamma1", "must be > carrier_gamma0");
+}
+
+void load_vector_filter(config::Table t, vector_tracking::VectorFilterOptions& v) {
+  t.get("accel_psd_m2ps3", v.accel_psd_m2ps3, 0.0, 1e4);
+  t.get("clock_bias_psd_m2ps", v.clock_bias_psd_m2ps, 0.0, 1e6);
+  t.get("clock_drift_psd_m2ps3", v.clock_drift_psd_m2ps3, 0.0, 1e6);
+  t.get("pseudorange_sigma_ref_m", v.pseudorange_sigma_ref_m, 0.0, 1e3);
+  t.get("pseudorange_sigma_floor_m", v.pseudorange_sigma_floor_m, 0.0, 1e3);
+  t.get("doppler_sigma_ref_hz", v.doppler_sigma_ref_hz, 1e-4, 1e3);
+  t.get("doppler_lock_min", v.doppler_lock_min, 0.01, 1.0);
+  t.get("innovation_gate", v.innovation_gate, 1.0, 100.0);
+  t.get("max_coast_s", v.max_coast_s, 0.1, 600.0);
+  t.get("min_sats_init", v.min_sats_init, 4, 64);
+  t.get("troposphere", v.troposphere);
+  t.finish();
+}
+
 void load_channel(config::Table t, sdr::ChannelOptions& c) {
   t.get("accumulation_s", c.accumulation_s, 1e-3, 0.1);
   t.get("pll_bw_hz", c.pll_bw_hz, 0.0, 50.0);
@@ -25,6 +56,7 @@ void load_channel(config::Table t, sdr::ChannelOptions& c) {
   t.get("loss_after_s", c.loss_after_s, 0.0, 600.0);
   t.get("early_late_spacing_chips", c.early_late_spacing_chips, 0.05, 2.0);
   t.get("boc_spacing_chips", c.boc_spacing_chips, 0.05, 0.6);
+  load_carrier_policy(t, c);
   t.finish();
 }
 
@@ -64,6 +96,9 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
     for (int p : opt.sbas_prns)
       if (p < 120 || p > 158) root.fail("sbas_prns", "PRN " + std::to_string(p) + " is not an SBAS PRN (120-158)");
   }
+  root.get("vector", opt.vector);
+  root.get("vector_aid_valid_s", opt.vector_aid_valid_s, 0.05, 60.0);
+  load_vector_filter(root.sub("vector_filter"), opt.vector_filter);
   load_channel(root.sub("channel"), opt.channel);
   load_acquisition(root.sub("acquisition"), opt.acquisition);
   root.finish();

@@ -10,7 +10,14 @@
 //              dll_transient2_bw_hz, dll_transient2_s, dll_noncoherent_bw_hz, pullin_pll_bw_hz,
 //              pullin_fll_bw_hz, pullin_dll_bw_hz, pullin_min_s, pullin_max_s, lock_intervals,
 //              coherent_lock_min, loss_cn0_dbhz, loss_lock_min, loss_after_s,
-//              early_late_spacing_chips, boc_spacing_chips
+//              early_late_spacing_chips, boc_spacing_chips,
+//              carrier_adaptive (false), carrier_reduced_bw_hz, carrier_gamma1, carrier_gamma0,
+//              carrier_hysteresis, carrier_open_loop_relax_intervals, aided_loss_after_s
+//   vector = false                # hybrid vector tracking (central filter's f̄_D to every channel)
+//   vector_aid_valid_s = 1.0
+//   [vector_filter] accel_psd_m2ps3, clock_bias_psd_m2ps, clock_drift_psd_m2ps3,
+//              pseudorange_sigma_ref_m, pseudorange_sigma_floor_m, doppler_sigma_ref_hz,
+//              doppler_lock_min, innovation_gate, max_coast_s, min_sats_init, troposphere
 //   [acquisition] threshold, doppler_max_hz, doppler_step_hz, noncoherent, retry_s,
 //              assisted_window_hz, searches_per_block
 #include <string>

@@ -630,6 +630,33 @@ struct Receiver::Impl {
     ++diag.clock_solutions;
   }
 
+  // --- hybrid vector tracking ----------------------------------------------------------------
+
+  std::optional<vector_tracking::VectorFilter> vector;  // ReceiverOptions::vector
+
+  // The epoch into the central filter, then every tracking channel's f̄_D from its next sample on.
+  void vector_update(const gnss::ObsEpoch& e) {
+    const auto d = vector->update(e);
+    auto& vd = diag.vector;
+    ++vd.updates;
+    vd.initialisations += d.reinitialised;
+    vd.pseudoranges_used += d.pseudoranges_used;
+    vd.dopplers_used += d.dopplers_used;
+    vd.rejected += static_cast<int64_t>(d.rejected.size());
+    for (auto& b : bands)
+      for (auto& s : b.slots) {
+        const double n = static_cast<double>(s.ch->next_sample());
+        const auto t = time_of(n);
+        const auto p = t && d.initialised ? vector->predict_doppler(s.ch->spec().sat, s.ch->spec().signal, *t) : std::nullopt;
+        if (!p) {
+          s.ch->clear_doppler_aid();
+          continue;
+        }
+        s.ch->set_doppler_aid({n, p->doppler_hz, p->rate_hzps, n + opt.vector_aid_valid_s * b.cfg.sample_rate_hz});
+        ++vd.aids_set;
+      }
+  }
+
   void form_epochs() {
     if (!clock) return;
     if (!next_epoch) {
@@ -658,6 +685,7 @@ struct Receiver::Impl {
         for (auto& b : bands)
           for (auto& s : b.slots)
             if (s.anchor && e.find(s.ch->spec().sat)) s.pending_lli = 0;
+        if (vector) vector_update(e);
         epochs.push_back(std::move(e));
         ++diag.epochs;
       }
@@ -697,6 +725,7 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
     m.bands.push_back(std::move(b));
   }
   if (n_signals == 0) return gnss::Error{"receiver", "none of the requested signals lies in any band"};
+  if (opt.vector) m.vector.emplace(opt.vector_filter, vector_tracking::sat_states_from(m.nav));
   if (bands.front().start_time) m.clock = StreamClock::create(bands.front().sample_rate_hz, bands.front().start_time).value();
   return r;
 }
@@ -776,6 +805,8 @@ std::vector<ChannelStatus> Receiver::channels() const {
       c.doppler_hz = s.ch->doppler_hz();
       c.has_transmit_time = s.anchor.has_value();
       c.transmit_time_from_own_telemetry = s.anchor.has_value() && !s.anchor_from_other_band;
+      c.doppler_aided = s.ch->doppler_aided();
+      c.carrier_tier = s.ch->carrier_tier();
       c.phase_locked = c.state == ChannelState::kTracking ||
                        (c.state == ChannelState::kPullIn && c.lock_stat && *c.lock_stat >= impl_->opt.channel.coherent_lock_min);
       v.push_back(c);

@@ -40,6 +40,7 @@
 #include "common/nav/nav_store.hpp"
 #include "common/sdr/channel/tracking_channel.hpp"
 #include "common/sdr/telemetry/lnav_decoder.hpp"
+#include "common/sdr/vector_tracking/vector_filter.hpp"
 
 namespace ldrn::sdr {
 
@@ -71,6 +72,22 @@ struct ReceiverOptions {
   // are searched too. Searching all 39 cold would cost 39 FFT searches per retry_s for the few
   // GEOs in view.
   std::vector<int> sbas_prns;
+  // Hybrid vector tracking (the paper's): every epoch feeds a central nearly-constant-velocity
+  // Kalman filter (vector_tracking/vector_filter.hpp) whose model Doppler f̄_D each tracking
+  // channel closes its carrier loop around (set_doppler_aid, valid vector_aid_valid_s); false:
+  // scalar channels. The channels' carrier tiers are ChannelOptions::carrier_adaptive.
+  bool vector = false;
+  vector_tracking::VectorFilterOptions vector_filter;
+  double vector_aid_valid_s = 1.0;
+};
+
+// The central estimator's counts (ReceiverOptions::vector).
+struct VectorTrackingDiagnostics {
+  int64_t updates = 0;            // epochs fed
+  int64_t initialisations = 0;    // (re)starts from a least-squares fix
+  int64_t pseudoranges_used = 0, dopplers_used = 0;
+  int64_t rejected = 0;           // measurements that failed the innovation test
+  int64_t aids_set = 0;           // channel aids handed out
 };
 
 // One raw SBAS 2 ms symbol decision as demodulated (telemetry::SbasDecoder), for the station to
@@ -115,6 +132,8 @@ struct ChannelStatus {
   // Phase locked now: tracking, or still in pull-in (e.g. a recording too short for bit
   // synchronisation) with s_θ at or above ChannelOptions::coherent_lock_min.
   bool phase_locked = false;
+  bool doppler_aided = false;  // the carrier loop is closed around the vector filter's f̄_D
+  tracking::CarrierTier carrier_tier = tracking::CarrierTier::kNominal;
 };
 
 struct ReceiverDiagnostics {
@@ -141,6 +160,7 @@ struct ReceiverDiagnostics {
   int64_t shed_channels = 0;      // channels released by Shedding::channel_cap
   int64_t search_slices = 0;      // search slices run (Shedding::search_slice_points)
   int64_t searches_outlived = 0;  // sliced searches whose samples left the retention before the end (retried)
+  VectorTrackingDiagnostics vector;
 };
 
 // Bounded work and load shedding for strict real time, set by the caller that owns the pacing
