@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
   app.add_option("--sbas-cn0-after", sbas_cn0_after,
                  "seconds from the start after which --sbas-cn0 applies (before: the elevation model, so a "
                  "receiver acquires and syncs first; an attenuation step)");
+  std::vector<std::string> fades;
+  app.add_option("--fade", fades,
+                 "FROM_S,TO_S,DB: every satellite's C/N0 lowered by DB over [FROM_S, TO_S) seconds from the start "
+                 "(a blockage; repeatable)");
   app.add_option("--seed", seed, "noise seed");
   app.add_option("--out", out, "output base path ('-' = raw samples to stdout)");
   bool iodc_equals_iode = false;
@@ -107,6 +111,14 @@ int main(int argc, char** argv) {
       so.cn0_dbhz_of[c.sat] = sbas_cn0[i++ % sbas_cn0.size()];
       std::fprintf(out == "-" ? stderr : stdout, "sbas_cn0 %s %.2f\n", c.sat.to_string().c_str(), so.cn0_dbhz_of[c.sat]);
     }
+  }
+  for (const auto& f : fades) {
+    double a = 0, b = 0, db = 0;
+    if (std::sscanf(f.c_str(), "%lf,%lf,%lf", &a, &b, &db) != 3 || !(b > a) || !(db >= 0)) {
+      std::cerr << "--fade: '" << f << "' is not FROM_S,TO_S,DB with FROM_S < TO_S and DB >= 0\n";
+      return 2;
+    }
+    so.fades.push_back({start + a, start + b, db, {}});
   }
   sim::OpenSkySource src(store, so);
   if (!truth_at.empty()) {

@@ -133,6 +133,10 @@ std::vector<ChannelState> OpenSkySource::channels_at(const gnss::GpsTime& t_rx) 
       if (const auto fixed = opt_.cn0_dbhz_of.find(sat);
           fixed != opt_.cn0_dbhz_of.end() && (!opt_.cn0_of_from || !(t_rx < *opt_.cn0_of_from)))
         cs.cn0_dbhz = fixed->second;
+      for (const auto& fd : opt_.fades)
+        if (!(t_rx < fd.from) && t_rx < fd.to &&
+            (fd.sats.empty() || std::find(fd.sats.begin(), fd.sats.end(), sat) != fd.sats.end()))
+          cs.cn0_dbhz -= fd.attenuation_db;
       cs.state = PathState::kLineOfSight;
       SignalPath p;
       p.delay_s = delay;

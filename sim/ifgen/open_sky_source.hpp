@@ -37,6 +37,14 @@ struct OpenSkyOptions {
   std::map<gnss::SatId, double> cn0_dbhz_of;  // these satellites at a fixed C/N0 (every signal; sweeps) ...
   std::optional<gnss::GpsTime> cn0_of_from;   // ... from this receive time on (before: the elevation model)
   std::vector<gnss::SatId> exclude;  // satellites never emitted
+  // Fades (a blockage, foliage): the C/N0 of every satellite (or of `sats`) lowered by
+  // attenuation_db over receive times [from, to), abrupt edges.
+  struct Fade {
+    gnss::GpsTime from, to;
+    double attenuation_db = 0;
+    std::vector<gnss::SatId> sats;  // empty: all
+  };
+  std::vector<Fade> fades;
   // GPS PRNs without L2C (Block IIR, constellation of 2023): no L2 signal is emitted for them.
   std::vector<int> no_l2c_prns{2, 13, 16, 19, 20, 21, 22};
 };

@@ -212,6 +212,12 @@ int run(const Args& a) {
   j["searches"] = diag.searches;
   j["acquisitions"] = diag.acquisitions;
   j["losses"] = diag.losses;
+  j["vector"] = {{"updates", diag.vector.updates},
+                 {"initialisations", diag.vector.initialisations},
+                 {"pseudoranges_used", diag.vector.pseudoranges_used},
+                 {"dopplers_used", diag.vector.dopplers_used},
+                 {"rejected", diag.vector.rejected},
+                 {"aids_set", diag.vector.aids_set}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;
