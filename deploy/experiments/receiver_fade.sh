@@ -66,18 +66,30 @@ windows = []
 for f in fades:
     a, b, db = (float(x) for x in f.split(','))
     windows.append((tow0 + a, tow0 + b, db))
-print('| config | fade | signals before | kept arc through | back within 0.2 s | re-appear after end s (p50 / max) | |phase jump| > 0.25 cyc (of kept) | slips | half-cycle slips | losses | vector: dopplers used / rejected |')
+print('| config | fade | signals before | kept arc through | back within 0.2 s | re-appear after end s (p50 / max) | |phase jump| > 0.25 cyc (of kept) | slips outside fades | of them half-cycle | losses | vector: dopplers used / rejected |')
 print('|---|---|---|---|---|---|---|---|---|---|---|')
 for cfg in configs:
     rows = list(csv.DictReader(open(f'{out}/{cfg}/residuals.csv')))
     arcs = list(csv.DictReader(open(f'{out}/{cfg}/arcs.csv')))
     js = json.load(open(f'{out}/{cfg}.json'))
-    slips = sum(int(a['slips']) for a in arcs)
-    halfs = sum(int(a['half_cycle_slips']) for a in arcs)
     by_sig = {}
     for r in rows:
         by_sig.setdefault(r['sat'] + r['signal'], []).append((float(r['gps_tow_s']), int(r['arc']), float(r['phase_err_m'])))
     lam = 299792458.0 / 1575.42e6
+    # Slips outside the fades (each fade and the second after it left out: there the phase is
+    # noise): steps of the phase error between consecutive epochs of one arc, > 0.25 cycle; half
+    # cycle when within 1/8 of 1/2.
+    def in_fade(t):
+        return any(a <= t < b + 1.0 for (a, b, _) in windows)
+    slips = halfs = 0
+    for obs in by_sig.values():
+        for p, q in zip(obs, obs[1:]):
+            if p[1] != q[1] or in_fade(p[0]) or in_fade(q[0]):
+                continue
+            st = abs(q[2] - p[2]) / lam
+            if st > 0.25:
+                slips += 1
+                halfs += abs(st - 0.5) < 0.125
     for (a, b, db) in windows:
         before = kept = back = jumps = 0
         reappear = []

@@ -489,7 +489,7 @@ struct TrackingChannel::Impl {
       p.tiers.reduced_bw_hz = std::min(p.tiers.reduced_bw_hz, opt.pll_bw_hz);
       p.hysteresis = std::max(1.0, p.hysteresis);
     }
-    p.amplitude_window = static_cast<std::size_t>(std::max(1, opt.lock_intervals));
+    p.amplitude_window = static_cast<std::size_t>(std::max(1, opt.carrier_amplitude_intervals));
     // About 1 s of intervals for the noise floor.
     p.noise_window = static_cast<std::size_t>(std::max(10L, std::lround(1.0 / (period_s * interval_periods))));
     return p;
@@ -519,10 +519,17 @@ struct TrackingChannel::Impl {
     if (in.aid_hz) in.aid_rate_hzps = aid->rate_hzps;
     const auto o = carrier->update(in);
     tier = o.tier;
+    // The loss test's wait: the aided one from the first aided open-loop interval until the loop
+    // is back in its nominal tier and phase locked (noise can lift the amplitude into the reduced
+    // tier for a moment; after the outage C/N0 and s_θ need their windows to recover).
+    if (o.tier == tracking::CarrierTier::kOpenLoop && in.aid_hz) aided_outage = true;
+    const bool weak = (cn0 && *cn0 < opt.loss_cn0_dbhz) || (lock_stat && *lock_stat < opt.coherent_lock_min);
+    if ((o.tier == tracking::CarrierTier::kNominal && !weak) || !in.aid_hz) aided_outage = false;
     return o.frequency_hz;
   }
+  bool aided_outage = false;
   bool carrier_open_loop() const { return carrier && state == ChannelState::kTracking && tier == tracking::CarrierTier::kOpenLoop; }
-  double loss_limit_s() const { return carrier_open_loop() && aid_hz() ? opt.aided_loss_after_s : opt.loss_after_s; }
+  double loss_limit_s() const { return aided_outage ? opt.aided_loss_after_s : opt.loss_after_s; }
 
   void update_cn0(cd p, double t_s) {
     if (const auto c = cn0_est.push(p, t_s)) cn0 = *c + cn0_offset_db;
@@ -703,6 +710,10 @@ void TrackingChannel::clear_doppler_aid() { impl_->aid.reset(); }
 bool TrackingChannel::doppler_aided() const { return impl_->aid_hz().has_value(); }
 
 tracking::CarrierTier TrackingChannel::carrier_tier() const { return impl_->tier; }
+
+double TrackingChannel::locked_s() const {
+  return impl_->state == ChannelState::kTracking && !impl_->aided_outage ? impl_->since_trauma_s : 0.0;
+}
 
 std::array<long, 3> TrackingChannel::carrier_tier_intervals() const {
   const Impl& m = *impl_;

@@ -93,7 +93,7 @@ struct ChannelOptions {
   double accumulation_s = 0.010;  // T_a (rounded to whole code periods, at most one symbol without wipeoff)
   double pll_bw_hz = 10.0;
   // Carrier loop in tracking (tracking/carrier_policy.hpp): fixed B_θ = pll_bw_hz (the station's
-  // loop), or adaptive in three tiers by the mean |S_k|/σ over lock_intervals intervals: pll_bw_hz,
+  // loop), or adaptive in three tiers by the mean |S_k|/σ over carrier_amplitude_intervals: pll_bw_hz,
   // carrier_reduced_bw_hz below γ1, open loop (B_θ = 0) below γ0 — on the Doppler aid when one is
   // set (set_doppler_aid: the residual driven to zero over carrier_open_loop_relax_intervals), the
   // frequency held otherwise; a lower tier is left at γ·carrier_hysteresis. In open loop the code
@@ -104,6 +104,7 @@ struct ChannelOptions {
   double carrier_gamma1 = 4.0;
   double carrier_gamma0 = 2.0;
   double carrier_hysteresis = 1.2;
+  int carrier_amplitude_intervals = 4;  // intervals in the mean |S_k| that picks the tier
   int carrier_open_loop_relax_intervals = 5;
   // While open loop on an aid the loss test waits this long instead of loss_after_s: the aid
   // bridges a blockage.
@@ -215,6 +216,9 @@ class TrackingChannel {
   // The carrier tier of the last tracking interval (kNominal with the fixed loop), and the
   // intervals spent in each tier (indexed by tracking::CarrierTier) since the channel started.
   tracking::CarrierTier carrier_tier() const;
+  // Time phase-locked (tracking, s_θ ≥ coherent_lock_min) without trauma, s: the code loop's
+  // transients restart at a trauma, so a measurement is steady only some time after it.
+  double locked_s() const;
   std::array<long, 3> carrier_tier_intervals() const;
 
  private:

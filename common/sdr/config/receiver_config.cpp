@@ -12,6 +12,7 @@ void load_carrier_policy(config::Table& t, sdr::ChannelOptions& c) {
   t.get("carrier_gamma1", c.carrier_gamma1, 0.0, 100.0);
   t.get("carrier_gamma0", c.carrier_gamma0, 0.0, 100.0);
   t.get("carrier_hysteresis", c.carrier_hysteresis, 1.0, 10.0);
+  t.get("carrier_amplitude_intervals", c.carrier_amplitude_intervals, 1, 1000);
   t.get("carrier_open_loop_relax_intervals", c.carrier_open_loop_relax_intervals, 1, 1000);
   t.get("aided_loss_after_s", c.aided_loss_after_s, 0.0, 600.0);
   if (!c.carrier_adaptive) return;
@@ -98,6 +99,7 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   }
   root.get("vector", opt.vector);
   root.get("vector_aid_valid_s", opt.vector_aid_valid_s, 0.05, 60.0);
+  root.get("vector_min_locked_s", opt.vector_min_locked_s, 0.0, 600.0);
   load_vector_filter(root.sub("vector_filter"), opt.vector_filter);
   load_channel(root.sub("channel"), opt.channel);
   load_acquisition(root.sub("acquisition"), opt.acquisition);

@@ -12,9 +12,10 @@
 //              coherent_lock_min, loss_cn0_dbhz, loss_lock_min, loss_after_s,
 //              early_late_spacing_chips, boc_spacing_chips,
 //              carrier_adaptive (false), carrier_reduced_bw_hz, carrier_gamma1, carrier_gamma0,
-//              carrier_hysteresis, carrier_open_loop_relax_intervals, aided_loss_after_s
+//              carrier_hysteresis, carrier_amplitude_intervals, carrier_open_loop_relax_intervals,
+//              aided_loss_after_s
 //   vector = false                # hybrid vector tracking (central filter's f̄_D to every channel)
-//   vector_aid_valid_s = 1.0
+//   vector_aid_valid_s = 1.0, vector_min_locked_s = 1.0
 //   [vector_filter] accel_psd_m2ps3, clock_bias_psd_m2ps, clock_drift_psd_m2ps3,
 //              pseudorange_sigma_ref_m, pseudorange_sigma_floor_m, doppler_sigma_ref_hz,
 //              doppler_lock_min, innovation_gate, max_coast_s, min_sats_init, troposphere

@@ -635,7 +635,16 @@ struct Receiver::Impl {
   std::optional<vector_tracking::VectorFilter> vector;  // ReceiverOptions::vector
 
   // The epoch into the central filter, then every tracking channel's f̄_D from its next sample on.
-  void vector_update(const gnss::ObsEpoch& e) {
+  void vector_update(const gnss::ObsEpoch& epoch) {
+    gnss::ObsEpoch e = epoch;
+    for (auto& so : e.sats)
+      std::erase_if(so.signals, [&](const gnss::SignalObs& o) {
+        for (const auto& b : bands)
+          for (const auto& s : b.slots)
+            if (s.ch->spec().sat == so.sat && s.ch->spec().signal == o.sig) return s.ch->locked_s() < opt.vector_min_locked_s;
+        return true;
+      });
+    std::erase_if(e.sats, [](const gnss::SatObs& so) { return so.signals.empty(); });
     const auto d = vector->update(e);
     auto& vd = diag.vector;
     ++vd.updates;

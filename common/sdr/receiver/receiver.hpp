@@ -79,6 +79,9 @@ struct ReceiverOptions {
   bool vector = false;
   vector_tracking::VectorFilterOptions vector_filter;
   double vector_aid_valid_s = 1.0;
+  // Only channels phase locked without trauma for this long feed the filter (after an outage the
+  // code loop is in its transients: tens of metres that the coasted filter cannot tell from motion).
+  double vector_min_locked_s = 1.0;
 };
 
 // The central estimator's counts (ReceiverOptions::vector).

@@ -24,6 +24,8 @@ gnss::Status validate(const CarrierPolicyOptions& p) {
 }
 
 namespace {
+constexpr double kSignalWindowSnr = 2.0;   // Ŝ/N̂ per accumulation: a window with a clear signal
+constexpr double kNoiseWindowSnr = 0.1;    // ... a window of noise alone
 CarrierPolicyOptions checked(const CarrierPolicyOptions& p) {
   if (const auto st = validate(p); !st.ok())
     throw std::invalid_argument("carrier policy: " + st.error().where + ": " + st.error().what);
@@ -40,6 +42,7 @@ void AdaptiveCarrierLoop::reset(double frequency_hz, double rate_hzps, std::opti
   pll_.reset(frequency_hz - aid_hz.value_or(0.0), rate_hzps);
   amplitudes_.clear();
   amplitude_sum_ = 0;
+  past_.clear();
   tier_ = CarrierTier::kNominal;
   open_loop_k_ = 0;
 }
@@ -80,19 +83,28 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
   if (!(std::isfinite(in.interval_s) && in.interval_s > 0.0)) throw std::invalid_argument("interval_s must be > 0");
   if (in.aid_hz && !std::isfinite(*in.aid_hz)) throw std::invalid_argument("aid_hz must be finite");
   // Aid appearing or going: the integrators switch between full and residual frequency.
-  if (in.aid_hz && !aid_hz_) rebase(-*in.aid_hz, -in.aid_rate_hzps);
-  if (!in.aid_hz && aid_hz_) rebase(*aid_hz_, aid_rate_hzps_);
+  if (in.aid_hz && !aid_hz_) rebase(-*in.aid_hz, -in.aid_rate_hzps), past_.clear();
+  if (!in.aid_hz && aid_hz_) rebase(*aid_hz_, aid_rate_hzps_), past_.clear();
   aid_hz_ = in.aid_hz;
   aid_rate_hzps_ = in.aid_rate_hzps;
 
   // Noise floor (non-overlapping windows of K) and the mean amplitude over N_L intervals.
   noise_.add(in.prompt, in.interval_s);
+  window_power_ += std::norm(in.prompt);
   if (++noise_adds_ >= opt_.noise_window) {
-    if (const auto e = noise_.estimate(); e && e->noise_power > 0.0) {
-      noise_estimates_.push_back(e->noise_power);
+    // A window with a clear signal gives M2M4's N̂; one with (nearly) none its mean power M2
+    // (there Ŝ ≈ 0 and M2M4's N̂ = M2 − Ŝ scatters low); in between (a fade's edge) neither.
+    const double m2 = window_power_ / static_cast<double>(noise_adds_);
+    const auto e = noise_.estimate();
+    std::optional<double> n;
+    if (e && e->noise_power > 0.0 && e->signal_power >= kSignalWindowSnr * e->noise_power) n = e->noise_power;
+    if (!e || e->signal_power <= kNoiseWindowSnr * e->noise_power) n = m2;
+    if (n && *n > 0.0) {
+      noise_estimates_.push_back(*n);
       while (noise_estimates_.size() > opt_.noise_history) noise_estimates_.pop_front();
-      noise_adds_ = 0;
     }
+    noise_adds_ = 0;
+    window_power_ = 0;
   }
   const double a = std::abs(in.prompt);
   amplitudes_.push_back(a);
@@ -112,6 +124,10 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
   ++tier_count_[static_cast<std::size_t>(tier_)];
 
   if (tier_ == CarrierTier::kOpenLoop) {
+    if (open_loop_k_ == 0 && !past_.empty()) {  // entering: undo the noise the window integrated
+      pll_.reset(past_.front().freq_state_hz, past_.front().rate_hzps);
+      past_.clear();
+    }
     ++open_loop_k_;
     if (in.aid_hz) {
       // Linear relaxation of Δf̂_D to zero: after n of N intervals (N − n)/N of it is left.
@@ -123,6 +139,8 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
     out.residual_hz = pll_.update({0.0, in.interval_s, 0.0, std::nullopt});
   } else {
     open_loop_k_ = 0;
+    past_.push_back(pll_.state());
+    while (past_.size() > opt_.amplitude_window) past_.pop_front();
     out.residual_hz = pll_.update({in.phase_error_cyc, in.interval_s, out.bandwidth_hz, std::nullopt});
   }
   out.frequency_hz = out.residual_hz + in.aid_hz.value_or(0.0);

@@ -9,7 +9,10 @@
 // of one accumulation (σ² = N̂/2, N̂ the M2M4 noise power of tracking::CnoEstimator). σ is held
 // from the last valid M2M4 estimate: the front end's noise floor does not change in a blockage
 // (only the signal does), while the M2M4 window gives no estimate (or a biased one) while the
-// amplitude changes, so a held value is the robust choice. An amplitude change inside the window
+// amplitude changes, so a held value is the robust choice. A window with a clear signal
+// (Ŝ/N̂ ≥ 2 per accumulation) gives M2M4's N̂; a window of noise alone (Ŝ/N̂ ≤ 0.1, or no M2M4
+// estimate) its mean power M2 — there M2M4's N̂ = M2 − Ŝ is a difference of noisy moments that
+// scatters low (a 3 s blockage gave σ 25 % low); windows in between give none. An amplitude change inside the window
 // biases N̂ upwards (Ŝ is underestimated: a window half at S and half blocked gives Ŝ² ≈ 0 and
 // N̂ ≈ M2), so σ is the smallest of the last noise_history non-overlapping window estimates:
 // about 8 % low in σ for 5 windows of K = 100 (relative std of N̂ ≈ √(2/K)), never inflated by a
@@ -30,6 +33,11 @@
 // open_loop_relax_intervals intervals (the paper's "a few"), and f̂_D → f̄_D. Open loop without an
 // aid (a scalar channel): the frequency and rate integrators are frozen (the NCO keeps its last
 // frequency and rate, CarrierLoopFilter's B_n = 0).
+//
+// Entering open loop: the amplitude window fills with the blockage's intervals before z̄ falls
+// below γ0, and the closed loop spends them integrating noise (its frequency and rate walk). So on
+// entering open loop the integrators are restored to their values amplitude_window intervals
+// earlier (before the window that triggered it), and the open loop holds (or relaxes) those.
 //
 // A bandwidth change keeps the NCO continuous: the integrator states are physical (Hz, Hz/s)
 // and carry over (CarrierLoopFilter); only the gains and the proportional term change.
@@ -111,6 +119,7 @@ class AdaptiveCarrierLoop {
   std::optional<double> seeded_noise_power_;
   std::deque<double> noise_estimates_;    // the last noise_history window estimates of N̂
   std::size_t noise_adds_ = 0;
+  double window_power_ = 0;               // Σ|S_k|² over the current noise window
   std::deque<double> amplitudes_;
   double amplitude_sum_ = 0;
   CarrierTier tier_ = CarrierTier::kNominal;
@@ -118,6 +127,7 @@ class AdaptiveCarrierLoop {
   double aid_rate_hzps_ = 0;
   std::size_t open_loop_k_ = 0;           // open-loop intervals so far (relaxation progress)
   std::array<long, 3> tier_count_{};
+  std::deque<CarrierLoopState> past_;     // the integrators before each of the last intervals
 };
 
 }  // namespace ldrn::sdr::tracking

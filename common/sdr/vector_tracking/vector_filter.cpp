@@ -43,6 +43,7 @@ struct VectorFilter::Row {
   MeasurementKind kind = MeasurementKind::kPseudorange;
   double z = 0, h = 0, r = 0;  // measured, predicted, variance
   Eigen::RowVectorXd H;
+  double cn0_dbhz = 0;
 };
 
 namespace {
@@ -173,6 +174,7 @@ std::vector<VectorFilter::Row> VectorFilter::rows(const gnss::ObsEpoch& e, const
         bi = it->second;
       }
       const double cn0 = cn0_of(o);
+      if (cn0 < opt_.cn0_min_dbhz) continue;
       if (o.pseudorange_m) {
         if (low) {
           if (d) d->rejected.push_back({so.sat, o.sig, MeasurementKind::kPseudorange, Rejection::kLowElevation, 0.0});
@@ -185,6 +187,7 @@ std::vector<VectorFilter::Row> VectorFilter::rows(const gnss::ObsEpoch& e, const
           const double s = opt_.pseudorange_sigma_ref_m;
           w.r = s * s * std::pow(10.0, (opt_.cn0_ref_dbhz - cn0) / 10.0) +
                 opt_.pseudorange_sigma_floor_m * opt_.pseudorange_sigma_floor_m;
+          w.cn0_dbhz = cn0;
           out.push_back(std::move(w));
         }
       }
@@ -197,6 +200,7 @@ std::vector<VectorFilter::Row> VectorFilter::rows(const gnss::ObsEpoch& e, const
         w.H(kD) = k;
         const double s = opt_.doppler_sigma_ref_hz * std::pow(10.0, (opt_.cn0_ref_dbhz - cn0) / 20.0) / lock;
         w.r = s * s;
+        w.cn0_dbhz = cn0;
         out.push_back(std::move(w));
       }
     }
@@ -330,10 +334,11 @@ UpdateDiagnostics VectorFilter::update(const gnss::ObsEpoch& e) {
     const double s = (w.H * P_ * w.H.transpose())(0, 0) + w.r;
     const double z = (w.z - w.h) / std::sqrt(s);
     const auto k = static_cast<std::size_t>(w.kind);
-    ++offered[k];
+    const bool strong = w.cn0_dbhz >= opt_.reinit_cn0_min_dbhz;
+    offered[k] += strong;
     if (std::abs(z) > opt_.innovation_gate) {
       d.rejected.push_back({w.sat, w.sig, w.kind, Rejection::kInnovation, z});
-      ++rejected[k];
+      rejected[k] += strong;
     } else {
       kept.push_back(std::move(w));
     }

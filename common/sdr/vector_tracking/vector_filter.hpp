@@ -33,8 +33,9 @@
 // normalised innovation |ν|/√(HPHᵀ + R) exceeds innovation_gate is rejected (and reported);
 // (2) the update with the rest; (3) reinitialisation: from a least-squares fix of the epoch when
 // the filter is not initialised, when no update was possible for max_coast_s, or when at least
-// reinit_min_rejected pseudoranges (or Dopplers) and more than half of an epoch's were rejected
-// (the filter, not the channels, is wrong).
+// reinit_min_rejected pseudoranges (or Dopplers) of strong channels (C/N0 ≥ reinit_cn0_min_dbhz)
+// and more than half of the epoch's strong ones were rejected (the filter, not the channels, is
+// wrong). Measurements below cn0_min_dbhz are not used at all.
 //
 // Prediction: f̄_D of any channel at any instant t ≥ the last update (the state propagated with
 // F, no process noise added to the returned state; its variance from P(t) = F P Fᵀ + Q), and its
@@ -75,9 +76,15 @@ struct VectorFilterOptions {
   double doppler_sigma_ref_hz = 0.2;       // at cn0_ref_dbhz and s_θ = 1
   double cn0_ref_dbhz = 40.0;
   double doppler_lock_min = 0.3;           // s_θ below this: the Doppler is not used
+  // Below this C/N0 a channel's measurements are not used: the weak channels are the ones the
+  // filter aids (their code and carrier are noise-dominated, open loop their Doppler is f̄_D).
+  double cn0_min_dbhz = 30.0;
+  // Only rejections of measurements at or above this C/N0 count towards reinitialisation: weak
+  // channels disagreeing with the filter say nothing about the filter.
+  double reinit_cn0_min_dbhz = 35.0;
   double innovation_gate = 5.0;            // normalised innovation limit (σ)
   int reinit_min_rejected = 3;
-  double max_coast_s = 5.0;                // no update for longer: reinitialise
+  double max_coast_s = 10.0;               // no update for longer: reinitialise
   int min_sats_init = 5;
   double elevation_min_deg = 5.0;
   bool troposphere = true;                 // model T(el) (nav::troposphere_delay_m)

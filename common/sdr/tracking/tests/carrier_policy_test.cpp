@@ -313,5 +313,34 @@ TEST(CarrierPolicy, AidedOpenLoopBridgesABlockage) {
   EXPECT_LE(scalar_ok, n_seeds / 2);
 }
 
+// Scalar and adaptive: the open loop holds the frequency and rate the loop had before the
+// blockage (the integrators are restored from before the amplitude window that detected it), so
+// a slow Doppler ramp stays tracked through it; the fixed loop integrates noise instead.
+TEST(CarrierPolicy, ScalarOpenLoopHoldsThePreBlockageFrequency) {
+  int adaptive_ok = 0, fixed_ok = 0;
+  const int n_seeds = 10;
+  for (int seed = 1; seed <= n_seeds; ++seed) {
+    Scenario s;
+    s.intervals = 300;
+    s.f0_hz = 1000.0;
+    s.rate_hzps = 0.5;
+    s.z = [](int k) { return k >= 100 && k < 250 ? 0.0 : 10.0; };
+    auto err = [&](bool adaptive) {
+      std::mt19937_64 rng(static_cast<uint64_t>(seed));
+      AdaptiveCarrierLoop loop({}, policy(adaptive));
+      loop.seed_noise_power(2.0);
+      loop.reset(s.f0_hz, s.rate_hzps);
+      const auto tr = run(loop, s, rng, s.f0_hz);
+      return std::abs(tr.out[249].frequency_hz - tr.true_freq_hz[249]);
+    };
+    const double ea = err(true), ef = err(false);
+    std::printf("seed %d: |frequency error| after a 1.5 s blockage: adaptive %.3f Hz, fixed %.3f Hz\n", seed, ea, ef);
+    adaptive_ok += ea < 1.5;  // the rate integrator's jitter at z = 10, held for 1.5 s
+    fixed_ok += ef < 1.5;
+  }
+  EXPECT_EQ(adaptive_ok, n_seeds);
+  EXPECT_LE(fixed_ok, n_seeds / 2);
+}
+
 }  // namespace
 }  // namespace ldrn::sdr::tracking

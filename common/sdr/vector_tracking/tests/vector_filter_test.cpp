@@ -241,19 +241,19 @@ TEST(VectorFilter, ReinitialisesAfterACoastOrAJump) {
   EpochGen gen(24);
   VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
   for (int k = 0; k < 50; ++k) f.update(gen.epoch(0.2 * k));
-  // No epoch for 8 s (> max_coast_s 5 s): the next one starts from a fix.
-  auto d = f.update(gen.epoch(18.0));
+  // No epoch for 12 s (> max_coast_s 10 s): the next one starts from a fix.
+  auto d = f.update(gen.epoch(22.0));
   EXPECT_TRUE(d.reinitialised);
-  for (int k = 1; k < 20; ++k) EXPECT_FALSE(f.update(gen.epoch(18.0 + 0.2 * k)).reinitialised);
+  for (int k = 1; k < 20; ++k) EXPECT_FALSE(f.update(gen.epoch(22.0 + 0.2 * k)).reinitialised);
   // The clock jumps by 1 ms (300 km): every pseudorange fails the gate; the filter restarts.
   gen.truth.b0_m += 1e-3 * kC;
-  d = f.update(gen.epoch(22.0));
+  d = f.update(gen.epoch(26.0));
   EXPECT_TRUE(d.reinitialised);
   EXPECT_FALSE(d.rejected.empty());
-  EXPECT_NEAR(f.state()->clock_bias_m, gen.truth.bias(22.0), 10.0);
+  EXPECT_NEAR(f.state()->clock_bias_m, gen.truth.bias(26.0), 10.0);
   f.reset();
   EXPECT_FALSE(f.initialised());
-  EXPECT_FALSE(f.predict_doppler(gen.sky.orbits[0].sat, kG1C, gen.tag(22.0)).has_value());
+  EXPECT_FALSE(f.predict_doppler(gen.sky.orbits[0].sat, kG1C, gen.tag(26.0)).has_value());
 }
 
 // Dopplers of channels out of lock (s_θ below doppler_lock_min) are not used.
@@ -269,6 +269,30 @@ TEST(VectorFilter, UnlockedDopplersAreNotUsed) {
   EXPECT_EQ(d.dopplers_used, 0);
   EXPECT_EQ(d.pseudoranges_used, n);
   EXPECT_TRUE(d.rejected.empty());
+}
+
+// Channels below cn0_min_dbhz (a fade) are not used, and however wrong they are they do not
+// reinitialise the filter; it coasts on its model and predicts on.
+TEST(VectorFilter, WeakChannelsAreNotUsedAndDoNotReinitialise) {
+  EpochGen gen(26);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  for (int k = 0; k < 50; ++k) f.update(gen.epoch(0.2 * k));
+  for (int k = 50; k < 75; ++k) {
+    auto e = gen.epoch(0.2 * k);
+    for (auto& s : e.sats) {
+      s.signals[0].cn0_dbhz = 22.0;
+      *s.signals[0].pseudorange_m += 400.0;
+    }
+    const auto d = f.update(e);
+    EXPECT_FALSE(d.reinitialised) << k;
+    EXPECT_EQ(d.pseudoranges_used + d.dopplers_used, 0) << k;
+  }
+  const auto e = gen.epoch(15.0);
+  for (const auto& so : e.sats) {
+    const auto p = f.predict_doppler(so.sat, kG1C, gen.tag(15.0));
+    ASSERT_TRUE(p.has_value());
+    EXPECT_LT(std::abs(p->doppler_hz - gen.true_doppler(so.sat, kG1C, 15.0)), 3.0 * p->sigma_hz);
+  }
 }
 
 }  // namespace
