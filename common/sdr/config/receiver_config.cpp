@@ -32,6 +32,7 @@ void load_vector_filter(config::Table t, vector_tracking::VectorFilterOptions& v
   t.get("innovation_gate", v.innovation_gate, 1.0, 100.0);
   t.get("max_coast_s", v.max_coast_s, 0.1, 600.0);
   t.get("min_sats_init", v.min_sats_init, 4, 64);
+  t.get("min_sats_update", v.min_sats_update, 1, 64);
   t.get("troposphere", v.troposphere);
   t.finish();
 }

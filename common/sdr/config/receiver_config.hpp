@@ -18,7 +18,8 @@
 //   vector_aid_valid_s = 1.0, vector_min_locked_s = 1.0
 //   [vector_filter] accel_psd_m2ps3, clock_bias_psd_m2ps, clock_drift_psd_m2ps3,
 //              pseudorange_sigma_ref_m, pseudorange_sigma_floor_m, doppler_sigma_ref_hz,
-//              doppler_lock_min, innovation_gate, max_coast_s, min_sats_init, troposphere
+//              doppler_lock_min, innovation_gate, max_coast_s, min_sats_init, min_sats_update,
+//              troposphere
 //   [acquisition] threshold, doppler_max_hz, doppler_step_hz, noncoherent, retry_s,
 //              assisted_window_hz, searches_per_block
 #include <string>

@@ -353,8 +353,15 @@ UpdateDiagnostics VectorFilter::update(const gnss::ObsEpoch& e) {
     di.rejected.insert(di.rejected.begin(), d.rejected.begin(), d.rejected.end());
     return di;
   }
-  if (kept.empty()) {
+  // Too few satellites to observe the velocity: coast. After a coast the velocity's prior is
+  // wide, and one or two channels returning first would swing it along their lines of sight,
+  // mis-aiding every other channel (measured: a 2 m/s swing from one satellite after a 5 s fade).
+  std::vector<gnss::SatId> sats;
+  for (const auto& w : kept)
+    if (std::find(sats.begin(), sats.end(), w.sat) == sats.end()) sats.push_back(w.sat);
+  if (static_cast<int>(sats.size()) < opt_.min_sats_update) {
     d.initialised = true;
+    d.coasted = true;
     return d;
   }
   const int m = static_cast<int>(kept.size());

@@ -31,7 +31,8 @@
 //
 // Quality control, as named stages: (1) pre-fit innovation test: every measurement whose
 // normalised innovation |ν|/√(HPHᵀ + R) exceeds innovation_gate is rejected (and reported);
-// (2) the update with the rest; (3) reinitialisation: from a least-squares fix of the epoch when
+// (2) the update with the rest, when they come from at least min_sats_update satellites (else the
+// filter coasts); (3) reinitialisation: from a least-squares fix of the epoch when
 // the filter is not initialised, when no update was possible for max_coast_s, or when at least
 // reinit_min_rejected pseudoranges (or Dopplers) of strong channels (C/N0 ≥ reinit_cn0_min_dbhz)
 // and more than half of the epoch's strong ones were rejected (the filter, not the channels, is
@@ -86,6 +87,7 @@ struct VectorFilterOptions {
   int reinit_min_rejected = 3;
   double max_coast_s = 10.0;               // no update for longer: reinitialise
   int min_sats_init = 5;
+  int min_sats_update = 4;                 // fewer satellites pass the screens: no update (coast)
   double elevation_min_deg = 5.0;
   bool troposphere = true;                 // model T(el) (nav::troposphere_delay_m)
   std::optional<gnss::Vec3> initial_position_ecef_m;  // start of the least-squares iteration
@@ -107,6 +109,7 @@ struct RejectedMeasurement {
 struct UpdateDiagnostics {
   bool initialised = false;     // the filter has a state after this call
   bool reinitialised = false;   // this call (re)started it from a least-squares fix
+  bool coasted = false;         // fewer than min_sats_update satellites: no measurement update
   int pseudoranges_used = 0;
   int dopplers_used = 0;
   std::vector<RejectedMeasurement> rejected;

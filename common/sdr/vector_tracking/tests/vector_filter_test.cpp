@@ -295,5 +295,21 @@ TEST(VectorFilter, WeakChannelsAreNotUsedAndDoNotReinitialise) {
   }
 }
 
+// Fewer than min_sats_update satellites: the filter coasts rather than let one channel swing the
+// velocity along its line of sight.
+TEST(VectorFilter, CoastsOnTooFewSatellites) {
+  EpochGen gen(27);
+  VectorFilter f(test_options(), [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  for (int k = 0; k < 50; ++k) f.update(gen.epoch(0.2 * k));
+  const gnss::Vec3 v0 = f.state()->v_ecef_mps;
+  auto e = gen.epoch(10.0);
+  e.sats.resize(3);
+  for (auto& s : e.sats) *s.signals[0].doppler_hz += 20.0;
+  const auto d = f.update(e);
+  EXPECT_TRUE(d.coasted);
+  EXPECT_EQ(d.pseudoranges_used + d.dopplers_used, 0);
+  EXPECT_EQ((f.state()->v_ecef_mps - v0).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace ldrn::sdr::vector_tracking
