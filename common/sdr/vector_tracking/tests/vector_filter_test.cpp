@@ -304,7 +304,7 @@ TEST(VectorFilter, CoastsOnTooFewSatellites) {
   const gnss::Vec3 v0 = f.state()->v_ecef_mps;
   auto e = gen.epoch(10.0);
   e.sats.resize(3);
-  for (auto& s : e.sats) *s.signals[0].doppler_hz += 20.0;
+  for (auto& s : e.sats) *s.signals[0].doppler_hz += 1.0;  // 0.2 m/s: inside the gate
   const auto d = f.update(e);
   EXPECT_TRUE(d.coasted);
   EXPECT_EQ(d.pseudoranges_used + d.dopplers_used, 0);
