@@ -43,6 +43,7 @@
 #include "common/sdr/channel/tracking_channel.hpp"
 #include "common/sdr/receiver/wipeoff_source.hpp"
 #include "common/sdr/telemetry/lnav_decoder.hpp"
+#include "common/sdr/vector_tracking/vector_filter.hpp"
 
 namespace ldrn::sdr {
 
@@ -102,6 +103,25 @@ struct ReceiverOptions {
   // GEOs in view.
   std::vector<int> sbas_prns;
   WipeoffOptions wipeoff;
+  // Hybrid vector tracking (the paper's): every epoch feeds a central nearly-constant-velocity
+  // Kalman filter (vector_tracking/vector_filter.hpp) whose model Doppler f̄_D each tracking
+  // channel closes its carrier loop around (set_doppler_aid, valid vector_aid_valid_s); false:
+  // scalar channels. The channels' carrier tiers are ChannelOptions::carrier_adaptive.
+  bool vector = false;
+  vector_tracking::VectorFilterOptions vector_filter;
+  double vector_aid_valid_s = 1.0;
+  // Only channels phase locked without trauma for this long feed the filter (after an outage the
+  // code loop is in its transients: tens of metres that the coasted filter cannot tell from motion).
+  double vector_min_locked_s = 1.0;
+};
+
+// The central estimator's counts (ReceiverOptions::vector).
+struct VectorTrackingDiagnostics {
+  int64_t updates = 0;            // epochs fed
+  int64_t initialisations = 0;    // (re)starts from a least-squares fix
+  int64_t pseudoranges_used = 0, dopplers_used = 0;
+  int64_t rejected = 0;           // measurements that failed the innovation test
+  int64_t aids_set = 0;           // channel aids handed out
 };
 
 // One raw SBAS 2 ms symbol decision as demodulated (telemetry::SbasDecoder), for the station to
@@ -147,6 +167,8 @@ struct ChannelStatus {
   // synchronisation) with s_θ at or above ChannelOptions::coherent_lock_min.
   bool phase_locked = false;
   WipeoffMode wipeoff = WipeoffMode::kNone;  // the mode of the channel's last tracking interval
+  bool doppler_aided = false;  // the carrier loop is closed around the vector filter's f̄_D
+  tracking::CarrierTier carrier_tier = tracking::CarrierTier::kNominal;
 };
 
 struct ReceiverDiagnostics {
@@ -185,6 +207,7 @@ struct ReceiverDiagnostics {
   int64_t wipeoff_symbols_contradicted = 0;
   int64_t wipeoff_contradicted_intervals = 0;
   std::map<std::string, int64_t> wipeoff_obs_by_mode;  // observations in epochs, by the snapshot's WipeoffMode
+  VectorTrackingDiagnostics vector;
 };
 
 // Bounded work and load shedding for strict real time, set by the caller that owns the pacing
