@@ -4,8 +4,7 @@ ldrn_library(ldrn_station_pipeline SOURCES pipeline/lnav_prediction.cpp pipeline
              DEPS ldrn_proto ldrn_nav ldrn_navcodec ldrn_sdr_receiver ldrn_source fmt::fmt)
 # frontend/: where observations come from (the ObservationSource seam): the software receiver or RINEX replay.
 ldrn_library(ldrn_station_frontend SOURCES frontend/rinex_replay_source.cpp frontend/receiver_source.cpp
-             frontend/paced_source.cpp
-             DEPS ldrn_source ldrn_station_pipeline ldrn_proto ldrn_rinex ldrn_nav ldrn_sdr_receiver_io fmt::fmt)
+             DEPS ldrn_source ldrn_source_receiver ldrn_station_pipeline ldrn_proto ldrn_rinex ldrn_nav ldrn_sdr_receiver_io fmt::fmt)
 ldrn_library(ldrn_station_node SOURCES app/station_node.cpp
              DEPS ldrn_station_config ldrn_station_frontend ldrn_station_pipeline ldrn_sdr_config ldrn_proto ldrn_nav fmt::fmt)
 add_executable(ldrn_station app/main.cpp)
@@ -13,4 +12,4 @@ target_compile_options(ldrn_station PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_station PRIVATE ldrn_station_node CLI11::CLI11)
 ldrn_test(station_config_test SOURCES tests/station_config_test.cpp DEPS ldrn_station_config LABELS unit)
 ldrn_test(station_pipeline_test SOURCES tests/lnav_prediction_test.cpp tests/observed_symbols_test.cpp tests/sbas_batches_test.cpp tests/realtime_report_test.cpp DEPS ldrn_station_pipeline LABELS unit)
-ldrn_test(station_frontend_test SOURCES frontend/tests/rinex_replay_source_test.cpp frontend/tests/paced_source_test.cpp DEPS ldrn_station_frontend LABELS unit)
+ldrn_test(station_frontend_test SOURCES frontend/tests/rinex_replay_source_test.cpp DEPS ldrn_station_frontend LABELS unit)

@@ -4,6 +4,7 @@
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
 #                    [--rover-pcv FILE] [--ntrip-port P] [--source receiver|recording|rinex] [--if-rate HZ]
 #                    [--if-signals LIST] [--preroll S] [--ready-timeout S] [--secure [--pki DIR]]
+#                    [--rover-source rinex|receiver] [--rover-preroll S]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -26,6 +27,19 @@
 #              `ldrn_sim run --if`, per station id, L1 and L2 bands), from the scenario start.
 #   rinex      RINEX replay of the "station_obs" files with --nav (the nav file) and the symbol log
 #              (SBAS symbols published as observed). The bundled data is always replayed.
+# Rover source (--rover-source, scenario mode):
+#   rinex      (default) the rover replays the simulator's rover RINEX on the network's clock.
+#   receiver   the rover runs its own software receiver (`ldrn_rover live` with [source] kind =
+#              "pipe") on the rover antenna's IF, streamed like a station's (`ldrn_sim if SCENARIO
+#              --receiver rover`, the moving rover; same --if-rate and --if-signals), with no known
+#              position (it solves its own; --nearest asks with its first fix), the network's
+#              ephemerides as acquisition assistance; it writes its RINEX to RUNDIR/rover_rx.obs.
+#              --rover-preroll S (default: --preroll) s of IF before the scenario start: the
+#              rover warms up with the stations and is paced on their clock (RUNDIR/rover.ready,
+#              the sync file); RINEX stations then start once the rover is warm. --rover-preroll
+#              0: the rover's IF starts at the scenario start, the rover is started with the
+#              network running and aligns to its time (its first epochs come after its first
+#              fix: time to first fix with assistance).
 # Timing (receiver/recording): a receiver forms epochs as fast as its samples come; its epochs
 # before the scenario start are warm-up (not published). Once every station has formed its
 # first epoch at the scenario start (RUNDIR/ID.ready; --ready-timeout s, default 900, at most),
@@ -57,6 +71,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
+ROVER_SOURCE=rinex; ROVER_PREROLL=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -75,6 +90,8 @@ while [[ $# -gt 0 ]]; do
     --if-signals) IF_SIGNALS="$2"; shift 2;;
     --preroll) PREROLL="$2"; shift 2;;
     --ready-timeout) READY_TIMEOUT="$2"; shift 2;;
+    --rover-source) ROVER_SOURCE="$2"; shift 2;;
+    --rover-preroll) ROVER_PREROLL="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -89,8 +106,16 @@ as() {
   exec env LDRN_PKI="$PKI" LDRN_NODE="$node" CYCLONEDDS_URI="$CYCLONEDDS_URI,file://$REPO/deploy/security/secure.xml" "$@"
 }
 [[ -z "$SOURCE" ]] && { [[ -n "$SCEN" ]] && SOURCE=receiver || SOURCE=rinex; }
+[[ -z "$ROVER_PREROLL" ]] && ROVER_PREROLL="$PREROLL"
+# A receiver rover with a pre-roll warms up with the receiver stations (or before the RINEX ones start).
+ROVER_WARM=0; [[ "$ROVER_SOURCE" == receiver ]] && python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > 0 else 1)' "$ROVER_PREROLL" && ROVER_WARM=1
 [[ -z "$SPEED" ]] && { [[ "$SOURCE" == rinex ]] && SPEED=1 || SPEED=auto; }
-[[ "$SPEED" == auto && "$SOURCE" == rinex ]] && die "-s auto is for receiver stations (--source receiver|recording)"
+[[ "$SPEED" == auto && "$SOURCE" == rinex && $ROVER_WARM == 0 ]] && die "-s auto is for receivers (--source receiver|recording, or --rover-source receiver)"
+case "$ROVER_SOURCE" in
+  rinex) ;;
+  receiver) [[ -n "$SCEN" ]] || die "--rover-source receiver needs --scenario DIR (the bundled data has no IF)";;
+  *) die "--rover-source $ROVER_SOURCE: expected rinex or receiver";;
+esac
 case "$SOURCE" in
   receiver|recording) [[ -n "$SCEN" ]] || die "--source $SOURCE needs --scenario DIR (the bundled data has no IF)";;
   rinex) ;;
@@ -140,8 +165,9 @@ sync_receivers() {
     all=1
     for id in "${ids[@]}"; do
       [[ -s "$RUNDIR/$id.ready" ]] && continue
-      if ! kill -0 "$(cat "$RUNDIR/station_$id.pid")" 2>/dev/null; then
-        echo "network.sh: station $id exited before it was ready: $(tail -n 3 "$RUNDIR/$id.log" | tr '\n' ' ')" >&2
+      local pidf="$RUNDIR/station_$id.pid"; [[ "$id" == rover ]] && pidf="$RUNDIR/rover.pid"
+      if ! kill -0 "$(cat "$pidf")" 2>/dev/null; then
+        echo "network.sh: $id exited before it was ready: $(tail -n 3 "$RUNDIR/$id.log" | tr '\n' ' ')" >&2
         continue
       fi
       all=0
@@ -157,14 +183,31 @@ sync_receivers() {
   # -s auto: 60 % of the pace the machine sustained for all stations during the pre-roll
   # (PREROLL s of IF each in warm_s s of wall time), within [0.1, 2].
   if [[ "$SPEED" == auto ]]; then
+    # The span warmed: the stations' pre-roll, a recording's first 40 s, or (RINEX stations) the
+    # receiver rover's pre-roll.
+    local span=40; [[ "$SOURCE" == receiver ]] && span="$PREROLL"; [[ "$SOURCE" == rinex ]] && span="$ROVER_PREROLL"
     SPEED="$(python3 -c 'import sys; p, w = float(sys.argv[1]), max(1.0, float(sys.argv[2])); print(f"{min(2.0, max(0.1, 0.6 * p / w)):.2f}")' \
-      "$([[ "$SOURCE" == receiver ]] && echo "$PREROLL" || echo 40)" "$warm_s")"
+      "$span" "$warm_s")"
     echo "network.sh: -s auto: ${SPEED}x (60 % of the pace sustained during the pre-roll)" >&2
   fi
-  w="$(python3 -c 'import time; print(f"{time.time()+2:.3f}")')"
+  # RINEX stations (a receiver rover) are started after this: they need a moment more.
+  w="$(python3 -c 'import time, sys; print(f"{time.time()+float(sys.argv[1]):.3f}")' "$([[ "$SOURCE" == rinex ]] && echo 4 || echo 2)")"
   echo "$w $SPEED" > "$RUNDIR/sync_wall.tmp" && mv "$RUNDIR/sync_wall.tmp" "$RUNDIR/sync_wall"
-  echo "network.sh: stations warm after ${warm_s} s of pre-roll processing" >&2
+  echo "network.sh: receivers warm after ${warm_s} s of pre-roll processing" >&2
   echo "$w $SPEED" > "$RUNDIR/sync_and_speed"
+}
+
+# The rover's receiver on its IF (--rover-source receiver): the simulator streams the rover
+# antenna's IF into RUNDIR/rover.fifo; `ldrn_rover live` reads it ([source] of rover.toml). Extra
+# arguments go to the rover. Uses ROVER_SIM_ARGS and sel from start_all.
+start_rover_receiver() {
+  mkfifo "$RUNDIR/rover.fifo"
+  "$BIN/ldrn_sim" "${ROVER_SIM_ARGS[@]}" > "$RUNDIR/rover.fifo" 2> "$RUNDIR/rover_if.log" &
+  echo $! > "$RUNDIR/ifgen_rover.pid"
+  # shellcheck disable=SC2046
+  as rover_rover $(rover_cmd) --config "$RUNDIR/rover.toml" "${sel[@]}" "$@" --out "$RUNDIR/rover.pos" \
+    --rinex-out "$RUNDIR/rover_rx.obs" > "$RUNDIR/rover.log" 2>&1 &
+  echo $! > "$RUNDIR/rover.pid"
 }
 
 manifest_get() {  # manifest_get DIR EXPR: a python expression over the manifest m
@@ -174,11 +217,12 @@ manifest_get() {  # manifest_get DIR EXPR: a python expression over the manifest
 start_all() {
   for b in ldrn_server ldrn_station; do [[ -x "$BIN/$b" ]] || die "$BIN/$b not built (set LDRN_BIN)"; done
   [[ "$SOURCE" == receiver && ! -x "$BIN/ldrn_sim" ]] && die "$BIN/ldrn_sim not built (set LDRN_BIN)"
+  [[ "$ROVER_SOURCE" == receiver && ! -x "$BIN/ldrn_rover" ]] && die "$BIN/ldrn_rover not built (set LDRN_BIN)"
   mkdir -p "$RUNDIR"
   ls "$RUNDIR"/*.pid >/dev/null 2>&1 && die "$RUNDIR has running processes: network.sh stop -r $RUNDIR first"
   # A fresh archive per run: replaying the same files into an old archive would be rejected
   # as duplicate epochs (and not republished).
-  rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite* "$RUNDIR"/*.ready "$RUNDIR/sync_wall" "$RUNDIR"/*.fifo
+  rm -f "$RUNDIR/http_port" "$RUNDIR"/archive.sqlite* "$RUNDIR"/*.ready "$RUNDIR/sync_wall" "$RUNDIR"/*.fifo "$RUNDIR/sync_and_speed"
   if [[ $SECURE == 1 ]]; then
     [[ -n "$PKI" ]] || { PKI="$RUNDIR/pki"; rm -rf "$PKI"; }
     PKI="$(mkdir -p "$PKI" && cd "$PKI" && pwd)"
@@ -215,19 +259,22 @@ PY
     for i in $(seq 1 "$N"); do ST+=("base$i|$D/base.obs|||"); done
     ROVER_OBS="$D/rover.obs"; NAV="$D/base.nav"
   fi
-  local T0="" SIM_ARGS=()
-  if [[ "$SOURCE" != rinex ]]; then
+  local T0="" SIM_ARGS=() ROVER_SIM_ARGS=()
+  if [[ "$SOURCE" != rinex || "$ROVER_SOURCE" == receiver ]]; then
     # The scenario start (the rover's first epoch): the stations' first published epoch.
     T0="$(manifest_get "$SCEN" '"%d:%.3f" % (m["gps_week"], m["start_tow_s"])')"
     write_receiver_toml "$NAV" "$RUNDIR/receiver.toml"
   fi
-  if [[ "$SOURCE" == receiver ]]; then
+  if [[ "$SOURCE" == receiver || "$ROVER_SOURCE" == receiver ]]; then
+    [[ -x "$BIN/ldrn_sim" ]] || die "$BIN/ldrn_sim not built (set LDRN_BIN)"
     local sf; sf="$(manifest_get "$SCEN" 'm.get("scenario_file", "")')"
     [[ -f "$sf" ]] || sf="$(manifest_get "$SCEN" 'm["scenario"]')"
     [[ "$(manifest_get "$SCEN" '"static_session_s" in m')" == False ]] || die "$SCEN is a static session: not a network scenario"
-    SIM_ARGS=(if "$sf" --length "$(manifest_get "$SCEN" 'm["length"]')" --seed "$(manifest_get "$SCEN" 'm["seed"]')"
-              --from-s "-$PREROLL" --rate-hz "$IF_RATE" --bandwidth-hz "$(python3 -c 'import sys; print(0.95 * float(sys.argv[1]))' "$IF_RATE")"
+    local common=(if "$sf" --length "$(manifest_get "$SCEN" 'm["length"]')" --seed "$(manifest_get "$SCEN" 'm["seed"]')"
+              --rate-hz "$IF_RATE" --bandwidth-hz "$(python3 -c 'import sys; print(0.95 * float(sys.argv[1]))' "$IF_RATE")"
               --signals "$IF_SIGNALS" --format ci8 --out -)
+    SIM_ARGS=("${common[@]}" --from-s "-$PREROLL")
+    ROVER_SIM_ARGS=("${common[@]}" --from-s "-$ROVER_PREROLL" --receiver rover)
   fi
   printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
     "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
@@ -237,7 +284,30 @@ PY
   fi
   as server "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
-  local -a IDS=()
+  local -a IDS=() RINEX_ST=()
+  # The rover's configuration (before the rover: a warming receiver rover starts with the stations).
+  # Its silence test is in wall time: below real time a station's epochs come 0.2 / SPEED s apart,
+  # so "silent" means one second of data (at most 10 s of wall time; 10 s while -s auto is open).
+  local silent; silent="$(python3 -c 'import sys; s = sys.argv[1]; print("10.00" if s == "auto" else f"{min(10.0, max(1.0, 1.0 / float(s))):.2f}")' "$SPEED")"
+  printf '[live]\nrover_id = "rover"\nstation_silent_s = %s\n[dds]\ndomain_id = %s\n' "$silent" "$DOMAIN" > "$RUNDIR/rover.toml"
+  if [[ "$ROVER_SOURCE" == receiver ]]; then
+    printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/rover.fifo" "$IF_RATE" >> "$RUNDIR/rover.toml"
+    printf 'center_frequency_hz = 1575.42e6\nstart_gpst = "%s"\nreceiver_config = "%s"\n' \
+      "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$ROVER_PREROLL")" \
+      "$RUNDIR/receiver.toml" >> "$RUNDIR/rover.toml"
+  fi
+  # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
+  if [[ -n "$ROVER_PCV" ]]; then
+    [[ -f "$ROVER_PCV" ]] || die "--rover-pcv $ROVER_PCV not found"
+    printf '[rtk]\nrover_pcv_file = "%s"\n' "$(cd "$(dirname "$ROVER_PCV")" && pwd)/$(basename "$ROVER_PCV")" >> "$RUNDIR/rover.toml"
+  elif [[ -n "$SCEN" ]]; then
+    printf '[rtk]\nantex_file = "%s"\n' "$REPO/sim/data/trm57971_igs05.atx" >> "$RUNDIR/rover.toml"
+    echo "network.sh: no --rover-pcv: the rover antenna's PCV is not corrected (calibrate it: deploy/experiments/calibrate_pcv.sh)"
+  fi
+  local sel=(--nearest); [[ -n "$STATION" ]] && sel=(--station "$STATION")
+  if [[ $ROVER_WARM == 1 ]]; then
+    start_rover_receiver --start "$T0" --sync-wall-file "$RUNDIR/sync_wall" --ready-file "$RUNDIR/rover.ready"
+  fi
   for s in "${ST[@]}"; do
     IFS='|' read -r id obs ecef ant meta <<< "$s"
     IDS+=("$id")
@@ -259,10 +329,7 @@ PY
       fi
       true; } > "$RUNDIR/$id.toml"
     if [[ "$SOURCE" == rinex ]]; then
-      local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
-      as "station_$id" "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
-        --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
-      echo $! > "$RUNDIR/station_$id.pid"
+      RINEX_ST+=("$id|$obs")
       continue
     fi
     if [[ "$SOURCE" == receiver ]]; then
@@ -275,29 +342,32 @@ PY
       --ready-file "$RUNDIR/$id.ready" > "$RUNDIR/$id.log" 2>&1 &
     echo $! > "$RUNDIR/station_$id.pid"
   done
-  if [[ "$SOURCE" != rinex ]]; then
-    sync_receivers "${IDS[@]}"
+  local -a SYNC_IDS=()
+  [[ "$SOURCE" != rinex ]] && SYNC_IDS+=("${IDS[@]}")
+  [[ $ROVER_WARM == 1 ]] && SYNC_IDS+=(rover)
+  if [[ ${#SYNC_IDS[@]} -gt 0 ]]; then
+    sync_receivers "${SYNC_IDS[@]}"
     read -r sync SPEED < "$RUNDIR/sync_and_speed"
   fi
-  # The rover's silence test is in wall time: below real time a station's epochs come 0.2 / SPEED
-  # s apart, so "silent" means one second of data (at most 10 s of wall time).
-  local silent; silent="$(python3 -c 'import sys; print(f"{min(10.0, max(1.0, 1.0 / float(sys.argv[1]))):.2f}")' "$SPEED")"
-  printf '[live]\nrover_id = "rover"\nstation_silent_s = %s\n[dds]\ndomain_id = %s\n' "$silent" "$DOMAIN" > "$RUNDIR/rover.toml"
-  # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
-  if [[ -n "$ROVER_PCV" ]]; then
-    [[ -f "$ROVER_PCV" ]] || die "--rover-pcv $ROVER_PCV not found"
-    printf '[rtk]\nrover_pcv_file = "%s"\n' "$(cd "$(dirname "$ROVER_PCV")" && pwd)/$(basename "$ROVER_PCV")" >> "$RUNDIR/rover.toml"
-  elif [[ -n "$SCEN" ]]; then
-    printf '[rtk]\nantex_file = "%s"\n' "$REPO/sim/data/trm57971_igs05.atx" >> "$RUNDIR/rover.toml"
-    echo "network.sh: no --rover-pcv: the rover antenna's PCV is not corrected (calibrate it: deploy/experiments/calibrate_pcv.sh)"
+  # RINEX stations (after a warming receiver rover: on the clock it was given).
+  local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
+  for s in "${RINEX_ST[@]}"; do
+    IFS='|' read -r id obs <<< "$s"
+    as "station_$id" "$BIN/ldrn_station" --config "$RUNDIR/$id.toml" --rinex "$obs" --nav "$NAV" "${symargs[@]}" --speed "$SPEED" \
+      --sync-wall "$sync" > "$RUNDIR/$id.log" 2>&1 &
+    echo $! > "$RUNDIR/station_$id.pid"
+  done
+  if [[ "$ROVER_SOURCE" == rinex ]]; then
+    # shellcheck disable=SC2046
+    as rover_rover $(rover_cmd) --config "$RUNDIR/rover.toml" --rinex "$ROVER_OBS" --nav "$NAV" "${sel[@]}" --speed "$SPEED" \
+      --sync-wall "$sync" --out "$RUNDIR/rover.pos" > "$RUNDIR/rover.log" 2>&1 &
+    echo $! > "$RUNDIR/rover.pid"
+  elif [[ $ROVER_WARM == 0 ]]; then
+    # No pre-roll: the rover joins the running network and aligns to its time.
+    start_rover_receiver --speed "$SPEED"
   fi
-  local sel=(--nearest); [[ -n "$STATION" ]] && sel=(--station "$STATION")
-  # shellcheck disable=SC2046
-  as rover_rover $(rover_cmd) --config "$RUNDIR/rover.toml" --rinex "$ROVER_OBS" --nav "$NAV" "${sel[@]}" --speed "$SPEED" \
-    --sync-wall "$sync" --out "$RUNDIR/rover.pos" > "$RUNDIR/rover.log" 2>&1 &
-  echo $! > "$RUNDIR/rover.pid"
   for _ in $(seq 50); do [[ -s "$RUNDIR/http_port" ]] && break; sleep 0.1; done
-  echo "network.sh: ${#ST[@]} stations ($SOURCE) + server + rover started$([[ $SECURE == 1 ]] && echo " with DDS Security (PKI $PKI)") (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
+  echo "network.sh: ${#ST[@]} stations ($SOURCE) + server + rover ($ROVER_SOURCE) started$([[ $SECURE == 1 ]] && echo " with DDS Security (PKI $PKI)") (domain $DOMAIN, speed ${SPEED}x, logs in $RUNDIR)"
   [[ -s "$RUNDIR/http_port" ]] && echo "network.sh: status http://127.0.0.1:$(cat "$RUNDIR/http_port")/"
   true
 }

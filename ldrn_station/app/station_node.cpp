@@ -363,26 +363,19 @@ gnss::Result<std::unique_ptr<ObservationSource>> open_receiver_source(const Stat
     b.seed = cfg.symbol_seed;
     o.sbas = b;
   }
-  if (cfg.source_kind == "sigmf") {
-    for (const auto& p : cfg.source_paths) o.streams.push_back(sdr::sigmf_stream(p));
-  } else {
-    sdr::StreamSpec sp;
-    sp.kind = cfg.source_kind == "tcp" ? sdr::StreamKind::kTcp : sdr::StreamKind::kPipe;
-    if (sp.kind == sdr::StreamKind::kPipe) sp.path = cfg.source_paths.front();
-    sp.host = cfg.source_host;
-    sp.port = static_cast<uint16_t>(cfg.source_port);
-    auto type = sdr::io::sample_type_from_string(cfg.source_datatype, "source.datatype");
-    if (!type) return type.error();
-    sp.type = *type;
-    sp.sample_rate_hz = cfg.source_sample_rate_hz;
-    sp.center_frequency_hz = cfg.source_center_frequency_hz;
-    if (!cfg.source_start_gpst.empty()) {
-      auto t = gnss::parse_gps_time(cfg.source_start_gpst);
-      if (!t) return gnss::Error{"source.start_gpst", t.error().what};
-      sp.start_time = *t;
-    }
-    o.streams.push_back(sp);
-  }
+  source::ReceiverStreamsConfig sc;
+  sc.kind = cfg.source_kind;
+  sc.paths = cfg.source_paths;
+  if (sc.kind == "pipe" && sc.paths.size() > 1) sc.paths.resize(1);  // the station's pipe: one band
+  sc.host = cfg.source_host;
+  sc.port = cfg.source_port;
+  sc.datatype = cfg.source_datatype;
+  sc.sample_rate_hz = cfg.source_sample_rate_hz;
+  sc.center_frequency_hz = cfg.source_center_frequency_hz;
+  sc.start_gpst = cfg.source_start_gpst;
+  auto specs = source::stream_specs(sc);
+  if (!specs) return specs.error();
+  o.streams = std::move(*specs);
   auto src = ReceiverSource::open(std::move(o));
   if (!src) return src.error();
   return std::unique_ptr<ObservationSource>(std::move(*src));

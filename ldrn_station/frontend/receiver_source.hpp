@@ -1,8 +1,8 @@
 #pragma once
-// The software receiver as the station's observation source: IF sample streams (SigMF files,
-// pipes, a TCP socket; L1 and optionally L2), the receiver (common/sdr/receiver) with the
-// station's surveyed antenna position (clock-only solution), observations at 5 Hz on GPS time,
-// and the ephemerides the receiver decoded from the signals — not a navigation file.
+// The software receiver as the station's observation source: the receiver source shared with the
+// rover (common/source/receiver_source.hpp: IF sample streams, the receiver, observations at 5 Hz
+// on GPS time, the ephemerides and LNAV subframes it decoded — not a navigation file), with the
+// station's surveyed antenna position (clock-only solution) and the SBAS symbols it publishes.
 //
 // Pacing: with realtime the streams are paced at their sample rate (a recording behaves like a
 // front end); a pipe or socket is paced by its writer. An epoch is due as soon as it is formed.
@@ -18,16 +18,11 @@
 // each epoch's latency from its sample's due time to epoch_published() (common/sdr/receiver/realtime.hpp).
 #include <chrono>
 #include <deque>
-#include <map>
 #include <memory>
-#include <set>
 #include <string>
-#include <tuple>
 #include <vector>
 
-#include "common/sdr/receiver/realtime.hpp"
-#include "common/sdr/receiver/receiver.hpp"
-#include "common/sdr/receiver/streams.hpp"
+#include "common/source/receiver_source.hpp"
 #include "ldrn_station/frontend/observation_source.hpp"
 #include "ldrn_station/pipeline/sbas_batches.hpp"
 
@@ -48,42 +43,29 @@ class ReceiverSource final : public ObservationSource {
   // Errors: a stream that cannot be opened, receiver options it rejects, no position.
   static gnss::Result<std::unique_ptr<ReceiverSource>> open(ReceiverSourceOptions opt);
 
-  const SourceMetadata& metadata() const override { return meta_; }
-  gnss::Result<std::optional<SourceEpoch>> next() override;
-  NavigationUpdate take_navigation() override;
+  const SourceMetadata& metadata() const override { return core_->metadata(); }
+  gnss::Result<std::optional<SourceEpoch>> next() override { return core_->next(); }
+  NavigationUpdate take_navigation() override { return core_->take_navigation(); }
   std::vector<nav::SymbolStream> take_symbols(const gnss::ObsEpoch& e) override;
   void set_symbol_sink(SymbolSink sink) override { sink_ = std::move(sink); }
   std::vector<std::string> summary_lines(size_t symbol_streams_published) const override;
   const SbasBatchCounts* sbas_counts() const { return sbas_ ? &sbas_->counts() : nullptr; }
-  std::string describe() const override;
-  void epoch_published(const gnss::GpsTime& t) override;
-  std::optional<source::RealtimeStatus> realtime_status() const override;
+  std::string describe() const override { return core_->describe(); }
+  void epoch_published(const gnss::GpsTime& t) override { core_->epoch_published(t); }
+  std::optional<source::RealtimeStatus> realtime_status() const override { return core_->realtime_status(); }
 
  private:
   ReceiverSource() = default;
-  void take_lnav_subframes(NavigationUpdate& u);
+  void on_round(const source::ReceiverRound& r);
   void hand_over_sbas(bool at_end);
   std::chrono::system_clock::time_point arrival_of(int64_t end_sample) const;
-  ReceiverSourceOptions opt_;
-  SourceMetadata meta_;
-  std::vector<sdr::ReceiverStream> streams_;
-  std::unique_ptr<sdr::Receiver> rx_;
-  std::vector<gnss::ObsEpoch> queue_;
-  size_t queue_pos_ = 0;
-  bool ended_ = false;
-  int64_t samples_ = 0;
-  std::set<std::tuple<gnss::SatId, int64_t, int>> handed_;  // (satellite, reference time, issue) given out
-  std::optional<nav::KlobucharCoeffs> klobuchar_handed_;
-  std::map<std::tuple<gnss::SatId, int, int>, int64_t> lnav_handed_;  // (sat, subframe, page) -> start sample given out
-  std::optional<gnss::GpsTime> last_epoch_t_;  // resolves the week of a subframe's TOW
-  std::vector<std::complex<int16_t>> block_;
+  std::unique_ptr<source::ReceiverSource> core_;
+  bool realtime_ = false;
   // SBAS symbols as demodulated
   std::unique_ptr<SbasSymbolBatcher> sbas_;
   SymbolSink sink_;
   std::vector<nav::SymbolStream> sbas_pending_;  // no sink: for take_symbols
   std::deque<std::pair<int64_t, std::chrono::system_clock::time_point>> arrivals_;  // (band 0 block end, read wall time)
-  std::optional<sdr::RealtimeMonitor> rt_;  // realtime
-  std::deque<std::pair<gnss::GpsTime, std::optional<std::chrono::nanoseconds>>> due_;  // given out, not yet published
 };
 
 }  // namespace ldrn::station

@@ -35,8 +35,10 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--profile", g_profile, "starting RTK options: " + rtk_profile_names() +
                                               " (default: default); --config [rtk] and --set apply on top")
       ->check(CLI::IsMember(names));
-  cmd->add_option("--rinex", g_args.rinex_path, "rover RINEX observation file to replay")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--nav", g_args.nav_paths, "RINEX navigation file(s)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--rinex", g_args.rinex_path,
+                  "rover RINEX observation file to replay (with [source] kind = \"rinex\", the default)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--nav", g_args.nav_paths, "RINEX navigation file(s) (with --rinex)")->check(CLI::ExistingFile);
   g_station_opt = cmd->add_option("--station", g_station, "use this reference station");
   cmd->add_flag("--nearest", g_nearest, "use the nearest live station (default)")->excludes(g_station_opt);
   cmd->add_option("--speed", g_args.speed, "replay speed factor (1 = real time)")->check(CLI::Range(0.001, 1000.0));
@@ -46,7 +48,14 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--age-csv", g_args.out_age_csv, "per-epoch age of data used (default <out>.age.csv)");
   cmd->add_option("--bits-log", g_args.out_bits_log, "navigation symbols received (default <out>.navbits.txt)");
   g_domain_opt = cmd->add_option("--domain", g_domain, "DDS domain id (overrides [dds] domain_id)")->check(CLI::Range(0, 230));
-  g_sync_opt = cmd->add_option("--sync-wall", g_sync_wall, "UNIX time (s) at which the first rover epoch plays");
+  g_sync_opt = cmd->add_option("--sync-wall", g_sync_wall,
+                               "UNIX time (s) at which the first rover epoch (receiver with --start: the epoch at --start) plays");
+  cmd->add_option("--start", g_args.start,
+                  "receiver source: GPS time of the first epoch used (earlier: warm-up), with --sync-wall or --sync-wall-file");
+  cmd->add_option("--sync-wall-file", g_args.sync_wall_file,
+                  "receiver source: read \"<UNIX s> [speed]\" from this file once the epoch at --start is formed");
+  cmd->add_option("--ready-file", g_args.ready_file, "receiver source: written when the epoch at --start is formed");
+  cmd->add_option("--rinex-out", g_args.out_rinex, "receiver source: its RINEX observations (default <out>.obs)");
   cmd->add_flag("--quiet", g_args.quiet, "only errors on stderr");
   return cmd;
 }

@@ -8,12 +8,18 @@ void NavBitStore::add(nav::SymbolStream s) {
   by_sig_[{s.sat(), s.sig()}].insert_or_assign(key, std::move(s));
 }
 
-std::optional<uint8_t> NavBitStore::symbol_at(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t) const {
+const nav::SymbolStream* NavBitStore::stream_at(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t) const {
   const auto it = by_sig_.find({sat, sig});
-  if (it == by_sig_.end()) return std::nullopt;
+  if (it == by_sig_.end()) return nullptr;
   auto s = it->second.upper_bound(gnss::gps_ns(t));  // first stream starting after t
-  if (s == it->second.begin()) return std::nullopt;
-  return std::prev(s)->second.symbol_at(t);
+  if (s == it->second.begin()) return nullptr;
+  return &std::prev(s)->second;
+}
+
+std::optional<uint8_t> NavBitStore::symbol_at(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t) const {
+  const nav::SymbolStream* s = stream_at(sat, sig, t);
+  if (!s) return std::nullopt;
+  return s->symbol_at(t);
 }
 
 void NavBitStore::prune(const gnss::GpsTime& t) {

@@ -1,10 +1,41 @@
 #include "rover/live/live_config.hpp"
 
+#include <filesystem>
+
 #include "common/config/toml_table.hpp"
+#include "common/sdr/io/sample_format.hpp"
 #include "proto/convert.hpp"
 #include "rover/config/rtk_config.hpp"
 
 namespace ldrn::rover {
+
+namespace {
+
+// The [source] table's combinations, and its paths resolved against the file's directory.
+gnss::Status check_source(LiveOptions& o, const std::string& name) {
+  auto& c = o.streams;
+  if (c.kind != "rinex" && c.kind != "sigmf" && c.kind != "pipe" && c.kind != "tcp")
+    return gnss::Error{name + ":source.kind", "\"" + c.kind + "\": expected rinex, sigmf, pipe or tcp"};
+  if (c.kind == "rinex") return {};
+  if ((c.kind == "sigmf" || c.kind == "pipe") && (c.paths.empty() || c.paths.size() > 2))
+    return gnss::Error{name + ":source.paths", "kind " + c.kind + " takes one path per band (L1, optionally L2)"};
+  if (c.kind == "tcp" && (c.host.empty() || c.port == 0))
+    return gnss::Error{name + ":source.host", "kind tcp needs host and port"};
+  if ((c.kind == "pipe" || c.kind == "tcp") && !(c.sample_rate_hz > 0))
+    return gnss::Error{name + ":source.sample_rate_hz", "kind " + c.kind + " needs the sample rate"};
+  if (!c.start_gpst.empty())
+    if (auto t = gnss::parse_gps_time(c.start_gpst); !t) return gnss::Error{name + ":source.start_gpst", t.error().what};
+  if (c.kind == "pipe" || c.kind == "tcp")
+    if (auto t = sdr::io::sample_type_from_string(c.datatype, name + ":source.datatype"); !t) return t.error();
+  const auto dir = std::filesystem::path(name).parent_path();
+  for (auto& p : c.paths)
+    if (p != "-" && std::filesystem::path(p).is_relative()) p = (dir / p).string();
+  if (!o.receiver_config.empty() && std::filesystem::path(o.receiver_config).is_relative())
+    o.receiver_config = (dir / o.receiver_config).string();
+  return {};
+}
+
+}  // namespace
 
 gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std::string& name,
                                              const std::vector<std::string>& overrides) {
@@ -21,7 +52,24 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
   f.get("live", "base_wait_ms", o.base_wait_ms, 0, 5000);
   f.get("live", "max_base_age_s", o.max_base_age_s, 0.05, 30);
   f.get("dds", "domain_id", o.domain_id, 0, 230);
+  auto& c = o.streams;
+  f.get("source", "kind", c.kind);
+  bool has_paths = false;
+  f.get_strings("source", "paths", c.paths, has_paths);
+  f.get("source", "host", c.host);
+  f.get("source", "port", c.port, 0, 65535);
+  int port_l2 = 0;
+  f.get("source", "port_l2", port_l2, 0, 65535);
+  if (port_l2 > 0) c.port_l2 = port_l2;
+  f.get("source", "datatype", c.datatype);
+  f.get("source", "sample_rate_hz", c.sample_rate_hz, 0.0, 1e9);
+  f.get("source", "center_frequency_hz", c.center_frequency_hz, 0.0, 1e10);
+  f.get("source", "center_frequency_l2_hz", c.center_frequency_l2_hz, 0.0, 1e10);
+  f.get("source", "start_gpst", c.start_gpst);
+  f.get("source", "realtime", o.realtime);
+  f.get("source", "receiver_config", o.receiver_config);
   if (auto s = f.finish(); !s) return s.error();
+  if (auto s = check_source(o, name); !s) return s.error();
   if (auto s = proto::check_id(o.rover_id, name + ":live.rover_id"); !s) return s.error();
   // The [rtk] table goes to the RTK option reader (the only reader of its keys).
   auto rtk = f.table("rtk");

@@ -13,6 +13,24 @@
 //                                 # time): no stale fixes while a station is silent (0.05..30)
 //   [dds]
 //   domain_id         = 0         # 0..230
+//   [source]                      # where the rover's own observations come from (keys as the
+//                                 # station's [source]: ldrn_station/config/station_config.hpp)
+//   kind              = "rinex"   # "rinex": replay --rinex (with --nav); "sigmf": the software
+//                                 # receiver on SigMF recordings; "pipe": on raw I/Q from a FIFO or
+//                                 # stdin ("-"); "tcp": on raw I/Q from host:port
+//   paths             = []        # sigmf: .sigmf-meta per band (L1, L2); pipe: one FIFO per band
+//                                 # (L1, then L2); relative to this file
+//   host, port        = "", 0     # tcp (L1)
+//   port_l2           = 0         # tcp: the L2 band's stream on this port (0 = L1 only)
+//   datatype          = "ci8"     # pipe/tcp: ci8 | ci16_le | cf32_le
+//   sample_rate_hz    = 0         # pipe/tcp (required there)
+//   center_frequency_hz    = 1575.42e6  # pipe/tcp, the L1 stream
+//   center_frequency_l2_hz = 1227.60e6  # pipe/tcp, the L2 stream
+//   start_gpst        = ""        # pipe/tcp: GPS time of sample 0, "WEEK:TOW" ("" = from the signals)
+//   realtime          = false     # pace the streams at their sample rate (a recording as a front
+//                                 # end); false: as fast as the CPU allows (a pipe: its writer's pace)
+//   receiver_config   = ""        # receiver TOML (common/sdr/config/receiver_config.hpp); relative to
+//                                 # this file; "" = defaults. No position: the receiver solves its own.
 //   [rtk]                         # the RTK engine options: see `ldrn_rover config`
 #include <array>
 #include <optional>
@@ -20,6 +38,7 @@
 #include <vector>
 
 #include "common/gnss/result.hpp"
+#include "common/source/receiver_source.hpp"
 #include "rover/rtk/options.hpp"
 
 namespace ldrn::rover {
@@ -33,6 +52,15 @@ struct LiveOptions {
   int base_wait_ms = 50;
   double max_base_age_s = 2.0;
   uint32_t domain_id = 0;
+  // [source]: kind "rinex" (replay) or the receiver's streams (kind sigmf | pipe | tcp).
+  bool receiver_source() const { return streams.kind != "rinex"; }
+  source::ReceiverStreamsConfig streams = [] {
+    source::ReceiverStreamsConfig c;
+    c.kind = "rinex";
+    return c;
+  }();
+  bool realtime = false;
+  std::string receiver_config;  // resolved against the config file's directory
   rtk::RtkOptions rtk;
 };
 

@@ -19,7 +19,7 @@
 
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
-#include "common/source/observation_source.hpp"
+#include "rover/live/rover_source.hpp"
 
 namespace ldrn::rover {
 
@@ -29,7 +29,7 @@ struct RinexRoverSourceOptions {
   bool quiet = false;  // false: warn on stderr about skipped navigation records at open
 };
 
-class RinexRoverSource final : public source::ObservationSource {
+class RinexRoverSource final : public RoverSource {
  public:
   static gnss::Result<std::unique_ptr<RinexRoverSource>> open(RinexRoverSourceOptions opt);
 

@@ -13,10 +13,13 @@
 #include "common/nav/rinex_nav.hpp"
 #include "common/source/observation_source.hpp"
 #include "proto/dds.hpp"
+#include "common/sdr/config/receiver_config.hpp"
 #include "rover/assist/nav_bits.hpp"
+#include "rover/assist/wipeoff_symbols.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
 #include "rover/live/live_config.hpp"
+#include "rover/live/receiver_rover_source.hpp"
 #include "rover/live/rinex_rover_source.hpp"
 #include "rover/live/solution_msg.hpp"
 #include "rover/output/messages.hpp"
@@ -86,16 +89,21 @@ constexpr double kRealignMinS = 1e-3;
 
 class Live {
  public:
-  Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, gnss::Vec3 approx, SolutionOutput out)
+  Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, std::optional<gnss::Vec3> approx,
+       SolutionOutput out)
       : a_(a), o_(std::move(o)), ep_(std::move(ep)), nav_(nav), approx_(approx), out_(std::move(out)) {}
 
   void poll(int64_t now) {
     ep_.info.take([&](Decoded<StationInfoMsg>&& d) {
       if (valid(d, sum_.invalid_station_info, topics::kAssistStationInfo)) feeds_[d.value->station_id].info = *d.value;
     });
+    bool new_eph = false;
     ep_.eph.take([&](Decoded<EphemerisMsg>&& d) {
-      if (valid(d, sum_.invalid_ephemeris, topics::kAssistEphemeris)) nav_.add(d.value->eph);
+      if (!valid(d, sum_.invalid_ephemeris, topics::kAssistEphemeris)) return;
+      nav_.add(d.value->eph);
+      new_eph = true;
     });
+    if (new_eph && assisted_) assisted_->add_assistance(nav_);
     ep_.obs.take_stamped(
         [&](Decoded<ObservationMsg>&& d, int64_t source_ns) {
           if (!valid(d, sum_.invalid_observation, topics::kAssistObservation)) return;
@@ -225,6 +233,13 @@ class Live {
   }
   const std::string& station() const { return station_; }
   void set_bits_log(std::FILE* f) { bits_log_ = f; }
+  // The rover's source, handed the network's ephemerides as they arrive (a receiver's assistance).
+  void set_assisted(RoverSource* s) { assisted_ = s; }
+  // The network's navigation symbols held for the receiver's data wipeoff.
+  const NavBitStore& nav_bits() const { return nav_bits_; }
+  // The position --nearest asks with (a receiver source's latest single-point position).
+  void set_approx(const gnss::Vec3& p) { approx_ = p; }
+  bool has_approx() const { return approx_.has_value(); }
   // Navigation data from the rover's own source (its navigation files; a receiver's decoded data).
   void on_navigation(const source::NavigationUpdate& u) {
     for (const auto& e : u.ephemerides) nav_.add(e);
@@ -290,8 +305,9 @@ class Live {
       q.mode = RequestMode::kStation;
       q.station_id = *a_.station;
     } else {
+      if (!approx_) return;  // no position yet (a receiver before its first fix): asked once it has one
       q.mode = RequestMode::kNearest;
-      q.r_ecef_m = approx_;
+      q.r_ecef_m = *approx_;
     }
     written(ep_.req.write(q), sum_.request_write_errors, "station request");
   }
@@ -347,7 +363,8 @@ class Live {
   LiveOptions o_;
   Endpoints ep_;
   nav::NavStore& nav_;
-  gnss::Vec3 approx_;
+  std::optional<gnss::Vec3> approx_;
+  RoverSource* assisted_ = nullptr;
   std::map<std::string, StationFeed> feeds_;
   std::vector<StationCandidateMsg> candidates_;
   std::string station_, engine_station_, note_;
@@ -421,7 +438,8 @@ std::optional<gnss::Vec3> approx_position(const LiveOptions& o, const source::So
 // node. next(): nullopt at the end of the stream or on a source error (then error()).
 class OwnEpochs {
  public:
-  OwnEpochs(source::ObservationSource& src, Live& live) : src_(src), live_(live) {}
+  // follow_position: the source's approximate position (a receiver's fix) is what --nearest asks with.
+  OwnEpochs(RoverSource& src, Live& live, bool follow_position) : src_(src), live_(live), follow_position_(follow_position) {}
   std::optional<source::SourceEpoch> next() {
     if (error_) return std::nullopt;
     auto r = src_.next();
@@ -430,13 +448,17 @@ class OwnEpochs {
       return std::nullopt;
     }
     if (auto u = src_.take_navigation(); !u.empty()) live_.on_navigation(u);
+    if (follow_position_)
+      if (const auto& p = src_.metadata().approx_arp_ecef_m) live_.set_approx(*p);
     return std::move(*r);
   }
   const std::optional<gnss::Error>& error() const { return error_; }
+  RoverSource& source() { return src_; }
 
  private:
-  source::ObservationSource& src_;
+  RoverSource& src_;
   Live& live_;
+  bool follow_position_;
   std::optional<gnss::Error> error_;
 };
 
@@ -445,6 +467,7 @@ class OwnEpochs {
 // wall clock now. Rover epochs before the network time are skipped.
 ReplayClock align_clock(const RoverLiveArgs& a, const LiveOptions& o, Live& live, OwnEpochs& own,
                         std::optional<source::SourceEpoch>& re, const std::atomic<bool>& stop) {
+  if (const auto c = own.source().clock()) return *c;  // paced on the network's clock (--start, sync)
   if (a.sync_wall_s) return ReplayClock{re->epoch.time, wall_from_unix_s(*a.sync_wall_s), a.speed};
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<int64_t>(o.start_timeout_s * 1000));
   // Two heartbeats: the first network time a server knows can come from a station epoch that
@@ -472,10 +495,11 @@ int replay(const RoverLiveArgs& a, const LiveOptions& o, Live& live, OwnEpochs& 
   const auto base_wait =
       std::chrono::microseconds(std::max<int64_t>(1000, static_cast<int64_t>(o.base_wait_ms * 1000.0 / a.speed)));
   uint64_t realigned = live.network_time_updates();
+  const bool follow_network = !a.sync_wall_s && !own.source().clock();
   while (re && !stop.load()) {
     // Without --sync-wall the replay follows the network time: when a heartbeat shows the network
     // further ahead than the clock was aligned to (it was aligned to a late station), move on.
-    if (!a.sync_wall_s && live.network_time() && live.network_time_updates() != realigned) {
+    if (follow_network && live.network_time() && live.network_time_updates() != realigned) {
       realigned = live.network_time_updates();
       const auto& f = *live.network_time();
       const auto wall = Clock::time_point(std::chrono::nanoseconds(f.second));
@@ -483,13 +507,16 @@ int replay(const RoverLiveArgs& a, const LiveOptions& o, Live& live, OwnEpochs& 
       if (c.wall_at(re->epoch.time) < clock.wall_at(re->epoch.time)) clock = c;
     }
     const gnss::GpsTime t = re->epoch.time;
-    if (!live.wait_until(std::max(clock.wall_at(t), re->due_wall), stop)) break;
+    const auto due = std::max(clock.wall_at(t), re->due_wall);
+    if (!live.wait_until(due, stop)) break;
+    own.source().epoch_played(t, due);
     // Give the base epoch of this time a moment to arrive: until base_wait after the epoch was due.
     const auto limit = clock.wall_at(t) + base_wait;
     const int64_t deadline_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(limit.time_since_epoch()).count();
     while (!live.have_epoch_at(t, deadline_ns) && Clock::now() < limit && !stop.load())
       live.wait_until(Clock::now() + std::chrono::milliseconds(1), stop);
     if (auto st = live.process(re->epoch, deadline_ns, age_csv); !st) return fail(st.error());
+    own.source().epoch_published(t);
     re = own.next();
   }
   return 0;
@@ -509,6 +536,40 @@ void print_summary(const RoverLiveArgs& a, const LiveOptions& o, const RoverLive
              live.output().nmea_path(), f.age_path, f.bits_path);
 }
 
+// The rover's receiver on the [source] streams: the receiver options of [source]
+// receiver_config, no position; paced on the network's clock with --start and a sync wall time.
+gnss::Result<std::unique_ptr<ReceiverRoverSource>> open_receiver_source(const RoverLiveArgs& a, const LiveOptions& o,
+                                                                        const std::atomic<bool>& stop) {
+  if (!a.rinex_path.empty() || !a.nav_paths.empty())
+    return gnss::Error{"--rinex", "the rover's observations come from its receiver ([source] kind = \"" + o.streams.kind +
+                                      "\"): no --rinex or --nav (ephemerides come from the network and the signals)"};
+  ReceiverRoverSourceOptions ro;
+  auto specs = source::stream_specs(o.streams);
+  if (!specs) return specs.error();
+  ro.receiver.streams = std::move(*specs);
+  auto rx = sdr::receiver_options(o.receiver_config, {});
+  if (!rx) return rx.error();
+  ro.receiver.receiver = *rx;
+  ro.receiver.receiver.position_ecef_m.reset();
+  ro.receiver.realtime = o.realtime;
+  ro.receiver.marker_name = o.rover_id;
+  if (!a.start.empty()) {
+    auto t = gnss::parse_gps_time(a.start);
+    if (!t) return gnss::Error{"--start", "a GPS time (\"WEEK:TOW\" or a GPST date), " + t.error().what};
+    ro.pacing.start = *t;
+    if (!a.sync_wall_s && a.sync_wall_file.empty())
+      return gnss::Error{"--start", "with --sync-wall or --sync-wall-file (the network's clock)"};
+  } else if (!a.sync_wall_file.empty() || !a.ready_file.empty()) {
+    return gnss::Error{"--sync-wall-file", "--sync-wall-file and --ready-file need --start"};
+  }
+  ro.pacing.speed = a.speed;
+  if (ro.pacing.start) ro.pacing.sync_wall_s = a.sync_wall_s;
+  ro.pacing.sync_wall_file = a.sync_wall_file;
+  ro.pacing.ready_file = a.ready_file;
+  ro.rinex_out = a.out_rinex.empty() ? a.out_pos + ".obs" : a.out_rinex;
+  return ReceiverRoverSource::open(std::move(ro), &stop);
+}
+
 }  // namespace
 
 int run_rover_live(const RoverLiveArgs& a) {
@@ -517,19 +578,35 @@ int run_rover_live(const RoverLiveArgs& a) {
 }
 
 int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverLiveSummary* summary_out) {
-  auto src = RinexRoverSource::open({a.rinex_path, a.nav_paths, a.quiet});
+  auto o = load_live_options(a.config_path, a.sets);
+  if (!o) return fail(o.error());
+  if (!o->receiver_source()) {
+    if (a.rinex_path.empty() || a.nav_paths.empty())
+      return fail({a.config_path.empty() ? "--rinex" : a.config_path,
+                   "[source] kind = \"rinex\" (the default) replays --rinex FILE with --nav FILE"});
+    if (!a.start.empty() || !a.sync_wall_file.empty() || !a.ready_file.empty())
+      return fail({"--start", "--start, --sync-wall-file and --ready-file are for a receiver source ([source] kind)"});
+    auto src = RinexRoverSource::open({a.rinex_path, a.nav_paths, a.quiet});
+    if (!src) return fail(src.error());
+    return run_rover_live(a, **src, stop, summary_out);
+  }
+  auto src = open_receiver_source(a, *o, stop);
   if (!src) return fail(src.error());
+  if (!a.quiet) fmt::print(stderr, "ldrn_rover[{}]: {}\n", o->rover_id, (*src)->describe());
   return run_rover_live(a, **src, stop, summary_out);
 }
 
-int run_rover_live(const RoverLiveArgs& a, source::ObservationSource& src, const std::atomic<bool>& stop,
-                   RoverLiveSummary* summary_out) {
+int run_rover_live(const RoverLiveArgs& args, RoverSource& src, const std::atomic<bool>& stop, RoverLiveSummary* summary_out) {
+  // A copy: a source paced on the network's clock brings its speed (a sync file's) once it starts.
+  RoverLiveArgs a = args;
   auto o = load_live_options(a.config_path, a.sets);
   if (!o) return fail(o.error());
   if (a.domain_id) o->domain_id = *a.domain_id;
   if (!(a.speed > 0) || a.speed > 1000) return fail({"--speed", "must be in (0, 1000]"});
-  const auto approx = approx_position(*o, src.metadata());
-  if (!approx && !a.station)
+  auto approx = approx_position(*o, src.metadata());
+  // A receiver with no known position: --nearest asks with its first fix.
+  const bool follow_position = !approx && o->receiver_source();
+  if (!approx && !a.station && !follow_position)
     return fail({src.metadata().origin, "--nearest needs [live] approx_ecef_m or APPROX POSITION XYZ"});
   auto part = Participant::create(o->domain_id);
   if (!part) return fail(part.error());
@@ -541,14 +618,21 @@ int run_rover_live(const RoverLiveArgs& a, source::ObservationSource& src, const
   if (!files) return fail(files.error());
 
   nav::NavStore nav;  // from the source (take_navigation) and over DDS
-  Live live(a, *o, std::move(*ep), nav, approx.value_or(gnss::Vec3::Zero()), std::move(*out));
+  Live live(a, *o, std::move(*ep), nav, approx, std::move(*out));
   live.set_bits_log(files->bits.get());
-  OwnEpochs own(src, live);
+  live.set_assisted(&src);
+  const NavBitWipeoffSource wipeoff(live.nav_bits());
+  src.set_wipeoff_source(&wipeoff);
+  src.set_poll_hook([&live] { live.poll(wall_now_ns()); });
+  OwnEpochs own(src, live, follow_position);
   std::optional<source::SourceEpoch> re = own.next();
   if (!re) return fail(own.error().value_or(gnss::Error{src.metadata().origin, "no observation epochs"}));
+  if (const auto c = src.clock()) a.speed = c->speed;
   const ReplayClock clock = align_clock(a, *o, live, own, re, stop);
   int rc = replay(a, *o, live, own, std::move(re), clock, files->age.get(), stop);
+  src.set_poll_hook({});
   if (auto st = live.flush(); !st) rc = fail(st.error());
+  if (auto st = src.finish(); !st) rc = fail(st.error());
   if (own.error()) rc = fail(*own.error());
   if (!a.quiet)
     for (const auto& l : src.summary_lines(0)) fmt::print(stderr, "{}\n", l);

@@ -1,7 +1,10 @@
 #pragma once
-// `ldrn_rover live`: the rover on the network. Replays the rover's RINEX observations in real
-// time (or N x faster; rinex_rover_source.hpp, behind the observation-source seam shared with the
-// station, so the rover's receiver can take the file's place), subscribes to the server's assistance for the chosen station (reference
+// `ldrn_rover live`: the rover on the network. Its own observations come from a RoverSource
+// (rover_source.hpp): the rover's RINEX replayed in real time or N x faster
+// (rinex_rover_source.hpp; [source] kind = "rinex", the default), or its software receiver on IF
+// ([source] kind = sigmf | pipe | tcp: receiver_rover_source.hpp; the network's ephemerides
+// assist its acquisition, the network's symbols are its wipeoff source, it writes its RINEX to
+// <out>.obs). It subscribes to the server's assistance for the chosen station (reference
 // observations, station infos, ephemerides), runs the RTK engine epoch by epoch, and publishes
 // Solution; writes what `ldrn_rover rtk` writes (rover/output: the .pos file, <out>.diag.csv,
 // NMEA GGA <out>.nmea; from the same epochs the same .pos records), per epoch the age of data it
@@ -21,13 +24,19 @@
 //
 // Clock: with --sync-wall the rover plays its first epoch at that UNIX time; otherwise it
 // waits (start_timeout_s) for the first assistance epoch and aligns its replay to the
-// network's data time.
+// network's data time (a receiver source's earlier epochs are its warm-up). A receiver source
+// with --start and --sync-wall or --sync-wall-file is paced like a receiver station
+// (common/source/paced_source.hpp): epochs before --start are warm-up, the epoch at --start is
+// due at the sync wall time (the file's speed replaces --speed), --ready-file is written when
+// the receiver formed that epoch; the rover plays on that clock.
+// While a receiver source runs (warm-up included) the rover keeps polling the network from
+// inside it (RoverSource::set_poll_hook), so assistance reaches the receiver as it arrives.
 #include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "common/source/observation_source.hpp"
+#include "rover/live/rover_source.hpp"
 
 namespace ldrn::rover {
 
@@ -43,8 +52,13 @@ struct RoverLiveArgs {
   std::string out_nmea;     // "" = <out>.nmea
   std::string out_age_csv;  // "" = <out>.age.csv
   std::string out_bits_log; // "" = <out>.navbits.txt
+  std::string out_rinex;    // receiver source: its RINEX observations ("" = <out>.obs)
   std::optional<uint32_t> domain_id;
   std::optional<double> sync_wall_s;
+  // Receiver source only (paced on the network's clock, as a receiver station):
+  std::string start;           // "" = none; GPS time ("WEEK:TOW" or a GPST date) of the first epoch used
+  std::string sync_wall_file;  // "<UNIX s> [speed]", waited for once the epoch at start is formed
+  std::string ready_file;      // written when the epoch at start is formed
   bool quiet = false;
 };
 
@@ -64,12 +78,11 @@ struct RoverLiveSummary {
 int run_rover_live(const RoverLiveArgs& a);
 // The same with a stop flag (signal handler) and a summary.
 int run_rover_live(const RoverLiveArgs& a, const std::atomic<bool>& stop, RoverLiveSummary* summary);
-// The same on any source of the rover's own observations (common/source/observation_source.hpp;
-// the two above open a RinexRoverSource on a.rinex_path and a.nav_paths): epochs are played on
-// the clock aligned to the network, never before they are due at the source, with the navigation
-// data the source hands over. a.rinex_path is not read here (a.nav_paths are named in the .pos
-// header's input files).
-int run_rover_live(const RoverLiveArgs& a, source::ObservationSource& src, const std::atomic<bool>& stop,
-                   RoverLiveSummary* summary);
+// The same on any source of the rover's own observations (rover_source.hpp; the two above open a
+// RinexRoverSource on a.rinex_path and a.nav_paths, or a ReceiverRoverSource on the [source]
+// streams): epochs are played on the clock aligned to the network, never before they are due at
+// the source, with the navigation data the source hands over. a.rinex_path is not read here
+// (a.nav_paths are named in the .pos header's input files).
+int run_rover_live(const RoverLiveArgs& a, RoverSource& src, const std::atomic<bool>& stop, RoverLiveSummary* summary);
 
 }  // namespace ldrn::rover

@@ -7,6 +7,9 @@ ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp dom
                                       output_identity_test.cpp
               DEPS ldrn_server_archive ldrn_proto ldrn_rinex ldrn_solution PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(dds_network_test ldrn_server ldrn_station ldrn_rover_live_bin ldrn_rover ldrn_sim_app ldrn_ifgen_app)
+# The rover's receiver on IF over DDS (a binary of its own: built without the others' programs).
+ldrn_dds_test(dds_rover_receiver_test SOURCES rover_receiver_test.cpp DEPS ldrn_proto PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+add_dependencies(dds_rover_receiver_test ldrn_server ldrn_station ldrn_rover_live_bin ldrn_sim_app)
 
 # Benchmark programs (not tests): latency station -> server -> rover, and a load run.
 add_library(ldrn_dds_bench STATIC bench/bench_common.cpp)

@@ -31,7 +31,7 @@
 #include "common/sdr/receiver/receiver.hpp"
 #include "common/sdr/receiver/streams.hpp"
 #include "common/sdr/config/receiver_config.hpp"
-#include "tools/ldrn_receiver/rinex_output.hpp"
+#include "common/sdr/receiver/rinex_output.hpp"
 
 namespace {
 
@@ -177,8 +177,12 @@ int run(const Args& a) {
   const double data_s = static_cast<double>(done) / fs;
   diag = (*rx)->diagnostics();
   if (!a.rinex.empty()) {
-    auto st = receiver_app::write_rinex_obs(a.rinex, all_epochs, opt->position_ecef_m, a.marker, opt->signals,
-                                               opt->epoch_interval_s);
+    sdr::ReceiverRinexHeader h;
+    h.marker = a.marker;
+    h.position_ecef_m = opt->position_ecef_m;
+    h.signals = opt->signals;
+    h.interval_s = opt->epoch_interval_s;
+    auto st = sdr::write_receiver_rinex(a.rinex, h, all_epochs);
     if (!st.ok()) return fail(st.error().message());
   }
   if (!a.nav_out.empty()) {  // the receiver's nav store: decoded from the air (plus any --nav assistance)

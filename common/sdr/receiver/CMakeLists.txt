@@ -1,5 +1,6 @@
 ldrn_library(ldrn_sdr_receiver SOURCES observables.cpp receiver.cpp
              DEPS ldrn_sdr_channel ldrn_sdr_telemetry ldrn_sdr ldrn_nav ldrn_gnss)
-# Streams (open, align, pace, scale) and strict real time (latency, overruns, load shedding).
-ldrn_library(ldrn_sdr_receiver_io SOURCES streams.cpp realtime.cpp DEPS ldrn_sdr_receiver ldrn_sdr_io)
+# Streams (open, align, pace, scale), strict real time (latency, overruns, load shedding) and the
+# receiver's RINEX observation file.
+ldrn_library(ldrn_sdr_receiver_io SOURCES streams.cpp realtime.cpp rinex_output.cpp DEPS ldrn_sdr_receiver ldrn_sdr_io ldrn_rinex)
 ldrn_test(sdr_receiver_realtime_test SOURCES tests/realtime_test.cpp DEPS ldrn_sdr_receiver_io LABELS unit)

@@ -713,7 +713,8 @@ void Receiver::add_assistance(const nav::NavStore& nav) {
         if (!known) b.candidates.push_back({sat, sig, 0, std::nullopt});
       }
   }
-  impl_->nav.set_klobuchar(nav.klobuchar());
+  // Assistance without an ionosphere model (a rover's network store before any) keeps the decoded one.
+  if (nav.klobuchar().valid) impl_->nav.set_klobuchar(nav.klobuchar());
 }
 
 gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::complex<int16_t>> block) {

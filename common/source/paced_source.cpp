@@ -1,4 +1,4 @@
-#include "ldrn_station/frontend/paced_source.hpp"
+#include "common/source/paced_source.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <thread>
 
-namespace ldrn::station {
+namespace ldrn::source {
 
 namespace {
 using Clock = std::chrono::system_clock;
@@ -102,4 +102,4 @@ std::string PacedSource::describe() const {
   return s;
 }
 
-}  // namespace ldrn::station
+}  // namespace ldrn::source

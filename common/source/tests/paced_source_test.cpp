@@ -1,6 +1,6 @@
 // PacedSource (frontend/paced_source.hpp): warm-up epochs dropped, due times on the replay clock,
 // the ready file, the sync file waited for and read, lateness counted, a bad sync file refused.
-#include "ldrn_station/frontend/paced_source.hpp"
+#include "common/source/paced_source.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <thread>
 #include <unistd.h>
 
-namespace ldrn::station {
+namespace ldrn::source {
 namespace {
 
 // Epochs every 0.2 s from t0, as fast as asked (a receiver on a pipe that keeps up).
@@ -156,4 +156,4 @@ TEST(PacedSource, StopEndsTheWaitForTheSyncFile) {
 }
 
 }  // namespace
-}  // namespace ldrn::station
+}  // namespace ldrn::source

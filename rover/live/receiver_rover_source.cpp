@@ -1,0 +1,148 @@
+#include "rover/live/receiver_rover_source.hpp"
+
+#include <fmt/format.h>
+#include <time.h>
+
+#include <algorithm>
+
+#include "common/sdr/receiver/observables.hpp"
+#include "common/sdr/receiver/rinex_output.hpp"
+
+namespace ldrn::rover {
+
+namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+}  // namespace
+
+bool attach_wipeoff_source(sdr::Receiver& rx, const sdr::WipeoffSymbolSource* w) {
+  // Merge point of the i10-wipeoff branch: `rx.set_wipeoff_source(w); return true;`
+  (void)rx;
+  (void)w;
+  return false;
+}
+
+gnss::Result<std::unique_ptr<ReceiverRoverSource>> ReceiverRoverSource::open(ReceiverRoverSourceOptions opt,
+                                                                             const std::atomic<bool>* stop) {
+  if (opt.receiver.receiver.position_ecef_m)
+    return gnss::Error{"rover receiver", "no antenna position is given to the rover's receiver: it solves its own"};
+  opt.receiver.stop = stop;
+  auto core = source::ReceiverSource::open(opt.receiver);
+  if (!core) return core.error();
+  std::unique_ptr<ReceiverRoverSource> src(new ReceiverRoverSource());
+  src->core_ = core->get();
+  src->meta_ = (*core)->metadata();
+  src->paced_ = std::make_unique<source::PacedSource>(std::move(*core), opt.pacing, stop);
+  ReceiverRoverSource* self = src.get();
+  src->core_->set_round_hook([self](const source::ReceiverRound& r) { self->on_round(r); });
+  src->opt_ = std::move(opt);
+  return src;
+}
+
+void ReceiverRoverSource::on_round(const source::ReceiverRound& r) {
+  if (r.band0_read) arrivals_.emplace_back(r.end_sample, r.band0_pushed);
+  // Arrival times are needed back to the sample of the oldest epoch not yet formed: 10 s kept.
+  const auto keep = static_cast<int64_t>(10.0 * core_->sample_rate_hz());
+  while (!arrivals_.empty() && arrivals_.front().first < core_->samples_pushed() - keep) arrivals_.pop_front();
+  if (!poll_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < next_poll_) return;
+  next_poll_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(opt_.poll_period_s));
+  const double c0 = thread_cpu_s();
+  poll_();
+  poll_cpu_s_ += thread_cpu_s() - c0;
+}
+
+gnss::Result<std::optional<source::SourceEpoch>> ReceiverRoverSource::next() {
+  const double c0 = thread_cpu_s();
+  auto r = paced_->next();
+  cpu_s_ += thread_cpu_s() - c0;
+  if (!r || !*r) return r;
+  const source::SourceEpoch& se = **r;
+  update_position(se.epoch);
+  // The latency reference: when the epoch's last sample had been pushed (the block holding the
+  // band-0 sample of its instant); a later due time replaces it (epoch_played).
+  auto ref = std::chrono::system_clock::now();
+  if (const auto idx = core_->receiver().sample_index_of(se.epoch.time)) {
+    const auto n = static_cast<int64_t>(std::ceil(*idx));
+    const auto it = std::lower_bound(arrivals_.begin(), arrivals_.end(), n,
+                                     [](const auto& a, int64_t v) { return a.first < v; });
+    if (it != arrivals_.end()) ref = it->second;
+  }
+  out_.emplace_back(se.epoch.time, ref);
+  if (!opt_.rinex_out.empty()) rinex_epochs_.push_back(se.epoch);
+  return r;
+}
+
+void ReceiverRoverSource::update_position(const gnss::ObsEpoch& e) {
+  if (last_spp_t_ && e.time - *last_spp_t_ < opt_.spp_period_s) return;
+  const auto fix = sdr::solve_clock(e, core_->receiver().nav(), std::nullopt, {});
+  if (!fix || !fix->r_ecef_m) return;
+  meta_.approx_arp_ecef_m = fix->r_ecef_m;
+  last_spp_t_ = e.time;
+}
+
+void ReceiverRoverSource::epoch_published(const gnss::GpsTime& t) {
+  core_->epoch_published(t);
+  while (!out_.empty() && out_.front().first < t) out_.pop_front();  // given out, not published
+  if (out_.empty() || !(out_.front().first == t)) return;
+  latency_.add(std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - out_.front().second).count());
+  out_.pop_front();
+}
+
+void ReceiverRoverSource::epoch_played(const gnss::GpsTime& t, std::chrono::system_clock::time_point due) {
+  for (auto& [te, ref] : out_)
+    if (te == t) ref = std::max(ref, due);
+}
+
+void ReceiverRoverSource::add_assistance(const nav::NavStore& nav) {
+  core_->receiver().add_assistance(nav);
+  ++assistance_updates_;
+}
+
+void ReceiverRoverSource::set_wipeoff_source(const sdr::WipeoffSymbolSource* w) {
+  wipeoff_given_ = w != nullptr;
+  wipeoff_wired_ = attach_wipeoff_source(core_->receiver(), w);
+}
+
+std::optional<gnss::ReplayClock> ReceiverRoverSource::clock() const { return paced_->clock(); }
+
+double ReceiverRoverSource::data_s() const { return static_cast<double>(core_->samples_pushed()) / core_->sample_rate_hz(); }
+
+gnss::Status ReceiverRoverSource::finish() {
+  if (opt_.rinex_out.empty()) return {};
+  sdr::ReceiverRinexHeader h;
+  h.program = "ldrn_rover live";
+  h.marker = opt_.receiver.marker_name;
+  h.antenna_type = opt_.receiver.antenna_type.empty() ? "UNKNOWN" : opt_.receiver.antenna_type;
+  h.position_ecef_m = meta_.approx_arp_ecef_m;
+  h.signals = opt_.receiver.receiver.signals;
+  h.interval_s = opt_.receiver.receiver.epoch_interval_s;
+  return sdr::write_receiver_rinex(opt_.rinex_out, h, rinex_epochs_);
+}
+
+std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
+  auto v = paced_->summary_lines(n);
+  const double data = data_s();
+  v.push_back(fmt::format("rover receiver: {:.2f} CPU s for {:.1f} s of samples ({:.3f} CPU s per s of data; "
+                          "{:.2f} CPU s polling the network inside it), {} assistance updates",
+                          receiver_cpu_s(), data, data > 0 ? receiver_cpu_s() / data : 0.0, poll_cpu_s_, assistance_updates_));
+  const auto f = [](const std::optional<double>& x) { return x ? fmt::format("{:.1f}", *x) : std::string("-"); };
+  v.push_back(fmt::format("rover receiver: latency from an epoch's last sample (or its due time) to its Solution "
+                          "p50 {} ms, p99 {} ms, max {} ms over {} epochs",
+                          f(latency_.percentile(0.5)), f(latency_.percentile(0.99)), f(latency_.max()), latency_.count()));
+  v.push_back(fmt::format("rover receiver: data wipeoff {}", !wipeoff_given_ ? "off (no symbol source)"
+                                                              : wipeoff_wired_ ? "on the network's symbols"
+                                                                               : "not in this receiver yet (the network's symbols are held and logged only)"));
+  if (!opt_.rinex_out.empty())
+    v.push_back(fmt::format("rover receiver: {} epochs -> {}", rinex_epochs_.size(), opt_.rinex_out));
+  return v;
+}
+
+}  // namespace ldrn::rover
