@@ -1,10 +1,11 @@
 // The rover on IF end to end (label dds): `ldrn_rover_live` runs its own software receiver on the
 // rover antenna's simulated IF, piped from `ldrn_sim if --receiver rover` (the moving rover;
-// GPS L1 C/A + SBAS L1, 2.1 Msps, 20 s of pre-roll), with no known position; two stations replay
+// GPS L1 C/A + SBAS L1, 2.1 Msps, 40 s of pre-roll: its receiver decodes the ephemerides
+// itself, the network is not up yet), with no known position; two stations replay
 // the simulator's RINEX; the server relays. The rover warms up first (its ready file), then one
 // wall time and speed go to it (its sync file) and to the stations (--sync-wall): what
-// deploy/network/network.sh --rover-source receiver does with 8 stations, on a 30 s open-sky
-// scenario (10 s static, 20 s of driving).
+// deploy/network/network.sh --rover-source receiver does with 8 stations, on a 40 s open-sky
+// scenario (25 s static, 15 s of driving).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -26,14 +27,14 @@ enabled = false
 waypoints_ij = [[0, 0], [0, 5], [3, 5]]
 cruise_speed_mps = 10.0
 [length.short]
-start_static_s = 10
+start_static_s = 25
 end_static_s = 0
-drive_max_s = 20
+drive_max_s = 15
 start_time_gpst = "2023-07-08 04:30:00"
 [stations]
 write_network = false
 )";
-constexpr double kPrerollS = 20, kRateHz = 2.1e6, kSpeed = 0.5;
+constexpr double kPrerollS = 40, kRateHz = 2.1e6, kSpeed = 0.5;
 
 std::string unix_now_plus(double s) {
   std::ostringstream o;
@@ -115,15 +116,17 @@ TEST(Network, RoverReceiverOnPipedIfFixesOnReplayedStations) {
   const std::string obs = read_file(d / "rover.pos.obs");
   EXPECT_NE(obs.find("LDRN SDR"), std::string::npos);
   EXPECT_NE(obs.find("> 2023 07 08 04 30"), std::string::npos);
-  // RTK on the receiver's own observations against MAST, over the 30 s run.
+  // RTK on the receiver's own observations against MAST, over the 40 s run. Measured (one run,
+  // 2-core machine at load 18): 209 epochs, 166 fixed (the first 8.6 s after the start), 43 float;
+  // about 60 % of that is asked for.
   size_t fixed = 0, floats = 0;
   for (const auto& r : read_csv(d / "rover.pos.age.csv")) {
     if (r.size() < 5 || r[2] != "MAST") continue;
     fixed += r[4] == "fixed";
     floats += r[4] == "float";
   }
-  EXPECT_GE(fixed + floats, 100u) << log << read_file(d / "rover.pos.age.csv");
-  EXPECT_GE(fixed, 30u) << log;
+  EXPECT_GE(fixed + floats, 180u) << log << read_file(d / "rover.pos.age.csv");
+  EXPECT_GE(fixed, 100u) << log;
 }
 
 }  // namespace
