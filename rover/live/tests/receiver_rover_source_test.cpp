@@ -62,6 +62,14 @@ receiver_config = "receiver.toml"
   EXPECT_FALSE(d->receiver_source());
 }
 
+// The documented example (deploy/network/config/rover.toml) is a valid config: RINEX replay.
+TEST(LiveConfig, TheExampleConfigIsValid) {
+  auto o = load_live_options("deploy/network/config/rover.toml");
+  ASSERT_TRUE(o.ok()) << o.error().message();
+  EXPECT_FALSE(o->receiver_source());
+  EXPECT_EQ(o->rover_id, "rover");
+}
+
 TEST(LiveConfig, SourceTableRejects) {
   const auto bad = [](const std::string& t) {
     auto o = parse_live_options(t, "r.toml");
