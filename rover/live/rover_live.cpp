@@ -12,8 +12,8 @@
 #include "common/nav/codecs/symbol_log.hpp"
 #include "common/nav/rinex_nav.hpp"
 #include "common/source/observation_source.hpp"
-#include "proto/dds.hpp"
 #include "common/sdr/config/receiver_config.hpp"
+#include "proto/dds.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/assist/wipeoff_symbols.hpp"
 #include "rover/config/antennas.hpp"
@@ -239,7 +239,6 @@ class Live {
   const NavBitStore& nav_bits() const { return nav_bits_; }
   // The position --nearest asks with (a receiver source's latest single-point position).
   void set_approx(const gnss::Vec3& p) { approx_ = p; }
-  bool has_approx() const { return approx_.has_value(); }
   // Navigation data from the rover's own source (its navigation files; a receiver's decoded data).
   void on_navigation(const source::NavigationUpdate& u) {
     for (const auto& e : u.ephemerides) nav_.add(e);
