@@ -20,11 +20,10 @@ double thread_cpu_s() {
 
 }  // namespace
 
+// The network's symbols for the receiver's data wipeoff (used when its [wipeoff] enabled is set).
 bool attach_wipeoff_source(sdr::Receiver& rx, const sdr::WipeoffSymbolSource* w) {
-  // Merge point of the i10-wipeoff branch: `rx.set_wipeoff_source(w); return true;`
-  (void)rx;
-  (void)w;
-  return false;
+  rx.set_wipeoff_source(w);
+  return true;
 }
 
 gnss::Result<std::unique_ptr<ReceiverRoverSource>> ReceiverRoverSource::open(ReceiverRoverSourceOptions opt,
@@ -138,7 +137,7 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
                           "p50 {} ms, p99 {} ms, max {} ms over {} epochs",
                           f(latency_.percentile(0.5)), f(latency_.percentile(0.99)), f(latency_.max()), latency_.count()));
   v.push_back(fmt::format("rover receiver: data wipeoff {}", !wipeoff_given_ ? "off (no symbol source)"
-                                                              : wipeoff_wired_ ? "on the network's symbols"
+                                                              : wipeoff_wired_ ? "source: the network's symbols (wiped when [wipeoff] enabled)"
                                                                                : "not in this receiver yet (the network's symbols are held and logged only)"));
   if (!opt_.rinex_out.empty())
     v.push_back(fmt::format("rover receiver: {} epochs -> {}", rinex_epochs_.size(), opt_.rinex_out));
