@@ -7,6 +7,8 @@ ldrn_library(ldrn_sim_navsym SOURCES navsym/nav_symbols.cpp DEPS ldrn_navcodec l
 ldrn_library(ldrn_sim
   SOURCES scenario/scenario_loader.cpp city/city.cpp route/route.cpp sky/sky.cpp
           obs/error_models.cpp obs/observer.cpp output/writers.cpp run/run.cpp
+          receiver_model/receiver_calibration.cpp receiver_model/calibration_stats.cpp
+          receiver_model/receiver_behaviour.cpp
   DEPS ldrn_sim_navsym ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution ldrn_config fmt::fmt
        nlohmann_json::nlohmann_json)
 # ${LDRN_SIM_DATA} in scenario paths: the inputs bundled in sim/data (no ../shared/data needed).

@@ -1,6 +1,7 @@
 // ldrn_sim: the urban scenario and GNSS signal simulator (observation level; IF via sim/ifgen).
 //   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if] [--static-session-s S]
-//   ldrn_sim stats SCENARIO [--length short|full] [--seed N]
+//                [--receiver-model calibrated|ideal]
+//   ldrn_sim stats SCENARIO [--length short|full] [--seed N] [--receiver-model calibrated|ideal]
 //   ldrn_sim if SCENARIO --receiver ID [--out -|BASE] [--from-s F] [--seconds S] [--rate-hz R] [--signals G1C,S1C]
 // SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
 #include <cstdio>
@@ -33,8 +34,10 @@ std::string scenario_path(const std::string& name) {
   return p;
 }
 
+// receiver_model: overrides [receiver] model ("ideal" / "calibrated"); the IF needs none.
 std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::string& length, std::optional<uint64_t> seed,
-                                       std::optional<double> static_session_s = std::nullopt) {
+                                       std::optional<double> static_session_s = std::nullopt,
+                                       const std::string& receiver_model = "") {
   const auto mode = length == "full" ? ldrn::sim::LengthMode::kFull : ldrn::sim::LengthMode::kShort;
   auto sc = ldrn::sim::load_scenario(scenario_path(name), mode);
   if (!sc) {
@@ -42,6 +45,8 @@ std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::strin
     return nullptr;
   }
   if (static_session_s) ldrn::sim::make_static_session(*sc, *static_session_s);
+  if (receiver_model == "ideal") sc->receiver.model = ldrn::sim::ReceiverModelKind::kIdeal;
+  if (receiver_model == "calibrated") sc->receiver.model = ldrn::sim::ReceiverModelKind::kCalibrated;
   auto w = ldrn::sim::build_world(*sc, seed);
   if (!w) {
     std::fprintf(stderr, "ldrn_sim: %s\n", w.error().message().c_str());
@@ -71,6 +76,10 @@ int main(int argc, char** argv) {
                   "instead of the route: the rover parked in open sky (city removed) at grid [0, 0] for S seconds, "
                   "for ldrn_rover calibrate-pcv")
       ->check(CLI::PositiveNumber);
+  std::string receiver_model;
+  run->add_option("--receiver-model", receiver_model,
+                  "overrides the scenario's [receiver] model: calibrated (the IF receiver's measured behaviour) or ideal")
+      ->check(CLI::IsMember({"ideal", "calibrated"}));
   double if_seconds = 10, if_rate_hz = 5e6;
   run->add_option("--if-seconds", if_seconds, "IF: recorded span from the start, s (default 10)")->check(CLI::PositiveNumber);
   run->add_option("--if-rate-hz", if_rate_hz, "IF: complex sample rate, Hz (multiple of 1 kHz, default 5e6)")
@@ -81,6 +90,9 @@ int main(int argc, char** argv) {
   stats->add_option("scenario", s_scenario, "scenario name or TOML path")->required();
   stats->add_option("--length", s_length, "short or full")->check(CLI::IsMember({"short", "full"}));
   stats->add_option("--seed", s_seed, "random seed (default: the scenario's)");
+  std::string s_receiver_model;
+  stats->add_option("--receiver-model", s_receiver_model, "overrides [receiver] model: calibrated or ideal")
+      ->check(CLI::IsMember({"ideal", "calibrated"}));
 #ifdef LDRN_SIM_HAVE_IFGEN
   // One receiver's IF of one band, streamed to stdout (a station's receiver on a pipe) or to SigMF.
   ldrn::sim::IfStreamOptions is;
@@ -121,7 +133,7 @@ int main(int argc, char** argv) {
     is.l2 = i_band == "L2";
     is.geometry_step_s = geometry_step_ms * 1e-3;
     is.format = i_format == "ci16" ? ldrn::sim::SampleFormat::kCi16 : ldrn::sim::SampleFormat::kCi8;
-    auto w = load(i_scenario, i_length, i_seed);
+    auto w = load(i_scenario, i_length, i_seed, std::nullopt, "ideal");  // the IF plays no observation-level receiver
     if (!w) return 2;
     auto r = ldrn::sim::stream_if(*w, is);
     if (!r) {
@@ -143,7 +155,7 @@ int main(int argc, char** argv) {
     (void)if_seconds;
     (void)if_rate_hz;
 #endif
-    auto w = load(scenario, length, seed, static_session_s);
+    auto w = load(scenario, length, seed, static_session_s, receiver_model);
     if (!w) return 2;
     ldrn::sim::RunOptions ro;
     ro.out_dir = out_dir;
@@ -176,7 +188,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(w->seed), w->epochs, w->duration_s, out_dir.c_str());
     return 0;
   }
-  auto w = load(s_scenario, s_length, s_seed);
+  auto w = load(s_scenario, s_length, s_seed, std::nullopt, s_receiver_model);
   if (!w) return 2;
   std::fputs(ldrn::sim::format_stats(ldrn::sim::compute_stats(*w)).c_str(), stdout);
   return 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include "common/gnss/constants.hpp"
 #include "common/nav/atmosphere.hpp"
@@ -32,6 +33,49 @@ double cn0_offset_db(const AntennaOptions& a, const gnss::Signal& s) {
 }
 
 int slot_of(const gnss::Signal& s) { return s.band == '2' ? 1 : 0; }
+
+// Narrow-correlator code error of one extra wave (amplitude a, phase phi rad, excess m).
+double multipath_code_m(double a, double phi, double excess_m, double spacing_chips) {
+  const double knee = 0.5 * spacing_chips * kChipCA_m, end = kChipCA_m * (1 + 0.5 * spacing_chips);
+  double env = std::min(excess_m, knee);
+  if (excess_m > knee) env = knee * std::max(0.0, (end - excess_m) / (end - knee));
+  return a * std::cos(phi) / (1 + a * std::cos(phi)) * env;
+}
+
+// Fresnel integrals C(x), S(x) = int_0^x cos, sin(pi t^2 / 2) dt by composite Simpson (64
+// panels: below 1e-7 for |x| <= 3, the range where an edge is not blocking).
+void fresnel(double x, double& c, double& s) {
+  const int n = 64;
+  const double h = x / n;
+  c = s = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double t = i * h, w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2), a = 0.5 * gnss::kPi * t * t;
+    c += w * std::cos(a);
+    s += w * std::sin(a);
+  }
+  c *= h / 3;
+  s *= h / 3;
+}
+
+// Knife-edge code and carrier errors (m) at nu for wavelength lambda (observer.hpp).
+void diffraction_errors(double nu, double lambda_m, double spacing_chips, double& code_m, double& phase_m) {
+  code_m = phase_m = 0;
+  if (!(nu > -3.0)) return;
+  double C, S;
+  fresnel(nu, C, S);
+  const std::complex<double> F = std::complex<double>(0.5, 0.5) * std::complex<double>(0.5 - C, -(0.5 - S));
+  const double excess_m = 0.25 * nu * nu * lambda_m;
+  if (nu > 0) {
+    // unwrapped: the path over the edge plus the bounded phase of F exp(j pi nu^2 / 2)
+    const double rest = std::arg(F * std::polar(1.0, 0.5 * gnss::kPi * nu * nu));
+    phase_m = excess_m - rest / kTwoPi * lambda_m;
+    code_m = excess_m;
+  } else {
+    phase_m = -std::arg(F) / kTwoPi * lambda_m;
+    const std::complex<double> D = F - 1.0;
+    code_m = multipath_code_m(std::abs(D), std::arg(D), excess_m, spacing_chips);
+  }
+}
 
 }  // namespace
 
@@ -182,18 +226,28 @@ std::vector<SignalGeom> GeometryModel::evaluate(const ReceiverModel& rx, const g
         sg.state = PathState::kLineOfSight;
         const double foliage = std::min(sc_.city.tree_attenuation_max_db, ray.foliage_db * sc_.city.tree_attenuation_db_per_m);
         sg.cn0_dbhz = cn0_nom - knife_edge_loss_db(nu) - foliage - ray.gantry_db * sc_.city.gantry_attenuation_db;
+        const double D = sc_.noise.correlator_spacing_chips;
         if (!refl.empty() && sc_.channel.los_multipath_enabled) {
           const Refl& r = refl.front();
           const double a = std::pow(10.0, -r.loss_db / 20.0);
           const double phi = kTwoPi * r.excess_m / sg.lambda_m + gnss::kPi;
           mp_phase = std::atan2(a * std::sin(phi), 1 + a * std::cos(phi)) * sg.lambda_m / kTwoPi;
-          const double D = sc_.noise.correlator_spacing_chips;
-          const double knee = 0.5 * D * kChipCA_m, end = kChipCA_m * (1 + 0.5 * D);
-          double env = std::min(r.excess_m, knee);
-          if (r.excess_m > knee) env = knee * std::max(0.0, (end - r.excess_m) / (end - knee));
-          mp_code = a * std::cos(phi) / (1 + a * std::cos(phi)) * env;
+          mp_code = multipath_code_m(a, phi, r.excess_m, D);
           ReflectionPath rp{r.excess_m, a, phi / kTwoPi, r.rate_mps};
           sg.reflections.push_back(rp);
+        }
+        if (sc_.channel.diffraction_errors) {
+          double dc = 0, dp = 0;
+          diffraction_errors(nu, sg.lambda_m, D, dc, dp);
+          mp_code += dc;
+          mp_phase += dp;
+        }
+        if (foliage > 0 && sc_.channel.foliage_scatter_amplitude > 0) {
+          const double d_m = ray.foliage_db;  // metres of canopy along the ray (city.hpp)
+          const double a = std::min(0.9, sc_.channel.foliage_scatter_amplitude * std::sqrt(std::pow(10.0, foliage / 10.0) - 1.0));
+          const double phi = kTwoPi * d_m / sg.lambda_m;
+          mp_phase += std::atan2(a * std::sin(phi), 1 + a * std::cos(phi)) * sg.lambda_m / kTwoPi;
+          mp_code += multipath_code_m(a, phi, d_m, D);
         }
         sg.code_m = common + iono + mp_code;
         sg.phase_m = common - iono + mp_phase;
@@ -225,7 +279,13 @@ std::vector<SignalGeom> GeometryModel::evaluate(const ReceiverModel& rx, const g
 }
 
 Observer::Observer(const GeometryModel& geo, const Scenario& sc, ReceiverModel rx, uint64_t seed)
-    : geo_(geo), sc_(sc), rx_(std::move(rx)), rng_(splitmix(seed)) {
+    : geo_(geo),
+      sc_(sc),
+      rx_(std::move(rx)),
+      ideal_(ReceiverBehaviour::ideal(sc.noise, sc.channel.reacquisition_s)),
+      beh_(rx_.behaviour ? rx_.behaviour : &ideal_),
+      rng_(splitmix(seed)),
+      rng_rx_(splitmix(seed ^ 0x7ece17e5ULL)) {
   const ClockOptions& c = rx_.rover ? sc.rover_clock : sc.station_clock;
   std::normal_distribution<double> N(0, 1);
   clk_.drift_sps = c.drift_init_sps * (1.0 + 0.2 * N(rng_));
@@ -258,38 +318,67 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
     const double amb_u = std::uniform_real_distribution<double>(0, 1)(rng_);
     const double cn0 = g.cn0_dbhz + cn0_fluct * n_cn0;
     const bool present = g.state != PathState::kBlocked && cn0 >= sc_.channel.track_threshold_dbhz;
+    const SignalKind fam = family_of(g.sig);
+    const bool ideal = beh_->is_ideal();
+    double u_rx[6] = {0, 0, 0, 0, 0, 0};  // the calibrated receiver's draws, every signal every epoch
+    if (!ideal)
+      for (double& u : u_rx) u = std::uniform_real_distribution<double>(0, 1)(rng_rx_);
     bool output = false;
     uint8_t lli = 0;
     if (!present) {
       tr.locked = false;
       tr.present_s = 0;
-    } else {
-      if (!tr.locked) {
+      tr.drawn = false;
+    } else if (!tr.locked) {
+      bool lock_now = false;
+      if (ideal) {
         tr.present_s += dt;
-        if (first || tr.present_s >= sc_.channel.reacquisition_s - 1e-9) {
-          tr.locked = true;
-          tr.mode = g.state;
-          tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
-          lli = 1;
-          output = true;
-        }
+        lock_now = first || tr.present_s >= sc_.channel.reacquisition_s - 1e-9;
       } else {
-        output = true;
-        if (tr.mode != g.state) {  // LOS <-> reflected-only: the loop slips
-          tr.mode = g.state;
-          tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
-          lli = 1;
+        if (!tr.drawn) {  // the return: this epoch is the first the signal is present
+          tr.drawn = true;
+          tr.since_return_s = 0;
+          tr.draw = beh_->draw_reacquisition(fam, u_rx[0], u_rx[1], u_rx[2]);
+        } else {
+          tr.since_return_s += dt;
         }
+        lock_now = first || tr.since_return_s >= tr.draw.code_lock_s - 1e-9;
       }
+      if (lock_now) {
+        tr.locked = true;
+        tr.mode = g.state;
+        tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
+        tr.half_cycle_left_s = first || ideal ? 0.0 : tr.draw.half_cycle_s;
+        tr.half_inverted = u_rx[3] < 0.5;
+        lli = 1;
+        output = true;
+      }
+    } else {
+      output = true;
+      if (tr.mode != g.state) {  // LOS <-> reflected-only: the loop slips
+        tr.mode = g.state;
+        tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
+        lli = 1;
+      } else if (!ideal && u_rx[4] < beh_->slip_probability(fam, cn0, dt)) {
+        // an unflagged slip: whole cycles keep an integer, a half cycle leaves none (path
+        // "reflected" in ambiguities.csv: no true integer)
+        const bool half = u_rx[5] < beh_->half_cycle_slip_share(fam);
+        tr.ambiguity_cyc += half ? 0.5 : (u_rx[5] < 0.5 * (1 + beh_->half_cycle_slip_share(fam)) ? 1.0 : -1.0);
+        const bool integer = std::abs(tr.ambiguity_cyc - std::round(tr.ambiguity_cyc)) < 0.25;
+        lock_events_.push_back({t_tag, g.sat, g.sig, std::floor(tr.ambiguity_cyc), integer ? tr.mode : PathState::kReflectedOnly});
+      }
+      if (tr.half_cycle_left_s > 0) tr.half_cycle_left_s -= dt;
     }
-    if (lli) lock_events_.push_back({t_tag, g.sat, g.sig, tr.ambiguity_cyc, tr.mode});
+    const bool half_unresolved = output && tr.half_cycle_left_s > 1e-9;
+    if (half_unresolved) lli |= 2;
+    if (lli & 1) lock_events_.push_back({t_tag, g.sat, g.sig, tr.ambiguity_cyc, tr.mode});
     if (vis) vis->push_back({t_tag, g.sat, g.sig, g.state, present ? cn0 : 0.0, g.el_rad, g.az_rad, output});
     if (!output) continue;
-    const bool boc = g.sat.sys == gnss::System::Galileo;
+    const double half_off_cyc = half_unresolved && tr.half_inverted ? 0.5 : 0.0;
     gnss::SignalObs o;
     o.sig = g.sig;
-    o.pseudorange_m = g.code_m + dll_sigma_m(cn0, kChipCA_m, boc, sc_.noise) * n_code;
-    o.carrier_cyc = g.phase_m / g.lambda_m + tr.ambiguity_cyc + pll_sigma_cyc(cn0, sc_.noise) * n_phase;
+    o.pseudorange_m = g.code_m + beh_->code_sigma_m(g.sig, cn0) * n_code;
+    o.carrier_cyc = g.phase_m / g.lambda_m + tr.ambiguity_cyc + half_off_cyc + beh_->phase_sigma_cyc(g.sig, cn0) * n_phase;
     o.doppler_hz = -g.rate_mps / g.lambda_m + fll_sigma_hz(cn0, sc_.noise) * n_dop;
     o.cn0_dbhz = std::round(cn0 * 1000.0) / 1000.0;
     o.lli = lli;

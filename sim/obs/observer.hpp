@@ -6,9 +6,14 @@
 //    the city, knife-edge diffraction, foliage and gantry losses, specular reflections off the
 //    nearest building faces: excess delay 2 d (u . n), reflection loss per face and satellite,
 //    carrier phase shift of half a cycle plus 2 pi excess / lambda).
-//  * Observer: one receiver over time: clock model, signal tracking state (lock, reacquisition,
-//    a new random integer ambiguity per lock, LLI bit 0 on the first epoch after it), thermal
-//    noise from C/N0, and the RINEX observables:
+//  * Observer: one receiver over time: clock model, signal tracking state, and the receiver's
+//    behaviour (sim/receiver_model/receiver_behaviour.hpp: calibrated from the IF receiver, or
+//    ideal): after a signal's return the first output comes after a drawn re-acquisition delay,
+//    with a new random integer ambiguity and LLI bit 0; a Costas-tracked signal may start with its
+//    half cycle unresolved for a drawn time (LLI bit 1, and with probability 1/2 the carrier
+//    half a cycle off until the resolution, as the IF receiver's telemetry adds it); unflagged
+//    cycle slips at the calibrated rate (a whole cycle, or half a cycle); code and phase noise
+//    sigma(C/N0) of the signal's family; then the RINEX observables:
 //      P = rho + c (dt_r - dt_s + TGD) + I + T + pcv + mp_code + n_P
 //      L = (rho + c (dt_r - dt_s + TGD) - I + T + pcv + mp_phase) / lambda + N + n_L
 //      D = -(d rho/dt + c (ddt_r - ddt_s)) / lambda + n_D
@@ -17,6 +22,20 @@
 //   phase error = atan2(a sin phi, 1 + a cos phi) lambda / (2 pi)
 //   code error  = a cos phi / (1 + a cos phi) * min(excess, D chip / 2), tapering to 0 at
 //                 excess = chip (1 + D/2) (narrow early-late correlator of spacing D).
+// Diffraction ([channel] diffraction_errors): the knife edge's complex field relative to free
+// space (ITU-R P.526 section 4.1; the Fresnel integrals C, S by Simpson quadrature)
+//   F(nu) = (1 + j)/2 * ((1/2 - C(nu)) - j (1/2 - S(nu))),  edge path excess Delta = nu^2 lambda / 4
+// gives the carrier error -arg F / (2 pi) lambda (continuous in nu; lit side: the edge wave's
+// ripple, shadow side: the path over the edge, lambda/8 more in deep shadow); the code error in
+// the shadow (nu > 0) is Delta (the diffracted ray is all there is), on the lit side the
+// multipath formula above with the edge wave D = F - 1 (amplitude |D|, phase arg D, excess Delta).
+// The C/N0 loss stays J(nu) (city.hpp).
+// Foliage ([channel] foliage_scatter_amplitude s): a canopy path of d metres removing L dB of
+// the coherent wave adds a forward-scattered wave of relative amplitude
+//   a = min(0.9, s sqrt(10^(L/10) - 1))  (s times the removed amplitude, relative to what is left)
+// with excess delay d (a once-scattered path inside the canopy) and carrier phase 2 pi d / lambda
+// (so it fades as the vehicle moves), applied with the multipath formula. A model, not a
+// measurement: s = 0 turns it off.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -31,6 +50,7 @@
 #include "sim/channel_state.hpp"
 #include "sim/city/city.hpp"
 #include "sim/obs/error_models.hpp"
+#include "sim/receiver_model/receiver_behaviour.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/sky/sky.hpp"
 
@@ -42,6 +62,7 @@ struct ReceiverModel {
   gnss::Vec3 fixed_enu_m{0, 0, 0}; // stations: antenna (ARP) position, local ENU
   const antex::Antenna* antex = nullptr;  // stations: reference antenna pattern
   std::string antenna_model = "pco_pcv";
+  const ReceiverBehaviour* behaviour = nullptr;  // nullptr: the ideal receiver of the scenario
 };
 
 struct ReflectionPath {
@@ -132,11 +153,20 @@ class Observer {
     double present_s = 0;
     double ambiguity_cyc = 0;
     PathState mode = PathState::kBlocked;
+    // calibrated receiver: the drawn re-acquisition of the current return
+    bool drawn = false;
+    double since_return_s = 0;
+    ReacquisitionDraw draw;
+    double half_cycle_left_s = 0;  // LLI bit 1 while > 0
+    bool half_inverted = false;    // the carrier half a cycle off while unresolved
   };
   const GeometryModel& geo_;
   const Scenario& sc_;
   ReceiverModel rx_;
+  ReceiverBehaviour ideal_;
+  const ReceiverBehaviour* beh_;
   std::mt19937_64 rng_;
+  std::mt19937_64 rng_rx_;  // the receiver behaviour's draws (the ideal receiver draws none)
   ClockState clk_;
   std::optional<gnss::GpsTime> last_t_;
   std::vector<Track> tracks_;  // by sat index * 4 + signal slot

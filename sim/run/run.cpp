@@ -97,6 +97,7 @@ ReceiverModel World::rover_model() const {
   ReceiverModel r;
   r.id = "ROVR";
   r.rover = true;
+  r.behaviour = rover_behaviour ? &*rover_behaviour : nullptr;
   return r;
 }
 
@@ -107,6 +108,7 @@ ReceiverModel World::station_model(const StationInfo& s) const {
   r.fixed_enu_m = {s.spec.e_m, s.spec.n_m, s.spec.up_m};
   r.antex = station_antenna;
   r.antenna_model = sc.stations.antenna_model;
+  r.behaviour = station_behaviour ? &*station_behaviour : nullptr;
   return r;
 }
 
@@ -140,6 +142,21 @@ gnss::Result<std::unique_ptr<World>> build_world(const Scenario& sc, std::option
     if (!w->station_antenna)
       return gnss::Error{"stations.antenna_type", fmt::format("{} {} is not in {}", w->sc.stations.antenna_type,
                                                               w->sc.stations.radome, w->sc.stations.antex_file)};
+  }
+  if (w->sc.receiver.model == ReceiverModelKind::kIdeal) {
+    w->rover_behaviour = w->station_behaviour = ReceiverBehaviour::ideal(w->sc.noise, w->sc.channel.reacquisition_s);
+  } else {
+    auto cal = load_receiver_calibration(w->sc.receiver.calibration_file);
+    if (!cal) return cal.error();
+    w->calibration = std::make_shared<const ReceiverCalibration>(std::move(*cal));
+    auto rb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.rover_wipeoff, w->sc.sky.signals,
+                                            w->sc.receiver.calibration_file);
+    if (!rb) return rb.error();
+    auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_wipeoff, w->sc.sky.signals,
+                                            w->sc.receiver.calibration_file);
+    if (!sb) return sb.error();
+    w->rover_behaviour = std::move(*rb);
+    w->station_behaviour = std::move(*sb);
   }
   w->geo = std::make_unique<GeometryModel>(w->sc, *w->sky, w->city, mix(w->seed ^ 0x9e0));
   const auto specs = w->sc.stations.stations.empty() ? default_stations(w->sc.stations, *w->route) : w->sc.stations.stations;

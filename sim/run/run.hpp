@@ -14,6 +14,7 @@
 #include "sim/route/route.hpp"
 #include "sim/scenario/scenario.hpp"
 #include "sim/navsym/nav_symbols.hpp"
+#include "sim/receiver_model/receiver_behaviour.hpp"
 #include "sim/sky/sky.hpp"
 
 namespace ldrn::sim {
@@ -34,6 +35,9 @@ struct World {
   std::optional<antex::AntexFile> antex;
   const antex::Antenna* station_antenna = nullptr;
   std::unique_ptr<GeometryModel> geo;
+  // The receivers' behaviour ([receiver]: calibrated from the file, or ideal), by role.
+  std::shared_ptr<const ReceiverCalibration> calibration;
+  std::optional<ReceiverBehaviour> rover_behaviour, station_behaviour;
   std::vector<StationInfo> stations;
   double duration_s = 0;
   long epochs = 0;  // observation epochs

@@ -153,8 +153,25 @@ struct ChannelOptions {
   bool nlos_enabled = true, los_multipath_enabled = true;
   double reflection_loss_min_db = 5, reflection_loss_max_db = 12;
   double wall_search_range_m = 60;
-  double reacquisition_s = 0.2;         // signal must be present this long before it is output again
+  double reacquisition_s = 0.2;         // ideal receiver only: present this long before it is output again
   double diffraction_block_nu = 2.5;    // Fresnel-Kirchhoff parameter beyond which an edge blocks
+  // Diffraction and foliage add code and phase error (sim/obs/observer.hpp), not only C/N0 loss.
+  bool diffraction_errors = true;
+  double foliage_scatter_amplitude = 0.3;  // scattered wave per unit of removed coherent amplitude (0: off)
+};
+
+// The receiver the observation-level simulator plays (sim/receiver_model/receiver_behaviour.hpp).
+enum class ReceiverModelKind { kCalibrated, kIdeal };
+std::string to_string(ReceiverModelKind k);
+enum class WipeoffMode { kNone, kData };  // none: Costas on data signals (the station); data: symbols wiped off
+std::string to_string(WipeoffMode m);
+
+struct ReceiverOptions {
+  ReceiverModelKind model = ReceiverModelKind::kCalibrated;
+  // Default: the committed calibration of the IF receiver (sim/data, its header says how it was made).
+  std::string calibration_file = "${LDRN_SIM_DATA}/receiver_calibration.toml";
+  WipeoffMode rover_wipeoff = WipeoffMode::kNone;    // the rover receiver has no wipeoff yet (issue 10)
+  WipeoffMode station_wipeoff = WipeoffMode::kNone;  // stations decode their own symbols: no wipeoff
 };
 
 struct OutputOptions {
@@ -187,6 +204,7 @@ struct Scenario {
   AntennaOptions antenna;
   NoiseOptions noise;
   ChannelOptions channel;
+  ReceiverOptions receiver;
   OutputOptions output;
   gnss::GpsTime start_time;  // resolved start time
   std::optional<double> static_session_s;  // set by make_static_session

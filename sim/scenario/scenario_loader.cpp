@@ -16,6 +16,9 @@ namespace ldrn::sim {
 
 std::string to_string(LengthMode m) { return m == LengthMode::kShort ? "short" : "full"; }
 
+std::string to_string(ReceiverModelKind k) { return k == ReceiverModelKind::kCalibrated ? "calibrated" : "ideal"; }
+std::string to_string(WipeoffMode m) { return m == WipeoffMode::kNone ? "none" : "data"; }
+
 std::string to_string(SignalKind k) {
   switch (k) {
     case SignalKind::kGpsL1CA: return "gps_l1ca";
@@ -313,6 +316,28 @@ void read_channel(Tab t, ChannelOptions& c) {
   t.num("wall_search_range_m", c.wall_search_range_m, 1, 500);
   t.num("reacquisition_s", c.reacquisition_s, 0, 60);
   t.num("diffraction_block_nu", c.diffraction_block_nu, 0, 20);
+  t.boolean("diffraction_errors", c.diffraction_errors);
+  t.num("foliage_scatter_amplitude", c.foliage_scatter_amplitude, 0, 1);
+  t.finish();
+}
+
+WipeoffMode read_wipeoff(Tab& t, const std::string& k, WipeoffMode def) {
+  std::string v = to_string(def);
+  t.str(k, v);
+  if (v == "none") return WipeoffMode::kNone;
+  if (v == "data") return WipeoffMode::kData;
+  throw KeyError(t.key(k) + ": expected \"none\" or \"data\"");
+}
+
+void read_receiver(Tab t, ReceiverOptions& r) {
+  std::string model = to_string(r.model);
+  t.str("model", model);
+  if (model == "calibrated") r.model = ReceiverModelKind::kCalibrated;
+  else if (model == "ideal") r.model = ReceiverModelKind::kIdeal;
+  else throw KeyError(t.key("model") + ": expected \"calibrated\" or \"ideal\"");
+  t.str("calibration_file", r.calibration_file);
+  r.rover_wipeoff = read_wipeoff(t, "rover_wipeoff", r.rover_wipeoff);
+  r.station_wipeoff = read_wipeoff(t, "station_wipeoff", r.station_wipeoff);
   t.finish();
 }
 
@@ -415,6 +440,7 @@ gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::s
     read_antenna(t.sub("antenna"), s.antenna);
     read_noise(t.sub("noise"), s.noise);
     read_channel(t.sub("channel"), s.channel);
+    read_receiver(t.sub("receiver"), s.receiver);
     read_output(t.sub("output"), s.output);
     t.finish();
     if (s.output.nav_symbols) {
@@ -438,6 +464,7 @@ gnss::Result<Scenario> parse_scenario(const std::string& toml_text, const std::s
                                                                     : "sky.start_time_gpst");
     s.sky.nav_file = expand_path(s.sky.nav_file, base_dir);
     s.stations.antex_file = expand_path(s.stations.antex_file, base_dir);
+    s.receiver.calibration_file = expand_path(s.receiver.calibration_file, base_dir);
   } catch (const KeyError& e) {
     if (auto st = root.status(); !st) return st.error();  // a type/range error read earlier comes first
     const std::string m = e.what();

@@ -2,8 +2,8 @@
 # truth (deploy/experiments/receiver_open_sky.sh, receiver_baseline.sh). The error model is a
 # library (observable_errors) with unit tests.
 ldrn_library(ldrn_receiver_truth_lib SOURCES observable_errors.cpp DEPS ldrn_gnss)
-add_executable(ldrn_receiver_truth main.cpp)
+add_executable(ldrn_receiver_truth main.cpp scenario_calibration.cpp)
 target_compile_options(ldrn_receiver_truth PRIVATE ${LDRN_WARNINGS})
-target_link_libraries(ldrn_receiver_truth PRIVATE ldrn_receiver_truth_lib ldrn_ifgen ldrn_sdr_config ldrn_sdr_tracking ldrn_rinex
+target_link_libraries(ldrn_receiver_truth PRIVATE ldrn_receiver_truth_lib ldrn_sim ldrn_ifgen ldrn_sdr_config ldrn_sdr_tracking ldrn_rinex
                       ldrn_nav CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 ldrn_test(observable_errors_test SOURCES tests/observable_errors_test.cpp DEPS ldrn_receiver_truth_lib LABELS unit)

@@ -10,6 +10,12 @@
 // DIR gets residuals.csv (every signal and epoch), arcs.csv, table.md (also printed) and
 // summary.json. --settle-s leaves each arc's first seconds (the loops' transients after
 // acquisition, DLL 1 → 0.5 → 0.2 Hz over 3 s) out of the statistics.
+//
+//   ldrn_receiver_truth --scenario S.toml [--length short] --rx ID[:SEED]=R.obs [--rx ...]
+//                       --calibration-out CAL.toml [--out-dir DIR] [--made-with TEXT] [--config/--set]
+//
+// measures the receiver calibration of the observation-level simulator against the scenario's
+// own truth (scenario_calibration.hpp; deploy/experiments/calibrate_receiver.sh).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -31,6 +37,7 @@
 #include "common/sdr/tracking/thermal_noise.hpp"
 #include "sim/ifgen/open_sky_source.hpp"
 #include "tools/receiver_truth/observable_errors.hpp"
+#include "tools/receiver_truth/scenario_calibration.hpp"
 
 namespace {
 
@@ -304,10 +311,18 @@ int main(int argc, char** argv) {
   std::vector<double> llh;
   std::vector<std::string> sets;
   double settle_s = 5, band_db = 2;
-  app.add_option("--obs", obs, "the receiver's RINEX observation file")->required();
-  app.add_option("--nav", nav_path, "the RINEX navigation file the simulator rendered from")->required();
+  app.add_option("--obs", obs, "the receiver's RINEX observation file (open-sky mode)");
+  app.add_option("--nav", nav_path, "the RINEX navigation file the simulator rendered from (open-sky mode)");
   app.add_option("--llh", llh, "the antenna: latitude,longitude (deg), height (m), as given to ldrn_ifgen")
-      ->required()->expected(3)->delimiter(',');
+      ->expected(3)->delimiter(',');
+  ldrn::receiver_truth::ScenarioCalibrationArgs ca;
+  std::vector<std::string> rx_inputs;
+  app.add_option("--scenario", ca.scenario, "scenario mode: the scenario TOML the IF came from (ldrn_sim if)");
+  app.add_option("--length", ca.length, "scenario length")->check(CLI::IsMember({"short", "full"}));
+  app.add_option("--rx", rx_inputs, "scenario mode: RECEIVER[:SEED]=RINEX (rover or a station id, the scenario seed of "
+                                    "its run; repeatable)");
+  app.add_option("--calibration-out", ca.out_file, "scenario mode: the receiver calibration to write (TOML)");
+  app.add_option("--made-with", ca.made_with, "scenario mode: how the inputs were made (written to the file)");
   app.add_option("--config", config, "the receiver's TOML configuration (loop parameters of the theory)");
   app.add_option("--set", sets, "receiver option override key=value (repeatable)");
   app.add_option("--settle-s", settle_s, "seconds of each arc left out of the statistics");
@@ -316,5 +331,43 @@ int main(int argc, char** argv) {
   std::string decoded_nav;
   app.add_option("--decoded-nav", decoded_nav, "the receiver's decoded ephemerides (ldrn_receiver --nav-out) to compare");
   CLI11_PARSE(app, argc, argv);
+  if (!ca.scenario.empty()) {
+    if (rx_inputs.empty() || ca.out_file.empty()) {
+      std::fprintf(stderr, "ldrn_receiver_truth: --scenario needs --rx ID=RINEX and --calibration-out\n");
+      return 2;
+    }
+    for (const auto& x : rx_inputs) {
+      const auto eq = x.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == x.size()) {
+        std::fprintf(stderr, "ldrn_receiver_truth: --rx %s: expected RECEIVER=RINEX\n", x.c_str());
+        return 2;
+      }
+      ldrn::receiver_truth::ScenarioCalibrationArgs::Input in;
+      in.receiver = x.substr(0, eq);
+      in.rinex = x.substr(eq + 1);
+      if (const auto colon = in.receiver.find(':'); colon != std::string::npos) {
+        try {
+          in.seed = std::stoull(in.receiver.substr(colon + 1));
+        } catch (const std::exception&) {
+          std::fprintf(stderr, "ldrn_receiver_truth: --rx %s: the seed after ':' is not a number\n", x.c_str());
+          return 2;
+        }
+        in.receiver.resize(colon);
+      }
+      ca.inputs.push_back(in);
+    }
+    ca.settle_s = settle_s;
+    ca.out_dir = out_dir == "." ? "" : out_dir;
+    auto opt = ldrn::sdr::receiver_options(config, sets);
+    if (!opt) {
+      std::fprintf(stderr, "ldrn_receiver_truth: %s\n", opt.error().message().c_str());
+      return 1;
+    }
+    return ldrn::receiver_truth::run_scenario_calibration(ca, *opt);
+  }
+  if (obs.empty() || nav_path.empty() || llh.size() != 3) {
+    std::fprintf(stderr, "ldrn_receiver_truth: --obs, --nav and --llh are required (or --scenario)\n");
+    return 2;
+  }
   return run(obs, nav_path, llh, config, sets, settle_s, band_db, out_dir, decoded_nav);
 }

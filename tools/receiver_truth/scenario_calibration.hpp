@@ -1,0 +1,48 @@
+#pragma once
+// `ldrn_receiver_truth --scenario S --rx ID=RINEX ... --calibration-out FILE`: the I/O edge of
+// the receiver calibration (sim/receiver_model). The receivers' RINEX (ldrn_receiver on
+// `ldrn_sim if S --receiver ID`) against the scenario's own truth (ScenarioChannelSource: the
+// direct path of every line-of-sight signal, the path state and C/N0 of every signal at every
+// epoch), turned into the samples of sim/receiver_model/calibration_stats.hpp:
+//   * re-acquisition events: a signal present again (line of sight or reflected, C/N0 >= the
+//     scenario's track threshold) after at least min_blockage_s absent, at an epoch where the
+//     receiver has no pseudorange of it (it lost it; if it still has one the event is "coasted"
+//     and only counted), at least warmup_s after the receiver's first epoch (no cold start);
+//     the delays to the first pseudorange and to the first phase without LLI bit 1, censored at
+//     the end of the presence run (or of the receiver's consecutive output for the half cycle);
+//   * noise: residuals of line-of-sight signals with no reflection in the channel (no multipath:
+//     the thermal and dynamic noise alone), settle_s after the arc's start, arcs without slips,
+//     half cycle resolved;
+//   * phase steps: consecutive epochs of an arc (both line of sight), slip = step above 1/4 cycle.
+// Then one measured row per family and one theory row per family for data wipeoff
+// (derive_wipeoff_row), written with a header saying how the file was made.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/sdr/config/receiver_config.hpp"
+
+namespace ldrn::receiver_truth {
+
+struct ScenarioCalibrationArgs {
+  std::string scenario;   // path of the scenario TOML
+  std::string length = "short";
+  struct Input {
+    std::string receiver;           // "rover" or a station id ("MAST")
+    std::optional<uint64_t> seed;   // the scenario seed of this run (default: the scenario's)
+    std::string rinex;
+  };
+  std::vector<Input> inputs;
+  std::string out_file;   // the calibration (TOML)
+  std::string out_dir;    // events.csv, noise_bins.csv (optional)
+  std::string made_with;  // the command lines, for the header
+  double settle_s = 5, min_blockage_s = 0.2, warmup_s = 10;
+  double wipeoff_integration_s = 0.01;  // T_a of the wiped data signals (issue 10: 10 ms)
+};
+
+// Prints a summary; returns the process exit code.
+int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::ReceiverOptions& rx);
+
+}  // namespace ldrn::receiver_truth
