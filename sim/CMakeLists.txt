@@ -30,7 +30,8 @@ if(TARGET ldrn_ifgen)
   target_compile_definitions(ldrn_sim_app PRIVATE LDRN_SIM_HAVE_IFGEN=1)
 endif()
 
-ldrn_test(sim_scenario_test SOURCES tests/sim_dd_test.cpp tests/sim_run_test.cpp
+ldrn_test(sim_scenario_test SOURCES tests/sim_dd_test.cpp tests/sim_run_test.cpp tests/sim_receiver_test.cpp
           DEPS ldrn_sim ldrn_rover_app ldrn_metrics LABELS scenario)
 ldrn_test(sim_unit_test SOURCES tests/sim_unit_test.cpp DEPS ldrn_sim LABELS unit)
 ldrn_test(sim_rtklib_test SOURCES tests/sim_rtklib_test.cpp DEPS ldrn_sim ldrn_metrics LABELS slow)
+ldrn_test(receiver_model_test SOURCES tests/receiver_model_test.cpp DEPS ldrn_sim LABELS unit)

@@ -133,12 +133,15 @@ FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in
   r.source = CalibrationSource::kMeasured;
   r.integration_s = integration_s;
   // re-acquisition
+  int own = 0;
+  for (const auto& e : in.reacq) own += e.family == family && e.code_lock_s.has_value();
+  const bool pool = own < opt.min_reacq_events;
   std::vector<std::pair<double, bool>> code, full, half;
   for (const auto& e : in.reacq) {
-    if (e.family != family) continue;
+    if (e.family != family && !pool) continue;
     code.push_back(e.code_lock_s ? std::make_pair(*e.code_lock_s, true) : std::make_pair(e.observed_s, false));
     full.push_back(e.full_cycle_s ? std::make_pair(*e.full_cycle_s, true) : std::make_pair(e.observed_s, false));
-    if (e.code_lock_s)
+    if (e.code_lock_s && (e.family == family || pilot_tracked(e.family) == pilot_tracked(family)))
       half.push_back(e.half_cycle_s ? std::make_pair(*e.half_cycle_s, true) : std::make_pair(e.half_cycle_observed_s, false));
   }
   const KaplanMeier kc = kaplan_meier(code);
@@ -149,6 +152,9 @@ FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in
   double tail_full = 0, tail_half = 0;
   r.full_cycle_lock_delay_s = km_quantiles(kaplan_meier(full), opt.quantiles, tail_full);
   r.half_cycle_s = km_quantiles(kaplan_meier(half), opt.quantiles, tail_half);
+  if (pool)
+    r.note = "re-acquisition pooled over all families (" + std::to_string(own) + " of this family), half cycles over the " +
+             (pilot_tracked(family) ? "pilot" : "Costas") + "-tracked ones";
   // noise
   std::vector<std::pair<double, double>> cc, cp;
   for (const auto& s : in.noise)

@@ -56,6 +56,10 @@ struct CalibrationOptions {
   double noise_bin_db = 2;
   int noise_min_per_bin = 40;
   std::vector<double> slip_bin_edges_dbhz{25, 33, 37, 41, 45, 60};
+  // A family with fewer uncensored re-acquisitions than this takes them pooled over every family
+  // (acquisition is one machine), and its half-cycle times pooled over the families tracked like
+  // it (Costas or pilot); the row's note says so.
+  int min_reacq_events = 5;
 };
 
 struct KaplanMeier {
@@ -80,7 +84,7 @@ NoiseFit fit_noise(const std::vector<NoiseBin>& bins);
 // Bins of (cn0, value) pairs: robust sigma per bin with at least min_per_bin values.
 std::vector<NoiseBin> noise_bins(const std::vector<std::pair<double, double>>& cn0_value, double bin_db, int min_per_bin);
 
-// One measured row (wipeoff none) per family present in the input. integration_s is the
+// One measured row (wipeoff none) per family present in the input (note: what was pooled). integration_s is the
 // receiver's coherent integration of that family (the caller knows the receiver's options).
 FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in, const CalibrationOptions& opt,
                                    double integration_s);

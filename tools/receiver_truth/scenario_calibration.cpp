@@ -271,8 +271,8 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
   std::vector<std::string> table;
   for (SignalKind f : w->sc.sky.signals) {
     sim::FamilyCalibration m = sim::calibrate_family(f, in, co, integration_s(f, rx.channel));
-    m.note = fmt::format("measured: ldrn_receiver on the IF of {} ({}), station channel (no wipeoff)", cal.receiver,
-                         w->sc.name);
+    m.note = fmt::format("measured: ldrn_receiver on the IF of {} ({}), station channel (no wipeoff){}", cal.receiver,
+                         w->sc.name, m.note.empty() ? "" : "; " + m.note);
     const double t_w = sim::pilot_tracked(f) ? m.integration_s : std::max(m.integration_s, a.wipeoff_integration_s);
     sim::FamilyCalibration d = sim::derive_wipeoff_row(m, t_w);
     double exposure = 0, slips = 0;

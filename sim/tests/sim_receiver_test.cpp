@@ -1,0 +1,232 @@
+// The observation-level simulator plays the calibrated receiver (issue 10): on the urban-core
+// drive, the re-acquisition delays after every return of a signal and the half-cycle (LLI bit 1)
+// times are distributed as the calibration file says, and a station's code and phase noise has
+// the file's sigma(C/N0); tolerances from the sample size (DKW for the distributions, the
+// chi-square spread of a variance). The ideal receiver is still there when asked for.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+
+#include "sim/receiver_model/receiver_calibration.hpp"
+#include "sim/run/run.hpp"
+
+namespace ldrn::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+double dkw_eps(size_t n, double alpha = 1e-4) { return std::sqrt(std::log(2.0 / alpha) / (2.0 * static_cast<double>(n))); }
+
+// Short delays so that most returns are observed in full; no slips (the noise test needs fixed
+// integers); a half cycle on every Costas family.
+std::string test_calibration_file() {
+  ReceiverCalibration c;
+  c.scenario = "test";
+  for (SignalKind f : {SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1}) {
+    FamilyCalibration r;
+    r.family = f;
+    r.integration_s = 0.01;
+    r.code_lock_delay_s.q = {0.0, 0.1, 0.3, 0.5, 0.9, 1.3};
+    r.half_cycle_s.q = pilot_tracked(f) ? std::vector<double>{0, 0} : std::vector<double>{0, 0.3, 0.5, 0.8, 1.2};
+    r.full_cycle_lock_delay_s = r.code_lock_delay_s;
+    r.code_m = {3000, 5e5};
+    r.phase_cyc = {2e-3, 2};
+    c.rows.push_back(r);
+  }
+  const fs::path p = fs::temp_directory_path() / ("ldrn_sim_receiver_test_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(p) << format_receiver_calibration(c, {"test calibration"});
+  return p.string();
+}
+
+std::unique_ptr<World> urban(ReceiverModelKind model, const std::string& cal_file) {
+  std::ifstream f("sim/scenarios/urban-core-drive.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  auto sc = parse_scenario(ss.str(), "sim/scenarios/urban-core-drive.toml", LengthMode::kShort);
+  if (!sc) {
+    ADD_FAILURE() << sc.error().message();
+    return nullptr;
+  }
+  sc->receiver.model = model;
+  sc->receiver.calibration_file = cal_file;
+  auto w = build_world(*sc, std::nullopt);
+  if (!w) {
+    ADD_FAILURE() << w.error().message();
+    return nullptr;
+  }
+  return std::move(*w);
+}
+
+struct Returns {
+  std::vector<double> delay_s;       // return -> first output, of returns present long enough
+  std::vector<double> half_cycle_s;  // first output -> first output without LLI bit 1 (Costas families)
+  long lli_half_epochs = 0, pilot_lli_half_epochs = 0;
+};
+
+// The rover over the route: per signal, the returns (present again after absent) and what the
+// receiver output after them.
+Returns rover_returns(World& w, double min_present_s, uint64_t observer_seed) {
+  Observer rover(*w.geo, w.sc, w.rover_model(), observer_seed);
+  const double dt = 1.0 / w.sc.output.obs_rate_hz;
+  struct Sig {
+    bool present = false, seen = false, counting = false, half_counting = false, half_open = false;
+    double since = 0, present_for = 0, half = 0, arc_age = 0;
+    double delay = -1;
+  };
+  std::map<std::pair<int, char>, Sig> st;
+  std::vector<std::pair<double, double>> pending;  // (delay, present run) of finished returns
+  Returns out;
+  std::vector<VisibilityRow> rows;
+  for (long k = 0; k < w.epochs; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const RouteState rs = w.rover_at(t);
+    rows.clear();
+    const gnss::ObsEpoch ep = rover.step(w.sc.start_time + t, rs.p_enu_m, rs.v_enu_mps, &rows);
+    for (const auto& r : rows) {
+      Sig& s = st[{r.sat.index(), r.sig.band}];
+      const bool present = r.cn0_dbhz > 0;
+      const gnss::SatObs* so = ep.find(r.sat);
+      const gnss::SignalObs* o = so ? so->find(r.sig) : nullptr;
+      const bool pilot = pilot_tracked(family_of(r.sig));
+      if (o && (o->lli & 2)) ++(pilot ? out.pilot_lli_half_epochs : out.lli_half_epochs);
+      // half cycle after a return's lock: kept only for arcs that last min_present_s after the
+      // lock (independent of the half-cycle time, so no censoring bias)
+      if (s.half_counting) {
+        if (!o) {
+          s.half_counting = false;  // the arc ended first: left out
+        } else {
+          s.arc_age += dt;
+          if ((o->lli & 2) && s.half_open) s.half += dt;
+          else s.half_open = false;
+          if (s.arc_age >= min_present_s - 1e-9) {
+            if (!s.half_open) out.half_cycle_s.push_back(s.half);
+            s.half_counting = false;
+          }
+        }
+      }
+      if (present && !s.present && s.seen && k > 0) {  // a return
+        s.counting = true;
+        s.since = 0;
+        s.present_for = 0;
+        s.delay = -1;
+      } else if (present && s.counting) {
+        s.since += dt;
+        s.present_for += dt;
+      }
+      if (s.counting && s.delay < 0 && r.tracked) {
+        s.delay = s.since;
+        if (!pilot && o) {
+          s.half_counting = true;
+          s.half_open = (o->lli & 2) != 0;
+          s.half = s.half_open ? dt : 0.0;
+          s.arc_age = 0;
+        }
+      }
+      if (s.counting && (!present || k + 1 == w.epochs)) {
+        if (s.present_for >= min_present_s && s.delay >= 0) out.delay_s.push_back(s.delay);
+        s.counting = false;
+      }
+      if (s.counting && s.delay >= 0 && s.present_for >= min_present_s) {
+        out.delay_s.push_back(s.delay);
+        s.counting = false;
+      }
+      s.present = present;
+      s.seen = s.seen || present;
+    }
+  }
+  return out;
+}
+
+// Empirical CDF against the file's at the epoch grid (the simulator outputs at the first epoch
+// at or after the drawn time, so P(observed <= k dt) = F(k dt) exactly).
+void expect_cdf_on_grid(const std::vector<double>& v, const QuantileTable& q, double dt, double top_s, const char* what) {
+  ASSERT_GT(v.size(), 100u) << what;
+  const double eps = dkw_eps(v.size());
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  for (double x = 0; x <= top_s + 1e-9; x += dt) {
+    const double emp = static_cast<double>(std::upper_bound(s.begin(), s.end(), x + 1e-6) - s.begin()) / static_cast<double>(s.size());
+    EXPECT_NEAR(emp, q.cdf(x + 1e-9), eps) << what << " at " << x << " s (n " << s.size() << ")";
+  }
+  std::printf("%s: n %zu, DKW tolerance %.3f\n", what, v.size(), eps);
+}
+
+TEST(SimReceiver, ReacquisitionAndHalfCyclesFollowTheCalibration) {
+  const std::string cal = test_calibration_file();
+  auto w = urban(ReceiverModelKind::kCalibrated, cal);
+  ASSERT_TRUE(w);
+  // the route's returns with independent receiver draws (observer seeds 1..12)
+  Returns r;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    const Returns x = rover_returns(*w, 1.4, seed);
+    r.delay_s.insert(r.delay_s.end(), x.delay_s.begin(), x.delay_s.end());
+    r.half_cycle_s.insert(r.half_cycle_s.end(), x.half_cycle_s.begin(), x.half_cycle_s.end());
+    r.lli_half_epochs += x.lli_half_epochs;
+    r.pilot_lli_half_epochs += x.pilot_lli_half_epochs;
+  }
+  auto file = load_receiver_calibration(cal);
+  ASSERT_TRUE(file.ok());
+  const FamilyCalibration* l1 = file->find(SignalKind::kGpsL1CA, WipeoffMode::kNone);
+  expect_cdf_on_grid(r.delay_s, l1->code_lock_delay_s, 0.2, 1.4, "re-acquisition delay");
+  expect_cdf_on_grid(r.half_cycle_s, l1->half_cycle_s, 0.2, 1.4, "half cycle (LLI bit 1) time");
+  EXPECT_GT(r.lli_half_epochs, 0);
+  EXPECT_EQ(r.pilot_lli_half_epochs, 0);  // the file gives the pilot families none
+  fs::remove(cal);
+}
+
+TEST(SimReceiver, IdealReceiverOutputsAtOnceWithoutHalfCycles) {
+  auto w = urban(ReceiverModelKind::kIdeal, "unused");
+  ASSERT_TRUE(w);
+  const Returns r = rover_returns(*w, 0.4, 99);
+  ASSERT_GT(r.delay_s.size(), 20u);
+  for (double d : r.delay_s) EXPECT_EQ(d, 0.0);  // reacquisition_s 0.2: the first epoch present
+  EXPECT_EQ(r.lli_half_epochs, 0);
+}
+
+// A station (no multipath, no blockage): code and phase residuals against the noise-free model,
+// divided by the file's sigma at the output C/N0, have unit variance.
+TEST(SimReceiver, StationNoiseHasTheFileSigma) {
+  const std::string cal = test_calibration_file();
+  auto w = urban(ReceiverModelKind::kCalibrated, cal);
+  ASSERT_TRUE(w);
+  const StationInfo& m = w->master();
+  const ReceiverModel model = w->station_model(m);
+  Observer obs(*w->geo, w->sc, model, 5);
+  std::map<std::pair<int, char>, double> amb;
+  double zc2 = 0, zp2 = 0;
+  long n = 0;
+  for (long k = 0; k < w->epochs; k += 2) {
+    const gnss::GpsTime t = w->sc.start_time + static_cast<double>(k) / w->sc.output.obs_rate_hz;
+    const gnss::ObsEpoch ep = obs.step(t, {}, {}, nullptr);
+    for (const auto& e : obs.take_lock_events()) amb[{e.sat.index(), e.sig.band}] = e.ambiguity_cyc;
+    const ClockState clk = obs.clock();
+    for (const auto& g : w->geo->evaluate(model, t - clk.bias_s, model.fixed_enu_m, gnss::Vec3::Zero(), clk)) {
+      const gnss::SatObs* so = ep.find(g.sat);
+      const gnss::SignalObs* o = so ? so->find(g.sig) : nullptr;
+      if (!o) continue;
+      const double sc = w->station_behaviour->code_sigma_m(g.sig, *o->cn0_dbhz);
+      const double sp = w->station_behaviour->phase_sigma_cyc(g.sig, *o->cn0_dbhz);
+      const double zc = (*o->pseudorange_m - g.code_m) / sc;
+      const double zp = (*o->carrier_cyc - g.phase_m / g.lambda_m - amb.at({g.sat.index(), g.sig.band})) / sp;
+      zc2 += zc * zc;
+      zp2 += zp * zp;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 1000);
+  const double tol = 5 * std::sqrt(2.0 / static_cast<double>(n));  // chi-square: var of mean z^2 is 2/n
+  std::printf("station noise: n %ld, mean z^2 code %.4f phase %.4f (tolerance %.4f)\n", n, zc2 / static_cast<double>(n), zp2 / static_cast<double>(n), tol);
+  EXPECT_NEAR(zc2 / static_cast<double>(n), 1.0, tol);
+  EXPECT_NEAR(zp2 / static_cast<double>(n), 1.0, tol);
+  fs::remove(cal);
+}
+
+}  // namespace
+}  // namespace ldrn::sim
