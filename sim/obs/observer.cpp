@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include "common/gnss/constants.hpp"
 #include "common/nav/atmosphere.hpp"
@@ -320,7 +321,7 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
     const bool present = g.state != PathState::kBlocked && cn0 >= sc_.channel.track_threshold_dbhz;
     const SignalKind fam = family_of(g.sig);
     const bool ideal = beh_->is_ideal();
-    double u_rx[6] = {0, 0, 0, 0, 0, 0};  // the calibrated receiver's draws, every signal every epoch
+    double u_rx[7] = {0, 0, 0, 0, 0, 0, 0};  // the calibrated receiver's draws, every signal every epoch
     if (!ideal)
       for (double& u : u_rx) u = std::uniform_real_distribution<double>(0, 1)(rng_rx_);
     bool output = false;
@@ -328,6 +329,8 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
     if (!present) {
       tr.locked = false;
       tr.present_s = 0;
+      if (tr.drawn) tr.absent_s = 0;  // it just went away
+      tr.absent_s += dt;
       tr.drawn = false;
     } else if (!tr.locked) {
       bool lock_now = false;
@@ -338,7 +341,9 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         if (!tr.drawn) {  // the return: this epoch is the first the signal is present
           tr.drawn = true;
           tr.since_return_s = 0;
-          tr.draw = beh_->draw_reacquisition(fam, u_rx[0], u_rx[1], u_rx[2]);
+          tr.draw = beh_->draw_reacquisition(fam, tr.seen ? tr.absent_s : std::numeric_limits<double>::infinity(), u_rx[6],
+                                             u_rx[0], u_rx[1], u_rx[2]);
+          tr.seen = true;
         } else {
           tr.since_return_s += dt;
         }

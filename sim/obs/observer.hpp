@@ -155,6 +155,8 @@ class Observer {
     PathState mode = PathState::kBlocked;
     // calibrated receiver: the drawn re-acquisition of the current return
     bool drawn = false;
+    bool seen = false;       // present before (a return, not a first appearance)
+    double absent_s = 0;     // since it went away
     double since_return_s = 0;
     ReacquisitionDraw draw;
     double half_cycle_left_s = 0;  // LLI bit 1 while > 0

@@ -134,11 +134,24 @@ FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in
   r.integration_s = integration_s;
   // re-acquisition
   int own = 0;
-  for (const auto& e : in.reacq) own += e.family == family && e.code_lock_s.has_value();
+  for (const auto& e : in.reacq) own += e.family == family && !e.coasted && e.code_lock_s.has_value();
+  // coasted share by blockage length, pooled over every family
+  for (size_t i = 0; i + 1 < opt.coast_bin_edges_s.size(); ++i) {
+    int n = 0, c = 0;
+    for (const auto& e : in.reacq)
+      if (e.blocked_s >= opt.coast_bin_edges_s[i] && e.blocked_s < opt.coast_bin_edges_s[i + 1]) {
+        ++n;
+        c += e.coasted;
+      }
+    r.coast_blocked_lo_s.push_back(opt.coast_bin_edges_s[i]);
+    r.coast_blocked_hi_s.push_back(opt.coast_bin_edges_s[i + 1]);
+    r.coast_share.push_back(n ? static_cast<double>(c) / n : 0.0);
+    r.coast_events.push_back(n);
+  }
   const bool pool = own < opt.min_reacq_events;
   std::vector<std::pair<double, bool>> code, full, half;
   for (const auto& e : in.reacq) {
-    if (e.family != family && !pool) continue;
+    if (e.coasted || (e.family != family && !pool)) continue;
     code.push_back(e.code_lock_s ? std::make_pair(*e.code_lock_s, true) : std::make_pair(e.observed_s, false));
     full.push_back(e.full_cycle_s ? std::make_pair(*e.full_cycle_s, true) : std::make_pair(e.observed_s, false));
     if (e.code_lock_s && (e.family == family || pilot_tracked(e.family) == pilot_tracked(family)))

@@ -38,6 +38,8 @@ struct PhaseStep {  // two consecutive phase epochs of one arc
 
 struct ReacqEvent {
   SignalKind family = SignalKind::kGpsL1CA;
+  double blocked_s = 0;                // how long the signal was absent before the return
+  bool coasted = false;                // the receiver still had it at the return (no delay; not in the KM)
   double observed_s = 0;               // how long the signal stayed present after its return
   std::optional<double> code_lock_s;   // return -> first pseudorange (none while present: censored)
   std::optional<double> full_cycle_s;  // return -> first phase without LLI bit 1
@@ -60,6 +62,8 @@ struct CalibrationOptions {
   // (acquisition is one machine), and its half-cycle times pooled over the families tracked like
   // it (Costas or pilot); the row's note says so.
   int min_reacq_events = 5;
+  // Blockage-length bins of the coasted share (pooled over every family).
+  std::vector<double> coast_bin_edges_s{0, 1, 3, 10, 1e6};
 };
 
 struct KaplanMeier {

@@ -38,10 +38,12 @@ gnss::Result<ReceiverBehaviour> ReceiverBehaviour::calibrated(std::shared_ptr<co
 
 const FamilyCalibration* ReceiverBehaviour::row(SignalKind f) const { return rows_[static_cast<int>(f)]; }
 
-ReacquisitionDraw ReceiverBehaviour::draw_reacquisition(SignalKind f, double u_delay, double u_exp, double u_half) const {
+ReacquisitionDraw ReceiverBehaviour::draw_reacquisition(SignalKind f, double blocked_s, double u_coast, double u_delay,
+                                                        double u_exp, double u_half) const {
   const FamilyCalibration* r = row(f);
   if (!r) return {reacquisition_s_, 0.0};
   ReacquisitionDraw d;
+  if (u_coast < r->coast_share_at(blocked_s)) return d;  // still tracking: output at once
   const double keep = 1.0 - r->reacq_tail_share;
   if (u_delay < keep) {
     d.code_lock_s = r->code_lock_delay_s.at(u_delay / keep);

@@ -38,7 +38,10 @@ class ReceiverBehaviour {
 
   bool is_ideal() const { return !cal_; }
   WipeoffMode mode() const { return mode_; }
-  ReacquisitionDraw draw_reacquisition(SignalKind f, double u_delay, double u_exp, double u_half) const;
+  // blocked_s: how long the signal was away (infinite for a first appearance); with the file's
+  // coasted share for that length the receiver still has it (delay 0, no half cycle).
+  ReacquisitionDraw draw_reacquisition(SignalKind f, double blocked_s, double u_coast, double u_delay, double u_exp,
+                                       double u_half) const;
   double code_sigma_m(const gnss::Signal& s, double cn0_dbhz) const;
   double phase_sigma_cyc(const gnss::Signal& s, double cn0_dbhz) const;
   // Probability of a slip within dt at this C/N0, and the share of slips that are half cycles.

@@ -46,6 +46,12 @@ double FamilyCalibration::slip_rate_per_s(double cn0_dbhz) const {
   return slips.back().rate_per_s();
 }
 
+double FamilyCalibration::coast_share_at(double blocked_s) const {
+  for (size_t i = 0; i < coast_share.size(); ++i)
+    if (blocked_s >= coast_blocked_lo_s[i] && blocked_s < coast_blocked_hi_s[i]) return coast_share[i];
+  return 0;
+}
+
 const FamilyCalibration* ReceiverCalibration::find(SignalKind f, WipeoffMode w) const {
   for (const auto& r : rows)
     if (r.family == f && r.wipeoff == w) return &r;
@@ -95,6 +101,21 @@ FamilyCalibration read_row(config::Table& t) {
   t.get("reacq_horizon_s", r.reacq_horizon_s, 0.0, 1e6);
   read_quantiles(t, "code_lock_delay_s", r.code_lock_delay_s);
   read_quantiles(t, "half_cycle_s", r.half_cycle_s);
+  t.get("coast_blocked_lo_s", r.coast_blocked_lo_s);
+  t.get("coast_blocked_hi_s", r.coast_blocked_hi_s);
+  t.get("coast_share", r.coast_share);
+  t.get("coast_events", r.coast_events);
+  const size_t nc = r.coast_blocked_lo_s.size();
+  if (r.coast_blocked_hi_s.size() != nc || r.coast_share.size() != nc || r.coast_events.size() != nc)
+    t.fail("coast_share", fmt::format("coast_blocked_lo_s, coast_blocked_hi_s, coast_share and coast_events need one entry per "
+                                      "bin ({}, {}, {}, {})", nc, r.coast_blocked_hi_s.size(), r.coast_share.size(),
+                                      r.coast_events.size()));
+  else
+    for (size_t i = 0; i < nc; ++i)
+      if (!(r.coast_blocked_hi_s[i] > r.coast_blocked_lo_s[i]) || !(r.coast_share[i] >= 0 && r.coast_share[i] <= 1)) {
+        t.fail("coast_share", fmt::format("bin {}: needs lo < hi and a share in [0, 1]", i));
+        break;
+      }
   read_quantiles(t, "full_cycle_lock_delay_s", r.full_cycle_lock_delay_s);
   t.get("noise_samples", r.noise_samples, 0, 1000000000);
   t.get("noise_cn0_min_dbhz", r.noise_cn0_min_dbhz, 0.0, 80.0);
@@ -190,6 +211,9 @@ std::string format_receiver_calibration(const ReceiverCalibration& c, const std:
                      r.reacq_censored, num(r.reacq_tail_share), num(r.reacq_horizon_s));
     o += "code_lock_delay_s = " + list(r.code_lock_delay_s.q) + "\n";
     o += "half_cycle_s = " + list(r.half_cycle_s.q) + "\n";
+    std::vector<double> ce(r.coast_events.begin(), r.coast_events.end());
+    o += "coast_blocked_lo_s = " + list(r.coast_blocked_lo_s) + "\ncoast_blocked_hi_s = " + list(r.coast_blocked_hi_s) +
+         "\ncoast_share = " + list(r.coast_share) + "\ncoast_events = " + list(ce) + "\n";
     o += "full_cycle_lock_delay_s = " + list(r.full_cycle_lock_delay_s.q) + "\n";
     o += fmt::format("noise_samples = {}\nnoise_cn0_min_dbhz = {}\nnoise_cn0_max_dbhz = {}\n", r.noise_samples,
                      num(r.noise_cn0_min_dbhz), num(r.noise_cn0_max_dbhz));

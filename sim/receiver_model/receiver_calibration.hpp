@@ -12,6 +12,8 @@
 //     had it is a censored event); `reacq_tail_share` of the events are beyond the largest
 //     observed time `reacq_horizon_s` (drawn there as horizon (1 + E), E ~ Exp(1): an
 //     extrapolation, said so in the file);
+//   * the share of returns the receiver coasted through (still tracking when the signal came
+//     back) by blockage length: those output at once (a new lock), the others after the delay;
 //   * the half-cycle-unresolved time after the first pseudorange (RINEX LLI bit 1 set, the Costas
 //     loop's polarity not yet known; 0 for pilot-tracked families), quantiles;
 //   * code and phase noise against C/N0: sigma^2 = a / c + b / c^2, c = 10^(C/N0 / 10) Hz (the
@@ -70,6 +72,11 @@ struct FamilyCalibration {
   double reacq_tail_share = 0;       // beyond the horizon (Kaplan-Meier survival at it)
   double reacq_horizon_s = 0;
   QuantileTable half_cycle_s;        // LLI bit 1 after the first pseudorange (0 = never set)
+  // The receiver still tracking when the signal returns (it coasted through the blockage), by
+  // blockage length [coast_blocked_lo_s, coast_blocked_hi_s): the share of returns, from coast_events.
+  std::vector<double> coast_blocked_lo_s, coast_blocked_hi_s, coast_share;
+  std::vector<int> coast_events;
+  double coast_share_at(double blocked_s) const;
   QuantileTable full_cycle_lock_delay_s;  // signal return -> first phase without LLI bit 1 (reporting)
   // noise
   int noise_samples = 0;

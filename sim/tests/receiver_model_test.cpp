@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "sim/receiver_model/calibration_stats.hpp"
@@ -30,6 +31,10 @@ FamilyCalibration sample_row() {
   r.reacq_horizon_s = 9.4;
   r.code_lock_delay_s.q = {0.2, 0.4, 1.0, 2.6, 7.2};
   r.half_cycle_s.q = {0, 0, 0.6, 1.2, 6.0};
+  r.coast_blocked_lo_s = {0, 1, 3};
+  r.coast_blocked_hi_s = {1, 3, 1e6};
+  r.coast_share = {0.8, 0.3, 0};
+  r.coast_events = {10, 10, 5};
   r.full_cycle_lock_delay_s.q = {0.2, 0.8, 1.6, 3.0, 9.0};
   r.noise_samples = 5000;
   r.noise_cn0_min_dbhz = 35;
@@ -69,6 +74,8 @@ TEST(ReceiverCalibrationFile, RoundTrips) {
   ASSERT_EQ(b->slips.size(), 3u);
   EXPECT_DOUBLE_EQ(b->slips[1].exposure_s, 900);
   EXPECT_EQ(b->note, "test row");
+  EXPECT_EQ(b->coast_share, a.coast_share);
+  EXPECT_EQ(b->coast_events, a.coast_events);
   const FamilyCalibration* d = back->find(SignalKind::kGpsL1CA, WipeoffMode::kData);
   ASSERT_NE(d, nullptr);
   EXPECT_EQ(d->source, CalibrationSource::kTheory);
@@ -86,6 +93,7 @@ TEST(ReceiverCalibrationFile, ErrorsNameFileLineAndField) {
       {"family = \"gps_l1ca\"", "family = \"gps_l5\"", "row[0].family", "expected"},
       {"reacq_tail_share = 0.2", "reacq_tail_share = 1.5", "row[0].reacq_tail_share", ""},
       {"slip_count = [3, 2, 1]", "slip_count = [3, 2]", "row[0].slip_count", "entries"},
+      {"coast_share = [0.8, 0.3, 0]", "coast_share = [0.8, 1.3, 0]", "row[0].coast_share", "bin 1"},
       {"format_version = 1", "format_version = 2", "format_version", "version 2"},
       {"half_cycle_slip_share = 0.5", "half_cycle_slip_shar = 0.5", "row[0].half_cycle_slip_shar", "unknown"},
   };
@@ -171,7 +179,8 @@ TEST(ReceiverBehaviour, DrawsReproduceTheFileDistributions) {
   std::vector<double> delay, half;
   size_t beyond = 0;
   for (size_t i = 0; i < n; ++i) {
-    const auto d = b->draw_reacquisition(SignalKind::kGpsL1CA, U(rng), U(rng), U(rng));
+    const double inf = std::numeric_limits<double>::infinity();  // first appearances: never coasted
+    const auto d = b->draw_reacquisition(SignalKind::kGpsL1CA, inf, U(rng), U(rng), U(rng), U(rng));
     if (d.code_lock_s > r.reacq_horizon_s) ++beyond;
     else delay.push_back(d.code_lock_s);
     half.push_back(d.half_cycle_s);
@@ -191,6 +200,12 @@ TEST(ReceiverBehaviour, DrawsReproduceTheFileDistributions) {
     return d;
   };
   EXPECT_LT(ks(delay, r.code_lock_delay_s), dkw_eps(delay.size()));
+  // returns after short blockages: the coasted share comes out at once (no delay, no half cycle)
+  for (const auto& [blocked, share] : {std::pair{0.4, 0.8}, std::pair{2.0, 0.3}, std::pair{30.0, 0.0}}) {
+    size_t at_once = 0;
+    for (size_t i = 0; i < n; ++i) at_once += b->draw_reacquisition(SignalKind::kGpsL1CA, blocked, U(rng), U(rng), U(rng), U(rng)).code_lock_s == 0;
+    EXPECT_NEAR(static_cast<double>(at_once) / n, share, eps) << blocked;
+  }
   // half-cycle times have an atom at 0 (a quarter of the mass): compare the CDF above it
   std::sort(half.begin(), half.end());
   const double at0 = static_cast<double>(std::count(half.begin(), half.end(), 0.0)) / n;
@@ -227,7 +242,7 @@ TEST(ReceiverBehaviour, IdealIsThePerfectReceiver) {
   NoiseOptions n;
   const auto b = ReceiverBehaviour::ideal(n, 0.2);
   EXPECT_TRUE(b.is_ideal());
-  const auto d = b.draw_reacquisition(SignalKind::kSbasL1, 0.9, 0.9, 0.9);
+  const auto d = b.draw_reacquisition(SignalKind::kSbasL1, 1.0, 0.9, 0.9, 0.9, 0.9);
   EXPECT_EQ(d.code_lock_s, 0.2);
   EXPECT_EQ(d.half_cycle_s, 0.0);
   EXPECT_EQ(b.slip_probability(SignalKind::kGpsL1CA, 30, 0.2), 0.0);

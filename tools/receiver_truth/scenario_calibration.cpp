@@ -46,6 +46,7 @@ struct TruthCell {
   double cn0_dbhz = 0;
   bool clean = false;  // line of sight, no reflection
   Truth truth;
+  double doppler_hz = 0;  // of the tracked path
 };
 using Key = std::pair<gnss::SatId, gnss::Signal>;  // simulated signal
 
@@ -82,7 +83,10 @@ gnss::Result<ReceiverRun> load_run(const sim::World& w, const std::string& id, c
       t.state = c.state;
       t.cn0_dbhz = c.cn0_dbhz;
       t.clean = c.state == sim::PathState::kLineOfSight && c.paths.size() == 1;
-      if (!c.paths.empty()) t.truth = {c.paths[0].delay_s * gnss::kSpeedOfLight_mps, c.paths[0].carrier_phase_cyc, c.cn0_dbhz};
+      if (!c.paths.empty()) {
+        t.truth = {c.paths[0].delay_s * gnss::kSpeedOfLight_mps, c.paths[0].carrier_phase_cyc, c.cn0_dbhz};
+        t.doppler_hz = c.paths[0].doppler_hz;
+      }
       m[{c.sat, c.sig}] = t;
     }
     run.truth.push_back(std::move(m));
@@ -127,12 +131,17 @@ void reacquisition_events(const ReceiverRun& run, const ScenarioCalibrationArgs&
                          run.epochs[i].time - t0 >= a.warmup_s;
       seen = true;
       if (!event) continue;
-      if (r[i].code) {
-        ++coasted;
-        continue;
-      }
       sim::ReacqEvent e;
       e.family = sim::family_of(k.second);
+      e.blocked_s = run.epochs[i].time - run.epochs[absent_from].time;
+      if (r[i].code) {
+        ++coasted;
+        e.coasted = true;
+        out.push_back(e);
+        csv += fmt::format("{},{},{},{:.3f},{:.1f},,coasted,,\n", k.first.to_string(), k.second.code(), to_string(e.family),
+                           run.epochs[i].time - t0, e.blocked_s);
+        continue;
+      }
       size_t j = i, end = i;
       while (end + 1 < n && present(end + 1)) ++end;
       e.observed_s = run.epochs[end].time - run.epochs[i].time;
@@ -149,10 +158,11 @@ void reacquisition_events(const ReceiverRun& run, const ScenarioCalibrationArgs&
         }
       }
       out.push_back(e);
-      csv += fmt::format("{},{},{},{:.3f},{:.1f},{},{},{}\n", k.first.to_string(), k.second.code(), to_string(e.family),
-                         run.epochs[i].time - t0, e.observed_s, e.code_lock_s ? fmt::format("{:.1f}", *e.code_lock_s) : "",
+      csv += fmt::format("{},{},{},{:.3f},{:.1f},{:.1f},{},{},{}\n", k.first.to_string(), k.second.code(), to_string(e.family),
+                         run.epochs[i].time - t0, e.blocked_s, e.observed_s, e.code_lock_s ? fmt::format("{:.1f}", *e.code_lock_s) : "",
                          e.half_cycle_s ? fmt::format("{:.1f}", *e.half_cycle_s) : "",
                          e.full_cycle_s ? fmt::format("{:.1f}", *e.full_cycle_s) : "");
+      continue;
     }
   }
 }
@@ -183,6 +193,12 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
     return it->second.truth;
   };
   const ObservableErrors r = observable_errors(run.epochs, truth_fn);
+  // The receiver clock is solved per epoch by a median over the signals: with few of them one bad
+  // signal moves every residual of the epoch (seen as simultaneous equal "slips" of all), so only
+  // epochs with at least min_signals residuals count.
+  std::map<int64_t, int> per_epoch;
+  for (const auto& x : r.residuals) ++per_epoch[std::llround((x.t - t0) * 1e3)];
+  auto enough = [&](const gnss::GpsTime& t) { return per_epoch[std::llround((t - t0) * 1e3)] >= a.min_signals; };
   std::map<int, const Residual*> prev;  // arc -> previous residual
   std::map<int, bool> prev_jump;        // arc -> the previous step was a jump
   for (const auto& x : r.residuals) {
@@ -190,12 +206,18 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
     const SignalKind fam = sim::family_of(x.sig);
     const double lambda = x.sig.wavelength_m();
     const TruthCell* c = cell(x.t, x.sat, x.sig);
-    if (c && c->clean && x.t - arc.first >= a.settle_s && arc.slips == 0 && !(x.lli & 2))
+    const bool ok = enough(x.t);
+    if (ok && c && c->clean && x.t - arc.first >= a.settle_s && arc.slips == 0 && !(x.lli & 2))
       in.noise.push_back({fam, x.cn0_true_dbhz, x.code_m, x.phase_m / lambda});
     const auto p = prev.find(x.arc);
     if (p != prev.end()) {
       const double dt = x.t - p->second->t;
-      if (dt > 0 && dt < 0.3) {
+      // a step of the truth itself (the simulated satellite's state switching between ephemeris
+      // records, e.g. an SBAS GEO every 128 s) is not the receiver's: left out
+      const TruthCell* c0 = cell(p->second->t, x.sat, x.sig);
+      const bool truth_smooth = c && c0 &&
+                                std::abs(c->truth.carrier_cyc - c0->truth.carrier_cyc + 0.5 * (c->doppler_hz + c0->doppler_hz) * dt) < 0.05;
+      if (dt > 0 && dt < 0.3 && ok && enough(p->second->t) && truth_smooth) {
         const double step = std::abs(x.phase_m - p->second->phase_m) / lambda;
         // a run of consecutive jumps (a carrier drifting off for a while) is one slip
         const bool jump = step > 0.25;
@@ -236,7 +258,7 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
   sim::CalibrationInput in;
   int coasted = 0;
   std::string slips_csv = "receiver,sat,signal,t_s,step_cyc,cn0_true_dbhz,lli\n";
-  std::string events_csv = "receiver,sat,signal,family,t_return_s,present_s,code_lock_s,half_cycle_s,full_cycle_lock_s\n";
+  std::string events_csv = "receiver,sat,signal,family,t_return_s,blocked_s,present_s,code_lock_s,half_cycle_s,full_cycle_lock_s\n";
   for (const auto& x : a.inputs) {
     const std::string& path = x.rinex;
     const std::string id = x.seed ? fmt::format("{}:{}", x.receiver, *x.seed) : x.receiver;
@@ -301,7 +323,10 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
       "  code_lock_delay_s: quantiles (p = 0, 1/(n-1), ..., 1) of the delay from a signal's return after a",
       "    blockage (>= the scenario's track threshold) to the receiver's first pseudorange, Kaplan-Meier over",
       "    right-censored events, conditional on a lock before reacq_horizon_s; reacq_tail_share beyond it",
-      "    (the simulator draws those as horizon (1 + Exp(1)): an extrapolation, not a measurement);",
+      "    (the simulator draws those as horizon (1 + Exp(1)): an extrapolation, not a measurement); returns",
+      "    the receiver coasted through (still had a pseudorange at the return) are not in it: coast_share of",
+      "    the returns by blockage length [coast_blocked_lo_s, coast_blocked_hi_s) (coast_events returns), pooled",
+      "    over every family; the simulator outputs those at once (with a new lock);",
       "  half_cycle_s: quantiles of the time from the first pseudorange to the first phase without LLI bit 1;",
       "  full_cycle_lock_delay_s: signal return -> full-cycle phase (for reporting; the simulator draws the two above);",
       "  noise: sigma^2 = a / c + b / c^2, c = 10^(C/N0 / 10): code_sigma_a_m2hz (m^2 Hz), code_sigma_b_m2hz2",

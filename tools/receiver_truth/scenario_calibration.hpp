@@ -13,7 +13,10 @@
 //   * noise: residuals of line-of-sight signals with no reflection in the channel (no multipath:
 //     the thermal and dynamic noise alone), settle_s after the arc's start, arcs without slips,
 //     half cycle resolved;
-//   * phase steps: consecutive epochs of an arc (both line of sight), slip = step above 1/4 cycle.
+//   * phase steps: consecutive epochs of an arc (both line of sight), slip = step above 1/4 cycle
+//     (a run of such steps is one slip);
+//   noise and steps only from epochs with at least min_signals line-of-sight residuals (the
+//   receiver clock of the residuals is a median over the epoch's signals).
 // Then one measured row per family and one theory row per family for data wipeoff
 // (derive_wipeoff_row), written with a header saying how the file was made.
 #include <cstdint>
@@ -39,6 +42,7 @@ struct ScenarioCalibrationArgs {
   std::string out_dir;    // events.csv, noise_bins.csv (optional)
   std::string made_with;  // the command lines, for the header
   double settle_s = 5, min_blockage_s = 0.2, warmup_s = 10;
+  int min_signals = 5;  // epochs with fewer line-of-sight residuals are left out (the clock solve needs them)
   double wipeoff_integration_s = 0.01;  // T_a of the wiped data signals (issue 10: 10 ms)
 };
 
