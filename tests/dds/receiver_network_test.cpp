@@ -17,7 +17,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// 20 s of a static rover in open sky, the master (MAST, 2.5 km) and alternate (ALTM) stations.
+// 20 s of a static rover in open sky, the master (MAST, 2.5 km) and alternate (ALTM) stations. The
+// rover's observations from the ideal receiver (the network is under test, not the receiver model:
+// the calibrated one's unflagged slips cost the engine fixes, sim/tests/sim_run_test.cpp).
 constexpr const char* kScenario = R"([scenario]
 name = "receiver-network-test"
 seed = 1
@@ -32,6 +34,8 @@ loops = 0
 start_time_gpst = "2023-07-08 04:30:00"
 [stations]
 write_network = false
+[receiver]
+model = "ideal"
 )";
 constexpr double kPrerollS = 20, kRateHz = 2.1e6, kSpeed = 0.5;
 
