@@ -112,6 +112,28 @@ TEST(ReceiverCalibrationFile, ErrorsNameFileLineAndField) {
   }
 }
 
+// The scenario's [receiver] table: defaults (calibrated, no wipeoff, the committed file) and
+// errors naming the key.
+TEST(ScenarioReceiver, DefaultsAndErrors) {
+  const std::string route = "[route]\nwaypoints_ij = [[0,0],[1,0]]\n";
+  auto r = parse_scenario(route, "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r->receiver.model, ReceiverModelKind::kCalibrated);
+  EXPECT_EQ(r->receiver.rover_wipeoff, WipeoffMode::kNone);
+  EXPECT_NE(r->receiver.calibration_file.find("sim/data/receiver_calibration.toml"), std::string::npos);
+  EXPECT_TRUE(r->channel.diffraction_errors);
+  auto ideal = parse_scenario(route + "[receiver]\nmodel = \"ideal\"\nrover_wipeoff = \"data\"\n", "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(ideal.ok()) << ideal.error().message();
+  EXPECT_EQ(ideal->receiver.model, ReceiverModelKind::kIdeal);
+  EXPECT_EQ(ideal->receiver.rover_wipeoff, WipeoffMode::kData);
+  auto bad = parse_scenario(route + "[receiver]\nmodel = \"perfect\"\n", "t.toml", LengthMode::kShort);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message().find("receiver.model"), std::string::npos) << bad.error().message();
+  auto unknown = parse_scenario(route + "[receiver]\nwipeoff = \"data\"\n", "t.toml", LengthMode::kShort);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message().find("t.toml:4:receiver.wipeoff"), std::string::npos) << unknown.error().message();
+}
+
 TEST(KaplanMeier, EmpiricalWithoutCensoringAndTextbookWithIt) {
   // no censoring: quantiles are the empirical ones
   auto km = kaplan_meier({{1, true}, {2, true}, {3, true}, {4, true}});
