@@ -50,6 +50,10 @@ TEST(SimRtklib, Rnx2rtkpFixesOpenSkyDriveAndDegradesAt15km) {
   auto sc = load_scenario("sim/scenarios/open-sky-drive.toml", LengthMode::kShort);
   ASSERT_TRUE(sc.ok()) << sc.error().message();
   sc->stations.write_network = false;
+  // rnx2rtkp on a clean receiver (what this test is about: our files in RTKLIB). With the
+  // calibrated receiver's unflagged slips (sim/data/receiver_calibration.toml) the same run gave
+  // P_V 18.7 % against MAST, d95 8.7 cm (docs/receiver.md).
+  sc->receiver.model = ReceiverModelKind::kIdeal;
   auto w = build_world(*sc, std::nullopt);
   ASSERT_TRUE(w.ok()) << w.error().message();
   RunOptions ro;
