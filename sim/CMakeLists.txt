@@ -7,6 +7,8 @@ ldrn_library(ldrn_sim_navsym SOURCES navsym/nav_symbols.cpp DEPS ldrn_navcodec l
 ldrn_library(ldrn_sim
   SOURCES scenario/scenario_loader.cpp city/city.cpp route/route.cpp sky/sky.cpp
           obs/error_models.cpp obs/observer.cpp output/writers.cpp run/run.cpp
+          receiver_model/receiver_calibration.cpp receiver_model/calibration_stats.cpp
+          receiver_model/receiver_behaviour.cpp
   DEPS ldrn_sim_navsym ldrn_gnss ldrn_nav ldrn_rinex ldrn_antex ldrn_solution ldrn_config fmt::fmt
        nlohmann_json::nlohmann_json)
 # ${LDRN_SIM_DATA} in scenario paths: the inputs bundled in sim/data (no ../shared/data needed).
@@ -28,7 +30,8 @@ if(TARGET ldrn_ifgen)
   target_compile_definitions(ldrn_sim_app PRIVATE LDRN_SIM_HAVE_IFGEN=1)
 endif()
 
-ldrn_test(sim_scenario_test SOURCES tests/sim_dd_test.cpp tests/sim_run_test.cpp
+ldrn_test(sim_scenario_test SOURCES tests/sim_dd_test.cpp tests/sim_run_test.cpp tests/sim_receiver_test.cpp
           DEPS ldrn_sim ldrn_rover_app ldrn_metrics LABELS scenario)
 ldrn_test(sim_unit_test SOURCES tests/sim_unit_test.cpp DEPS ldrn_sim LABELS unit)
 ldrn_test(sim_rtklib_test SOURCES tests/sim_rtklib_test.cpp DEPS ldrn_sim ldrn_metrics LABELS slow)
+ldrn_test(receiver_model_test SOURCES tests/receiver_model_test.cpp DEPS ldrn_sim LABELS unit)
