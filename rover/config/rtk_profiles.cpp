@@ -14,6 +14,8 @@ rtk::RtkOptions paper_rtk_options() {
   o.fix_q1_per_dim_max = 0.0;
   // Nor a geometry condition on a fix (persistent mode only).
   o.fix_phase_geometry_min = 0.0;
+  // Nor a precision condition on a fix's own position covariance.
+  o.fix_radius_m = 0.0;
   // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.

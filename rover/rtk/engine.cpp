@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "common/gnss/constants.hpp"
@@ -124,11 +125,27 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
   return out;
 }
 
+double phase_geometry_strength(const Eigen::MatrixXd& H_pos) {
+  if (H_pos.rows() < 3 || H_pos.cols() != 3 || !H_pos.allFinite()) return 0.0;
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(H_pos).singularValues()(2);
+}
+
+double position_sigma_max_m(const Eigen::Matrix3d& C) {
+  if (!C.allFinite()) return 0.0;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (C + C.transpose()), Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) return 0.0;
+  const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(2);
+  if (lmin < -1e-12 * std::max(1.0, std::abs(lmax))) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, lmax));
+}
+
 RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
                      DifferenceTestTable table)
     : opt_(std::move(opt)), nav_(nav), base_ecef_m_(base_ecef_m), ant_(std::move(antennas)), table_(std::move(table)) {
   if (opt_.test_thresholds == TestThresholds::kConstant) wtest_threshold_ = opt_.float_wtest_max;
   else wtest_threshold_ = opt_.wtest_alpha > 0 ? normal_two_sided_z(opt_.wtest_alpha) : 0.0;
+  if (opt_.fix_radius_m > 0 && opt_.fix_radius_alpha > 0)
+    fix_sigma_max_m_ = opt_.fix_radius_m / normal_two_sided_z(opt_.fix_radius_alpha);
 }
 
 double RtkEngine::nis_threshold_per_dof(int dof) const {
@@ -539,7 +556,6 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     const int n = f.sys.n_phase;
     d.ils_dim = n;
     d.fit_rejected = false;
-    d.geometry_rejected = false;
     if (n < opt_.min_ambiguities_to_fix || !f.passed) return false;
     const IlsResult ils = ils_lambda_sqrt_info(f.ms.n_float, f.ms.R_n, 2);
     if (!ils.ok) return false;
@@ -557,10 +573,19 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     if (opt_.fix_phase_geometry_min > 0 && f.n_carried > 0) {
       // A fix on carried ambiguities: the carrier must fix all three position directions
       // (options.hpp fix_phase_geometry_min).
-      const Eigen::MatrixXd& H = f.sys.phase_H_pos_m;
-      d.phase_geometry_min = H.rows() >= 3 ? Eigen::JacobiSVD<Eigen::MatrixXd>(H).singularValues()(2) : 0.0;
+      d.phase_geometry_min = phase_geometry_strength(f.sys.phase_H_pos_m);
       if (d.phase_geometry_min < opt_.fix_phase_geometry_min) {
         d.geometry_rejected = true;
+        return false;
+      }
+    }
+    if (fix_sigma_max_m_ > 0) {
+      // The fix's own precision (options.hpp fix_radius_m): the position conditioned on ň₁.
+      const auto c = condition_on(f.ms, ils.best);
+      const auto P = c ? c->covariance() : std::nullopt;
+      d.fix_sigma_m = P ? position_sigma_max_m(P->topLeftCorner<3, 3>()) : std::numeric_limits<double>::infinity();
+      if (!(d.fix_sigma_m <= fix_sigma_max_m_)) {
+        d.precision_rejected = true;
         return false;
       }
     }

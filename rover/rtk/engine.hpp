@@ -101,8 +101,12 @@ struct EpochDiagnostics {
                                     // failed too, dropped (status none; the next epoch starts afresh)
   bool float_test_failed = false;
   bool fit_rejected = false;      // a candidate fix failed the integer-fit test (last trial)
-  bool geometry_rejected = false; // a candidate fix's carrier geometry was short of 3-D (fix_phase_geometry_min; last trial)
-  double phase_geometry_min = 0;  // smallest singular value of the last fix trial's carrier DD geometry
+  bool geometry_rejected = false; // a candidate fix of this epoch (any trial) had a carrier geometry short of 3-D
+                                  // (fix_phase_geometry_min)
+  double phase_geometry_min = 0;  // smallest singular value of the last checked fix trial's carrier DD geometry
+  bool precision_rejected = false;  // a candidate fix of this epoch (any trial) had its own position σ beyond
+                                    // fix_radius_m / z (fix_radius_m, fix_radius_alpha)
+  double fix_sigma_m = 0;         // sqrt(λ_max) of the last checked fix trial's conditioned position covariance, m
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs
@@ -144,6 +148,18 @@ struct CodeWTest {
 };
 // R_prior: n_x × n_x square-root information of the real states, position first (n_x ≥ 3).
 CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const DdCandidates& c);
+
+// Strength of a carrier DD geometry in its weakest direction (RtkOptions::fix_phase_geometry_min):
+// the smallest (third) singular value σ₃ of H (n_phase × 3, rows ∂(DD range)/∂r_rover, unit-free
+// line-of-sight differences e^k − e^j). σ₃ = min over unit d of ‖H d‖: 0 when the rows span fewer
+// than three directions (e.g. two GPS and one Galileo satellite pair, however many carriers), and
+// the position error along that d is then unseen by the fixed carrier. 0 for fewer than three rows.
+double phase_geometry_strength(const Eigen::MatrixXd& H_pos);
+
+// Largest standard deviation of a position covariance, m: sqrt of its largest eigenvalue (the σ
+// along the weakest direction; RtkOptions::fix_radius_m). 0 for a non-finite C, +inf when C has
+// a negative eigenvalue (not a covariance).
+double position_sigma_max_m(const Eigen::Matrix3d& C);
 
 class RtkEngine {
  public:
@@ -187,6 +203,7 @@ class RtkEngine {
   AntennaModels ant_;
   DifferenceTestTable table_;
   double wtest_threshold_ = 0;  // |w| threshold, 0 = no w-test
+  double fix_sigma_max_m_ = 0;  // fix precision check: largest σ of a fixed position, 0 = off
   mutable std::vector<double> nis_thr_cache_, fit_thr_cache_;  // by dof / n, 0 = not yet computed
   bool initialized_ = false;
   gnss::GpsTime t_last_;

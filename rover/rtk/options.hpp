@@ -125,6 +125,17 @@ struct RtkOptions {
   // fail there; on the bench the test would only have removed correct fixes). 0.02 chosen on the
   // tuning seeds (0.1: also 0 wrong, 1-3 points fewer fixes). 0 = off (the paper's engine).
   double fix_phase_geometry_min = 0.02;
+  // Beyond the paper (issue 11, integrity before availability): a fix is published only when its
+  // own position covariance C (the real states conditioned on the integers) keeps it within
+  // fix_radius_m of where it says it is with probability 1 − fix_radius_alpha in its weakest
+  // direction: z·sqrt(λ_max(C)) ≤ fix_radius_m, z = Φ⁻¹(1 − α/2) (3.29 for 0.001: σ ≤ 9.1 cm).
+  // A fix whose carrier does not determine the position (a weak or missing direction, filled by
+  // code and prior) is not a carrier fix; it stays float. Both ambiguity modes, every fix trial.
+  // The radius is the bench's and the issue's wrong-fix radius (0.30 m), the rate the difference
+  // test's P̄_F: nothing here is fitted to data (bench/realdata/README.md "Fix precision").
+  // 0 = off (the paper's engine).
+  double fix_radius_m = 0.30;
+  double fix_radius_alpha = 0.001;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;

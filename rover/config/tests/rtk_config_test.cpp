@@ -125,7 +125,7 @@ TEST(RtkProfiles, PaperDiffersFromTheDefaultsInOurAdditionsOnly) {
   const auto p = find_rtk_profile("paper");
   ASSERT_TRUE(p) << p.error().message();
   EXPECT_EQ(differing_keys(p->options, rtk::RtkOptions{}),
-            (std::set<std::string>{"float_exclusion_max_m", "float_wtest_max", "fix_q1_per_dim_max", "fix_phase_geometry_min", "min_ambiguities_to_fix"}));
+            (std::set<std::string>{"float_exclusion_max_m", "float_wtest_max", "fix_q1_per_dim_max", "fix_phase_geometry_min", "fix_radius_m", "min_ambiguities_to_fix"}));
   EXPECT_EQ(p->options.float_exclusion_max_m, 1);   // N-choose-1 only
   EXPECT_DOUBLE_EQ(p->options.float_wtest_max, 0);  // no w-test
   EXPECT_DOUBLE_EQ(p->options.fix_q1_per_dim_max, 0);  // no integer-fit test

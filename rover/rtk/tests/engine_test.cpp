@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
 
 #include "rover/rtk/numerics/aperture.hpp"
 #include "rover/rtk/numerics/srif.hpp"
@@ -679,6 +682,125 @@ TEST(RtkEnginePersistent, SlipTheChecksMissIsCaughtByTheCarriedStateAtTheFirstEp
     }
   }
   EXPECT_GT(r.sols[10].diag.n_amb_carried, 0);
+}
+
+TEST(PhaseGeometryStrength, ZeroWhenTheRowsSpanTwoDirectionsPositiveInThree) {
+  // Line-of-sight unit vectors of four satellites; DD rows e_k - e_ref.
+  const Eigen::Vector3d ref = Eigen::Vector3d(0.1, 0.2, 1.0).normalized();
+  const Eigen::Vector3d a = Eigen::Vector3d(0.8, 0.1, 0.6).normalized();
+  const Eigen::Vector3d b = Eigen::Vector3d(-0.5, 0.7, 0.5).normalized();
+  const Eigen::Vector3d c = Eigen::Vector3d(-0.2, -0.9, 0.4).normalized();
+  // Two satellites against one reference on two carriers: four rows, two directions.
+  Eigen::MatrixXd H2(4, 3);
+  H2 << (a - ref).transpose(), (b - ref).transpose(), (a - ref).transpose(), (b - ref).transpose();
+  EXPECT_LT(phase_geometry_strength(H2), 1e-12);
+  Eigen::MatrixXd H3(3, 3);
+  H3 << (a - ref).transpose(), (b - ref).transpose(), (c - ref).transpose();
+  const double s3 = phase_geometry_strength(H3);
+  EXPECT_GT(s3, 0.1);
+  // σ₃ = min ‖H d‖ over unit d: no direction is seen more weakly than that.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(H3, Eigen::ComputeFullV);
+  EXPECT_NEAR((H3 * svd.matrixV().col(2)).norm(), s3, 1e-12);
+  for (const Eigen::Vector3d d : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()})
+    EXPECT_GE((H3 * d).norm(), s3 - 1e-12);
+  EXPECT_EQ(phase_geometry_strength(H3.topRows(2)), 0.0);  // fewer than three rows
+  Eigen::MatrixXd Hn = H3;
+  Hn(1, 1) = std::nan("");
+  EXPECT_EQ(phase_geometry_strength(Hn), 0.0);
+}
+
+// The geometry check in the engine (fix_phase_geometry_min, persistent mode): the ambiguities
+// are carried over 12 epochs of the full sky, then only three GPS satellites remain (4 carrier DDs
+// on L1 and L2, two directions). The carried floats make the difference test pass; the check
+// refuses every such fix (float, flagged), and with the check off the engine does publish them.
+TEST(RtkEnginePersistent, FixOnATwoDirectionCarrierGeometryIsRefused) {
+  auto three_gps = [](int k, gnss::ObsEpoch& e) {
+    if (k < 12) return;
+    std::vector<gnss::SatObs> keep;
+    for (const auto& s : e.sats)
+      if (s.sat.sys == gnss::System::Gps && keep.size() < 3) keep.push_back(s);
+    e.sats = keep;
+  };
+  Scenario sc_on;
+  const RunResult on = run_persistent(sc_on, RtkOptions{}, 20, three_gps);
+  Scenario sc_off;
+  RtkOptions off_opt;
+  off_opt.fix_phase_geometry_min = 0.0;
+  off_opt.fix_radius_m = 0.0;  // the precision check (below) would refuse these fixes too
+  const RunResult off = run_persistent(sc_off, off_opt, 20, three_gps);
+  EXPECT_EQ(on.sols[11].status, FixStatus::kFixed);
+  EXPECT_GT(on.sols[11].diag.phase_geometry_min, RtkOptions{}.fix_phase_geometry_min);
+  int rejected = 0, fixed_off = 0;
+  for (size_t k = 12; k < on.sols.size(); ++k) {
+    const auto& d = on.sols[k].diag;
+    ASSERT_EQ(d.n_dd, 4) << "epoch " << k;
+    EXPECT_GT(d.n_amb_carried, 0) << "epoch " << k;
+    EXPECT_NE(on.sols[k].status, FixStatus::kFixed) << "epoch " << k;
+    if (d.geometry_rejected) {
+      ++rejected;
+      EXPECT_LT(d.phase_geometry_min, 1e-6) << "epoch " << k;
+    }
+    if (off.sols[k].status == FixStatus::kFixed) ++fixed_off;
+  }
+  EXPECT_GE(rejected, 4);
+  EXPECT_GE(fixed_off, 4);  // without the check these epochs are published as fixed
+}
+
+TEST(PositionSigmaMax, IsTheSigmaAlongTheWeakestDirection) {
+  // σ = (0.01, 0.02, 0.30) m along a rotated frame: the largest is 0.30 m whatever the rotation.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d C = R * Eigen::Vector3d(1e-4, 4e-4, 0.09).asDiagonal() * R.transpose();
+  EXPECT_NEAR(position_sigma_max_m(C), 0.30, 1e-12);
+  EXPECT_GT(position_sigma_max_m(C), std::sqrt(C.diagonal().maxCoeff()) - 1e-12);  // ≥ any axis σ
+  EXPECT_EQ(position_sigma_max_m(Eigen::Matrix3d::Zero()), 0.0);
+  Eigen::Matrix3d neg = Eigen::Matrix3d::Identity();
+  neg(2, 2) = -1e-3;
+  EXPECT_TRUE(std::isinf(position_sigma_max_m(neg)));
+  Eigen::Matrix3d bad = C;
+  bad(0, 1) = std::nan("");
+  EXPECT_EQ(position_sigma_max_m(bad), 0.0);
+}
+
+// The fix precision check (fix_radius_m, both modes): the three-GPS geometry of the test above
+// with the geometry check off. The carried floats still pass the difference test, but the fixed
+// carrier leaves one direction to code and prior, whose σ grows with the velocity noise: once it
+// exceeds fix_radius_m / z(α) (0.30 / 3.29 = 9.1 cm) the fix is refused. No published fix has a
+// σ beyond that; with the check off the engine publishes such fixes.
+TEST(RtkEnginePersistent, FixWhosePositionSigmaExceedsTheRadiusIsRefused) {
+  auto three_gps = [](int k, gnss::ObsEpoch& e) {
+    if (k < 12) return;
+    std::vector<gnss::SatObs> keep;
+    for (const auto& s : e.sats)
+      if (s.sat.sys == gnss::System::Gps && keep.size() < 3) keep.push_back(s);
+    e.sats = keep;
+  };
+  RtkOptions on_opt;
+  on_opt.fix_phase_geometry_min = 0.0;
+  on_opt.ambiguity_mode = AmbiguityMode::kPersistent;
+  const double limit_m = on_opt.fix_radius_m / 3.2905;
+  Scenario sc_on;
+  const RunResult on = run_persistent(sc_on, on_opt, 40, three_gps);
+  RtkOptions off_opt = on_opt;
+  off_opt.fix_radius_m = 0.0;
+  Scenario sc_off;
+  const RunResult off = run_persistent(sc_off, off_opt, 40, three_gps);
+  int rejected = 0, loose_fixes_off = 0;
+  for (size_t k = 0; k < on.sols.size(); ++k) {
+    const auto& s = on.sols[k];
+    if (s.status == FixStatus::kFixed) {
+      EXPECT_LE(position_sigma_max_m(s.cov_r_m2), limit_m * 1.0001) << "epoch " << k;
+      EXPECT_LE(s.diag.fix_sigma_m, limit_m * 1.0001) << "epoch " << k;
+    }
+    if (s.diag.precision_rejected) {
+      ++rejected;
+      EXPECT_GT(s.diag.fix_sigma_m, limit_m) << "epoch " << k;
+      EXPECT_NE(s.status, FixStatus::kFixed) << "epoch " << k;
+    }
+    if (off.sols[k].status == FixStatus::kFixed && position_sigma_max_m(off.sols[k].cov_r_m2) > limit_m) ++loose_fixes_off;
+  }
+  EXPECT_GE(rejected, 3);
+  EXPECT_GE(loose_fixes_off, 3);  // without the check such fixes are published
+  EXPECT_EQ(on.sols[5].status, FixStatus::kFixed);  // the full sky fixes with the check on
 }
 
 }  // namespace
