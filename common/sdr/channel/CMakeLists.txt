@@ -1,1 +1,2 @@
 ldrn_library(ldrn_sdr_channel SOURCES tracking_channel.cpp DEPS ldrn_sdr ldrn_sdr_tracking)
+ldrn_test(sdr_channel_tracking_test SOURCES tests/tracking_channel_test.cpp DEPS ldrn_sdr_channel LABELS unit)

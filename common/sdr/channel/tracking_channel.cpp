@@ -431,6 +431,12 @@ struct TrackingChannel::Impl {
       sym_acc = 0;
       sym_n = 0;
       symbol_starts.emplace_back(seg_start, code_epoch);
+      // Tracking starts from pull-in's frequency with a zero rate: pull-in's rate integrator holds
+      // that wide loop's own transient (the hand-over's frequency error rings in it at tens to
+      // ±100 Hz/s for the first ~second), not the signal's dynamics (< 1 Hz/s static, ~20 Hz/s in
+      // a car). Carried over, a rate error above ~55 Hz/s makes the 10 ms / 10 Hz Costas loop
+      // slip onto a false lock k/(2 T_a) away (docs/receiver.md, "pull-in rate").
+      pll.reset(pll.state().freq_state_hz, 0.0);
     }
   }
 
