@@ -182,6 +182,9 @@ struct TrackingChannel::Impl {
   double time_in_state_s = 0;
   double bad_s = 0;             // consecutive time below the loss thresholds
   std::optional<cd> last_prompt;  // previous period's prompt (FLL)
+  // Pilot prompts since the pilot sync (pull-in): their sum and the sum of their magnitudes.
+  cd synced_sum{};
+  double synced_mag = 0;
   std::optional<int64_t> symbol_phase;  // code epoch index mod periods_per_symbol at a symbol start
   int interval_periods = 1;     // K: periods per accumulation interval in tracking
 
@@ -330,6 +333,8 @@ struct TrackingChannel::Impl {
     if (inverted_now) carrier_cyc += 0.5;
     pilot_synced = true;
     last_prompt.reset();
+    synced_sum = {};
+    synced_mag = 0;
     lock = LockStat(opt.lock_intervals);
     lock_stat.reset();
     cn0_offset_db = -10.0 * std::log10(spec.components[static_cast<size_t>(pilot_comp)].power_share);
@@ -416,8 +421,22 @@ struct TrackingChannel::Impl {
       lose(LossReason::kPullInTimeout);
       return;
     }
+    if (pilot_periods > 1 && pilot_synced) {
+      synced_sum += p;
+      synced_mag += std::abs(p);
+    }
     const bool locked = lock_stat && *lock_stat > 0.5;
     if (time_in_state_s >= opt.pullin_min_s && pilot_synced && symbol_phase && locked && at_symbol_end()) {
+      // A pilot synced to the wrong period offset (the carrier on a Costas false lock 1/(2T) off
+      // the signal during the search: prompts of alternating sign mislead the secondary-code
+      // correlation) shows prompt signs flipping with the code mismatch: their coherent sum
+      // falls far below the sum of magnitudes (a true lock: ~0.85 at a post-correlation SNR of
+      // 2, E1-C at 30 dB-Hz, where E|p| ≈ 1.2 |A|). Such a channel would stay on its alias with
+      // C/N0 and s_θ flickering around the loss floors: lose it now, the receiver re-acquires.
+      if (pilot_periods > 1 && std::abs(synced_sum) < 0.5 * synced_mag) {
+        lose(LossReason::kLowLockStatistic);
+        return;
+      }
       diag.pullin_s = time_in_state_s;
       state = ChannelState::kTracking;
       time_in_state_s = 0;
