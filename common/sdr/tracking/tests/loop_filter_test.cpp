@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -320,6 +321,52 @@ TEST(CarrierLoop, FllAssistPullsInALargeFrequencyOffset) {
   EXPECT_NEAR(assisted.final_freq_error_hz, 0.0, 1e-2);
   EXPECT_NEAR(assisted.final_phase_error_cyc, 0.0, 1e-2);
   EXPECT_LT(std::abs(assisted.slips), std::abs(pll_only.slips));
+}
+
+// A tracking loop (Costas, third order) started in phase and frequency but with its rate state
+// wrong by `rate_error_hzps` (what a receiver hands over when it carries a wide pull-in loop's
+// rate integrator into tracking): the peak phase error and the final frequency error, noiseless.
+struct RateStart {
+  double peak_phase_error_cyc = 0;
+  double final_freq_error_hz = 0;
+};
+RateStart rate_start(double rate_error_hzps, double T, double bw_hz) {
+  CarrierLoopFilter f({.order = LoopOrder::kThird, .fll_bandwidth_hz = 0});
+  f.reset(0.0, rate_error_hzps);
+  CarrierPlant plant;
+  const Dynamics d{};
+  RateStart r;
+  for (int k = 0; k < static_cast<int>(3.0 / T); ++k) {
+    std::complex<double> prompt(0, 0);
+    const int m = 16;
+    for (int i = 0; i < m; ++i) {
+      const double t = plant.t_s + (i + 0.5) * T / m;
+      prompt += std::polar(1.0, kTwoPi * (d.mean(t, 0) - (plant.p_cyc + plant.f_hz * (t - plant.t_s))));
+    }
+    r.peak_phase_error_cyc = std::max(r.peak_phase_error_cyc, std::abs(plant.true_error(d, T)));
+    plant.advance(T, f.update({.phase_error_cyc = costas_atan_cyc(prompt), .interval_s = T, .bandwidth_hz = bw_hz}));
+  }
+  r.final_freq_error_hz = plant.f_hz - d.freq_hz;
+  return r;
+}
+
+// The tolerance behind the channel's zero-rate start of tracking (docs/receiver.md, "pull-in
+// rate"): at the default T_a 10 ms and 10 Hz the peak error is 0.0043 cycles per Hz/s of rate
+// error, so 50 Hz/s stays inside Costas's ±0.25 cycle and 60 Hz/s slips onto the alias 3/(2 T_a)
+// (+150 Hz); a car's ~20 Hz/s, the error of starting at a zero rate, peaks below 0.1 cycle.
+TEST(CarrierLoop, RateStateErrorThatTheTrackingLoopAbsorbs) {
+  const RateStart car = rate_start(20.0, 0.01, 10.0);
+  const RateStart ok = rate_start(50.0, 0.01, 10.0);
+  const RateStart slip = rate_start(60.0, 0.01, 10.0);
+  std::printf("T 10 ms, B 10 Hz, Costas: rate error 20 Hz/s peak %.3f cyc; 50 Hz/s peak %.3f cyc; 60 Hz/s ends %.1f Hz off\n",
+              car.peak_phase_error_cyc, ok.peak_phase_error_cyc, slip.final_freq_error_hz);
+  EXPECT_LT(car.peak_phase_error_cyc, 0.1);
+  EXPECT_LT(ok.peak_phase_error_cyc, 0.25);
+  EXPECT_NEAR(ok.final_freq_error_hz, 0.0, 0.05);
+  EXPECT_GT(std::abs(slip.final_freq_error_hz), 100.0);
+  // A wider loop or a shorter interval absorbs more (the two settings that hid the fault):
+  EXPECT_NEAR(rate_start(60.0, 0.001, 10.0).final_freq_error_hz, 0.0, 0.05);
+  EXPECT_NEAR(rate_start(60.0, 0.01, 25.0).final_freq_error_hz, 0.0, 0.05);
 }
 
 TEST(CodeLoop, CarrierAidedRateAndConvergence) {
