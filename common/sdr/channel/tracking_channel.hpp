@@ -29,7 +29,9 @@
 //             The chosen prompt's sign says which half cycle the Costas loop sits on: the
 //             carrier NCO moves half a cycle when negative, and from then on the loops run on
 //             the pilot with atan2 (no half-cycle ambiguity; telemetry's polarity is ignored for
-//             the carrier phase). An unclear decision starts the search again.
+//             the carrier phase). An unclear decision starts the search again. At the end of
+//             pull-in a pilot whose prompts since the sync cohere less than 0.5 (|Σp| / Σ|p|: a
+//             sync taken on a false carrier lock) loses the channel (kLowLockStatistic).
 //             With the pilot synced the code discriminator sums pilot and data E/P/L, the data
 //             symbol wiped by its own prompt's sign (joint tracking, E1 and 2X).
 //             CL only (2L): the channel adds CM to the spec (spec() then holds CL and CM and a
@@ -37,6 +39,8 @@
 //             both loops on CL alone.
 //   kTracking T = T_a aligned to symbol edges. PLL (atan2 on a pilot, Costas on a data-only
 //             signal), coherent DLL while s_θ ≥ coherent_lock_min, non-coherent otherwise.
+//             The carrier loop starts from pull-in's frequency with a zero rate: pull-in's rate
+//             integrator holds that wide loop's transient, not the signal's dynamics.
 //             Soft symbols (the data prompt's I summed over one symbol) go to telemetry.
 //             T_a = lround(accumulation_s / code period) periods (at least one): with the default
 //             10 ms, C/A 10 ms, SBAS 2 ms (capped at one 2 ms symbol: data only), E1 1X 12 ms

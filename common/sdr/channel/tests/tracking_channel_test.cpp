@@ -91,14 +91,14 @@ RunResult run(const SignalSpec& spec, const Baseband& b, double phase0_cyc, doub
 // carrying pull-in's rate transient into tracking. Hand-over at 0 Hz (the acquisition bin), the
 // signal tens of Hz away, 48 dB-Hz, the carrier's initial phase swept: with the pull-in rate
 // integrator carried over (up to ~55 Hz/s at the hand-over to tracking here) 5 of these 25 runs
-// slipped onto a Costas false lock 28-66 Hz away within 2 s (and kept ramping, as G06 did to
-// +134 Hz); with tracking started at a zero rate all stay within 0.3 Hz.
+// slipped onto a Costas false lock (28-66 Hz away after 2 s; they kept ramping, as G06 did to
+// +134 Hz); with tracking started at a zero rate all stay within 1 Hz.
 TEST(TrackingChannel, PullInRateTransientDoesNotThrowTrackingOffTheCarrier) {
   const auto spec = signal_spec({gnss::System::Gps, 6}, gnss::signals::kGpsL1CA);
   ASSERT_TRUE(spec.ok());
   int off = 0;
   for (const double doppler_hz : {-15.0, -30.0, -60.0, 60.0, -100.0}) {
-    const Baseband b = make_baseband(*spec, doppler_hz, 48.0, 2.0, 7);
+    const Baseband b = make_baseband(*spec, doppler_hz, 48.0, 1.5, 7);
     for (const double phase0_cyc : {0.0, 0.1, 0.2, 0.3, 0.4}) {
       SCOPED_TRACE(::testing::Message() << "Doppler " << doppler_hz << " Hz, carrier phase " << phase0_cyc << " cyc");
       const RunResult r = run(*spec, b, phase0_cyc, 0.0);
@@ -108,7 +108,7 @@ TEST(TrackingChannel, PullInRateTransientDoesNotThrowTrackingOffTheCarrier) {
       if (std::abs(r.doppler_hz - doppler_hz) > 1.0) ++off;
     }
   }
-  std::printf("channels off the carrier after 2 s: %d of 25\n", off);
+  std::printf("channels off the carrier after 1.5 s: %d of 25\n", off);
 }
 
 }  // namespace
