@@ -38,11 +38,11 @@ gnss::ObsEpoch epoch(double t_off, std::optional<double> sbas_cn0, bool track_sb
   gnss::ObsEpoch e;
   e.time = kT0 + t_off;
   gnss::SatObs g{*gnss::SatId::parse("G05"), {}};
-  g.signals.push_back({gnss::signals::kGpsL1CA, 2.1e7, 1.1e8, std::nullopt, 45.0, std::nullopt, 0});
+  g.signals.push_back({gnss::signals::kGpsL1CA, 2.1e7, 1.1e8, std::nullopt, 45.0, std::nullopt, 0, std::nullopt});
   e.sats.push_back(g);
   if (track_sbas) {
     gnss::SatObs s{*gnss::SatId::parse("S23"), {}};
-    s.signals.push_back({gnss::signals::kSbasL1, 3.7e7, 1.9e8, std::nullopt, sbas_cn0, std::nullopt, 0});
+    s.signals.push_back({gnss::signals::kSbasL1, 3.7e7, 1.9e8, std::nullopt, sbas_cn0, std::nullopt, 0, std::nullopt});
     e.sats.push_back(s);
   }
   return e;

@@ -76,7 +76,9 @@ TEST(ReceiverSimL2c, TracksL2cOnTheClPilotBesideL1InOneEpochPerSatellite) {
         const std::string w = so.sat.to_string() + " " + s.sig.code() + " " + e.time.to_string();
         EXPECT_TRUE(s.lock_stat.has_value()) << w;
         EXPECT_TRUE(s.tracking.has_value()) << w;
-        if (s.sig.band == '2') EXPECT_TRUE(s.half_cycle_resolved()) << w;
+        if (s.sig.band == '2') {
+          EXPECT_TRUE(s.half_cycle_resolved()) << w;
+        }
       }
 
   const gnss::SatId ref{gnss::System::Gps, 6};

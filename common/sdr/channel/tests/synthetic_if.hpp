@@ -60,8 +60,9 @@ class SyntheticIf {
   // Fractional sample index at which code period m starts (m = 0: t0).
   double code_epoch_sample(int64_t m) const {
     // τ(t) = m P solved by two fixed-point steps (the carrier term is ~1e-6 of t).
-    double t = o_.t0_s + m * spec_.code_period_s;
-    for (int i = 0; i < 3; ++i) t = o_.t0_s + m * spec_.code_period_s - (carrier_cyc(t) - carrier_cyc(o_.t0_s)) / spec_.carrier_hz;
+    const double md = static_cast<double>(m);
+    double t = o_.t0_s + md * spec_.code_period_s;
+    for (int i = 0; i < 3; ++i) t = o_.t0_s + md * spec_.code_period_s - (carrier_cyc(t) - carrier_cyc(o_.t0_s)) / spec_.carrier_hz;
     return t * o_.sample_rate_hz;
   }
   // The next n samples.

@@ -163,8 +163,11 @@ TEST(ChannelWipeoff, MissingSymbolsFallBackToCostasAndAreCounted) {
   EXPECT_EQ(d.fallback_intervals, 2 * static_cast<int64_t>(missing.size()));
   EXPECT_EQ(d.symbols_contradicted, 0);
   EXPECT_EQ(test::phase_stats(r[0], 5.0).wrong_half, 0.0);
-  for (const auto& x : r[0].samples)
-    if (x.t_s > 7.0) ASSERT_EQ(x.wipeoff, WipeoffMode::kPredicted) << x.t_s;
+  for (const auto& x : r[0].samples) {
+    if (x.t_s > 7.0) {
+      ASSERT_EQ(x.wipeoff, WipeoffMode::kPredicted) << x.t_s;
+    }
+  }
 }
 
 }  // namespace

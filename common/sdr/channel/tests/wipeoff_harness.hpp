@@ -145,10 +145,11 @@ inline PhaseStats phase_stats(const LaneResult& r, double from_s, double to_s = 
     if (x.lock_stat) lk += *x.lock_stat, ++nl;
   }
   if (s.n == 0) return s;
-  s.sd_half_cyc = std::sqrt(h2 / s.n);
-  s.sd_full_cyc = std::sqrt(f2 / s.n);
-  s.wrong_half = static_cast<double>(wrong) / s.n;
-  s.mean_lock = nl ? lk / nl : 0;
+  const double n = static_cast<double>(s.n);
+  s.sd_half_cyc = std::sqrt(h2 / n);
+  s.sd_full_cyc = std::sqrt(f2 / n);
+  s.wrong_half = static_cast<double>(wrong) / n;
+  s.mean_lock = nl ? lk / static_cast<double>(nl) : 0;
   return s;
 }
 
