@@ -9,10 +9,14 @@
 #     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=receiver` runs
 #     each station's software receiver on its own antenna's simulated IF instead (GPS L1 C/A +
 #     SBAS + Galileo E1, 2.1 Msps, piped from `ldrn_sim if`; network.sh --source receiver). It is
-#     not the default yet: on an idle machine (paced at 0.57x) the network rover fixed 2 of 613
-#     epochs (P_V 0.33 %, P_F 0.33 %), where a loaded machine (0.10x) gave 37.5 %, 0 wrong: not
-#     understood yet. With receiver stations their summary (signals tracked, ephemerides decoded,
-#     LNAV predictions published) is printed. The rover antenna is calibrated from data first (a static open-sky
+#     not the default yet: on an idle machine the network rover fixed 2 of 613 epochs. Two causes
+#     were found and fixed (docs/receiver.md, "The network on receiver stations"): the rover stayed
+#     on the first station on line (NW04, 21.9 km) instead of MAST (1.8 km), and MAST's receiver
+#     lost G06 to a carrier false lock after pull-in, without which the urban rover never fixes.
+#     Post-processing against our receiver's MAST RINEX fixes 39.15 % again; the live network on
+#     an idle machine is still to be re-measured before it becomes the default. With receiver
+#     stations their summary (signals tracked, ephemerides decoded, LNAV predictions published)
+#     is printed. The rover antenna is calibrated from data first (a static open-sky
 #     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
 #     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
 #     gap-CDF plots for both. Builds first if needed.
