@@ -27,10 +27,10 @@ TEST(ReceiverRoverSource, NamesAMissingRecording) {
 }
 
 TEST(ReceiverRoverSource, TheWipeoffCallSiteSaysWhetherTheReceiverTookTheSource) {
-  // Until Receiver::set_wipeoff_source exists (branch i10-wipeoff) the source is not wired.
+  // The receiver takes the source (Receiver::set_wipeoff_source); null detaches it.
   auto rx = sdr::Receiver::create({sdr::BandConfig{}}, sdr::ReceiverOptions{});
   ASSERT_TRUE(rx.ok()) << rx.error().message();
-  EXPECT_FALSE(attach_wipeoff_source(**rx, nullptr));
+  EXPECT_TRUE(attach_wipeoff_source(**rx, nullptr));
 }
 
 TEST(LiveConfig, SourceTableForTheReceiver) {
