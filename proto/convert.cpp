@@ -1,9 +1,11 @@
 #include "proto/convert.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <fmt/format.h>
 #include <set>
+#include <type_traits>
 
 namespace ldrn::proto {
 
@@ -71,18 +73,33 @@ bool prn_ok(gnss::System s, int prn) {
   return false;
 }
 
-Decoded<gnss::SatId> get_sat(uint8_t sys, uint8_t prn, const std::string& field) {
-  if (sys >= gnss::kNumSystems) return bad<gnss::SatId>(RejectReason::kBadEnum, field, fmt::format("system {} unknown", sys));
+// A field's name for an error: a string, or a callable that builds it only when an error needs it
+// (the happy path of a 40-signal epoch would otherwise format ~160 strings: a measured share of the
+// server's CPU at 1000 stations, bench/load/README.md).
+template <class F>
+std::string field_name(const F& field) {
+  if constexpr (std::is_invocable_v<const F&>) return field();
+  else return std::string(field);
+}
+
+template <class F>
+Decoded<gnss::SatId> get_sat(uint8_t sys, uint8_t prn, const F& field) {
+  if (sys >= gnss::kNumSystems)
+    return bad<gnss::SatId>(RejectReason::kBadEnum, field_name(field), fmt::format("system {} unknown", sys));
   const auto s = static_cast<gnss::System>(sys);
   if (!prn_ok(s, prn))
-    return bad<gnss::SatId>(RejectReason::kOutOfRange, field, fmt::format("PRN {} out of range for {}", prn, gnss::to_string(s)));
+    return bad<gnss::SatId>(RejectReason::kOutOfRange, field_name(field),
+                            fmt::format("PRN {} out of range for {}", prn, gnss::to_string(s)));
   return Decoded<gnss::SatId>::good(gnss::SatId{s, prn});
 }
 
-Decoded<gnss::Signal> get_signal(const ldrn_v1_SignalId& w, const std::string& field) {
-  if (w.sys >= gnss::kNumSystems) return bad<gnss::Signal>(RejectReason::kBadEnum, field, fmt::format("system {} unknown", w.sys));
-  if (w.band < '1' || w.band > '9') return bad<gnss::Signal>(RejectReason::kBadEnum, field, "band not a RINEX digit");
-  if (w.attr < 'A' || w.attr > 'Z') return bad<gnss::Signal>(RejectReason::kBadEnum, field, "attribute not a RINEX letter");
+template <class F>
+Decoded<gnss::Signal> get_signal(const ldrn_v1_SignalId& w, const F& field) {
+  if (w.sys >= gnss::kNumSystems)
+    return bad<gnss::Signal>(RejectReason::kBadEnum, field_name(field), fmt::format("system {} unknown", w.sys));
+  if (w.band < '1' || w.band > '9') return bad<gnss::Signal>(RejectReason::kBadEnum, field_name(field), "band not a RINEX digit");
+  if (w.attr < 'A' || w.attr > 'Z')
+    return bad<gnss::Signal>(RejectReason::kBadEnum, field_name(field), "attribute not a RINEX letter");
   return Decoded<gnss::Signal>::good(gnss::Signal{static_cast<gnss::System>(w.sys), w.band, w.attr});
 }
 
@@ -323,6 +340,9 @@ W fill_observation_as(const ObservationMsg& m) {
   w.msg.has_rx_clock = m.epoch.rx_clock_offset_s.has_value();
   w.msg.rx_clock_offset_s = m.epoch.rx_clock_offset_s.value_or(0.0);
   w.msg.publish_wall_ns = m.publish_wall_ns;
+  size_t n_signals = 0;
+  for (const auto& sat : m.epoch.sats) n_signals += sat.signals.size();
+  w.obs.reserve(n_signals);
   for (const auto& sat : m.epoch.sats) {
     for (const auto& so : sat.signals) {
       Sig o{};
@@ -392,28 +412,36 @@ Decoded<ObservationMsg> observation_from_wire(const Epoch& w) {
   if (w.obs._length > kMaxSignalsPerEpoch || (w.obs._length > 0 && !w.obs._buffer))
     return bad<ObservationMsg>(RejectReason::kBadLength, at + "obs", fmt::format("length {} > {}", w.obs._length, kMaxSignalsPerEpoch));
   constexpr uint8_t kPresentMax = kHasTracking<Sig> ? 0x3F : 0x1F;
-  std::set<std::pair<gnss::SatId, gnss::Signal>> seen;
+  // Each signal's (system, PRN, band, attribute) packed into one key; a repeat is found by a linear
+  // search over the keys so far (at most kMaxSignalsPerEpoch, one allocation per epoch).
+  std::vector<uint32_t> seen;
+  seen.reserve(w.obs._length);
+  m.epoch.sats.reserve(std::min<uint32_t>(w.obs._length, 64));
   for (uint32_t i = 0; i < w.obs._length; ++i) {
     const auto& o = w.obs._buffer[i];
-    const std::string f = fmt::format("{}obs[{}]", at, i);
-    auto sat = get_sat(o.sig.sys, o.prn, f + ".prn");
+    const auto f = [&] { return fmt::format("{}obs[{}]", at, i); };
+    auto sat = get_sat(o.sig.sys, o.prn, [&] { return f() + ".prn"; });
     if (!sat.ok()) return D::bad(sat.reason, sat.error);
-    auto sig = get_signal(o.sig, f + ".sig");
+    auto sig = get_signal(o.sig, [&] { return f() + ".sig"; });
     if (!sig.ok()) return D::bad(sig.reason, sig.error);
-    if (!seen.insert({*sat.value, *sig.value}).second)
-      return bad<ObservationMsg>(RejectReason::kDuplicateSignal, f, sat.value->to_string() + " " + sig.value->code() + " repeated");
-    if (o.present > kPresentMax) return bad<ObservationMsg>(RejectReason::kOutOfRange, f + ".present", "unknown presence bits");
+    const uint32_t key = (static_cast<uint32_t>(o.sig.sys) << 24) | (static_cast<uint32_t>(o.prn) << 16) |
+                         (static_cast<uint32_t>(static_cast<uint8_t>(o.sig.band)) << 8) |
+                         static_cast<uint32_t>(static_cast<uint8_t>(o.sig.attr));
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      return bad<ObservationMsg>(RejectReason::kDuplicateSignal, f(), sat.value->to_string() + " " + sig.value->code() + " repeated");
+    seen.push_back(key);
+    if (o.present > kPresentMax) return bad<ObservationMsg>(RejectReason::kOutOfRange, f() + ".present", "unknown presence bits");
     gnss::SignalObs so;
     so.sig = *sig.value;
     so.lli = o.lli;
     if constexpr (kHasTracking<Sig>) {
       if (o.present & kPresentTracking) {
         if (o.tracking & ~(kTrackingCoherent | kTrackingWipeoffMask))
-          return bad<ObservationMsg>(RejectReason::kBadEnum, f + ".tracking", fmt::format("unknown bits in 0x{:02x}", o.tracking));
+          return bad<ObservationMsg>(RejectReason::kBadEnum, f() + ".tracking", fmt::format("unknown bits in 0x{:02x}", o.tracking));
         so.tracking = gnss::TrackingFlags{(o.tracking & kTrackingCoherent) != 0,
                                           static_cast<gnss::Wipeoff>((o.tracking & kTrackingWipeoffMask) >> kTrackingWipeoffShift)};
       } else if (o.tracking != 0) {
-        return bad<ObservationMsg>(RejectReason::kOutOfRange, f + ".tracking", "set without its presence bit");
+        return bad<ObservationMsg>(RejectReason::kOutOfRange, f() + ".tracking", "set without its presence bit");
       }
     }
     struct Field {
@@ -430,7 +458,7 @@ Decoded<ObservationMsg> observation_from_wire(const Epoch& w) {
                             {16, static_cast<double>(o.lock_stat), -1.0, 1.0, "lock_stat", &so.lock_stat}};
     for (const auto& fd : fields) {
       if (!(o.present & fd.bit)) continue;
-      if (auto e = check_value(fd.v, fd.lo, fd.hi)) return bad<ObservationMsg>(e->first, f + "." + fd.name, e->second);
+      if (auto e = check_value(fd.v, fd.lo, fd.hi)) return bad<ObservationMsg>(e->first, f() + "." + fd.name, e->second);
       *fd.out = fd.v;
     }
     // C/N0 travels as a float: back to the nearest 0.001 dB-Hz (RINEX's resolution), so a value

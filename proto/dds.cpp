@@ -1,6 +1,8 @@
 #include "proto/dds.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <fmt/format.h>
 
 namespace ldrn::proto {
@@ -56,6 +58,27 @@ int matched_count(dds_entity_t e, bool is_writer) {
   dds_subscription_matched_status_t st{};
   if (dds_get_subscription_matched_status(e, &st) < 0) return 0;
   return static_cast<int>(st.current_count);
+}
+
+std::vector<ParticipantKey> matched_reader_participants(dds_entity_t writer) {
+  std::vector<ParticipantKey> out;
+  const int n = matched_count(writer, true);
+  if (n <= 0) return out;
+  std::vector<dds_instance_handle_t> handles(static_cast<size_t>(n) + 16);  // readers may match meanwhile
+  const dds_return_t got = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+  if (got <= 0) return out;
+  handles.resize(std::min(handles.size(), static_cast<size_t>(got)));
+  for (const auto h : handles) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(writer, h);
+    if (!e) continue;  // unmatched since
+    ParticipantKey k;
+    std::memcpy(k.data(), e->participant_key.v, k.size());
+    out.push_back(k);
+    dds_builtintopic_free_endpoint(e);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 int take_raw(dds_entity_t reader, size_t max, const std::function<void(const void*, const dds_sample_info_t&)>& fn) {

@@ -12,6 +12,7 @@
 // A message with several wire versions (ObservationMsg: v1, v2) names the IDL type as the second
 // template argument (MsgWriter<ObservationMsg, ldrn_v2_ObservationEpoch>, or the aliases
 // ObservationWriterV2 / ObservationReaderV2 / ...V1); the default is MsgTraits<Msg>::Idl.
+#include <array>
 #include <dds/dds.h>
 
 #include <chrono>
@@ -116,6 +117,11 @@ LDRN_PROTO_IDL(ldrn_v2_ObservationEpoch, ::ldrn::proto::to_wire_v2)
 
 // Number of matched remote endpoints of a writer or reader.
 int matched_count(dds_entity_t writer_or_reader, bool is_writer);
+
+// The participants (GUIDs, sorted, unique) of the readers matched with a writer, from Cyclone's
+// DCPSSubscription data: tells whether a node that reads one topic version also reads another.
+using ParticipantKey = std::array<uint8_t, 16>;
+std::vector<ParticipantKey> matched_reader_participants(dds_entity_t writer);
 
 template <class Msg, class Idl = typename MsgTraits<Msg>::Idl>
 class MsgWriter {

@@ -10,7 +10,8 @@
 // Figures (one line on stdout, `key=value` pairs, and the same as JSON with --json FILE):
 //   intended (stations x epochs), published (dds_write succeeded), archived (the server's
 //   epochs_archived_this_run), lost = intended - archived - rejected (a failed write is lost), rover_received and rover_missing (per (station, seq): every published epoch must
-//   reach the rover); latency station -> server -> rover p50/p99/max (receipt wall time minus
+//   reach the rover; rover_received_v1_copies: epochs also received on the v1 topic, 0 when the
+//   server sends a node that reads v2 no v1 copies); latency station -> server -> rover p50/p99/max (receipt wall time minus
 //   the station's publish_wall_ns, same host clock; the first warmup_s not counted);
 //   archive_behind_s: from the last publish until the archive held every published epoch (the
 //   server's status polled every 20 ms); writer_max_queued: the archive queue's high-water mark;
@@ -199,18 +200,22 @@ int run(const Config& c) {
   auto p = Participant::create(c.domain);
   if (!p) return fail(p.error().message());
   auto info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
-  std::vector<MsgWriter<ObservationMsg>> obs;
+  // As the product's nodes: stations write v2; the rover reads v2 and, for an older server, v1
+  // (rover/live), so the server sends it v2 only (a v1 copy arriving here is counted).
+  std::vector<ObservationWriterV2> obs;
   for (int w = 0; w < std::max(1, c.writers); ++w) {
-    auto ow = MsgWriter<ObservationMsg>::create(*p, topics::kObservation, QosProfile::kArchive);
+    auto ow = ObservationWriterV2::create(*p, topics::kObservationV2, QosProfile::kArchive);
     if (!ow) return fail(ow.error().message());
     obs.push_back(std::move(*ow));
   }
-  auto assist = MsgReader<ObservationMsg>::create(*p, topics::kAssistObservation, QosProfile::kAssist);
+  auto assist = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);
+  auto assist_v1 = ObservationReaderV1::create(*p, topics::kAssistObservation, QosProfile::kAssist);
   auto ws = WaitSet::create(*p);
-  if (!info || !assist || !ws) return fail("DDS setup failed");
+  if (!info || !assist || !assist_v1 || !ws) return fail("DDS setup failed");
   for (auto& ow : obs)
     if (ow.wait_matched(1, 30s) < 1) return fail("the server did not match an observation writer within 30 s");
   ws->attach(assist->handle());
+  ws->attach(assist_v1->handle());
   std::this_thread::sleep_for(1s);  // the server's assistance writer matches our reader
   for (int s = 0; s < c.stations; ++s) {
     StationInfoMsg si;
@@ -231,7 +236,7 @@ int run(const Config& c) {
   std::vector<double> lat_ms;
   lat_ms.reserve(static_cast<size_t>(c.stations) * static_cast<size_t>(n_epochs));
   std::vector<std::vector<bool>> got(static_cast<size_t>(c.stations), std::vector<bool>(static_cast<size_t>(n_epochs)));
-  uint64_t received = 0, foreign = 0;
+  uint64_t received = 0, foreign = 0, received_v1 = 0;
   std::mutex mu;
   std::thread rx([&] {
     while (!done.load()) {
@@ -247,6 +252,12 @@ int run(const Config& c) {
             got[static_cast<size_t>(s)][d.value->seq] = true;
             if (d.value->publish_wall_ns >= count_from_ns.load())
               lat_ms.push_back(static_cast<double>(now - d.value->publish_wall_ns) * 1e-6);
+          },
+          100000);
+      assist_v1->take(
+          [&](Decoded<ObservationMsg>&&) {
+            std::lock_guard<std::mutex> l(mu);
+            ++received_v1;
           },
           100000);
     }
@@ -335,6 +346,7 @@ int run(const Config& c) {
                    {"rejected", last.rejected},
                    {"lost", lost},
                    {"rover_received", received},
+                   {"rover_received_v1_copies", received_v1},
                    {"rover_missing", missing},
                    {"latency_p50_ms", p50},
                    {"latency_p99_ms", p99},

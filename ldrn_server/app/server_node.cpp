@@ -1,5 +1,6 @@
 #include "ldrn_server/app/server_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
 #include <fstream>
@@ -115,9 +116,16 @@ class Node {
     ep_.hb.take([&](Decoded<HeartbeatMsg>&& d) { on_heartbeat(std::move(d), now); });
     ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
     ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
+    // The v1 copy (the same epoch without the tracking flags) only while a node reads v1 and not
+    // v2 (an older rover): a current rover reads both topics (to work with an older server too), and
+    // converting and writing every epoch twice for it doubled the cost of assistance.
+    if (now >= next_v1_check_) {
+      v1_copy_ = v1_only_readers();
+      next_v1_check_ = now + kS;
+    }
     for (auto& m : queue_.pop_due(now)) {
       publish(ep_.a_obs.write(m));
-      publish(ep_.a_obs_v1.write(m));  // the same epoch without the tracking flags
+      if (v1_copy_) publish(ep_.a_obs_v1.write(m));
     }
     for (auto& e : ar_.take_new_ephemerides()) {  // archived just now
       if (ntrip) ntrip->on_ephemeris(e.eph);
@@ -142,6 +150,15 @@ class Node {
     reg_.on_epoch(m, now);
     if (ntrip) ntrip->on_epoch(m);
     queue_.push(std::move(m), now);
+  }
+
+  // Whether some participant reads the v1 assistance topic but not the v2 one (checked once a
+  // second: an older rover that just joined gets v1 epochs within a second).
+  bool v1_only_readers() const {
+    const auto v1 = proto::matched_reader_participants(ep_.a_obs_v1.handle());
+    if (v1.empty()) return false;
+    const auto v2 = proto::matched_reader_participants(ep_.a_obs.handle());
+    return std::any_of(v1.begin(), v1.end(), [&](const auto& k) { return !std::binary_search(v2.begin(), v2.end(), k); });
   }
 
   // Writes everything still queued, commits and stops the archive writer.
@@ -448,6 +465,7 @@ class Node {
                              {"late_streams", fusion_.late()},
                              {"pending", fusion_.pending()}};
     j["pending_assist_epochs"] = queue_.pending();
+    j["assist_v1_copy"] = v1_copy_;
     j["errors"] = errors_;
     j["publish_errors"] = publish_errors_;
     if (ntrip) {
@@ -490,7 +508,8 @@ class Node {
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0, ntrip_upload_errors_ = 0;
   uint32_t hb_seq_ = 0;
   std::optional<gnss::GpsTime> hb_last_time_;  // network time of the last heartbeat
-  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0;
+  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0, next_v1_check_ = 0;
+  bool v1_copy_ = true;  // assistance also on the v1 topic (v1_only_readers)
 };
 
 }  // namespace

@@ -1,7 +1,8 @@
 // Observation topic versions side by side (issue 8, label dds): during the change to ldrn_v2 the
 // server reads stations on both ldrn_v1_observation and ldrn_v2_observation, archives the v2
-// tracking flags, and relays every station on both assist topics; the rover reads both assist
-// topics (an older server writes v1 only). Bounded: every wait is at most 10 s, the rover's 4 s.
+// tracking flags, and relays every station on ldrn_v2_assist_observation, and on the v1 assist
+// topic too while a node reads v1 but not v2 (an older rover); the rover reads both assist topics
+// (an older server writes v1 only). Bounded: every wait is at most 10 s, the rover's 4 s.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -72,14 +73,20 @@ TEST(VersionMix, ServerArchivesAndRelaysV1AndV2Stations) {
   auto w_info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
   auto w_old = ObservationWriterV1::create(*p, topics::kObservation, QosProfile::kArchive);    // an older station
   auto w_new = ObservationWriterV2::create(*p, topics::kObservationV2, QosProfile::kArchive);  // a new one
-  auto r_v2 = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);
-  auto r_v1 = ObservationReaderV1::create(*p, topics::kAssistObservation, QosProfile::kAssist);
+  auto r_v2 = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);  // a new rover
+  auto p_old = Participant::create(kDomain);  // an older rover: v1 only
+  ASSERT_TRUE(p_old.ok()) << p_old.error().message();
+  auto r_v1 = ObservationReaderV1::create(*p_old, topics::kAssistObservation, QosProfile::kAssist);
   ASSERT_TRUE(w_info.ok() && w_old.ok() && w_new.ok() && r_v2.ok() && r_v1.ok());
   ASSERT_GE(w_old->wait_matched(1, 10s), 1) << srv.proc->log();
   ASSERT_GE(w_new->wait_matched(1, 10s), 1) << srv.proc->log();
   ASSERT_TRUE(w_info->write(info("old")).ok());
   ASSERT_TRUE(w_info->write(info("new")).ok());
-  std::this_thread::sleep_for(300ms);
+  // The server sees the v1-only reader within its once-a-second check.
+  ASSERT_TRUE(wait_for([&] {
+    auto j = srv.status();
+    return j && j->value("assist_v1_copy", false);
+  }, 10s)) << srv.proc->log();
   constexpr int kN = 5;
   for (int i = 0; i < kN; ++i) {
     ASSERT_TRUE(w_old->write(epoch("old", i, true)).ok());  // v1 drops the flags on the way out
@@ -122,6 +129,42 @@ TEST(VersionMix, ServerArchivesAndRelaysV1AndV2Stations) {
     }).ok());
     EXPECT_EQ(archived, id == "new" ? v2 : none) << id;
   }
+}
+
+// A current rover reads both assist topics (for an older server): the server sends it v2 only,
+// no v1 copy of the same epochs (which it would not use, and which doubled the server's cost).
+TEST(VersionMix, ServerSendsNoV1CopyToARoverThatReadsV2) {
+  const DomainLease lease;
+  const uint32_t kDomain = lease.domain();
+  TempDir d("version_mix_v2");
+  Server srv(d, kDomain, d / "a.sqlite");
+  ASSERT_GT(srv.port(), 0) << srv.proc->log();
+  auto p = Participant::create(kDomain);
+  ASSERT_TRUE(p.ok()) << p.error().message();
+  auto w_info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
+  auto w_new = ObservationWriterV2::create(*p, topics::kObservationV2, QosProfile::kArchive);
+  auto r_v2 = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);
+  auto r_v1 = ObservationReaderV1::create(*p, topics::kAssistObservation, QosProfile::kAssist);
+  ASSERT_TRUE(w_info.ok() && w_new.ok() && r_v2.ok() && r_v1.ok());
+  ASSERT_GE(w_new->wait_matched(1, 10s), 1) << srv.proc->log();
+  ASSERT_TRUE(w_info->write(info("new")).ok());
+  // Both assist readers matched and the server's check (once a second) has run since.
+  ASSERT_TRUE(wait_for([&] { return r_v1->matched() >= 1 && r_v2->matched() >= 1; }, 10s));
+  std::this_thread::sleep_for(2500ms);
+  auto j0 = srv.status();
+  ASSERT_TRUE(j0);
+  EXPECT_FALSE(j0->value("assist_v1_copy", true)) << j0->dump();
+  constexpr int kN = 5;
+  for (int i = 0; i < kN; ++i) ASSERT_TRUE(w_new->write(epoch("new", i, true)).ok());
+  int n_v2 = 0, n_v1 = 0;
+  ASSERT_TRUE(wait_for([&] {
+    r_v2->take([&](Decoded<ObservationMsg>&& m) { n_v2 += m.ok() ? 1 : 0; });
+    return n_v2 >= kN;
+  }, 10s)) << srv.proc->log();
+  std::this_thread::sleep_for(300ms);  // a v1 copy would have been written with its v2 epoch
+  r_v1->take([&](Decoded<ObservationMsg>&&) { ++n_v1; });
+  EXPECT_EQ(n_v2, kN);
+  EXPECT_EQ(n_v1, 0);
 }
 
 // A rover reads base epochs on both assist topics: an older server's v1 only, a new server's v2

@@ -86,8 +86,8 @@ BenchResult run_bench(const BenchConfig& c) {
     return r;
   }
   auto info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
-  auto obs = MsgWriter<ObservationMsg>::create(*p, topics::kObservation, QosProfile::kArchive);
-  auto assist = MsgReader<ObservationMsg>::create(*p, topics::kAssistObservation, QosProfile::kAssist);
+  auto obs = ObservationWriterV2::create(*p, topics::kObservationV2, QosProfile::kArchive);  // as ldrn_station
+  auto assist = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);  // as ldrn_rover live
   auto ws = WaitSet::create(*p);
   if (!info || !obs || !assist || !ws || obs->wait_matched(1, 10s) < 1) {
     r.error = "DDS setup failed or the server did not match";
