@@ -4,6 +4,17 @@
 //                 [--config F] [--set key=value ...] [--position X,Y,Z] [--nav NAV] [--realtime]
 //   ldrn_receiver --raw FILE --datatype ci8 --rate 4e6 --frequency 1575.42e6 ...   (headerless)
 //
+// --wipeoff-symbols LOG (a navigation symbol log, common/nav/codecs/symbol_log.hpp: `ldrn_sim if`
+// writes the simulator's transmitted symbols as BASE.navsym.txt) is the wipeoff source as the
+// network supplies it (rover/assist/wipeoff_symbols.hpp, streams of kind "fused"): GPS symbols as
+// LNAV predictions (known ahead), SBAS symbols as observed by the network, each known only once
+// the newest sample's time is past its end + 0.14 s (an upper bound of a GEO's travel time) +
+// --wipeoff-sbas-latency-s (station and network; the receiver's sbas_lag_s must cover it).
+// Needs `--set wipeoff.enabled=true` and a SigMF start time (the sample clock = GPS time).
+// --trace CSV writes every channel's replica (TrackingChannel::snapshot_at) every
+// --trace-interval-s of samples: state, carrier phase, s_θ, half cycle, wipeoff, carrier tier
+// (for tools/receiver_truth --trace: recovery after blockages, slips against the true phase).
+//
 // Reads the streams block by block (never a whole file), runs the receiver and writes RINEX 3.04
 // observations; the summary JSON has signals_tracked (signals in lock at the end of the input),
 // epochs, realtime_factor, wall_s and, with --realtime, latency_ms_p50/p99/max and overruns.
@@ -24,6 +35,7 @@
 #include <ctime>
 #include <set>
 
+#include "common/nav/codecs/symbol_log.hpp"
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "common/sdr/io/sample_format.hpp"
@@ -32,6 +44,7 @@
 #include "common/sdr/receiver/streams.hpp"
 #include "common/sdr/config/receiver_config.hpp"
 #include "common/sdr/receiver/rinex_output.hpp"
+#include "rover/assist/wipeoff_symbols.hpp"
 
 namespace {
 
@@ -50,6 +63,60 @@ struct Args {
   int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
   double duration_s = 0;
   std::string marker = "LDRN";
+  std::string wipeoff_symbols, trace;
+  double wipeoff_sbas_latency_s = 0.05;
+  double trace_interval_s = 0.01;
+};
+
+// The symbol log as the network's symbols: GPS known ahead (predictions), SBAS once observed.
+class LogWipeoffSource final : public sdr::WipeoffSymbolSource {
+ public:
+  static constexpr double kGeoTravelMax_s = 0.14;
+  LogWipeoffSource(const rover::NavBitStore& store, double sbas_latency_s) : src_(store), latency_s_(sbas_latency_s) {}
+  void set_now(const gnss::GpsTime& t) { now_ = t; }
+  std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
+                                              const gnss::GpsTime& t) const override {
+    if (sat.sys == gnss::System::Sbas && !(now_ && *now_ - t >= 0.002 + kGeoTravelMax_s + latency_s_)) return std::nullopt;
+    return src_.symbol_at(sat, sig, t);
+  }
+
+ private:
+  rover::NavBitWipeoffSource src_;
+  double latency_s_;
+  std::optional<gnss::GpsTime> now_;
+};
+
+gnss::Result<int> load_symbol_log(const std::string& path, rover::NavBitStore& store) {
+  auto r = nav::codecs::SymbolLogReader::open(path, nav::SymbolKind::kFused);
+  if (!r) return r.error();
+  int n = 0;
+  while (auto st = r->next()) {
+    store.add(std::move(*st));
+    ++n;
+  }
+  if (r->bad_lines() > 0) return gnss::Error{path, r->first_errors().empty() ? "bad lines" : r->first_errors().front()};
+  return n;
+}
+
+// Trace rows of every band at the instants k · interval (band sample indices) up to `until_s`.
+struct Tracer {
+  std::ofstream out;
+  double interval_s = 0.01;
+  std::vector<int64_t> next_k;
+  void write(const sdr::Receiver& rx, const std::vector<sdr::BandConfig>& bands, size_t b, double until_s) {
+    const double fs = bands[b].sample_rate_hz;
+    for (; static_cast<double>(next_k[b]) * interval_s <= until_s; ++next_k[b]) {
+      const double t_s = static_cast<double>(next_k[b]) * interval_s;
+      for (const auto& r : rx.channel_snapshots(static_cast<int>(b), t_s * fs)) {
+        const auto& s = r.snapshot;
+        out << fmt::format("{},{:.3f},{},{},{},{},{:.5f},{},{},{},{},{},{},{:.2f}\n", b, t_s, r.sat.to_string(), r.signal.code(),
+                           r.channel_serial, sdr::to_string(s.state), s.carrier_phase_cyc,
+                           s.lock_stat ? fmt::format("{:.4f}", *s.lock_stat) : "",
+                           s.cn0_dbhz ? fmt::format("{:.1f}", *s.cn0_dbhz) : "", s.half_cycle_resolved ? 1 : 0,
+                           sdr::to_string(s.wipeoff), static_cast<int>(r.carrier_tier), r.doppler_aided ? 1 : 0, s.doppler_hz);
+      }
+    }
+  }
 };
 
 int fail(const std::string& msg) {
@@ -121,6 +188,31 @@ int run(const Args& a) {
     nav::load_into(store, *file);
     (*rx)->add_assistance(store);
   }
+  rover::NavBitStore symbol_store(1e9);
+  std::optional<LogWipeoffSource> wipeoff_source;
+  if (!a.wipeoff_symbols.empty()) {
+    if (!opt->wipeoff.enabled) return fail("--wipeoff-symbols: needs --set wipeoff.enabled=true");
+    if (!bands.front().start_time) return fail("--wipeoff-symbols: the first stream has no start time (SigMF)");
+    auto n = load_symbol_log(a.wipeoff_symbols, symbol_store);
+    if (!n) return fail(n.error().message());
+    wipeoff_source.emplace(symbol_store, a.wipeoff_sbas_latency_s);
+    (*rx)->set_wipeoff_source(&*wipeoff_source);
+    std::fprintf(stderr, "ldrn_receiver: %d symbol streams from %s\n", *n, a.wipeoff_symbols.c_str());
+  }
+  std::optional<Tracer> tracer;
+  if (!a.trace.empty()) {
+    if (!(a.trace_interval_s > 0)) return fail("--trace-interval-s: must be > 0");
+    tracer.emplace();
+    tracer->out.open(a.trace);
+    if (!tracer->out) return fail(a.trace + ": cannot write");
+    tracer->interval_s = a.trace_interval_s;
+    tracer->next_k.assign(bands.size(), 0);
+    const auto& t0 = bands.front().start_time;
+    tracer->out << "# ldrn_receiver --trace; t_s: seconds of samples since sample 0";
+    if (t0) tracer->out << fmt::format(" (GPS week {} tow {:.9f})", t0->week(), t0->tow_s());
+    tracer->out << "; tier 0 nominal 1 reduced 2 open loop\n";
+    tracer->out << "band,t_s,sat,signal,serial,state,phase_cyc,lock_stat,cn0_dbhz,half_cycle_resolved,wipeoff,tier,aided,doppler_hz\n";
+  }
   sdr::ReceiverDiagnostics diag;
   const double fs = bands.front().sample_rate_hz;
   const auto block = static_cast<size_t>(std::llround(fs * (a.realtime ? 0.002 : 0.02)));
@@ -145,12 +237,19 @@ int run(const Args& a) {
         end = true;
         break;
       }
+      if (wipeoff_source)
+        wipeoff_source->set_now(*bands.front().start_time +
+                                static_cast<double>((*r)->first_sample_index + static_cast<int64_t>((*r)->samples)) / streams[i].band.sample_rate_hz);
       const auto w0 = Clock::now();
       const double c0 = thread_cpu_s();
       if (auto st = (*rx)->push(static_cast<int>(i), (*r)->first_sample_index, k); !st.ok()) return fail(st.error().message());
       note_push(std::chrono::duration<double>(Clock::now() - w0).count(), thread_cpu_s() - c0, static_cast<double>(done) / fs);
       if (i == 0) done = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
     }
+    // Traced 0.3 s behind the newest sample: every channel (SBAS lagged by sbas_lag_s < 0.5 s at
+    // most) has passed it, and its 0.6 s of segments still hold it.
+    if (tracer)
+      for (size_t b = 0; b < bands.size(); ++b) tracer->write(**rx, bands, b, static_cast<double>(done) / fs - 0.3);
     auto eps = (*rx)->take_epochs();
     if (a.realtime) {
       // The epochs are out now; then the backlog, the busy share and what to shed.
@@ -317,6 +416,13 @@ int main(int argc, char** argv) {
                  "for comparison)");
   app.add_option("--duration", a.duration_s, "process at most this many seconds of samples");
   app.add_option("--marker", a.marker, "RINEX marker name");
+  app.add_option("--wipeoff-symbols", a.wipeoff_symbols,
+                 "navigation symbol log (ldrn_sim if's BASE.navsym.txt) as the network's wipeoff symbols: GPS predicted, SBAS "
+                 "observed (needs --set wipeoff.enabled=true)");
+  app.add_option("--wipeoff-sbas-latency-s", a.wipeoff_sbas_latency_s,
+                 "with --wipeoff-symbols: an SBAS symbol is known this long after it reached the network (default 0.05)");
+  app.add_option("--trace", a.trace, "CSV: every channel's replica every --trace-interval-s (tools/receiver_truth --trace)");
+  app.add_option("--trace-interval-s", a.trace_interval_s, "trace grid, s of samples (default 0.01)");
   CLI11_PARSE(app, argc, argv);
   return run(a);
 }

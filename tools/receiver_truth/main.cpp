@@ -16,6 +16,13 @@
 //
 // measures the receiver calibration of the observation-level simulator against the scenario's
 // own truth (scenario_calibration.hpp; deploy/experiments/calibrate_receiver.sh).
+//
+//   ldrn_receiver_truth --trace TRACE.csv --scenario S.toml [--length short] --rx ID[:SEED]
+//                       [--label L] [--visible-cn0-dbhz X] [--lock-min 0.5] --out-dir DIR
+//
+// scores a channel trace (ldrn_receiver --trace) against the scenario's truth at every trace
+// instant: recovery of full-cycle lock after blockages and unflagged phase jumps (phase_recovery.hpp,
+// trace_scoring.hpp; deploy/experiments/receiver_recovery.sh).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -38,6 +45,7 @@
 #include "sim/ifgen/open_sky_source.hpp"
 #include "tools/receiver_truth/observable_errors.hpp"
 #include "tools/receiver_truth/scenario_calibration.hpp"
+#include "tools/receiver_truth/trace_scoring.hpp"
 
 namespace {
 
@@ -330,7 +338,37 @@ int main(int argc, char** argv) {
   app.add_option("--out-dir", out_dir, "output directory");
   std::string decoded_nav;
   app.add_option("--decoded-nav", decoded_nav, "the receiver's decoded ephemerides (ldrn_receiver --nav-out) to compare");
+  ldrn::receiver_truth::TraceScoringArgs ta;
+  double visible_cn0 = 0;
+  app.add_option("--trace", ta.trace, "trace mode: a channel trace (ldrn_receiver --trace) of the scenario's IF");
+  app.add_option("--label", ta.label, "trace mode: the run's name in the CSV files");
+  app.add_option("--visible-cn0-dbhz", visible_cn0, "trace mode: a direct path below this C/N0 counts as absent (default: the "
+                                                    "scenario's track threshold)");
+  app.add_option("--lock-min", ta.recovery.lock_min, "trace mode: s_θ of a claimed full-cycle lock (default 0.5)");
+  app.add_option("--hold-s", ta.recovery.hold_s, "trace mode: how long a lock must hold to count as recovered (default 0.1)");
+  app.add_option("--warmup-s", ta.recovery.warmup_s, "trace mode: returns before this many s of trace are not counted (default 10)");
   CLI11_PARSE(app, argc, argv);
+  if (!ta.trace.empty()) {
+    if (ca.scenario.empty() || rx_inputs.size() != 1) {
+      std::fprintf(stderr, "ldrn_receiver_truth: --trace needs --scenario and one --rx ID[:SEED]\n");
+      return 2;
+    }
+    ta.scenario = ca.scenario;
+    ta.length = ca.length;
+    ta.receiver = rx_inputs.front();
+    if (const auto colon = ta.receiver.find(':'); colon != std::string::npos) {
+      try {
+        ta.seed = std::stoull(ta.receiver.substr(colon + 1));
+      } catch (const std::exception&) {
+        std::fprintf(stderr, "ldrn_receiver_truth: --rx %s: the seed after ':' is not a number\n", ta.receiver.c_str());
+        return 2;
+      }
+      ta.receiver.resize(colon);
+    }
+    if (visible_cn0 > 0) ta.visible_cn0_dbhz = visible_cn0;
+    ta.out_dir = out_dir;
+    return ldrn::receiver_truth::run_trace_scoring(ta);
+  }
   if (!ca.scenario.empty()) {
     if (rx_inputs.empty() || ca.out_file.empty()) {
       std::fprintf(stderr, "ldrn_receiver_truth: --scenario needs --rx ID=RINEX and --calibration-out\n");

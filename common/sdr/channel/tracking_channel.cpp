@@ -89,22 +89,45 @@ class MomentsCn0 {
   double m2_ = 0, m4_ = 0, t_ = 0;
 };
 
-// s_theta = (I^2 - Q^2) / (I^2 + Q^2) of the coherent sums of n prompts (the paper).
+// s_theta = (I^2 - Q^2) / (I^2 + Q^2) of the coherent sums of n prompts (the paper). Blocks of
+// n (one value per n prompts), or sliding (ChannelOptions::lock_sliding: a value at every prompt
+// over the last n, once n have been pushed).
 class LockStat {
  public:
-  explicit LockStat(int n) : n_(n) {}
+  explicit LockStat(int n, bool sliding = false) : n_(n), sliding_(sliding) {}
   std::optional<double> push(cd p) {
+    if (sliding_) {
+      last_.push_back(p);
+      if (static_cast<int>(last_.size()) > n_) last_.pop_front();
+      if (static_cast<int>(last_.size()) < n_) return std::nullopt;
+      cd sum{};
+      for (const cd& x : last_) sum += x;
+      return statistic(sum);
+    }
     sum_ += p;
     if (++k_ < n_) return std::nullopt;
-    const double i2 = sum_.real() * sum_.real(), q2 = sum_.imag() * sum_.imag();
+    const cd sum = sum_;
     sum_ = {};
     k_ = 0;
-    return i2 + q2 > 0 ? (i2 - q2) / (i2 + q2) : 0.0;
+    return statistic(sum);
+  }
+  // The replica's carrier phase moved by jump_cyc: the prompts held are rotated as if they had
+  // been correlated with the moved replica (p · e^{−j2π jump}).
+  void rotate(double jump_cyc) {
+    const cd r = std::polar(1.0, -2.0 * M_PI * jump_cyc);
+    sum_ *= r;
+    for (cd& x : last_) x *= r;
   }
 
  private:
+  static double statistic(cd sum) {
+    const double i2 = sum.real() * sum.real(), q2 = sum.imag() * sum.imag();
+    return i2 + q2 > 0 ? (i2 - q2) / (i2 + q2) : 0.0;
+  }
   int n_, k_ = 0;
+  bool sliding_ = false;
   cd sum_{};
+  std::deque<cd> last_;
 };
 
 // Symbol edge from the histogram of prompt sign changes over code periods.
@@ -234,7 +257,7 @@ struct TrackingChannel::Impl {
   explicit Impl(const ChannelOptions& o)
       : opt(o),
         pll(tracking::CarrierLoopOptions{tracking::LoopOrder::kThird, o.pullin_fll_bw_hz}),
-        lock(o.lock_intervals) {}
+        lock(o.lock_intervals, o.lock_sliding) {}
 
   double fs() const { return opt.sample_rate_hz; }
   // Costas (sign-insensitive) carrier discriminator: no pilot, or the pilot's phase in its long
@@ -360,7 +383,7 @@ struct TrackingChannel::Impl {
     last_prompt.reset();
     synced_sum = {};
     synced_mag = 0;
-    lock = LockStat(opt.lock_intervals);
+    lock = LockStat(opt.lock_intervals, opt.lock_sliding);
     lock_stat.reset();
     cn0_offset_db = -10.0 * std::log10(spec.components[static_cast<size_t>(pilot_comp)].power_share);
   }
@@ -505,16 +528,20 @@ struct TrackingChannel::Impl {
     last_mode = own ? WipeoffMode::kOwnDecisions : WipeoffMode::kNone;
     const double perr = costas() ? tracking::costas_atan_cyc(pdisc) : tracking::pll_atan2_cyc(pdisc);
     const double s = costas() && p.real() < 0 ? -1.0 : 1.0;
-    finish_interval(perr, p, costas() ? p * (p.real() < 0 ? -1.0 : 1.0) : p, s, true, t_s);
+    finish_interval(perr, p, costas(), s, true, t_s);
   }
 
   // The loops' update after an interval's discriminators: carrier (perr), C/N0 (on cn0_p), s_θ
-  // (on lock_p), code (coherent on the E/P/L signed by code_sign, or non-coherent; none when
+  // (on cn0_p, folded to Re ≥ 0 when fold_lock: Costas), code (coherent on the E/P/L signed by code_sign, or non-coherent; none when
   // !code_update: the Doppler-aided rate only), then the loss-of-lock test.
-  void finish_interval(double perr, cd cn0_p, cd lock_p, double code_sign, bool code_update, double t_s) {
+  void finish_interval(double perr, cd cn0_p, bool fold_lock, double code_sign, bool code_update, double t_s) {
     const cd e = acc_code[kEarly], l = acc_code[kLate], pc = acc_code[kPrompt];
     doppler_hz = carrier_update(cn0_p, perr, t_s);
     update_cn0(cn0_p, t_s);
+    // A relock jump in this interval: its prompt as if correlated with the moved replica.
+    cd lock_p = pending_jump_cyc != 0.0 ? cn0_p * std::polar(1.0, -2.0 * M_PI * pending_jump_cyc) : cn0_p;
+    pending_jump_cyc = 0.0;
+    if (fold_lock && lock_p.real() < 0) lock_p = -lock_p;
     update_lock(lock_p);
     coherent = lock_stat && *lock_stat >= opt.coherent_lock_min;
     since_trauma_s = coherent ? since_trauma_s + t_s : 0.0;
@@ -622,13 +649,13 @@ struct TrackingChannel::Impl {
     // A change of interval length (SBAS: 10 ms wiped, 2 ms Costas): C/N0 and s_θ sums restart.
     if (last_iv_t_s > 0 && std::abs(t_s - last_iv_t_s) > 0.5 * period_s) {
       cn0_est = MomentsCn0(std::max(10, static_cast<int>(std::lround(0.2 / t_s))));
-      lock = LockStat(opt.lock_intervals);
+      lock = LockStat(opt.lock_intervals, opt.lock_sliding);
     }
     last_iv_t_s = t_s;
     if (iv_wiped && !contra) {
       ++diag.wiped_intervals;
       last_mode = iv_mode;
-      finish_interval(tracking::pll_atan2_cyc(p), p, p, 1.0, true, t_s);
+      finish_interval(tracking::pll_atan2_cyc(p), p, false, 1.0, true, t_s);
       return;
     }
     if (contra) {
@@ -642,7 +669,7 @@ struct TrackingChannel::Impl {
     if (inverted) ++diag.fallback_intervals;
     last_mode = WipeoffMode::kNone;
     const double s = p.real() < 0 ? -1.0 : 1.0;
-    finish_interval(tracking::costas_atan_cyc(p), p, p * s, s, !contra, t_s);
+    finish_interval(tracking::costas_atan_cyc(p), p, true, s, !contra, t_s);
   }
 
   // --- Adaptive carrier loop and Doppler aid (ChannelOptions::carrier_*, set_doppler_aid) ------
@@ -695,8 +722,15 @@ struct TrackingChannel::Impl {
     in.interval_s = t_s;
     in.aid_hz = aid_hz();
     if (in.aid_hz) in.aid_rate_hzps = aid->rate_hzps;
+    in.relock_jump = opt.carrier_relock_jump;
     const auto o = carrier->update(in);
     tier = o.tier;
+    if (o.phase_jump_cyc) {
+      carrier_cyc += *o.phase_jump_cyc;
+      lock.rotate(*o.phase_jump_cyc);
+      pending_jump_cyc = *o.phase_jump_cyc;
+      ++diag.relock_jumps;
+    }
     // The loss test's wait: the aided one from the first aided open-loop interval until the loop
     // is back in its nominal tier and phase locked (noise can lift the amplitude into the reduced
     // tier for a moment; after the outage C/N0 and s_θ need their windows to recover).
@@ -706,6 +740,7 @@ struct TrackingChannel::Impl {
     return o.frequency_hz;
   }
   bool aided_outage = false;
+  double pending_jump_cyc = 0;  // the relock jump of this interval: its prompt is rotated with it for s_θ
   bool carrier_open_loop() const { return carrier && state == ChannelState::kTracking && tier == tracking::CarrierTier::kOpenLoop; }
   double loss_limit_s() const { return aided_outage ? opt.aided_loss_after_s : opt.loss_after_s; }
 

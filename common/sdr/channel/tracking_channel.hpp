@@ -125,6 +125,15 @@ struct ChannelOptions {
   double dll_bw_hz = 0.2;         // steady state
   double dll_noncoherent_bw_hz = 1.0;
   int lock_intervals = 10;            // N_L: intervals per s_θ
+  // s_θ over the last N_L intervals at every interval (sliding) instead of once per N_L
+  // (non-overlapping blocks): a lock can be reported one interval after it is regained, not up
+  // to 2 N_L T_a later. Off by default (the station's RINEX is unchanged).
+  bool lock_sliding = false;
+  // Adaptive carrier loop: at the first interval out of open loop move the replica's phase by
+  // the discriminator's error at once (tracking/carrier_policy.hpp, relock_jump) and rotate the
+  // s_θ window's prompts with it; the RINEX carrier phase steps by the same amount (it is then
+  // back on the signal's). Off by default.
+  bool carrier_relock_jump = false;
   double coherent_lock_min = 0.6;     // s_θ for the coherent code discriminator
   // Loss of lock.
   double loss_cn0_dbhz = 23.0;
@@ -192,6 +201,7 @@ struct ChannelDiagnostics {
   int64_t symbols_contradicted = 0;    // pieces failing the contradiction test
   int64_t contradicted_intervals = 0;  // wiped intervals that fell back to Costas for a contradiction
   int64_t own_decision_intervals = 0;  // pilot intervals with the decision-wiped data prompt added
+  int64_t relock_jumps = 0;            // ChannelOptions::carrier_relock_jump: replica phase jumps at re-lock
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a

@@ -15,6 +15,7 @@ void load_carrier_policy(config::Table& t, sdr::ChannelOptions& c) {
   t.get("carrier_amplitude_intervals", c.carrier_amplitude_intervals, 1, 1000);
   t.get("carrier_open_loop_relax_intervals", c.carrier_open_loop_relax_intervals, 1, 1000);
   t.get("aided_loss_after_s", c.aided_loss_after_s, 0.0, 600.0);
+  t.get("carrier_relock_jump", c.carrier_relock_jump);
   if (!c.carrier_adaptive) return;
   if (c.carrier_reduced_bw_hz > c.pll_bw_hz) t.fail("carrier_reduced_bw_hz", "must not exceed pll_bw_hz (the nominal tier)");
   if (!(c.carrier_gamma0 > 0.0)) t.fail("carrier_gamma0", "must be > 0");
@@ -52,6 +53,7 @@ void load_channel(config::Table t, sdr::ChannelOptions& c) {
   t.get("pullin_min_s", c.pullin_min_s, 0.0, 60.0);
   t.get("pullin_max_s", c.pullin_max_s, 0.01, 600.0);
   t.get("lock_intervals", c.lock_intervals, 1, 1000);
+  t.get("lock_sliding", c.lock_sliding);
   t.get("coherent_lock_min", c.coherent_lock_min, -1.0, 1.0);
   t.get("loss_cn0_dbhz", c.loss_cn0_dbhz, 0.0, 60.0);
   t.get("loss_lock_min", c.loss_lock_min, -1.0, 1.0);

@@ -9,11 +9,11 @@
 //   [channel]  accumulation_s, pll_bw_hz, dll_bw_hz, dll_transient1_bw_hz, dll_transient1_s,
 //              dll_transient2_bw_hz, dll_transient2_s, dll_noncoherent_bw_hz, pullin_pll_bw_hz,
 //              pullin_fll_bw_hz, pullin_dll_bw_hz, pullin_min_s, pullin_max_s, lock_intervals,
-//              coherent_lock_min, loss_cn0_dbhz, loss_lock_min, loss_after_s,
+//              lock_sliding (false), coherent_lock_min, loss_cn0_dbhz, loss_lock_min, loss_after_s,
 //              early_late_spacing_chips, boc_spacing_chips,
 //              carrier_adaptive (false), carrier_reduced_bw_hz, carrier_gamma1, carrier_gamma0,
 //              carrier_hysteresis, carrier_amplitude_intervals, carrier_open_loop_relax_intervals,
-//              aided_loss_after_s
+//              aided_loss_after_s, carrier_relock_jump (false)
 //   vector = false                # hybrid vector tracking (central filter's f̄_D to every channel)
 //   vector_aid_valid_s = 1.0, vector_min_locked_s = 1.0
 //   [vector_filter] accel_psd_m2ps3, clock_bias_psd_m2ps, clock_drift_psd_m2ps3,

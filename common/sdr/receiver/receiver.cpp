@@ -94,6 +94,7 @@ struct Slot {
   std::optional<bool> last_polarity;
   bool anchor_from_other_band = false;  // anchor_from_other_band(): until the signal's own telemetry dates it
   ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
+  int64_t serial = 0;                   // the receiver's count of channels started before this one
 };
 
 // A sliced search in progress (Shedding::search_slice_points).
@@ -360,6 +361,7 @@ struct Receiver::Impl {
     ++diag.acquisitions;
     Slot s;
     s.ch = std::move(ch.value());
+    s.serial = diag.acquisitions - 1;
     b.slots.push_back(std::move(s));
     const auto key = std::make_pair(c.sat, c.signal);
     auto it = decoders.find(key);
@@ -918,6 +920,17 @@ std::vector<ChannelStatus> Receiver::channels() const {
                        (c.state == ChannelState::kPullIn && c.lock_stat && *c.lock_stat >= impl_->opt.channel.coherent_lock_min);
       v.push_back(c);
     }
+  return v;
+}
+
+std::vector<ChannelTraceRow> Receiver::channel_snapshots(int band, double sample) const {
+  std::vector<ChannelTraceRow> v;
+  if (band < 0 || static_cast<size_t>(band) >= impl_->bands.size()) return v;
+  for (const auto& s : impl_->bands[static_cast<size_t>(band)].slots) {
+    const auto snap = s.ch->snapshot_at(sample);
+    if (!snap) continue;
+    v.push_back({s.ch->spec().sat, s.ch->spec().signal, s.serial, *snap, s.ch->carrier_tier(), s.ch->doppler_aided()});
+  }
   return v;
 }
 

@@ -171,6 +171,17 @@ struct ChannelStatus {
   tracking::CarrierTier carrier_tier = tracking::CarrierTier::kNominal;
 };
 
+// One channel's replica at a sample instant (Receiver::channel_snapshots): for tracing the
+// channels at a finer grid than the epochs (deploy/experiments/receiver_recovery.sh).
+struct ChannelTraceRow {
+  gnss::SatId sat;
+  gnss::Signal signal;
+  int64_t channel_serial = 0;  // distinct per started channel (a re-acquisition is a new one)
+  ChannelSnapshot snapshot;
+  tracking::CarrierTier carrier_tier = tracking::CarrierTier::kNominal;  // of the channel's last interval
+  bool doppler_aided = false;
+};
+
 struct ReceiverDiagnostics {
   int64_t searches = 0;
   int64_t acquisitions = 0;       // searches above threshold (channels started)
@@ -248,6 +259,10 @@ class Receiver {
   std::vector<SbasCorrectedSymbols> take_sbas_corrected();
 
   std::vector<ChannelStatus> channels() const;
+  // The replica of every channel of `band` whose recent segments cover band sample index `sample`
+  // (TrackingChannel::snapshot_at: about the last 0.6 s of each channel's samples). Read only:
+  // the receiver is unchanged.
+  std::vector<ChannelTraceRow> channel_snapshots(int band, double sample) const;
   // Applies from the next push().
   void set_shedding(const Shedding& s);
   // Where GPS L1 C/A and SBAS L1 channels find known symbols (WipeoffOptions; not owned, nullptr =

@@ -117,6 +117,7 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
   const auto sigma = noise_sigma();
   if (sigma && *sigma > 0.0) out.amplitude_over_sigma = amplitude_sum_ / static_cast<double>(amplitudes_.size()) / *sigma;
 
+  const CarrierTier before = tier_;
   if (opt_.adaptive && out.amplitude_over_sigma) tier_ = choose_tier(*out.amplitude_over_sigma);
   if (!opt_.adaptive) tier_ = CarrierTier::kNominal;
   out.tier = tier_;
@@ -141,7 +142,12 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
     open_loop_k_ = 0;
     past_.push_back(pll_.state());
     while (past_.size() > opt_.amplitude_window) past_.pop_front();
-    out.residual_hz = pll_.update({in.phase_error_cyc, in.interval_s, out.bandwidth_hz, std::nullopt});
+    double perr = in.phase_error_cyc;
+    if (in.relock_jump && before == CarrierTier::kOpenLoop) {
+      out.phase_jump_cyc = perr;
+      perr = 0.0;
+    }
+    out.residual_hz = pll_.update({perr, in.interval_s, out.bandwidth_hz, std::nullopt});
   }
   out.frequency_hz = out.residual_hz + in.aid_hz.value_or(0.0);
   return out;

@@ -42,6 +42,11 @@
 // A bandwidth change keeps the NCO continuous: the integrator states are physical (Hz, Hz/s)
 // and carry over (CarrierLoopFilter); only the gains and the proportional term change.
 //
+// Re-lock (CarrierPolicyInput::relock_jump): when the loop leaves open loop (the signal is back)
+// its first closed interval's phase error is the drift accumulated in the outage; the caller
+// moves the replica's phase by it at once (phase_jump_cyc) instead of letting the loop pull it in
+// over ~1/B_θ, during which an atan2 loop may still walk to the next cycle.
+//
 // s_θ is not computed here: the channel keeps computing it from the same prompts in every tier.
 #include <array>
 #include <complex>
@@ -77,6 +82,11 @@ struct CarrierPolicyInput {
   // The model Doppler f̄_D (Hz) over the next interval, and its rate (Hz/s), when aided.
   std::optional<double> aid_hz;
   double aid_rate_hzps = 0;
+  // Re-lock by a phase jump: at the first interval out of open loop the discriminator's error is
+  // returned as phase_jump_cyc for the caller to move the replica by (at once onto the nearest
+  // lock point: a full cycle with atan2, a half with Costas) and the filter updates with a zero
+  // phase error (the error is corrected once, not also through the proportional path).
+  bool relock_jump = false;
 };
 
 struct CarrierPolicyOutput {
@@ -85,6 +95,7 @@ struct CarrierPolicyOutput {
   CarrierTier tier = CarrierTier::kNominal;
   double bandwidth_hz = 0;              // B_θ used in this update
   std::optional<double> amplitude_over_sigma;  // z̄_k, once σ is known
+  std::optional<double> phase_jump_cyc;        // relock_jump: the replica's phase correction, cycles
 };
 
 class AdaptiveCarrierLoop {

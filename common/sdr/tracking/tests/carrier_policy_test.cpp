@@ -342,5 +342,45 @@ TEST(CarrierPolicy, ScalarOpenLoopHoldsThePreBlockageFrequency) {
   EXPECT_LE(fixed_ok, n_seeds / 2);
 }
 
+// relock_jump: the first closed interval after open loop returns its discriminator error as the
+// replica's phase jump and updates the filter with a zero error (no frequency kick through the
+// proportional path); no other interval jumps, and without the option none does (the error then
+// kicks the frequency by Hz).
+TEST(CarrierPolicy, RelockJumpIsTheFirstClosedIntervalsPhaseError) {
+  const uint64_t seed = 5;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  for (const bool jump : {true, false}) {
+    std::mt19937_64 rng(seed);
+    AdaptiveCarrierLoop loop({}, policy());
+    loop.seed_noise_power(2.0);  // σ = 1
+    loop.reset(1000.0, 0.0);
+    int jumps = 0;
+    double prev_hz = 1000.0;
+    for (int k = 0; k < 300; ++k) {
+      const double z = k < 100 || k >= 200 ? 30.0 : 0.0;
+      const double e = k >= 200 ? 0.37 : 0.0;  // the phase drifted by 0.37 cycle in the outage
+      CarrierPolicyInput in;
+      in.prompt = prompt(z, e, rng);
+      in.phase_error_cyc = pll_atan2_cyc(in.prompt);
+      in.interval_s = 0.01;
+      in.relock_jump = jump;
+      const auto o = loop.update(in);
+      if (k >= 115 && k < 200) EXPECT_EQ(o.tier, CarrierTier::kOpenLoop) << k;
+      if (k == 200) {
+        EXPECT_NE(o.tier, CarrierTier::kOpenLoop);
+        if (jump) EXPECT_LT(std::abs(o.frequency_hz - prev_hz), 0.05);
+        if (!jump) EXPECT_GT(std::abs(o.frequency_hz - prev_hz), 0.5);
+      }
+      if (o.phase_jump_cyc) {
+        ++jumps;
+        EXPECT_EQ(k, 200);
+        EXPECT_NEAR(*o.phase_jump_cyc, 0.37, 0.02);
+      }
+      prev_hz = o.frequency_hz;
+    }
+    EXPECT_EQ(jumps, jump ? 1 : 0);
+  }
+}
+
 }  // namespace
 }  // namespace ldrn::sdr::tracking

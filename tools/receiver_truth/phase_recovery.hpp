@@ -1,0 +1,97 @@
+#pragma once
+// Phase-lock recovery after blockages and carrier-phase slips of a receiver's channel trace
+// against the simulator's truth (issue 10, Shows 1 and 2; deploy/experiments/receiver_recovery.sh).
+// Pure: both series are given on one time grid (the receiver's trace instants, ldrn_receiver
+// --trace, every 10 ms).
+//
+// Per grid instant i of one signal:
+//   truth: visible_i (the direct path is present: line of sight, C/N0 ≥ the threshold) and, when
+//          visible, the true carrier phase Φ_i (cycles, RINEX sign);
+//   receiver (when a channel of that signal covers the instant): its carrier phase L_i (RINEX L,
+//          half a cycle added by the receiver's polarity), s_θ, whether it says the half cycle is
+//          resolved, its state, and the channel's serial (a re-acquisition is a new serial).
+//   claim_i = tracking ∧ s_θ_i ≥ lock_min ∧ half cycle resolved: the receiver says "full-cycle
+//          lock" (a wiped or pilot signal's s_θ is signed: ≈ −1 on the wrong half cycle; a Costas
+//          loop's half cycle is telemetry's polarity).
+//   e_i = wrap(L_i − Φ_i − c) ∈ [−½, ½), c the family's constant (the generator's and the
+//          replica's phase conventions; phase_offset_cyc); right_i = |e_i| < ¼ (the replica on
+//          the true carrier's full cycle, not the other half).
+//   good_i = claim_i ∧ visible_i ∧ right_i.
+//
+// Show 1, recovery: a return is an instant i with visible_i after at least min_blockage_s not
+// visible (and visible at some instant before: a rising satellite's first appearance is not a
+// return), at least warmup_s after the grid's start. Its recovery time is t_j − t_i for the first
+// j ≥ i such that good holds from j for hold_s (or to the end of the visibility run, at least one
+// instant) while visible throughout [i, j]; none (censored, with the observed time) when the
+// visibility run ends first. `kept`: the channel covering the last instant before the blockage
+// is the one covering the return (it bridged the outage, not re-acquired).
+//
+// Show 2, slips: within one channel serial, consecutive instants with claim ∧ visible (across
+// gaps: a blockage the channel bridged) whose N = L − Φ − c changed by |ΔN| ≥ ¼ are unflagged
+// phase jumps (the channel never said it lost lock): a cycle slip when ΔN is within ⅛ of a
+// nonzero integer, a half-cycle slip within ⅛ of an odd multiple of ½, else a quarter jump.
+// Half-cycle errors: entries into a run of claim ∧ visible ∧ ¬right (the receiver claims full-cycle
+// lock on the wrong half). Exposure: the time with claim ∧ visible.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ldrn::receiver_truth {
+
+struct RecoveryRx {
+  bool tracking = false;
+  double phase_cyc = 0;
+  std::optional<double> lock_stat;
+  bool half_cycle_resolved = false;
+  int64_t serial = 0;
+};
+
+struct RecoveryInstant {
+  double t_s = 0;
+  bool visible = false;
+  double true_phase_cyc = 0;     // when visible
+  std::optional<RecoveryRx> rx;  // a channel of the signal covers the instant
+};
+
+struct RecoveryOptions {
+  double lock_min = 0.5;        // s_θ of the claim
+  double min_blockage_s = 0.05;
+  double warmup_s = 10.0;
+  double hold_s = 0.1;          // good must hold this long (or to the end of the visibility run)
+};
+
+struct RecoveryEvent {
+  double t_return_s = 0;
+  double blocked_s = 0;
+  double present_s = 0;                // length of the visibility run from the return
+  bool kept = false;                   // the same channel before and after the blockage
+  std::optional<double> recovery_s;    // none: censored at present_s
+};
+
+struct SlipCounts {
+  int cycle_slips = 0, half_cycle_slips = 0, quarter_jumps = 0;
+  int half_cycle_errors = 0;           // entries into claimed lock on the wrong half cycle
+  double exposure_s = 0;               // claim ∧ visible
+  double wrong_half_s = 0;             // claim ∧ visible ∧ ¬right
+  struct Jump {
+    double t_s = 0, delta_cyc = 0;
+    bool after_gap = false;            // the previous claimed instant was not the previous grid instant
+  };
+  std::vector<Jump> jumps;
+};
+
+// wrap(x) ∈ [−½, ½).
+double wrap_half(double x);
+
+// The family's constant c: the circular mean of L − Φ over instants with claim ∧ visible (none
+// when there are none). Series of several signals of one family may be pooled by the caller.
+std::optional<double> phase_offset_cyc(const std::vector<const std::vector<RecoveryInstant>*>& series, const RecoveryOptions& o);
+
+std::vector<RecoveryEvent> recovery_events(const std::vector<RecoveryInstant>& s, double offset_cyc, const RecoveryOptions& o);
+SlipCounts slip_counts(const std::vector<RecoveryInstant>& s, double offset_cyc, const RecoveryOptions& o);
+
+// Quantile q ∈ [0, 1] of values (linear between order statistics); none when empty.
+std::optional<double> quantile(std::vector<double> v, double q);
+
+}  // namespace ldrn::receiver_truth
