@@ -19,11 +19,12 @@
 #   Show 1: per return of a signal's direct path after ≥ 50 ms without it, the time to full-cycle
 #           lock (s_θ ≥ LOCK_MIN with the half cycle resolved, the replica within ¼ cycle of the
 #           true carrier's full cycle, holding 100 ms), per family;
-#   Show 2: unflagged cycle slips, half-cycle slips, quarter jumps and half-cycle errors per hour
-#           of claimed lock against the true carrier phase.
+#   Show 2: unflagged cycle slips, half-cycle slips and quarter jumps in lock, jumps across
+#           outages (the phase back elsewhere after a bridged blockage), and half-cycle errors
+#           (claimed lock on the wrong half), per hour of claimed lock, against the true carrier phase.
 # Environment: SEED (7), LENGTH (short), FROM_S (-12: pre-roll, the rover standing at its start),
 # IF_SECONDS (50), RATE (2.1e6), SIGNALS (G1C,E1X,S1C), CONFIGS (all 8), EXTRA, LOCK_MIN (0.5),
-# SBAS_LATENCY (0.05), REUSE_IF=1, BIN (build/bin), NICE (5).
+# SBAS_LATENCY (0.05), REUSE_IF=1, KEEP_TRACE=1 (keep the traces), BIN (build/bin), NICE (5).
 # Writes OUT_DIR/recovery.csv (every config × family), OUT_DIR/events.csv (every return),
 # OUT_DIR/slips.csv, OUT_DIR/recovery.md (the table), OUT_DIR/recovery_hist.png (gnuplot:
 # recovery time of GPS L1 C/A, wiped against not, per tracking mode).
@@ -81,7 +82,7 @@ for cfg in $CONFIGS; do
   tail -n +2 "$OUT/$cfg/recovery_summary.csv" >> "$OUT/recovery.csv.tmp"
   tail -n +2 "$OUT/$cfg/recovery_events.csv" >> "$OUT/events.csv.tmp"
   tail -n +2 "$OUT/$cfg/slips.csv" >> "$OUT/slips.csv.tmp"
-  rm -f "$OUT/$cfg.trace.csv"  # about 10 MB a minute; the scores are kept
+  [ "${KEEP_TRACE:-0}" = 1 ] || rm -f "$OUT/$cfg.trace.csv"  # about 10 MB a minute; the scores are kept
 done
 first=$(echo "$CONFIGS" | awk '{print $1}')
 { head -1 "$OUT/$first/recovery_summary.csv"; cat "$OUT/recovery.csv.tmp"; } > "$OUT/recovery.csv"
@@ -92,12 +93,12 @@ python3 - "$OUT" > "$OUT/recovery.md" << 'PY'
 import csv, sys
 out = sys.argv[1]
 rows = list(csv.DictReader(open(f'{out}/recovery.csv')))
-print('| config | family | returns | recovered | censored | kept channel | p50 ms | p90 ms | max ms | p50 kept / re-acquired ms | hours of lock | cycle slips | half-cycle slips | quarter jumps | half-cycle errors | slips /h | half-cycle errors /h |')
-print('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
+print('| config | family | returns | recovered | censored | kept channel | p50 ms | p90 ms | max ms | p50 kept / re-acquired ms | hours of lock | in lock: cycle slips | half-cycle slips | quarter jumps | jumps across outages | half-cycle errors | slips in lock /h | half-cycle errors /h |')
+print('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
 for r in rows:
     print(f"| {r['label']} | {r['family']} | {r['returns']} | {r['recovered']} | {r['censored']} | {r['kept']} | {r['recovery_p50_ms']} | "
           f"{r['recovery_p90_ms']} | {r['recovery_max_ms']} | {r['kept_p50_ms'] or '—'} / {r['reacquired_p50_ms'] or '—'} | "
-          f"{float(r['exposure_h']):.3f} | {r['cycle_slips']} | {r['half_cycle_slips']} | {r['quarter_jumps']} | "
+          f"{float(r['exposure_h']):.3f} | {r['cycle_slips']} | {r['half_cycle_slips']} | {r['quarter_jumps']} | {r['outage_jumps']} | "
           f"{r['half_cycle_errors']} | {r['slips_per_h']} | {r['half_cycle_errors_per_h']} |")
 # Histogram input: GPS L1 C/A recovery times (censored returns in the last bin), 50 ms bins to 2 s.
 ev = list(csv.DictReader(open(f'{out}/events.csv')))
@@ -120,7 +121,7 @@ with open(f'{out}/hist_labels.txt', 'w') as f:
     f.write(' '.join(labels) + '\n')
 PY
 cat "$OUT/recovery.md"
-if command -v gnuplot > /dev/null; then
+if command -v gnuplot > /dev/null && [ -s "$OUT/hist_labels.txt" ] && [ -n "$(tr -d " \n" < "$OUT/hist_labels.txt")" ]; then
   labels=$(cat "$OUT/hist_labels.txt")
   plot=""
   i=2

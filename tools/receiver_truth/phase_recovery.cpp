@@ -66,34 +66,65 @@ std::vector<RecoveryEvent> recovery_events(const std::vector<RecoveryInstant>& s
 
 SlipCounts slip_counts(const std::vector<RecoveryInstant>& s, double c, const RecoveryOptions& o) {
   SlipCounts r;
-  std::optional<size_t> prev;  // previous claimed-and-visible instant
-  bool prev_wrong = false;
+  std::optional<int64_t> serial;
+  double n_ref = 0;
+  size_t last_ok = 0, first_off = 0;  // last instant within ¼ of N_ref; first of the current excursion
+  bool in_excursion = false;
+  int off = 0;
+  std::vector<double> excursion;  // N over the current excursion
+  bool prev_wrong = false, prev_claimed = false;
   for (size_t i = 0; i < s.size(); ++i) {
     const auto& x = s[i];
-    if (!(x.visible && claim(x, o))) continue;
+    if (!(x.visible && claim(x, o))) {
+      prev_claimed = false;
+      continue;
+    }
     const double dt = i > 0 ? x.t_s - s[i - 1].t_s : 0.0;
     r.exposure_s += dt;
     const bool wrong = !right(x, c);
     if (wrong) r.wrong_half_s += dt;
-    const bool same = prev && s[*prev].rx->serial == x.rx->serial;
-    if (wrong && !(same && prev_wrong)) ++r.half_cycle_errors;
-    if (same) {
-      const double n0 = s[*prev].rx->phase_cyc - s[*prev].true_phase_cyc;
-      const double d = x.rx->phase_cyc - x.true_phase_cyc - n0;
-      if (std::abs(d) >= 0.25) {
-        const double to_int = std::abs(d - std::round(d));
-        const double to_half = std::abs(d - (std::floor(d) + 0.5));
-        if (to_int <= 0.125)
-          ++r.cycle_slips;
-        else if (to_half <= 0.125)
-          ++r.half_cycle_slips;
-        else
-          ++r.quarter_jumps;
-        r.jumps.push_back({x.t_s, d, *prev + 1 != i});
-      }
-    }
-    prev = i;
+    const bool same = serial && *serial == x.rx->serial;
+    if (wrong && !(same && prev_claimed && prev_wrong)) ++r.half_cycle_errors;
     prev_wrong = wrong;
+    prev_claimed = true;
+    const double n = x.rx->phase_cyc - x.true_phase_cyc;
+    if (!same) {  // a new channel: a new arc
+      serial = x.rx->serial;
+      n_ref = n;
+      last_ok = i;
+      in_excursion = false;
+      off = 0;
+      continue;
+    }
+    const double d = n - n_ref;
+    if (std::abs(d) < 0.25) {
+      last_ok = i;
+      in_excursion = false;
+      off = 0;
+      continue;
+    }
+    if (!in_excursion) first_off = i, in_excursion = true, excursion.clear();
+    excursion.push_back(n);
+    ++off;
+    // Settled: held sustain instants and moved < 0.1 cycle over the last sustain of them.
+    if (off < o.sustain || std::abs(n - excursion[excursion.size() - static_cast<size_t>(o.sustain)]) >= 0.1) continue;
+    const size_t first = first_off;
+    const bool gap = last_ok + 1 != first;
+    const double to_int = std::abs(d - std::round(d));
+    const double to_half = std::abs(d - (std::floor(d) + 0.5));
+    if (gap)
+      ++r.outage_jumps;
+    else if (to_int <= 0.125)
+      ++r.cycle_slips;
+    else if (to_half <= 0.125)
+      ++r.half_cycle_slips;
+    else
+      ++r.quarter_jumps;
+    r.jumps.push_back({s[first].t_s, d, gap});
+    n_ref = n;
+    last_ok = i;
+    in_excursion = false;
+    off = 0;
   }
   return r;
 }

@@ -26,10 +26,16 @@
 // visibility run ends first. `kept`: the channel covering the last instant before the blockage
 // is the one covering the return (it bridged the outage, not re-acquired).
 //
-// Show 2, slips: within one channel serial, consecutive instants with claim ∧ visible (across
-// gaps: a blockage the channel bridged) whose N = L − Φ − c changed by |ΔN| ≥ ¼ are unflagged
-// phase jumps (the channel never said it lost lock): a cycle slip when ΔN is within ⅛ of a
-// nonzero integer, a half-cycle slip within ⅛ of an odd multiple of ½, else a quarter jump.
+// Show 2, slips: within one channel serial, over the instants with claim ∧ visible, N = L − Φ − c
+// against a reference N_ref (the first such instant of the channel, then each jump's end): a jump
+// is |N − N_ref| ≥ ¼ held for sustain instants and settled (N moved < 0.1 cycle over the last
+// sustain of them: a noise spike is no jump, a slip spread over several instants is one), ΔN =
+// N − N_ref when it settles, after which N_ref = N. The channel
+// never said it lost lock: the jump is unflagged. A cycle slip when ΔN is within ⅛ of a nonzero
+// integer, a half-cycle slip within ⅛ of an odd multiple of ½, else a quarter jump. A jump whose
+// first offending instant follows an instant without claim ∧ visible is "across an outage" (the
+// channel bridged a blockage, or tracked a reflection meanwhile: its phase came back elsewhere)
+// and counted apart from the slips in lock.
 // Half-cycle errors: entries into a run of claim ∧ visible ∧ ¬right (the receiver claims full-cycle
 // lock on the wrong half). Exposure: the time with claim ∧ visible.
 #include <cstdint>
@@ -59,6 +65,7 @@ struct RecoveryOptions {
   double min_blockage_s = 0.05;
   double warmup_s = 10.0;
   double hold_s = 0.1;          // good must hold this long (or to the end of the visibility run)
+  int sustain = 5;              // instants a phase jump must hold (slip_counts)
 };
 
 struct RecoveryEvent {
@@ -70,13 +77,14 @@ struct RecoveryEvent {
 };
 
 struct SlipCounts {
-  int cycle_slips = 0, half_cycle_slips = 0, quarter_jumps = 0;
+  int cycle_slips = 0, half_cycle_slips = 0, quarter_jumps = 0;  // in lock
+  int outage_jumps = 0;                // jumps across an outage (any size ≥ ¼)
   int half_cycle_errors = 0;           // entries into claimed lock on the wrong half cycle
   double exposure_s = 0;               // claim ∧ visible
   double wrong_half_s = 0;             // claim ∧ visible ∧ ¬right
   struct Jump {
-    double t_s = 0, delta_cyc = 0;
-    bool after_gap = false;            // the previous claimed instant was not the previous grid instant
+    double t_s = 0, delta_cyc = 0;     // at the jump's first offending instant; ΔN
+    bool after_gap = false;            // across an outage
   };
   std::vector<Jump> jumps;
 };

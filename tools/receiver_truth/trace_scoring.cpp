@@ -25,6 +25,11 @@ gnss::Signal simulated(const gnss::Signal& s) {
 
 using Key = std::pair<gnss::SatId, gnss::Signal>;  // observed signal
 
+struct TruthCell {  // the direct path at one instant
+  bool visible = false;
+  double phase_cyc = 0;
+};
+
 struct Trace {
   gnss::GpsTime start;
   std::set<int64_t> grid_ms;                            // trace instants, ms since sample 0
@@ -85,11 +90,6 @@ gnss::Result<Trace> read_trace(const std::string& path) {
 }
 
 // The direct path of every simulated signal at the trace instants.
-struct TruthCell {
-  bool visible = false;
-  double phase_cyc = 0;
-};
-
 }  // namespace
 
 int run_trace_scoring(const TraceScoringArgs& a) {
@@ -116,25 +116,54 @@ int run_trace_scoring(const TraceScoringArgs& a) {
     v = s.v_enu_mps;
   });
   const double thr = a.visible_cn0_dbhz.value_or(cw.sc.channel.track_threshold_dbhz);
-  std::map<Key, std::vector<RecoveryInstant>> series;
-  for (const auto& [k, rows] : trace->rows) series[k].reserve(trace->grid_ms.size());
+  // The truth at every instant; the signals scored: every traced one and every simulated one of
+  // a traced signal type (a signal the receiver never tracked is scored too: its returns are
+  // censored or re-acquisitions).
+  std::set<gnss::Signal> traced_types;
+  for (const auto& [k, rows] : trace->rows) traced_types.insert(k.second);
+  std::vector<std::map<Key, TruthCell>> truth_at;
+  truth_at.reserve(trace->grid_ms.size());
+  std::set<Key> keys;
+  for (const auto& [k, rows] : trace->rows) keys.insert(k);
   for (const int64_t ms : trace->grid_ms) {
-    std::map<std::pair<gnss::SatId, gnss::Signal>, TruthCell> truth;
+    std::map<Key, TruthCell> truth;
     for (const auto& c : src.channels_at(trace->start + 1e-3 * static_cast<double>(ms))) {
       TruthCell t;
       t.visible = c.state == sim::PathState::kLineOfSight && c.cn0_dbhz >= thr && !c.paths.empty();
       if (t.visible) t.phase_cyc = c.paths[0].carrier_phase_cyc;
       truth[{c.sat, c.sig}] = t;
+      if (traced_types.count(c.sig)) keys.insert({c.sat, c.sig});
     }
-    for (auto& [k, v] : series) {
+    truth_at.push_back(std::move(truth));
+  }
+  std::map<Key, std::vector<RecoveryInstant>> series;
+  for (const auto& k : keys) {
+    auto& v = series[k];
+    v.reserve(trace->grid_ms.size());
+    const auto rows_it = trace->rows.find(k);
+    size_t i = 0;
+    for (const int64_t ms : trace->grid_ms) {
       RecoveryInstant x;
       x.t_s = 1e-3 * static_cast<double>(ms);
+      const auto& truth = truth_at[i++];
       const auto it = truth.find({k.first, simulated(k.second)});
       if (it != truth.end()) x.visible = it->second.visible, x.true_phase_cyc = it->second.phase_cyc;
-      const auto& rows = trace->rows.at(k);
-      if (const auto r = rows.find(ms); r != rows.end()) x.rx = r->second;
+      if (rows_it != trace->rows.end())
+        if (const auto r = rows_it->second.find(ms); r != rows_it->second.end()) x.rx = r->second;
       v.push_back(x);
     }
+  }
+  {  // what the truth holds: visible share and blockages (≥ min_blockage_s) per signal
+    int blockages = 0;
+    double visible_s = 0, traced_s = 0;
+    for (const auto& [k, v] : series)
+      for (size_t i = 1; i < v.size(); ++i) {
+        traced_s += v[i].t_s - v[i - 1].t_s;
+        if (v[i].visible) visible_s += v[i].t_s - v[i - 1].t_s;
+        blockages += v[i - 1].visible && !v[i].visible;
+      }
+    std::fprintf(stderr, "ldrn_receiver_truth: %zu traced signals over %zu instants: direct path visible %.0f of %.0f s, %d losses of it\n",
+                 series.size(), trace->grid_ms.size(), visible_s, traced_s, blockages);
   }
   std::map<sim::SignalKind, std::vector<const std::vector<RecoveryInstant>*>> by_family;
   for (const auto& [k, v] : series) by_family[sim::family_of(simulated(k.second))].push_back(&v);
@@ -143,10 +172,10 @@ int run_trace_scoring(const TraceScoringArgs& a) {
   ev << "label,sat,signal,family,t_return_s,blocked_s,present_s,kept,recovery_s\n";
   sl << "label,sat,signal,family,t_s,delta_cyc,after_gap\n";
   sm << "label,family,offset_cyc,returns,recovered,censored,kept,recovery_p50_ms,recovery_p90_ms,recovery_max_ms,"
-        "kept_p50_ms,reacquired_p50_ms,exposure_h,cycle_slips,half_cycle_slips,quarter_jumps,half_cycle_errors,wrong_half_s,"
+        "kept_p50_ms,reacquired_p50_ms,exposure_h,cycle_slips,half_cycle_slips,quarter_jumps,outage_jumps,half_cycle_errors,wrong_half_s,"
         "slips_per_h,half_cycle_errors_per_h\n";
-  std::printf("%-10s %-6s %7s %7s %7s %5s %8s %8s %8s | %7s %5s %5s %5s %5s %7s\n", "label", "family", "returns", "recov", "cens",
-              "kept", "p50 ms", "p90 ms", "max ms", "hours", "slip", "half", "qtr", "herr", "slip/h");
+  std::printf("%-10s %-6s %7s %7s %7s %5s %8s %8s %8s | %7s %5s %5s %5s %5s %5s %7s\n", "label", "family", "returns", "recov", "cens",
+              "kept", "p50 ms", "p90 ms", "max ms", "hours", "slip", "half", "qtr", "outg", "herr", "slip/h");
   for (const auto& [fam, ss] : by_family) {
     const auto c = phase_offset_cyc(ss, a.recovery);
     if (!c) continue;
@@ -172,6 +201,7 @@ int run_trace_scoring(const TraceScoringArgs& a) {
       tot.cycle_slips += s.cycle_slips;
       tot.half_cycle_slips += s.half_cycle_slips;
       tot.quarter_jumps += s.quarter_jumps;
+      tot.outage_jumps += s.outage_jumps;
       tot.half_cycle_errors += s.half_cycle_errors;
       tot.exposure_s += s.exposure_s;
       tot.wrong_half_s += s.wrong_half_s;
@@ -183,13 +213,15 @@ int run_trace_scoring(const TraceScoringArgs& a) {
     const double h = tot.exposure_s / 3600.0;
     const int slips = tot.cycle_slips + tot.half_cycle_slips + tot.quarter_jumps;
     auto per_h = [&](double n) { return h > 0 ? fmt::format("{:.1f}", n / h) : std::string(); };
-    sm << fmt::format("{},{},{:.3f},{},{},{},{},{},{},{},{},{},{:.4f},{},{},{},{},{:.2f},{},{}\n", a.label, to_string(fam), *c, returns,
+    sm << fmt::format("{},{},{:.3f},{},{},{},{},{},{},{},{},{},{:.4f},{},{},{},{},{},{:.2f},{},{}\n", a.label, to_string(fam), *c, returns,
                       rec.size(), censored, kept, ms(quantile(rec, 0.5)), ms(quantile(rec, 0.9)), ms(quantile(rec, 1.0)),
                       ms(quantile(rec_kept, 0.5)), ms(quantile(rec_lost, 0.5)), h, tot.cycle_slips, tot.half_cycle_slips,
-                      tot.quarter_jumps, tot.half_cycle_errors, tot.wrong_half_s, per_h(slips), per_h(tot.half_cycle_errors));
-    std::printf("%-10s %-6s %7d %7zu %7d %5d %8s %8s %8s | %7.4f %5d %5d %5d %5d %7s\n", a.label.c_str(), to_string(fam).c_str(),
+                      tot.quarter_jumps, tot.outage_jumps, tot.half_cycle_errors, tot.wrong_half_s, per_h(slips),
+                      per_h(tot.half_cycle_errors));
+    std::printf("%-10s %-6s %7d %7zu %7d %5d %8s %8s %8s | %7.4f %5d %5d %5d %5d %5d %7s\n", a.label.c_str(), to_string(fam).c_str(),
                 returns, rec.size(), censored, kept, ms(quantile(rec, 0.5)).c_str(), ms(quantile(rec, 0.9)).c_str(),
-                ms(quantile(rec, 1.0)).c_str(), h, tot.cycle_slips, tot.half_cycle_slips, tot.quarter_jumps, tot.half_cycle_errors,
+                ms(quantile(rec, 1.0)).c_str(), h, tot.cycle_slips, tot.half_cycle_slips, tot.quarter_jumps, tot.outage_jumps,
+                tot.half_cycle_errors,
                 per_h(slips).c_str());
   }
   return 0;

@@ -60,28 +60,36 @@ TEST(PhaseRecovery, RecoveryIsTheFirstInstantOfAHeldGoodLock) {
   EXPECT_NEAR(sl.exposure_s, 19.5 - 0.08, 0.02);
 }
 
-// A claimed lock on the wrong half cycle is not a recovery; it is a half-cycle error, and the
-// return to the right half is a half-cycle slip. A full cycle off after the outage is a cycle slip.
+// A claimed lock on the wrong half cycle is not a recovery; it is a half-cycle error. Jumps of N
+// against the reference: across the outage (0 -> +0.5), in lock +0.5 (a half-cycle slip), a
+// 0.02-cycle-per-instant drift summing to a whole cycle (one cycle slip, not many steps), and
+// +0.3 (a quarter jump; 0.3 off is nearer the other half: a half-cycle error). A one-instant
+// spike of 0.5 is no jump.
 TEST(PhaseRecovery, WrongHalfCycleIsAnErrorNotALockAndJumpsAreClassified) {
   const auto s = series([](double t, RecoveryInstant& x) {
     if (t >= 12.5 - 1e-9 && t < 13.0 - 1e-9) x.rx->phase_cyc += 0.5;  // wrong half for 0.5 s
     if (t >= 13.0 - 1e-9) x.rx->phase_cyc += 1.0;                      // then a whole cycle off
-    if (t >= 14.5 - 1e-9) x.rx->phase_cyc -= 0.2;                      // a drift (no jump)
-    if (t >= 15.0 - 1e-9) x.rx->phase_cyc += 0.35;                     // and a quarter jump (still right)
+    if (t >= 14.0 - 1e-9) x.rx->phase_cyc += std::min(1.0, 4.0 * (t - 14.0));  // a slip over 0.25 s
+    if (t >= 15.0 - 1e-9) x.rx->phase_cyc += 0.3;                      // a quarter jump
+    if (std::abs(t - 16.5) < 1e-6) x.rx->phase_cyc += 0.5;             // a spike
   });
   const auto ev = recovery_events(s, kOffset, RecoveryOptions{});
   ASSERT_EQ(ev.size(), 1u);
   ASSERT_TRUE(ev[0].recovery_s);
   EXPECT_NEAR(*ev[0].recovery_s, 0.5, 1e-9);  // full-cycle lock (any integer) from 13.0 s
   const auto sl = slip_counts(s, kOffset, RecoveryOptions{});
-  EXPECT_EQ(sl.half_cycle_errors, 1);
-  EXPECT_NEAR(sl.wrong_half_s, 0.5, 0.011);
-  EXPECT_EQ(sl.half_cycle_slips, 2);  // 0 -> +0.5 across the gap, +0.5 -> +1.0 at 13 s
-  EXPECT_EQ(sl.cycle_slips, 0);
-  EXPECT_EQ(sl.quarter_jumps, 1);     // the threshold |ΔN| >= 1/4, not near a half
-  ASSERT_EQ(sl.jumps.size(), 3u);
+  // Entries into the wrong half: 12.5 s, the slow slip passing it (14.07-14.18 s), 15.0 s (+0.3), and
+  // again after the spike (which put the replica on the right half for one instant).
+  EXPECT_EQ(sl.half_cycle_errors, 4);
+  EXPECT_EQ(sl.outage_jumps, 1);
+  EXPECT_EQ(sl.half_cycle_slips, 1);
+  EXPECT_EQ(sl.cycle_slips, 1);
+  EXPECT_EQ(sl.quarter_jumps, 1);
+  ASSERT_EQ(sl.jumps.size(), 4u);
   EXPECT_TRUE(sl.jumps[0].after_gap);
+  EXPECT_NEAR(sl.jumps[0].delta_cyc, 0.5, 1e-9);
   EXPECT_FALSE(sl.jumps[1].after_gap);
+  EXPECT_NEAR(sl.jumps[2].delta_cyc, 1.0, 0.15);
 }
 
 // A re-acquired channel (a new serial) is not kept; its phase is a new arc (no slip), and a
