@@ -424,7 +424,12 @@ struct TrackingChannel::Impl {
     for (int k : {kEarly, kPrompt, kLate})
       acc_code[static_cast<size_t>(k)] += tap(out, cc, k) + (joint ? sgn * tap(out, data_comp, k) : cd{});
     if (own_decisions_active()) {
-      acc_own += sgn * pd;
+      // The data symbol decided against the pilot's phase, not the replica's: sign(Re(pd · p*))
+      // is right whatever the carrier phase error, so the sum d̂·pd + p keeps atan2's single lock
+      // point. The sign of Re pd alone flips the decision beyond a quarter cycle of error and
+      // cancels the pilot there (a second, false lock point half a cycle away: the half-cycle
+      // slips measured through urban blockages, docs/receiver.md).
+      acc_own += ((pd * std::conj(p)).real() < 0 ? -1.0 : 1.0) * pd;
       history.back().wipeoff = WipeoffMode::kOwnDecisions;
     }
     ++acc_n;

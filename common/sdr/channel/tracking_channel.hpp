@@ -143,8 +143,9 @@ struct ChannelOptions {
   struct Wipeoff {
     // Accept known symbols (push_known_symbol) on a data-only signal (GPS L1 C/A, SBAS L1).
     bool enabled = false;
-    // E1 1X and L2C 2X (pilot synced, not 2L): the data prompt, wiped by the sign of its own
-    // prompt (decision-directed), joins the pilot's in the carrier discriminator.
+    // E1 1X and L2C 2X (pilot synced, not 2L): the data prompt, wiped by its own decided symbol
+    // (decision-directed: the sign of Re(data prompt · pilot prompt*), i.e. against the pilot's
+    // phase, right at any carrier phase error), joins the pilot's in the carrier discriminator.
     bool own_decisions = false;
     // A symbol piece is contradicted when level · I_piece < −contradiction_sigma · σ_piece.
     double contradiction_sigma = 3.0;
