@@ -172,3 +172,65 @@ TEST(ChannelWipeoff, MissingSymbolsFallBackToCostasAndAreCounted) {
 
 }  // namespace
 }  // namespace ldrn::sdr
+
+namespace ldrn::sdr {
+namespace {
+
+// Show 1's channel: wiped C/A at 38 dB-Hz through blockages of 0.4 s (noise only) every 2 s, the
+// adaptive carrier loop holding its frequency in open loop, with the s_θ of non-overlapping N_L
+// windows (default) and with lock_sliding + carrier_relock_jump on the same samples. Recovery: the
+// first 10 ms sample after the return from which, to the next blockage, the replica stays within a
+// quarter cycle of the true carrier and s_θ ≥ 0.5 (test::recovery with no window wait). A block
+// window reports s_θ only once per 100 ms, and the windows spanning the return are mostly noise:
+// its recovery is 7-117 ms by where the return falls in a window (seed 17: 17, 117, 7 ms); sliding
+// reports at every interval (7-17 ms), and the relock jump puts the replica on the carrier at the
+// first interval out of open loop.
+TEST(ChannelWipeoff, SlidingLockStatisticAndRelockJumpRecoverWithinTwoIntervals) {
+  const auto spec = ca_spec();
+  test::SyntheticIfOptions io;
+  io.seed = 17;
+  io.cn0_dbhz = 38.0;
+  io.doppler_rate_hzps = -3.0;
+  std::printf("IF noise seed %llu, C/N0 38 dB-Hz, blockages 0.4 s every 2 s from 4 s\n", static_cast<unsigned long long>(io.seed));
+  std::vector<double> returns;
+  for (double t = 4.0; t < 9.0; t += 2.0) {
+    io.blocked_s.emplace_back(t, t + 0.4);
+    returns.push_back(t + 0.4);
+  }
+  test::SyntheticIf truth(spec, io, 11.0);
+  ChannelOptions block = wiped_options();
+  block.carrier_adaptive = true;
+  ChannelOptions sliding = block;
+  sliding.lock_sliding = true;
+  sliding.carrier_relock_jump = true;
+  test::HarnessOptions ho;
+  ho.duration_s = 10.0;
+  const auto r = test::run_lanes(spec, io, {Lane{block, truth_feed(truth)}, Lane{sliding, truth_feed(truth)}}, ho);
+  std::vector<double> rec_block, rec_sliding;
+  int never_block = 0, never_sliding = 0;
+  for (size_t i = 0; i < returns.size(); ++i) {
+    const double next = i + 1 < returns.size() ? returns[i + 1] - 0.4 : ho.duration_s;
+    const auto a = test::recovery(r[0], returns[i], next, 0.5, 0.0);
+    const auto b = test::recovery(r[1], returns[i], next, 0.5, 0.0);
+    std::printf("return %.1f s: block %s ms, sliding + relock %s ms\n", returns[i],
+                a.lock_s ? std::to_string(std::lround(*a.lock_s * 1e3)).c_str() : "never",
+                b.lock_s ? std::to_string(std::lround(*b.lock_s * 1e3)).c_str() : "never");
+    if (a.lock_s) rec_block.push_back(*a.lock_s); else ++never_block;
+    if (b.lock_s) rec_sliding.push_back(*b.lock_s); else ++never_sliding;
+  }
+  EXPECT_EQ(never_sliding, 0);
+  ASSERT_EQ(rec_sliding.size(), returns.size());
+  std::sort(rec_sliding.begin(), rec_sliding.end());
+  std::sort(rec_block.begin(), rec_block.end());
+  const double p50_sliding = rec_sliding[rec_sliding.size() / 2];
+  EXPECT_LE(p50_sliding, 0.025);
+  for (double x : rec_sliding) EXPECT_LE(x, 0.06);
+  ASSERT_FALSE(rec_block.empty());
+  EXPECT_GE(rec_block.back(), 0.1);  // a return whose first block window ended just before it
+  EXPECT_GE(r[1].diag.relock_jumps, static_cast<int64_t>(returns.size()));
+  EXPECT_EQ(r[0].diag.relock_jumps, 0);
+  EXPECT_GT(r[1].diag.wiped_intervals, 700);  // 10 s, polarity known after ~1 s
+}
+
+}  // namespace
+}  // namespace ldrn::sdr
