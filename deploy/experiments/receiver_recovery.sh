@@ -100,38 +100,39 @@ for r in rows:
           f"{r['recovery_p90_ms']} | {r['recovery_max_ms']} | {r['kept_p50_ms'] or '—'} / {r['reacquired_p50_ms'] or '—'} | "
           f"{float(r['exposure_h']):.3f} | {r['cycle_slips']} | {r['half_cycle_slips']} | {r['quarter_jumps']} | {r['outage_jumps']} | "
           f"{r['half_cycle_errors']} | {r['slips_per_h']} | {r['half_cycle_errors_per_h']} |")
-# Histogram input: GPS L1 C/A recovery times (censored returns in the last bin), 50 ms bins to 2 s.
+# Histogram input: GPS L1 C/A recovery times in bins widening with the time (the last: never
+# within the return's visibility run, censored).
 ev = list(csv.DictReader(open(f'{out}/events.csv')))
 labels = sorted({e['label'] for e in ev})
-bins = [i * 0.05 for i in range(41)]
+edges = [0, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 1e8]
+names = ['<50ms', '50-100ms', '0.1-0.2s', '0.2-0.5s', '0.5-1s', '1-2s', '2-5s', '5-10s', '10-20s', '>20s', 'never']
 with open(f'{out}/hist.dat', 'w') as f:
-    f.write('# bin_start_s ' + ' '.join(labels) + '  (GPS L1 C/A returns; the last bin: >= 2 s or never)\n')
-    for b in bins:
+    f.write('bin ' + ' '.join(labels) + '\n')
+    for i, name in enumerate(names):
         counts = []
         for l in labels:
             n = 0
             for e in ev:
                 if e['label'] != l or e['family'] != 'gps_l1ca':
                     continue
-                t = float(e['recovery_s']) if e['recovery_s'] else 1e9
-                n += (b <= t < b + 0.05) if b < 2.0 else (t >= 2.0)
+                if not e['recovery_s']:
+                    n += name == 'never'
+                elif name != 'never':
+                    t = float(e['recovery_s'])
+                    n += edges[i] <= t < edges[i + 1]
             counts.append(str(n))
-        f.write(f'{b:.2f} ' + ' '.join(counts) + '\n')
+        f.write(name + ' ' + ' '.join(counts) + '\n')
 with open(f'{out}/hist_labels.txt', 'w') as f:
     f.write(' '.join(labels) + '\n')
 PY
 cat "$OUT/recovery.md"
 if command -v gnuplot > /dev/null && [ -s "$OUT/hist_labels.txt" ] && [ -n "$(tr -d " \n" < "$OUT/hist_labels.txt")" ]; then
   labels=$(cat "$OUT/hist_labels.txt")
-  plot=""
-  i=2
-  for l in $labels; do
-    plot="$plot${plot:+, }'$OUT/hist.dat' using (\$1+0.025):$i with linespoints title '$l'"
-    i=$((i + 1))
-  done
-  gnuplot -e "set terminal pngcairo size 1100,600; set output '$OUT/recovery_hist.png'; \
+  n=$(wc -w < "$OUT/hist_labels.txt")
+  gnuplot -e "set terminal pngcairo noenhanced size 1200,600; set output '$OUT/recovery_hist.png'; \
     set title 'GPS L1 C/A: time from the return of the direct path to full-cycle lock ($SCEN, seed $SEED)'; \
-    set xlabel 'recovery time, s (50 ms bins; last: >= 2 s or never)'; set ylabel 'returns'; set key top right; \
-    set xrange [0:2.1]; plot $plot" || echo "gnuplot failed" >&2
+    set style data histograms; set style histogram clustered gap 1; set style fill solid 0.8 border -1; \
+    set key autotitle columnheader top center; set ylabel 'returns'; set xlabel 'recovery time'; set yrange [0:*]; \
+    plot for [i=2:$((n + 1))] '$OUT/hist.dat' using i:xtic(1)" || echo "gnuplot failed" >&2
 fi
 echo "receiver_recovery.sh: $OUT/recovery.csv, $OUT/recovery.md, $OUT/recovery_hist.png"
