@@ -265,8 +265,9 @@ class TrackingChannel {
   // 2 ms symbol edges) whose every symbol is known is integrated with the symbols wiped off,
   //   S = Σ_k σ_pol · d_k · P_k          (σ_pol = −1 when the loop sits on the inverted half cycle)
   // and the carrier loop runs atan2(Im S, Re S) (four quadrants: no half-cycle ambiguity), the
-  // code loop coherently on the wiped E/P/L, s_θ on the unfolded S (a loop on the wrong half cycle
-  // shows s_θ ≈ −1). Intervals start on symbol edges; one whose symbol is not known (missing,
+  // code loop coherently on the wiped E/P/L, s_θ on the unfolded S ((I² − Q²)/(I² + Q²) is blind
+  // to the sign of I: a loop on the wrong half cycle shows s_θ ≈ +1 as well; the sign of Re S says
+  // the half cycle). Intervals start on symbol edges; one whose symbol is not known (missing,
   // late) runs Costas within its symbol (as without wipeoff; SBAS 2 ms) and is counted. A wiped
   // interval is checked piece by piece (the part of each symbol inside it, n periods): with σ² the
   // per-period variance of Im of the wiped prompt (estimated while wiped), the piece contradicts
