@@ -125,6 +125,15 @@ struct ChannelOptions {
   double dll_bw_hz = 0.2;         // steady state
   double dll_noncoherent_bw_hz = 1.0;
   int lock_intervals = 10;            // N_L: intervals per s_θ
+  // s_θ over the last N_L intervals at every interval (sliding) instead of once per N_L
+  // (non-overlapping blocks): a lock can be reported one interval after it is regained, not up
+  // to 2 N_L T_a later. Off by default (the station's RINEX is unchanged).
+  bool lock_sliding = false;
+  // Adaptive carrier loop: at the first interval out of open loop move the replica's phase by
+  // the discriminator's error at once (tracking/carrier_policy.hpp, relock_jump) and rotate the
+  // s_θ window's prompts with it; the RINEX carrier phase steps by the same amount (it is then
+  // back on the signal's). Off by default.
+  bool carrier_relock_jump = false;
   double coherent_lock_min = 0.6;     // s_θ for the coherent code discriminator
   // Loss of lock.
   double loss_cn0_dbhz = 23.0;
@@ -134,8 +143,9 @@ struct ChannelOptions {
   struct Wipeoff {
     // Accept known symbols (push_known_symbol) on a data-only signal (GPS L1 C/A, SBAS L1).
     bool enabled = false;
-    // E1 1X and L2C 2X (pilot synced, not 2L): the data prompt, wiped by the sign of its own
-    // prompt (decision-directed), joins the pilot's in the carrier discriminator.
+    // E1 1X and L2C 2X (pilot synced, not 2L): the data prompt, wiped by its own decided symbol
+    // (decision-directed: the sign of Re(data prompt · pilot prompt*), i.e. against the pilot's
+    // phase, right at any carrier phase error), joins the pilot's in the carrier discriminator.
     bool own_decisions = false;
     // A symbol piece is contradicted when level · I_piece < −contradiction_sigma · σ_piece.
     double contradiction_sigma = 3.0;
@@ -192,6 +202,7 @@ struct ChannelDiagnostics {
   int64_t symbols_contradicted = 0;    // pieces failing the contradiction test
   int64_t contradicted_intervals = 0;  // wiped intervals that fell back to Costas for a contradiction
   int64_t own_decision_intervals = 0;  // pilot intervals with the decision-wiped data prompt added
+  int64_t relock_jumps = 0;            // ChannelOptions::carrier_relock_jump: replica phase jumps at re-lock
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a
@@ -254,8 +265,9 @@ class TrackingChannel {
   // 2 ms symbol edges) whose every symbol is known is integrated with the symbols wiped off,
   //   S = Σ_k σ_pol · d_k · P_k          (σ_pol = −1 when the loop sits on the inverted half cycle)
   // and the carrier loop runs atan2(Im S, Re S) (four quadrants: no half-cycle ambiguity), the
-  // code loop coherently on the wiped E/P/L, s_θ on the unfolded S (a loop on the wrong half cycle
-  // shows s_θ ≈ −1). Intervals start on symbol edges; one whose symbol is not known (missing,
+  // code loop coherently on the wiped E/P/L, s_θ on the unfolded S ((I² − Q²)/(I² + Q²) is blind
+  // to the sign of I: a loop on the wrong half cycle shows s_θ ≈ +1 as well; the sign of Re S says
+  // the half cycle). Intervals start on symbol edges; one whose symbol is not known (missing,
   // late) runs Costas within its symbol (as without wipeoff; SBAS 2 ms) and is counted. A wiped
   // interval is checked piece by piece (the part of each symbol inside it, n periods): with σ² the
   // per-period variance of Im of the wiped prompt (estimated while wiped), the piece contradicts
