@@ -365,11 +365,16 @@ TEST(CarrierPolicy, RelockJumpIsTheFirstClosedIntervalsPhaseError) {
       in.interval_s = 0.01;
       in.relock_jump = jump;
       const auto o = loop.update(in);
-      if (k >= 115 && k < 200) EXPECT_EQ(o.tier, CarrierTier::kOpenLoop) << k;
+      if (k >= 115 && k < 200) {
+        EXPECT_EQ(o.tier, CarrierTier::kOpenLoop) << k;
+      }
       if (k == 200) {
         EXPECT_NE(o.tier, CarrierTier::kOpenLoop);
-        if (jump) EXPECT_LT(std::abs(o.frequency_hz - prev_hz), 0.05);
-        if (!jump) EXPECT_GT(std::abs(o.frequency_hz - prev_hz), 0.5);
+        if (jump) {
+          EXPECT_LT(std::abs(o.frequency_hz - prev_hz), 0.05);
+        } else {
+          EXPECT_GT(std::abs(o.frequency_hz - prev_hz), 0.5);
+        }
       }
       if (o.phase_jump_cyc) {
         ++jumps;
