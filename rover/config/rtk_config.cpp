@@ -20,7 +20,7 @@ namespace {
 
 using Field = std::variant<double RtkOptions::*, int RtkOptions::*, bool RtkOptions::*, std::string RtkOptions::*,
                            ElevationWeighting RtkOptions::*, rtk::AmbiguityMode RtkOptions::*,
-                           rtk::TestThresholds RtkOptions::*>;
+                           rtk::TestThresholds RtkOptions::*, rtk::PartialFix RtkOptions::*>;
 struct Key {
   const char* name;
   Field field;
@@ -71,6 +71,7 @@ const std::vector<Key>& keys() {
       {"fix_phase_geometry_min", &RtkOptions::fix_phase_geometry_min, "persistent: a fix on carried ambiguities only when its carrier DD geometry spans 3-D: smallest singular value of the line-of-sight differences (0 = off, the paper)"},
       {"fix_radius_m", &RtkOptions::fix_radius_m, "a fix only when its own position covariance keeps it within this radius (m) with probability 1 - fix_radius_alpha in its weakest direction (0 = off, the paper)"},
       {"fix_radius_alpha", &RtkOptions::fix_radius_alpha, "fix precision check: probability of the fixed position outside fix_radius_m (z = two-sided normal quantile)"},
+      {"partial_fix", &RtkOptions::partial_fix, "partial ambiguity fixing when the full set fails: off (the paper) | lambda (nested subsets of the decorrelated ambiguities, most precise kept) | score (drop the lowest-scored DD ambiguities first); every subset passes the difference, fit and precision tests at its own dimension"},
       {"min_ambiguities_to_fix", &RtkOptions::min_ambiguities_to_fix, "fewest DD ambiguities to attempt a fix"},
       {"ambiguity_mode", &RtkOptions::ambiguity_mode, "ambiguities: epoch (one epoch, the paper) | persistent (float ambiguities carried while the phase is continuous)"},
       {"slip_doppler_sigma_hz", &RtkOptions::slip_doppler_sigma_hz, "persistent: Doppler sigma of the phase-continuity test, Hz"},
@@ -96,6 +97,13 @@ const std::vector<Key>& keys() {
 std::optional<rtk::AmbiguityMode> ambiguity_mode_from(std::string_view s) {
   if (s == "epoch") return rtk::AmbiguityMode::kEpoch;
   if (s == "persistent") return rtk::AmbiguityMode::kPersistent;
+  return std::nullopt;
+}
+
+std::optional<rtk::PartialFix> partial_fix_from(std::string_view s) {
+  if (s == "off") return rtk::PartialFix::kOff;
+  if (s == "lambda") return rtk::PartialFix::kLambda;
+  if (s == "score") return rtk::PartialFix::kScore;
   return std::nullopt;
 }
 
@@ -145,6 +153,12 @@ void read_keys(config::Table& t, RtkOptions& o) {
             t.get(k.name, s);
             if (auto m = test_thresholds_from(s)) o.*member = *m;
             else t.fail(k.name, "expected one of constant, rates, b_method");
+          } else if constexpr (std::is_same_v<T, rtk::PartialFix>) {
+            if (!t.has(k.name)) return (void)t.node(k.name);
+            std::string s;
+            t.get(k.name, s);
+            if (auto m = partial_fix_from(s)) o.*member = *m;
+            else t.fail(k.name, "expected one of off, lambda, score");
           } else {
             t.get(k.name, o.*member);
           }
@@ -297,6 +311,7 @@ std::string dump_toml(const RtkOptions& o) {
           else if constexpr (std::is_same_v<T, ElevationWeighting>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, rtk::AmbiguityMode>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, rtk::TestThresholds>) os << '"' << rtk::to_string(o.*member) << '"';
+          else if constexpr (std::is_same_v<T, rtk::PartialFix>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, double>) os << toml::value<double>(o.*member);
           else os << o.*member;
         },

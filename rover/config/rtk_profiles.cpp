@@ -16,6 +16,8 @@ rtk::RtkOptions paper_rtk_options() {
   o.fix_phase_geometry_min = 0.0;
   // Nor a precision condition on a fix's own position covariance.
   o.fix_radius_m = 0.0;
+  // Nor partial fixing: the whole set of one epoch's ambiguities or nothing.
+  o.partial_fix = rtk::PartialFix::kOff;
   // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.

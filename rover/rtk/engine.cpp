@@ -10,6 +10,7 @@
 #include "rover/rtk/numerics/distributions.hpp"
 #include "rover/rtk/numerics/lambda.hpp"
 #include "rover/rtk/numerics/srif.hpp"
+#include "rover/rtk/partial_fix.hpp"
 #include "rover/rtk/phase_continuity.hpp"
 
 namespace ldrn::rtk {
@@ -549,47 +550,50 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   d.nis_dof = fs.dof;
   d.nis_threshold = fs.nis_threshold;
 
-  // Integer least squares and the difference test, with N-choose-1 exclusion on failure.
+  // Integer least squares and the difference test, with N-choose-1 exclusion on failure, then
+  // (partial_fix on) a validated subset of the whole set's ambiguities.
   bool fixed = false;
-  Eigen::VectorXd n_fix;
+  Eigen::VectorXd n_fix;                 // the fixed integers: of fs's ambiguities, or of the subset's b_fix
+  std::optional<SubsetSolve> fix_sub;    // a partial fix: the subset solve its integers belong to
+  FixTests tests;
+  tests.table = &table_;
+  tests.fit_threshold = [this](int n) { return fit_threshold(n); };
+  tests.sigma_max_m = fix_sigma_max_m_;
+  tests.min_dim = opt_.min_ambiguities_to_fix;
+  tests.pf_bar = opt_.pf_bar;
+  auto record = [&](const FixTrial& tr) {
+    d.ils_dim = tr.dim;
+    d.fit_rejected = tr.fit_rejected;
+    if (tr.ils_ran) {
+      d.q1 = tr.q1;
+      d.q2 = tr.q2;
+      d.pf_ils = tr.pf_ils;
+      d.mu = tr.mu;
+      d.fit_threshold = tr.fit_threshold;
+      sol.ratio = tr.q1 > 0 ? tr.q2 / tr.q1 : 0.0;
+    }
+    if (tr.precision_checked) d.fix_sigma_m = tr.sigma_m;
+    if (tr.precision_rejected) d.precision_rejected = true;
+  };
   auto try_fix = [&](const FloatSolve& f) -> bool {
-    const int n = f.sys.n_phase;
-    d.ils_dim = n;
-    d.fit_rejected = false;
-    if (n < opt_.min_ambiguities_to_fix || !f.passed) return false;
-    const IlsResult ils = ils_lambda_sqrt_info(f.ms.n_float, f.ms.R_n, 2);
-    if (!ils.ok) return false;
-    d.q1 = ils.q_best;
-    d.q2 = ils.q_second;
-    d.pf_ils = ils.pf_bootstrap;
-    d.mu = difference_threshold(table_, n, ils.pf_bootstrap);
-    sol.ratio = ils.q_best > 0 ? ils.q_second / ils.q_best : 0.0;
-    d.fit_threshold = fit_threshold(n);
-    if (d.fit_threshold > 0 && ils.q_best > d.fit_threshold) {
-      d.fit_rejected = true;
+    if (!f.passed) {
+      d.ils_dim = f.sys.n_phase;
+      d.fit_rejected = false;
       return false;
     }
-    if (ils.q_second - ils.q_best < d.mu) return false;
-    if (opt_.fix_phase_geometry_min > 0 && f.n_carried > 0) {
+    auto geometry = [&]() {
+      if (!(opt_.fix_phase_geometry_min > 0 && f.n_carried > 0)) return true;
       // A fix on carried ambiguities: the carrier must fix all three position directions
       // (options.hpp fix_phase_geometry_min).
       d.phase_geometry_min = phase_geometry_strength(f.sys.phase_H_pos_m);
-      if (d.phase_geometry_min < opt_.fix_phase_geometry_min) {
-        d.geometry_rejected = true;
-        return false;
-      }
-    }
-    if (fix_sigma_max_m_ > 0) {
-      // The fix's own precision (options.hpp fix_radius_m): the position conditioned on ň₁.
-      const auto c = condition_on(f.ms, ils.best);
-      const auto P = c ? c->covariance() : std::nullopt;
-      d.fix_sigma_m = P ? position_sigma_max_m(P->topLeftCorner<3, 3>()) : std::numeric_limits<double>::infinity();
-      if (!(d.fix_sigma_m <= fix_sigma_max_m_)) {
-        d.precision_rejected = true;
-        return false;
-      }
-    }
-    n_fix = ils.best;
+      if (d.phase_geometry_min >= opt_.fix_phase_geometry_min) return true;
+      d.geometry_rejected = true;
+      return false;
+    };
+    const FixTrial tr = test_fix(f.ms, tests, geometry);
+    record(tr);
+    if (!tr.accepted) return false;
+    n_fix = tr.n;
     return true;
   };
   fixed = try_fix(fs);
@@ -611,23 +615,64 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       }
     }
   }
+  if (!fixed && fs.passed && opt_.partial_fix != PartialFix::kOff) {
+    // Partial fixing on the whole accepted set's float solve (engine header "Partial fixing").
+    std::vector<double> score(static_cast<size_t>(fs.sys.n_phase));
+    for (size_t j = 0; j < score.size(); ++j) {
+      const DdId& id = fs.sys.ids[j];
+      score[j] = std::min(cand.list[static_cast<size_t>(id.cand)].score, cand.list[static_cast<size_t>(id.ref_cand)].score);
+    }
+    PartialFixResult pr = partial_fix(fs.ms, opt_.partial_fix, score, tests);
+    d.partial_trials = pr.trials;
+    if (pr.trials > 0) record(pr.trial);
+    if (pr.accepted) {
+      fixed = true;
+      n_fix = pr.trial.n;
+      fix_sub = std::move(pr.sub);
+    }
+  }
+  // Which DD ambiguities the fix determines (all of them, unless partial), and their integers.
+  std::vector<bool> det(static_cast<size_t>(fs.sys.n_phase), fixed);
+  Eigen::VectorXd n_dd = fixed && !fix_sub ? n_fix : Eigen::VectorXd::Zero(fs.sys.n_phase);
+  if (fixed && fix_sub) {
+    const DeterminedAmbiguities da = determined_ambiguities(*fix_sub, n_fix);
+    det = da.determined;
+    n_dd = da.n_cyc;
+  }
 
   if (persistent && fixed) {
-    // Re-validation against the last validated integers on keys carried directly since.
-    for (long j = 0; j < n_fix.size(); ++j) {
-      if (fs.prior_from.empty() || fs.prior_from[static_cast<size_t>(j)] != 1) continue;
+    // Re-validation against the last validated integers on keys carried directly since: every
+    // fixed combination b_i = Σ_j A(i, j) N_j whose DDs all carry a validated integer must equal
+    // Σ_j A(i, j) n_valid(j) (full fix: A = I, each DD against its own validated integer).
+    auto validated_of = [&](long j) -> std::optional<std::int64_t> {
+      if (fs.prior_from.empty() || fs.prior_from[static_cast<size_t>(j)] != 1) return std::nullopt;
       const DdId& id = fs.sys.ids[static_cast<size_t>(j)];
       for (const auto& [vid, nv] : validated_)
-        if (same_key(vid, id.freq, id.sat, id.ref) && nv != std::llround(n_fix(j))) d.fix_inconsistent = true;
+        if (same_key(vid, id.freq, id.sat, id.ref)) return nv;
+      return std::nullopt;
+    };
+    const long nn = fs.sys.n_phase;
+    const Eigen::MatrixXd A = fix_sub ? fix_sub->A_fix : Eigen::MatrixXd::Identity(nn, nn);
+    for (long i = 0; i < A.rows() && !d.fix_inconsistent; ++i) {
+      double sum = 0;
+      bool all = true;
+      for (long j = 0; j < nn && all; ++j) {
+        if (A(i, j) == 0.0) continue;
+        const auto v = validated_of(j);
+        if (!v) all = false;
+        else sum += A(i, j) * static_cast<double>(*v);
+      }
+      if (all && std::llround(sum) != std::llround(n_fix(i))) d.fix_inconsistent = true;
     }
     if (d.fix_inconsistent) fixed = false;
   }
+  d.n_amb_fixed = fixed ? static_cast<int>(n_fix.size()) : 0;
   d.n_amb_carried = fs.n_carried;
 
   // Carry the real states forward: conditioned on the integers, or with them marginalised.
   SrifState post;
   if (fixed) {
-    const auto c = condition_on(fs.ms, n_fix);
+    const auto c = condition_on(fix_sub ? fix_sub->ms : fs.ms, n_fix);
     if (c) post = *c;
     else fixed = false;
   }
@@ -639,16 +684,18 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     return sol;
   }
   if (fixed) {
+    // Residuals of the DDs whose integers the fix determines (all but on a partial fix).
     const Eigen::Vector3d dr = dx->head<3>();
     const Eigen::VectorXd res =
-        fs.sys.phase_y_m - fs.sys.phase_H_pos_m * dr - fs.sys.wavelength_m.cwiseProduct(n_fix);
+        fs.sys.phase_y_m - fs.sys.phase_H_pos_m * dr - fs.sys.wavelength_m.cwiseProduct(n_dd);
     d.residuals.reserve(fs.sys.ids.size());
     for (size_t k = 0; k < fs.sys.ids.size(); ++k) {
+      if (!det[k]) continue;
       const auto& id = fs.sys.ids[k];
       d.residuals.push_back({id.freq, id.sat, id.ref, cand.list[static_cast<size_t>(id.cand)].el_rad,
                              cand.list[static_cast<size_t>(id.ref_cand)].el_rad, res(static_cast<long>(k)),
                              fs.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose(),
-                             std::llround(n_fix(static_cast<long>(k)))});
+                             std::llround(n_dd(static_cast<long>(k)))});
     }
   }
   if (persistent) {
@@ -662,10 +709,10 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     } else {
       carry(fs);
     }
-    if (fixed) {
+    if (fixed && !fix_sub) {
       validated_.clear();
       for (long j = 0; j < n_fix.size(); ++j) validated_.push_back({fs.sys.ids[static_cast<size_t>(j)], std::llround(n_fix(j))});
-    } else if (!validated_.empty()) {
+    } else if (!validated_.empty() || fixed) {
       // Keep only the validated keys carried directly into this epoch.
       std::vector<std::pair<DdId, std::int64_t>> keep;
       for (const auto& v : validated_)
@@ -674,6 +721,13 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
                                                                       fs.sys.ids[static_cast<size_t>(j)].sat, fs.sys.ids[static_cast<size_t>(j)].ref))
             keep.push_back(v);
       validated_ = std::move(keep);
+      // A partial fix validates the DDs it determines (replacing what was kept for them).
+      for (long j = 0; fixed && j < fs.sys.n_phase; ++j) {
+        if (!det[static_cast<size_t>(j)]) continue;
+        const DdId& id = fs.sys.ids[static_cast<size_t>(j)];
+        std::erase_if(validated_, [&](const auto& v) { return same_key(v.first, id.freq, id.sat, id.ref); });
+        validated_.push_back({id, std::llround(n_dd(j))});
+      }
     }
     const Eigen::VectorXd x_out = x_ + *dx;
     const Eigen::Matrix3d cov_out = P->topLeftCorner<3, 3>();

@@ -41,6 +41,20 @@
 //     continuous phase: one was wrong).
 //  e. the float joint posterior [x̂; N̂] is what is carried (not the fixed solution): an accepted fix
 //     is published, never held.
+//
+// Partial fixing (RtkOptions::partial_fix ≠ kOff; beyond the paper; partial_fix.hpp has the
+// algebra). After step 5 has failed on the full set and on every aperture exclusion trial, the
+// float solve of the whole accepted set (fs, before any aperture exclusion) is searched for a
+// nested subset of its ambiguities in a model-only order (kLambda: the decorrelated z = Zᵀ N, most
+// precise last; kScore: the DD ambiguities, lowest score dropped first), each subset b_fix = A_fix N
+// of dimension k tested as a full set is (difference test with μ(k, P_f,B(k)), integer-fit test at
+// k, precision check of x | b_fix); the first that passes is the fix. The published state is then
+// x conditioned on b_fix = b̌ with the other combinations marginalised (epoch mode propagates it, as
+// it does a full fix); the residuals (.fixed_dd.csv, calibrate-noise/-pcv) are those of the DDs the
+// subset determines on its own (N_j a function of b_fix alone: score subsets, the kept DDs). In
+// persistent mode the re-validation of step d applies per fixed combination: a combination whose
+// DDs all carry a validated integer must equal the same combination of those integers; a partial
+// fix then validates only the DDs it determines.
 #include <cstdint>
 #include <Eigen/Core>
 #include <optional>
@@ -107,6 +121,8 @@ struct EpochDiagnostics {
   bool precision_rejected = false;  // a candidate fix of this epoch (any trial) had its own position σ beyond
                                     // fix_radius_m / z (fix_radius_m, fix_radius_alpha)
   double fix_sigma_m = 0;         // sqrt(λ_max) of the last checked fix trial's conditioned position covariance, m
+  int partial_trials = 0;         // partial_fix on: subsets tested after the full set failed (partial_fix.hpp)
+  int n_amb_fixed = 0;            // ambiguity combinations fixed (= ils_dim of the fix; below n_dd on a partial fix), 0 = not fixed
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs

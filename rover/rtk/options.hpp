@@ -40,6 +40,20 @@ std::string to_string(AmbiguityMode m);
 enum class TestThresholds { kConstant, kRates, kBMethod };
 std::string to_string(TestThresholds t);
 
+// Partial ambiguity fixing (beyond the paper; partial_fix.hpp has the equations): when the full
+// ambiguity set fails the difference test, the integer-fit test or the precision check, fix the
+// largest nested subset that passes all three at its own dimension.
+//  kOff:    the full set only (the paper's engine);
+//  kLambda: subsets of the LAMBDA-decorrelated ambiguities z = Zᵀ N, the most precise last
+//           (Teunissen's partial ambiguity resolution): z_{n−k..n−1} for k = n − 1, n − 2, …,
+//           min_ambiguities_to_fix, skipping a k whose bootstrapped failure bound
+//           P_f,B(k) = 1 − Π_{i ≥ n−k} erf(1/(2√(2 D_i))) is beyond the difference-test table and
+//           stopping after the largest k with P_f,B(k) ≤ pf_bar;
+//  kScore:  subsets of the DD ambiguities, dropping the lowest quality score (C/N0, lock,
+//           elevation) first, down to min_ambiguities_to_fix.
+enum class PartialFix { kOff, kLambda, kScore };
+std::string to_string(PartialFix p);
+
 struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
@@ -136,6 +150,13 @@ struct RtkOptions {
   // 0 = off (the paper's engine).
   double fix_radius_m = 0.30;
   double fix_radius_alpha = 0.001;
+  // Partial fixing (PartialFix above; engine.hpp "Partial fixing"): tried on the float solve of
+  // the whole accepted signal set once the full set, and every aperture exclusion trial, failed.
+  // Every subset passes the difference test at its own dimension and P_f,B, the integer-fit test
+  // at its dimension and the precision check (fix_radius_m); the carrier geometry check
+  // (fix_phase_geometry_min) is defined on DD rows and applies to full-set fixes only (the
+  // precision check sees a direction the fixed combinations leave open). The paper: off.
+  PartialFix partial_fix = PartialFix::kOff;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
