@@ -78,6 +78,7 @@ const std::vector<Key>& keys() {
       {"slip_gf_rate_mps", &RtkOptions::slip_gf_rate_mps, "persistent: geometry-free drift allowed, m/s"},
       {"slip_test_alpha", &RtkOptions::slip_test_alpha, "persistent: false-alarm probability of each continuity test"},
       {"persist_amb_noise_cyc", &RtkOptions::persist_amb_noise_cyc, "persistent: random walk of a carried ambiguity, cycles per sqrt(s)"},
+      {"persist_epoch_fallback", &RtkOptions::persist_epoch_fallback, "persistent: when the carried state gives no fix, try the epoch as the one-epoch engine would (its own x prior conditioned on the last fix)"},
       {"persist_max_gap_s", &RtkOptions::persist_max_gap_s, "persistent: longest gap over which an ambiguity is carried, s"},
       {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},
       {"score_cn0_lo_dbhz", &RtkOptions::score_cn0_lo_dbhz, "C/N0 scoring 0 at or below, dB-Hz"},

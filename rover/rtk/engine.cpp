@@ -186,6 +186,9 @@ bool RtkEngine::reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d
   R_.diagonal().tail<3>().setConstant(1.0 / opt_.reset_vel_sigma_mps);
   initialized_ = true;
   d.reset = true;
+  xe_ = x_;
+  Re_ = R_;
+  have_e_ = opt_.ambiguity_mode == AmbiguityMode::kPersistent && opt_.persist_epoch_fallback;
   carried_.reset();
   validated_.clear();
   return true;
@@ -208,6 +211,14 @@ bool RtkEngine::time_update(double dt) {
   if (!up || !up->R.allFinite()) return false;
   x_ = F * x_;
   R_ = up->R;  // centred: z stays ~0 because the prior is expressed about x_
+  if (have_e_) {  // persistent mode's epoch-engine prior, same dynamics
+    const auto ue = rtk::time_update(SrifState{Re_, Eigen::VectorXd::Zero(6)}, F, Q);
+    have_e_ = ue && ue->R.allFinite();
+    if (have_e_) {
+      xe_ = F * xe_;
+      Re_ = ue->R;
+    }
+  }
   if (carried_) {  // [x; N]: F_j = diag(F, I), Q_j = diag(Q, 0)
     Eigen::MatrixXd& P = carried_->P;
     const long k = P.rows() - 6;
@@ -228,7 +239,16 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
   const long m = f.sys.y.size();
   Eigen::MatrixXd Hx = Eigen::MatrixXd::Zero(m, 6);
   Hx.leftCols<3>() = f.sys.H_pos;
-  const PriorRows pr = carried_prior(f.sys, c);
+  if (epoch_prior_) {
+    // The epoch engine's own prior (persistent mode's fallback, engine header): centred at xe_,
+    // so the DD system, linearised about x_, is moved to xe_ (δ = xe_ − x_, linear in δ).
+    const Eigen::Vector3d delta = (xe_ - x_).head<3>();
+    f.sys.y -= f.sys.H_pos * delta;
+    f.sys.phase_y_m -= f.sys.phase_H_pos_m * delta;
+  }
+  const Eigen::MatrixXd& R_prior = epoch_prior_ ? Re_ : R_;
+  const PriorRows pr = epoch_prior_ ? PriorRows{Eigen::MatrixXd(), Eigen::VectorXd(), std::vector<int>(static_cast<size_t>(f.sys.n_phase), 0), 0}
+                                    : carried_prior(f.sys, c);
   f.prior_from = pr.from;
   f.n_carried = pr.n_carried;
   if (pr.n_carried > 0) {
@@ -241,7 +261,7 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
     b << pr.b, f.sys.y;
     f.ms = solve_mixed(srif_diffuse(6), Ax, An, b);
   } else {
-    f.ms = solve_mixed(SrifState{R_, Eigen::VectorXd::Zero(6)}, Hx, f.sys.H_amb, f.sys.y);
+    f.ms = solve_mixed(SrifState{R_prior, Eigen::VectorXd::Zero(6)}, Hx, f.sys.H_amb, f.sys.y);
   }
   const int dof = static_cast<int>(m) + pr.n_carried - f.sys.n_phase;
   f.dof = dof;
@@ -249,7 +269,7 @@ RtkEngine::FloatSolve RtkEngine::solve_float(const DdCandidates& c, const std::v
   f.nis_threshold = nis_threshold_per_dof(dof);
   f.passed = f.ms.ok && (dof <= 0 || f.nis_per_dof <= f.nis_threshold);
   if (wtest_threshold_ > 0 && f.ms.ok) {
-    const CodeWTest w = code_wtest(R_, f.sys, c);
+    const CodeWTest w = code_wtest(R_prior, f.sys, c);
     f.w_max = w.w_max;
     f.w_groups_skipped = w.groups_skipped;
     f.w.clear();
@@ -596,44 +616,67 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     n_fix = tr.n;
     return true;
   };
-  fixed = try_fix(fs);
-  ++d.aperture_trials;
-  if (!fixed && fs.passed && opt_.aperture_exclusion && opt_.exclusion_depth > 0) {
-    const std::vector<int> order = exclusion_order(cand, fs.sys);
-    const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
-    for (int i = 0; i < depth && !fixed; ++i) {
-      std::vector<bool> a = active;
-      a[static_cast<size_t>(order[static_cast<size_t>(i)])] = false;
-      FloatSolve t = solve_float(cand, rover_geo, a);
-      ++d.aperture_trials;
-      if (!t.passed) continue;
-      if (try_fix(t)) {
-        fixed = true;
-        active = a;
-        fs = std::move(t);
-        d.excluded.push_back({cand.list[order[i]].sat, cand.list[order[i]].freq, "aperture"});
+  // The whole fix attempt on one float solve f (its active set a): the full set, the aperture
+  // exclusion trials, then partial fixing on f as it came.
+  auto attempt = [&](FloatSolve& f, std::vector<bool>& act) -> bool {
+    bool ok = try_fix(f);
+    ++d.aperture_trials;
+    if (!ok && f.passed && opt_.aperture_exclusion && opt_.exclusion_depth > 0) {
+      const std::vector<int> order = exclusion_order(cand, f.sys);
+      const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
+      for (int i = 0; i < depth && !ok; ++i) {
+        std::vector<bool> a = act;
+        a[static_cast<size_t>(order[static_cast<size_t>(i)])] = false;
+        FloatSolve t = solve_float(cand, rover_geo, a);
+        ++d.aperture_trials;
+        if (!t.passed) continue;
+        if (try_fix(t)) {
+          ok = true;
+          act = a;
+          f = std::move(t);
+          d.excluded.push_back({cand.list[order[i]].sat, cand.list[order[i]].freq, "aperture"});
+        }
       }
     }
-  }
-  if (!fixed && fs.passed && opt_.partial_fix != PartialFix::kOff) {
-    // Partial fixing on the whole accepted set's float solve (engine header "Partial fixing").
-    std::vector<double> score(static_cast<size_t>(fs.sys.n_phase));
-    for (size_t j = 0; j < score.size(); ++j) {
-      const DdId& id = fs.sys.ids[j];
-      score[j] = std::min(cand.list[static_cast<size_t>(id.cand)].score, cand.list[static_cast<size_t>(id.ref_cand)].score);
+    if (!ok && f.passed && opt_.partial_fix != PartialFix::kOff) {
+      // Partial fixing on the whole accepted set's float solve (engine header "Partial fixing").
+      std::vector<double> score(static_cast<size_t>(f.sys.n_phase));
+      for (size_t j = 0; j < score.size(); ++j) {
+        const DdId& id = f.sys.ids[j];
+        score[j] = std::min(cand.list[static_cast<size_t>(id.cand)].score, cand.list[static_cast<size_t>(id.ref_cand)].score);
+      }
+      PartialFixResult pr = partial_fix(f.ms, opt_.partial_fix, score, tests);
+      d.partial_trials += pr.trials;
+      if (pr.trials > 0) record(pr.trial);
+      if (pr.accepted) {
+        ok = true;
+        n_fix = pr.trial.n;
+        fix_sub = std::move(pr.sub);
+      }
     }
-    PartialFixResult pr = partial_fix(fs.ms, opt_.partial_fix, score, tests);
-    d.partial_trials = pr.trials;
-    if (pr.trials > 0) record(pr.trial);
-    if (pr.accepted) {
-      fixed = true;
-      n_fix = pr.trial.n;
-      fix_sub = std::move(pr.sub);
-    }
+    return ok;
+  };
+  fixed = attempt(fs, active);
+  // Persistent mode's epoch-engine fallback (engine header): no fix on the carried state, so the
+  // same epoch is tried as the one-epoch engine would, from its own prior (x conditioned on the
+  // last fix, diffuse ambiguities).
+  FloatSolve fe;
+  std::vector<bool> active_e;
+  bool fe_passed = false, from_epoch = false;
+  if (persistent && !fixed && have_e_ && !d.reset && fs.passed) {
+    epoch_prior_ = true;
+    active_e.assign(cand.list.size(), true);
+    EpochDiagnostics de;  // the fallback's float trials are not this epoch's float search
+    fe_passed = float_search(cand, rover_geo, active_e, fe, de);
+    if (fe_passed) from_epoch = attempt(fe, active_e);
+    epoch_prior_ = false;
+    d.epoch_fallback = true;
+    fixed = from_epoch;
   }
+  FloatSolve& ff = from_epoch ? fe : fs;  // the solve the fix (if any) belongs to
   // Which DD ambiguities the fix determines (all of them, unless partial), and their integers.
-  std::vector<bool> det(static_cast<size_t>(fs.sys.n_phase), fixed);
-  Eigen::VectorXd n_dd = fixed && !fix_sub ? n_fix : Eigen::VectorXd::Zero(fs.sys.n_phase);
+  std::vector<bool> det(static_cast<size_t>(ff.sys.n_phase), fixed);
+  Eigen::VectorXd n_dd = fixed && !fix_sub ? n_fix : Eigen::VectorXd::Zero(ff.sys.n_phase);
   if (fixed && fix_sub) {
     const DeterminedAmbiguities da = determined_ambiguities(*fix_sub, n_fix);
     det = da.determined;
@@ -644,14 +687,19 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     // Re-validation against the last validated integers on keys carried directly since: every
     // fixed combination b_i = Σ_j A(i, j) N_j whose DDs all carry a validated integer must equal
     // Σ_j A(i, j) n_valid(j) (full fix: A = I, each DD against its own validated integer).
+    auto carried_directly = [&](const DdId& id) {
+      for (size_t j = 0; j < fs.prior_from.size(); ++j)
+        if (fs.prior_from[j] == 1 && same_key(fs.sys.ids[j], id.freq, id.sat, id.ref)) return true;
+      return false;
+    };
     auto validated_of = [&](long j) -> std::optional<std::int64_t> {
-      if (fs.prior_from.empty() || fs.prior_from[static_cast<size_t>(j)] != 1) return std::nullopt;
-      const DdId& id = fs.sys.ids[static_cast<size_t>(j)];
+      const DdId& id = ff.sys.ids[static_cast<size_t>(j)];
+      if (!carried_directly(id)) return std::nullopt;
       for (const auto& [vid, nv] : validated_)
         if (same_key(vid, id.freq, id.sat, id.ref)) return nv;
       return std::nullopt;
     };
-    const long nn = fs.sys.n_phase;
+    const long nn = ff.sys.n_phase;
     const Eigen::MatrixXd A = fix_sub ? fix_sub->A_fix : Eigen::MatrixXd::Identity(nn, nn);
     for (long i = 0; i < A.rows() && !d.fix_inconsistent; ++i) {
       double sum = 0;
@@ -672,11 +720,14 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   // Carry the real states forward: conditioned on the integers, or with them marginalised.
   SrifState post;
   if (fixed) {
-    const auto c = condition_on(fix_sub ? fix_sub->ms : fs.ms, n_fix);
+    const auto c = condition_on(fix_sub ? fix_sub->ms : ff.ms, n_fix);
     if (c) post = *c;
     else fixed = false;
   }
   if (!fixed) post = marginalize(fs.ms);
+  // The point the solution's correction is about: the fallback's prior centre for its fix, else x_.
+  const Eigen::VectorXd base_x = fixed && from_epoch ? Eigen::VectorXd(xe_) : Eigen::VectorXd(x_);
+  const std::vector<bool>& active_out = fixed && from_epoch ? active_e : active;
   const auto dx = post.estimate();
   const auto P = post.covariance();
   if (!dx || !P) {
@@ -687,14 +738,14 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     // Residuals of the DDs whose integers the fix determines (all but on a partial fix).
     const Eigen::Vector3d dr = dx->head<3>();
     const Eigen::VectorXd res =
-        fs.sys.phase_y_m - fs.sys.phase_H_pos_m * dr - fs.sys.wavelength_m.cwiseProduct(n_dd);
-    d.residuals.reserve(fs.sys.ids.size());
-    for (size_t k = 0; k < fs.sys.ids.size(); ++k) {
+        ff.sys.phase_y_m - ff.sys.phase_H_pos_m * dr - ff.sys.wavelength_m.cwiseProduct(n_dd);
+    d.residuals.reserve(ff.sys.ids.size());
+    for (size_t k = 0; k < ff.sys.ids.size(); ++k) {
       if (!det[k]) continue;
-      const auto& id = fs.sys.ids[k];
+      const auto& id = ff.sys.ids[k];
       d.residuals.push_back({id.freq, id.sat, id.ref, cand.list[static_cast<size_t>(id.cand)].el_rad,
                              cand.list[static_cast<size_t>(id.ref_cand)].el_rad, res(static_cast<long>(k)),
-                             fs.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose(),
+                             ff.sys.phase_H_pos_m.row(static_cast<long>(k)).transpose(),
                              std::llround(n_dd(static_cast<long>(k)))});
     }
   }
@@ -711,7 +762,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     }
     if (fixed && !fix_sub) {
       validated_.clear();
-      for (long j = 0; j < n_fix.size(); ++j) validated_.push_back({fs.sys.ids[static_cast<size_t>(j)], std::llround(n_fix(j))});
+      for (long j = 0; j < n_fix.size(); ++j) validated_.push_back({ff.sys.ids[static_cast<size_t>(j)], std::llround(n_fix(j))});
     } else if (!validated_.empty() || fixed) {
       // Keep only the validated keys carried directly into this epoch.
       std::vector<std::pair<DdId, std::int64_t>> keep;
@@ -722,15 +773,33 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
             keep.push_back(v);
       validated_ = std::move(keep);
       // A partial fix validates the DDs it determines (replacing what was kept for them).
-      for (long j = 0; fixed && j < fs.sys.n_phase; ++j) {
+      for (long j = 0; fixed && j < ff.sys.n_phase; ++j) {
         if (!det[static_cast<size_t>(j)]) continue;
-        const DdId& id = fs.sys.ids[static_cast<size_t>(j)];
+        const DdId& id = ff.sys.ids[static_cast<size_t>(j)];
         std::erase_if(validated_, [&](const auto& v) { return same_key(v.first, id.freq, id.sat, id.ref); });
         validated_.push_back({id, std::llround(n_dd(j))});
       }
     }
-    const Eigen::VectorXd x_out = x_ + *dx;
+    const Eigen::VectorXd x_out = base_x + *dx;
     const Eigen::Matrix3d cov_out = P->topLeftCorner<3, 3>();
+    if (have_e_) {
+      // The epoch-engine prior for the next epoch: the fix's conditioned state (either path),
+      // else the fallback's float, else the carried float's marginal.
+      const SrifState me = fe_passed && !fixed ? marginalize(fe.ms) : SrifState{};
+      const auto dme = fe_passed && !fixed ? me.estimate() : std::nullopt;
+      if (fixed) {
+        xe_ = x_out;
+        Re_ = post.R;
+      } else if (dme) {
+        xe_ += *dme;
+        Re_ = me.R;
+      } else if (dxf) {
+        xe_ = x_ + *dxf;
+        Re_ = marg.R;
+      } else {
+        have_e_ = false;
+      }
+    }
     if (dxf) {
       x_ += *dxf;
       R_ = marg.R;
@@ -748,7 +817,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     sol.v_ecef_mps = x_.tail<3>();
     sol.cov_r_m2 = P->topLeftCorner<3, 3>();
   }
-  d.n_dd = fs.sys.n_phase;
+  d.n_dd = ff.sys.n_phase;
   d.wtest_max = fs.w_max;
   d.wtest_w = fs.w;
   d.wtest_groups_skipped = fs.w_groups_skipped;
@@ -756,7 +825,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   int n_sats = 0;
   std::vector<gnss::SatId> seen;
   for (size_t i = 0; i < cand.list.size(); ++i) {
-    if (!active[i]) continue;
+    if (!active_out[i]) continue;
     if (std::find(seen.begin(), seen.end(), cand.list[i].sat) == seen.end()) {
       seen.push_back(cand.list[i].sat);
       ++n_sats;

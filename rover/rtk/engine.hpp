@@ -41,6 +41,18 @@
 //     continuous phase: one was wrong).
 //  e. the float joint posterior [x̂; N̂] is what is carried (not the fixed solution): an accepted fix
 //     is published, never held.
+//  f. epoch-engine fallback (RtkOptions::persist_epoch_fallback): beside the carried state the
+//     engine keeps the prior the one-epoch engine would have, (x̌_e, R_e): x conditioned on the
+//     last fix (of either path), else the fallback's own float marginal, else the carried float's
+//     marginal; propagated by the same F, Q. When the carried state gives no fix (steps b-d, with
+//     aperture exclusion and partial fixing), the epoch is solved once more exactly as the epoch
+//     mode solves it, from (x̌_e, R_e) with every ambiguity diffuse (the DD system moved to the
+//     prior's centre, y ← y − H δ, δ = x̌_e − x̂), and its fix, through the same tests and the same
+//     re-validation against the validated integers, is published. Without it persistent mode
+//     loses the one thing the epoch mode carries: after a fix, an ambiguity that is not carried
+//     (a phase the continuity checks cannot vouch for, e.g. a single-frequency track without
+//     Doppler) starts from a float position prior, where the epoch mode starts from x | ň
+//     (bench/realdata/README.md "Partial fixing and persistent mode").
 //
 // Partial fixing (RtkOptions::partial_fix ≠ kOff; beyond the paper; partial_fix.hpp has the
 // algebra). After step 5 has failed on the full set and on every aperture exclusion trial, the
@@ -129,6 +141,7 @@ struct EpochDiagnostics {
   int n_phase_breaks = 0;         // candidates whose phase failed a continuity check (phase_continuity.hpp)
   bool carried_dropped = false;   // the carried state was dropped (float test failed with it, or a fix disagreed)
   bool fix_inconsistent = false;  // a fix was refused: integers differ from the last validated ones
+  bool epoch_fallback = false;    // the epoch-engine fallback ran (no fix on the carried state; persist_epoch_fallback)
   std::vector<DdResidual> residuals;  // fixed epochs only
 };
 
@@ -236,6 +249,13 @@ class RtkEngine {
   std::vector<bool> continuous_;
   std::optional<gnss::ObsEpoch> prev_rover_, prev_base_;
   std::vector<std::pair<DdId, std::int64_t>> validated_;
+  // Persistent mode's epoch-engine fallback (persist_epoch_fallback): the prior the one-epoch
+  // engine would carry (x conditioned on the last fix, else the float marginal), propagated with
+  // the same dynamics; epoch_prior_ switches solve_float to it (no carried rows) for the fallback.
+  Vec6 xe_ = Vec6::Zero();
+  Mat6 Re_ = Mat6::Zero();
+  bool have_e_ = false;
+  mutable bool epoch_prior_ = false;
 };
 
 }  // namespace ldrn::rtk

@@ -175,6 +175,10 @@ struct RtkOptions {
   double persist_amb_noise_cyc = 0.01;
   // Longest gap over which an ambiguity is carried, s (longer: the phase tests lose power).
   double persist_max_gap_s = 31.0;
+  // When the carried state gives no fix, solve the epoch once more as the epoch mode would, from
+  // the epoch engine's own prior (x conditioned on the last fix; engine.hpp step f), and publish
+  // its fix if it passes every test. false = the carried state only.
+  bool persist_epoch_fallback = true;
 
   // --- score weights for exclusion order (each score in [0,1]) ---
   double score_weight_cn0 = 1.0, score_cn0_lo_dbhz = 37.5, score_cn0_hi_dbhz = 50.0;

@@ -722,9 +722,11 @@ TEST(RtkEnginePersistent, FixOnATwoDirectionCarrierGeometryIsRefused) {
     e.sats = keep;
   };
   Scenario sc_on;
-  const RunResult on = run_persistent(sc_on, RtkOptions{}, 20, three_gps);
+  RtkOptions on_opt;
+  on_opt.persist_epoch_fallback = false;  // the carried state's own check (the fallback is the epoch mode's)
+  const RunResult on = run_persistent(sc_on, on_opt, 20, three_gps);
   Scenario sc_off;
-  RtkOptions off_opt;
+  RtkOptions off_opt = on_opt;
   off_opt.fix_phase_geometry_min = 0.0;
   off_opt.fix_radius_m = 0.0;  // the precision check (below) would refuse these fixes too
   const RunResult off = run_persistent(sc_off, off_opt, 20, three_gps);
@@ -777,6 +779,10 @@ TEST(RtkEnginePersistent, FixWhosePositionSigmaExceedsTheRadiusIsRefused) {
   RtkOptions on_opt;
   on_opt.fix_phase_geometry_min = 0.0;
   on_opt.ambiguity_mode = AmbiguityMode::kPersistent;
+  // The carried state alone: the epoch-engine fallback would fix these epochs from the prior
+  // conditioned on the last full-sky fix (σ within the limit, as the epoch mode does; the first
+  // expectation below covers every published fix either way).
+  on_opt.persist_epoch_fallback = false;
   const double limit_m = on_opt.fix_radius_m / 3.2905;
   Scenario sc_on;
   const RunResult on = run_persistent(sc_on, on_opt, 40, three_gps);
@@ -801,6 +807,26 @@ TEST(RtkEnginePersistent, FixWhosePositionSigmaExceedsTheRadiusIsRefused) {
   EXPECT_GE(rejected, 3);
   EXPECT_GE(loose_fixes_off, 3);  // without the check such fixes are published
   EXPECT_EQ(on.sols[5].status, FixStatus::kFixed);  // the full sky fixes with the check on
+  // With the epoch-engine fallback (engine.hpp step f): epochs the carried state cannot fix are
+  // fixed from the prior conditioned on the last fix while that keeps σ within the limit, and
+  // then refused as the epoch mode refuses them; never a published fix beyond the limit.
+  RtkOptions fb_opt = on_opt;
+  fb_opt.persist_epoch_fallback = true;
+  Scenario sc_fb;
+  const RunResult fb = run_persistent(sc_fb, fb_opt, 40, three_gps);
+  int from_fallback = 0, refused_late = 0;
+  for (size_t k = 12; k < fb.sols.size(); ++k) {
+    const auto& s = fb.sols[k];
+    if (s.status == FixStatus::kFixed) {
+      EXPECT_LE(position_sigma_max_m(s.cov_r_m2), limit_m * 1.0001) << "epoch " << k;
+      EXPECT_LT(fb.err_m[k], 0.05) << "epoch " << k;
+      if (s.diag.epoch_fallback) ++from_fallback;
+    } else if (k > 30) {
+      ++refused_late;
+    }
+  }
+  EXPECT_GE(from_fallback, 3);
+  EXPECT_GE(refused_late, 5);  // the prior's σ grows with the velocity noise: no fix held forever
 }
 
 }  // namespace
