@@ -41,6 +41,32 @@
 //     continuous phase: one was wrong).
 //  e. the float joint posterior [x̂; N̂] is what is carried (not the fixed solution): an accepted fix
 //     is published, never held.
+//  f. epoch-engine fallback (RtkOptions::persist_epoch_fallback): beside the carried state the
+//     engine keeps the prior the one-epoch engine would have, (x̌_e, R_e): x conditioned on the
+//     last fix (of either path), else the fallback's own float marginal, else the carried float's
+//     marginal; propagated by the same F, Q. When the carried state gives no fix (steps b-d, with
+//     aperture exclusion and partial fixing), the epoch is solved once more exactly as the epoch
+//     mode solves it, from (x̌_e, R_e) with every ambiguity diffuse (the DD system moved to the
+//     prior's centre, y ← y − H δ, δ = x̌_e − x̂), and its fix, through the same tests and the same
+//     re-validation against the validated integers, is published. Without it persistent mode
+//     loses the one thing the epoch mode carries: after a fix, an ambiguity that is not carried
+//     (a phase the continuity checks cannot vouch for, e.g. a single-frequency track without
+//     Doppler) starts from a float position prior, where the epoch mode starts from x | ň
+//     (bench/realdata/README.md "Partial fixing and persistent mode").
+//
+// Partial fixing (RtkOptions::partial_fix ≠ kOff; beyond the paper; partial_fix.hpp has the
+// algebra). After step 5 has failed on the full set and on every aperture exclusion trial, the
+// float solve of the whole accepted set (fs, before any aperture exclusion) is searched for a
+// nested subset of its ambiguities in a model-only order (kLambda: the decorrelated z = Zᵀ N, most
+// precise last; kScore: the DD ambiguities, lowest score dropped first), each subset b_fix = A_fix N
+// of dimension k tested as a full set is (difference test with μ(k, P_f,B(k)), integer-fit test at
+// k, precision check of x | b_fix); the first that passes is the fix. The published state is then
+// x conditioned on b_fix = b̌ with the other combinations marginalised (epoch mode propagates it, as
+// it does a full fix); the residuals (.fixed_dd.csv, calibrate-noise/-pcv) are those of the DDs the
+// subset determines on its own (N_j a function of b_fix alone: score subsets, the kept DDs). In
+// persistent mode the re-validation of step d applies per fixed combination: a combination whose
+// DDs all carry a validated integer must equal the same combination of those integers; a partial
+// fix then validates only the DDs it determines.
 #include <cstdint>
 #include <Eigen/Core>
 #include <optional>
@@ -107,12 +133,15 @@ struct EpochDiagnostics {
   bool precision_rejected = false;  // a candidate fix of this epoch (any trial) had its own position σ beyond
                                     // fix_radius_m / z (fix_radius_m, fix_radius_alpha)
   double fix_sigma_m = 0;         // sqrt(λ_max) of the last checked fix trial's conditioned position covariance, m
+  int partial_trials = 0;         // partial_fix on: subsets tested after the full set failed (partial_fix.hpp)
+  int n_amb_fixed = 0;            // ambiguity combinations fixed (= ils_dim of the fix; below n_dd on a partial fix), 0 = not fixed
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs
   int n_phase_breaks = 0;         // candidates whose phase failed a continuity check (phase_continuity.hpp)
   bool carried_dropped = false;   // the carried state was dropped (float test failed with it, or a fix disagreed)
   bool fix_inconsistent = false;  // a fix was refused: integers differ from the last validated ones
+  bool epoch_fallback = false;    // the epoch-engine fallback ran (no fix on the carried state; persist_epoch_fallback)
   std::vector<DdResidual> residuals;  // fixed epochs only
 };
 
@@ -220,6 +249,13 @@ class RtkEngine {
   std::vector<bool> continuous_;
   std::optional<gnss::ObsEpoch> prev_rover_, prev_base_;
   std::vector<std::pair<DdId, std::int64_t>> validated_;
+  // Persistent mode's epoch-engine fallback (persist_epoch_fallback): the prior the one-epoch
+  // engine would carry (x conditioned on the last fix, else the float marginal), propagated with
+  // the same dynamics; epoch_prior_ switches solve_float to it (no carried rows) for the fallback.
+  Vec6 xe_ = Vec6::Zero();
+  Mat6 Re_ = Mat6::Zero();
+  bool have_e_ = false;
+  mutable bool epoch_prior_ = false;
 };
 
 }  // namespace ldrn::rtk
