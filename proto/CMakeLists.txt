@@ -30,6 +30,17 @@ function(ldrn_dds_test name)
     DISCOVERY_TIMEOUT 30)
 endfunction()
 
-ldrn_test(proto_test SOURCES tests/convert_test.cpp DEPS ldrn_proto LABELS unit)
+ldrn_test(proto_test SOURCES tests/convert_test.cpp tests/partition_test.cpp tests/dds_fuzz_test.cpp fuzz/dds_fuzz_body.cpp
+          DEPS ldrn_proto LABELS unit)
+# libFuzzer target of the DDS-sample validation path and its seed writer (top-level LDRN_FUZZ;
+# run with deploy/fuzz/run.sh dds).
+if(LDRN_FUZZ)
+  add_executable(fuzz_dds fuzz/dds_fuzz.cpp fuzz/dds_fuzz_body.cpp)
+  target_compile_options(fuzz_dds PRIVATE ${LDRN_WARNINGS})
+  target_link_options(fuzz_dds PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_dds PRIVATE ldrn_proto)
+  add_executable(dds_fuzz_seeds fuzz/dds_fuzz_seeds.cpp fuzz/dds_fuzz_body.cpp)
+  target_link_libraries(dds_fuzz_seeds PRIVATE ldrn_proto ldrn_nav)
+endif()
 ldrn_test(proto_property_test SOURCES tests/bitstream_property_test.cpp DEPS ldrn_proto LABELS property)
 ldrn_dds_test(proto_dds_test SOURCES tests/loopback_test.cpp DEPS ldrn_proto)

@@ -172,6 +172,7 @@ std::string to_string(RejectReason r) {
     case RejectReason::kUnknownStation: return "unknown_station";
     case RejectReason::kTimeFarOff: return "time_far_off";
     case RejectReason::kDuplicateEpoch: return "duplicate_epoch";
+    case RejectReason::kWrongPartition: return "wrong_partition";
     case RejectReason::kCount: break;
   }
   return "?";

@@ -33,15 +33,64 @@ gnss::Result<Entity> create_topic(const Participant& p, const dds_topic_descript
   return Entity(t);
 }
 
-gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, QosProfile q) {
+namespace partitions {
+std::string station(const std::string& id) { return kStationPrefix + id; }
+}  // namespace partitions
+
+std::string to_string(PartitionCheck c) {
+  switch (c) {
+    case PartitionCheck::kOwn: return "own";
+    case PartitionCheck::kDefault: return "default";
+    case PartitionCheck::kOther: return "other";
+  }
+  return "?";
+}
+
+PartitionCheck check_station_partition(const std::vector<std::string>& parts, const std::string& station_id) {
+  if (parts.empty() || (parts.size() == 1 && parts[0].empty())) return PartitionCheck::kDefault;
+  if (parts.size() == 1 && parts[0] == partitions::station(station_id)) return PartitionCheck::kOwn;
+  return PartitionCheck::kOther;
+}
+
+namespace {
+void set_partitions(dds_qos_t* qos, const Partitions& parts) {
+  if (parts.empty()) return;
+  std::vector<const char*> names;
+  for (const auto& s : parts) names.push_back(s.c_str());
+  dds_qset_partition(qos, static_cast<uint32_t>(names.size()), names.data());
+}
+}  // namespace
+
+std::optional<Partitions> WriterPartitions::of(dds_entity_t reader, dds_instance_handle_t writer) {
+  if (auto it = cache_.find(writer); it != cache_.end()) return it->second;
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, writer);
+  if (!ep) return std::nullopt;
+  Partitions parts;
+  uint32_t n = 0;
+  char** names = nullptr;
+  if (ep->qos && dds_qget_partition(ep->qos, &n, &names)) {
+    for (uint32_t i = 0; i < n; ++i) {
+      parts.emplace_back(names[i] ? names[i] : "");
+      dds_free(names[i]);
+    }
+    dds_free(names);
+  }
+  dds_builtintopic_free_endpoint(ep);
+  cache_.emplace(writer, parts);
+  return parts;
+}
+
+gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, QosProfile q, const Partitions& parts) {
   auto qos = make_qos(q);
+  set_partitions(qos.get(), parts);
   const dds_entity_t w = dds_create_writer(p.handle(), topic, qos.get(), nullptr);
   if (w < 0) return gnss::Error{"dds_create_writer", dds_error_string(w)};
   return Entity(w);
 }
 
-gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q) {
+gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q, const Partitions& parts) {
   auto qos = make_qos(q);
+  set_partitions(qos.get(), parts);
   const dds_entity_t r = dds_create_reader(p.handle(), topic, qos.get(), nullptr);
   if (r < 0) return gnss::Error{"dds_create_reader", dds_error_string(r)};
   return Entity(r);

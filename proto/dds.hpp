@@ -16,7 +16,9 @@
 
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -43,6 +45,31 @@ inline constexpr const char* kSolution = "ldrn_v1_solution";              // rov
 inline constexpr const char* kStationRequest = "ldrn_v1_station_request";  // rover -> server
 inline constexpr const char* kStationAssignment = "ldrn_v1_station_assignment";  // server -> rover
 }  // namespace topics
+
+// Partitions (DDS Partition QoS; docs/security.md "A station publishes under its own id only").
+// A station writes its own topics (StationInfo, observations, ephemerides, bits) in the partition
+// "station/<ID>" and nothing else; the server reads those topics in "station/*" and in the
+// default partition "" (stations older than the partitions). Under DDS Security each station's
+// grant names its partition only (deploy/security/make-pki.sh), so Cyclone's access control
+// refuses a writer in another station's partition; the server checks every station sample's id
+// against the partition its writer is in (check_station_partition), which holds without security
+// too. Every other topic (heartbeats, assistance, rover topics) stays in the default partition.
+namespace partitions {
+inline constexpr const char* kStationPrefix = "station/";
+inline constexpr const char* kAllStations = "station/*";  // a reader's wildcard (fnmatch pattern)
+inline constexpr const char* kDefault = "";               // the default partition
+// "station/<id>"; id: a valid identifier (proto/convert.hpp check_id), so never a wildcard.
+std::string station(const std::string& id);
+}  // namespace partitions
+
+// A station sample against the partitions of the writer it came from.
+enum class PartitionCheck {
+  kOwn,      // exactly one partition, "station/<station_id>"
+  kDefault,  // the default partition only (no partition, or just ""): a station older than the partitions
+  kOther     // anything else: another station's partition, several partitions, a wildcard
+};
+std::string to_string(PartitionCheck c);
+PartitionCheck check_station_partition(const std::vector<std::string>& writer_partitions, const std::string& station_id);
 
 class Entity {
  public:
@@ -82,8 +109,11 @@ class Participant {
 
 // Topic of IDL type with descriptor `desc` (one per participant and name).
 gnss::Result<Entity> create_topic(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& name);
-gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, QosProfile q);
-gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q);
+// The profile's QoS plus a Partition QoS of `parts` (empty: the default partition). A writer or
+// reader created on the participant gets an implicit publisher/subscriber of those partitions.
+using Partitions = std::vector<std::string>;
+gnss::Result<Entity> create_writer(const Participant& p, dds_entity_t topic, QosProfile q, const Partitions& parts = {});
+gnss::Result<Entity> create_reader(const Participant& p, dds_entity_t topic, QosProfile q, const Partitions& parts = {});
 
 template <class Msg>
 struct MsgTraits;  // the default IDL type of a message
@@ -120,10 +150,11 @@ int matched_count(dds_entity_t writer_or_reader, bool is_writer);
 template <class Msg, class Idl = typename MsgTraits<Msg>::Idl>
 class MsgWriter {
  public:
-  static gnss::Result<MsgWriter> create(const Participant& p, const std::string& topic, QosProfile q) {
+  static gnss::Result<MsgWriter> create(const Participant& p, const std::string& topic, QosProfile q,
+                                        const Partitions& parts = {}) {
     auto t = create_topic(p, IdlTraits<Idl>::desc(), topic);
     if (!t) return t.error();
-    auto w = create_writer(p, t->handle(), q);
+    auto w = create_writer(p, t->handle(), q, parts);
     if (!w) return w.error();
     return MsgWriter(std::move(*t), std::move(*w), topic);
   }
@@ -153,10 +184,11 @@ int take_raw(dds_entity_t reader, size_t max, const std::function<void(const voi
 template <class Msg, class Idl = typename MsgTraits<Msg>::Idl>
 class MsgReader {
  public:
-  static gnss::Result<MsgReader> create(const Participant& p, const std::string& topic, QosProfile q) {
+  static gnss::Result<MsgReader> create(const Participant& p, const std::string& topic, QosProfile q,
+                                        const Partitions& parts = {}) {
     auto t = create_topic(p, IdlTraits<Idl>::desc(), topic);
     if (!t) return t.error();
-    auto r = create_reader(p, t->handle(), q);
+    auto r = create_reader(p, t->handle(), q, parts);
     if (!r) return r.error();
     return MsgReader(std::move(*t), std::move(*r));
   }
@@ -175,6 +207,15 @@ class MsgReader {
       fn(from_wire(*static_cast<const Idl*>(s)), static_cast<int64_t>(info.source_timestamp));
     });
   }
+  // Same, with the instance handle of the remote writer the sample came from
+  // (dds_sample_info_t::publication_handle; WriterPartitions looks up its partitions):
+  // fn(Decoded<Msg>&&, dds_instance_handle_t writer).
+  template <class Fn>
+  int take_from(Fn&& fn, size_t max = 256) {
+    return take_raw(reader_.handle(), max, [&](const void* s, const dds_sample_info_t& info) {
+      fn(from_wire(*static_cast<const Idl*>(s)), info.publication_handle);
+    });
+  }
   // Same, with the raw IDL sample (for tests of the validation path).
   template <class Fn>
   int take_idl(Fn&& fn, size_t max = 256) {
@@ -188,6 +229,19 @@ class MsgReader {
  private:
   MsgReader(Entity t, Entity r) : topic_ent_(std::move(t)), reader_(std::move(r)) {}
   Entity topic_ent_, reader_;
+};
+
+// The partitions of the remote writers a reader matched, by publication handle (what a received
+// sample's info names). Looked up in Cyclone's matched-publication data (the writer's QoS as
+// discovered; under DDS Security discovery is authenticated and the partitions were checked
+// against the writer's grant) on a writer's first sample and cached. nullopt: the reader does not
+// (or no longer) know the writer -- its samples cannot be attributed and are to be refused.
+class WriterPartitions {
+ public:
+  std::optional<Partitions> of(dds_entity_t reader, dds_instance_handle_t writer);
+
+ private:
+  std::unordered_map<dds_instance_handle_t, Partitions> cache_;
 };
 
 // Writer of raw IDL samples (tests and benchmarks inject malformed samples with it).

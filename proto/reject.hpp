@@ -22,6 +22,8 @@ enum class RejectReason {
   kUnknownStation,   // server: observation from a station without StationInfo
   kTimeFarOff,       // server: epoch time too far from the network's time
   kDuplicateEpoch,   // server: (station, time) already archived
+  kWrongPartition,   // server: a station sample whose id is not that of its writer's partition
+                     // ("station/<ID>", proto/dds.hpp partitions), or from a writer it cannot attribute
   kCount
 };
 inline constexpr size_t kNumRejectReasons = static_cast<size_t>(RejectReason::kCount);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Makes the DDS Security PKI of an LDRN network with the openssl command (docs/security.md).
 #
-#   make-pki.sh OUT_DIR [--stations ID,ID,...] [--rovers ID,...] [--days N]
+#   make-pki.sh OUT_DIR [--stations ID,ID,...] [--rovers ID,...] [--days N] [--revoke NODE]...
 #
 # Writes into OUT_DIR (created; existing CA keys are reused, so stations can be added later by
 # running it again with a longer --stations list):
@@ -10,42 +10,56 @@
 #   <node>.{pem,key}            a certificate + key per node: server, station_<ID>, rover_<ID>
 #   governance.p7s              the governance document (governance.xml), S/MIME-signed
 #   permissions_<node>.p7s      one permissions document per node (permissions_<node>.xml), signed
+#   crl.pem                     the identity CA's certificate revocation list (ca_index.txt, ca.cnf:
+#                               its openssl ca database; empty until a --revoke)
 # Keys are P-256 (prime256v1), unencrypted (file mode 600). Certificates are valid --days days
 # (default 3650). Subjects: "CN=<node>,O=LDRN" (RFC 2253 order, as the permissions grants name them).
 #
-# Rules (Cyclone 0.10 access control matches topic names and partitions; LDRN uses the default
-# partition and one topic per message kind, the station id being a key field):
+# Rules (Cyclone 0.10 access control matches topic names and partitions; a station writes its own
+# topics in the partition "station/<ID>", every other topic is in the default partition;
+# proto/dds.hpp "partitions"):
 #   server        publishes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
-#                 ldrn_v1_heartbeat; subscribes every ldrn_v1_* and ldrn_v2_* topic.
+#                 ldrn_v1_heartbeat; subscribes every ldrn_v1_* and ldrn_v2_* topic, in the default
+#                 partition and in "station/*".
 #   station_<ID>  publishes ldrn_v2_observation (ldrn_v1_observation: older stations),
 #                 ldrn_v1_ephemeris, ldrn_v1_bits (observations, ephemerides, symbols),
-#                 ldrn_v1_station_info, ldrn_v1_heartbeat; subscribes ldrn_v1_heartbeat only.
+#                 ldrn_v1_station_info in partition "station/<ID>" only, ldrn_v1_heartbeat in the
+#                 default partition; subscribes ldrn_v1_heartbeat only.
 #   rover_<ID>    publishes ldrn_v1_solution, ldrn_v1_station_request, ldrn_v1_heartbeat;
 #                 subscribes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
 #                 ldrn_v1_heartbeat.
 # (ldrn_v2: the observation topics with the receiver's tracking flags, proto/idl/ldrn_v2.idl;
 # the v1 observation topics stay granted during the change.)
-# NOT enforced by DDS: that a station publishes only under its own id. All stations write the
-# same topics in the same partition, and Cyclone's access control cannot look at key values; a
-# certified station can write samples carrying another station's id. Enforcing it needs either a
-# partition per station (partition "station/<ID>" in the station's writer QoS and the server's
-# reader; the grant below would then name it) or a server-side check of the sample's
-# station_id against the writer's authenticated identity -- neither exists in the code yet.
+# A station publishes under its own id only: Cyclone refuses a writer in another station's
+# partition (the grant names only its own), and the server rejects a station sample whose id is
+# not that of its writer's partition (ldrn_server, reject reason wrong_partition).
+#
+# Revocation: --revoke NODE (e.g. station_base2) marks NODE's certificate revoked in the identity
+# CA's database (ca_index.txt) and every run writes crl.pem, the CRL signed by the identity CA,
+# valid --days days (Cyclone: Security/Authentication/CRL, deploy/security/secure.xml). A node
+# refuses the handshake of a peer whose certificate the CRL lists; copy crl.pem to every node.
+# The revoked node's grant is no longer signed (permissions_NODE.* removed). To give the node a
+# new certificate: delete NODE.pem and NODE.key and run again with NODE in the lists.
 set -euo pipefail
 usage() { sed -n '2,4p' "$0" >&2; exit 2; }
 [[ $# -ge 1 ]] || usage
 OUT="$1"; shift
-STATIONS="base1,base2"; ROVERS="rover"; DAYS=3650
+STATIONS="base1,base2"; ROVERS="rover"; DAYS=3650; REVOKE=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --stations) STATIONS="$2"; shift 2;;
     --rovers) ROVERS="$2"; shift 2;;
     --days) DAYS="$2"; shift 2;;
+    --revoke) REVOKE+=("$2"); shift 2;;
     *) echo "make-pki.sh: unknown option $1" >&2; usage;;
   esac
 done
 for id in ${STATIONS//,/ } ${ROVERS//,/ }; do
   [[ "$id" =~ ^[A-Za-z0-9_.-]+$ ]] || { echo "make-pki.sh: id '$id': only letters, digits, _ . -" >&2; exit 2; }
+done
+for n in "${REVOKE[@]}"; do
+  [[ "$n" =~ ^(server|station_[A-Za-z0-9_.-]+|rover_[A-Za-z0-9_.-]+)$ ]] \
+    || { echo "make-pki.sh: --revoke '$n': a node name (server, station_<ID>, rover_<ID>)" >&2; exit 2; }
 done
 command -v openssl >/dev/null || { echo "make-pki.sh: openssl not found (Debian package openssl)" >&2; exit 2; }
 mkdir -p "$OUT"; cd "$OUT"
@@ -107,9 +121,28 @@ XML
 sign governance
 
 topics_xml() { local t; for t in "$@"; do printf '            <topic>%s</topic>\n' "$t"; done; }
-permissions() {  # permissions NODE "PUB TOPICS" "SUB TOPICS"
-  local node="$1"
+# criteria "TOPICS" ["PARTITIONS"]: a <topics> list and, if given, a <partitions> list (the word
+# @default stands for the default partition ""); no partitions = the default partition only.
+criteria() {
+  local p
   # shellcheck disable=SC2086
+  printf '          <topics>\n%s\n          </topics>\n' "$(topics_xml $1)"
+  if [[ -n "${2:-}" ]]; then
+    printf '          <partitions>\n'
+    for p in $2; do
+      [[ "$p" == @default ]] && p=""
+      printf '            <partition>%s</partition>\n' "$p"
+    done
+    printf '          </partitions>\n'
+  fi
+}
+permissions() {  # permissions NODE PUBLISH_CRITERIA... -- SUBSCRIBE_CRITERIA... (each from criteria)
+  local node="$1" pub="" sub="" side=pub c; shift
+  for c in "$@"; do
+    if [[ "$c" == -- ]]; then side=sub; continue; fi
+    if [[ $side == pub ]]; then pub+="        <publish>"$'\n'"$c"$'\n'"        </publish>"$'\n'
+    else sub+="        <subscribe>"$'\n'"$c"$'\n'"        </subscribe>"$'\n'; fi
+  done
   cat > "permissions_$node.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -120,17 +153,7 @@ permissions() {  # permissions NODE "PUB TOPICS" "SUB TOPICS"
       <validity><not_before>$NOT_BEFORE</not_before><not_after>$NOT_AFTER</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-        <publish>
-          <topics>
-$(topics_xml $2)
-          </topics>
-        </publish>
-        <subscribe>
-          <topics>
-$(topics_xml $3)
-          </topics>
-        </subscribe>
-      </allow_rule>
+${pub}${sub}      </allow_rule>
       <default>DENY</default>
     </grant>
   </permissions>
@@ -139,18 +162,53 @@ XML
   sign "permissions_$node"
 }
 
+revoked() {  # revoked NODE: true when NODE was revoked (this run or before)
+  local n
+  for n in "${REVOKE[@]}"; do [[ "$n" == "$1" ]] && return 0; done
+  [[ -s ca_index.txt ]] && grep -q "^R.*/CN=$1\$" ca_index.txt
+}
+
+# The identity CA's revocation database (openssl ca) and its CRL.
+cat > ca.cnf <<CNF
+[ ca ]
+default_ca = identity_ca
+[ identity_ca ]
+database = ca_index.txt
+crlnumber = ca_crlnumber
+default_md = sha256
+default_crl_days = $DAYS
+unique_subject = no
+CNF
+[[ -e ca_index.txt ]] || : > ca_index.txt
+[[ -s ca_crlnumber ]] || echo 1000 > ca_crlnumber
+for n in "${REVOKE[@]}"; do
+  [[ -s "$n.pem" ]] || { echo "make-pki.sh: --revoke $n: no certificate $n.pem" >&2; exit 2; }
+  revoked_before=0
+  serial="$(openssl x509 -in "$n.pem" -noout -serial | cut -d= -f2)"
+  grep -q "^R[[:space:]].*[[:space:]]$serial[[:space:]]" ca_index.txt && revoked_before=1
+  [[ $revoked_before == 1 ]] || openssl ca -config ca.cnf -keyfile identity_ca.key -cert identity_ca.pem -revoke "$n.pem" 2>/dev/null
+  rm -f "permissions_$n.xml" "permissions_$n.p7s"
+done
+openssl ca -config ca.cnf -keyfile identity_ca.key -cert identity_ca.pem -gencrl -out crl.pem 2>/dev/null
+rm -f ca_index.txt.old ca_index.txt.attr.old ca_crlnumber.old
+
+STATION_TOPICS="ldrn_v2_observation ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info"
 make_node server
-permissions server "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat" "ldrn_v1_* ldrn_v2_*"
+revoked server || permissions server \
+  "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")" -- \
+  "$(criteria "ldrn_v1_* ldrn_v2_*" "@default station/*")"
 for id in ${STATIONS//,/ }; do
   make_node "station_$id"
-  permissions "station_$id" "ldrn_v2_observation ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info ldrn_v1_heartbeat" \
-    "ldrn_v1_heartbeat"
+  revoked "station_$id" && continue
+  permissions "station_$id" "$(criteria "$STATION_TOPICS" "station/$id")" "$(criteria ldrn_v1_heartbeat)" -- \
+    "$(criteria ldrn_v1_heartbeat)"
 done
 for id in ${ROVERS//,/ }; do
   make_node "rover_$id"
-  permissions "rover_$id" "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat" \
-    "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat"
+  revoked "rover_$id" && continue
+  permissions "rover_$id" "$(criteria "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat")" -- \
+    "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
 done
 rm -f identity_ca.srl
 chmod 644 ./*.pem ./*.p7s ./*.xml
-echo "make-pki.sh: PKI in $(pwd): server, stations ${STATIONS}, rovers ${ROVERS}"
+echo "make-pki.sh: PKI in $(pwd): server, stations ${STATIONS}, rovers ${ROVERS}${REVOKE[*]:+; revoked ${REVOKE[*]}}"

@@ -172,5 +172,57 @@ TEST(ProtoDds, InvalidMessageIsNotWritten) {
   EXPECT_FALSE(w->write(s).ok());
 }
 
+// Partitions: a reader of {"", "station/*"} gets a station's samples written in "station/<id>"
+// and an older station's in the default partition, and WriterPartitions tells them apart by the
+// sample's writer; a reader of the default partition only does not see the partitioned writer.
+TEST(ProtoDds, StationPartitionsAttributeTheWriter) {
+  const DomainLease lease;
+  auto p = Participant::create(lease.domain());
+  ASSERT_TRUE(p.ok()) << p.error().message();
+  const std::string topic = "test_partition_obs";
+  auto w_own = MsgWriter<ObservationMsg>::create(*p, topic, QosProfile::kArchive, {partitions::station("base1")});
+  auto w_old = MsgWriter<ObservationMsg>::create(*p, topic, QosProfile::kArchive);
+  auto r_all = MsgReader<ObservationMsg>::create(*p, topic, QosProfile::kArchive,
+                                                 {partitions::kDefault, partitions::kAllStations});
+  auto r_default = MsgReader<ObservationMsg>::create(*p, topic, QosProfile::kArchive);
+  ASSERT_TRUE(w_own.ok() && w_old.ok() && r_all.ok() && r_default.ok());
+  ASSERT_GE(w_own->wait_matched(1, std::chrono::seconds(5)), 1);
+  ASSERT_GE(w_old->wait_matched(2, std::chrono::seconds(5)), 2);
+  EXPECT_EQ(w_own->matched(), 1);  // r_all only
+  auto epoch = [](const std::string& id, uint32_t seq) {
+    ObservationMsg m;
+    m.source_id = id;
+    m.seq = seq;
+    m.epoch.time = gnss::GpsTime::from_week_tow(2320, 100.0 + seq);
+    gnss::SignalObs o;
+    o.sig = gnss::signals::kGpsL1CA;
+    o.pseudorange_m = 2e7;
+    m.epoch.sats.push_back({{gnss::System::Gps, 1}, {o}});
+    return m;
+  };
+  ASSERT_TRUE(w_own->write(epoch("base1", 1)).ok());
+  ASSERT_TRUE(w_own->write(epoch("base2", 2)).ok());  // another station's id in base1's partition
+  ASSERT_TRUE(w_old->write(epoch("base3", 3)).ok());
+  WriterPartitions wp;
+  std::map<uint32_t, PartitionCheck> got;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (got.size() < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    r_all->take_from([&](Decoded<ObservationMsg>&& d, dds_instance_handle_t writer) {
+      ASSERT_TRUE(d.ok());
+      const auto parts = wp.of(r_all->handle(), writer);
+      ASSERT_TRUE(parts.has_value());
+      got[d.value->seq] = check_station_partition(*parts, d.value->source_id);
+    });
+  }
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[1], PartitionCheck::kOwn);
+  EXPECT_EQ(got[2], PartitionCheck::kOther);
+  EXPECT_EQ(got[3], PartitionCheck::kDefault);
+  std::vector<std::string> seen;
+  r_default->take([&](Decoded<ObservationMsg>&& d) { seen.push_back(d.value->source_id); });
+  EXPECT_EQ(seen, std::vector<std::string>{"base3"});
+}
+
 }  // namespace
 }  // namespace ldrn::proto
