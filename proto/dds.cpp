@@ -12,14 +12,14 @@ void Entity::reset() {
 
 std::string dds_error_string(dds_return_t rc) { return fmt::format("{} ({})", dds_strretcode(rc), rc); }
 
-gnss::Result<Participant> Participant::create(uint32_t domain_id) {
+gnss::Result<Participant> Participant::create(uint32_t domain_id, const dds_qos_t* qos) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (!uri || !*uri)
     return gnss::Error{"CYCLONEDDS_URI",
                        "not set: refusing to run Cyclone DDS with its default configuration (it would use the "
                        "external interface); set CYCLONEDDS_URI=file://<repo>/deploy/dds/loopback.xml"};
   if (domain_id > 230) return gnss::Error{"domain_id", fmt::format("{} > 230 gives out-of-range ports", domain_id)};
-  const dds_entity_t h = dds_create_participant(domain_id, nullptr, nullptr);
+  const dds_entity_t h = dds_create_participant(domain_id, qos, nullptr);
   if (h < 0) return gnss::Error{"dds_create_participant", dds_error_string(h)};
   Participant p;
   p.e_ = Entity(h);

@@ -97,8 +97,9 @@ std::string dds_error_string(dds_return_t rc);
 
 class Participant {
  public:
-  // domain_id 0..230 (each test uses its own). Fails when CYCLONEDDS_URI is unset.
-  static gnss::Result<Participant> create(uint32_t domain_id);
+  // domain_id 0..230 (each test uses its own). Fails when CYCLONEDDS_URI is unset. qos: e.g.
+  // DDS Security properties ("dds.sec.*") for a participant with an identity of its own.
+  static gnss::Result<Participant> create(uint32_t domain_id, const dds_qos_t* qos = nullptr);
   dds_entity_t handle() const { return e_.handle(); }
   uint32_t domain_id() const { return domain_; }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs one libFuzzer target (clang-14, ASan + UBSan, every library instrumented):
 #   deploy/fuzz/run.sh [target] [-runs=N] [other libFuzzer flags ...]
-# targets: rtcm (default), rinex_obs, rinex_nav, toml, ntrip. N defaults to 1000000.
+# targets: rtcm (default), rinex_obs, rinex_nav, toml, ntrip, dds. N defaults to 1000000.
 # Build dir: build-fuzz/ (configured with -DLDRN_FUZZ=ON on first use). Corpus: build-fuzz/corpus/
 # <target>/ (seeded from our encoders or the bundled data on first use, grown by libFuzzer).
 # Crash/leak/timeout inputs land in build-fuzz/artifacts/<target>/. The last line:
@@ -26,7 +26,8 @@ case $target in
   rinex_nav) exe=fuzz_rinex_nav; max_len=8192 ;;
   toml) exe=fuzz_toml; max_len=4096 ;;
   ntrip) exe=fuzz_ntrip; max_len=4096 ;;
-  *) echo "unknown target '$target' (rtcm, rinex_obs, rinex_nav, toml, ntrip)" >&2; exit 2 ;;
+  dds) exe=fuzz_dds; max_len=8192 ;;
+  *) echo "unknown target '$target' (rtcm, rinex_obs, rinex_nav, toml, ntrip, dds)" >&2; exit 2 ;;
 esac
 build=$root/build-fuzz
 if [[ ! -f $build/CMakeCache.txt ]]; then
@@ -36,6 +37,7 @@ if [[ ! -f $build/CMakeCache.txt ]]; then
 fi
 seeders=()
 [[ $target == rtcm ]] && seeders=(rtcm_fuzz_seeds)
+[[ $target == dds ]] && seeders=(dds_fuzz_seeds)
 cmake --build "$build" -j2 --target "$exe" "${seeders[@]}" >/dev/null
 corpus=$build/corpus/$target
 artifacts=$build/artifacts/$target
@@ -43,6 +45,7 @@ mkdir -p "$corpus" "$artifacts"
 if [[ -z $(ls -A "$corpus") ]]; then
   case $target in
     rtcm) "$build/bin/rtcm_fuzz_seeds" "$corpus" tests/data/matrtklib_static/base.nav >/dev/null ;;
+    dds) "$build/bin/dds_fuzz_seeds" "$corpus" tests/data/matrtklib_static/base.nav >/dev/null ;;
     rinex_obs) # the bundled observation files, cut to max_len (libFuzzer would truncate them)
       for f in tests/data/*/*.obs sim/tests/data/*.obs; do
         if [[ -f $f ]]; then head -c $max_len "$f" > "$corpus/$(echo "$f" | tr / _)"; fi

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -55,11 +56,13 @@ struct Endpoints {
   if (!var) return var.error();
 
 gnss::Result<Endpoints> make_endpoints(const Participant& p) {
-  LDRN_TRY_CREATE(info, MsgReader<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState))
-  LDRN_TRY_CREATE(obs, ObservationReaderV2::create(p, topics::kObservationV2, QosProfile::kArchive))
-  LDRN_TRY_CREATE(obs_v1, ObservationReaderV1::create(p, topics::kObservation, QosProfile::kArchive))
-  LDRN_TRY_CREATE(eph, MsgReader<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState))
-  LDRN_TRY_CREATE(bits, MsgReader<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive))
+  // The stations' topics: every station's partition and the default one (older stations).
+  const Partitions st{partitions::kDefault, partitions::kAllStations};
+  LDRN_TRY_CREATE(info, MsgReader<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState, st))
+  LDRN_TRY_CREATE(obs, ObservationReaderV2::create(p, topics::kObservationV2, QosProfile::kArchive, st))
+  LDRN_TRY_CREATE(obs_v1, ObservationReaderV1::create(p, topics::kObservation, QosProfile::kArchive, st))
+  LDRN_TRY_CREATE(eph, MsgReader<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState, st))
+  LDRN_TRY_CREATE(bits, MsgReader<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive, st))
   LDRN_TRY_CREATE(hb, MsgReader<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat))
   LDRN_TRY_CREATE(sol, MsgReader<SolutionMsg>::create(p, topics::kSolution, QosProfile::kEvent))
   LDRN_TRY_CREATE(req, MsgReader<StationRequestMsg>::create(p, topics::kStationRequest, QosProfile::kEvent))
@@ -104,11 +107,22 @@ class Node {
 
   void poll(int64_t now) {
     if (!replay_) {
-      ep_.info.take([&](Decoded<StationInfoMsg>&& d) { on_info(std::move(d), now); });
-      ep_.obs.take([&](Decoded<ObservationMsg>&& d) { on_obs(std::move(d), now); }, 4096);
-      ep_.obs_v1.take([&](Decoded<ObservationMsg>&& d) { on_obs(std::move(d), now); }, 4096);
-      ep_.eph.take([&](Decoded<EphemerisMsg>&& d) { on_eph(std::move(d), now); });
-      ep_.bits.take([&](Decoded<BitStreamMsg>&& d) { on_bits(std::move(d), now); });
+      // Station samples count only from the station's own partition (attributed()).
+      ep_.info.take_from([&](Decoded<StationInfoMsg>&& d, dds_instance_handle_t w) {
+        if (attributed(d, ep_.info.handle(), w, wp_info_)) on_info(std::move(d), now);
+      });
+      ep_.obs.take_from([&](Decoded<ObservationMsg>&& d, dds_instance_handle_t w) {
+        if (attributed(d, ep_.obs.handle(), w, wp_obs_)) on_obs(std::move(d), now);
+      }, 4096);
+      ep_.obs_v1.take_from([&](Decoded<ObservationMsg>&& d, dds_instance_handle_t w) {
+        if (attributed(d, ep_.obs_v1.handle(), w, wp_obs_v1_)) on_obs(std::move(d), now);
+      }, 4096);
+      ep_.eph.take_from([&](Decoded<EphemerisMsg>&& d, dds_instance_handle_t w) {
+        if (attributed(d, ep_.eph.handle(), w, wp_eph_)) on_eph(std::move(d), now);
+      });
+      ep_.bits.take_from([&](Decoded<BitStreamMsg>&& d, dds_instance_handle_t w) {
+        if (attributed(d, ep_.bits.handle(), w, wp_bits_)) on_bits(std::move(d), now);
+      });
       expire_pending(now);
       fuse_due(now);
     }
@@ -160,6 +174,42 @@ class Node {
   ntrip::NtripService* ntrip = nullptr;
 
  private:
+  static const std::string& station_of(const StationInfoMsg& m) { return m.station_id; }
+  static const std::string& station_of(const ObservationMsg& m) { return m.source_id; }
+  static const std::string& station_of(const EphemerisMsg& m) { return m.source_id; }
+  static const std::string& station_of(const BitStreamMsg& m) { return m.source_id; }
+  static const char* what(const StationInfoMsg&) { return "StationInfo"; }
+  static const char* what(const ObservationMsg&) { return "ObservationEpoch"; }
+  static const char* what(const EphemerisMsg&) { return "Ephemeris"; }
+  static const char* what(const BitStreamMsg&) { return "BitStream"; }
+
+  // A valid station sample is attributed to the station whose partition its writer is in
+  // (proto/dds.hpp partitions): its id must be that station's, or the sample is rejected
+  // (kWrongPartition). Writers in the default partition (stations older than the partitions;
+  // under DDS Security no station grant allows it) are accepted and counted. Invalid samples
+  // pass through to be rejected for their own reason.
+  template <class Msg>
+  bool attributed(const Decoded<Msg>& d, dds_entity_t reader, dds_instance_handle_t writer, WriterPartitions& wp) {
+    if (!d.ok()) return true;
+    const std::string& id = station_of(*d.value);
+    const auto parts = wp.of(reader, writer);
+    if (!parts) {
+      reject(RejectReason::kWrongPartition,
+             {fmt::format("{}({})", what(*d.value), id), "from a writer the reader does not know: not attributable"});
+      return false;
+    }
+    switch (check_station_partition(*parts, id)) {
+      case PartitionCheck::kOwn: return true;
+      case PartitionCheck::kDefault: ++default_partition_samples_; return true;
+      case PartitionCheck::kOther: break;
+    }
+    reject(RejectReason::kWrongPartition,
+           {fmt::format("{}({})", what(*d.value), id),
+            fmt::format("written in partition(s) \"{}\", not \"{}\"", fmt::join(*parts, "\", \""),
+                        partitions::station(id))});
+    return false;
+  }
+
   void reject(RejectReason r, const gnss::Error& e) {
     const auto i = static_cast<size_t>(r);
     if (++rejected_[i] <= 5) fmt::print(stderr, "ldrn_server: rejected ({}): {}\n", to_string(r), e.message());
@@ -419,6 +469,7 @@ class Node {
     }
     j["rejected"] = rej;
     j["rejected_total"] = total;
+    j["station_samples_default_partition"] = default_partition_samples_;
     const auto ws = ar_.stats();  // counts kept by the writer thread (no table scans)
     j["archive"] = {{"size_bytes", ws.size_bytes},
                     {"epochs", ws.counts.epochs},
@@ -482,6 +533,8 @@ class Node {
   Registry reg_;
   AgeOfDataQueue queue_;
   RejectCounts rejected_{};
+  WriterPartitions wp_info_, wp_obs_, wp_obs_v1_, wp_eph_, wp_bits_;  // per station-topic reader
+  uint64_t default_partition_samples_ = 0;  // station samples accepted from the default partition
   std::map<std::string, HeartbeatMsg> station_hb_;  // last heartbeat per station
   std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
   std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;

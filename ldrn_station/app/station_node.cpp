@@ -39,17 +39,20 @@ struct Publishers {
   proto::MsgWriter<proto::BitStreamMsg> bits;
 };
 
-gnss::Result<Publishers> make_publishers(const proto::Participant& p) {
+// The station's own topics in its partition "station/<id>" ([dds] station_partition; the server
+// attributes their samples by it), the heartbeat in the default partition.
+gnss::Result<Publishers> make_publishers(const proto::Participant& p, const StationConfig& cfg) {
   using namespace proto;
-  auto info = MsgWriter<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState);
+  const Partitions own = cfg.station_partition ? Partitions{partitions::station(cfg.id)} : Partitions{};
+  auto info = MsgWriter<StationInfoMsg>::create(p, topics::kStationInfo, QosProfile::kState, own);
   if (!info) return info.error();
-  auto obs = ObservationWriterV2::create(p, topics::kObservationV2, QosProfile::kArchive);
+  auto obs = ObservationWriterV2::create(p, topics::kObservationV2, QosProfile::kArchive, own);
   if (!obs) return obs.error();
-  auto eph = MsgWriter<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState);
+  auto eph = MsgWriter<EphemerisMsg>::create(p, topics::kEphemeris, QosProfile::kState, own);
   if (!eph) return eph.error();
   auto hb = MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb) return hb.error();
-  auto bits = MsgWriter<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive);
+  auto bits = MsgWriter<BitStreamMsg>::create(p, topics::kBitStream, QosProfile::kArchive, own);
   if (!bits) return bits.error();
   return Publishers{std::move(*info), std::move(*obs), std::move(*eph), std::move(*hb), std::move(*bits)};
 }
@@ -435,7 +438,7 @@ int connect(const StationConfig& cfg, std::optional<proto::Participant>* part, s
     return 2;
   }
   part->emplace(std::move(*p));
-  auto w = make_publishers(**part);
+  auto w = make_publishers(**part, cfg);
   if (!w) {
     fmt::print(stderr, "error: {}\n", w.error().message());
     return 2;

@@ -23,6 +23,7 @@ gnss::Result<StationConfig> parse_station_config(const std::string& text, const 
   f.get("station", "antenna_type", c.antenna_type);
   f.get("station", "receiver_type", c.receiver_type);
   f.get("dds", "domain_id", c.domain_id, 0, 230);
+  f.get("dds", "station_partition", c.station_partition);
   f.get("publish", "heartbeat_period_s", c.heartbeat_period_s, 0.05, 60);
   f.get("publish", "ephemeris_period_s", c.ephemeris_period_s, 1, 3600);
   f.get("publish", "station_info_period_s", c.station_info_period_s, 1, 3600);

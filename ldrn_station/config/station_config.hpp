@@ -11,6 +11,10 @@
 //   receiver_type = ""           # ("" = from the RINEX header)
 //   [dds]
 //   domain_id     = 0            # 0..230
+//   station_partition = true     # write StationInfo, observations, ephemerides and bits in the
+//                                # DDS partition "station/<id>" (proto/dds.hpp partitions; the
+//                                # only one a secured station's grant allows); false: the default
+//                                # partition, for a server older than the partitions
 //   [publish]
 //   heartbeat_period_s    = 1.0    # (0.05 .. 60]
 //   ephemeris_period_s    = 30.0   # republish the current ephemeris set, s (1 .. 3600)
@@ -106,6 +110,7 @@ struct StationConfig {
   std::optional<std::array<double, 3>> arp_llh;  // deg, deg, m
   std::string antenna_type, receiver_type;
   uint32_t domain_id = 0;
+  bool station_partition = true;
   double heartbeat_period_s = 1.0;
   double ephemeris_period_s = 30.0;
   double station_info_period_s = 10.0;

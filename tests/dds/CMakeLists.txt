@@ -2,7 +2,7 @@
 # exclusive, from 50..99: proto/tests/domain_lease.hpp; every process runs with
 # CYCLONEDDS_URI = deploy/dds/loopback.xml). Added from rover/live/CMakeLists.txt so that every
 # network program exists. The tests start build/bin programs: they depend on them.
-ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp domain_lease_test.cpp symbols_test.cpp sbas_receiver_vote_test.cpp
+ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp impersonation_test.cpp domain_lease_test.cpp symbols_test.cpp sbas_receiver_vote_test.cpp
                                       receiver_network_test.cpp
                                       output_identity_test.cpp version_mix_test.cpp
               DEPS ldrn_server_archive ldrn_proto ldrn_rinex ldrn_solution PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)

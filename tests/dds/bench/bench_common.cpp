@@ -6,6 +6,9 @@
 #include "common/metrics/percentile.hpp"
 #include "proto/dds.hpp"
 
+#include <dds/security/dds_security_api_defs.h>
+#include <sys/resource.h>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -31,7 +34,7 @@ namespace {
 using namespace proto;
 using namespace std::chrono_literals;
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const std::vector<std::string>& env) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -39,8 +42,11 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> envp;
+  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ) != 0) pid = -1;
+  if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data()) != 0) pid = -1;
   posix_spawn_file_actions_destroy(&fa);
   return pid;
 }
@@ -56,6 +62,80 @@ ObservationMsg make_epoch(int station, uint32_t seq, const gnss::GpsTime& t, int
   return synthetic_epoch(station, seq, t, signals);
 }
 
+std::string station_id(int s) { return fmt::format("st{:04d}", s); }
+
+// CPU time (user + system) of a process from /proc/PID/stat (fields 14, 15), s.
+double proc_cpu_s(pid_t pid) {
+  const std::string st = slurp(fmt::format("/proc/{}/stat", pid));
+  const auto rp = st.rfind(')');
+  if (rp == std::string::npos) return 0;
+  std::istringstream in(st.substr(rp + 2));
+  std::vector<std::string> f;
+  for (std::string x; in >> x;) f.push_back(x);
+  if (f.size() < 13) return 0;  // f[0] is field 3 (state)
+  return static_cast<double>(std::stoll(f[11]) + std::stoll(f[12])) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+// Peak resident set of a process (VmHWM of /proc/PID/status), MB.
+double proc_hwm_mb(pid_t pid) {
+  std::istringstream in(slurp(fmt::format("/proc/{}/status", pid)));
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0;
+}
+
+// DDS Security properties of the identity `node` of a make-pki.sh directory (what secure.xml
+// gives a process, here per participant).
+QosPtr security_qos(const std::string& pki, const std::string& node) {
+  QosPtr q(dds_create_qos());
+  auto file = [&](const std::string& f) { return "file:" + pki + "/" + f; };
+  const std::pair<const char*, std::string> props[] = {
+      {DDS_SEC_PROP_AUTH_LIBRARY_PATH, "dds_security_auth"},
+      {DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication"},
+      {DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication"},
+      {DDS_SEC_PROP_AUTH_IDENTITY_CA, file("identity_ca.pem")},
+      {DDS_SEC_PROP_AUTH_IDENTITY_CERT, file(node + ".pem")},
+      {DDS_SEC_PROP_AUTH_PRIV_KEY, file(node + ".key")},
+      {ORG_ECLIPSE_CYCLONEDDS_SEC_AUTH_CRL, file("crl.pem")},
+      {DDS_SEC_PROP_ACCESS_LIBRARY_PATH, "dds_security_ac"},
+      {DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control"},
+      {DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control"},
+      {DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, file("permissions_ca.pem")},
+      {DDS_SEC_PROP_ACCESS_GOVERNANCE, file("governance.p7s")},
+      {DDS_SEC_PROP_ACCESS_PERMISSIONS, file("permissions_" + node + ".p7s")},
+      {DDS_SEC_PROP_CRYPTO_LIBRARY_PATH, "dds_security_crypto"},
+      {DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto"},
+      {DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto"}};
+  for (const auto& [k, v] : props) dds_qset_prop(q.get(), k, v.c_str());
+  return q;
+}
+
+// The environment of the server process: ours, secured as node "server" when pki is set.
+std::vector<std::string> server_env(const BenchConfig& c) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string kv = *e;
+    if (!c.pki.empty() && (kv.rfind("CYCLONEDDS_URI=", 0) == 0 || kv.rfind("LDRN_PKI=", 0) == 0 || kv.rfind("LDRN_NODE=", 0) == 0))
+      continue;
+    env.push_back(kv);
+  }
+  if (!c.pki.empty()) {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    env.push_back(fmt::format("CYCLONEDDS_URI={},file://{}", uri ? uri : "",
+                              std::filesystem::absolute(c.secure_xml).string()));
+    env.push_back("LDRN_PKI=" + std::filesystem::absolute(c.pki).string());
+    env.push_back("LDRN_NODE=server");
+  }
+  return env;
+}
+
+// A station with a participant of its own (StationLayout::kParticipantPerStation).
+struct OwnStation {
+  Participant p;
+  MsgWriter<StationInfoMsg> info;
+  MsgWriter<ObservationMsg> obs;
+};
+
 }  // namespace
 
 BenchResult run_bench(const BenchConfig& c) {
@@ -65,7 +145,7 @@ BenchResult run_bench(const BenchConfig& c) {
   for (const char* ext : {"", "-wal", "-shm", ".port"}) std::filesystem::remove(db + ext);
   const pid_t srv = spawn({c.server_bin, "--domain", std::to_string(c.domain), "--archive", db, "--http-port", "0",
                            "--port-file", port_file, "--quiet"},
-                          db + ".log");
+                          db + ".log", server_env(c));
   if (srv <= 0) {
     r.error = "cannot start " + c.server_bin;
     return r;
@@ -79,18 +159,82 @@ BenchResult run_bench(const BenchConfig& c) {
       ::waitpid(srv, &st, 0);
     }
   };
-  auto p = Participant::create(c.domain);
+  if (!c.pki.empty() && c.layout != StationLayout::kParticipantPerStation) {
+    r.error = "--pki needs the participant-per-station layout";
+    stop_server();
+    return r;
+  }
+  const auto t_disc = std::chrono::steady_clock::now();
+  const double srv_cpu0 = proc_cpu_s(srv);
+  auto p = c.pki.empty() ? Participant::create(c.domain) : Participant::create(c.domain, security_qos(c.pki, "rover_rover").get());
   if (!p) {
     r.error = p.error().message();
     stop_server();
     return r;
   }
-  auto info = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
-  auto obs = MsgWriter<ObservationMsg>::create(*p, topics::kObservation, QosProfile::kArchive);
+  // kOneParticipant: the writers of every station on p.
+  std::optional<MsgWriter<StationInfoMsg>> info;
+  std::optional<MsgWriter<ObservationMsg>> obs;
+  std::vector<OwnStation> own;  // kParticipantPerStation
   auto assist = MsgReader<ObservationMsg>::create(*p, topics::kAssistObservation, QosProfile::kAssist);
   auto ws = WaitSet::create(*p);
-  if (!info || !obs || !assist || !ws || obs->wait_matched(1, 10s) < 1) {
-    r.error = "DDS setup failed or the server did not match";
+  if (!assist || !ws) {
+    r.error = "DDS setup failed: " + (!assist ? assist.error().message() : ws.error().message());
+    stop_server();
+    return r;
+  }
+  if (c.layout == StationLayout::kOneParticipant) {
+    auto i = MsgWriter<StationInfoMsg>::create(*p, topics::kStationInfo, QosProfile::kState);
+    auto o = MsgWriter<ObservationMsg>::create(*p, topics::kObservation, QosProfile::kArchive);
+    if (!i || !o) {
+      r.error = "DDS setup failed (station writers)";
+      stop_server();
+      return r;
+    }
+    info.emplace(std::move(*i));
+    obs.emplace(std::move(*o));
+  } else {
+    own.reserve(static_cast<size_t>(c.stations));
+    for (int s = 0; s < c.stations; ++s) {
+      const std::string id = station_id(s);
+      auto sp = c.pki.empty() ? Participant::create(c.domain)
+                              : Participant::create(c.domain, security_qos(c.pki, "station_" + id).get());
+      if (!sp) {
+        r.error = id + ": " + sp.error().message();
+        stop_server();
+        return r;
+      }
+      const Partitions part{partitions::station(id)};
+      auto i = MsgWriter<StationInfoMsg>::create(*sp, topics::kStationInfo, QosProfile::kState, part);
+      auto o = MsgWriter<ObservationMsg>::create(*sp, topics::kObservation, QosProfile::kArchive, part);
+      if (!i || !o) {
+        r.error = id + ": " + (!i ? i.error().message() : o.error().message());
+        stop_server();
+        return r;
+      }
+      own.push_back(OwnStation{std::move(*sp), std::move(*i), std::move(*o)});
+    }
+  }
+  // Discovery: every station's observation writer matched by the server, and the server's
+  // assistance writer matched by our reader.
+  auto all_matched = [&] {
+    if (assist->matched() < 1) return false;
+    if (obs) return obs->matched() >= 1;
+    for (const auto& st : own)
+      if (st.obs.matched() < 1) return false;
+    return true;
+  };
+  const auto disc_deadline = t_disc + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                          std::chrono::duration<double>(c.discovery_timeout_s));
+  while (!all_matched() && std::chrono::steady_clock::now() < disc_deadline) std::this_thread::sleep_for(5ms);
+  r.discovery_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_disc).count();
+  r.server_cpu_discovery_s = proc_cpu_s(srv) - srv_cpu0;
+  if (!all_matched()) {
+    size_t n = 0;
+    for (const auto& st : own) n += st.obs.matched() >= 1;
+    r.error = fmt::format("discovery incomplete after {:.0f} s: {} of {} station writers matched, assistance {}",
+                          r.discovery_s, obs ? static_cast<size_t>(obs->matched() >= 1) : n,
+                          obs ? 1 : own.size(), assist->matched());
     stop_server();
     return r;
   }
@@ -99,11 +243,12 @@ BenchResult run_bench(const BenchConfig& c) {
   std::this_thread::sleep_for(500ms);
   for (int s = 0; s < c.stations; ++s) {
     StationInfoMsg si;
-    si.station_id = fmt::format("st{:04d}", s);
+    si.station_id = station_id(s);
     si.arp_ecef_m = {-3817680.0 + 10.0 * s, 3562839.0, 3650159.0};
-    (void)info->write(si);
+    (void)(obs ? info->write(si) : own[static_cast<size_t>(s)].info.write(si));
   }
   std::this_thread::sleep_for(1s);
+  const double srv_cpu1 = proc_cpu_s(srv);
 
   std::atomic<bool> done{false};
   std::atomic<int64_t> t_count_from_ns{0};
@@ -136,7 +281,7 @@ BenchResult run_bench(const BenchConfig& c) {
     for (int s = 0; s < c.stations; ++s) {
       auto m = make_epoch(s, static_cast<uint32_t>(k), t, c.signals);
       m.publish_wall_ns = wall_now_ns();
-      if (obs->write(m)) ++r.published;
+      if ((obs ? obs->write(m) : own[static_cast<size_t>(s)].obs.write(m))) ++r.published;
       else ++r.write_errors;
     }
   }
@@ -171,14 +316,34 @@ BenchResult run_bench(const BenchConfig& c) {
     r.p99_ms = metrics::percentile_linear(lat_ms, 99).value_or(0);
     r.max_ms = lat_ms.empty() ? 0 : *std::max_element(lat_ms.begin(), lat_ms.end());
   }
+  r.server_cpu_run_s = proc_cpu_s(srv) - srv_cpu1;
+  r.server_rss_mb = proc_hwm_mb(srv);
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  r.bench_cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                  static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+  r.bench_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
   stop_server();
   for (const char* ext : {"", "-wal", "-shm", ".port"}) std::filesystem::remove(db + ext);
   return r;
 }
 
+std::string to_string(StationLayout l) {
+  switch (l) {
+    case StationLayout::kOneParticipant: return "one-participant";
+    case StationLayout::kParticipantPerStation: return "participant-per-station";
+  }
+  return "?";
+}
+
 std::string format_result(const BenchConfig& c, const BenchResult& r) {
   if (!r.error.empty()) return fmt::format("{:4d} stations: error: {}", c.stations, r.error);
-  return fmt::format(
+  const std::string head = fmt::format(
+      "{:4d} stations ({}, {}): discovery {:.2f} s (server CPU {:.2f} s); server CPU during the run {:.2f} s, "
+      "peak RSS {:.1f} MB; bench process CPU {:.2f} s, peak RSS {:.1f} MB\n",
+      c.stations, to_string(c.layout), c.pki.empty() ? "plain" : "secured", r.discovery_s, r.server_cpu_discovery_s,
+      r.server_cpu_run_s, r.server_rss_mb, r.bench_cpu_s, r.bench_rss_mb);
+  return head + fmt::format(
       "{:4d} stations x {:.0f} Hz x {} signals, {:.1f} s: published {} ({} write errors), archived {} "
       "({} rejected, lost {}), rover received {}; latency station->server->rover p50 {:.2f} ms, p90 {:.2f} ms, "
       "p99 {:.2f} ms, max {:.1f} ms; archive {:.1f} MB; archive drain after the run {:.1f} s",

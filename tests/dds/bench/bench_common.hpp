@@ -6,10 +6,26 @@
 // the station's publish_wall_ns (same host clock).
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace ldrn::bench {
 
+// Station layout. kOneParticipant: one participant writes every station (one writer per topic,
+// one instance per station, default partition). kParticipantPerStation: one participant per
+// station in this process, each with its own writers in its partition "station/<ID>" (and, with
+// a PKI, its own certificate: the identity station_<ID>), as separate station processes would
+// have; the rover-side reader has a participant of its own (rover_rover with a PKI).
+enum class StationLayout { kOneParticipant, kParticipantPerStation };
+
 struct BenchConfig {
+  StationLayout layout = StationLayout::kOneParticipant;
+  // DDS Security: the directory deploy/security/make-pki.sh made with --stations st0000,...
+  // (ids "st%04d") --rovers rover; "" = plain. Needs kParticipantPerStation. The server runs with
+  // CYCLONEDDS_URI + secure_xml as node "server", each station participant with its identity's
+  // DDS Security properties in its participant QoS.
+  std::string pki;
+  std::string secure_xml = "deploy/security/secure.xml";
+  double discovery_timeout_s = 600;
   int stations = 10;
   double rate_hz = 5;
   int signals = 40;          // per epoch: signals/2 GPS satellites x (L1 C/A, L2C)
@@ -26,10 +42,18 @@ struct BenchResult {
   double archive_mb = 0;
   double elapsed_s = 0;
   double drain_s = 0;  // time after the run until the archive held every epoch (or gave up)
+  // Discovery: from the first participant's creation until every station's observation writer
+  // had matched the server's reader (and the rover reader the server's assistance writer).
+  double discovery_s = 0;
+  // The server process's CPU time (user + system, /proc/PID/stat) during discovery and during the
+  // publishing run + drain, and its peak resident set (VmHWM); this process's CPU time and peak RSS.
+  double server_cpu_discovery_s = 0, server_cpu_run_s = 0, server_rss_mb = 0;
+  double bench_cpu_s = 0, bench_rss_mb = 0;
   std::string error;
 };
 
 BenchResult run_bench(const BenchConfig& c);
 std::string format_result(const BenchConfig& c, const BenchResult& r);
+std::string to_string(StationLayout l);
 
 }  // namespace ldrn::bench

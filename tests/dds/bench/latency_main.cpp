@@ -16,7 +16,16 @@ int main(int argc, char** argv) {
   app.add_option("--signals", c.signals, "signals per epoch");
   app.add_option("--domain", c.domain, "DDS domain id");
   app.add_option("--server", c.server_bin, "ldrn_server binary");
+  bool per_station = false;
+  app.add_flag("--participant-per-station", per_station,
+               "one participant per station (own writers in its partition station/<ID>) instead of one for all");
+  app.add_option("--pki", c.pki,
+                 "DDS Security: a make-pki.sh directory (--stations st0000,... --rovers rover); implies "
+                 "--participant-per-station; the server runs secured as 'server'");
+  app.add_option("--secure-xml", c.secure_xml, "the secured configuration fragment for the server");
+  app.add_option("--discovery-timeout-s", c.discovery_timeout_s, "give up when discovery takes longer");
   CLI11_PARSE(app, argc, argv);
+  if (per_station || !c.pki.empty()) c.layout = ldrn::bench::StationLayout::kParticipantPerStation;
   for (int n : counts) {
     c.stations = n;
     fmt::print("{}\n", ldrn::bench::format_result(c, ldrn::bench::run_bench(c)));
