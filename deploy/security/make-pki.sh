@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Makes the DDS Security PKI of an LDRN network with the openssl command (docs/security.md).
 #
-#   make-pki.sh OUT_DIR [--stations ID,ID,...] [--rovers ID,...] [--days N] [--revoke NODE]...
+#   make-pki.sh OUT_DIR [--stations ID,ID,...] [--rovers ID,...] [--days N] [--revoke NODE]... [--bench]
 #
 # Writes into OUT_DIR (created; existing CA keys are reused, so stations can be added later by
 # running it again with a longer --stations list):
@@ -34,6 +34,12 @@
 # partition (the grant names only its own), and the server rejects a station sample whose id is
 # not that of its writer's partition (ldrn_server, reject reason wrong_partition).
 #
+# --bench: also the node "bench" for tests/dds/bench (ldrn_bench_latency --pki): it publishes the
+# station topics in every station's partition ("station/*") and reads assistance, because Cyclone
+# 0.10's access control plugin holds one permissions document per process (its first
+# participant's: ACCESS_CONTROL_USE_ONE_PERMISSION) and the benchmark runs all its station
+# participants in one process. A grant that can write as any station: never deploy it.
+#
 # Revocation: --revoke NODE (e.g. station_base2) marks NODE's certificate revoked in the identity
 # CA's database (ca_index.txt) and every run writes crl.pem, the CRL signed by the identity CA,
 # valid --days days (Cyclone: Security/Authentication/CRL, deploy/security/secure.xml). A node
@@ -44,13 +50,14 @@ set -euo pipefail
 usage() { sed -n '2,4p' "$0" >&2; exit 2; }
 [[ $# -ge 1 ]] || usage
 OUT="$1"; shift
-STATIONS="base1,base2"; ROVERS="rover"; DAYS=3650; REVOKE=()
+STATIONS="base1,base2"; ROVERS="rover"; DAYS=3650; REVOKE=(); BENCH=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --stations) STATIONS="$2"; shift 2;;
     --rovers) ROVERS="$2"; shift 2;;
     --days) DAYS="$2"; shift 2;;
     --revoke) REVOKE+=("$2"); shift 2;;
+    --bench) BENCH=1; shift;;
     *) echo "make-pki.sh: unknown option $1" >&2; usage;;
   esac
 done
@@ -209,6 +216,11 @@ for id in ${ROVERS//,/ }; do
   permissions "rover_$id" "$(criteria "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat")" -- \
     "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
 done
+if [[ $BENCH == 1 ]]; then
+  make_node bench
+  revoked bench || permissions bench "$(criteria "$STATION_TOPICS" "station/*")" "$(criteria ldrn_v1_heartbeat)" -- \
+    "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
+fi
 rm -f identity_ca.srl
 chmod 644 ./*.pem ./*.p7s ./*.xml
-echo "make-pki.sh: PKI in $(pwd): server, stations ${STATIONS}, rovers ${ROVERS}${REVOKE[*]:+; revoked ${REVOKE[*]}}"
+echo "make-pki.sh: PKI in $(pwd): server, stations ${STATIONS}, rovers ${ROVERS}$([[ $BENCH == 1 ]] && echo ", bench")${REVOKE[*]:+; revoked ${REVOKE[*]}}"

@@ -166,7 +166,9 @@ BenchResult run_bench(const BenchConfig& c) {
   }
   const auto t_disc = std::chrono::steady_clock::now();
   const double srv_cpu0 = proc_cpu_s(srv);
-  auto p = c.pki.empty() ? Participant::create(c.domain) : Participant::create(c.domain, security_qos(c.pki, "rover_rover").get());
+  // Secured, every participant of this process is the node "bench" (make-pki.sh --bench): Cyclone
+  // 0.10's access control holds one permissions document per process.
+  auto p = c.pki.empty() ? Participant::create(c.domain) : Participant::create(c.domain, security_qos(c.pki, "bench").get());
   if (!p) {
     r.error = p.error().message();
     stop_server();
@@ -198,7 +200,7 @@ BenchResult run_bench(const BenchConfig& c) {
     for (int s = 0; s < c.stations; ++s) {
       const std::string id = station_id(s);
       auto sp = c.pki.empty() ? Participant::create(c.domain)
-                              : Participant::create(c.domain, security_qos(c.pki, "station_" + id).get());
+                              : Participant::create(c.domain, security_qos(c.pki, "bench").get());
       if (!sp) {
         r.error = id + ": " + sp.error().message();
         stop_server();

@@ -12,15 +12,15 @@ namespace ldrn::bench {
 
 // Station layout. kOneParticipant: one participant writes every station (one writer per topic,
 // one instance per station, default partition). kParticipantPerStation: one participant per
-// station in this process, each with its own writers in its partition "station/<ID>" (and, with
-// a PKI, its own certificate: the identity station_<ID>), as separate station processes would
-// have; the rover-side reader has a participant of its own (rover_rover with a PKI).
+// station in this process, each with its own writers in its partition "station/<ID>" and, with
+// a PKI, its own handshake and keys with the server, as separate station processes would have
+// (all with the certificate "bench": Cyclone 0.10's access control holds one permissions
+// document per process); the rover-side reader has a participant of its own.
 enum class StationLayout { kOneParticipant, kParticipantPerStation };
 
 struct BenchConfig {
   StationLayout layout = StationLayout::kOneParticipant;
-  // DDS Security: the directory deploy/security/make-pki.sh made with --stations st0000,...
-  // (ids "st%04d") --rovers rover; "" = plain. Needs kParticipantPerStation. The server runs with
+  // DDS Security: a directory deploy/security/make-pki.sh made with --bench; "" = plain. Needs kParticipantPerStation. The server runs with
   // CYCLONEDDS_URI + secure_xml as node "server", each station participant with its identity's
   // DDS Security properties in its participant QoS.
   std::string pki;

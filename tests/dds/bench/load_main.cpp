@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   app.add_flag("--participant-per-station", per_station,
                "one participant per station (own writers in its partition station/<ID>) instead of one for all");
   app.add_option("--pki", c.pki,
-                 "DDS Security: a make-pki.sh directory (--stations st0000,... --rovers rover); implies "
+                 "DDS Security: a make-pki.sh directory made with --bench; implies "
                  "--participant-per-station; the server runs secured as 'server'");
   app.add_option("--secure-xml", c.secure_xml, "the secured configuration fragment for the server");
   app.add_option("--discovery-timeout-s", c.discovery_timeout_s, "give up when discovery takes longer");
