@@ -15,6 +15,7 @@ antenna_type = "TRM59800.00     NONE"
 receiver_type = "SEPT"
 [dds]
 domain_id = 7
+station_partition = false
 [publish]
 heartbeat_period_s = 0.5
 ephemeris_period_s = 60
@@ -32,6 +33,7 @@ seed = 9
   ASSERT_TRUE(c.ok()) << c.error().message();
   EXPECT_EQ(c->id, "base1");
   EXPECT_EQ(c->domain_id, 7u);
+  EXPECT_FALSE(c->station_partition);
   EXPECT_DOUBLE_EQ((*c->arp_ecef_m)[0], -3817680.727);
   EXPECT_EQ(c->wait_subscribers, 1);
   EXPECT_DOUBLE_EQ(c->heartbeat_period_s, 0.5);
@@ -78,6 +80,7 @@ TEST(StationConfig, DocumentedExampleLoads) {
   EXPECT_EQ(c->id, "base1");
   EXPECT_EQ(c->heartbeat_period_s, d.heartbeat_period_s);
   EXPECT_EQ(c->lnav_predictions, d.lnav_predictions);
+  EXPECT_TRUE(c->station_partition);
   EXPECT_TRUE(c->symbols_log.empty());
   EXPECT_EQ(c->symbol_signals, d.symbol_signals);
   EXPECT_EQ(c->symbol_errors_cn0, d.symbol_errors_cn0);
