@@ -39,9 +39,15 @@ std::optional<std::string> fixed_point(const Msg& v, const dds_topic_descriptor_
 template <class Idl, class ToWire>
 std::optional<std::string> check_type(std::span<const uint8_t> payload, uint32_t xcdr, bool bswap, ToWire to_wire_fn) {
   const dds_topic_descriptor_t* desc = IdlTraits<Idl>::desc();
-  // An aligned, mutable copy: normalisation swaps bytes in place, as on receipt.
-  std::vector<uint64_t> buf(payload.size() / 8 + 1, 0);
-  if (!payload.empty()) std::memcpy(buf.data(), payload.data(), payload.size());
+  // An aligned, mutable copy: normalisation swaps bytes in place, as on receipt. kSlack zero bytes
+  // follow the sample: Cyclone 0.10.2's dds_stream_normalize_data reads (and, byte-swapping, writes)
+  // past `size` on some malformed samples (found by this fuzzer; valgrind: "Invalid read of size 1
+  // ... 0 bytes after a block" in a Heartbeat sample, "of size 4" in a Solution sample; ASan: heap
+  // metadata overwritten; deploy/fuzz/README.md). That is Cyclone's (a system library, not
+  // instrumented); on receipt those bytes are the rest of its receive buffer. Here they are slack,
+  // so that the fuzzer goes on testing our validation.
+  constexpr size_t kSlack = 4096;
+  std::vector<uint64_t> buf((payload.size() + kSlack) / 8 + 1, 0);
   const auto size = static_cast<uint32_t>(payload.size());
   uint32_t off = 0;
   if (!dds_stream_normalize_data(reinterpret_cast<char*>(buf.data()), &off, size, bswap, xcdr, desc->m_ops))
