@@ -11,10 +11,22 @@
 # known position) -> RINEX; then `ldrn_receiver_truth --scenario ... --calibration-out` on all of
 # them. The IF is deleted after each receiver run (about 4 MB/s per band).
 # Environment: SEEDS ("7 8 9"), STATIONS (MAST), LENGTH (short), RATE (2.1e6), PREROLL (10),
-# BIN (build/bin), NICE (5).
-# Writes OUT_DIR/receiver_calibration.toml, OUT_DIR/truth/{events,slips,noise_bins}.csv, the
+# BIN (build/bin), NICE (5), CONFIGS (the receivers run on every IF, default "station"):
+#   station                 no wipeoff, scalar fixed B_theta, L2C CM+CL (the station channel)
+#   rover                   data wipeoff (LNAV predicted, SBAS observed: the simulator's transmitted
+#                           symbols, --wipeoff-symbols), E1-B/CM own decisions, vector tracking,
+#                           adaptive B_theta, L2C CM+CL (Table 1 row 1)
+#   rover_nowipe            as rover without wipeoff (row 2)
+#   rover_scalar_adaptive   as rover, scalar channels (row 3)
+#   rover_scalar_fixed      as rover, scalar channels with a fixed B_theta (row 4)
+#   rover_l2cl              as rover, L2C on the CL pilot alone (G2L; row 5)
+# Each config gives one calibration (OUT_DIR/<config>/receiver_calibration.toml, rows keyed by the
+# receiver mode its options describe); with several, merge_receiver_calibrations.py merges them
+# into OUT_DIR/receiver_calibration.toml (measured rows win over theory rows of the same key).
+# Writes OUT_DIR/receiver_calibration.toml, OUT_DIR/<config>/truth/{events,slips,noise_bins}.csv, the
 # RINEX and receiver summaries. Cost measured (urban-core-drive short, 130 s of IF per receiver
-# and band at 2.1 Msps): IF about 12 s user CPU per band, the receiver about 14 s per receiver.
+# and band at 2.1 Msps): IF about 12 s user CPU per band, the receiver about 14 s per receiver
+# and config (station channel). The IF is kept until every config has run on it.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SCEN=${1:-urban-core-drive}
@@ -31,15 +43,34 @@ for b in ldrn_sim ldrn_receiver ldrn_receiver_truth; do
 done
 SCEN_FILE=$SCEN
 [ -f "$SCEN_FILE" ] || SCEN_FILE=$ROOT/sim/scenarios/$SCEN.toml
+CONFIGS=${CONFIGS:-station}
 mkdir -p "$OUT"
-RX_ARGS=()
+config_lines() {  # the receiver TOML lines of a config (after signals/channels/sbas_prns)
+  case "$1" in
+    station) ;;
+    rover) printf 'vector = true\n[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n';;
+    rover_nowipe) printf 'vector = true\n[channel]\ncarrier_adaptive = true\n';;
+    rover_scalar_adaptive) printf '[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n';;
+    rover_scalar_fixed) printf '[wipeoff]\nenabled = true\nown_decisions = true\n';;
+    rover_l2cl) config_lines rover;;
+    *) echo "calibrate_receiver.sh: unknown config $1" >&2; exit 2;;
+  esac
+}
+config_signals() { [ "$1" = rover_l2cl ] && echo '"G1C", "E1X", "S1C", "G2L"' || echo '"G1C", "E1X", "S1C", "G2X"'; }
+for c in $CONFIGS; do config_lines "$c" > /dev/null; mkdir -p "$OUT/$c"; done
+declare -A RX_ARGS
 MADE="ldrn_sim if $(basename "$SCEN_FILE" .toml) --length $LENGTH --from-s -$PREROLL --rate-hz $RATE --band L1|L2 (seeds $SEEDS; receivers rover"
 first=1
 for seed in $SEEDS; do
   SIM=$OUT/sim_$seed
-  "$BIN/ldrn_sim" run "$SCEN_FILE" --length "$LENGTH" --seed "$seed" --receiver-model ideal --out "$SIM" > /dev/null  # for nav.rnx
+  # for nav.rnx, and nav_symbols.txt (the symbols sent: the wipeoff configs' network)
+  "$BIN/ldrn_sim" run "$SCEN_FILE" --length "$LENGTH" --seed "$seed" --receiver-model ideal --nav-symbols gps_l1ca,sbas_l1 \
+    --out "$SIM" > /dev/null
   prns=$(awk '/END OF HEADER/{h=1; next} h && /^S[0-9][0-9] /{print 100 + substr($1, 2) + 0}' "$SIM/nav.rnx" | sort -un | paste -sd, -)
-  printf 'signals = ["G1C", "E1X", "S1C", "G2X"]\nchannels = 24\nsbas_prns = [%s]\n' "$prns" > "$OUT/receiver.toml"
+  for c in $CONFIGS; do
+    { printf 'signals = [%s]\nchannels = 24\nsbas_prns = [%s]\n' "$(config_signals "$c")" "$prns"; config_lines "$c"; } \
+      > "$OUT/$c/receiver.toml"
+  done
   rxs=rover
   [ $first = 1 ] && rxs="rover $STATIONS"
   for rx in $rxs; do
@@ -48,16 +79,32 @@ for seed in $SEEDS; do
       nice -n "$NICE" "$BIN/ldrn_sim" if "$SCEN_FILE" --length "$LENGTH" --seed "$seed" --receiver "$rx" --band $band \
         --from-s "-$PREROLL" --rate-hz "$RATE" --out "$OUT/${name}_$band" 2>> "$OUT/ifgen.log"
     done
-    /usr/bin/time -f "$name receiver: %U s user, %e s wall" nice -n "$NICE" "$BIN/ldrn_receiver" \
-      --if "$OUT/${name}_L1.sigmf-meta" --if "$OUT/${name}_L2.sigmf-meta" --nav "$SIM/nav.rnx" --marker "${rx:0:4}" \
-      --config "$OUT/receiver.toml" --rinex "$OUT/$name.obs" --json "$OUT/$name.json" 2> "$OUT/$name.receiver.log"
-    tail -1 "$OUT/$name.receiver.log"
+    for c in $CONFIGS; do
+      wo=()
+      grep -q '^\[wipeoff\]' "$OUT/$c/receiver.toml" && wo=(--wipeoff-symbols "$SIM/nav_symbols.txt")
+      /usr/bin/time -f "$c $name receiver: %U s user, %e s wall" nice -n "$NICE" "$BIN/ldrn_receiver" \
+        --if "$OUT/${name}_L1.sigmf-meta" --if "$OUT/${name}_L2.sigmf-meta" --nav "$SIM/nav.rnx" --marker "${rx:0:4}" \
+        --config "$OUT/$c/receiver.toml" "${wo[@]}" --rinex "$OUT/$c/$name.obs" --json "$OUT/$c/$name.json" \
+        2> "$OUT/$c/$name.receiver.log"
+      tail -1 "$OUT/$c/$name.receiver.log"
+      RX_ARGS[$c]="${RX_ARGS[$c]:-} --rx $rx:$seed=$OUT/$c/$name.obs"
+    done
     rm -f "$OUT/${name}"_L?.sigmf-data
-    RX_ARGS+=(--rx "$rx:$seed=$OUT/$name.obs")
   done
   first=0
 done
-MADE="$MADE, $STATIONS with the first seed) -> ldrn_receiver --nav NAV --config receiver.toml (signals G1C E1X S1C G2X, 24 channels) -> ldrn_receiver_truth --scenario --calibration-out (deploy/experiments/calibrate_receiver.sh)"
-"$BIN/ldrn_receiver_truth" --scenario "$SCEN_FILE" --length "$LENGTH" "${RX_ARGS[@]}" --config "$OUT/receiver.toml" \
-  --calibration-out "$OUT/receiver_calibration.toml" --out-dir "$OUT/truth" --made-with "$MADE"
+MADE="$MADE, $STATIONS with the first seed) -> ldrn_receiver --nav NAV --config receiver.toml (24 channels"
+for c in $CONFIGS; do
+  # shellcheck disable=SC2086
+  "$BIN/ldrn_receiver_truth" --scenario "$SCEN_FILE" --length "$LENGTH" ${RX_ARGS[$c]} --config "$OUT/$c/receiver.toml" \
+    --calibration-out "$OUT/$c/receiver_calibration.toml" --out-dir "$OUT/$c/truth" \
+    --made-with "$MADE; config $c: $(tr '\n' ' ' < "$OUT/$c/receiver.toml" | sed 's/sbas_prns = \[[0-9,]*\] //')) -> ldrn_receiver_truth --scenario --calibration-out (deploy/experiments/calibrate_receiver.sh)"
+done
+set -- $CONFIGS
+if [ $# = 1 ]; then
+  cp "$OUT/$1/receiver_calibration.toml" "$OUT/receiver_calibration.toml"
+else
+  python3 "$ROOT/deploy/experiments/merge_receiver_calibrations.py" --out "$OUT/receiver_calibration.toml" \
+    $(for c in $CONFIGS; do echo "$c=$OUT/$c/receiver_calibration.toml"; done)
+fi
 echo "calibration: $OUT/receiver_calibration.toml (commit as sim/data/receiver_calibration.toml after review)"

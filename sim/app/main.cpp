@@ -1,14 +1,18 @@
 // ldrn_sim: the urban scenario and GNSS signal simulator (observation level; IF via sim/ifgen).
 //   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if] [--static-session-s S]
-//                [--receiver-model calibrated|ideal]
-//   ldrn_sim stats SCENARIO [--length short|full] [--seed N] [--receiver-model calibrated|ideal]
+//                [--receiver-model calibrated|ideal] [--rover-wipeoff none|data]
+//                [--rover-carrier scalar_fixed|scalar_adaptive|vector_adaptive] [--rover-l2c cm_cl|cl]
+//                [--nav-symbols gps_l1ca,sbas_l1,...]
+//   ldrn_sim stats SCENARIO [--length short|full] [--seed N] [--receiver-model calibrated|ideal] [--rover-... as run]
 //   ldrn_sim if SCENARIO --receiver ID [--out -|BASE] [--from-s F] [--seconds S] [--rate-hz R] [--signals G1C,S1C]
 // SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -34,10 +38,47 @@ std::string scenario_path(const std::string& name) {
   return p;
 }
 
+// Command-line overrides of the scenario's [receiver] (the rover receiver's Table-1 switches) and
+// [output] nav_symbols; empty = the scenario's value.
+struct Overrides {
+  std::string rover_wipeoff, rover_carrier, rover_l2c, nav_symbols;
+  void add(CLI::App* c) {
+    c->add_option("--rover-wipeoff", rover_wipeoff, "overrides [receiver] rover_wipeoff: none or data")
+        ->check(CLI::IsMember({"none", "data"}));
+    c->add_option("--rover-carrier", rover_carrier, "overrides [receiver] rover_carrier")
+        ->check(CLI::IsMember({"scalar_fixed", "scalar_adaptive", "vector_adaptive"}));
+    c->add_option("--rover-l2c", rover_l2c, "overrides [receiver] rover_l2c: cm_cl or cl")->check(CLI::IsMember({"cm_cl", "cl"}));
+  }
+  bool apply(ldrn::sim::Scenario& sc) const {
+    using namespace ldrn::sim;
+    if (!rover_wipeoff.empty()) sc.receiver.rover_wipeoff = rover_wipeoff == "data" ? WipeoffMode::kData : WipeoffMode::kNone;
+    for (auto c : {CarrierTracking::kScalarFixed, CarrierTracking::kScalarAdaptive, CarrierTracking::kVectorAdaptive})
+      if (rover_carrier == to_string(c)) sc.receiver.rover_carrier = c;
+    if (!rover_l2c.empty()) sc.receiver.rover_l2c = rover_l2c == "cl" ? L2cTracking::kPilotOnly : L2cTracking::kJoint;
+    if (!nav_symbols.empty()) {
+      std::vector<SignalKind> kinds;
+      for (size_t p = 0; p <= nav_symbols.size();) {
+        const size_t q = std::min(nav_symbols.find(',', p), nav_symbols.size());
+        const std::string k = nav_symbols.substr(p, q - p);
+        bool ok = false;
+        for (auto f : sc.sky.signals)
+          if (to_string(f) == k) kinds.push_back(f), ok = true;
+        if (!ok) {
+          std::fprintf(stderr, "ldrn_sim: --nav-symbols: %s is not among the scenario's sky.signals\n", k.c_str());
+          return false;
+        }
+        p = q + 1;
+      }
+      sc.output.nav_symbols = kinds;
+    }
+    return true;
+  }
+};
+
 // receiver_model: overrides [receiver] model ("ideal" / "calibrated"); the IF needs none.
 std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::string& length, std::optional<uint64_t> seed,
                                        std::optional<double> static_session_s = std::nullopt,
-                                       const std::string& receiver_model = "") {
+                                       const std::string& receiver_model = "", const Overrides& ov = {}) {
   const auto mode = length == "full" ? ldrn::sim::LengthMode::kFull : ldrn::sim::LengthMode::kShort;
   auto sc = ldrn::sim::load_scenario(scenario_path(name), mode);
   if (!sc) {
@@ -47,6 +88,7 @@ std::unique_ptr<ldrn::sim::World> load(const std::string& name, const std::strin
   if (static_session_s) ldrn::sim::make_static_session(*sc, *static_session_s);
   if (receiver_model == "ideal") sc->receiver.model = ldrn::sim::ReceiverModelKind::kIdeal;
   if (receiver_model == "calibrated") sc->receiver.model = ldrn::sim::ReceiverModelKind::kCalibrated;
+  if (!ov.apply(*sc)) return nullptr;
   auto w = ldrn::sim::build_world(*sc, seed);
   if (!w) {
     std::fprintf(stderr, "ldrn_sim: %s\n", w.error().message().c_str());
@@ -80,6 +122,11 @@ int main(int argc, char** argv) {
   run->add_option("--receiver-model", receiver_model,
                   "overrides the scenario's [receiver] model: calibrated (the IF receiver's measured behaviour) or ideal")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
+  Overrides run_ov;
+  run_ov.add(run);
+  run->add_option("--nav-symbols", run_ov.nav_symbols,
+                  "overrides [output] nav_symbols: the signals whose transmitted symbols go to nav_symbols.txt, e.g. "
+                  "gps_l1ca,sbas_l1");
   double if_seconds = 10, if_rate_hz = 5e6;
   run->add_option("--if-seconds", if_seconds, "IF: recorded span from the start, s (default 10)")->check(CLI::PositiveNumber);
   run->add_option("--if-rate-hz", if_rate_hz, "IF: complex sample rate, Hz (multiple of 1 kHz, default 5e6)")
@@ -93,6 +140,8 @@ int main(int argc, char** argv) {
   std::string s_receiver_model;
   stats->add_option("--receiver-model", s_receiver_model, "overrides [receiver] model: calibrated or ideal")
       ->check(CLI::IsMember({"ideal", "calibrated"}));
+  Overrides stats_ov;
+  stats_ov.add(stats);
 #ifdef LDRN_SIM_HAVE_IFGEN
   // One receiver's IF of one band, streamed to stdout (a station's receiver on a pipe) or to SigMF.
   ldrn::sim::IfStreamOptions is;
@@ -155,7 +204,7 @@ int main(int argc, char** argv) {
     (void)if_seconds;
     (void)if_rate_hz;
 #endif
-    auto w = load(scenario, length, seed, static_session_s, receiver_model);
+    auto w = load(scenario, length, seed, static_session_s, receiver_model, run_ov);
     if (!w) return 2;
     ldrn::sim::RunOptions ro;
     ro.out_dir = out_dir;
@@ -188,7 +237,7 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(w->seed), w->epochs, w->duration_s, out_dir.c_str());
     return 0;
   }
-  auto w = load(s_scenario, s_length, s_seed, std::nullopt, s_receiver_model);
+  auto w = load(s_scenario, s_length, s_seed, std::nullopt, s_receiver_model, stats_ov);
   if (!w) return 2;
   std::fputs(ldrn::sim::format_stats(ldrn::sim::compute_stats(*w)).c_str(), stdout);
   return 0;

@@ -23,14 +23,14 @@ ReceiverBehaviour ReceiverBehaviour::ideal(const NoiseOptions& noise, double rea
   return b;
 }
 
-gnss::Result<ReceiverBehaviour> ReceiverBehaviour::calibrated(std::shared_ptr<const ReceiverCalibration> cal, WipeoffMode mode,
+gnss::Result<ReceiverBehaviour> ReceiverBehaviour::calibrated(std::shared_ptr<const ReceiverCalibration> cal, const ReceiverMode& mode,
                                                               const std::vector<SignalKind>& families, const std::string& file) {
   ReceiverBehaviour b;
   b.cal_ = std::move(cal);
   b.mode_ = mode;
   for (SignalKind f : families) {
     const FamilyCalibration* r = b.cal_->find(f, mode);
-    if (!r) return gnss::Error{file, "no [[row]] for family " + to_string(f) + " with wipeoff " + to_string(mode)};
+    if (!r) return gnss::Error{file, "no [[row]] for family " + to_string(f) + " with " + to_string(mode)};
     b.rows_[static_cast<int>(f)] = r;
   }
   return b;

@@ -4,7 +4,7 @@
 // unresolved (RINEX LLI bit 1), the code and phase noise at a C/N0, the chance of an unflagged
 // cycle slip. Two models ([receiver] model in the scenario):
 //   * calibrated: drawn from a ReceiverCalibration (receiver_calibration.hpp), the row of the
-//     signal's family and the receiver's wipeoff mode; delays by inverse CDF of the quantile
+//     signal's family and the receiver's mode (wipeoff, carrier loop, L2C components); delays by inverse CDF of the quantile
 //     table (u < 1 - tail: at(u / (1 - tail)); else horizon (1 + E), E ~ Exp(1)), noise
 //     sigma(C/N0) from the fits, slip probability rate(C/N0) dt (Poisson, one per epoch at most);
 //   * ideal: the perfect receiver the simulator played before issue 10: output
@@ -33,11 +33,16 @@ class ReceiverBehaviour {
   static ReceiverBehaviour ideal(const NoiseOptions& noise, double reacquisition_s);
   // Calibrated: every family in `families` must have a row for `mode`, else an error naming the
   // file, the family and the mode.
-  static gnss::Result<ReceiverBehaviour> calibrated(std::shared_ptr<const ReceiverCalibration> cal, WipeoffMode mode,
+  static gnss::Result<ReceiverBehaviour> calibrated(std::shared_ptr<const ReceiverCalibration> cal, const ReceiverMode& mode,
                                                     const std::vector<SignalKind>& families, const std::string& file);
+  static gnss::Result<ReceiverBehaviour> calibrated(std::shared_ptr<const ReceiverCalibration> cal, WipeoffMode wipeoff,
+                                                    const std::vector<SignalKind>& families, const std::string& file) {
+    return calibrated(std::move(cal), ReceiverMode{wipeoff}, families, file);
+  }
 
   bool is_ideal() const { return !cal_; }
-  WipeoffMode mode() const { return mode_; }
+  WipeoffMode mode() const { return mode_.wipeoff; }
+  const ReceiverMode& receiver_mode() const { return mode_; }
   // blocked_s: how long the signal was away (infinite for a first appearance); with the file's
   // coasted share for that length the receiver still has it (delay 0, no half cycle).
   ReacquisitionDraw draw_reacquisition(SignalKind f, double blocked_s, double u_coast, double u_delay, double u_exp,
@@ -53,7 +58,7 @@ class ReceiverBehaviour {
   NoiseOptions noise_;
   double reacquisition_s_ = 0.2;
   std::shared_ptr<const ReceiverCalibration> cal_;
-  WipeoffMode mode_ = WipeoffMode::kNone;
+  ReceiverMode mode_;
   const FamilyCalibration* rows_[4] = {nullptr, nullptr, nullptr, nullptr};
 };
 

@@ -3,6 +3,7 @@
 #include "sim/receiver_model/receiver_calibration.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 
@@ -52,9 +53,12 @@ double FamilyCalibration::coast_share_at(double blocked_s) const {
   return 0;
 }
 
-const FamilyCalibration* ReceiverCalibration::find(SignalKind f, WipeoffMode w) const {
+const FamilyCalibration* ReceiverCalibration::find(SignalKind f, WipeoffMode w) const { return find(f, ReceiverMode{w}); }
+
+const FamilyCalibration* ReceiverCalibration::find(SignalKind f, const ReceiverMode& m) const {
+  const L2cTracking l2c = f == SignalKind::kGpsL2C ? m.l2c : L2cTracking::kJoint;
   for (const auto& r : rows)
-    if (r.family == f && r.wipeoff == w) return &r;
+    if (r.family == f && r.wipeoff == m.wipeoff && r.carrier == m.carrier && r.l2c == l2c) return &r;
   return nullptr;
 }
 
@@ -90,6 +94,14 @@ FamilyCalibration read_row(config::Table& t) {
     t.fail("family", "\"" + fam + "\": expected gps_l1ca, gps_l2c, gal_e1 or sbas_l1");
   t.get("wipeoff", wo);
   if (!enum_from(wo, {WipeoffMode::kNone, WipeoffMode::kData}, r.wipeoff)) t.fail("wipeoff", "\"" + wo + "\": expected none or data");
+  std::string carrier = to_string(r.carrier), l2c = to_string(r.l2c);
+  t.get("carrier", carrier);
+  if (!enum_from(carrier, {CarrierTracking::kScalarFixed, CarrierTracking::kScalarAdaptive, CarrierTracking::kVectorAdaptive},
+                 r.carrier))
+    t.fail("carrier", "\"" + carrier + "\": expected scalar_fixed, scalar_adaptive or vector_adaptive");
+  t.get("l2c", l2c);
+  if (!enum_from(l2c, {L2cTracking::kJoint, L2cTracking::kPilotOnly}, r.l2c)) t.fail("l2c", "\"" + l2c + "\": expected cm_cl or cl");
+  else if (r.l2c != L2cTracking::kJoint && r.family != SignalKind::kGpsL2C) t.fail("l2c", "only gps_l2c rows have l2c = \"cl\"");
   t.get("source", src);
   if (!enum_from(src, {CalibrationSource::kMeasured, CalibrationSource::kTheory}, r.source))
     t.fail("source", "\"" + src + "\": expected measured or theory");
@@ -179,11 +191,12 @@ gnss::Result<ReceiverCalibration> parse_receiver_calibration(const std::string& 
     root.get("scenario", c.scenario);
     root.get("receiver", c.receiver);
     root.get("made_with", c.made_with);
-    std::set<std::pair<int, int>> seen;
+    std::set<std::array<int, 4>> seen;
     for (auto& t : root.subs("row")) {
       FamilyCalibration r = read_row(t);
-      if (!seen.insert({static_cast<int>(r.family), static_cast<int>(r.wipeoff)}).second)
-        t.fail("family", to_string(r.family) + " wipeoff " + to_string(r.wipeoff) + " appears twice");
+      if (!seen.insert({static_cast<int>(r.family), static_cast<int>(r.wipeoff), static_cast<int>(r.carrier),
+                        static_cast<int>(r.l2c)}).second)
+        t.fail("family", to_string(r.family) + " " + to_string(ReceiverMode{r.wipeoff, r.carrier, r.l2c}) + " appears twice");
       c.rows.push_back(std::move(r));
     }
     root.finish();
@@ -204,8 +217,11 @@ std::string format_receiver_calibration(const ReceiverCalibration& c, const std:
   o += fmt::format("\nformat_version = {}\nscenario = {}\nreceiver = {}\nmade_with = {}\n", c.format_version, quoted(c.scenario),
                    quoted(c.receiver), quoted(c.made_with));
   for (const auto& r : c.rows) {
-    o += fmt::format("\n[[row]]\nfamily = \"{}\"\nwipeoff = \"{}\"\nsource = \"{}\"\nnote = {}\n", to_string(r.family),
-                     to_string(r.wipeoff), to_string(r.source), quoted(r.note));
+    o += fmt::format("\n[[row]]\nfamily = \"{}\"\nwipeoff = \"{}\"\n", to_string(r.family), to_string(r.wipeoff));
+    // carrier / l2c only when not the defaults: files made before they existed read and write back alike
+    if (r.carrier != CarrierTracking::kScalarFixed) o += fmt::format("carrier = \"{}\"\n", to_string(r.carrier));
+    if (r.l2c != L2cTracking::kJoint) o += fmt::format("l2c = \"{}\"\n", to_string(r.l2c));
+    o += fmt::format("source = \"{}\"\nnote = {}\n", to_string(r.source), quoted(r.note));
     o += fmt::format("integration_s = {}\n", num(r.integration_s));
     o += fmt::format("reacq_events = {}\nreacq_censored = {}\nreacq_tail_share = {}\nreacq_horizon_s = {}\n", r.reacq_events,
                      r.reacq_censored, num(r.reacq_tail_share), num(r.reacq_horizon_s));

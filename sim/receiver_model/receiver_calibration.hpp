@@ -5,7 +5,7 @@
 //
 // One file (TOML, format_version 1; the committed default is
 // sim/data/receiver_calibration_urban-core-drive.toml, its header says how it was made) holds one
-// [[row]] per (family, wipeoff):
+// [[row]] per (family, wipeoff, carrier, l2c) — the receiver switches of the paper's Table 1:
 //   * re-acquisition after a blockage ends: the delay from the signal's return (line of sight or
 //     reflected, C/N0 >= the track threshold) to the first epoch with a pseudorange, as quantiles
 //     (Kaplan-Meier over right-censored events: a signal that went away again before the receiver
@@ -63,6 +63,11 @@ struct SlipBin {
 struct FamilyCalibration {
   SignalKind family = SignalKind::kGpsL1CA;
   WipeoffMode wipeoff = WipeoffMode::kNone;
+  // The receiver's carrier loop and L2C components the row was measured with (keys `carrier`, `l2c`;
+  // absent in the file: scalar_fixed, cm_cl, the station channel). `l2c` is part of the key of
+  // gps_l2c rows only (the other families are tracked alike either way).
+  CarrierTracking carrier = CarrierTracking::kScalarFixed;
+  L2cTracking l2c = L2cTracking::kJoint;
   CalibrationSource source = CalibrationSource::kMeasured;
   std::string note;                  // how the row was made (theory rows: what was assumed)
   double integration_s = 0.01;       // coherent integration of the tracking loops
@@ -94,11 +99,13 @@ struct ReceiverCalibration {
   int format_version = 1;
   std::string scenario, receiver, made_with;
   std::vector<FamilyCalibration> rows;
-  const FamilyCalibration* find(SignalKind f, WipeoffMode w) const;
+  const FamilyCalibration* find(SignalKind f, WipeoffMode w) const;  // carrier scalar_fixed, l2c cm_cl
+  // The row of family f for the receiver mode m (m.l2c matters for gps_l2c only); nullptr if none.
+  const FamilyCalibration* find(SignalKind f, const ReceiverMode& m) const;
 };
 
 // Reads a calibration; errors name file:line:key. Checks: format_version 1, quantiles
-// non-decreasing and >= 0, shares in [0, 1], one row per (family, wipeoff).
+// non-decreasing and >= 0, shares in [0, 1], one row per (family, wipeoff, carrier, l2c).
 gnss::Result<ReceiverCalibration> parse_receiver_calibration(const std::string& text, const std::string& name);
 gnss::Result<ReceiverCalibration> load_receiver_calibration(const std::string& path);
 // The file: `header` (lines, written as '# ' comments: how it was made, units), then the keys.

@@ -149,10 +149,10 @@ gnss::Result<std::unique_ptr<World>> build_world(const Scenario& sc, std::option
     auto cal = load_receiver_calibration(w->sc.receiver.calibration_file);
     if (!cal) return cal.error();
     w->calibration = std::make_shared<const ReceiverCalibration>(std::move(*cal));
-    auto rb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.rover_wipeoff, w->sc.sky.signals,
+    auto rb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.rover_mode(), w->sc.sky.signals,
                                             w->sc.receiver.calibration_file);
     if (!rb) return rb.error();
-    auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_wipeoff, w->sc.sky.signals,
+    auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_mode(), w->sc.sky.signals,
                                             w->sc.receiver.calibration_file);
     if (!sb) return sb.error();
     w->rover_behaviour = std::move(*rb);

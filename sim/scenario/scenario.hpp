@@ -165,6 +165,25 @@ enum class ReceiverModelKind { kCalibrated, kIdeal };
 std::string to_string(ReceiverModelKind k);
 enum class WipeoffMode { kNone, kData };  // none: Costas on data signals (the station); data: symbols wiped off
 std::string to_string(WipeoffMode m);
+// The carrier loop of the IF receiver a calibration row was measured with (common/sdr ChannelOptions
+// carrier_adaptive, ReceiverOptions vector): the paper's Table 1 rows 1/3/4.
+//   scalar_fixed:    a fixed-bandwidth scalar PLL per channel (the station channel's default);
+//   scalar_adaptive: the three-tier B_theta, open loop below gamma0 holding its own frequency;
+//   vector_adaptive: the three tiers around the central estimator's Doppler (hybrid vector tracking).
+enum class CarrierTracking { kScalarFixed, kScalarAdaptive, kVectorAdaptive };
+std::string to_string(CarrierTracking c);
+// GPS L2C: CM + CL jointly (RINEX 2X; CM wiped by the receiver's own decisions with wipeoff on) or the
+// CL pilot alone (2L): Table 1 row 5.
+enum class L2cTracking { kJoint, kPilotOnly };
+std::string to_string(L2cTracking l);  // "cm_cl" | "cl"
+// Which receiver a calibration row describes, and which one the simulator plays.
+struct ReceiverMode {
+  WipeoffMode wipeoff = WipeoffMode::kNone;
+  CarrierTracking carrier = CarrierTracking::kScalarFixed;
+  L2cTracking l2c = L2cTracking::kJoint;
+  bool operator==(const ReceiverMode&) const = default;
+};
+std::string to_string(const ReceiverMode& m);  // "wipeoff data, carrier vector_adaptive, l2c cm_cl"
 
 struct ReceiverOptions {
   ReceiverModelKind model = ReceiverModelKind::kCalibrated;
@@ -172,6 +191,11 @@ struct ReceiverOptions {
   std::string calibration_file = "${LDRN_SIM_DATA}/receiver_calibration.toml";
   WipeoffMode rover_wipeoff = WipeoffMode::kNone;    // the rover receiver has no wipeoff yet (issue 10)
   WipeoffMode station_wipeoff = WipeoffMode::kNone;  // stations decode their own symbols: no wipeoff
+  // The rover receiver's carrier loop and L2C components (Table 1 rows 3-5); stations stay scalar_fixed, cm_cl.
+  CarrierTracking rover_carrier = CarrierTracking::kScalarFixed;
+  L2cTracking rover_l2c = L2cTracking::kJoint;
+  ReceiverMode rover_mode() const { return {rover_wipeoff, rover_carrier, rover_l2c}; }
+  ReceiverMode station_mode() const { return {station_wipeoff, CarrierTracking::kScalarFixed, L2cTracking::kJoint}; }
 };
 
 struct OutputOptions {

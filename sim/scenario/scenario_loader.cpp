@@ -18,6 +18,18 @@ std::string to_string(LengthMode m) { return m == LengthMode::kShort ? "short" :
 
 std::string to_string(ReceiverModelKind k) { return k == ReceiverModelKind::kCalibrated ? "calibrated" : "ideal"; }
 std::string to_string(WipeoffMode m) { return m == WipeoffMode::kNone ? "none" : "data"; }
+std::string to_string(CarrierTracking c) {
+  switch (c) {
+    case CarrierTracking::kScalarFixed: return "scalar_fixed";
+    case CarrierTracking::kScalarAdaptive: return "scalar_adaptive";
+    case CarrierTracking::kVectorAdaptive: return "vector_adaptive";
+  }
+  return "?";
+}
+std::string to_string(L2cTracking l) { return l == L2cTracking::kJoint ? "cm_cl" : "cl"; }
+std::string to_string(const ReceiverMode& m) {
+  return "wipeoff " + to_string(m.wipeoff) + ", carrier " + to_string(m.carrier) + ", l2c " + to_string(m.l2c);
+}
 
 std::string to_string(SignalKind k) {
   switch (k) {
@@ -329,6 +341,22 @@ WipeoffMode read_wipeoff(Tab& t, const std::string& k, WipeoffMode def) {
   throw KeyError(t.key(k) + ": expected \"none\" or \"data\"");
 }
 
+CarrierTracking read_carrier(Tab& t, const std::string& k, CarrierTracking def) {
+  std::string v = to_string(def);
+  t.str(k, v);
+  for (auto c : {CarrierTracking::kScalarFixed, CarrierTracking::kScalarAdaptive, CarrierTracking::kVectorAdaptive})
+    if (v == to_string(c)) return c;
+  throw KeyError(t.key(k) + ": expected \"scalar_fixed\", \"scalar_adaptive\" or \"vector_adaptive\"");
+}
+
+L2cTracking read_l2c(Tab& t, const std::string& k, L2cTracking def) {
+  std::string v = to_string(def);
+  t.str(k, v);
+  for (auto c : {L2cTracking::kJoint, L2cTracking::kPilotOnly})
+    if (v == to_string(c)) return c;
+  throw KeyError(t.key(k) + ": expected \"cm_cl\" or \"cl\"");
+}
+
 void read_receiver(Tab t, ReceiverOptions& r) {
   std::string model = to_string(r.model);
   t.str("model", model);
@@ -338,6 +366,8 @@ void read_receiver(Tab t, ReceiverOptions& r) {
   t.str("calibration_file", r.calibration_file);
   r.rover_wipeoff = read_wipeoff(t, "rover_wipeoff", r.rover_wipeoff);
   r.station_wipeoff = read_wipeoff(t, "station_wipeoff", r.station_wipeoff);
+  r.rover_carrier = read_carrier(t, "rover_carrier", r.rover_carrier);
+  r.rover_l2c = read_l2c(t, "rover_l2c", r.rover_l2c);
   t.finish();
 }
 

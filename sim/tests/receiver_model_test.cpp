@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "sim/receiver_model/calibration_stats.hpp"
@@ -81,6 +82,66 @@ TEST(ReceiverCalibrationFile, RoundTrips) {
   EXPECT_EQ(d->source, CalibrationSource::kTheory);
 }
 
+// Rows of the Table-1 receiver switches (carrier loop, L2C components) read back under their own
+// key; a file without the keys reads as the station channel (scalar_fixed, cm_cl); l2c is part of
+// the key of gps_l2c rows only; a duplicate key and an l2c on another family are errors.
+TEST(ReceiverCalibrationFile, RowsKeyedByCarrierAndL2c) {
+  ReceiverCalibration c = sample_calibration();
+  FamilyCalibration v = sample_row();
+  v.wipeoff = WipeoffMode::kData;
+  v.carrier = CarrierTracking::kVectorAdaptive;
+  v.note = "vector";
+  c.rows.push_back(v);
+  FamilyCalibration l2 = sample_row();
+  l2.family = SignalKind::kGpsL2C;
+  l2.wipeoff = WipeoffMode::kData;
+  l2.carrier = CarrierTracking::kVectorAdaptive;
+  l2.note = "l2 joint";
+  c.rows.push_back(l2);
+  l2.l2c = L2cTracking::kPilotOnly;
+  l2.note = "l2 cl";
+  c.rows.push_back(l2);
+  const std::string text = format_receiver_calibration(c, {});
+  auto back = parse_receiver_calibration(text, "cal.toml");
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  const ReceiverMode base{WipeoffMode::kData, CarrierTracking::kVectorAdaptive, L2cTracking::kJoint};
+  ReceiverMode cl = base;
+  cl.l2c = L2cTracking::kPilotOnly;
+  ASSERT_NE(back->find(SignalKind::kGpsL1CA, base), nullptr);
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, base)->note, "vector");
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, cl)->note, "vector");  // l2c: gps_l2c rows only
+  EXPECT_EQ(back->find(SignalKind::kGpsL2C, base)->note, "l2 joint");
+  EXPECT_EQ(back->find(SignalKind::kGpsL2C, cl)->note, "l2 cl");
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, WipeoffMode::kNone)->note, "test row");  // no keys: scalar_fixed
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, ReceiverMode{WipeoffMode::kNone, CarrierTracking::kScalarAdaptive}), nullptr);
+  EXPECT_EQ(text.find("carrier = \"scalar_fixed\""), std::string::npos);  // defaults not written
+  auto b = ReceiverBehaviour::calibrated(std::make_shared<const ReceiverCalibration>(*back), cl,
+                                         {SignalKind::kGpsL1CA, SignalKind::kGpsL2C}, "cal.toml");
+  ASSERT_TRUE(b.ok()) << b.error().message();
+  EXPECT_EQ(b->row(SignalKind::kGpsL2C)->note, "l2 cl");
+  auto missing = ReceiverBehaviour::calibrated(std::make_shared<const ReceiverCalibration>(*back), cl,
+                                               {SignalKind::kSbasL1}, "cal.toml");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message().find("sbas_l1 with wipeoff data, carrier vector_adaptive, l2c cl"), std::string::npos)
+      << missing.error().message();
+  // errors
+  std::string dup = text;
+  const auto p = dup.find("note = \"l2 cl\"");
+  ASSERT_NE(p, std::string::npos);
+  const auto q = dup.rfind("l2c = \"cl\"\n", p);
+  ASSERT_NE(q, std::string::npos);
+  dup.erase(q, std::string("l2c = \"cl\"\n").size());
+  auto r = parse_receiver_calibration(dup, "cal.toml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("appears twice"), std::string::npos) << r.error().message();
+  std::string other = text;
+  const auto v1 = other.find("carrier = \"vector_adaptive\"\n");
+  other.insert(v1, "l2c = \"cl\"\n");  // on the gps_l1ca vector row
+  r = parse_receiver_calibration(other, "cal.toml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("only gps_l2c rows"), std::string::npos) << r.error().message();
+}
+
 // Each broken field is reported as file:line:row[i].key.
 TEST(ReceiverCalibrationFile, ErrorsNameFileLineAndField) {
   const std::string good = format_receiver_calibration(sample_calibration(), {});
@@ -129,6 +190,17 @@ TEST(ScenarioReceiver, DefaultsAndErrors) {
   auto bad = parse_scenario(route + "[receiver]\nmodel = \"perfect\"\n", "t.toml", LengthMode::kShort);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message().find("receiver.model"), std::string::npos) << bad.error().message();
+  EXPECT_EQ(r->receiver.rover_carrier, CarrierTracking::kScalarFixed);
+  EXPECT_EQ(r->receiver.rover_l2c, L2cTracking::kJoint);
+  auto table1 = parse_scenario(route + "[receiver]\nrover_wipeoff = \"data\"\nrover_carrier = \"vector_adaptive\"\n"
+                                       "rover_l2c = \"cl\"\n", "t.toml", LengthMode::kShort);
+  ASSERT_TRUE(table1.ok()) << table1.error().message();
+  EXPECT_EQ(table1->receiver.rover_mode(), (ReceiverMode{WipeoffMode::kData, CarrierTracking::kVectorAdaptive,
+                                                         L2cTracking::kPilotOnly}));
+  EXPECT_EQ(table1->receiver.station_mode(), ReceiverMode{});
+  auto bad_carrier = parse_scenario(route + "[receiver]\nrover_carrier = \"vector\"\n", "t.toml", LengthMode::kShort);
+  ASSERT_FALSE(bad_carrier.ok());
+  EXPECT_NE(bad_carrier.error().message().find("receiver.rover_carrier"), std::string::npos) << bad_carrier.error().message();
   auto unknown = parse_scenario(route + "[receiver]\nwipeoff = \"data\"\n", "t.toml", LengthMode::kShort);
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message().find("t.toml:4:receiver.wipeoff"), std::string::npos) << unknown.error().message();

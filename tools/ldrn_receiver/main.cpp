@@ -12,6 +12,11 @@
 // receiver clock) was due from the pacer. Behind the source, work is shed
 // (common/sdr/receiver/realtime.hpp: searches first, then the lowest-C/N0 channels down to 4)
 // and counted under "shedding".
+// --wipeoff-symbols FILE gives the receiver's data wipeoff (issue 10; `[wipeoff] enabled = true`)
+// the symbols of a navigation symbol log (common/nav/codecs/symbol_log.hpp; `ldrn_sim run
+// --nav-symbols gps_l1ca,sbas_l1` writes what the satellites sent): GPS as predicted, SBAS as
+// observed — a network that knew every symbol on time (the SBAS lag still applies). For the
+// receiver calibration of wipeoff (deploy/experiments/calibrate_receiver.sh), not for live use.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -22,8 +27,10 @@
 #include <cstdio>
 #include <fstream>
 #include <ctime>
+#include <map>
 #include <set>
 
+#include "common/nav/codecs/symbol_log.hpp"
 #include "common/nav/rinex_nav.hpp"
 #include "common/rinex/obs.hpp"
 #include "common/sdr/io/sample_format.hpp"
@@ -50,6 +57,46 @@ struct Args {
   int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
   double duration_s = 0;
   std::string marker = "LDRN";
+  std::string wipeoff_symbols;
+};
+
+// A symbol log file as the receiver's wipeoff source: every one-second stream in memory, looked up
+// by (satellite, signal, GPS second of the symbol's start).
+class SymbolLogWipeoffSource final : public sdr::WipeoffSymbolSource {
+ public:
+  static gnss::Result<std::unique_ptr<SymbolLogWipeoffSource>> load(const std::string& path) {
+    auto r = nav::codecs::SymbolLogReader::open(path);
+    if (!r) return r.error();
+    auto src = std::make_unique<SymbolLogWipeoffSource>();
+    while (auto st = r->next()) {
+      const int64_t sec = floor_div(st->t_first_ns(), kNsPerS);
+      src->streams_[{st->sat(), st->sig()}].emplace(sec, std::move(*st));
+      ++src->lines_;
+    }
+    if (r->bad_lines() > 0)
+      return gnss::Error{path, fmt::format("{} malformed lines, first: {}", r->bad_lines(),
+                                           r->first_errors().empty() ? "" : r->first_errors().front())};
+    return src;
+  }
+  std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
+                                              const gnss::GpsTime& t_transmit) const override {
+    const auto it = streams_.find({sat, sig});
+    if (it == streams_.end()) return std::nullopt;
+    const int64_t t_ns = gnss::gps_ns(t_transmit);
+    const auto jt = it->second.find(floor_div(t_ns, kNsPerS));
+    if (jt == it->second.end()) return std::nullopt;
+    // inside the symbol that starts at t (a quarter period in: robust to ns rounding of the edge)
+    const auto b = jt->second.symbol_at(gnss::gps_from_ns(t_ns + jt->second.symbol_period_ns() / 4));
+    if (!b) return std::nullopt;
+    return sdr::WipeoffSymbol{*b, sat.sys == gnss::System::Sbas ? sdr::WipeoffMode::kObserved : sdr::WipeoffMode::kPredicted};
+  }
+  size_t lines() const { return lines_; }
+
+ private:
+  static constexpr int64_t kNsPerS = 1000000000;
+  static int64_t floor_div(int64_t a, int64_t b) { return a / b - ((a % b != 0) && ((a < 0) != (b < 0))); }
+  std::map<std::pair<gnss::SatId, gnss::Signal>, std::map<int64_t, nav::SymbolStream>> streams_;
+  size_t lines_ = 0;
 };
 
 int fail(const std::string& msg) {
@@ -120,6 +167,15 @@ int run(const Args& a) {
     nav::NavStore store;
     nav::load_into(store, *file);
     (*rx)->add_assistance(store);
+  }
+  std::unique_ptr<SymbolLogWipeoffSource> wipeoff_source;
+  if (!a.wipeoff_symbols.empty()) {
+    auto ws = SymbolLogWipeoffSource::load(a.wipeoff_symbols);
+    if (!ws) return fail(ws.error().message());
+    wipeoff_source = std::move(*ws);
+    (*rx)->set_wipeoff_source(wipeoff_source.get());
+    std::fprintf(stderr, "ldrn_receiver: wipeoff symbols from %s (%zu one-second streams)\n", a.wipeoff_symbols.c_str(),
+                 wipeoff_source->lines());
   }
   sdr::ReceiverDiagnostics diag;
   const double fs = bands.front().sample_rate_hz;
@@ -317,6 +373,9 @@ int main(int argc, char** argv) {
                  "for comparison)");
   app.add_option("--duration", a.duration_s, "process at most this many seconds of samples");
   app.add_option("--marker", a.marker, "RINEX marker name");
+  app.add_option("--wipeoff-symbols", a.wipeoff_symbols,
+                 "navigation symbol log (ldrn_sim run --nav-symbols ...: nav_symbols.txt) as the data wipeoff source "
+                 "(with [wipeoff] enabled = true)");
   CLI11_PARSE(app, argc, argv);
   return run(a);
 }

@@ -30,11 +30,11 @@ gnss::Signal simulated(const gnss::Signal& s) {
 
 // The receiver's coherent integration per family (tracking_channel.hpp: T_a in whole periods
 // aligned to symbols; SBAS one 2 ms symbol, E1 3 x 4 ms, L2 one 20 ms period).
-double integration_s(SignalKind f, const sdr::ChannelOptions& c) {
+double integration_s(SignalKind f, const sdr::ChannelOptions& c, bool wiped) {
   auto periods = [&](double p) { return std::max(1.0, std::round(c.accumulation_s / p)) * p; };
   switch (f) {
     case SignalKind::kGpsL1CA: return periods(1e-3);
-    case SignalKind::kSbasL1: return 2e-3;
+    case SignalKind::kSbasL1: return wiped ? periods(2e-3) : 2e-3;  // wiped: T_a across symbol edges
     case SignalKind::kGalE1: return periods(4e-3);
     case SignalKind::kGpsL2C: return 20e-3;
   }
@@ -236,6 +236,22 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
 
 }  // namespace
 
+gnss::Result<sim::ReceiverMode> receiver_mode_of(const sdr::ReceiverOptions& rx) {
+  sim::ReceiverMode m;
+  m.wipeoff = rx.wipeoff.enabled ? sim::WipeoffMode::kData : sim::WipeoffMode::kNone;
+  if (rx.vector && !rx.channel.carrier_adaptive)
+    return gnss::Error{"receiver options", "vector tracking with a fixed B_theta (vector = true, carrier_adaptive = false) "
+                                           "is not one of the calibrated receivers (Table 1: vector_adaptive, "
+                                           "scalar_adaptive, scalar_fixed)"};
+  m.carrier = rx.vector ? sim::CarrierTracking::kVectorAdaptive
+                        : (rx.channel.carrier_adaptive ? sim::CarrierTracking::kScalarAdaptive : sim::CarrierTracking::kScalarFixed);
+  const bool cl = std::find(rx.signals.begin(), rx.signals.end(), gnss::signals::kGpsL2CL) != rx.signals.end();
+  const bool cm_cl = std::find(rx.signals.begin(), rx.signals.end(), gnss::signals::kGpsL2CML) != rx.signals.end();
+  if (cl && cm_cl) return gnss::Error{"receiver options", "signals: both G2L and G2X (one L2C tracking per calibration)"};
+  m.l2c = cl ? sim::L2cTracking::kPilotOnly : sim::L2cTracking::kJoint;
+  return m;
+}
+
 int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::ReceiverOptions& rx) {
   auto sc = sim::load_scenario(a.scenario, a.length == "full" ? sim::LengthMode::kFull : sim::LengthMode::kShort);
   if (!sc) {
@@ -291,12 +307,28 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
   cal.made_with = a.made_with;
   sim::CalibrationOptions co;
   std::vector<std::string> table;
+  auto mode = receiver_mode_of(rx);
+  if (!mode) {
+    std::fprintf(stderr, "ldrn_receiver_truth: %s\n", mode.error().message().c_str());
+    return 1;
+  }
+  const bool station_channel = *mode == sim::ReceiverMode{};
   for (SignalKind f : w->sc.sky.signals) {
-    sim::FamilyCalibration m = sim::calibrate_family(f, in, co, integration_s(f, rx.channel));
-    m.note = fmt::format("measured: ldrn_receiver on the IF of {} ({}), station channel (no wipeoff){}", cal.receiver,
-                         w->sc.name, m.note.empty() ? "" : "; " + m.note);
+    sim::FamilyCalibration m =
+        sim::calibrate_family(f, in, co, integration_s(f, rx.channel, mode->wipeoff == sim::WipeoffMode::kData));
+    m.wipeoff = mode->wipeoff;
+    m.carrier = mode->carrier;
+    if (f == SignalKind::kGpsL2C) m.l2c = mode->l2c;
+    m.note = fmt::format("measured: ldrn_receiver on the IF of {} ({}), {}{}", cal.receiver, w->sc.name,
+                         station_channel ? "station channel (no wipeoff)" : to_string(*mode),
+                         m.note.empty() ? "" : "; " + m.note);
     const double t_w = sim::pilot_tracked(f) ? m.integration_s : std::max(m.integration_s, a.wipeoff_integration_s);
-    sim::FamilyCalibration d = sim::derive_wipeoff_row(m, t_w);
+    std::optional<sim::FamilyCalibration> d;
+    if (mode->wipeoff == sim::WipeoffMode::kNone) {  // the theory row of the same receiver with wipeoff
+      d = sim::derive_wipeoff_row(m, t_w);
+      d->carrier = m.carrier;
+      d->l2c = m.l2c;
+    }
     double exposure = 0, slips = 0;
     for (const auto& b : m.slips) {
       exposure += b.exposure_s;
@@ -310,7 +342,7 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
                                 m.noise_samples, m.code_m.sigma(40), 1e3 * m.phase_cyc.sigma(40) * gnss::kSpeedOfLight_mps / 1.57542e9,
                                 slips, exposure));
     cal.rows.push_back(std::move(m));
-    cal.rows.push_back(std::move(d));
+    if (d) cal.rows.push_back(std::move(*d));
   }
   const std::vector<std::string> header{
       "LDRN receiver calibration of the observation-level simulator (format_version 1; reader and model:",

@@ -17,15 +17,20 @@
 //     (a run of such steps is one slip);
 //   noise and steps only from epochs with at least min_signals line-of-sight residuals (the
 //   receiver clock of the residuals is a median over the epoch's signals).
-// Then one measured row per family and one theory row per family for data wipeoff
-// (derive_wipeoff_row), written with a header saying how the file was made.
+// Then one measured row per family, keyed by the receiver mode the options describe
+// (receiver_mode_of: wipeoff.enabled, vector + channel.carrier_adaptive, G2L among the signals),
+// and, for a receiver without wipeoff, one theory row per family for the same receiver with data
+// wipeoff (derive_wipeoff_row), written with a header saying how the file was made. Files of
+// several receiver modes are merged by deploy/experiments/merge_receiver_calibrations.py.
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "common/gnss/result.hpp"
 #include "common/sdr/config/receiver_config.hpp"
+#include "sim/scenario/scenario.hpp"
 
 namespace ldrn::receiver_truth {
 
@@ -45,6 +50,10 @@ struct ScenarioCalibrationArgs {
   int min_signals = 5;  // epochs with fewer line-of-sight residuals are left out (the clock solve needs them)
   double wipeoff_integration_s = 0.01;  // T_a of the wiped data signals (issue 10: 10 ms)
 };
+
+// The receiver mode (Table-1 switches) of the IF receiver's options; an error for a combination no
+// calibration row describes (vector tracking with a fixed B_theta; G2L and G2X together).
+gnss::Result<sim::ReceiverMode> receiver_mode_of(const sdr::ReceiverOptions& rx);
 
 // Prints a summary; returns the process exit code.
 int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::ReceiverOptions& rx);
