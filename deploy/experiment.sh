@@ -5,6 +5,10 @@
 #   experiment.sh age-of-data SCENARIO --out DIR [options]   server added age 0,200,400,600,1000 ms,
 #                                                            rover on the master station
 #   experiment.sh baseline    SCENARIO --out DIR [options]   master vs alternate (--station ID), age 0
+#   experiment.sh table1      SCENARIO --out DIR [--length short|full] [--seed N] [--profile default|paper]
+#                             [--rows 1,2,...]   the paper's Table 1, 15 rows, post-processed on the
+#                             simulator (deploy/experiments/table1.py says how each row is set;
+#                             docs/table1.md the results) -> DIR/table1.{csv,md,png}
 #
 # Options:
 #   --length short|full   simulated length (default short)
@@ -32,10 +36,15 @@ NETWORK="$REPO/deploy/network/network.sh"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 SHARED="${LDRN_SHARED_DATA:-/work/shared/data}"
 
-usage() { sed -n '2,22p' "$0"; exit 2; }
+usage() { sed -n '2,26p' "$0"; exit 2; }
 die() { echo "experiment.sh: $*" >&2; exit 2; }
 
 MODE="${1:-}"; SCEN="${2:-}"
+if [[ "$MODE" == table1 ]]; then
+  [[ -n "$SCEN" ]] || usage
+  shift 2
+  exec python3 "$REPO/deploy/experiments/table1.py" "$SCEN" --bin "$BIN" "$@"
+fi
 [[ "$MODE" == age-of-data || "$MODE" == baseline ]] || usage
 [[ -n "$SCEN" ]] || usage
 shift 2

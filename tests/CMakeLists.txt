@@ -8,6 +8,15 @@ ldrn_test(golden_test SOURCES golden/golden_test.cpp
 target_compile_definitions(golden_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            LDRN_BIN_DIR="$<TARGET_FILE_DIR:ldrn_eval>")
 add_dependencies(golden_test ldrn_rover ldrn_eval ldrn_sim_app)
+# The paper's Table 1 on urban-core-drive (issue 10, Show 3): deploy/experiment.sh table1, short
+# (scenario) and full (slow), against tests/golden/table1_urban_{short,full}.csv.
+ldrn_test(table1_test SOURCES golden/table1_test.cpp LABELS scenario)
+ldrn_test(table1_full_test SOURCES golden/table1_test.cpp LABELS slow)
+target_compile_definitions(table1_full_test PRIVATE LDRN_TABLE1_FULL=1)
+foreach(t table1_test table1_full_test)
+  target_compile_definitions(${t} PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LDRN_BIN_DIR="$<TARGET_FILE_DIR:ldrn_eval>")
+  add_dependencies(${t} ldrn_rover ldrn_eval ldrn_sim_app)
+endforeach()
 # The software receiver on simulated IF against the simulator's truth (tests/receiver).
 ldrn_test(receiver_sim_test SOURCES receiver/receiver_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
 target_compile_definitions(receiver_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

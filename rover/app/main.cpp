@@ -74,6 +74,10 @@ int main(int argc, char** argv) {
   rtk->add_flag("--xyz", xyz, "write ECEF X/Y/Z instead of latitude/longitude/height");
   rtk->add_flag("--no-progress", no_progress, "no progress bar");
   rtk->add_flag("--quiet", args.quiet, "only errors on stderr");
+  rtk->add_option("--added-age-s", args.added_age_s,
+                  "age of data added to the base: each rover epoch t gets the newest base epoch at or before t - this "
+                  "(as a live rover whose base data arrive this late; Table 1 rows 6-9)")
+      ->check(CLI::Range(0.0, 30.0));
 
   auto* cfg = app.add_subcommand("config", "print every [rtk] option with its default value and meaning");
   std::vector<std::string> cfg_sets;

@@ -112,7 +112,7 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
   BaseFeed base_feed(*base);
   Progress progress(a.progress && !a.quiet);
   while (auto re = rover->next()) {
-    const gnss::ObsEpoch* be = base_feed.at(re->time);
+    const gnss::ObsEpoch* be = base_feed.at(a.added_age_s > 0 ? re->time - a.added_age_s : re->time);
     const rtk::EpochSolution s = engine.process(*re, be);
     if (a.on_epoch) a.on_epoch(s);
     if (a.on_epoch_context) a.on_epoch_context({*re, be, s, *nav, *base_pos, ant->models});

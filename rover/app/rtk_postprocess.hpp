@@ -37,6 +37,10 @@ struct PostprocessArgs {
   bool llh = true;                        // .pos as lat/lon/height (RTKLIB llh) or ECEF
   bool progress = true;
   bool quiet = false;
+  // Added age of data, s: rover epoch t is processed with the newest base epoch at or before
+  // t − added_age_s (still within max_age_s of t), as a live rover receives base data this late
+  // (the server's added age, ldrn_server age_of_data_ms; the paper's Table 1 rows 6-9).
+  double added_age_s = 0;
   std::function<void(const rtk::EpochSolution&)> on_epoch;  // e.g. to collect residuals
   std::function<void(const EpochContext&)> on_epoch_context;  // the same with the engine's inputs
 };

@@ -297,6 +297,13 @@ int run(const Args& a) {
                  {"dopplers_used", diag.vector.dopplers_used},
                  {"rejected", diag.vector.rejected},
                  {"aids_set", diag.vector.aids_set}};
+  j["wipeoff"] = {{"queries", diag.wipeoff_queries},
+                  {"query_misses", diag.wipeoff_query_misses},
+                  {"wiped_intervals", diag.wipeoff_wiped_intervals},
+                  {"fallback_intervals", diag.wipeoff_fallback_intervals},
+                  {"symbols_missing", diag.wipeoff_symbols_missing},
+                  {"symbols_contradicted", diag.wipeoff_symbols_contradicted},
+                  {"contradicted_intervals", diag.wipeoff_contradicted_intervals}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;

@@ -1,0 +1,124 @@
+// The paper's Table 1 on urban-core-drive (issue 10, Show 3): reruns
+// `deploy/experiment.sh table1 urban-core-drive --length LENGTH` (deploy/experiments/table1.py)
+// and compares its table1.csv with the committed golden file, row by row and column by column:
+// the description, the setting, the epoch and fix counts and the sign checks exactly, the
+// percentages and metres to one unit in their last written digit (0.01 % / 0.1 mm): a single
+// epoch changing state moves P_V of the short run by 0.16 %, far above it. Also checks what the
+// table must show whatever its numbers: 15 rows with the paper's values, dP_F computed against
+// row 1, the checked rows those of Show 3 (2, 4, 8-11, 15).
+//   Table1.ShortRunMatchesGolden (label scenario; the short run: 613 epochs, a minute of CPU)
+//   Table1Full.FullRunMatchesGolden (label slow; the full run, tests/golden/table1_urban_full.csv)
+// Refresh after a deliberate change: tests/golden/refresh_table1.sh [BUILD_DIR] [short|full].
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kRepo = fs::path(LDRN_SOURCE_DIR);
+
+using Row = std::map<std::string, std::string>;
+
+// A CSV with a header line, no quoted commas except in double-quoted fields.
+std::vector<Row> read_csv(const fs::path& p) {
+  std::ifstream in(p);
+  EXPECT_TRUE(in) << p;
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::string cur;
+    bool q = false;
+    for (char c : line) {
+      if (c == '"') q = !q;
+      else if (c == ',' && !q) out.push_back(cur), cur.clear();
+      else cur += c;
+    }
+    out.push_back(cur);
+    return out;
+  };
+  std::string line;
+  std::getline(in, line);
+  const auto head = split(line);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const auto v = split(line);
+    EXPECT_EQ(v.size(), head.size()) << p << ": " << line;
+    Row r;
+    for (size_t i = 0; i < head.size() && i < v.size(); ++i) r[head[i]] = v[i];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+const std::set<std::string> kExact{"scenario", "description", "sign_checked", "sign_ok", "epochs", "fixed", "setting"};
+
+void compare(const std::vector<Row>& golden, const std::vector<Row>& fresh) {
+  ASSERT_EQ(fresh.size(), golden.size());
+  for (size_t i = 0; i < golden.size(); ++i) {
+    SCOPED_TRACE("row " + golden[i].at("scenario"));
+    for (const auto& [k, g] : golden[i]) {
+      ASSERT_TRUE(fresh[i].count(k)) << k;
+      const std::string& f = fresh[i].at(k);
+      if (kExact.count(k) || g.empty() || f.empty()) {
+        EXPECT_EQ(f, g) << k;
+      } else {
+        const double tol = k.ends_with("_m") ? 1.5e-4 : 0.015;  // one unit in the last digit
+        EXPECT_NEAR(std::stod(f), std::stod(g), tol) << k;
+      }
+    }
+  }
+}
+
+// What the table shows whatever its numbers.
+void check_shape(const std::vector<Row>& t) {
+  ASSERT_EQ(t.size(), 15u);
+  const std::set<int> checked{2, 4, 8, 9, 10, 11, 15};
+  const double base_pf = std::stod(t[0].at("P_F"));
+  for (size_t i = 0; i < t.size(); ++i) {
+    const int id = std::stoi(t[i].at("scenario"));
+    EXPECT_EQ(id, static_cast<int>(i) + 1);
+    EXPECT_EQ(t[i].at("sign_checked"), checked.count(id) ? "1" : "0") << id;
+    EXPECT_FALSE(t[i].at("paper_P_F").empty()) << id;
+    EXPECT_NEAR(std::stod(t[i].at("dP_F")), std::stod(t[i].at("P_F")) - base_pf, 0.011) << id;
+    const double pv = std::stod(t[i].at("P_V")), ps = std::stod(t[i].at("P_S")), pf = std::stod(t[i].at("P_F"));
+    EXPECT_NEAR(pv, ps + pf, 0.011) << id;  // every validated epoch is a success or a failure
+    if (id > 1) {
+      const bool ours = std::stod(t[i].at("dP_F")) > 0, paper = std::stod(t[i].at("paper_dP_F")) > 0;
+      EXPECT_EQ(t[i].at("sign_ok"), ours == paper ? "1" : "0") << id;
+    }
+  }
+}
+
+void run_and_compare(const std::string& length, const std::string& golden_name) {
+  const fs::path out = fs::temp_directory_path() / ("ldrn_table1_" + length + "_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cmd = (kRepo / "deploy" / "experiment.sh").string() + " table1 urban-core-drive --length " + length +
+                          " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
+  const std::string env = std::string("LDRN_BIN=") + LDRN_BIN_DIR + " ";
+  ASSERT_EQ(std::system((env + cmd).c_str()), 0) << cmd << " (log " << out << ".log)";
+  const auto fresh = read_csv(out / "table1.csv");
+  check_shape(fresh);
+  compare(read_csv(kRepo / "tests" / "golden" / golden_name), fresh);
+  if (!::testing::Test::HasFailure()) {
+    fs::remove_all(out);
+    fs::remove(out.string() + ".log");
+  }
+}
+
+#ifdef LDRN_TABLE1_FULL
+TEST(Table1Full, FullRunMatchesGolden) { run_and_compare("full", "table1_urban_full.csv"); }
+#else
+TEST(Table1, ShortRunMatchesGolden) { run_and_compare("short", "table1_urban_short.csv"); }
+#endif
+
+}  // namespace
