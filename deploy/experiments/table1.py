@@ -21,8 +21,8 @@ Every row is one setting of the receiver or the engine against the baseline (row
       exclusion_depth = 0, antenna_calibration = false.
 
 The baseline: rover receiver with data wipeoff (LNAV predicted, SBAS observed), hybrid vector
-tracking with the adaptive B_theta, L2C CM+CL; the engine of --profile (default: paper, the
-paper's engine: rover/config/rtk_profiles.hpp) against the master station, the rover antenna
+tracking with the adaptive B_theta, L2C CM+CL; the engine of --profile (default: default, our
+engine; paper: the paper's engine, rover/config/rtk_profiles.hpp) against the master station, the rover antenna
 calibrated from a static session (deploy/experiments/calibrate_pcv.sh). Scored by ldrn_eval
 (P_V, P_S, P_F with the 30 cm threshold; P_F_integer by the simulator's true integers).
 
@@ -120,10 +120,12 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--length", default="short", choices=["short", "full"])
     ap.add_argument("--seed", type=int)
-    ap.add_argument("--profile", default="paper", choices=["default", "paper"])
+    ap.add_argument("--profile", default="default", choices=["default", "paper"])
     ap.add_argument("--rows", default="", help="comma-separated row ids (default: all 15)")
     ap.add_argument("--bin", default=os.environ.get("LDRN_BIN", os.path.join(REPO, "build", "bin")))
     ap.add_argument("--keep", action="store_true", help="keep the simulator outputs (default: deleted at the end)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="reuse DIR's simulator runs and rover antenna table where complete (a run cut short)")
     a = ap.parse_args()
     bin_ = os.path.abspath(a.bin)
     for b in ("ldrn_sim", "ldrn_rover", "ldrn_eval"):
@@ -142,15 +144,16 @@ def main():
 
     # 1. The rover antenna, calibrated from the scenario's static session (as the paper did).
     pcv_dir = os.path.join(out, "pcv")
-    env = dict(os.environ, LDRN_BIN=bin_)
-    with open(log, "a") as f:
-        f.write(f"$ calibrate_pcv.sh {a.scenario} --length {a.length} --out {pcv_dir}\n")
-        f.flush()
-        r = subprocess.run([os.path.join(HERE, "calibrate_pcv.sh"), a.scenario, "--length", a.length, "--out", pcv_dir],
-                           stdout=f, stderr=subprocess.STDOUT, env=env)
-    if r.returncode != 0:
-        die(f"calibrate_pcv.sh failed (log {log})")
     pcv = os.path.join(pcv_dir, "rover_pcv_calibrated.csv")
+    env = dict(os.environ, LDRN_BIN=bin_)
+    if not (a.reuse and os.path.exists(pcv)):
+        with open(log, "a") as f:
+            f.write(f"$ calibrate_pcv.sh {a.scenario} --length {a.length} --out {pcv_dir}\n")
+            f.flush()
+            r = subprocess.run([os.path.join(HERE, "calibrate_pcv.sh"), a.scenario, "--length", a.length,
+                                "--out", pcv_dir], stdout=f, stderr=subprocess.STDOUT, env=env)
+        if r.returncode != 0:
+            die(f"calibrate_pcv.sh failed (log {log})")
 
     # 2. One simulator run per rover receiver (same seed: same drive, sky, stations).
     sims = {}
@@ -160,6 +163,9 @@ def main():
         if k in sims:
             continue
         sim = os.path.join(out, "sim", k)
+        if a.reuse and os.path.exists(os.path.join(sim, "manifest.json")):
+            sims[k] = manifest(sim)
+            continue
         run([os.path.join(bin_, "ldrn_sim"), "run", a.scenario, "--length", a.length, *seed, "--out", sim,
              "--rover-wipeoff", rx["wipeoff"], "--rover-carrier", rx["carrier"], "--rover-l2c", rx["l2c"]], log)
         sims[k] = manifest(sim)
