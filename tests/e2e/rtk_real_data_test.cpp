@@ -5,6 +5,7 @@
 // margin stated per case.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -69,6 +70,39 @@ TEST(RtkRealData, BundledExcerptFixesEveryEpochToMillimetres) {
   EXPECT_EQ(s.failures, 0u);
   ASSERT_TRUE(s.fixed_error.d95_3d_m);
   EXPECT_LT(*s.fixed_error.d95_3d_m, 0.010);  // paper defaults (C/N0 mask on): measured 7.1 mm
+}
+
+// --added-age-s (Table 1 rows 6-9): every rover epoch is processed with the base epoch exactly the
+// added age older (the excerpt is 1 Hz: 2 s), and the engine reports that age; without it, the
+// same epoch. A static rover keeps its fixes with 2 s old base data.
+TEST(RtkRealData, AddedAgeGivesTheEngineTheBaseEpochThatMuchOlder) {
+  const std::string dir = "tests/data/matrtklib_static";
+  for (const double age_s : {0.0, 2.0}) {
+    SCOPED_TRACE(age_s);
+    rover::PostprocessArgs a;
+    a.rover_obs = dir + "/rover.obs";
+    a.base_obs = dir + "/base.obs";
+    a.nav_files = {dir + "/base.nav"};
+    a.base_ecef_m = llh(35.134707705, 136.977577939, 104.853);
+    auto o = rover::load_rtk_options("", {});
+    ASSERT_TRUE(o);
+    a.options = *o;
+    a.added_age_s = age_s;
+    a.out_pos = (fs::temp_directory_path() / "ldrn_e2e_added_age.pos").string();
+    a.progress = false;
+    a.quiet = true;
+    size_t with_base = 0, exact = 0, fixed = 0;
+    a.on_epoch_context = [&](const rover::EpochContext& c) {
+      if (!c.base) return;
+      ++with_base;
+      if (std::abs((c.rover.time - c.base->time) - age_s) < 1e-6) ++exact;
+      if (c.solution.status == rtk::FixStatus::kFixed) ++fixed;
+    };
+    ASSERT_EQ(rover::run_rtk_postprocess(a), 0);
+    EXPECT_GE(with_base, 175u);
+    EXPECT_EQ(exact, with_base);
+    EXPECT_GE(fixed, with_base - 5);
+  }
 }
 
 TEST(RtkRealData, MatrtklibStaticBeatsTheRtklibBaseline) {
