@@ -185,11 +185,17 @@ def main():
             cmd += ["--set", s]
         if age_s > 0:
             cmd += ["--added-age-s", f"{age_s:g}"]
-        run(cmd, log)
         ev = os.path.join(d, "eval.json")
-        run([os.path.join(bin_, "ldrn_eval"), "--truth", m["truth"], "--schedule", m["rover"], "--solution", pos,
-             "--label", f"row{rid}", "--true-ambiguities", m["amb"], "--ambiguity-base", m[f"{role}_id"],
-             "--fixed-integers", pos + ".fixed_dd.csv", "--json", ev], log)
+        cmd_file = os.path.join(d, "command.txt")
+        done = (a.reuse and os.path.exists(ev) and os.path.exists(cmd_file)
+                and open(cmd_file).read() == " ".join(cmd) + "\n")
+        if not done:  # the engine, then the scorer; the command is kept so --reuse knows the row is done
+            run(cmd, log)
+            run([os.path.join(bin_, "ldrn_eval"), "--truth", m["truth"], "--schedule", m["rover"], "--solution", pos,
+                 "--label", f"row{rid}", "--true-ambiguities", m["amb"], "--ambiguity-base", m[f"{role}_id"],
+                 "--fixed-integers", pos + ".fixed_dd.csv", "--json", ev], log)
+            with open(cmd_file, "w") as f:
+                f.write(" ".join(cmd) + "\n")
         e = json.load(open(ev))
         e = e[0] if isinstance(e, list) else e
         setting = ", ".join([f"receiver {rx['wipeoff']}/{rx['carrier']}/{rx['l2c']}"] + sets +

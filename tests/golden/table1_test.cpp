@@ -4,8 +4,8 @@
 // the description, the setting, the epoch and fix counts and the sign checks exactly, the
 // percentages and metres to one unit in their last written digit (0.01 % / 0.1 mm): a single
 // epoch changing state moves P_V of the short run by 0.16 %, far above it. Also checks what the
-// table must show whatever its numbers: 15 rows with the paper's values, dP_F computed against
-// row 1, the checked rows those of Show 3 (2, 4, 8-11, 15).
+// table must show whatever its numbers: the golden's rows (all 15 in the short run) with the
+// paper's values, dP_F computed against row 1, the checked rows those of Show 3 (2, 4, 8-11, 15).
 //   Table1.ShortRunMatchesGolden (label scenario; the short run: 613 epochs, a minute of CPU)
 //   Table1Full.FullRunMatchesGolden (label slow; the full run, tests/golden/table1_urban_full.csv)
 // Refresh after a deliberate change: tests/golden/refresh_table1.sh [BUILD_DIR] [short|full].
@@ -79,14 +79,15 @@ void compare(const std::vector<Row>& golden, const std::vector<Row>& fresh) {
   }
 }
 
-// What the table shows whatever its numbers.
-void check_shape(const std::vector<Row>& t) {
-  ASSERT_EQ(t.size(), 15u);
+// What the table shows whatever its numbers: the rows asked for, in order, the baseline first.
+void check_shape(const std::vector<Row>& t, const std::vector<int>& ids) {
+  ASSERT_EQ(t.size(), ids.size());
+  ASSERT_FALSE(t.empty());
   const std::set<int> checked{2, 4, 8, 9, 10, 11, 15};
   const double base_pf = std::stod(t[0].at("P_F"));
   for (size_t i = 0; i < t.size(); ++i) {
     const int id = std::stoi(t[i].at("scenario"));
-    EXPECT_EQ(id, static_cast<int>(i) + 1);
+    EXPECT_EQ(id, ids[i]);
     EXPECT_EQ(t[i].at("sign_checked"), checked.count(id) ? "1" : "0") << id;
     EXPECT_FALSE(t[i].at("paper_P_F").empty()) << id;
     EXPECT_NEAR(std::stod(t[i].at("dP_F")), std::stod(t[i].at("P_F")) - base_pf, 0.011) << id;
@@ -99,16 +100,29 @@ void check_shape(const std::vector<Row>& t) {
   }
 }
 
+// Reruns the rows of the golden file (all 15 for the short run; the full golden holds the rows
+// that were affordable when it was made, docs/table1.md) and compares.
 void run_and_compare(const std::string& length, const std::string& golden_name) {
+  const auto golden = read_csv(kRepo / "tests" / "golden" / golden_name);
+  ASSERT_FALSE(golden.empty());
+  std::vector<int> ids;
+  std::string rows;
+  for (const auto& r : golden) {
+    ids.push_back(std::stoi(r.at("scenario")));
+    rows += (rows.empty() ? "" : ",") + r.at("scenario");
+  }
+  if (length == "short") {
+    ASSERT_EQ(ids.size(), 15u) << "the short golden run has every row";
+  }
   const fs::path out = fs::temp_directory_path() / ("ldrn_table1_" + length + "_" + std::to_string(::getpid()));
   fs::remove_all(out);
   const std::string cmd = (kRepo / "deploy" / "experiment.sh").string() + " table1 urban-core-drive --length " + length +
-                          " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
+                          " --rows " + rows + " --out " + out.string() + " > " + (out.string() + ".log") + " 2>&1";
   const std::string env = std::string("LDRN_BIN=") + LDRN_BIN_DIR + " ";
   ASSERT_EQ(std::system((env + cmd).c_str()), 0) << cmd << " (log " << out << ".log)";
   const auto fresh = read_csv(out / "table1.csv");
-  check_shape(fresh);
-  compare(read_csv(kRepo / "tests" / "golden" / golden_name), fresh);
+  check_shape(fresh, ids);
+  compare(golden, fresh);
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(out);
     fs::remove(out.string() + ".log");
