@@ -23,6 +23,11 @@
 // receiver clock) was due from the pacer. Behind the source, work is shed
 // (common/sdr/receiver/realtime.hpp: searches first, then the lowest-C/N0 channels down to 4)
 // and counted under "shedding".
+// --wipeoff-symbols FILE gives the receiver's data wipeoff (issue 10; `[wipeoff] enabled = true`)
+// the symbols of a navigation symbol log (common/nav/codecs/symbol_log.hpp; `ldrn_sim run
+// --nav-symbols gps_l1ca,sbas_l1` writes what the satellites sent): GPS as predicted, SBAS as
+// observed — a network that knew every symbol on time (the SBAS lag still applies). For the
+// receiver calibration of wipeoff (deploy/experiments/calibrate_receiver.sh), not for live use.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -33,6 +38,7 @@
 #include <cstdio>
 #include <fstream>
 #include <ctime>
+#include <map>
 #include <set>
 
 #include "common/nav/codecs/symbol_log.hpp"
@@ -340,6 +346,13 @@ int run(const Args& a) {
                  {"dopplers_used", diag.vector.dopplers_used},
                  {"rejected", diag.vector.rejected},
                  {"aids_set", diag.vector.aids_set}};
+  j["wipeoff"] = {{"queries", diag.wipeoff_queries},
+                  {"query_misses", diag.wipeoff_query_misses},
+                  {"wiped_intervals", diag.wipeoff_wiped_intervals},
+                  {"fallback_intervals", diag.wipeoff_fallback_intervals},
+                  {"symbols_missing", diag.wipeoff_symbols_missing},
+                  {"symbols_contradicted", diag.wipeoff_symbols_contradicted},
+                  {"contradicted_intervals", diag.wipeoff_contradicted_intervals}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;
