@@ -228,7 +228,7 @@ start_all() {
     PKI="$(mkdir -p "$PKI" && cd "$PKI" && pwd)"
     [[ -s "$PKI/governance.p7s" ]] || NEED_PKI=1
   fi
-  local sync; sync="$(python3 -c 'import time; print(f"{time.time()+3:.3f}")')"
+  local sync=""
   # stations: id|obs|ecef|antenna|if_meta (ecef "" = header; if_meta: the L1 and L2 recordings, comma-separated)
   local -a ST=(); local ROVER_OBS NAV SYMBOLS=""
   if [[ -n "$SCEN" ]]; then
@@ -276,8 +276,13 @@ PY
     SIM_ARGS=("${common[@]}" --from-s "-$PREROLL")
     ROVER_SIM_ARGS=("${common[@]}" --from-s "-$ROVER_PREROLL" --receiver rover)
   fi
-  printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\n[http]\nport = 0\n' \
-    "$DOMAIN" "$RUNDIR" "$AGE" > "$RUNDIR/server.toml"
+  # The silence tests (the server's station list, the rover's switch) are in wall time: below
+  # real time a station's epochs come 0.2 / SPEED s apart, so "silent" means one second of data
+  # (at most 10 s of wall time; 10 s while -s auto is open). With the server's 1 s default at
+  # 0.1x a list held only the stations that happened to publish in the last second.
+  local silent; silent="$(python3 -c 'import sys; s = sys.argv[1]; print("10.00" if s == "auto" else f"{min(10.0, max(1.0, 1.0 / float(s))):.2f}")' "$SPEED")"
+  printf '[server]\nid = "server"\n[dds]\ndomain_id = %s\n[archive]\npath = "%s/archive.sqlite"\n[assist]\nage_of_data_ms = %s\nsilent_after_s = %s\n[http]\nport = 0\n' \
+    "$DOMAIN" "$RUNDIR" "$AGE" "$silent" > "$RUNDIR/server.toml"
   if [[ $SECURE == 1 && ${NEED_PKI:-0} == 1 ]]; then
     local ids; ids="$(for s in "${ST[@]}"; do printf '%s,' "${s%%|*}"; done)"
     "$REPO/deploy/security/make-pki.sh" "$PKI" --stations "${ids%,}" --rovers rover > "$RUNDIR/pki.log" 2>&1 || die "make-pki.sh failed: $RUNDIR/pki.log"
@@ -285,10 +290,11 @@ PY
   as server "$BIN/ldrn_server" --config "$RUNDIR/server.toml" --ntrip-port "$NTRIP_PORT" --port-file "$RUNDIR/http_port" > "$RUNDIR/server.log" 2>&1 &
   echo $! > "$RUNDIR/server.pid"
   local -a IDS=() RINEX_ST=()
-  # The rover's configuration (before the rover: a warming receiver rover starts with the stations).
-  # Its silence test is in wall time: below real time a station's epochs come 0.2 / SPEED s apart,
-  # so "silent" means one second of data (at most 10 s of wall time; 10 s while -s auto is open).
-  local silent; silent="$(python3 -c 'import sys; s = sys.argv[1]; print("10.00" if s == "auto" else f"{min(10.0, max(1.0, 1.0 / float(s))):.2f}")' "$SPEED")"
+  # The receiver stations' first sample time (once: each python3 start costs seconds on a loaded machine).
+  local STATION_START=""
+  [[ -n "$T0" ]] && STATION_START="$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$PREROLL")"
+  # The rover's configuration (before the rover: a warming receiver rover starts with the stations;
+  # its silence test: the server's, above).
   printf '[live]\nrover_id = "rover"\nstation_silent_s = %s\n[dds]\ndomain_id = %s\n' "$silent" "$DOMAIN" > "$RUNDIR/rover.toml"
   if [[ "$ROVER_SOURCE" == receiver ]]; then
     printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/rover.fifo" "$IF_RATE" >> "$RUNDIR/rover.toml"
@@ -318,7 +324,7 @@ PY
       if [[ "$SOURCE" == receiver ]]; then
         printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/$id.fifo" "$IF_RATE"
         printf 'center_frequency_hz = 1575.42e6\nstart_gpst = "%s"\nreceiver_config = "%s"\n' \
-          "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$PREROLL")" \
+          "$STATION_START" \
           "$RUNDIR/receiver.toml"
       elif [[ "$SOURCE" == recording ]]; then
         # The L1 recording; the L2 one too when --if-signals asks for an L2 signal (G2S, G2L, G2X).
@@ -349,7 +355,11 @@ PY
     sync_receivers "${SYNC_IDS[@]}"
     read -r sync SPEED < "$RUNDIR/sync_and_speed"
   fi
-  # RINEX stations (after a warming receiver rover: on the clock it was given).
+  # RINEX stations (after a warming receiver rover: on the clock it was given). Without receivers
+  # the shared start is named only now, 3 s ahead, once the server is up and every configuration
+  # written (named before those, a loaded machine used up the lead and the stations' first
+  # seconds were late: the rover's first ~3 s had no base).
+  [[ -z "$sync" ]] && sync="$(awk -v t="$(date +%s.%N)" 'BEGIN { printf "%.3f", t + 3 }')"
   local symargs=(); [[ -n "$SYMBOLS" ]] && symargs=(--symbols "$SYMBOLS")
   for s in "${RINEX_ST[@]}"; do
     IFS='|' read -r id obs <<< "$s"

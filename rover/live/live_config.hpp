@@ -4,7 +4,8 @@
 //   [live]
 //   rover_id          = "rover"   # 1-31 chars [A-Za-z0-9_.-]
 //   approx_ecef_m     = [x, y, z] # approximate position for --nearest ("" = RINEX APPROX POSITION)
-//   station_silent_s  = 1.0       # current station silent this long (wall) -> switch (0.1..10)
+//   station_silent_s  = 1.0       # current station silent this long (wall) -> switch to the nearest live
+//                                 # station with newer data (0.1..10; rover/live/station_choice.hpp)
 //   request_period_s  = 1.0       # StationRequest repeat period (0.1..60)
 //   nearer_switch_ratio = 0.5     # switch to the server's nearest live station when it is nearer than
 //                                 # this fraction of the current one's distance (0 = only on silence;

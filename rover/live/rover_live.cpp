@@ -334,6 +334,7 @@ class Live {
 
   void on_assignment(const StationAssignmentMsg& a, int64_t now) {
     candidates_ = a.candidates;
+    distances_.update(candidates_);
     if (station_.empty() && !candidates_.empty()) {
       station_ = candidates_.front().station_id;
       if (!a_.quiet)
@@ -341,20 +342,7 @@ class Live {
                    candidates_.front().distance_m);
       return;
     }
-    const auto nearer = nearer_station(station_, candidates_, [&](const std::string& id) { return alive(id, now); },
-                                       o_.nearer_switch_ratio);
-    if (!nearer) return;
-    const auto dist = [&](const std::string& id) {
-      for (const auto& c : candidates_)
-        if (c.station_id == id) return c.distance_m;
-      return 0.0;
-    };
-    if (!a_.quiet)
-      fmt::print(stderr, "ldrn_rover[{}]: station {} ({:.1f} m away) is nearer than {} ({:.1f} m): switching\n",
-                 o_.rover_id, *nearer, dist(*nearer), station_, dist(station_));
-    note_ = fmt::format("switch {}->{}: nearer", station_, *nearer);
-    station_ = *nearer;
-    ++sum_.switches;
+    choose(now, false);
   }
 
   bool alive(const std::string& id, int64_t now) const {
@@ -363,22 +351,44 @@ class Live {
            now - it->second.last_recv_wall_ns <= static_cast<int64_t>(o_.station_silent_s * 1e9);
   }
 
+  StationFeedState feed_state(const std::string& id, int64_t now) const {
+    StationFeedState f;
+    f.live = alive(id, now);
+    if (auto it = feeds_.find(id); it != feeds_.end() && !it->second.epochs.empty())
+      f.newest_epoch = it->second.epochs.back().msg.epoch.time;
+    return f;
+  }
+
+  // The station choice (rover/live/station_choice.hpp) on the rover's own distance table and feeds.
+  // on_silence: called from the silence check (the current station silent), else on an assignment.
+  void choose(int64_t now, bool on_silence) {
+    const auto sw = choose_station(station_, distances_, [&](const std::string& id) { return feed_state(id, now); },
+                                   o_.nearer_switch_ratio);
+    if (!sw || (on_silence != (sw->reason == SwitchReason::kSilent))) return;
+    const auto dist = [&](const std::string& id) { return distances_.distance_m(id).value_or(0.0); };
+    if (sw->reason == SwitchReason::kSilent) {
+      const auto it = feeds_.find(station_);
+      const double silent_s = it == feeds_.end() ? 0.0 : static_cast<double>(now - it->second.last_recv_wall_ns) * 1e-9;
+      fmt::print(stderr, "ldrn_rover[{}]: station {} silent for {:.2f} s: switching to {} ({:.1f} m away, the nearest live)\n",
+                 o_.rover_id, station_, silent_s, sw->station, dist(sw->station));
+      note_ = fmt::format("switch {}->{} after {:.2f}s", station_, sw->station, silent_s);
+    } else {
+      if (!a_.quiet)
+        fmt::print(stderr, "ldrn_rover[{}]: station {} ({:.1f} m away) is nearer than {} ({:.1f} m): switching\n",
+                   o_.rover_id, sw->station, dist(sw->station), station_, dist(station_));
+      note_ = fmt::format("switch {}->{}: nearer", station_, sw->station);
+    }
+    station_ = sw->station;
+    ++sum_.switches;
+    if (sw->reason == SwitchReason::kSilent) request();
+  }
+
   void check_silence(int64_t now) {
     if (station_.empty()) return;
     auto it = feeds_.find(station_);
     const int64_t last = it == feeds_.end() ? 0 : it->second.last_recv_wall_ns;
     if (last == 0 || alive(station_, now)) return;
-    for (const auto& c : candidates_) {
-      if (c.station_id == station_ || !alive(c.station_id, now)) continue;
-      const double silent_s = static_cast<double>(now - last) * 1e-9;
-      fmt::print(stderr, "ldrn_rover[{}]: station {} silent for {:.2f} s: switching to {} ({:.1f} m away)\n",
-                 o_.rover_id, station_, silent_s, c.station_id, c.distance_m);
-      note_ = fmt::format("switch {}->{} after {:.2f}s", station_, c.station_id, silent_s);
-      station_ = c.station_id;
-      ++sum_.switches;
-      request();
-      return;
-    }
+    choose(now, true);
   }
 
   gnss::Status make_engine() {
@@ -402,6 +412,7 @@ class Live {
   RoverSource* assisted_ = nullptr;
   std::map<std::string, StationFeed> feeds_;
   std::vector<StationCandidateMsg> candidates_;
+  StationDistances distances_;  // every station's latest distance from the server's lists
   std::string station_, engine_station_, note_;
   std::unique_ptr<rtk::RtkEngine> engine_;
   SolutionOutput out_;
