@@ -2,24 +2,24 @@
 # The main job, end to end on embedded defaults, in two parts:
 #  1. the rover's RTK engine on the bundled real dataset (tests/data/matrtklib_static, MIT), scored
 #     by ldrn_eval beside Debian's rnx2rtkp on the same files;
-#  2. the network: a short simulated urban drive (ldrn_sim) → 8 stations replaying the
-#     simulator's station RINEX (10× real time) → server (SQLite archive) →
-#     rover over Cyclone DDS on loopback → ldrn_eval, beside the rover's RINEX post-processed
-#     against the simulator's master-station RINEX. The rover replays the
-#     simulator's RINEX (its own receiver is a later issue). `LDRN_DEMO_STATIONS=receiver` runs
-#     each station's software receiver on its own antenna's simulated IF instead (GPS L1 C/A +
-#     SBAS + Galileo E1, 2.1 Msps, piped from `ldrn_sim if`; network.sh --source receiver). It is
-#     not the default yet: on an idle machine the network rover fixed 2 of 613 epochs. Two causes
-#     were found and fixed (docs/receiver.md, "The network on receiver stations"): the rover stayed
-#     on the first station on line (NW04, 21.9 km) instead of MAST (1.8 km), and MAST's receiver
-#     lost G06 to a carrier false lock after pull-in, without which the urban rover never fixes.
-#     Post-processing against our receiver's MAST RINEX fixes 39.15 % again; the live network on
-#     an idle machine is still to be re-measured before it becomes the default. With receiver
-#     stations their summary (signals tracked, ephemerides decoded, LNAV predictions published)
-#     is printed. The rover antenna is calibrated from data first (a static open-sky
-#     session of the scenario through ldrn_rover calibrate-pcv, deploy/experiments/calibrate_pcv.sh);
-#     the simulator's true PCV table appears only in a labelled comparison run. Error-CDF and
-#     gap-CDF plots for both. Builds first if needed.
+#  2. the network: a short simulated urban drive (ldrn_sim) -> 8 stations -> server (SQLite
+#     archive) -> rover over Cyclone DDS on loopback -> ldrn_eval. By default every station runs
+#     the software receiver on its own antenna's simulated IF, and so does the rover: the
+#     simulator streams each antenna's IF (GPS L1 C/A + SBAS + Galileo E1 B+C, 2.1 Msps ci8)
+#     through a FIFO (network.sh --source receiver --rover-source receiver, paced -s auto:
+#     60 % of what the machine sustained in the 40 s pre-roll). Scored beside the same rover
+#     receiver's RINEX post-processed (ldrn_rover rtk) against the master station's receiver
+#     RINEX as the server archived it (ldrn_server export), and beside the simulator's own
+#     RINEX post-processed (the observation-level simulator's receiver). Each station's
+#     receiver summary (signals tracked, ephemerides decoded, LNAV predictions published) and
+#     the rover receiver's are printed. LDRN_DEMO_STATIONS=rinex replays the simulator's
+#     station RINEX instead; LDRN_DEMO_ROVER=rinex replays the simulator's rover RINEX (both
+#     rinex: the earlier demo, 10x real time, about a minute). The choice of signals, IF rate
+#     and station count, and the measured wall and CPU times: docs/binaries/network.md,
+#     "The demo's network part". The rover antenna is calibrated from data first (a static
+#     open-sky session of the scenario through ldrn_rover calibrate-pcv,
+#     deploy/experiments/calibrate_pcv.sh); the simulator's true PCV table appears only in a
+#     labelled comparison run. Error-CDF and gap-CDF plots for both. Builds first if needed.
 #
 #   deploy/demo.sh [--out DIR]      (default ./out/demo)
 set -euo pipefail
@@ -28,7 +28,10 @@ OUT=$ROOT/out/demo
 [ "${1:-}" = "--out" ] && OUT=$2
 BUILD_DIR=${BUILD_DIR:-$ROOT/build}
 NEED=(ldrn_rover ldrn_eval ldrn_sim ldrn_station ldrn_server)
-STATIONS=${LDRN_DEMO_STATIONS:-rinex}
+STATIONS=${LDRN_DEMO_STATIONS:-receiver}
+ROVER=${LDRN_DEMO_ROVER:-receiver}
+case "$STATIONS" in receiver|rinex) ;; *) echo "demo.sh: LDRN_DEMO_STATIONS=$STATIONS: receiver or rinex" >&2; exit 2;; esac
+case "$ROVER" in receiver|rinex) ;; *) echo "demo.sh: LDRN_DEMO_ROVER=$ROVER: receiver or rinex" >&2; exit 2;; esac
 for b in "${NEED[@]}"; do
   if [ ! -x "$BUILD_DIR/bin/$b" ]; then
     "$ROOT/deploy/setup.sh"
@@ -56,7 +59,7 @@ SOLS=(--solution "$OUT/ldrn_paper.pos" --label ldrn_paper --solution "$OUT/compa
   --json "$OUT/scores.json" --plots "$OUT/plots"
 
 echo
-echo "== the network: simulated urban drive -> 8 stations ($STATIONS) -> server -> rover over DDS (loopback)"
+echo "== the network: simulated urban drive -> 8 stations ($STATIONS) -> server -> rover ($ROVER) over DDS (loopback)"
 SIM=$OUT/sim
 "$BUILD_DIR/bin/ldrn_sim" run urban-core-drive --length short --out "$SIM"
 "$BUILD_DIR/bin/ldrn_sim" stats urban-core-drive --length short | head -1
@@ -67,8 +70,13 @@ LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/experiments/calibrate_pcv.sh" urban-core-d
 sed -n '/^calibrated/,$p' "$OUT/pcv.log"
 PCV=$OUT/pcv/rover_pcv_calibrated.csv
 echo
-if [ "$STATIONS" = rinex ]; then NET=(--source rinex -s 10); else NET=(--source "$STATIONS"); fi
+NET=(--source "$STATIONS" --rover-source "$ROVER")
+[ "$STATIONS" = rinex ] && [ "$ROVER" = rinex ] && NET+=(-s 10)
 LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" "${NET[@]}" -d 35 -r "$OUT/network" --rover-pcv "$PCV"
+if [ "$ROVER" = receiver ]; then
+  echo "rover receiver (its summary lines in $OUT/network/rover.log):"
+  grep -E '^(rover receiver|receiver:|  )' "$OUT/network/rover.log" | head -n 12 || true
+fi
 python3 - "$OUT/network/status.json" <<'PY'
 import json, sys
 try:
@@ -86,14 +94,30 @@ PY
 "$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
   --set antex_file="$ROOT/sim/data/trm57971_igs05.atx" --set rover_pcv_file="$SIM/rover_pcv.csv" \
   --out "$OUT/sim_postprocessed_true_pcv.pos"
+RX_SOLS=()
+if [ "$ROVER" = receiver ]; then
+  # The same rover receiver's RINEX post-processed against the master station's observations as
+  # the server archived them (with receiver stations: MAST's receiver RINEX).
+  T0=$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print("%d:%.3f" % (m["gps_week"], m["start_tow_s"]))' "$SIM/manifest.json")
+  T1=$(python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print("%d:%.3f" % (m["gps_week"], m["start_tow_s"] + m["duration_s"] + 1))' "$SIM/manifest.json")
+  "$BUILD_DIR/bin/ldrn_server" export --archive "$OUT/network/archive.sqlite" --station MAST --from "$T0" --to "$T1" \
+    --out "$OUT/network/MAST_archived.obs" > /dev/null
+  "$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$OUT/network/rover_rx.obs" --base "$OUT/network/MAST_archived.obs" \
+    --nav "$SIM/nav.rnx" --set rover_pcv_file="$PCV" --out "$OUT/rx_postprocessed.pos"
+  # (no --fixed-integers: the receivers' carrier phases start at their own integers, not the simulator's)
+  RX_SOLS=(--solution "$OUT/rx_postprocessed.pos" --label rx_postprocessed)
+fi
 echo
 echo "== scores (rover PCV calibrated from data; true_pcv_comparison was handed the simulator's true table;"
+echo "   postprocessed / true_pcv_comparison: the simulator's rover and MAST RINEX (its observation-level receiver);"
+[ "$ROVER" = receiver ] && echo "   rx_postprocessed: the rover receiver's RINEX of this run against MAST as archived ($STATIONS); network_rover: live on IF;"
 echo "   P_Fi%: wrong fixes by the simulator's true integers, for the post-processed runs that log their integers)"
 "$BUILD_DIR/bin/ldrn_eval" --truth "$SIM/truth.csv" --schedule "$SIM/rover.obs" \
   --true-ambiguities "$SIM/ambiguities.csv" --ambiguity-base MAST \
   --solution "$OUT/sim_postprocessed.pos" --label postprocessed --fixed-integers "$OUT/sim_postprocessed.pos.fixed_dd.csv" \
   --solution "$OUT/sim_postprocessed_true_pcv.pos" --label true_pcv_comparison \
   --fixed-integers "$OUT/sim_postprocessed_true_pcv.pos.fixed_dd.csv" \
+  "${RX_SOLS[@]}" \
   --solution "$OUT/network/rover.pos" --label network_rover \
   --json "$OUT/network_scores.json" --plots "$OUT/network_plots"
 echo
