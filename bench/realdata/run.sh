@@ -20,6 +20,7 @@
 #   --jobs N        scenarios run in parallel (default 1: a shared machine)
 #   --set LIST      extra `--set key=value` for every ldrn_rover run but ldrn_paper (space-separated), e.g. to compare a change
 #   --no-rtklib     leave the rnx2rtkp runs out (while iterating on our engine; the table then has no RTKLIB rows)
+#   --tools LIST    only these ldrn_rover configurations (default: all nine below), e.g. "ldrn_default ldrn_default_L1"
 #
 # HELD-BACK SEEDS: 9001-9005 are never used for tuning anything (engine options, thresholds,
 # the blockage model's own parameters). Tune on the tuning seeds; look at the held-back section
@@ -39,6 +40,7 @@ DATASETS="matrtklib_static cssrlib_2021078 rtklib_gsi_2005092"
 JOBS=1
 EXTRA_SETS=
 NO_RTKLIB=0
+TOOLS="ldrn_default ldrn_paper ldrn_rtklib_cfg ldrn_persist ldrn_rtklib_cfg_persist ldrn_default_L1 ldrn_rtklib_cfg_L1 ldrn_persist_L1 ldrn_rtklib_cfg_persist_L1"
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
@@ -48,7 +50,8 @@ while [ $# -gt 0 ]; do
     --jobs) JOBS=$2; shift 2 ;;
     --set) EXTRA_SETS=$2; shift 2 ;;
     --no-rtklib) NO_RTKLIB=1; shift ;;
-    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
+    --tools) TOOLS=$2; shift 2 ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -108,17 +111,16 @@ run_scenario() {
   local RC=$ROOT/deploy/configs/rtklib_equivalent.toml
   # Dual-frequency as configured, and single-frequency (L1 only: GPS L1 C/A, Galileo E1, SBAS L1).
   local -A cfg=([ldrn_default]="" [ldrn_paper]="--profile paper" [ldrn_rtklib_cfg]="--config $RC"
-                [ldrn_default_L1]="--set use_gps_l2c=false"
+                [ldrn_default_L1]="--set use_gps_l2c=false --set use_gps_l2w=false --set use_galileo_e5b=false"
                 [ldrn_rtklib_cfg_L1]="--config $RC --set use_gps_l2w=false --set use_galileo_e5b=false")
   # The same with ambiguities carried across epochs (ambiguity_mode = persistent, issue 11).
   local P="--set ambiguity_mode=persistent"
   cfg+=([ldrn_persist]="$P" [ldrn_rtklib_cfg_persist]="--config $RC $P"
-        [ldrn_persist_L1]="--set use_gps_l2c=false $P"
+        [ldrn_persist_L1]="--set use_gps_l2c=false --set use_gps_l2w=false --set use_galileo_e5b=false $P"
         [ldrn_rtklib_cfg_persist_L1]="--config $RC --set use_gps_l2w=false --set use_galileo_e5b=false $P")
   local extra=()
   for kv in $EXTRA_SETS; do extra+=(--set "$kv"); done
-  for tool in ldrn_default ldrn_paper ldrn_rtklib_cfg ldrn_persist ldrn_rtklib_cfg_persist \
-              ldrn_default_L1 ldrn_rtklib_cfg_L1 ldrn_persist_L1 ldrn_rtklib_cfg_persist_L1; do
+  for tool in $TOOLS; do
     local ex=("${extra[@]}"); [ "$tool" = ldrn_paper ] && ex=()  # the paper's engine stays the paper's
     # shellcheck disable=SC2086
     "$BIN/ldrn_rover" rtk --quiet --no-progress ${cfg[$tool]} "${ex[@]}" --rover "$R" --base "$BASE" "${NAVS[@]/#/--nav=}" \
@@ -141,7 +143,7 @@ run_scenario() {
   echo "  $ds $sc ($section): $(tail -n +2 "$W/eval.txt" | awk '{printf "%s %s%% ", $1, $4}')"
 }
 export -f run_scenario dataset_def
-export OUT BIN ROOT SHARED EXTRA_SETS NO_RTKLIB
+export OUT BIN ROOT SHARED EXTRA_SETS NO_RTKLIB TOOLS
 
 echo "real-data bench -> $OUT"
 echo "datasets: $DATASETS"

@@ -20,7 +20,7 @@ namespace {
 
 using Field = std::variant<double RtkOptions::*, int RtkOptions::*, bool RtkOptions::*, std::string RtkOptions::*,
                            ElevationWeighting RtkOptions::*, rtk::AmbiguityMode RtkOptions::*,
-                           rtk::TestThresholds RtkOptions::*>;
+                           rtk::TestThresholds RtkOptions::*, rtk::Cn0Mask RtkOptions::*>;
 struct Key {
   const char* name;
   Field field;
@@ -38,7 +38,12 @@ const std::vector<Key>& keys() {
       {"use_galileo_e5b", &RtkOptions::use_galileo_e5b, "Galileo E5b"},
       {"use_sbas_l1", &RtkOptions::use_sbas_l1, "SBAS L1"},
       {"sbas_with_gps_l1", &RtkOptions::sbas_with_gps_l1, "difference SBAS L1 with GPS L1 (one reference)"},
-      {"cn0_min_dbhz", &RtkOptions::cn0_min_dbhz, "screening: minimum C/N0, dB-Hz"},
+      {"cn0_mask", &RtkOptions::cn0_mask, "screening C/N0 threshold: absolute (cn0_min_dbhz, the paper) | relative (the receiver's own learnt level per signal and elevation minus cn0_rel_margin_db)"},
+      {"cn0_min_dbhz", &RtkOptions::cn0_min_dbhz, "screening: minimum C/N0, dB-Hz (absolute; relative: until the reference is learnt)"},
+      {"cn0_rel_margin_db", &RtkOptions::cn0_rel_margin_db, "relative C/N0 mask: dB below the receiver's learnt reference"},
+      {"cn0_rel_quantile", &RtkOptions::cn0_rel_quantile, "relative C/N0 mask: quantile of the learnt C/N0 taken as the reference"},
+      {"cn0_rel_bin_deg", &RtkOptions::cn0_rel_bin_deg, "relative C/N0 mask: elevation bin width of the reference, deg"},
+      {"cn0_rel_min_samples", &RtkOptions::cn0_rel_min_samples, "relative C/N0 mask: fewest samples behind a reference (fewer: cn0_min_dbhz)"},
       {"lock_stat_min", &RtkOptions::lock_stat_min, "screening: minimum phase lock statistic s_theta"},
       {"elevation_min_deg", &RtkOptions::elevation_min_deg, "screening: elevation mask, degrees"},
       {"reject_half_cycle", &RtkOptions::reject_half_cycle, "screening: drop signals flagged half-cycle (LLI bit 1)"},
@@ -71,6 +76,9 @@ const std::vector<Key>& keys() {
       {"fix_phase_geometry_min", &RtkOptions::fix_phase_geometry_min, "persistent: a fix on carried ambiguities only when its carrier DD geometry spans 3-D: smallest singular value of the line-of-sight differences (0 = off, the paper)"},
       {"fix_radius_m", &RtkOptions::fix_radius_m, "a fix only when its own position covariance keeps it within this radius (m) with probability 1 - fix_radius_alpha in its weakest direction (0 = off, the paper)"},
       {"fix_radius_alpha", &RtkOptions::fix_radius_alpha, "fix precision check: probability of the fixed position outside fix_radius_m (z = two-sided normal quantile)"},
+      {"fix_dynamics_alpha", &RtkOptions::fix_dynamics_alpha, "a fix only when it agrees with the NCV prediction of the recent published fixes: d2 <= chi2 quantile at this false-alarm rate, 3 dof (0 = off, the paper)"},
+      {"fix_dynamics_max_gap_s", &RtkOptions::fix_dynamics_max_gap_s, "dynamics check: the track of published fixes is dropped after this long without one, s"},
+      {"fix_start_pf_ils_max", &RtkOptions::fix_start_pf_ils_max, "with no recent track (start, reset, gap): a fix only when the bootstrapped ILS failure bound is at most this (0 = off, the paper)"},
       {"min_ambiguities_to_fix", &RtkOptions::min_ambiguities_to_fix, "fewest DD ambiguities to attempt a fix"},
       {"ambiguity_mode", &RtkOptions::ambiguity_mode, "ambiguities: epoch (one epoch, the paper) | persistent (float ambiguities carried while the phase is continuous)"},
       {"slip_doppler_sigma_hz", &RtkOptions::slip_doppler_sigma_hz, "persistent: Doppler sigma of the phase-continuity test, Hz"},
@@ -103,6 +111,12 @@ std::optional<rtk::TestThresholds> test_thresholds_from(std::string_view s) {
   if (s == "constant") return rtk::TestThresholds::kConstant;
   if (s == "rates") return rtk::TestThresholds::kRates;
   if (s == "b_method") return rtk::TestThresholds::kBMethod;
+  return std::nullopt;
+}
+
+std::optional<rtk::Cn0Mask> cn0_mask_from(std::string_view s) {
+  if (s == "absolute") return rtk::Cn0Mask::kAbsolute;
+  if (s == "relative") return rtk::Cn0Mask::kRelative;
   return std::nullopt;
 }
 
@@ -145,6 +159,12 @@ void read_keys(config::Table& t, RtkOptions& o) {
             t.get(k.name, s);
             if (auto m = test_thresholds_from(s)) o.*member = *m;
             else t.fail(k.name, "expected one of constant, rates, b_method");
+          } else if constexpr (std::is_same_v<T, rtk::Cn0Mask>) {
+            if (!t.has(k.name)) return (void)t.node(k.name);
+            std::string s;
+            t.get(k.name, s);
+            if (auto m = cn0_mask_from(s)) o.*member = *m;
+            else t.fail(k.name, "expected one of absolute, relative");
           } else {
             t.get(k.name, o.*member);
           }
@@ -184,6 +204,13 @@ gnss::Status validate(const RtkOptions& o) {
     return {};
   };
   for (const auto& s : {range("cn0_min_dbhz", o.cn0_min_dbhz, 0, 80), range("lock_stat_min", o.lock_stat_min, -1, 1),
+                        range("cn0_rel_margin_db", o.cn0_rel_margin_db, 0, 80),
+                        range("cn0_rel_quantile", o.cn0_rel_quantile, 0, 1),
+                        range("cn0_rel_bin_deg", o.cn0_rel_bin_deg, 0.5, 90),
+                        range("cn0_rel_min_samples", o.cn0_rel_min_samples, 1, 1e9),
+                        range("fix_dynamics_alpha", o.fix_dynamics_alpha, 0, 0.5),
+                        range("fix_dynamics_max_gap_s", o.fix_dynamics_max_gap_s, 0, 3600),
+                        range("fix_start_pf_ils_max", o.fix_start_pf_ils_max, 0, 1),
                         range("elevation_min_deg", o.elevation_min_deg, 0, 90),
                         range("sigma_code_m", o.sigma_code_m, 1e-4, 100), range("sigma_phase_m", o.sigma_phase_m, 1e-5, 1),
                         range("max_age_s", o.max_age_s, 0, 3600),
@@ -297,6 +324,7 @@ std::string dump_toml(const RtkOptions& o) {
           else if constexpr (std::is_same_v<T, ElevationWeighting>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, rtk::AmbiguityMode>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, rtk::TestThresholds>) os << '"' << rtk::to_string(o.*member) << '"';
+          else if constexpr (std::is_same_v<T, rtk::Cn0Mask>) os << '"' << rtk::to_string(o.*member) << '"';
           else if constexpr (std::is_same_v<T, double>) os << toml::value<double>(o.*member);
           else os << o.*member;
         },

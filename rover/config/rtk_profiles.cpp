@@ -4,6 +4,15 @@ namespace ldrn::rover {
 
 rtk::RtkOptions paper_rtk_options() {
   rtk::RtkOptions o;
+  // Signals and screening as the paper's receiver (Configuration; Overview: L1 and L2 bands, no
+  // L2 P(Y), no E5): explicit, whatever the defaults.
+  o.use_gps_l2c = true;
+  o.use_gps_l2w = false;
+  o.use_galileo_e5b = false;
+  o.cn0_mask = rtk::Cn0Mask::kAbsolute;
+  o.cn0_min_dbhz = 37.5;
+  // A signal is a code + carrier pair (no code-only rows).
+  o.code_without_phase = false;
   // Configuration: "Scored N-choose-1 exclusion was applied for both failed float innovations
   // tests and failed aperture tests. A depth of 8 signals was allowed for the N-choose-1
   // exclusion, after which the estimator was either reset or integers marginalized."
@@ -16,6 +25,9 @@ rtk::RtkOptions paper_rtk_options() {
   o.fix_phase_geometry_min = 0.0;
   // Nor a precision condition on a fix's own position covariance.
   o.fix_radius_m = 0.0;
+  // Nor a dynamics-consistency check of a fix, nor a start-of-track test.
+  o.fix_dynamics_alpha = 0.0;
+  o.fix_start_pf_ils_max = 0.0;
   // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.

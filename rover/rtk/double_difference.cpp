@@ -22,6 +22,14 @@ std::string to_string(ElevationWeighting w) {
   return "?";
 }
 
+std::string to_string(Cn0Mask m) {
+  switch (m) {
+    case Cn0Mask::kAbsolute: return "absolute";
+    case Cn0Mask::kRelative: return "relative";
+  }
+  return "?";
+}
+
 double elevation_sigma_m(double s0, double el, ElevationWeighting w) {
   const double se = std::max(std::sin(el), 0.05);
   switch (w) {
@@ -62,10 +70,18 @@ std::string_view priority(System sys, char band, const RtkOptions& o) {
   }
 }
 
-const gnss::SignalObs* pick(const gnss::SatObs& s, char band, std::string_view prio) {
+// The first signal in priority order with code and carrier phase; else, with code_only, the first
+// with code (RtkOptions::code_without_phase).
+const gnss::SignalObs* pick(const gnss::SatObs& s, char band, std::string_view prio, bool code_only) {
   for (char a : prio) {
     for (const auto& o : s.signals) {
       if (o.sig.band == band && o.sig.attr == a && o.pseudorange_m && o.carrier_cyc) return &o;
+    }
+  }
+  if (!code_only) return nullptr;
+  for (char a : prio) {
+    for (const auto& o : s.signals) {
+      if (o.sig.band == band && o.sig.attr == a && o.pseudorange_m) return &o;
     }
   }
   return nullptr;
@@ -105,7 +121,7 @@ double quality_score(double cn0, std::optional<double> lock, double el, const Rt
 
 DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav::SatGeometry>& rover_geo,
                              const gnss::ObsEpoch& base, const std::vector<nav::SatGeometry>& base_geo,
-                             const RtkOptions& opt, const AntennaModels& ant) {
+                             const RtkOptions& opt, const AntennaModels& ant, const Cn0Thresholds& cn0_thr) {
   DdCandidates out;
   out.list.reserve(rover.sats.size() * 2);
   const double el_min = opt.elevation_min_deg * gnss::kDegToRad;
@@ -113,7 +129,7 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
     for (char band : kBands) {
       const auto prio = priority(rs.sat.sys, band, opt);
       if (prio.empty()) continue;
-      const gnss::SignalObs* ro = pick(rs, band, prio);
+      const gnss::SignalObs* ro = pick(rs, band, prio, opt.code_without_phase);
       if (!ro) continue;
       int gi = -1;
       const nav::SatGeometry* gr = find_geo(rover_geo, rs.sat, &gi);
@@ -122,7 +138,7 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
         continue;
       }
       const gnss::SatObs* bs = base.find(rs.sat);
-      const gnss::SignalObs* bo = bs ? pick(*bs, band, prio) : nullptr;
+      const gnss::SignalObs* bo = bs ? pick(*bs, band, prio, opt.code_without_phase) : nullptr;
       const nav::SatGeometry* gb = find_geo(base_geo, rs.sat, nullptr);
       if (!bo || !gb) {
         out.screened.push_back({rs.sat, ro->sig, "no_base"});
@@ -132,14 +148,21 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
       std::optional<double> lock = ro->lock_stat;
       if (bo->lock_stat) lock = lock ? std::min(*lock, *bo->lock_stat) : *bo->lock_stat;
       const char* reason = nullptr;
-      if ((ro->cn0_dbhz && *ro->cn0_dbhz < opt.cn0_min_dbhz) || (bo->cn0_dbhz && *bo->cn0_dbhz < opt.cn0_min_dbhz))
+      const double thr_r = cn0_thr.rover ? cn0_thr.rover(ro->sig, gr->el_rad) : opt.cn0_min_dbhz;
+      const double thr_b = cn0_thr.base ? cn0_thr.base(bo->sig, gb->el_rad) : opt.cn0_min_dbhz;
+      if ((ro->cn0_dbhz && *ro->cn0_dbhz < thr_r) || (bo->cn0_dbhz && *bo->cn0_dbhz < thr_b))
         reason = "cn0";
       else if (lock && *lock < opt.lock_stat_min)
         reason = "lock";
       else if (gr->el_rad < el_min)
         reason = "elevation";
-      else if (opt.reject_half_cycle && !(ro->half_cycle_resolved() && bo->half_cycle_resolved()))
-        reason = "half_cycle";
+      bool has_phase = ro->carrier_cyc && bo->carrier_cyc;
+      if (!reason && has_phase && opt.reject_half_cycle && !(ro->half_cycle_resolved() && bo->half_cycle_resolved())) {
+        // No integer ambiguity on this carrier; its code still enters when code_without_phase.
+        if (!opt.code_without_phase) reason = "half_cycle";
+        else out.screened.push_back({rs.sat, ro->sig, "half_cycle"});
+        has_phase = false;
+      }
       if (reason) {
         out.screened.push_back({rs.sat, ro->sig, reason});
         continue;
@@ -162,7 +185,8 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
       const double ib = gb->iono_l1_m * iono_scale, ir = gr->iono_l1_m * iono_scale;
       c.model_base_m = base_common;
       c.code_sd_m = *ro->pseudorange_m - (*bo->pseudorange_m - (base_common + ib)) - (rover_nongeo + ir);
-      c.phase_sd_m = c.wavelength_m * (*ro->carrier_cyc - *bo->carrier_cyc) + (base_common - ib) - (rover_nongeo - ir);
+      c.has_phase = has_phase;
+      if (has_phase) c.phase_sd_m = c.wavelength_m * (*ro->carrier_cyc - *bo->carrier_cyc) + (base_common - ib) - (rover_nongeo - ir);
       c.el_rad = gr->el_rad;
       c.az_rad = gr->az_rad;
       const double sr = elevation_sigma_m(opt.sigma_code_m, gr->el_rad, opt.weighting);
@@ -205,74 +229,101 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeomet
     if (opt.sbas_with_gps_l1 && f.sys == System::Sbas && f.band == '1') f = {System::Gps, '1'};
     groups[{f, c.list[i].rover_sig.attr, c.list[i].base_sig.attr}].push_back(static_cast<int>(i));
   }
-  int m_dd = 0;
-  for (const auto& [f, idx] : groups)
-    if (idx.size() >= 2) m_dd += static_cast<int>(idx.size()) - 1;
+  // Reference of a group: its best-scored candidate with phase (ties: highest elevation), else its
+  // best-scored candidate. Code rows: every other member; carrier rows: every other member with
+  // phase, when the reference has phase.
+  auto reference = [&](const std::vector<int>& idx) {
+    int ref = -1;
+    for (int i : idx) {
+      const auto& a = c.list[i];
+      if (ref < 0) { ref = i; continue; }
+      const auto& b = c.list[ref];
+      if (a.has_phase != b.has_phase) {
+        if (a.has_phase) ref = i;
+        continue;
+      }
+      if (a.score > b.score + 1e-9 || (std::abs(a.score - b.score) <= 1e-9 && a.el_rad > b.el_rad)) ref = i;
+    }
+    return ref;
+  };
+  int m_code = 0, m_phase = 0;
+  for (const auto& [f, idx] : groups) {
+    if (idx.size() < 2) continue;
+    const int ref = reference(idx);
+    m_code += static_cast<int>(idx.size()) - 1;
+    if (c.list[ref].has_phase)
+      for (int i : idx) m_phase += i != ref && c.list[i].has_phase;
+  }
   DdSystem sys;
-  sys.H_pos.setZero(2 * m_dd, 3);
-  sys.H_amb.setZero(2 * m_dd, m_dd);
-  sys.y.setZero(2 * m_dd);
-  sys.ids.reserve(static_cast<size_t>(m_dd));
-  sys.n_code = sys.n_phase = m_dd;
-  sys.phase_H_pos_m.setZero(m_dd, 3);
-  sys.phase_y_m.setZero(m_dd);
-  sys.wavelength_m.setZero(m_dd);
-  int row = 0;  // code rows [0, m_dd), phase rows [m_dd, 2 m_dd)
+  sys.H_pos.setZero(m_code + m_phase, 3);
+  sys.H_amb.setZero(m_code + m_phase, m_phase);
+  sys.y.setZero(m_code + m_phase);
+  sys.ids.reserve(static_cast<size_t>(m_phase));
+  sys.code_ids.reserve(static_cast<size_t>(m_code));
+  sys.n_code = m_code;
+  sys.n_phase = m_phase;
+  sys.phase_H_pos_m.setZero(m_phase, 3);
+  sys.phase_y_m.setZero(m_phase);
+  sys.wavelength_m.setZero(m_phase);
+  int rc = 0, rp = 0;  // code rows [0, m_code), carrier rows [m_code, m_code + m_phase)
+  // DD covariance: diag(v_j) + v_ref (all ones); whiten with its Cholesky factor.
+  auto whiten = [](const Eigen::VectorXd& v, double vref, Eigen::MatrixXd& H, Eigen::VectorXd& y, Eigen::MatrixXd* A) {
+    const long n = v.size();
+    Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, vref);
+    C.diagonal() += v;
+    const Eigen::LLT<Eigen::MatrixXd> llt(C);
+    const auto L = llt.matrixL();
+    L.solveInPlace(H);
+    L.solveInPlace(y);
+    if (A) L.solveInPlace(*A);
+  };
   for (const auto& [f, idx] : groups) {
     if (idx.size() < 2) continue;
     // Reference: the best-scored signal of the group (score combines C/N0, s_theta and
     // elevation), ties broken by elevation. A low-C/N0 high satellite is a poor reference.
-    int ref = idx[0];
-    for (int i : idx) {
-      const auto& a = c.list[i];
-      const auto& b = c.list[ref];
-      if (a.score > b.score + 1e-9 || (std::abs(a.score - b.score) <= 1e-9 && a.el_rad > b.el_rad)) ref = i;
-    }
+    const int ref = reference(idx);
     const auto& cr = c.list[ref];
     const auto& gref = geo[static_cast<size_t>(cr.geo_index)];
     const int n = static_cast<int>(idx.size()) - 1;
-    Eigen::MatrixXd Hg(n, 3);
-    Eigen::VectorXd yc(n), yp(n), vc(n), vp(n);
-    Eigen::VectorXd lam(n);
-    int k = 0;
+    int np = 0;
+    if (cr.has_phase)
+      for (int i : idx) np += i != ref && c.list[i].has_phase;
+    Eigen::MatrixXd Hc(n, 3), Hg(np, 3);
+    Eigen::VectorXd yc(n), yp(np), vc(n), vp(np), lam(np);
+    int k = 0, kp = 0;
     for (int i : idx) {
       if (i == ref) continue;
       const auto& cj = c.list[i];
       const auto& gj = geo[static_cast<size_t>(cj.geo_index)];
-      Hg.row(k) = -(gj.los_ecef - gref.los_ecef).transpose();
+      const Eigen::RowVector3d h = -(gj.los_ecef - gref.los_ecef).transpose();
+      Hc.row(k) = h;
       yc(k) = (cj.code_sd_m - gj.range_m) - (cr.code_sd_m - gref.range_m);
-      yp(k) = (cj.phase_sd_m - gj.range_m) - (cr.phase_sd_m - gref.range_m);
       vc(k) = cj.var_code_sd_m2;
-      vp(k) = cj.var_phase_sd_m2;
-      lam(k) = cj.wavelength_m;
-      sys.ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
+      sys.code_ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
       ++k;
+      if (!cr.has_phase || !cj.has_phase) continue;
+      Hg.row(kp) = h;
+      yp(kp) = (cj.phase_sd_m - gj.range_m) - (cr.phase_sd_m - gref.range_m);
+      vp(kp) = cj.var_phase_sd_m2;
+      lam(kp) = cj.wavelength_m;
+      sys.ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
+      ++kp;
     }
-    // DD covariance: diag(v_j) + v_ref (all ones); whiten with its Cholesky factor.
-    auto whiten = [&](const Eigen::VectorXd& v, double vref, Eigen::MatrixXd& H, Eigen::VectorXd& y,
-                      Eigen::MatrixXd* A) {
-      Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, vref);
-      C.diagonal() += v;
-      const Eigen::LLT<Eigen::MatrixXd> llt(C);
-      const auto L = llt.matrixL();
-      L.solveInPlace(H);
-      L.solveInPlace(y);
-      if (A) L.solveInPlace(*A);
-    };
-    sys.phase_H_pos_m.block(row, 0, n, 3) = Hg;
-    sys.phase_y_m.segment(row, n) = yp;
-    sys.wavelength_m.segment(row, n) = lam;
-    Eigen::MatrixXd Hc = Hg, Hp = Hg;
-    Eigen::MatrixXd Ap = lam.asDiagonal();
     whiten(vc, cr.var_code_sd_m2, Hc, yc, nullptr);
+    sys.H_pos.block(rc, 0, n, 3) = Hc;
+    sys.y.segment(rc, n) = yc;
+    rc += n;
+    if (np == 0) continue;
+    sys.phase_H_pos_m.block(rp, 0, np, 3) = Hg;
+    sys.phase_y_m.segment(rp, np) = yp;
+    sys.wavelength_m.segment(rp, np) = lam;
+    Eigen::MatrixXd Hp = Hg;
+    Eigen::MatrixXd Ap = lam.asDiagonal();
     whiten(vp, cr.var_phase_sd_m2, Hp, yp, &Ap);
-    const int col0 = row;
-    sys.H_pos.block(row, 0, n, 3) = Hc;
-    sys.y.segment(row, n) = yc;
-    sys.H_pos.block(m_dd + row, 0, n, 3) = Hp;
-    sys.y.segment(m_dd + row, n) = yp;
-    sys.H_amb.block(m_dd + row, col0, n, n) = Ap;
-    row += n;
+    sys.H_pos.block(m_code + rp, 0, np, 3) = Hp;
+    sys.y.segment(m_code + rp, np) = yp;
+    sys.H_amb.block(m_code + rp, rp, np, np) = Ap;
+    rp += np;
   }
   return sys;
 }

@@ -51,6 +51,9 @@ struct DdCandidate {
   // 0.2 Hz steady), so the flag alone does not give the variance (docs/receiver.md
   // "Observation flags").
   std::optional<bool> coherent_code;
+  // Carrier phase usable at both receivers (RtkOptions::code_without_phase: a candidate without
+  // enters the code rows only: no carrier, or its half-cycle ambiguity unresolved).
+  bool has_phase = true;
   double score = 0;         // quality score in [0,1] (higher is better)
   int geo_index = -1;       // index into the rover geometry
 };
@@ -66,10 +69,18 @@ struct DdCandidates {
   std::vector<ScreenedSignal> screened;
 };
 
+// The C/N0 a signal must reach at one receiver (dB-Hz), from its signal and elevation there
+// (RtkOptions::cn0_mask = relative: rover/rtk/cn0_reference.hpp). Empty: cn0_min_dbhz.
+using Cn0ThresholdFn = std::function<double(const gnss::Signal& sig, double el_rad)>;
+struct Cn0Thresholds {
+  Cn0ThresholdFn rover;
+  Cn0ThresholdFn base;
+};
+
 // Screen and pair the rover and base observations.
 DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav::SatGeometry>& rover_geo,
                              const gnss::ObsEpoch& base, const std::vector<nav::SatGeometry>& base_geo,
-                             const RtkOptions& opt, const AntennaModels& ant);
+                             const RtkOptions& opt, const AntennaModels& ant, const Cn0Thresholds& cn0 = {});
 
 // Identity of one DD combination (and of its ambiguity).
 struct DdId {
@@ -81,12 +92,14 @@ struct DdId {
 
 // A whitened linear DD system in the rover position correction δr (about the geometry's
 // linearisation point) and one ambiguity (cycles) per carrier DD: y = H_pos δr + H_amb N + e,
-// e ~ N(0, I).
+// e ~ N(0, I). Rows: n_code code DDs (code_ids, in row order), then n_phase carrier DDs (ids, one
+// per ambiguity column). Without code-only candidates code_ids == ids.
 struct DdSystem {
   Eigen::MatrixXd H_pos;  // m × 3
   Eigen::MatrixXd H_amb;  // m × n_amb
   Eigen::VectorXd y;      // m
   std::vector<DdId> ids;  // one per ambiguity, in column order
+  std::vector<DdId> code_ids;  // one per code row, in row order
   int n_code = 0;
   int n_phase = 0;
   // Before whitening, for residuals in metres: carrier DD rows only (n_phase), y = Hg δr + λ N.
@@ -97,7 +110,8 @@ struct DdSystem {
 
 // Forms the DD system for candidates whose `active[i]` is true. A group is one frequency and one
 // (rover, base) tracking-mode pair, so inter-mode phase offsets cancel. The reference of each group is
-// its best-scored active candidate (ties: highest elevation). Groups with fewer than two active candidates are
+// its best-scored active candidate with phase (ties: highest elevation; none with phase: the
+// best-scored); code-only candidates give code rows only. Groups with fewer than two active candidates are
 // skipped. `sbas_with_gps_l1` merges SBAS L1 into the GPS L1 group.
 DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeometry>& rover_geo,
                          const std::vector<bool>& active, const RtkOptions& opt);

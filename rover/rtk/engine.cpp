@@ -64,7 +64,7 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
   const long nn = sys.H_amb.cols();
   const long m_dd = sys.n_code;
   if (nx < 3 || R_prior.cols() != nx || m == 0 || sys.H_pos.rows() != m || sys.H_amb.rows() != m ||
-      static_cast<long>(sys.ids.size()) != m_dd)
+      static_cast<long>(sys.code_ids.size()) != m_dd)
     return out;
   // When the ambiguities enter only the carrier rows, one per row (the usual case: m - m_dd ==
   // nn), they absorb those rows completely (zero redundancy), so the projection P⊥ is that of the
@@ -100,13 +100,13 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
   };
   // Groups are consecutive code rows sharing a reference (build_dd_system's order).
   for (long k0 = 0; k0 < m_dd;) {
-    const int ref = sys.ids[static_cast<size_t>(k0)].ref_cand;
+    const int ref = sys.code_ids[static_cast<size_t>(k0)].ref_cand;
     long k1 = k0;
-    while (k1 < m_dd && sys.ids[static_cast<size_t>(k1)].ref_cand == ref) ++k1;
+    while (k1 < m_dd && sys.code_ids[static_cast<size_t>(k1)].ref_cand == ref) ++k1;
     const long n = k1 - k0;
     Eigen::MatrixXd C = Eigen::MatrixXd::Constant(n, n, c.list[static_cast<size_t>(ref)].var_code_sd_m2);
     for (long k = 0; k < n; ++k)
-      C(k, k) += c.list[static_cast<size_t>(sys.ids[static_cast<size_t>(k0 + k)].cand)].var_code_sd_m2;
+      C(k, k) += c.list[static_cast<size_t>(sys.code_ids[static_cast<size_t>(k0 + k)].cand)].var_code_sd_m2;
     const Eigen::LLT<Eigen::MatrixXd> llt(C);
     if (llt.info() != Eigen::Success || !C.allFinite()) {
       ++out.groups_skipped;
@@ -118,7 +118,7 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
       ct.segment(nx + k0, n) = llt.matrixL().solve(dd);
       return ct;
     };
-    for (long k = 0; k < n; ++k) test(sys.ids[static_cast<size_t>(k0 + k)].cand, whitened(Eigen::VectorXd::Unit(n, k)));
+    for (long k = 0; k < n; ++k) test(sys.code_ids[static_cast<size_t>(k0 + k)].cand, whitened(Eigen::VectorXd::Unit(n, k)));
     test(ref, whitened(-Eigen::VectorXd::Ones(n)));
     k0 = k1;
   }
@@ -141,7 +141,14 @@ double position_sigma_max_m(const Eigen::Matrix3d& C) {
 
 RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3& base_ecef_m, AntennaModels antennas,
                      DifferenceTestTable table)
-    : opt_(std::move(opt)), nav_(nav), base_ecef_m_(base_ecef_m), ant_(std::move(antennas)), table_(std::move(table)) {
+    : opt_(std::move(opt)),
+      nav_(nav),
+      base_ecef_m_(base_ecef_m),
+      ant_(std::move(antennas)),
+      table_(std::move(table)),
+      rover_cn0_({opt_.cn0_rel_quantile, opt_.cn0_rel_bin_deg, opt_.cn0_rel_min_samples}),
+      base_cn0_({opt_.cn0_rel_quantile, opt_.cn0_rel_bin_deg, opt_.cn0_rel_min_samples}),
+      track_({opt_.vel_noise_h_mps, opt_.vel_noise_v_mps, opt_.fix_dynamics_alpha, opt_.fix_dynamics_max_gap_s}) {
   if (opt_.test_thresholds == TestThresholds::kConstant) wtest_threshold_ = opt_.float_wtest_max;
   else wtest_threshold_ = opt_.wtest_alpha > 0 ? normal_two_sided_z(opt_.wtest_alpha) : 0.0;
   if (opt_.fix_radius_m > 0 && opt_.fix_radius_alpha > 0)
@@ -172,6 +179,43 @@ double RtkEngine::fit_threshold(int n) const {
   double& t = fit_thr_cache_[k];
   if (t == 0.0) t = chi2_upper_quantile(opt_.fix_fit_alpha, n);
   return t;
+}
+
+Cn0Thresholds RtkEngine::cn0_thresholds() const {
+  if (opt_.cn0_mask != Cn0Mask::kRelative) return {};
+  auto thr = [this](const Cn0Reference& ref) {
+    return [this, &ref](const gnss::Signal& sig, double el_rad) {
+      const auto r = ref.reference_dbhz(sig, el_rad);
+      return r ? *r - opt_.cn0_rel_margin_db : opt_.cn0_min_dbhz;
+    };
+  };
+  return {thr(rover_cn0_), thr(base_cn0_)};
+}
+
+bool RtkEngine::dynamics_check(const gnss::GpsTime& t, const SrifState& c, EpochDiagnostics& d) {
+  const auto dx = c.estimate();
+  const auto P = c.covariance();
+  if (!dx || !P || dx->size() < 6) return false;
+  const Vec6 x = x_ + dx->head<6>();
+  const Mat6 P6 = P->topLeftCorner<6, 6>();
+  const Eigen::Matrix3d C = P6.topLeftCorner<3, 3>();
+  if (track_.recent(t)) {
+    const FixTrackTest r = track_.test(t, x.head<3>(), C);
+    d.dynamics_tested = true;
+    d.dynamics_d2 = r.d2;
+    if (!r.passed) {
+      d.dynamics_rejected = true;
+      return false;
+    }
+    track_.update(t, x.head<3>(), C);
+    return true;
+  }
+  if (opt_.fix_start_pf_ils_max > 0 && !(d.pf_ils <= opt_.fix_start_pf_ils_max)) {
+    d.start_rejected = true;
+    return false;
+  }
+  track_.start(t, x, P6);
+  return true;
 }
 
 bool RtkEngine::reset_from_code(const gnss::ObsEpoch& rover, EpochDiagnostics& d) {
@@ -267,7 +311,7 @@ namespace {
 // its satellites'; the reference is shared by all, so the order is by the satellite's own score.
 std::vector<int> exclusion_order(const DdCandidates& c, const DdSystem& sys) {
   std::vector<int> order;
-  for (const auto& id : sys.ids) order.push_back(id.cand);
+  for (const auto& id : sys.code_ids) order.push_back(id.cand);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c.list[a].score < c.list[b].score; });
   return order;
 }
@@ -510,7 +554,14 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   };
   const auto base_geo = geometry_at(*base, base_ecef_m_);
   auto rover_geo = geometry_at(rover, x_.head<3>());
-  DdCandidates cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_);
+  if (opt_.cn0_mask == Cn0Mask::kRelative) {
+    rover_cn0_.observe(rover, rover_geo);
+    if (!base_cn0_time_ || std::abs(base->time - *base_cn0_time_) > 1e-6) {
+      base_cn0_.observe(*base, base_geo);
+      base_cn0_time_ = base->time;
+    }
+  }
+  DdCandidates cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
   d.n_candidates = static_cast<int>(cand.list.size());
   d.n_screened = static_cast<int>(cand.screened.size());
   d.screened = cand.screened;
@@ -538,7 +589,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     // Past the exclusion depth: reset the state about the code solution and try again.
     if (!reset_from_code(rover, d)) return sol;
     rover_geo = geometry_at(rover, x_.head<3>());
-    cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_);
+    cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
     active.assign(cand.list.size(), true);
     d.excluded.clear();
     passed = float_search(cand, rover_geo, active, fs, d);
@@ -623,6 +674,13 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     if (d.fix_inconsistent) fixed = false;
   }
   d.n_amb_carried = fs.n_carried;
+  if (fixed && (opt_.fix_dynamics_alpha > 0 || opt_.fix_start_pf_ils_max > 0)) {
+    // The publish decision (options.hpp fix_dynamics_alpha): the fix against the track of
+    // published fixes, or the start-of-track test. A refused fix is published float and the state
+    // is not conditioned on it.
+    const auto c = condition_on(fs.ms, n_fix);
+    fixed = c && dynamics_check(rover.time, *c, d);
+  }
 
   // Carry the real states forward: conditioned on the integers, or with them marginalised.
   SrifState post;

@@ -49,8 +49,11 @@
 
 #include "common/gnss/observation.hpp"
 #include "common/nav/nav_store.hpp"
+#include "rover/rtk/cn0_reference.hpp"
 #include "rover/rtk/double_difference.hpp"
+#include "rover/rtk/fix_track.hpp"
 #include "rover/rtk/numerics/aperture.hpp"
+#include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/options.hpp"
 
 namespace ldrn::rtk {
@@ -107,6 +110,11 @@ struct EpochDiagnostics {
   bool precision_rejected = false;  // a candidate fix of this epoch (any trial) had its own position σ beyond
                                     // fix_radius_m / z (fix_radius_m, fix_radius_alpha)
   double fix_sigma_m = 0;         // sqrt(λ_max) of the last checked fix trial's conditioned position covariance, m
+  // Dynamics consistency (fix_dynamics_alpha, fix_track.hpp) of the accepted candidate fix:
+  bool dynamics_tested = false;   // a recent track of published fixes existed and the candidate was tested
+  double dynamics_d2 = 0;         // its νᵀ S⁻¹ ν (χ²(3) for a right fix)
+  bool dynamics_rejected = false; // d² beyond χ²_α(3): published float
+  bool start_rejected = false;    // no recent track, and P_f,B above fix_start_pf_ils_max: published float
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs
@@ -196,6 +204,11 @@ class RtkEngine {
   // Thresholds in force (RtkOptions::test_thresholds), cached per dof / dimension.
   double nis_threshold_per_dof(int dof) const;
   double fit_threshold(int n) const;
+  // C/N0 thresholds of this epoch (cn0_mask = relative: learnt references, cn0_reference.hpp).
+  Cn0Thresholds cn0_thresholds() const;
+  // The publish decision's dynamics check (fix_dynamics_alpha, fix_start_pf_ils_max) of a
+  // candidate fix conditioned state c (about x_); updates the track when published. True: publish.
+  bool dynamics_check(const gnss::GpsTime& t, const SrifState& c, EpochDiagnostics& d);
 
   RtkOptions opt_;
   const nav::NavStore& nav_;
@@ -205,6 +218,9 @@ class RtkEngine {
   double wtest_threshold_ = 0;  // |w| threshold, 0 = no w-test
   double fix_sigma_max_m_ = 0;  // fix precision check: largest σ of a fixed position, 0 = off
   mutable std::vector<double> nis_thr_cache_, fit_thr_cache_;  // by dof / n, 0 = not yet computed
+  Cn0Reference rover_cn0_, base_cn0_;  // cn0_mask = relative: learnt per receiver
+  std::optional<gnss::GpsTime> base_cn0_time_;  // the base epoch last learnt from (a base epoch serves several rover epochs)
+  FixTrack track_;                     // published fixes (fix_track.hpp)
   bool initialized_ = false;
   gnss::GpsTime t_last_;
   Vec6 x_ = Vec6::Zero();   // state estimate

@@ -40,6 +40,18 @@ std::string to_string(AmbiguityMode m);
 enum class TestThresholds { kConstant, kRates, kBMethod };
 std::string to_string(TestThresholds t);
 
+// The C/N0 screening threshold (issue 11, rover/rtk/cn0_reference.hpp):
+//  kAbsolute: a signal passes when its C/N0 ≥ cn0_min_dbhz at rover and base (the paper's 37.5
+//             dB-Hz, for its own antenna and receiver; the profile "paper");
+//  kRelative: a signal s at elevation el passes at a receiver when
+//               C/N0 ≥ ref(s, el) − cn0_rel_margin_db,
+//             ref = the cn0_rel_quantile-quantile of the C/N0 that receiver reported for s in the
+//             elevation bins (cn0_rel_bin_deg wide, pooled up to ±3 bins until cn0_rel_min_samples)
+//             about el, learnt online from the epochs seen so far (this one included); cn0_min_dbhz
+//             applies while the reference has too few samples.
+enum class Cn0Mask { kAbsolute, kRelative };
+std::string to_string(Cn0Mask m);
+
 struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
@@ -53,10 +65,20 @@ struct RtkOptions {
   bool sbas_with_gps_l1 = false;  // difference SBAS against the GPS L1 reference (else own group)
 
   // --- first-level screening ---
-  double cn0_min_dbhz = 37.5;
+  Cn0Mask cn0_mask = Cn0Mask::kAbsolute;  // absolute | relative (Cn0Mask above)
+  double cn0_min_dbhz = 37.5;       // kAbsolute: the mask; kRelative: until the reference is learnt
+  double cn0_rel_margin_db = 8.0;   // kRelative: Δ below the receiver's own reference
+  double cn0_rel_quantile = 0.9;    // kRelative: q of the reference (the open-sky level)
+  double cn0_rel_bin_deg = 5.0;     // kRelative: elevation bin width
+  int cn0_rel_min_samples = 30;     // kRelative: fewest samples behind a reference
   double lock_stat_min = 0.5;       // applied where the receiver provides s_theta
   double elevation_min_deg = 15.0;
-  bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved)
+  bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved): no carrier DD
+  // Beyond the paper (issue 11): a signal without carrier phase at rover or base (e.g. a u-blox
+  // F9P in a street: code and Doppler, no phase), or with its half-cycle ambiguity unresolved,
+  // still enters the float solution with its code DD (no ambiguity). false: such signals are
+  // dropped (the paper's engine: a signal is a code + carrier pair).
+  bool code_without_phase = false;
 
   // --- measurement model ---
   double sigma_code_m = 0.9;        // undifferenced, zenith
@@ -136,6 +158,18 @@ struct RtkOptions {
   // 0 = off (the paper's engine).
   double fix_radius_m = 0.30;
   double fix_radius_alpha = 0.001;
+  // Beyond the paper (issue 11, a fix must agree with the dynamics; rover/rtk/fix_track.hpp): a
+  // track of the published fixes (NCV with vel_noise_h/v_mps) predicts the position; a candidate
+  // fix (r, C) with d² = νᵀ (P⁻_rr + C)⁻¹ ν > χ²_α(3), ν = r − r⁻, α = fix_dynamics_alpha, is not
+  // published as fixed (float, the state not conditioned on it). The track is dropped when not
+  // updated for fix_dynamics_max_gap_s. 0 = off (the paper's engine).
+  double fix_dynamics_alpha = 0.0;
+  double fix_dynamics_max_gap_s = 5.0;
+  // The stronger test where no recent track exists (at the start, after a reset, after a gap): a
+  // candidate fix is then published only when the bootstrapped ILS failure-rate bound P_f,B of its
+  // float solution is at most this (the model alone strong enough for that failure rate, on top of
+  // the difference test). 0 = off (the paper's engine).
+  double fix_start_pf_ils_max = 0.0;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
