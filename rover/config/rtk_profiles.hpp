@@ -6,7 +6,9 @@
 //            "System Description — Robust measurement update"): the defaults with every addition
 //            of ours switched off — N-choose-1 float exclusion only (float_exclusion_max_m = 1),
 //            no code w-test (float_wtest_max = 0), no integer-fit test (fix_q1_per_dim_max = 0),
-//            and no minimum ambiguity count beyond the aperture test (min_ambiguities_to_fix = 1).
+//            and no minimum ambiguity count beyond the aperture test (min_ambiguities_to_fix = 1),
+//            no precision or dynamics check of a fix (fix_radius_m = 0, fix_dynamics_alpha = 0), and
+//            the paper's receiver: no L2 P(Y), no E5b, the absolute 37.5 dB-Hz C/N0 mask.
 //
 // Where the paper is silent (weighting form, troposphere, score weights, reset prior, …) both
 // profiles keep our value; docs/binaries/ldrn_rover.md lists every option as "paper" or "ours".

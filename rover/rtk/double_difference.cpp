@@ -50,7 +50,7 @@ std::string_view priority(System sys, char band, const RtkOptions& o) {
     case System::Gps:
       if (band == '1') return o.use_gps_l1 ? "C" : "";
       if (band == '2') {
-        if (o.use_gps_l2c && o.use_gps_l2w) return "LXSW";
+        if (o.use_gps_l2c && o.use_gps_l2w) return o.gps_l2w_first ? "WLXS" : "LXSW";
         if (o.use_gps_l2c) return "LXS";
         if (o.use_gps_l2w) return "W";
         return "";

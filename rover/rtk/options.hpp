@@ -4,7 +4,9 @@
 // measurement update") and add four things of ours: N-choose-2 float exclusion
 // (float_exclusion_max_m = 2; the paper's configuration is N-choose-1 only), the code w-test
 // (float_wtest_max), the integer-fit test (fix_q1_per_dim_max) and min_ambiguities_to_fix = 4
-// (the paper states no minimum). Where the paper is silent (weighting form, troposphere, reset
+// (the paper states no minimum), the fix precision and dynamics checks (fix_radius_m,
+// fix_dynamics_alpha), and, for the receivers people own (issue 11), L2 P(Y) and E5b and a C/N0
+// mask relative to the receiver's own level (cn0_mask) instead of the paper's receiver's 37.5 dB-Hz. Where the paper is silent (weighting form, troposphere, reset
 // prior, score weights, …) the value is ours. The paper's engine exactly is the profile "paper"
 // (rover/config/rtk_profiles.hpp: `ldrn_rover … --profile paper`); docs/binaries/ldrn_rover.md
 // marks every default "paper" (with its section) or "ours" (with why and where measured).
@@ -56,21 +58,26 @@ struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
   bool use_gps_l2c = true;      // GPS L2C (CM, CL or CM+CL: RINEX 2S/2L/2X)
-  bool use_gps_l2w = false;     // GPS L2 P(Y) semi-codeless (not in the paper; real data has it)
+  bool use_gps_l2w = true;      // GPS L2 P(Y) semi-codeless (not in the paper; real data has it)
+  // With both L2C and L2W on, one L2 signal per satellite, by priority: L2W first ("WLXS": a
+  // geodetic receiver records L2W on every GPS satellite, so they share one DD group) or L2C first
+  // ("LXSW": L2C satellites in their group, the others in an L2W group). A receiver without L2W
+  // (u-blox) uses L2C either way. Tracking modes never share a DD group (build_dd_system).
+  bool gps_l2w_first = true;
   bool use_gps_l5 = false;
   bool use_galileo_e1 = true;   // Galileo E1 (B, C or B+C)
   bool use_galileo_e5a = false;
-  bool use_galileo_e5b = false;
+  bool use_galileo_e5b = true;   // not in the paper (no E5 band); real data has it
   bool use_sbas_l1 = true;
   bool sbas_with_gps_l1 = false;  // difference SBAS against the GPS L1 reference (else own group)
 
   // --- first-level screening ---
-  Cn0Mask cn0_mask = Cn0Mask::kAbsolute;  // absolute | relative (Cn0Mask above)
+  Cn0Mask cn0_mask = Cn0Mask::kRelative;  // absolute | relative (Cn0Mask above; the paper: absolute)
   double cn0_min_dbhz = 37.5;       // kAbsolute: the mask; kRelative: until the reference is learnt
   double cn0_rel_margin_db = 8.0;   // kRelative: Δ below the receiver's own reference
   double cn0_rel_quantile = 0.9;    // kRelative: q of the reference (the open-sky level)
   double cn0_rel_bin_deg = 5.0;     // kRelative: elevation bin width
-  int cn0_rel_min_samples = 30;     // kRelative: fewest samples behind a reference
+  int cn0_rel_min_samples = 5;      // kRelative: fewest samples behind a reference
   double lock_stat_min = 0.5;       // applied where the receiver provides s_theta
   double elevation_min_deg = 15.0;
   bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved): no carrier DD
@@ -163,7 +170,7 @@ struct RtkOptions {
   // fix (r, C) with d² = νᵀ (P⁻_rr + C)⁻¹ ν > χ²_α(3), ν = r − r⁻, α = fix_dynamics_alpha, is not
   // published as fixed (float, the state not conditioned on it). The track is dropped when not
   // updated for fix_dynamics_max_gap_s. 0 = off (the paper's engine).
-  double fix_dynamics_alpha = 0.0;
+  double fix_dynamics_alpha = 0.001;
   double fix_dynamics_max_gap_s = 5.0;
   // The stronger test where no recent track exists (at the start, after a reset, after a gap): a
   // candidate fix is then published only when the bootstrapped ILS failure-rate bound P_f,B of its

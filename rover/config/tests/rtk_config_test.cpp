@@ -41,6 +41,21 @@ TEST(RtkConfig, ReadsTomlAndOverrides) {
   EXPECT_EQ(o->antex_file, "/x/y.atx");
 }
 
+TEST(RtkConfig, Cn0MaskModeIsAKeyWithTwoValues) {
+  auto a = parse_rtk_options("[rtk]\ncn0_mask = \"absolute\"\n", "c.toml", {});
+  ASSERT_TRUE(a) << a.error().message();
+  EXPECT_EQ(a->cn0_mask, rtk::Cn0Mask::kAbsolute);
+  auto r = parse_rtk_options("", "c.toml", {"cn0_mask=relative", "cn0_rel_margin_db=6"});
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->cn0_mask, rtk::Cn0Mask::kRelative);
+  EXPECT_DOUBLE_EQ(r->cn0_rel_margin_db, 6.0);
+  auto bad = parse_rtk_options("[rtk]\ncn0_mask = \"learnt\"\n", "c.toml", {});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("cn0_mask"), std::string::npos) << bad.error().message();
+  EXPECT_FALSE(parse_rtk_options("", "c", {"cn0_rel_quantile=1.5"}));
+  EXPECT_FALSE(parse_rtk_options("", "c", {"fix_dynamics_alpha=0.9"}));
+}
+
 TEST(RtkConfig, UnknownKeyNamesFileLineAndKey) {
   auto o = parse_rtk_options("[rtk]\ncn0_min_dbhz = 30\ncn0_mni = 3\n", "c.toml", {});
   ASSERT_FALSE(o);
@@ -119,13 +134,21 @@ std::set<std::string> differing_keys(const rtk::RtkOptions& a, const rtk::RtkOpt
   return d;
 }
 
-// The paper's engine differs from ours in exactly the four additions of ours, each set to the
-// paper's value.
+// The paper's engine differs from ours in exactly the additions of ours (and the signals and C/N0
+// mask of the paper's receiver), each set to the paper's value.
 TEST(RtkProfiles, PaperDiffersFromTheDefaultsInOurAdditionsOnly) {
   const auto p = find_rtk_profile("paper");
   ASSERT_TRUE(p) << p.error().message();
   EXPECT_EQ(differing_keys(p->options, rtk::RtkOptions{}),
-            (std::set<std::string>{"float_exclusion_max_m", "float_wtest_max", "fix_q1_per_dim_max", "fix_phase_geometry_min", "fix_radius_m", "min_ambiguities_to_fix"}));
+            (std::set<std::string>{"float_exclusion_max_m", "float_wtest_max", "fix_q1_per_dim_max", "fix_phase_geometry_min",
+                                   "fix_radius_m", "min_ambiguities_to_fix", "use_gps_l2w", "use_galileo_e5b", "cn0_mask",
+                                   "fix_dynamics_alpha"}));
+  // The paper's receiver: no L2 P(Y), no E5b, the absolute 37.5 dB-Hz mask; no dynamics check.
+  EXPECT_FALSE(p->options.use_gps_l2w);
+  EXPECT_FALSE(p->options.use_galileo_e5b);
+  EXPECT_EQ(p->options.cn0_mask, rtk::Cn0Mask::kAbsolute);
+  EXPECT_DOUBLE_EQ(p->options.cn0_min_dbhz, 37.5);
+  EXPECT_DOUBLE_EQ(p->options.fix_dynamics_alpha, 0.0);
   EXPECT_EQ(p->options.float_exclusion_max_m, 1);   // N-choose-1 only
   EXPECT_DOUBLE_EQ(p->options.float_wtest_max, 0);  // no w-test
   EXPECT_DOUBLE_EQ(p->options.fix_q1_per_dim_max, 0);  // no integer-fit test
