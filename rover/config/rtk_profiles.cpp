@@ -4,6 +4,15 @@ namespace ldrn::rover {
 
 rtk::RtkOptions paper_rtk_options() {
   rtk::RtkOptions o;
+  // Signals and screening as the paper's receiver (Configuration; Overview: L1 and L2 bands, no
+  // L2 P(Y), no E5): explicit, whatever the defaults.
+  o.use_gps_l2c = true;
+  o.use_gps_l2w = false;
+  o.use_galileo_e5b = false;
+  o.cn0_mask = rtk::Cn0Mask::kAbsolute;
+  o.cn0_min_dbhz = 37.5;
+  // A signal is a code + carrier pair (no code-only rows).
+  o.code_without_phase = false;
   // Configuration: "Scored N-choose-1 exclusion was applied for both failed float innovations
   // tests and failed aperture tests. A depth of 8 signals was allowed for the N-choose-1
   // exclusion, after which the estimator was either reset or integers marginalized."
@@ -18,6 +27,9 @@ rtk::RtkOptions paper_rtk_options() {
   o.fix_radius_m = 0.0;
   // Nor partial fixing: the whole set of one epoch's ambiguities or nothing.
   o.partial_fix = rtk::PartialFix::kOff;
+  // Nor a dynamics-consistency check of a fix, nor a start-of-track test.
+  o.fix_dynamics_alpha = 0.0;
+  o.fix_start_pf_ils_max = 0.0;
   // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.
@@ -30,10 +42,11 @@ rtk::RtkOptions paper_rtk_options() {
 const std::vector<RtkProfile>& rtk_profiles() {
   static const std::vector<RtkProfile> p = {
       {"default", "our engine (the paper's configuration plus N-choose-2, the code w-test, the integer-fit test, "
-                  "at least 4 ambiguities to fix)",
+                  "at least 4 ambiguities to fix, the fix precision and dynamics checks; L2W and E5b, C/N0 mask "
+                  "relative to the receiver)",
        rtk::RtkOptions{}},
       {"paper", "the paper's engine, as its Configuration section states: N-choose-1 only, no w-test, "
-                "no integer-fit test, no minimum ambiguity count",
+                "no integer-fit test, no minimum ambiguity count, no L2W/E5b, 37.5 dB-Hz absolute C/N0 mask",
        paper_rtk_options()},
   };
   return p;

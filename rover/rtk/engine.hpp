@@ -75,8 +75,11 @@
 
 #include "common/gnss/observation.hpp"
 #include "common/nav/nav_store.hpp"
+#include "rover/rtk/cn0_reference.hpp"
 #include "rover/rtk/double_difference.hpp"
+#include "rover/rtk/fix_track.hpp"
 #include "rover/rtk/numerics/aperture.hpp"
+#include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/options.hpp"
 
 namespace ldrn::rtk {
@@ -135,6 +138,11 @@ struct EpochDiagnostics {
   double fix_sigma_m = 0;         // sqrt(λ_max) of the last checked fix trial's conditioned position covariance, m
   int partial_trials = 0;         // partial_fix on: subsets tested after the full set failed (partial_fix.hpp)
   int n_amb_fixed = 0;            // ambiguity combinations fixed (= ils_dim of the fix; below n_dd on a partial fix), 0 = not fixed
+  // Dynamics consistency (fix_dynamics_alpha, fix_track.hpp) of the accepted candidate fix:
+  bool dynamics_tested = false;   // a recent track of published fixes existed and the candidate was tested
+  double dynamics_d2 = 0;         // its νᵀ S⁻¹ ν (χ²(3) for a right fix)
+  bool dynamics_rejected = false; // d² beyond χ²_α(3): published float
+  bool start_rejected = false;    // no recent track, and P_f,B above fix_start_pf_ils_max: published float
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs
@@ -225,6 +233,12 @@ class RtkEngine {
   // Thresholds in force (RtkOptions::test_thresholds), cached per dof / dimension.
   double nis_threshold_per_dof(int dof) const;
   double fit_threshold(int n) const;
+  // C/N0 thresholds of this epoch (cn0_mask = relative: learnt references, cn0_reference.hpp).
+  Cn0Thresholds cn0_thresholds() const;
+  // The publish decision's dynamics check (fix_dynamics_alpha, fix_start_pf_ils_max) of a
+  // candidate fix conditioned state c (about x_); updates the track when published. True: publish.
+  // c: the state conditioned on the fix, as a correction about base_x (x_, or xe_ for the fallback's fix).
+  bool dynamics_check(const gnss::GpsTime& t, const SrifState& c, const Vec6& base_x, EpochDiagnostics& d);
 
   RtkOptions opt_;
   const nav::NavStore& nav_;
@@ -234,6 +248,9 @@ class RtkEngine {
   double wtest_threshold_ = 0;  // |w| threshold, 0 = no w-test
   double fix_sigma_max_m_ = 0;  // fix precision check: largest σ of a fixed position, 0 = off
   mutable std::vector<double> nis_thr_cache_, fit_thr_cache_;  // by dof / n, 0 = not yet computed
+  Cn0Reference rover_cn0_, base_cn0_;  // cn0_mask = relative: learnt per receiver
+  std::optional<gnss::GpsTime> base_cn0_time_;  // the base epoch last learnt from (a base epoch serves several rover epochs)
+  FixTrack track_;                     // published fixes (fix_track.hpp)
   bool initialized_ = false;
   gnss::GpsTime t_last_;
   Vec6 x_ = Vec6::Zero();   // state estimate

@@ -4,7 +4,9 @@
 // measurement update") and add four things of ours: N-choose-2 float exclusion
 // (float_exclusion_max_m = 2; the paper's configuration is N-choose-1 only), the code w-test
 // (float_wtest_max), the integer-fit test (fix_q1_per_dim_max) and min_ambiguities_to_fix = 4
-// (the paper states no minimum). Where the paper is silent (weighting form, troposphere, reset
+// (the paper states no minimum), the fix precision and dynamics checks (fix_radius_m,
+// fix_dynamics_alpha), and, for the receivers people own (issue 11), L2 P(Y) and E5b and a C/N0
+// mask relative to the receiver's own level (cn0_mask) instead of the paper's receiver's 37.5 dB-Hz. Where the paper is silent (weighting form, troposphere, reset
 // prior, score weights, …) the value is ours. The paper's engine exactly is the profile "paper"
 // (rover/config/rtk_profiles.hpp: `ldrn_rover … --profile paper`); docs/binaries/ldrn_rover.md
 // marks every default "paper" (with its section) or "ours" (with why and where measured).
@@ -53,24 +55,50 @@ std::string to_string(TestThresholds t);
 //           elevation) first, down to min_ambiguities_to_fix.
 enum class PartialFix { kOff, kLambda, kScore };
 std::string to_string(PartialFix p);
+// The C/N0 screening threshold (issue 11, rover/rtk/cn0_reference.hpp):
+//  kAbsolute: a signal passes when its C/N0 ≥ cn0_min_dbhz at rover and base (the paper's 37.5
+//             dB-Hz, for its own antenna and receiver; the profile "paper");
+//  kRelative: a signal s at elevation el passes at a receiver when
+//               C/N0 ≥ ref(s, el) − cn0_rel_margin_db,
+//             ref = the cn0_rel_quantile-quantile of the C/N0 that receiver reported for s in the
+//             elevation bins (cn0_rel_bin_deg wide, pooled up to ±3 bins until cn0_rel_min_samples)
+//             about el, learnt online from the epochs seen so far (this one included); cn0_min_dbhz
+//             applies while the reference has too few samples.
+enum class Cn0Mask { kAbsolute, kRelative };
+std::string to_string(Cn0Mask m);
 
 struct RtkOptions {
   // --- systems and signals (Table 1: "without SBAS / L2C / Galileo") ---
   bool use_gps_l1 = true;       // GPS L1 C/A
   bool use_gps_l2c = true;      // GPS L2C (CM, CL or CM+CL: RINEX 2S/2L/2X)
-  bool use_gps_l2w = false;     // GPS L2 P(Y) semi-codeless (not in the paper; real data has it)
+  bool use_gps_l2w = true;      // GPS L2 P(Y) semi-codeless (not in the paper; real data has it)
+  // With both L2C and L2W on, one L2 signal per satellite, by priority: L2W first ("WLXS": a
+  // geodetic receiver records L2W on every GPS satellite, so they share one DD group) or L2C first
+  // ("LXSW": L2C satellites in their group, the others in an L2W group). A receiver without L2W
+  // (u-blox) uses L2C either way. Tracking modes never share a DD group (build_dd_system).
+  bool gps_l2w_first = true;
   bool use_gps_l5 = false;
   bool use_galileo_e1 = true;   // Galileo E1 (B, C or B+C)
   bool use_galileo_e5a = false;
-  bool use_galileo_e5b = false;
+  bool use_galileo_e5b = true;   // not in the paper (no E5 band); real data has it
   bool use_sbas_l1 = true;
   bool sbas_with_gps_l1 = false;  // difference SBAS against the GPS L1 reference (else own group)
 
   // --- first-level screening ---
-  double cn0_min_dbhz = 37.5;
+  Cn0Mask cn0_mask = Cn0Mask::kRelative;  // absolute | relative (Cn0Mask above; the paper: absolute)
+  double cn0_min_dbhz = 37.5;       // kAbsolute: the mask; kRelative: until the reference is learnt
+  double cn0_rel_margin_db = 8.0;   // kRelative: Δ below the receiver's own reference
+  double cn0_rel_quantile = 0.9;    // kRelative: q of the reference (the open-sky level)
+  double cn0_rel_bin_deg = 5.0;     // kRelative: elevation bin width
+  int cn0_rel_min_samples = 5;      // kRelative: fewest samples behind a reference
   double lock_stat_min = 0.5;       // applied where the receiver provides s_theta
   double elevation_min_deg = 15.0;
-  bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved)
+  bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved): no carrier DD
+  // Beyond the paper (issue 11): a signal without carrier phase at rover or base (e.g. a u-blox
+  // F9P in a street: code and Doppler, no phase), or with its half-cycle ambiguity unresolved,
+  // still enters the float solution with its code DD (no ambiguity). false: such signals are
+  // dropped (the paper's engine: a signal is a code + carrier pair).
+  bool code_without_phase = false;
 
   // --- measurement model ---
   double sigma_code_m = 0.9;        // undifferenced, zenith
@@ -157,6 +185,18 @@ struct RtkOptions {
   // (fix_phase_geometry_min) is defined on DD rows and applies to full-set fixes only (the
   // precision check sees a direction the fixed combinations leave open). The paper: off.
   PartialFix partial_fix = PartialFix::kOff;
+  // Beyond the paper (issue 11, a fix must agree with the dynamics; rover/rtk/fix_track.hpp): a
+  // track of the published fixes (NCV with vel_noise_h/v_mps) predicts the position; a candidate
+  // fix (r, C) with d² = νᵀ (P⁻_rr + C)⁻¹ ν > χ²_α(3), ν = r − r⁻, α = fix_dynamics_alpha, is not
+  // published as fixed (float, the state not conditioned on it). The track is dropped when not
+  // updated for fix_dynamics_max_gap_s. 0 = off (the paper's engine).
+  double fix_dynamics_alpha = 0.001;
+  double fix_dynamics_max_gap_s = 5.0;
+  // The stronger test where no recent track exists (at the start, after a reset, after a gap): a
+  // candidate fix is then published only when the bootstrapped ILS failure-rate bound P_f,B of its
+  // float solution is at most this (the model alone strong enough for that failure rate, on top of
+  // the difference test). 0 = off (the paper's engine).
+  double fix_start_pf_ils_max = 0.0;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
