@@ -148,7 +148,9 @@ TEST(FixDynamics, EngineRefusesFixesThatJump) {
       EXPECT_GT(on[k].diag.dynamics_d2, thr) << "epoch " << k;
       EXPECT_NE(on[k].status, FixStatus::kFixed) << "epoch " << k;
     }
-    if (on[k].status == FixStatus::kFixed && on[k].diag.dynamics_tested) EXPECT_LE(on[k].diag.dynamics_d2, thr) << "epoch " << k;
+    if (on[k].status == FixStatus::kFixed && on[k].diag.dynamics_tested) {
+      EXPECT_LE(on[k].diag.dynamics_d2, thr) << "epoch " << k;
+    }
   }
   ASSERT_GE(first_off, 10);
   EXPECT_LE(first_off, 15);
