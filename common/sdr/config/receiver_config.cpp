@@ -68,6 +68,7 @@ void load_acquisition(config::Table t, sdr::AcquisitionPolicy& a) {
   t.get("doppler_step_hz", a.doppler_step_hz, 10.0, 2000.0);
   t.get("noncoherent", a.noncoherent, 1, 1000);
   t.get("retry_s", a.retry_s, 0.0, 3600.0);
+  t.get("cold_retry_cost_scaled", a.cold_retry_cost_scaled);
   t.get("assisted_window_hz", a.assisted_window_hz, 10.0, 50000.0);
   t.get("searches_per_block", a.searches_per_block, 1, 1000);
   t.finish();

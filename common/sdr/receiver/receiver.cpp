@@ -103,6 +103,7 @@ struct PendingSearch {
   Acquirer acq;
   int64_t n0 = 0;   // first sample searched
   int64_t end = 0;  // window end when it began
+  double retry_factor = 1.0;  // conclude()'s wait factor (AcquisitionPolicy::cold_retry_cost_scaled)
 };
 
 struct Band {
@@ -206,10 +207,12 @@ struct Receiver::Impl {
 
   // A search's outcome for its candidate: a channel when found, else the next try (the wait
   // doubles per consecutive failure, up to kMaxRetry_s).
-  void conclude(Band& b, Candidate& c, const std::optional<AcqResult>& r, int64_t n0, int64_t end) {
+  // retry_factor: the cold search's cost factor (AcquisitionPolicy::cold_retry_cost_scaled), else 1.
+  void conclude(Band& b, Candidate& c, const std::optional<AcqResult>& r, int64_t n0, int64_t end, double retry_factor) {
     const bool found = r && r->peak_metric >= opt.acquisition.threshold;
     c.failures = found ? 0 : std::min(c.failures + 1, 16);
-    const double wait_s = std::min(kMaxRetry_s, opt.acquisition.retry_s * std::ldexp(1.0, std::max(0, c.failures - 1)));
+    const double wait_s =
+        std::min(kMaxRetry_s, retry_factor * opt.acquisition.retry_s * std::ldexp(1.0, std::max(0, c.failures - 1)));
     c.next_try_sample = end + static_cast<int64_t>(wait_s * b.cfg.sample_rate_hz);
     c.unlisted_deferred = false;
     c.doppler_hint_hz.reset();
@@ -230,7 +233,7 @@ struct Receiver::Impl {
         ++diag.searches_outlived;
         c->next_try_sample = b.window.end_index();
       } else {
-        conclude(b, *c, r, p.n0, p.end);
+        conclude(b, *c, r, p.n0, p.end, p.retry_factor);
       }
     }
     b.pending.reset();
@@ -293,6 +296,12 @@ struct Receiver::Impl {
       }
       const int64_t need = static_cast<int64_t>(acq->period_samples()) * ao.noncoherent;
       if (end - b.window.first_index() < need) return;  // not enough samples yet
+      // A cold search's points per bin against a 1 ms single-component search's (C/A: 1).
+      const double retry_factor =
+          !centre && opt.acquisition.cold_retry_cost_scaled
+              ? std::max(1.0, static_cast<double>(acq->points_per_bin()) /
+                                  (1e-3 * b.cfg.sample_rate_hz * static_cast<double>(ao.noncoherent)))
+              : 1.0;
       --budget;
       ++diag.searches;
       const int64_t n0 = end - need;
@@ -303,15 +312,15 @@ struct Receiver::Impl {
       });
       if (shedding.search_slice_points) {
         if (!acq->begin_search(xf).ok()) {
-          conclude(b, c, std::nullopt, n0, end);
+          conclude(b, c, std::nullopt, n0, end, retry_factor);
           continue;
         }
-        b.pending.emplace(PendingSearch{c.sat, c.signal, std::move(*acq), n0, end});
+        b.pending.emplace(PendingSearch{c.sat, c.signal, std::move(*acq), n0, end, retry_factor});
         continue_search(b);  // its first slice now; one search in progress per band
         break;
       }
       const auto r = acq->search(xf);
-      conclude(b, c, r ? std::optional<AcqResult>(*r) : std::nullopt, n0, end);
+      conclude(b, c, r ? std::optional<AcqResult>(*r) : std::nullopt, n0, end, retry_factor);
     }
     // Searched candidates go to the back of the list so every signal gets its turn.
     std::stable_partition(b.candidates.begin(), b.candidates.end(),

@@ -59,6 +59,14 @@ struct AcquisitionPolicy {
   int noncoherent = 10;             // code periods summed
   double threshold = 7.0;           // peak / grid mean (noise-only grids peak at 4-6: shared/data acq_*.txt)
   double retry_s = 2.0;             // a signal not found is searched again after this, doubling per failure (to 32 s)
+  // A cold search (no Doppler centre: no hint, no nav-store prediction) that fails waits
+  // retry_s x doubling x its cost factor (up to 32 s): the factor is the search's correlation
+  // points per Doppler bin over those of a 1 ms single-component search at the same rate and
+  // noncoherent count (GPS L1 C/A and SBAS 1, Galileo E1 B+C 8: 4 ms x 2 components, L2 CM 20),
+  // so every PRN costs about the same CPU per second of cold searching whatever its family. A
+  // station starting cold spent two thirds of its first 20 s of CPU on E1 searches of the
+  // Galileo PRNs not in view (bench/receiver/README.md); false: every family waits retry_s.
+  bool cold_retry_cost_scaled = true;
   double assisted_window_hz = 800.0;
   int searches_per_block = 2;       // bounds the search work per pushed block
 };
