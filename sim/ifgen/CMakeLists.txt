@@ -1,10 +1,14 @@
-ldrn_library(ldrn_ifgen SOURCES open_sky_source.cpp ifgen.cpp
-             DEPS ldrn_sim_navsym ldrn_sdr ldrn_navcodec ldrn_nav fmt::fmt nlohmann_json::nlohmann_json)
+ldrn_library(ldrn_ifgen SOURCES open_sky_source.cpp ifgen.cpp ifgen_hwy.cpp
+             DEPS ldrn_sim_navsym ldrn_sdr ldrn_navcodec ldrn_nav fmt::fmt nlohmann_json::nlohmann_json)  # Highway through ldrn_sdr
+# The Highway kernels must round each product before the sum, as the scalar loops they replace do
+# (no fused multiply-add on the targets that have one): same samples bit for bit.
+set_source_files_properties(ifgen_hwy.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 add_executable(ldrn_ifgen_app ifgen_main.cpp)
 set_target_properties(ldrn_ifgen_app PROPERTIES OUTPUT_NAME ldrn_ifgen)
 target_compile_options(ldrn_ifgen_app PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_ifgen_app PRIVATE ldrn_ifgen CLI11::CLI11)
 ldrn_test(ifgen_test SOURCES tests/ifgen_test.cpp DEPS ldrn_ifgen LABELS unit)
+ldrn_test(ifgen_kernel_test SOURCES tests/ifgen_kernel_test.cpp DEPS ldrn_ifgen LABELS property)
 # The receiver's replica (common/sdr/replica) against what this generator transmits.
 ldrn_test(replica_ifgen_test SOURCES tests/replica_ifgen_test.cpp DEPS ldrn_ifgen LABELS unit)
 # The receiver's sample sources (common/sdr/io) read what the IF generator writes: SigMF files

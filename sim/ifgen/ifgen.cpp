@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/sdr/replica.hpp"
+#include "sim/ifgen/ifgen_kernel.hpp"
 
 namespace ldrn::sim {
 using gnss::GpsTime;
@@ -20,7 +21,7 @@ std::string to_string(SampleFormat f) { return f == SampleFormat::kCi8 ? "ci8" :
 
 namespace {
 
-constexpr int kTrigBits = 12;
+constexpr int kTrigBits = detail::kTrigBits;
 constexpr int kTrigSize = 1 << kTrigBits;
 constexpr int kGaussBits = 16;
 
@@ -78,6 +79,7 @@ struct IfGenerator::Impl {
   std::vector<float> bi, bq;        // [history | block] raw sums
   std::vector<float> fi, fq;        // filtered block
   std::vector<float> vals;
+  std::vector<int32_t> rounded;     // quantise(): interleaved I, Q before narrowing
   double gain = 0;
   double group_delay_s = 0;
   double target_rms = 24;
@@ -191,7 +193,7 @@ struct IfGenerator::Impl {
   // Fills vals[k] = amplitude x sum over components of (data symbol) x table value, for units
   // (slots) u0 .. u0+count-1: s = A sum_k a_k d_k T_k (common/sdr/replica.hpp).
   void build_vals(const Channel& ch, int64_t u0, int count, float amp) {
-    vals.resize(static_cast<size_t>(count));
+    vals.assign(static_cast<size_t>(count) + detail::kMaxLanes, 0.0f);  // padded: detail::RenderArgs
     float* v = vals.data();
     const int64_t rel = u0 - ch.u_sym0;
     const int64_t ups = ch.units_per_symbol;
@@ -203,25 +205,30 @@ struct IfGenerator::Impl {
     int64_t i0 = pos_mod(u0, len0);
     const float a0 = amp * c0.amplitude;
     float w0 = c0.data ? a0 * lv : a0;
-    if (ch.comps.size() == 1) {
-      for (int k = 0; k < count; ++k) {
-        v[k] = w0 * t0[i0];
-        if (++i0 == len0) i0 = 0;
-        if (++sc == ups) sc = 0, lv = level(ch, ++si), w0 = c0.data ? a0 * lv : a0;
-      }
-      return;
-    }
-    const auto& c1 = ch.comps[1];
+    const bool two = ch.comps.size() > 1;
+    const auto& c1 = ch.comps[two ? 1 : 0];
     const int8_t* t1 = c1.table->slots.data();
     const auto len1 = static_cast<int64_t>(c1.table->slots.size());
     int64_t i1 = pos_mod(u0, len1);
     const float a1 = amp * c1.amplitude;
     float w1 = c1.data ? a1 * lv : a1;
-    for (int k = 0; k < count; ++k) {
-      v[k] = w0 * t0[i0] + w1 * t1[i1];
-      if (++i0 == len0) i0 = 0;
-      if (++i1 == len1) i1 = 0;
-      if (++sc == ups) {
+    // In runs without a table wrap or a symbol edge (plain loops the compiler vectorises; the same
+    // products and sums per unit as one unit at a time).
+    for (int k = 0; k < count;) {
+      int64_t run = std::min<int64_t>({count - k, len0 - i0, ups - sc});
+      if (two) run = std::min(run, len1 - i1);
+      const int r = static_cast<int>(run);
+      const int8_t* p0 = t0 + i0;
+      if (two) {
+        const int8_t* p1 = t1 + i1;
+        for (int j = 0; j < r; ++j) v[k + j] = w0 * static_cast<float>(p0[j]) + w1 * static_cast<float>(p1[j]);
+      } else {
+        for (int j = 0; j < r; ++j) v[k + j] = w0 * static_cast<float>(p0[j]);
+      }
+      k += r;
+      if ((i0 += run) == len0) i0 = 0;
+      if (two && (i1 += run) == len1) i1 = 0;
+      if ((sc += run) == ups) {
         sc = 0, lv = level(ch, ++si);
         w0 = c0.data ? a0 * lv : a0, w1 = c1.data ? a1 * lv : a1;
       }
@@ -247,19 +254,15 @@ struct IfGenerator::Impl {
     const auto pstep = static_cast<uint32_t>(static_cast<int64_t>(std::llround(dpsi / n * two32)));
     uint64_t acc = static_cast<uint64_t>(c0.frac * two32);
     const auto step = static_cast<uint64_t>(span / n * two32);
-    const float* v = vals.data();
-    const float* ct = cos_t.data();
-    const float* st = sin_t.data();
-    float* I = bi.data() + (taps.size() - 1);
-    float* Q = bq.data() + (taps.size() - 1);
-    for (int i = 0; i < n; ++i) {
-      const float x = v[acc >> 32];
-      const uint32_t k = ph >> (32 - kTrigBits);
-      I[i] += x * ct[k];
-      Q[i] += x * st[k];
-      acc += step;
-      ph += pstep;
-    }
+    // per sample: x = vals[acc >> 32]; I += x cos(ph), Q += x sin(ph) (ifgen_kernel.hpp)
+    detail::RenderArgs ra;
+    ra.vals = vals.data();
+    ra.acc = acc, ra.step = step, ra.ph = ph, ra.pstep = pstep;
+    ra.cos_t = cos_t.data(), ra.sin_t = sin_t.data();
+    ra.I = bi.data() + (taps.size() - 1);
+    ra.Q = bq.data() + (taps.size() - 1);
+    ra.n = static_cast<size_t>(n);
+    detail::render_path(ra);
   }
 
   static const ChannelState* find(const std::vector<ChannelState>& v, const ChannelState& c) {
@@ -325,16 +328,10 @@ struct IfGenerator::Impl {
     const int nt = static_cast<int>(taps.size());
     const float* hk = taps.data();
     double pow_sum = 0;
+    detail::fir(bi.data(), hk, static_cast<size_t>(nt), fi.data(), static_cast<size_t>(n));
+    detail::fir(bq.data(), hk, static_cast<size_t>(nt), fq.data(), static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
-      float si = 0, sq = 0;
-      const float* xi = bi.data() + i;
-      const float* xq = bq.data() + i;
-      for (int k = 0; k < nt; ++k) {
-        si += hk[k] * xi[nt - 1 - k];
-        sq += hk[k] * xq[nt - 1 - k];
-      }
-      fi[static_cast<size_t>(i)] = si;
-      fq[static_cast<size_t>(i)] = sq;
+      const float si = fi[static_cast<size_t>(i)], sq = fq[static_cast<size_t>(i)];
       pow_sum += static_cast<double>(si) * si + static_cast<double>(sq) * sq;
     }
     std::copy(bi.end() - static_cast<long>(h), bi.end(), bi.begin());
@@ -352,18 +349,11 @@ struct IfGenerator::Impl {
 
   template <class T>
   void quantise(std::vector<T>& out, float lim) {
-    out.resize(2 * static_cast<size_t>(n));
-    const auto g = static_cast<float>(gain);
-    int64_t clipped = 0;
-    for (int i = 0; i < n; ++i) {
-      float x = fi[static_cast<size_t>(i)] * g, y = fq[static_cast<size_t>(i)] * g;
-      if (x > lim || x < -lim || y > lim || y < -lim) ++clipped;
-      x = std::clamp(x, -lim, lim);
-      y = std::clamp(y, -lim, lim);
-      out[2 * static_cast<size_t>(i)] = static_cast<T>(std::lrint(x));
-      out[2 * static_cast<size_t>(i) + 1] = static_cast<T>(std::lrint(y));
-    }
-    report.clipped_samples += clipped;
+    const auto m = 2 * static_cast<size_t>(n);
+    out.resize(m);
+    rounded.resize(m);
+    report.clipped_samples += detail::quantise(fi.data(), fq.data(), static_cast<float>(gain), lim, rounded.data(), static_cast<size_t>(n));
+    for (size_t j = 0; j < m; ++j) out[j] = static_cast<T>(rounded[j]);  // within lim: exact
   }
 };
 

@@ -19,7 +19,9 @@
 // Then a band-limiting FIR (windowed sinc, filter_bandwidth_hz two-sided), an AGC (gain updated
 // per block so the output RMS tends to agc_target_rms) and rounding with saturation to int8/int16.
 // Code and carrier use 32.32 / 0.32 fixed-point phase accumulators, per-block slot values and
-// a 4096-entry sin/cos table (performance: see sim/ifgen/bench_ifgen.cpp).
+// a 4096-entry sin/cos table (performance: see sim/ifgen/bench_ifgen.cpp); the per-sample path
+// sum, the FIR and the quantiser are Highway kernels (ifgen_kernel.hpp, runtime dispatch) that
+// give the plain loops' samples bit for bit (tests/ifgen_kernel_test.cpp).
 // Channel states are taken at the start and end of each 1 ms block (paths matched by index; a path
 // missing at the end is extrapolated with its Doppler), rendered ahead by the FIR group delay so
 // that output sample k is the antenna signal at start + k/fs. ChannelState::t_tx is not used:
