@@ -28,7 +28,9 @@
 //  - code: per tap a 64-bit Q.40 slot position (exact integer steps), and within a chunk a uint32
 //    Q8.24 position relative to the chunk's table window (the slots the chunk touches, widened
 //    once per table and chunk); the code values are looked up in-register (one window load and a
-//    lane permutation per vector) when a vector's taps span fewer slots than lanes, else gathered;
+//    lane permutation per vector) when a vector's taps span fewer slots than lanes, one window
+//    load per tap when only each tap's indices do (a code step near one slot per sample: E1 at
+//    2.1 Msps), else gathered;
 //  - products x r_l T in int32 lanes (|.| <= 2^11 x 2^11 x sqrt(2) = 2^22.5), summed exactly per
 //    chunk (256 x 2^22.5 < 2^31 even in one lane). The wipe-off x r_l is one pairwise int16
 //    multiply-add per component (x86 madd: (x_i, x_q) . (re r_l, -im r_l) and its twin); the taps

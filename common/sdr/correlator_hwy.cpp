@@ -58,7 +58,12 @@ HWY_INLINE void widen_window(D di, const std::vector<int8_t>& slots, int64_t sta
 struct Sum {
   double re, im;
 };
-template <bool kPermute, size_t T, size_t K, class D>
+// How a vector's code values are fetched: a gather per tap and table; one window load per table
+// shared by the taps (a vector's indices over every tap lie within `lanes` of the first); or one
+// window load per tap and table (each tap's indices lie within `lanes` of its own first: the
+// code step near one slot per sample, e.g. E1 at 2.1 Msps, where the shared load does not fit).
+enum class Lookup { kGather, kSharedWindow, kTapWindow };
+template <Lookup kLookup, size_t T, size_t K, class D>
 HWY_INLINE void tap_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* HWY_RESTRICT yim,
                          const int32_t* const* windows, size_t m_pad, const uint32_t* pos0, uint32_t pos_first0,
                          uint32_t dpos, Sum* HWY_RESTRICT out) {
@@ -74,12 +79,14 @@ HWY_INLINE void tap_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* H
   V acc_re[T * K], acc_im[T * K];
   HWY_UNROLL(8) for (size_t j = 0; j < T * K; ++j) acc_re[j] = hn::Zero(di), acc_im[j] = hn::Zero(di);
   uint32_t pos_first = pos_first0;
+  uint32_t pos_tap[K];
+  HWY_UNROLL(8) for (size_t k = 0; k < K; ++k) pos_tap[k] = pos0[k];
   for (size_t i = 0; i < m_pad; i += lanes) {
     const auto y_re = hn::Load(di, yre + i);
     const auto y_im = hn::Load(di, yim + i);
     V reg[T];
     int32_t first = 0;
-    if constexpr (kPermute) {
+    if constexpr (kLookup == Lookup::kSharedWindow) {
       first = static_cast<int32_t>(pos_first >> kCodeFracBits);
       HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) reg[t] = hn::LoadU(di, windows[t] + first);
       pos_first += vstep;
@@ -87,7 +94,12 @@ HWY_INLINE void tap_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* H
     HWY_UNROLL(8) for (size_t k = 0; k < K; ++k) {
       const auto idx = hn::BitCast(di, hn::ShiftRight<kCodeFracBits>(v_pos[k]));
       v_pos[k] = hn::Add(v_pos[k], v_vstep);
-      if constexpr (kPermute) {
+      if constexpr (kLookup == Lookup::kTapWindow) {
+        first = static_cast<int32_t>(pos_tap[k] >> kCodeFracBits);
+        pos_tap[k] += vstep;
+        HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) reg[t] = hn::LoadU(di, windows[t] + first);
+      }
+      if constexpr (kLookup != Lookup::kGather) {
         const auto ind = hn::IndicesFromVec(di, hn::Sub(idx, hn::Set(di, first)));
         HWY_UNROLL(8) for (size_t t = 0; t < T; ++t) {
           const auto code = hn::TableLookupLanes(reg[t], ind);
@@ -111,7 +123,7 @@ HWY_INLINE void tap_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* H
 
 // The chunk's sums of every table and tap, out[t * n_taps + k]: the channel's shapes (one or two
 // tables, three taps) fused; other shapes tap by tap (two tables fused) or one by one.
-template <bool kPermute, class D>
+template <Lookup kPermute, class D>
 HWY_INLINE void chunk_sums(D di, const int32_t* HWY_RESTRICT yre, const int32_t* HWY_RESTRICT yim,
                            const int32_t* const* windows, size_t n_tables, size_t n_taps, size_t m_pad,
                            const uint32_t* pos0, uint32_t pos_first, uint32_t dpos, Sum* HWY_RESTRICT out) {
@@ -209,6 +221,7 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
   for (size_t k = 1; k < n_taps; ++k) p0_min = std::min(p0_min, p0[k]);
   const auto dpos = static_cast<uint32_t>((step40 + (1 << 15)) >> 16);
   const bool permute = static_cast<double>(lanes - 1) * dc + (off_max - off_min) + 1.01 < static_cast<double>(lanes);
+  const bool permute_per_tap = static_cast<double>(lanes - 1) * dc + 1.01 < static_cast<double>(lanes);
   int64_t start[detail::kMaxTables];  // window start per table (slot index mod its length), advanced chunk by chunk
   int64_t base_prev = 0;
   for (size_t t = 0; t < a.n_tables; ++t)
@@ -281,9 +294,11 @@ int32_t CorrelateKernel(const detail::KernelArgs& a) {
     }
     Sum sums[detail::kMaxTables * detail::kMaxTaps];
     if (permute)
-      chunk_sums<true>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
+      chunk_sums<Lookup::kSharedWindow>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
+    else if (permute_per_tap)
+      chunk_sums<Lookup::kTapWindow>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
     else
-      chunk_sums<false>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
+      chunk_sums<Lookup::kGather>(di, yre, yim, windows, a.n_tables, n_taps, m_pad, pos0, pos_first, dpos, sums);
     for (size_t j = 0; j < a.n_tables * n_taps; ++j) {
       double* o = acc + 2 * j;
       o[0] += z_re * sums[j].re - z_im * sums[j].im;

@@ -16,8 +16,9 @@ namespace ldrn::sdr {
 namespace {
 namespace sig = gnss::signals;
 
+// fs = range(0) Msps, or range(0) kHz when above 1000 (2100 = the network stations' 2.1 Msps).
 void run(benchmark::State& st, const gnss::SatId& sat, const gnss::Signal& g, std::vector<double> taps, bool fast) {
-  const double fs = static_cast<double>(st.range(0)) * 1e6;
+  const double fs = static_cast<double>(st.range(0)) * (st.range(0) > 1000 ? 1e3 : 1e6);
   const auto spec = *signal_spec(sat, g);
   std::vector<const CodeTable*> tables;
   for (const auto& c : spec.components) tables.push_back(&c.table);
@@ -63,9 +64,9 @@ void BM_CaTaps(benchmark::State& st) {
   for (int k = 0; k < st.range(1); ++k) taps.push_back(0.25 * k);
   run(st, {gnss::System::Gps, 1}, sig::kGpsL1CA, taps, true);
 }
-BENCHMARK(BM_CaThreeTaps)->Arg(4)->Arg(5)->Arg(10);
+BENCHMARK(BM_CaThreeTaps)->Arg(2100)->Arg(4)->Arg(5)->Arg(10);
 BENCHMARK(BM_SbasThreeTaps)->Arg(4)->Arg(5);
-BENCHMARK(BM_E1bcThreeTapsTwoTables)->Arg(4)->Arg(5);
+BENCHMARK(BM_E1bcThreeTapsTwoTables)->Arg(2100)->Arg(4)->Arg(5);
 BENCHMARK(BM_E1bcFiveTapsTwoTables)->Arg(4)->Arg(5)->Arg(10);
 BENCHMARK(BM_L2cmlThreeTapsTwoTables)->Arg(4)->Arg(5);
 BENCHMARK(BM_CaTaps)->Args({4, 1})->Args({4, 6});

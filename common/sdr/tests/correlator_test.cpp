@@ -155,6 +155,37 @@ TEST_P(CorrelatorTargets, FastMatchesReferenceWithinQuantisationBound) {
   EXPECT_GE(sign_caught, cases * 95 / 100);
 }
 
+// Code steps just below one slot per sample (E1 B+C at 2.05-2.3 Msps, as the network stations'
+// 2.1 Msps): where a vector's taps together span more slots than lanes but each tap's do not (the
+// kernel's per-tap window loads), and just above (gathers).
+TEST_P(CorrelatorTargets, FastMatchesReferenceNearOneSlotPerSample) {
+  const uint64_t seed = test_seed();
+  std::printf("target %s, seed %llu (set LDRN_TEST_SEED to repeat)\n", hwy::TargetName(GetParam()),
+              static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto s = spec(gnss::System::Galileo, 11, sig::kGalE1BC);
+  for (int ci = 0; ci < 40; ++ci) {
+    const double fs = 1.9e6 + 0.4e6 * u01(rng);
+    const double doppler = -5e3 + 10e3 * u01(rng);
+    Case c;
+    for (const auto& comp : s.components) c.tables.push_back(&comp.table);
+    c.nco.carrier_phase_cyc = u01(rng);
+    c.nco.carrier_step_cyc = doppler / fs;
+    c.nco.code_phase_slots = static_cast<double>(s.longest_table_slots()) * u01(rng);
+    c.nco.code_step_slots = s.slot_rate_hz * (1 + doppler / s.carrier_hz) / fs;
+    const double d = 0.1 + 0.2 * u01(rng);  // slots
+    c.taps = {d, 0.0, -d};
+    const auto n = static_cast<size_t>(s.code_period_s * fs);
+    c.x = synth(n, c.nco, c.tables, 100 + 300 * u01(rng), 200 * u01(rng), rng);
+    const auto ref = run(c, false);
+    const auto fast = run(c, true);
+    const auto b = bounds(c);
+    for (size_t i = 0; i < ref.size(); ++i)
+      ASSERT_LE(std::abs(fast[i] - ref[i]), b[i]) << "case " << ci << " fs " << fs << " output " << i << " (seed " << seed << ")";
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Highway, CorrelatorTargets, ::testing::ValuesIn(hwy::SupportedAndGeneratedTargets()),
                          [](const ::testing::TestParamInfo<int64_t>& i) { return std::string(hwy::TargetName(i.param)); });
 
