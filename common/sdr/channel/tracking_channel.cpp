@@ -693,6 +693,7 @@ struct TrackingChannel::Impl {
     p.tiers.gamma0 = opt.carrier_gamma0;
     p.tiers.open_loop_relax_intervals = static_cast<std::size_t>(std::max(1, opt.carrier_open_loop_relax_intervals));
     p.hysteresis = opt.carrier_hysteresis;
+    p.aid_step_gain = opt.carrier_aid_step_gain;
     if (!opt.carrier_adaptive) {  // the fixed loop (aided or not) uses the nominal tier only
       p.tiers = tracking::CarrierTierParams{};
       p.tiers.nominal_bw_hz = opt.pll_bw_hz;

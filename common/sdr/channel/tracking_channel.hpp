@@ -112,6 +112,9 @@ struct ChannelOptions {
   double carrier_hysteresis = 1.2;
   int carrier_amplitude_intervals = 4;  // intervals in the mean |S_k| that picks the tier
   int carrier_open_loop_relax_intervals = 5;
+  // Fraction of the Doppler aid's change that reaches the NCO in a closed-loop tier
+  // (tracking/carrier_policy.hpp, aid_step_gain): 0 the loop's own NCO, 1 closed around f̄_D.
+  double carrier_aid_step_gain = 0.0;
   // While open loop on an aid the loss test waits this long instead of loss_after_s: the aid
   // bridges a blockage.
   double aided_loss_after_s = 6.0;

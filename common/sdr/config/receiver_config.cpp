@@ -16,6 +16,7 @@ void load_carrier_policy(config::Table& t, sdr::ChannelOptions& c) {
   t.get("carrier_open_loop_relax_intervals", c.carrier_open_loop_relax_intervals, 1, 1000);
   t.get("aided_loss_after_s", c.aided_loss_after_s, 0.0, 600.0);
   t.get("carrier_relock_jump", c.carrier_relock_jump);
+  t.get("carrier_aid_step_gain", c.carrier_aid_step_gain, 0.0, 1.0);
   if (!c.carrier_adaptive) return;
   if (c.carrier_reduced_bw_hz > c.pll_bw_hz) t.fail("carrier_reduced_bw_hz", "must not exceed pll_bw_hz (the nominal tier)");
   if (!(c.carrier_gamma0 > 0.0)) t.fail("carrier_gamma0", "must be > 0");
@@ -23,7 +24,16 @@ void load_carrier_policy(config::Table& t, sdr::ChannelOptions& c) {
 }
 
 void load_vector_filter(config::Table t, vector_tracking::VectorFilterOptions& v) {
+  if (t.has("dynamics")) {
+    std::string d;
+    t.get("dynamics", d);
+    if (d == "constant_velocity") v.dynamics = vector_tracking::Dynamics::kConstantVelocity;
+    else if (d == "constant_acceleration") v.dynamics = vector_tracking::Dynamics::kConstantAcceleration;
+    else t.fail("dynamics", "must be constant_velocity or constant_acceleration");
+  }
   t.get("accel_psd_m2ps3", v.accel_psd_m2ps3, 0.0, 1e4);
+  t.get("jerk_psd_m2ps5", v.jerk_psd_m2ps5, 0.0, 1e6);
+  t.get("initial_accel_sigma_mps2", v.initial_accel_sigma_mps2, 0.0, 1e3);
   t.get("clock_bias_psd_m2ps", v.clock_bias_psd_m2ps, 0.0, 1e6);
   t.get("clock_drift_psd_m2ps3", v.clock_drift_psd_m2ps3, 0.0, 1e6);
   t.get("pseudorange_sigma_ref_m", v.pseudorange_sigma_ref_m, 0.0, 1e3);

@@ -20,6 +20,8 @@ gnss::Status validate(const CarrierPolicyOptions& p) {
   if (!(std::isfinite(p.hysteresis) && p.hysteresis >= 1.0)) return err("hysteresis", "must be >= 1");
   if (p.noise_window < 2) return err("noise_window", "must be >= 2");
   if (p.noise_history < 1) return err("noise_history", "must be >= 1");
+  if (!(std::isfinite(p.aid_step_gain) && p.aid_step_gain >= 0.0 && p.aid_step_gain <= 1.0))
+    return err("aid_step_gain", "must be in [0, 1]");
   return gnss::Status::success();
 }
 
@@ -85,6 +87,8 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
   // Aid appearing or going: the integrators switch between full and residual frequency.
   if (in.aid_hz && !aid_hz_) rebase(-*in.aid_hz, -in.aid_rate_hzps), past_.clear();
   if (!in.aid_hz && aid_hz_) rebase(*aid_hz_, aid_rate_hzps_), past_.clear();
+  // The aid's change since the last interval (applied below, by tier).
+  const double aid_step_hz = in.aid_hz && aid_hz_ ? *in.aid_hz - *aid_hz_ : 0.0;
   aid_hz_ = in.aid_hz;
   aid_rate_hzps_ = in.aid_rate_hzps;
 
@@ -124,6 +128,13 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
   out.bandwidth_hz = tier_bandwidth_hz(opt_.tiers, tier_);
   ++tier_count_[static_cast<std::size_t>(tier_)];
 
+  if (tier_ != CarrierTier::kOpenLoop && aid_step_hz != 0.0 && opt_.aid_step_gain < 1.0) {
+    // The residual absorbs (1 − g) of the change, so the NCO moves by g·δ; the saved integrators
+    // (restored on entering open loop) are referenced to the same aid, so they move with it.
+    const double d = -(1.0 - opt_.aid_step_gain) * aid_step_hz;
+    rebase(d, 0.0);
+    for (auto& s : past_) s.freq_state_hz += d;
+  }
   if (tier_ == CarrierTier::kOpenLoop) {
     if (open_loop_k_ == 0 && !past_.empty()) {  // entering: undo the noise the window integrated
       pll_.reset(past_.front().freq_state_hz, past_.front().rate_hzps);

@@ -29,7 +29,18 @@
 // i.e. the filter's integrators hold the residual Δf̂_D and the NCO frequency is
 //   f̂_D = f̄_D + Δf̂_D.
 // When an aid first appears (or goes) the residual is rebased by the aid value, so the NCO
-// frequency does not jump. Open loop with an aid: Δf̂_D is driven to zero linearly over
+// frequency does not jump. In a closed-loop tier only aid_step_gain of the aid's change from one
+// interval to the next (δ = f̄_D,k − f̄_D,k−1: its extrapolated rate and the step at each update
+// of the central filter) reaches the NCO: the residual is rebased by −(1 − aid_step_gain)·δ.
+// aid_step_gain = 1 is the loop closed around f̄_D as the paper words it: every correction of
+// the central filter is a frequency step of the NCO, which the loop sees as a dynamics input
+// (measured on a moving rover: the phase error 3-5× the scalar loop's; with an acceleration
+// state in the filter a feedback — the aided NCO's Doppler, the filter's next measurement,
+// echoes the filter's own rate — made it diverge; docs/receiver.md "Vector tracking on a
+// moving rover"). 0 (the default): a closed loop's NCO is the loop's own (f̂_D continuous, the
+// channel's Doppler an independent measurement for the central filter) and f̄_D takes over in
+// open loop through the relaxation below.
+// Open loop with an aid: Δf̂_D is driven to zero linearly over
 // open_loop_relax_intervals intervals (the paper's "a few"), and f̂_D → f̄_D. Open loop without an
 // aid (a scalar channel): the frequency and rate integrators are frozen (the NCO keeps its last
 // frequency and rate, CarrierLoopFilter's B_n = 0).
@@ -69,10 +80,14 @@ struct CarrierPolicyOptions {
   double hysteresis = 1.2;               // ≥ 1; 1 = none
   std::size_t noise_window = 100;        // K of the M2M4 noise estimate (≈ 1 s at 10 ms); ≥ 2
   std::size_t noise_history = 5;         // window estimates kept; σ from their minimum; ≥ 1
+  // Fraction of the aid's change that reaches the NCO in a closed-loop tier (see above), in
+  // [0, 1]; open loop always follows the aid.
+  double aid_step_gain = 0.0;
 };
 
 // Range checks (config errors; `where` is the field): 0 < γ0 < γ1, 0 ≤ reduced ≤ nominal,
-// amplitude_window ≥ 1, hysteresis ≥ 1, noise_window ≥ 2, open_loop_relax_intervals ≥ 1.
+// amplitude_window ≥ 1, hysteresis ≥ 1, noise_window ≥ 2, open_loop_relax_intervals ≥ 1,
+// 0 ≤ aid_step_gain ≤ 1.
 gnss::Status validate(const CarrierPolicyOptions& p);
 
 struct CarrierPolicyInput {

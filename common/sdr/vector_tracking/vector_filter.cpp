@@ -11,7 +11,7 @@ namespace ldrn::sdr::vector_tracking {
 
 namespace {
 constexpr double kC = gnss::kSpeedOfLight_mps;
-constexpr int kR = 0, kV = 3, kB = 6, kD = 7, kBase = 8;
+constexpr int kR = 0, kV = 3, kA = 6, kB = 9, kD = 10, kBase = 11;
 constexpr double kNewBiasVariance_m2 = 1e6;
 constexpr double kUnknownVelocityVariance_m2ps2 = 1e4;
 
@@ -99,6 +99,7 @@ std::optional<VectorState> VectorFilter::state() const {
   s.t = t_;
   s.r_ecef_m = x_.segment<3>(kR);
   s.v_ecef_mps = x_.segment<3>(kV);
+  s.a_ecef_mps2 = x_.segment<3>(kA);
   s.clock_bias_m = x_(kB);
   s.clock_drift_mps = x_(kD);
   for (const auto& [sig, i] : bias_) s.inter_signal_bias_m[sig] = x_(i);
@@ -110,6 +111,10 @@ Eigen::MatrixXd VectorFilter::transition(double dt) const {
   const auto n = x_.size();
   Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n);
   F.block<3, 3>(kR, kV) = dt * Eigen::Matrix3d::Identity();
+  if (opt_.dynamics == Dynamics::kConstantAcceleration) {
+    F.block<3, 3>(kR, kA) = 0.5 * dt * dt * Eigen::Matrix3d::Identity();
+    F.block<3, 3>(kV, kA) = dt * Eigen::Matrix3d::Identity();
+  }
   F(kB, kD) = dt;
   return F;
 }
@@ -118,11 +123,23 @@ Eigen::MatrixXd VectorFilter::process_noise(double dt) const {
   const auto n = x_.size();
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   const double qa = opt_.accel_psd_m2ps3, qb = opt_.clock_bias_psd_m2ps, qd = opt_.clock_drift_psd_m2ps3;
-  const double dt2 = dt * dt, dt3 = dt2 * dt;
-  for (int k = 0; k < 3; ++k) {
-    Q(kR + k, kR + k) = qa * dt3 / 3.0;
-    Q(kR + k, kV + k) = Q(kV + k, kR + k) = qa * dt2 / 2.0;
-    Q(kV + k, kV + k) = qa * dt;
+  const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt, dt5 = dt4 * dt;
+  if (opt_.dynamics == Dynamics::kConstantAcceleration) {
+    const double qj = opt_.jerk_psd_m2ps5;
+    for (int k = 0; k < 3; ++k) {
+      Q(kR + k, kR + k) = qj * dt5 / 20.0;
+      Q(kR + k, kV + k) = Q(kV + k, kR + k) = qj * dt4 / 8.0;
+      Q(kR + k, kA + k) = Q(kA + k, kR + k) = qj * dt3 / 6.0;
+      Q(kV + k, kV + k) = qj * dt3 / 3.0;
+      Q(kV + k, kA + k) = Q(kA + k, kV + k) = qj * dt2 / 2.0;
+      Q(kA + k, kA + k) = qj * dt;
+    }
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      Q(kR + k, kR + k) = qa * dt3 / 3.0;
+      Q(kR + k, kV + k) = Q(kV + k, kR + k) = qa * dt2 / 2.0;
+      Q(kV + k, kV + k) = qa * dt;
+    }
   }
   Q(kB, kB) = qb * dt + qd * dt3 / 3.0;
   Q(kB, kD) = Q(kD, kB) = qd * dt2 / 2.0;
@@ -174,7 +191,8 @@ std::vector<VectorFilter::Row> VectorFilter::rows(const gnss::ObsEpoch& e, const
         bi = it->second;
       }
       const double cn0 = cn0_of(o);
-      if (cn0 < opt_.cn0_min_dbhz) continue;
+      if (!(cn0 >= opt_.cn0_min_dbhz)) continue;  // (a non-finite C/N0 too)
+      if ((o.pseudorange_m && !std::isfinite(*o.pseudorange_m)) || (o.doppler_hz && !std::isfinite(*o.doppler_hz))) continue;
       if (o.pseudorange_m) {
         if (low) {
           if (d) d->rejected.push_back({so.sat, o.sig, MeasurementKind::kPseudorange, Rejection::kLowElevation, 0.0});
@@ -277,6 +295,7 @@ bool VectorFilter::initialise(const gnss::ObsEpoch& e, UpdateDiagnostics& d) {
     std::vector<int> cols = {kR, kR + 1, kR + 2, kB};
     for (const auto& [sig, i] : bias_) cols.push_back(i);
     const Eigen::MatrixXd cov = info.inverse();
+    if (!cov.allFinite() || !x_.allFinite()) return false;
     for (std::size_t a = 0; a < cols.size(); ++a)
       for (std::size_t b = 0; b < cols.size(); ++b) P_(cols[a], cols[b]) = cov(static_cast<int>(a), static_cast<int>(b));
   }
@@ -299,6 +318,7 @@ bool VectorFilter::initialise(const gnss::ObsEpoch& e, UpdateDiagnostics& d) {
     x_.segment<3>(kV) += dv.head<3>();
     x_(kD) += dv(3);
     const Eigen::Matrix4d cv = iv.inverse();
+    if (!cv.allFinite() || !dv.allFinite()) return false;
     P_.block<3, 3>(kV, kV) = cv.block<3, 3>(0, 0);
     P_.block<3, 1>(kV, kD) = cv.block<3, 1>(0, 3);
     P_.block<1, 3>(kD, kV) = cv.block<1, 3>(3, 0);
@@ -306,6 +326,10 @@ bool VectorFilter::initialise(const gnss::ObsEpoch& e, UpdateDiagnostics& d) {
   } else {
     for (int k : {kV, kV + 1, kV + 2, kD}) P_(k, k) = kUnknownVelocityVariance_m2ps2;
   }
+  // Acceleration (constant-acceleration model only; the NCV model keeps it at 0 with no
+  // variance, decoupled): unknown within the vehicle's range.
+  if (opt_.dynamics == Dynamics::kConstantAcceleration)
+    for (int k = 0; k < 3; ++k) P_(kA + k, kA + k) = opt_.initial_accel_sigma_mps2 * opt_.initial_accel_sigma_mps2;
   t_ = e.time;
   last_update_ = e.time;
   initialised_ = true;
@@ -380,6 +404,13 @@ UpdateDiagnostics VectorFilter::update(const gnss::ObsEpoch& e) {
   x_ += K * y;
   const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(n, n) - K * H;
   P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();  // Joseph form
+  if (!x_.allFinite() || !P_.allFinite()) {
+    // A numerically failed update (measured once on the urban drive's IF): forget the state; the
+    // next epoch starts from a least-squares fix, and no channel is aided meanwhile.
+    reset();
+    d.initialised = false;
+    return d;
+  }
   last_update_ = e.time;
   // Post-fit pseudorange rms.
   double ss = 0;
@@ -399,8 +430,9 @@ std::optional<DopplerPrediction> VectorFilter::predict_doppler(const gnss::SatId
   if (!initialised_) return std::nullopt;
   const double k = -sig.carrier_hz() / kC;
   auto at = [&](double dt, Eigen::RowVectorXd* Hout) -> std::optional<double> {
-    const gnss::Vec3 r = x_.segment<3>(kR) + dt * x_.segment<3>(kV);
-    const gnss::Vec3 v = x_.segment<3>(kV);
+    const gnss::Vec3 a = x_.segment<3>(kA);
+    const gnss::Vec3 r = x_.segment<3>(kR) + dt * x_.segment<3>(kV) + 0.5 * dt * dt * a;
+    const gnss::Vec3 v = x_.segment<3>(kV) + dt * a;
     const double b = x_(kB) + dt * x_(kD);
     const auto g = geometry(sat_states_, sat, t_ + dt, r, b, false);
     if (!g) return std::nullopt;

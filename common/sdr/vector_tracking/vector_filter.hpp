@@ -1,20 +1,34 @@
 #pragma once
 // The central estimator of hybrid vector tracking (the paper's "Carrier tracking", after Lashley,
 // Bevly & Hung, "Performance analysis of vector tracking algorithms for weak GPS signals in high
-// dynamics", IEEE JSTSP 3(4), 2009): an extended Kalman filter with a nearly-constant-velocity
+// dynamics", IEEE JSTSP 3(4), 2009): an extended Kalman filter with a nearly-constant-acceleration (or -velocity)
 // model over the receiver's ECEF position and velocity and its clock, updated from every
 // channel's pseudorange and Doppler, that returns for each channel the model Doppler f̄_D around
 // which the channel closes its local phase loop (tracking/carrier_policy.hpp). Pure: no DDS, no
 // threads; the satellite states come from a callback (the receiver's nav store).
 //
-// States, by key (CONVENTIONS 8): position r_ecef_m (3), velocity v_ecef_mps (3), clock bias
+// States, by key (CONVENTIONS 8): position r_ecef_m (3), velocity v_ecef_mps (3), acceleration
+// a_ecef_mps2 (3; NCA only), clock bias
 // b_m = c·(receiver time − GPS time) and drift d_mps = ḃ, and one inter-signal bias per signal
 // other than the first one seen (key: the signal, e.g. E1X, G2X): the system time offset, the
 // group delays and, for L2, the mean ionospheric difference; random walks.
 //
 // Process model over Δt (per axis; Brown & Hwang, "Introduction to Random Signals and Applied
-// Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4):
-//   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]              q_a (m²/s³)
+// Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4), one of two dynamics models
+// (VectorFilterOptions::dynamics):
+//   nearly constant velocity (NCV; white acceleration of PSD q_a, m²/s³):
+//   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]
+//   nearly constant acceleration (NCA, the default; white jerk of PSD q_j, m²/s⁵; Bar-Shalom, Li &
+//   Kirubarajan, "Estimation with Applications to Tracking and Navigation", 2001, §6.2.3):
+//   [r; v; a]: F = [1 Δt Δt²/2; 0 1 Δt; 0 0 1],
+//              Q = q_j·[Δt⁵/20 Δt⁴/8 Δt³/6; Δt⁴/8 Δt³/3 Δt²/2; Δt³/6 Δt²/2 Δt]
+//   The acceleration states a_ecef_mps2 (3) exist in both; NCV keeps them at zero with no
+//   variance (decoupled: the NCV filter is the one of three position/velocity axes).
+//   Why NCA on a car: between two updates (0.2 s) the aid f̄_D is extrapolated by the model; NCV
+//   extrapolates a constant velocity, so on a car turning at 4 m/s on a 7 m radius (2.3 m/s²,
+//   sim/scenarios/urban-core-drive.toml) f̄_D is wrong by up to a·Δt/λ = 2.4 Hz at L1 before the
+//   next update steps it back — a sawtooth the carrier loop must track (docs/receiver.md "Vector
+//   tracking on a moving rover"). NCA extrapolates the estimated acceleration.
 //   [b; d]: F = [1 Δt; 0 1], Q = [q_b Δt + q_d Δt³/3, q_d Δt²/2; q_d Δt²/2, q_d Δt]
 //           q_b = c²·h0/2 (m²/s), q_d = c²·2π²·h−2 (m²/s³): a TCXO's h0 ≈ 2e-19, h−2 ≈ 2e-20
 //   inter-signal bias: random walk q_isb (m²/s).
@@ -39,7 +53,7 @@
 // wrong). Measurements below cn0_min_dbhz are not used at all.
 //
 // Prediction: f̄_D of any channel at any instant t ≥ the last update (the state propagated with
-// F, no process noise added to the returned state; its variance from P(t) = F P Fᵀ + Q), and its
+// F — with NCA the velocity by the estimated acceleration —, no process noise added to the returned state; its variance from P(t) = F P Fᵀ + Q), and its
 // rate by a central difference over ±0.05 s, for a channel's linear aid model.
 //
 // Failure modes: no initialisation until an epoch has ≥ min_sats_init satellites with a
@@ -67,8 +81,17 @@ using SatStateFn = std::function<std::optional<nav::SatState>(const gnss::SatId&
 // From a nav store (healthy records only); the store must outlive the function.
 SatStateFn sat_states_from(const nav::NavStore& nav);
 
+enum class Dynamics { kConstantVelocity, kConstantAcceleration };
+
 struct VectorFilterOptions {
-  double accel_psd_m2ps3 = 4.0;        // q_a: a car in town (σ_a ~ 2 m/s² over a second)
+  Dynamics dynamics = Dynamics::kConstantAcceleration;
+  double accel_psd_m2ps3 = 4.0;        // q_a (NCV): a car in town (σ_a ~ 2 m/s² over a second)
+  // q_j (NCA): a white-jerk PSD for a car in town: its acceleration (1.2 m/s² longitudinal,
+  // 2.3 m/s² in a 4 m/s turn of 7 m radius: sim/scenarios/urban-core-drive.toml; 2-3 m/s² is
+  // ordinary urban driving) changes by ~2 m/s² within ~1 s, σ_a(1 s) = √(q_j·1 s) ≈ 2 m/s²
+  // → q_j ≈ 4 m²/s⁵; chosen by a sweep on the simulator (docs/receiver.md).
+  double jerk_psd_m2ps5 = 4.0;
+  double initial_accel_sigma_mps2 = 3.0;  // NCA: the acceleration's prior σ per axis at a (re)start
   double clock_bias_psd_m2ps = 0.01;   // q_b
   double clock_drift_psd_m2ps3 = 0.04; // q_d
   double isb_psd_m2ps = 1e-4;          // q_isb
@@ -127,10 +150,11 @@ struct VectorState {
   gnss::GpsTime t;
   gnss::Vec3 r_ecef_m{0, 0, 0};
   gnss::Vec3 v_ecef_mps{0, 0, 0};
+  gnss::Vec3 a_ecef_mps2{0, 0, 0};  // NCA; zero with NCV
   double clock_bias_m = 0;
   double clock_drift_mps = 0;
   std::map<gnss::Signal, double> inter_signal_bias_m;
-  Eigen::MatrixXd covariance;   // order: r, v, b, d, biases in the map's order
+  Eigen::MatrixXd covariance;   // order: r, v, a, b, d, biases in the map's order
 };
 
 class VectorFilter {
@@ -164,7 +188,7 @@ class VectorFilter {
   std::optional<gnss::GpsTime> last_update_;
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_;
-  std::map<gnss::Signal, int> bias_;   // signal → state index (8, 9, ...)
+  std::map<gnss::Signal, int> bias_;   // signal → state index (11, 12, ...)
   std::optional<gnss::Signal> reference_signal_;
 };
 

@@ -43,6 +43,7 @@ struct Scenario {
   double f0_hz = 1000.0, rate_hzps = 0.0;
   std::function<double(int)> z;                       // amplitude over σ per interval
   std::function<std::optional<double>(double)> aid;   // f̄_D at time t
+  std::optional<double> aid_rate_hzps;                // the aid's own rate (default: the truth's)
   int intervals = 500;
 };
 Trace run(AdaptiveCarrierLoop& loop, const Scenario& s, std::mt19937_64& rng, double f_start_hz) {
@@ -58,7 +59,7 @@ Trace run(AdaptiveCarrierLoop& loop, const Scenario& s, std::mt19937_64& rng, do
     in.phase_error_cyc = pll_atan2_cyc(pk);
     in.interval_s = T;
     if (s.aid) in.aid_hz = s.aid(t + 1.5 * T);  // the model over the next interval (its centre)
-    if (s.aid) in.aid_rate_hzps = s.rate_hzps;
+    if (s.aid) in.aid_rate_hzps = s.aid_rate_hzps.value_or(s.rate_hzps);
     const auto o = loop.update(in);
     p += f * T;
     t += T;
@@ -258,6 +259,42 @@ TEST(CarrierPolicy, AidAppearingOrGoingKeepsTheFrequency) {
   in.aid_hz.reset();
   o = loop.update(in);
   EXPECT_NEAR(o.frequency_hz, 1500.0, 1e-9);
+}
+
+// A lagging aid (the central filter's nearly-constant-velocity f̄_D on an accelerating car: held
+// between its 0.2 s updates while the carrier ramps at 10 Hz/s, ≈ 1.9 m/s² along the line of
+// sight at L1, then stepped to the truth) into a closed 10 Hz loop at a strong signal. Stepping
+// the NCO with every aid update (aid_step_gain 1) is a 2 Hz frequency step every 0.2 s for the
+// loop; with aid_step_gain 0 the NCO stays continuous and the loop tracks the ramp itself, as the
+// unaided loop does. Phase error rms after 1 s, every seed.
+TEST(CarrierPolicy, AidStepsDoNotReachAClosedLoopWithGainZero) {
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    auto rms = [&](std::optional<double> gain) {
+      std::mt19937_64 rng(seed);
+      auto p = policy();
+      if (gain) p.aid_step_gain = *gain;
+      AdaptiveCarrierLoop loop({}, p);
+      loop.seed_noise_power(2.0);
+      loop.reset(1000.0, 0.0);
+      Scenario s;
+      s.intervals = 600;
+      s.rate_hzps = 10.0;
+      s.z = [](int) { return 20.0; };
+      if (gain) {
+        s.aid = [&](double t) { return std::optional<double>(s.f0_hz + s.rate_hzps * 0.2 * std::floor(t / 0.2)); };
+        s.aid_rate_hzps = 0.0;
+      }
+      const auto tr = run(loop, s, rng, 1000.0);
+      double ss = 0;
+      for (int k = 100; k < s.intervals; ++k) ss += tr.phase_error_cyc[k] * tr.phase_error_cyc[k];
+      return std::sqrt(ss / (s.intervals - 100));
+    };
+    const double g1 = rms(1.0), g0 = rms(0.0), unaided = rms(std::nullopt);
+    std::printf("seed %llu: phase error rms, aid steps to the NCO %.4f cyc, continuous %.4f cyc, unaided %.4f cyc\n",
+                static_cast<unsigned long long>(seed), g1, g0, unaided);
+    EXPECT_LT(g0, 0.5 * g1) << seed;
+    EXPECT_LT(g0, 1.2 * unaided) << seed;
+  }
 }
 
 // The noise floor is learnt from the prompts (M2M4) and held through a blockage: σ does not rise

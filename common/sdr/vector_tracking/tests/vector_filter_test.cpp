@@ -58,18 +58,62 @@ Sky make_sky() {
   return s;
 }
 
-// The receiver's truth: a car driving at 12 m/s east-north with a slow turn, a clock with a
-// bias and a drift; Galileo pseudoranges carry an inter-signal bias.
+// A car in town, the dynamics of the urban-core drive (sim/scenarios/urban-core-drive.toml:
+// cruise 10 m/s, turns at 4 m/s on a 7 m radius, 1.2 m/s²): every 20 s it accelerates from 4 to
+// 10 m/s at 1.2 m/s² (5 s), cruises 5 s, brakes to 4 m/s (5 s), turns left by 90° on the 7 m
+// radius (2.75 s at 2.29 m/s² centripetal) and goes straight to the end of the 20 s. The
+// acceleration steps at every phase change (as the simulator's route does).
+struct CityDrive {
+  static constexpr double kPeriod_s = 20.0, kAccel_mps2 = 1.2, kSlow_mps = 4.0, kFast_mps = 10.0, kRadius_m = 7.0;
+  static double turn_s() { return 0.5 * gnss::kPi * kRadius_m / kSlow_mps; }
+  static double speed_mps(double t) {
+    const double u = std::fmod(t, kPeriod_s);
+    if (u < 5.0) return kSlow_mps + kAccel_mps2 * u;
+    if (u < 10.0) return kFast_mps;
+    if (u < 15.0) return kFast_mps - kAccel_mps2 * (u - 10.0);
+    return kSlow_mps;
+  }
+  static double heading_rad(double t) {
+    const double n = std::floor(t / kPeriod_s), u = t - n * kPeriod_s;
+    const double turned = u < 15.0 ? 0.0 : std::min(u - 15.0, turn_s()) * kSlow_mps / kRadius_m;
+    return n * 0.5 * gnss::kPi + turned;
+  }
+  // The largest acceleration of the drive (the turn's centripetal one).
+  static double max_accel_mps2() { return kSlow_mps * kSlow_mps / kRadius_m; }
+};
+
+// The receiver's truth: a car driving at 12 m/s east-north with a slow turn (or, city = true,
+// CityDrive), a clock with a bias and a drift; Galileo pseudoranges carry an inter-signal bias.
 struct Truth {
   gnss::Vec3 r0 = gnss::ecef_from_geodetic({35.68 * gnss::kPi / 180.0, 139.77 * gnss::kPi / 180.0, 40.0});
   double b0_m = 3000.0, drift_mps = 15.0, isb_m = 12.0;
+  bool city = false;
+  std::vector<gnss::Vec3> city_track;  // CityDrive's position every kCityStep_s from 0 (make_city)
+  static constexpr double kCityStep_s = 1e-3;
+  gnss::Vec3 east() const { return {-std::sin(139.77 * gnss::kPi / 180.0), std::cos(139.77 * gnss::kPi / 180.0), 0.0}; }
+  gnss::Vec3 north() const { return r0.normalized().cross(east()); }
+  void make_city(double duration_s) {
+    city = true;
+    city_track.assign(1, r0);
+    for (double t = 0; t < duration_s + 1.0; t += kCityStep_s)
+      city_track.push_back(city_track.back() + 0.5 * kCityStep_s * (velocity(t) + velocity(t + kCityStep_s)));
+  }
   gnss::Vec3 velocity(double t) const {
-    const gnss::Vec3 east{-std::sin(139.77 * gnss::kPi / 180.0), std::cos(139.77 * gnss::kPi / 180.0), 0.0};
-    const gnss::Vec3 north = r0.normalized().cross(east);
+    const gnss::Vec3 east = this->east(), north = this->north();
+    if (city) {
+      const double h = CityDrive::heading_rad(t);
+      return CityDrive::speed_mps(t) * (std::cos(h) * east + std::sin(h) * north);
+    }
     const double w = 0.02;  // rad/s heading change
     return 12.0 * (std::cos(w * t) * east + std::sin(w * t) * north);
   }
   gnss::Vec3 position(double t) const {
+    if (city) {
+      const double x = t / kCityStep_s;
+      const auto i = static_cast<std::size_t>(std::floor(x));
+      const double f = x - static_cast<double>(i);
+      return (1.0 - f) * city_track.at(i) + f * city_track.at(i + 1);
+    }
     const double w = 0.02;
     const gnss::Vec3 east{-std::sin(139.77 * gnss::kPi / 180.0), std::cos(139.77 * gnss::kPi / 180.0), 0.0};
     const gnss::Vec3 north = r0.normalized().cross(east);
@@ -132,8 +176,11 @@ struct EpochGen {
   }
 };
 
+// The filter's machinery on the slow turn: the nearly-constant-velocity model (the acceleration
+// model is tested on the city drive below).
 VectorFilterOptions test_options() {
   VectorFilterOptions o;
+  o.dynamics = Dynamics::kConstantVelocity;
   o.troposphere = false;
   o.pseudorange_sigma_floor_m = 1.0;
   o.pseudorange_sigma_ref_m = 0.1;
@@ -309,6 +356,74 @@ TEST(VectorFilter, CoastsOnTooFewSatellites) {
   EXPECT_TRUE(d.coasted);
   EXPECT_EQ(d.pseudoranges_used + d.dopplers_used, 0);
   EXPECT_EQ((f.state()->v_ecef_mps - v0).norm(), 0.0);
+}
+
+// f̄_D on the city drive, as the receiver uses it: after every 0.2 s update the aid is the
+// prediction over the next 0.2 s (until the next update). Scored at 0.05, 0.1, 0.15 and 0.2 s
+// ahead, every satellite, after 5 s of convergence, over three 20 s laps.
+struct AidScore {
+  double rms_hz = 0, max_hz = 0, within_3sigma = 0;
+  int n = 0;
+};
+AidScore city_aid_score(const VectorFilterOptions& opt, uint64_t seed) {
+  EpochGen gen(seed);
+  gen.truth.make_city(61.0);
+  VectorFilter f(opt, [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  AidScore a;
+  double ss = 0;
+  int inside = 0;
+  const auto e0 = gen.epoch(0.0);
+  for (int k = 0; k < 300; ++k) {
+    const double t = 0.2 * k;
+    const auto d = f.update(gen.epoch(t));
+    EXPECT_TRUE(d.initialised) << k;
+    if (k < 25) continue;
+    for (const double h : {0.05, 0.1, 0.15, 0.2})
+      for (const auto& so : e0.sats) {
+        const auto p = f.predict_doppler(so.sat, so.signals[0].sig, gen.tag(t + h));
+        if (!p) continue;
+        const double err = p->doppler_hz - gen.true_doppler(so.sat, so.signals[0].sig, t + h);
+        ss += err * err;
+        a.max_hz = std::max(a.max_hz, std::abs(err));
+        inside += std::abs(err) <= 3.0 * p->sigma_hz;
+        ++a.n;
+      }
+  }
+  a.rms_hz = std::sqrt(ss / a.n);
+  a.within_3sigma = static_cast<double>(inside) / a.n;
+  return a;
+}
+
+// The aid on a car in town. Bound from the dynamics: a constant-velocity extrapolation of even
+// the true state is wrong by a·h/λ after h s of an acceleration a, i.e. up to
+// 2.29 m/s²·0.2 s/λ_L1 = 2.4 Hz here; a filter that estimates the acceleration is wrong only
+// after the acceleration changes (each step of CityDrive), by Δa·h/λ until its next updates
+// catch up. So: the rms of f̄_D's error over the aid's span stays below a tenth of
+// a_max·0.2 s/λ (0.24 Hz), and its σ covers it (≥ 95 % within 3σ). The nearly-constant-velocity
+// model as first configured (q_a 4 m²/s³) fails both (measured: see the printout).
+TEST(VectorFilter, AidFollowsACarInTown) {
+  const uint64_t seed = 28;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  VectorFilterOptions nca;  // the defaults
+  nca.troposphere = false;
+  nca.pseudorange_sigma_floor_m = 1.0;
+  nca.pseudorange_sigma_ref_m = 0.1;
+  nca.doppler_sigma_ref_hz = 0.1;
+  ASSERT_EQ(nca.dynamics, Dynamics::kConstantAcceleration);
+  VectorFilterOptions ncv = nca;
+  ncv.dynamics = Dynamics::kConstantVelocity;
+  ncv.accel_psd_m2ps3 = 4.0;
+  const double bound_hz = 0.1 * CityDrive::max_accel_mps2() * 0.2 / kG1C.wavelength_m();
+  const AidScore a = city_aid_score(nca, seed), b = city_aid_score(ncv, seed);
+  std::printf("f̄_D error over the aid's span (%d predictions): constant acceleration (q_j %.1f m²/s⁵) rms %.3f Hz, max "
+              "%.3f Hz, within 3σ %.3f; constant velocity (q_a %.1f m²/s³) rms %.3f Hz, max %.3f Hz, within 3σ %.3f; "
+              "bound %.3f Hz\n",
+              a.n, nca.jerk_psd_m2ps5, a.rms_hz, a.max_hz, a.within_3sigma, ncv.accel_psd_m2ps3, b.rms_hz, b.max_hz,
+              b.within_3sigma, bound_hz);
+  EXPECT_LT(a.rms_hz, bound_hz);
+  EXPECT_GE(a.within_3sigma, 0.95);
+  // The old model, for the record (this test's reason): it lags the turns.
+  EXPECT_GT(b.rms_hz, bound_hz);
 }
 
 }  // namespace
