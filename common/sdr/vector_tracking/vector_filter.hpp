@@ -16,9 +16,9 @@
 // Process model over Δt (per axis; Brown & Hwang, "Introduction to Random Signals and Applied
 // Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4), one of two dynamics models
 // (VectorFilterOptions::dynamics):
-//   nearly constant velocity (NCV; white acceleration of PSD q_a, m²/s³):
+//   nearly constant velocity (NCV, the default; white acceleration of PSD q_a, m²/s³):
 //   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]
-//   nearly constant acceleration (NCA, the default; white jerk of PSD q_j, m²/s⁵; Bar-Shalom, Li &
+//   nearly constant acceleration (NCA; white jerk of PSD q_j, m²/s⁵; Bar-Shalom, Li &
 //   Kirubarajan, "Estimation with Applications to Tracking and Navigation", 2001, §6.2.3):
 //   [r; v; a]: F = [1 Δt Δt²/2; 0 1 Δt; 0 0 1],
 //              Q = q_j·[Δt⁵/20 Δt⁴/8 Δt³/6; Δt⁴/8 Δt³/3 Δt²/2; Δt³/6 Δt²/2 Δt]
@@ -28,7 +28,9 @@
 //   extrapolates a constant velocity, so on a car turning at 4 m/s on a 7 m radius (2.3 m/s²,
 //   sim/scenarios/urban-core-drive.toml) f̄_D is wrong by up to a·Δt/λ = 2.4 Hz at L1 before the
 //   next update steps it back — a sawtooth the carrier loop must track (docs/receiver.md "Vector
-//   tracking on a moving rover"). NCA extrapolates the estimated acceleration.
+//   tracking on a moving rover"). NCA extrapolates the estimated acceleration (but also through
+//   a coast, see `dynamics`). The sawtooth reaches the NCO only with aid_step_gain > 0
+//   (tracking/carrier_policy.hpp); with the default 0 it matters in open loop only.
 //   [b; d]: F = [1 Δt; 0 1], Q = [q_b Δt + q_d Δt³/3, q_d Δt²/2; q_d Δt²/2, q_d Δt]
 //           q_b = c²·h0/2 (m²/s), q_d = c²·2π²·h−2 (m²/s³): a TCXO's h0 ≈ 2e-19, h−2 ≈ 2e-20
 //   inter-signal bias: random walk q_isb (m²/s).
@@ -84,7 +86,11 @@ SatStateFn sat_states_from(const nav::NavStore& nav);
 enum class Dynamics { kConstantVelocity, kConstantAcceleration };
 
 struct VectorFilterOptions {
-  Dynamics dynamics = Dynamics::kConstantAcceleration;
+  // NCV by default: NCA extrapolates its acceleration estimate through a coast (every channel
+  // faded: measured on a static antenna's 5 s fade, hundreds of slips against none with NCV;
+  // docs/receiver.md "Vector tracking on a moving rover"); NCA is the better f̄_D while updates
+  // arrive (AidFollowsACarInTown) but needs an acceleration that decays in a coast (Singer) first.
+  Dynamics dynamics = Dynamics::kConstantVelocity;
   double accel_psd_m2ps3 = 4.0;        // q_a (NCV): a car in town (σ_a ~ 2 m/s² over a second)
   // q_j (NCA): a white-jerk PSD for a car in town: its acceleration (1.2 m/s² longitudinal,
   // 2.3 m/s² in a 4 m/s turn of 7 m radius: sim/scenarios/urban-core-drive.toml; 2-3 m/s² is

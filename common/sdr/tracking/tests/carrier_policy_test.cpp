@@ -266,7 +266,7 @@ TEST(CarrierPolicy, AidAppearingOrGoingKeepsTheFrequency) {
 // sight at L1, then stepped to the truth) into a closed 10 Hz loop at a strong signal. Stepping
 // the NCO with every aid update (aid_step_gain 1) is a 2 Hz frequency step every 0.2 s for the
 // loop; with aid_step_gain 0 the NCO stays continuous and the loop tracks the ramp itself, as the
-// unaided loop does. Phase error rms after 1 s, every seed.
+// unaided loop does (the default). Phase error rms after 1 s, every seed.
 TEST(CarrierPolicy, AidStepsDoNotReachAClosedLoopWithGainZero) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     auto rms = [&](std::optional<double> gain) {
@@ -289,7 +289,7 @@ TEST(CarrierPolicy, AidStepsDoNotReachAClosedLoopWithGainZero) {
       for (int k = 100; k < s.intervals; ++k) ss += tr.phase_error_cyc[k] * tr.phase_error_cyc[k];
       return std::sqrt(ss / (s.intervals - 100));
     };
-    const double g1 = rms(1.0), g0 = rms(0.0), unaided = rms(std::nullopt);
+    const double g1 = rms(1.0), g0 = rms(CarrierPolicyOptions{}.aid_step_gain), unaided = rms(std::nullopt);
     std::printf("seed %llu: phase error rms, aid steps to the NCO %.4f cyc, continuous %.4f cyc, unaided %.4f cyc\n",
                 static_cast<unsigned long long>(seed), g1, g0, unaided);
     EXPECT_LT(g0, 0.5 * g1) << seed;

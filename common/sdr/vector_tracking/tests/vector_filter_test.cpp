@@ -396,20 +396,20 @@ AidScore city_aid_score(const VectorFilterOptions& opt, uint64_t seed) {
 
 // The aid on a car in town. Bound from the dynamics: a constant-velocity extrapolation of even
 // the true state is wrong by a·h/λ after h s of an acceleration a, i.e. up to
-// 2.29 m/s²·0.2 s/λ_L1 = 2.4 Hz here; a filter that estimates the acceleration is wrong only
+// 2.29 m/s²·0.2 s/λ_L1 = 2.4 Hz here; a filter that estimates the acceleration (NCA) is wrong only
 // after the acceleration changes (each step of CityDrive), by Δa·h/λ until its next updates
 // catch up. So: the rms of f̄_D's error over the aid's span stays below a tenth of
 // a_max·0.2 s/λ (0.24 Hz), and its σ covers it (≥ 95 % within 3σ). The nearly-constant-velocity
-// model as first configured (q_a 4 m²/s³) fails both (measured: see the printout).
+// model (q_a 4 m²/s³, the default) fails the bound (its wide σ still covers it; measured: see the printout).
 TEST(VectorFilter, AidFollowsACarInTown) {
   const uint64_t seed = 28;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  VectorFilterOptions nca;  // the defaults
+  VectorFilterOptions nca;
+  nca.dynamics = Dynamics::kConstantAcceleration;
   nca.troposphere = false;
   nca.pseudorange_sigma_floor_m = 1.0;
   nca.pseudorange_sigma_ref_m = 0.1;
   nca.doppler_sigma_ref_hz = 0.1;
-  ASSERT_EQ(nca.dynamics, Dynamics::kConstantAcceleration);
   VectorFilterOptions ncv = nca;
   ncv.dynamics = Dynamics::kConstantVelocity;
   ncv.accel_psd_m2ps3 = 4.0;
