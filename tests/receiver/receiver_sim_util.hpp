@@ -53,12 +53,14 @@ struct SimBand {
   double center_hz = gnss::kFreqL1_hz;
   std::vector<gnss::Signal> signals{gnss::signals::kGpsL1CA};
   std::vector<gnss::Signal> rx_signals;  // what the receiver tracks on the band, if not `signals`
+  std::vector<sim::OpenSkyOptions::Fade> fades;  // blockages of the band's sky
 };
 
 inline sim::OpenSkyOptions sky(const SimBand& b) {
   sim::OpenSkyOptions so;
   so.r_rx_ecef_m = station();
   so.signals = b.signals;
+  so.fades = b.fades;
   return so;
 }
 

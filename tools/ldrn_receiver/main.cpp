@@ -115,11 +115,11 @@ struct Tracer {
       const double t_s = static_cast<double>(next_k[b]) * interval_s;
       for (const auto& r : rx.channel_snapshots(static_cast<int>(b), t_s * fs)) {
         const auto& s = r.snapshot;
-        out << fmt::format("{},{:.3f},{},{},{},{},{:.5f},{},{},{},{},{},{},{:.2f}\n", b, t_s, r.sat.to_string(), r.signal.code(),
+        out << fmt::format("{},{:.3f},{},{},{},{},{:.5f},{},{},{},{},{},{},{:.2f},{}\n", b, t_s, r.sat.to_string(), r.signal.code(),
                            r.channel_serial, sdr::to_string(s.state), s.carrier_phase_cyc,
                            s.lock_stat ? fmt::format("{:.4f}", *s.lock_stat) : "",
                            s.cn0_dbhz ? fmt::format("{:.1f}", *s.cn0_dbhz) : "", s.half_cycle_resolved ? 1 : 0,
-                           sdr::to_string(s.wipeoff), static_cast<int>(r.carrier_tier), r.doppler_aided ? 1 : 0, s.doppler_hz);
+                           sdr::to_string(s.wipeoff), static_cast<int>(r.carrier_tier), r.doppler_aided ? 1 : 0, s.doppler_hz, r.dated ? 1 : 0);
       }
     }
   }
@@ -217,7 +217,7 @@ int run(const Args& a) {
     tracer->out << "# ldrn_receiver --trace; t_s: seconds of samples since sample 0";
     if (t0) tracer->out << fmt::format(" (GPS week {} tow {:.9f})", t0->week(), t0->tow_s());
     tracer->out << "; tier 0 nominal 1 reduced 2 open loop\n";
-    tracer->out << "band,t_s,sat,signal,serial,state,phase_cyc,lock_stat,cn0_dbhz,half_cycle_resolved,wipeoff,tier,aided,doppler_hz\n";
+    tracer->out << "band,t_s,sat,signal,serial,state,phase_cyc,lock_stat,cn0_dbhz,half_cycle_resolved,wipeoff,tier,aided,doppler_hz,dated\n";
   }
   sdr::ReceiverDiagnostics diag;
   const double fs = bands.front().sample_rate_hz;
@@ -308,7 +308,8 @@ int run(const Args& a) {
                      {"cn0_dbhz", c.cn0_dbhz ? nlohmann::json(std::round(*c.cn0_dbhz * 10) / 10) : nlohmann::json()},
                      {"lock_stat", c.lock_stat ? nlohmann::json(std::round(*c.lock_stat * 1000) / 1000) : nlohmann::json()},
                      {"doppler_hz", std::round(c.doppler_hz * 10) / 10},
-                     {"transmit_time", c.has_transmit_time}});
+                     {"transmit_time", c.has_transmit_time},
+                     {"transmit_time_assisted", c.transmit_time_assisted}});
   }
   std::sort(tracked.begin(), tracked.end());
   // LNAV frame synchronisation per GPS satellite heard on L1 C/A (telemetry/lnav_decoder.hpp):
@@ -353,6 +354,14 @@ int run(const Args& a) {
                   {"symbols_missing", diag.wipeoff_symbols_missing},
                   {"symbols_contradicted", diag.wipeoff_symbols_contradicted},
                   {"contradicted_intervals", diag.wipeoff_contradicted_intervals}};
+  j["assisted_anchor"] = {{"anchors", diag.assisted_anchors},
+                          {"refusals", diag.assisted_anchor_refusals},
+                          {"verified", diag.assisted_anchors_verified},
+                          {"mismatches", diag.assisted_anchor_mismatches},
+                          {"max_residual_s", diag.assisted_anchor_max_residual_s},
+                          {"max_verified_error_s", diag.assisted_anchor_max_verified_error_s},
+                          {"symbol_polarities", diag.symbol_polarities},
+                          {"symbol_polarity_mismatches", diag.symbol_polarity_mismatches}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;

@@ -8,7 +8,7 @@ namespace ldrn::receiver_truth {
 namespace {
 
 bool claim(const RecoveryInstant& x, const RecoveryOptions& o) {
-  return x.rx && x.rx->tracking && x.rx->lock_stat && *x.rx->lock_stat >= o.lock_min && x.rx->half_cycle_resolved;
+  return x.rx && x.rx->tracking && x.rx->dated && x.rx->lock_stat && *x.rx->lock_stat >= o.lock_min && x.rx->half_cycle_resolved;
 }
 bool right(const RecoveryInstant& x, double c) { return std::abs(wrap_half(x.rx->phase_cyc - x.true_phase_cyc - c)) < 0.25; }
 bool good(const RecoveryInstant& x, double c, const RecoveryOptions& o) { return x.visible && claim(x, o) && right(x, c); }

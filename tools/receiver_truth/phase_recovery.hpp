@@ -10,7 +10,8 @@
 //   receiver (when a channel of that signal covers the instant): its carrier phase L_i (RINEX L,
 //          half a cycle added by the receiver's polarity), s_θ, whether it says the half cycle is
 //          resolved, its state, and the channel's serial (a re-acquisition is a new serial).
-//   claim_i = tracking ∧ s_θ_i ≥ lock_min ∧ half cycle resolved: the receiver says "full-cycle
+//   claim_i = tracking ∧ dated ∧ s_θ_i ≥ lock_min ∧ half cycle resolved: the receiver publishes
+//          a full-cycle observation (dated: it has a transmit time, so the epoch carries it) and says "full-cycle
 //          lock" (a wiped or pilot signal's s_θ is signed: ≈ −1 on the wrong half cycle; a Costas
 //          loop's half cycle is telemetry's polarity).
 //   e_i = wrap(L_i − Φ_i − c) ∈ [−½, ½), c the family's constant (the generator's and the
@@ -50,6 +51,9 @@ struct RecoveryRx {
   double phase_cyc = 0;
   std::optional<double> lock_stat;
   bool half_cycle_resolved = false;
+  // The channel is dated (has a transmit time), so its observation is published: a claim needs it
+  // (the trace's `dated` column; traces without it count every channel as dated).
+  bool dated = true;
   int64_t serial = 0;
 };
 

@@ -67,7 +67,7 @@ gnss::Result<Trace> read_trace(const std::string& path) {
     }
     if (line.rfind("band,", 0) == 0 || line.empty()) continue;
     const auto f = split(line);
-    if (f.size() != 14) return gnss::Error{where, fmt::format("expected 14 fields, found {}", f.size())};
+    if (f.size() != 14 && f.size() != 15) return gnss::Error{where, fmt::format("expected 14 or 15 fields, found {}", f.size())};
     const auto sat = gnss::SatId::parse(f[2]);
     if (!sat || f[3].size() != 2) return gnss::Error{where + ".sat", "\"" + f[2] + " " + f[3] + "\" is not a satellite signal"};
     const gnss::Signal sig{sat->sys, f[3][0], f[3][1]};
@@ -79,6 +79,7 @@ gnss::Result<Trace> read_trace(const std::string& path) {
       r.phase_cyc = std::stod(f[6]);
       if (!f[7].empty()) r.lock_stat = std::stod(f[7]);
       r.half_cycle_resolved = f[9] == "1";
+      if (f.size() == 15) r.dated = f[14] == "1";
       t.grid_ms.insert(ms);
       t.rows[{*sat, sig}][ms] = r;
     } catch (const std::exception&) {

@@ -594,6 +594,7 @@ struct TrackingChannel::Impl {
     const auto it = known.find(k0);
     const KnownSymbol* ks = it != known.end() ? &it->second : nullptr;
     if (sym_start && inverted && !ks) ++diag.symbols_missing;
+    if (!inverted) vote_polarity(p, ks, k);
     const bool wipe = ks && inverted.has_value();
     if (acc_n > 0 && wipe != iv_wiped) wipeoff_interval(1);  // a symbol edge: the mode changes
     if (acc_n == 0) {
@@ -626,6 +627,64 @@ struct TrackingChannel::Impl {
     if (at_symbol_end()) emit_symbol();
     const bool end = iv_wiped ? acc_n >= wiped_periods : (acc_n >= interval_periods || at_symbol_end());
     if (end) wipeoff_interval(0);
+  }
+  // Polarity from known symbols (ChannelOptions::Wipeoff::polarity_from_symbols; header). p: the
+  // prompt of period k, ks: its known symbol (none: the symbol in progress does not vote).
+  struct PolarityVote {
+    double sym_sum = 0;     // level · Re P over the symbol in progress
+    int sym_n = 0;          // its periods
+    bool sym_ok = true;     // every period of it had its known symbol
+    double sum = 0;         // over the voted symbols
+    int64_t n = 0;          // their periods
+    int64_t symbols = 0;
+    double noise_var = 0;   // mean Im² per period while locked
+    int64_t noise_n = 0;
+    std::vector<double> sums;  // per voted symbol, for the disagreement count
+  } pv;
+  void vote_polarity(const cd& p, const KnownSymbol* ks, int64_t k) {
+    if (!opt.wipeoff.polarity_from_symbols || state != ChannelState::kTracking) return;
+    if (lock_stat && *lock_stat > 0.5) {
+      ++pv.noise_n;
+      pv.noise_var += (p.imag() * p.imag() - pv.noise_var) / static_cast<double>(std::min<int64_t>(pv.noise_n, kNoiseWindow));
+    }
+    if (symbol_offset(k) == 0) {
+      pv.sym_sum = 0;
+      pv.sym_n = 0;
+      pv.sym_ok = true;
+    }
+    if (!ks) {
+      pv.sym_ok = false;  // this symbol cannot vote
+      return;
+    }
+    pv.sym_sum += ks->level * p.real();
+    ++pv.sym_n;
+    if (symbol_offset(k) != periods_per_symbol - 1 || !pv.sym_ok || pv.sym_n != periods_per_symbol) return;
+    pv.sums.push_back(pv.sym_sum);
+    pv.sum += pv.sym_sum;
+    pv.n += periods_per_symbol;
+    ++pv.symbols;
+    ++diag.polarity_votes;
+    const double t_s = static_cast<double>(pv.n) * period_s;
+    if (t_s < opt.wipeoff.polarity_min_s || pv.noise_n < kNoiseMin) return;
+    int64_t against = 0;
+    for (double x : pv.sums) against += (x < 0) != (pv.sum < 0);
+    const bool clear = std::abs(pv.sum) > opt.wipeoff.polarity_sigma * std::sqrt(pv.noise_var * static_cast<double>(pv.n));
+    const bool few_against = static_cast<double>(against) <= opt.wipeoff.polarity_max_disagree * static_cast<double>(pv.symbols);
+    if (few_against && clear) {
+      inverted = pv.sum < 0;
+      diag.polarity_from_symbols = true;
+      return;
+    }
+    // Too many symbols against the sum (a half-cycle slip while voting, a grid or symbols off):
+    // start over once the vote has run twice its minimum length.
+    if ((!few_against && t_s >= 2.0 * opt.wipeoff.polarity_min_s) || pv.symbols > 1000) {
+      const double nv = pv.noise_var;
+      const int64_t nn = pv.noise_n;
+      pv = PolarityVote{};
+      pv.noise_var = nv;
+      pv.noise_n = nn;
+      ++diag.polarity_vote_restarts;
+    }
   }
   static constexpr int64_t kNoiseWindow = 500;  // periods (EWMA length of the noise estimate)
   static constexpr int64_t kNoiseMin = 50;      // periods before the contradiction test applies
@@ -889,6 +948,7 @@ std::optional<ChannelSnapshot> TrackingChannel::snapshot_at(double n) const {
   s.lock_stat = m.lock_stat;
   s.coherent_code = m.coherent;
   s.half_cycle_resolved = !m.costas() || m.inverted.has_value();
+  s.half_cycle_added = half;
   s.wipeoff = it->wipeoff;
   s.state = m.state;
   return s;
@@ -917,6 +977,7 @@ bool TrackingChannel::pilot_synced() const { return impl_->pilot_synced; }
 std::vector<ChannelSymbol> TrackingChannel::take_symbols() { return std::exchange(impl_->symbols, {}); }
 
 void TrackingChannel::set_polarity(bool inverted) { impl_->inverted = inverted; }
+std::optional<bool> TrackingChannel::polarity() const { return impl_->inverted; }
 
 // --- Data wipeoff ---------------------------------------------------------------------------
 

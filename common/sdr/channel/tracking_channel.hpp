@@ -149,6 +149,17 @@ struct ChannelOptions {
     bool own_decisions = false;
     // A symbol piece is contradicted when level · I_piece < −contradiction_sigma · σ_piece.
     double contradiction_sigma = 3.0;
+    // Polarity from known symbols (the receiver's assisted anchor: a channel dated from the
+    // receiver's solution before its telemetry gave the polarity). While the polarity is unknown
+    // the known symbols are not wiped; each whole symbol's Σ level · Re P (Costas-tracked) votes
+    // on the half cycle. Decided when at least polarity_min_s of symbols voted, at most
+    // polarity_max_disagree of them against the sum's sign (a symbol grid one symbol off, or wrong
+    // symbols, disagree about half the time), and |Σ| > polarity_sigma · σ √n (σ² the per-period
+    // variance of Im P, n the periods summed). false: only telemetry gives the polarity.
+    bool polarity_from_symbols = true;
+    double polarity_min_s = 0.1;
+    double polarity_max_disagree = 0.1;
+    double polarity_sigma = 5.0;
   } wipeoff;
 };
 
@@ -168,6 +179,7 @@ struct ChannelSnapshot {
   std::optional<double> lock_stat;  // s_θ of the last N_L intervals
   bool coherent_code = false;
   bool half_cycle_resolved = false;
+  bool half_cycle_added = false;   // carrier_phase_cyc includes the half cycle of an inverted Costas loop
   WipeoffMode wipeoff = WipeoffMode::kNone;
   ChannelState state = ChannelState::kPullIn;
 };
@@ -203,6 +215,10 @@ struct ChannelDiagnostics {
   int64_t contradicted_intervals = 0;  // wiped intervals that fell back to Costas for a contradiction
   int64_t own_decision_intervals = 0;  // pilot intervals with the decision-wiped data prompt added
   int64_t relock_jumps = 0;            // ChannelOptions::carrier_relock_jump: replica phase jumps at re-lock
+  // Polarity from known symbols (ChannelOptions::Wipeoff::polarity_from_symbols).
+  int64_t polarity_votes = 0;          // whole known symbols that voted on the half cycle
+  int64_t polarity_vote_restarts = 0;  // votes restarted for too many disagreeing symbols
+  bool polarity_from_symbols = false;  // the polarity was decided from known symbols
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a
@@ -254,6 +270,8 @@ class TrackingChannel {
   std::vector<ChannelSymbol> take_symbols();
   // Telemetry's verdict on the data polarity: true when the loop sits on the inverted half cycle.
   void set_polarity(bool inverted);
+  // The data polarity the channel applies (telemetry's, or decided from known symbols), if known.
+  std::optional<bool> polarity() const;
   std::optional<double> cn0_dbhz() const;
   std::optional<double> lock_stat() const;
   double doppler_hz() const;

@@ -82,6 +82,17 @@ void load_wipeoff(config::Table t, sdr::WipeoffOptions& w) {
   t.get("sbas_lag_s", w.sbas_lag_s, 0.0, 0.499);
   t.get("own_decisions", w.own_decisions);
   t.get("contradiction_sigma", w.contradiction_sigma, 0.5, 20.0);
+  t.get("polarity_from_symbols", w.polarity_from_symbols);
+  t.get("polarity_min_s", w.polarity_min_s, 0.02, 10.0);
+  t.finish();
+}
+
+// The assisted anchor (AssistedAnchorOptions in receiver.hpp): re-acquired channels dated from
+// the receiver's own solution.
+void load_assisted_anchor(config::Table t, sdr::AssistedAnchorOptions& a) {
+  t.get("enabled", a.enabled);
+  t.get("max_residual_s", a.max_residual_s, 1e-8, 1e-4);
+  t.get("max_fix_age_s", a.max_fix_age_s, 0.1, 600.0);
   t.finish();
 }
 
@@ -117,6 +128,7 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   load_channel(root.sub("channel"), opt.channel);
   load_acquisition(root.sub("acquisition"), opt.acquisition);
   load_wipeoff(root.sub("wipeoff"), opt.wipeoff);
+  load_assisted_anchor(root.sub("assisted_anchor"), opt.assisted_anchor);
   root.finish();
   return root.status();
 }

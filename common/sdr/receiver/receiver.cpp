@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <variant>
 
 #include "common/gnss/constants.hpp"
@@ -93,6 +94,10 @@ struct Slot {
   uint8_t pending_lli = 1;  // the first epoch of a channel is a new lock
   std::optional<bool> last_polarity;
   bool anchor_from_other_band = false;  // anchor_from_other_band(): until the signal's own telemetry dates it
+  bool anchor_assisted = false;         // assisted_anchor(): until the signal's own telemetry dates it
+  std::set<std::string> refusals;       // assisted-anchor refusal reasons already counted for this channel
+  bool published_unresolved = false;    // an epoch carried its phase with the half cycle unresolved
+  bool symbol_polarity_counted = false;
   ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
   int64_t serial = 0;                   // the receiver's count of channels started before this one
 };
@@ -131,6 +136,8 @@ struct Receiver::Impl {
   std::map<gnss::SatId, std::pair<int64_t, gnss::GpsTime>> sbas_dating;
   std::optional<StreamClock> clock;  // receiver time of band 0's sample index (bands are aligned)
   std::optional<gnss::Vec3> spp_position;  // last single-point position (no known position)
+  std::optional<double> spp_sample;          // band-0 sample index of that fix
+  std::optional<double> last_solution_sample;  // ... of the last epoch whose clock was solved
   bool clock_solved = false;
   std::optional<std::pair<double, gnss::GpsTime>> last_fix;  // (sample index, GPS time)
   double rate_error = 0.0;
@@ -363,6 +370,8 @@ struct Receiver::Impl {
     co.wipeoff.enabled = wipeoff_active();
     co.wipeoff.own_decisions = opt.wipeoff.own_decisions;
     co.wipeoff.contradiction_sigma = opt.wipeoff.contradiction_sigma;
+    co.wipeoff.polarity_from_symbols = opt.wipeoff.polarity_from_symbols;
+    co.wipeoff.polarity_min_s = opt.wipeoff.polarity_min_s;
     co.sample_rate_hz = b.cfg.sample_rate_hz;
     co.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
     auto ch = TrackingChannel::create(*spec, Handover{code_epoch_sample, doppler_hz}, co);
@@ -533,6 +542,11 @@ struct Receiver::Impl {
   // A frame's polarity and transmit time into the slot: one path for every signal kind.
   void apply(Slot& s, const FrameEvent& ev) {
     if (s.last_polarity && *s.last_polarity != ev.inverted) s.pending_lli |= gnss::kLliLossOfLock;  // half-cycle slip (Costas)
+    if (!s.last_polarity)
+      if (const auto p = s.ch->polarity(); p && *p != ev.inverted) {  // the known symbols' vote was wrong
+        s.pending_lli |= gnss::kLliLossOfLock;
+        ++diag.symbol_polarity_mismatches;
+      }
     s.last_polarity = ev.inverted;
     s.ch->set_polarity(ev.inverted);
     ++diag.frames_by_signal[s.ch->spec().signal.to_string()];
@@ -551,17 +565,29 @@ struct Receiver::Impl {
     if (t_tx - *t_rx > 302400.0) t_tx = t_tx - 604800.0;
     if (*t_rx - t_tx > 302400.0) t_tx = t_tx + 604800.0;
     const TransmitAnchor a{*k, t_tx};
-    if (s.anchor && s.anchor_from_other_band) {
+    if (s.anchor && (s.anchor_from_other_band || s.anchor_assisted)) {
       const auto snap = s.ch->snapshot_at(static_cast<double>(s.ch->next_sample()) - 1.0);
       if (snap) {
         const auto& spec = s.ch->spec();
         const double d = transmit_time(a, {snap->code_epoch, snap->code_phase_chips}, spec.code_period_s, spec.chip_rate_hz) -
                          transmit_time(*s.anchor, {snap->code_epoch, snap->code_phase_chips}, spec.code_period_s, spec.chip_rate_hz);
-        if (std::abs(d) > 1e-6) ++diag.cross_band_anchor_mismatches;
+        if (s.anchor_assisted) {
+          if (std::abs(d) > 1e-6) {
+            // A wrong assisted transmit time: never silent. Counted, the arc is broken (LLI).
+            ++diag.assisted_anchor_mismatches;
+            s.pending_lli |= gnss::kLliLossOfLock;
+          } else {
+            ++diag.assisted_anchors_verified;
+            diag.assisted_anchor_max_verified_error_s = std::max(diag.assisted_anchor_max_verified_error_s, std::abs(d));
+          }
+        } else if (std::abs(d) > 1e-6) {
+          ++diag.cross_band_anchor_mismatches;
+        }
       }
     }
     s.anchor = a;
     s.anchor_from_other_band = false;
+    s.anchor_assisted = false;
   }
 
   void telemetry(Slot& s) {
@@ -572,6 +598,75 @@ struct Receiver::Impl {
       for (const auto& sym : symbols)
         if (const auto ev = std::visit([&](auto& d) { return decode(d, s, sym); }, it->second)) apply(s, *ev);
     if (!s.anchor) anchor_from_other_band(s);
+    if (!s.anchor) assisted_anchor(s);
+    if (!s.symbol_polarity_counted && s.ch->diagnostics().polarity_from_symbols) {
+      s.symbol_polarity_counted = true;
+      ++diag.symbol_polarities;
+    }
+  }
+
+  // --- the assisted anchor (AssistedAnchorOptions) -------------------------------------------
+
+  // The receiver's position at band-0 sample n for the assisted anchor: the known one, else the
+  // newest of the vector filter's state (moved by its velocity) and the last single-point fix, if
+  // no older than max_fix_age_s.
+  std::optional<gnss::Vec3> assist_position(const gnss::GpsTime& t, double n) const {
+    if (opt.position_ecef_m) return opt.position_ecef_m;
+    const double max_age = opt.assisted_anchor.max_fix_age_s;
+    std::optional<gnss::Vec3> best;
+    double best_age = max_age;
+    if (vector && vector->initialised())
+      if (const auto st = vector->state(); st && std::abs(t - st->t) <= max_age) {
+        best = st->r_ecef_m + st->v_ecef_mps * (t - st->t);
+        best_age = std::abs(t - st->t);
+      }
+    if (spp_position && spp_sample) {
+      const double age = (n - *spp_sample) / fs();
+      if (age <= max_age && (!best || age < best_age)) best = spp_position;
+    }
+    return best;
+  }
+
+  // Dates a tracking channel without a transmit time from the receiver's time, position and the
+  // satellite's ephemeris (receiver.hpp: AssistedAnchorOptions, the equations and the bound).
+  void assisted_anchor(Slot& s) {
+    if (!opt.assisted_anchor.enabled || s.ch->state() != ChannelState::kTracking) return;
+    const auto& spec = s.ch->spec();
+    const auto refuse = [&](const char* why) {
+      if (s.refusals.insert(why).second) ++diag.assisted_anchor_refusals[why];
+    };
+    const double n = static_cast<double>(s.ch->next_sample()) - 1.0;
+    const auto t = time_of(n);
+    if (!clock_solved || !t || !last_solution_sample || (n - *last_solution_sample) / fs() > opt.assisted_anchor.max_fix_age_s)
+      return refuse("no_time");
+    const auto pos = assist_position(*t, n);
+    if (!pos) return refuse("no_position");
+    const auto snap = s.ch->snapshot_at(n);
+    if (!snap) return;
+    double tau = spec.sat.sys == gnss::System::Sbas ? kGeoTravel_s : kNominalTravel_s;
+    std::optional<nav::SatState> st;
+    for (int it = 0; it < 3; ++it) {
+      st = nav.sat_state(spec.sat, *t - tau);
+      if (!st) return refuse("no_ephemeris");
+      tau = gnss::range_sagnac_m(*pos, st->r_ecef_m) / gnss::kSpeedOfLight_mps;
+    }
+    const gnss::GpsTime t_start = *t - tau + st->clock_s - snap->code_phase_chips / spec.chip_rate_hz;
+    const gnss::GpsTime t_k = t_start.rounded(spec.code_period_s);
+    const double r = t_start - t_k;
+    if (!(std::abs(r) <= opt.assisted_anchor.max_residual_s)) return refuse("residual");
+    // The symbol grid of bit synchronisation must fall on the transmit-time grid.
+    if (const auto grid = s.ch->symbol_grid(); grid && grid->periods_per_symbol > 1) {
+      const int pps = grid->periods_per_symbol;
+      const int64_t k = snap->code_epoch;
+      const int64_t k_s = k + ((grid->phase - k) % pps + pps) % pps;
+      const gnss::GpsTime t_s = t_k + static_cast<double>(k_s - k) * spec.code_period_s;
+      if (std::abs(t_s - t_s.rounded(pps * spec.code_period_s)) > 1e-7) return refuse("symbol_grid");
+    }
+    const double fault_s = opt.assisted_anchor.fault_sat == spec.sat ? opt.assisted_anchor.fault_offset_s : 0.0;
+    s.anchor = TransmitAnchor{snap->code_epoch, t_k + fault_s};
+    s.anchor_assisted = true;
+    ++diag.assisted_anchors;
+    diag.assisted_anchor_max_residual_s = std::max(diag.assisted_anchor_max_residual_s, std::abs(r));
   }
 
   // A signal not dated by its own telemetry yet (L2C before its first CNAV messages, 24 s or
@@ -628,7 +723,10 @@ struct Receiver::Impl {
   // sample `limit` (and one period beyond), on the channel's grid, by transmit time.
   void feed_known_symbols(Slot& s, int64_t limit) {
     const auto& spec = s.ch->spec();
-    if (!wipes_from_source(spec.signal) || !s.anchor || !s.last_polarity || s.ch->state() != ChannelState::kTracking)
+    // Asked once the channel is dated: by its telemetry (polarity known), or assisted (the
+    // channel then decides the polarity from the known symbols before wiping them).
+    if (!wipes_from_source(spec.signal) || !s.anchor || (!s.last_polarity && !s.anchor_assisted) ||
+        s.ch->state() != ChannelState::kTracking)
       return;
     const auto grid = s.ch->symbol_grid();
     if (!grid) return;
@@ -691,6 +789,14 @@ struct Receiver::Impl {
           continue;
         }
         o.lock_stat = snap->lock_stat;
+        // A phase published with its half cycle unresolved that the resolution moved by half a
+        // cycle: the arc is broken (LLI loss of lock at the first resolved epoch).
+        if (!snap->half_cycle_resolved) {
+          s.published_unresolved = true;
+        } else if (s.published_unresolved) {
+          if (snap->half_cycle_added) s.pending_lli |= gnss::kLliLossOfLock;
+          s.published_unresolved = false;
+        }
         o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : gnss::kLliHalfCycle));
         o.tracking = gnss::TrackingFlags{snap->coherent_code, to_gnss(snap->wipeoff)};
         if (wipeoff_active() || opt.wipeoff.own_decisions) ++diag.wipeoff_obs_by_mode[to_string(snap->wipeoff)];
@@ -778,7 +884,11 @@ struct Receiver::Impl {
       if (!n || !channels_past(*n)) return;
       gnss::ObsEpoch e = measure(*next_epoch, *n);
       if (const auto fix = solve_clock(e, nav, opt.position_ecef_m, {})) {
-        if (fix->r_ecef_m) spp_position = fix->r_ecef_m;
+        last_solution_sample = *n;
+        if (fix->r_ecef_m) {
+          spp_position = fix->r_ecef_m;
+          spp_sample = *n;
+        }
         if (!clock_solved || std::abs(fix->bias_s) > opt.clock_steer_threshold_s) {
           steer(*n, *next_epoch - fix->bias_s);
           const auto n2 = clock->index_at(*next_epoch);
@@ -812,6 +922,10 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
   if (bands.empty()) return gnss::Error{"receiver", "no sample streams"};
   if (!(opt.wipeoff.sbas_lag_s >= 0.0 && opt.wipeoff.sbas_lag_s < 0.5))
     return gnss::Error{"receiver", "wipeoff.sbas_lag_s " + std::to_string(opt.wipeoff.sbas_lag_s) + " s is outside [0, 0.5)"};
+  if (!(opt.assisted_anchor.max_residual_s > 0.0 && opt.assisted_anchor.max_residual_s <= 1e-4))
+    return gnss::Error{"receiver", "assisted_anchor.max_residual_s must be in (0, 1e-4] s"};
+  if (!(opt.assisted_anchor.max_fix_age_s > 0.0 && opt.assisted_anchor.max_fix_age_s <= 600.0))
+    return gnss::Error{"receiver", "assisted_anchor.max_fix_age_s must be in (0, 600] s"};
   if (!(opt.wipeoff.contradiction_sigma > 0.0))
     return gnss::Error{"receiver", "wipeoff.contradiction_sigma must be positive"};
   for (const auto& b : bands)
@@ -921,7 +1035,8 @@ std::vector<ChannelStatus> Receiver::channels() const {
       c.lock_stat = s.ch->lock_stat();
       c.doppler_hz = s.ch->doppler_hz();
       c.has_transmit_time = s.anchor.has_value();
-      c.transmit_time_from_own_telemetry = s.anchor.has_value() && !s.anchor_from_other_band;
+      c.transmit_time_from_own_telemetry = s.anchor.has_value() && !s.anchor_from_other_band && !s.anchor_assisted;
+      c.transmit_time_assisted = s.anchor_assisted;
       c.wipeoff = s.ch->wipeoff_mode();
       c.doppler_aided = s.ch->doppler_aided();
       c.carrier_tier = s.ch->carrier_tier();
@@ -938,7 +1053,7 @@ std::vector<ChannelTraceRow> Receiver::channel_snapshots(int band, double sample
   for (const auto& s : impl_->bands[static_cast<size_t>(band)].slots) {
     const auto snap = s.ch->snapshot_at(sample);
     if (!snap) continue;
-    v.push_back({s.ch->spec().sat, s.ch->spec().signal, s.serial, *snap, s.ch->carrier_tier(), s.ch->doppler_aided()});
+    v.push_back({s.ch->spec().sat, s.ch->spec().signal, s.serial, *snap, s.anchor.has_value(), s.ch->carrier_tier(), s.ch->doppler_aided()});
   }
   return v;
 }

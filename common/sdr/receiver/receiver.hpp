@@ -81,6 +81,8 @@ struct AcquisitionPolicy {
 //     edges); an unknown one (missing, late) or a contradicted one falls back to Costas for that
 //     interval, counted in the diagnostics, and the snapshot of that interval says kNone.
 //     A channel started before the source was set does not ask it (set the source before push()).
+//     A channel dated by the assisted anchor (AssistedAnchorOptions) asks from its anchor on,
+//     before its telemetry: its polarity is decided from the known symbols first (Costas until then).
 //   * SBAS: the network's observed symbols reach the rover after the signal (station latency
 //     25-60 ms + the network), so with wipeoff active every SBAS channel runs sbas_lag_s behind the
 //     newest sample of its band (the band's SampleWindow retains that much more); epochs are formed
@@ -96,6 +98,46 @@ struct WipeoffOptions {
   double sbas_lag_s = 0.1;   // [0, 0.5): the channels' snapshot history must still cover an epoch
   bool own_decisions = false;
   double contradiction_sigma = 3.0;  // > 0; ChannelOptions::Wipeoff::contradiction_sigma
+  // A channel dated by the assisted anchor (no polarity from telemetry yet) decides its polarity
+  // from the known symbols (ChannelOptions::Wipeoff::polarity_from_symbols) over at least
+  // polarity_min_s, then wipes them; false: it waits for telemetry's polarity.
+  bool polarity_from_symbols = true;
+  double polarity_min_s = 0.1;  // [0.02, 10]
+};
+
+// The assisted anchor (issue 10): a channel that (re-)acquires is dated from the receiver's own
+// solution instead of waiting for its telemetry (the next LNAV subframe TOW, I/NAV page or SBAS
+// message: 6-15 s). Once the receiver has solved its time (a clock fix no older than
+// max_fix_age_s), has a position (the known one; else the vector filter's state or the last
+// single-point fix, no older than max_fix_age_s) and the satellite's ephemeris (nav store), at a
+// sample n the tracking channel covers
+//   t_tx(n) = t_rx(n) − τ + Δt_sv,   τ = |r_sat(t_rx − τ) − r_rx| / c (Sagnac), Δt_sv the satellite clock
+// is the predicted satellite transmit time; less the channel's code phase it is the predicted start
+// of the channel's code epoch k, which must be a whole code period of satellite time:
+//   t_k = round_T(t_tx(n) − φ/f_chip),  residual r = t_tx(n) − φ/f_chip − t_k.
+// |r| is the prediction error modulo T (the pseudorange's prediction error / c). Accepted when
+// |r| ≤ max_residual_s: the integer code period is then right unless the prediction error is at
+// least T − max_residual_s (C/A 1 ms: ≈ 300 km of position or 1 ms of clock — impossible with a
+// clock fix and a position that recent), and a false lock (random code phase) passes with
+// probability 2 max_residual_s / T (0.6 % for C/A). The data symbol grid (bit synchronisation)
+// must fall on the transmit-time grid (LNAV 20 ms, SBAS 2 ms; E1 and L2C symbols are a code
+// period): else refused. Refusals are counted by reason and retried at the next push.
+// With the anchor the channel has pseudoranges at once; a Costas channel's phase carries LLI bit 1
+// until the polarity is known (telemetry, or with data wipeoff the known symbols' vote:
+// ChannelOptions::Wipeoff::polarity_from_symbols), then LLI bit 0 if the half cycle moved it.
+// When the channel's telemetry dates it, the anchors are compared: a difference > 1 µs is counted
+// (assisted_anchor_mismatches), the telemetry's anchor replaces it and the next epoch carries LLI
+// loss of lock; a polarity from symbols that telemetry contradicts likewise.
+// Off by default: a station's RINEX is then what it was (every Costas phase resolved by telemetry
+// before its first epoch); the rover turns it on (`[assisted_anchor] enabled`).
+struct AssistedAnchorOptions {
+  bool enabled = false;
+  double max_residual_s = 3e-6;  // (0, 1e-4]
+  double max_fix_age_s = 30.0;   // (0, 600]
+  // Fault injection (tests of the telemetry verification only): the assisted anchors of fault_sat
+  // are moved by fault_offset_s (a wrong integer code period when it is a multiple of one).
+  std::optional<gnss::SatId> fault_sat;
+  double fault_offset_s = 0;
 };
 
 struct ReceiverOptions {
@@ -111,6 +153,7 @@ struct ReceiverOptions {
   // GEOs in view.
   std::vector<int> sbas_prns;
   WipeoffOptions wipeoff;
+  AssistedAnchorOptions assisted_anchor;
   // Hybrid vector tracking (the paper's): every epoch feeds a central nearly-constant-velocity
   // Kalman filter (vector_tracking/vector_filter.hpp) whose model Doppler f̄_D each tracking
   // channel closes its carrier loop around (set_doppler_aid, valid vector_aid_valid_s); false:
@@ -170,7 +213,8 @@ struct ChannelStatus {
   std::optional<double> lock_stat;
   double doppler_hz = 0;
   bool has_transmit_time = false;
-  bool transmit_time_from_own_telemetry = false;  // not (or no longer) dated from another band
+  bool transmit_time_from_own_telemetry = false;  // not (or no longer) dated from another band or the solution
+  bool transmit_time_assisted = false;            // dated from the receiver's solution (AssistedAnchorOptions)
   // Phase locked now: tracking, or still in pull-in (e.g. a recording too short for bit
   // synchronisation) with s_θ at or above ChannelOptions::coherent_lock_min.
   bool phase_locked = false;
@@ -186,6 +230,7 @@ struct ChannelTraceRow {
   gnss::Signal signal;
   int64_t channel_serial = 0;  // distinct per started channel (a re-acquisition is a new one)
   ChannelSnapshot snapshot;
+  bool dated = false;  // the channel has a transmit time: its observables are published
   tracking::CarrierTier carrier_tier = tracking::CarrierTier::kNominal;  // of the channel's last interval
   bool doppler_aided = false;
 };
@@ -225,6 +270,18 @@ struct ReceiverDiagnostics {
   int64_t wipeoff_symbols_missing = 0;
   int64_t wipeoff_symbols_contradicted = 0;
   int64_t wipeoff_contradicted_intervals = 0;
+  // Assisted anchors (AssistedAnchorOptions): channels dated from the solution; refusals by
+  // reason ("no_time", "no_position", "no_ephemeris", "residual", "symbol_grid"; counted once per
+  // reason and channel); verified / contradicted by the channel's own telemetry later;
+  // polarities decided from known symbols, and those telemetry contradicted.
+  int64_t assisted_anchors = 0;
+  std::map<std::string, int64_t> assisted_anchor_refusals;
+  int64_t assisted_anchors_verified = 0;
+  int64_t assisted_anchor_mismatches = 0;
+  double assisted_anchor_max_residual_s = 0;  // largest |r| accepted
+  double assisted_anchor_max_verified_error_s = 0;  // largest |Δt_tx| at verification (≤ 1 µs ones)
+  int64_t symbol_polarities = 0;
+  int64_t symbol_polarity_mismatches = 0;
   std::map<std::string, int64_t> wipeoff_obs_by_mode;  // observations in epochs, by the snapshot's WipeoffMode
   VectorTrackingDiagnostics vector;
 };
