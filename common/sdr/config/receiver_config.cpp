@@ -93,6 +93,7 @@ void load_assisted_anchor(config::Table t, sdr::AssistedAnchorOptions& a) {
   t.get("enabled", a.enabled);
   t.get("max_residual_s", a.max_residual_s, 1e-8, 1e-4);
   t.get("max_fix_age_s", a.max_fix_age_s, 0.1, 600.0);
+  t.get("feed_vector", a.feed_vector);
   t.finish();
 }
 

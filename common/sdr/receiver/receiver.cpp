@@ -847,7 +847,8 @@ struct Receiver::Impl {
       std::erase_if(so.signals, [&](const gnss::SignalObs& o) {
         for (const auto& b : bands)
           for (const auto& s : b.slots)
-            if (s.ch->spec().sat == so.sat && s.ch->spec().signal == o.sig) return s.ch->locked_s() < opt.vector_min_locked_s;
+            if (s.ch->spec().sat == so.sat && s.ch->spec().signal == o.sig)
+              return s.ch->locked_s() < opt.vector_min_locked_s || (s.anchor_assisted && !opt.assisted_anchor.feed_vector);
         return true;
       });
     std::erase_if(e.sats, [](const gnss::SatObs& so) { return so.signals.empty(); });

@@ -134,6 +134,11 @@ struct AssistedAnchorOptions {
   bool enabled = false;
   double max_residual_s = 3e-6;  // (0, 1e-4]
   double max_fix_age_s = 30.0;   // (0, 600]
+  // Assisted-dated channels feed the vector filter (ReceiverOptions::vector) before their
+  // telemetry verified them. false: only telemetry-dated channels do (the filter's inputs are then
+  // what they were without the assisted anchor; a channel re-acquired on a reflection is dated at
+  // once, its pseudorange biased by the path excess, which mis-aided the others on the urban drive).
+  bool feed_vector = false;
   // Fault injection (tests of the telemetry verification only): the assisted anchors of fault_sat
   // are moved by fault_offset_s (a wrong integer code period when it is a multiple of one).
   std::optional<gnss::SatId> fault_sat;
