@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/sdr/receiver/wipeoff_source.hpp"
 #include "tests/receiver/receiver_sim_util.hpp"
 
 namespace ldrn::receiver_test {
@@ -150,6 +151,95 @@ TEST(ReceiverAssistedAnchor, ChannelsAreDatedFromTheSolutionAndAWrongAnchorIsCau
   ASSERT_TRUE(first_right);
   EXPECT_TRUE(qv[*first_right].lli & gnss::kLliLossOfLock);
   for (size_t i = *first_right; i < qv.size(); ++i) EXPECT_LT(std::abs(qv[i].code_err_m), 15.0) << qv[i].t_s;
+}
+
+// The simulator's LNAV symbols (sim::IfGenerator's streams, created as it renders) as the
+// network's predictions.
+class SimLnavSource : public sdr::WipeoffSymbolSource {
+ public:
+  explicit SimLnavSource(const std::vector<std::unique_ptr<sim::IfGenerator>>& gens) : gens_(gens) {}
+  std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
+                                              const gnss::GpsTime& t) const override {
+    for (const auto& g : gens_)
+      for (const auto* st : g->symbol_streams()) {
+        if (st->sat() != sat || !(st->sig() == sig)) continue;
+        const auto b = st->symbol_at(t + 0.25 * st->symbol_period_s());  // inside the symbol that starts at t
+        if (!b) return std::nullopt;
+        return sdr::WipeoffSymbol{*b, sdr::WipeoffMode::kPredicted};
+      }
+    return std::nullopt;
+  }
+
+ private:
+  const std::vector<std::unique_ptr<sim::IfGenerator>>& gens_;
+};
+
+// With data wipeoff, a channel dated from the solution decides its polarity from the known symbols
+// (ChannelOptions::Wipeoff::polarity_from_symbols) within a few epochs of its return and is then
+// wiped: full-cycle phase long before its telemetry (G19 of this seed is never LNAV-dated again in
+// the run), the half cycle right.
+TEST(ReceiverAssistedAnchor, WithWipeoffTheKnownSymbolsResolveTheHalfCycleAtOnce) {
+  const uint64_t seed = 61;
+  const auto sats = sats_by_cn0();
+  SimBand band;
+  const std::vector<gnss::SatId> blocked{sats[2], sats[3]};
+  band.fades.push_back({kStart + kFadeFrom_s, kStart + kFadeTo_s, 80.0, blocked});
+  sdr::ReceiverOptions ro;
+  ro.assisted_anchor.enabled = true;
+  ro.wipeoff.enabled = true;
+  std::unique_ptr<SimLnavSource> source;
+  const SimRun r = run_receiver_bands(bundled_nav_cached(), {band}, 20.0, /*assistance=*/true, seed, ro, nullptr, kRate,
+                                      [&](sdr::Receiver& rx, const std::vector<std::unique_ptr<sim::IfGenerator>>& gens) {
+                                        source = std::make_unique<SimLnavSource>(gens);
+                                        rx.set_wipeoff_source(source.get());
+                                      });
+  const auto& d = r.diag;
+  std::printf("assisted anchors %lld, polarities from symbols %lld (contradicted by telemetry %lld), wiped intervals %lld\n",
+              static_cast<long long>(d.assisted_anchors), static_cast<long long>(d.symbol_polarities),
+              static_cast<long long>(d.symbol_polarity_mismatches), static_cast<long long>(d.wipeoff_wiped_intervals));
+  EXPECT_GE(d.assisted_anchors, 2);
+  EXPECT_GE(d.symbol_polarities, 1);
+  EXPECT_EQ(d.symbol_polarity_mismatches, 0);
+  EXPECT_EQ(d.assisted_anchor_mismatches, 0);
+  // The carrier of each re-acquired channel at the end against the truth: a re-acquisition can end
+  // in the Costas false lock 50 Hz off (half a cycle per 10 ms interval; seen on 3 of 4
+  // re-acquisitions of seeds 61's G09, G19, G20: a pull-in problem, not the anchor's). Its known
+  // symbols then do not correlate with its prompts: the vote must not decide a polarity.
+  std::map<gnss::SatId, double> doppler_err_hz;
+  {
+    const sim::OpenSkySource src(bundled_nav_cached(), sky(band));
+    const auto tr = truth_at(src, kStart + 20.0);
+    for (const auto& c : r.channels)
+      if (tr.count(c.sat)) doppler_err_hz[c.sat] = c.doppler_hz - tr.at(c.sat).paths[0].doppler_hz;
+  }
+  const auto pe = per_epoch(r, band);
+  int resolved_right = 0;
+  for (const auto& sat : blocked) {
+    ASSERT_TRUE(pe.count(sat)) << sat.to_string();
+    ASSERT_TRUE(doppler_err_hz.count(sat)) << sat.to_string();
+    const auto& v = pe.at(sat);
+    const auto back = std::find_if(v.begin(), v.end(), [](const PerEpoch& p) { return p.t_s > kFadeTo_s; });
+    ASSERT_NE(back, v.end());
+    EXPECT_LT(back->t_s, kFadeTo_s + 4.0);
+    const auto full = std::find_if(back, v.end(), [](const PerEpoch& p) { return !(p.lli & gnss::kLliHalfCycle); });
+    const bool carrier_right = std::abs(doppler_err_hz.at(sat)) < 5.0;
+    std::printf("%s: Doppler error at the end %.1f Hz; first epoch after the blockage %.1f s, first full-cycle %s s\n",
+                sat.to_string().c_str(), doppler_err_hz.at(sat), back->t_s,
+                full != v.end() ? std::to_string(full->t_s).c_str() : "none");
+    for (auto it = back; it != v.end(); ++it) EXPECT_LT(std::abs(it->code_err_m), 15.0) << sat.to_string() << " at " << it->t_s;
+    if (!carrier_right) {
+      EXPECT_EQ(full, v.end()) << sat.to_string() << ": a false carrier lock claimed full-cycle";
+      continue;
+    }
+    ASSERT_NE(full, v.end()) << sat.to_string();
+    EXPECT_LE(full->t_s - back->t_s, 0.61);  // the vote: 0.1 s of symbols once phase locked
+    ++resolved_right;
+    for (auto it = full; it != v.end(); ++it) {
+      EXPECT_FALSE(it->lli & gnss::kLliHalfCycle) << sat.to_string() << " at " << it->t_s;
+      EXPECT_LT(std::abs(it->frac_cyc), 0.1) << sat.to_string() << " at " << it->t_s;
+    }
+  }
+  EXPECT_GE(resolved_right, 1);
 }
 
 // Without the option nothing is dated before its own telemetry (the station's RINEX is unchanged:
