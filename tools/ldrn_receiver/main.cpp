@@ -12,7 +12,7 @@
 // --wipeoff-sbas-latency-s (station and network; the receiver's sbas_lag_s must cover it).
 // Needs `--set wipeoff.enabled=true` and a SigMF start time (the sample clock = GPS time).
 // --trace CSV writes every channel's replica (TrackingChannel::snapshot_at) every
-// --trace-interval-s of samples: state, carrier phase, s_θ, half cycle, wipeoff, carrier tier
+// --trace-interval-s of samples: state, carrier phase, s_θ, half cycle, wipeoff, carrier tier, dated
 // (for tools/receiver_truth --trace: recovery after blockages, slips against the true phase).
 //
 // Reads the streams block by block (never a whole file), runs the receiver and writes RINEX 3.04
