@@ -37,6 +37,7 @@ gnss::Result<Entity> create_topic(const Participant& p, const dds_topic_descript
 
 namespace partitions {
 std::string station(const std::string& id) { return kStationPrefix + id; }
+std::string assist(const std::string& id) { return kAssistPrefix + id; }
 }  // namespace partitions
 
 std::string to_string(PartitionCheck c) {

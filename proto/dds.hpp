@@ -54,13 +54,23 @@ inline constexpr const char* kStationAssignment = "ldrn_v1_station_assignment"; 
 // grant names its partition only (deploy/security/make-pki.sh), so Cyclone's access control
 // refuses a writer in another station's partition; the server checks every station sample's id
 // against the partition its writer is in (check_station_partition), which holds without security
-// too. Every other topic (heartbeats, assistance, rover topics) stays in the default partition.
+// too.
+// The server republishes each station's observation epochs (ldrn_v2_assist_observation) in the
+// partition "assist/<ID>", one writer per station (a rover subscribes only to the stations it may
+// use: rover/live; a monitor of every station reads "assist/*"), and a copy in the default
+// partition only while a reader there exists (an older rover; status assist_default_copy).
+// Every other topic (heartbeats, the v1 assist copy, ephemerides, station infos, bits,
+// assignments, rover topics) stays in the default partition.
 namespace partitions {
 inline constexpr const char* kStationPrefix = "station/";
 inline constexpr const char* kAllStations = "station/*";  // a reader's wildcard (fnmatch pattern)
+inline constexpr const char* kAssistPrefix = "assist/";
+inline constexpr const char* kAllAssist = "assist/*";     // a reader's wildcard: every station's assistance
 inline constexpr const char* kDefault = "";               // the default partition
 // "station/<id>"; id: a valid identifier (proto/convert.hpp check_id), so never a wildcard.
 std::string station(const std::string& id);
+// "assist/<id>": the partition of station <id>'s assistance observations (same id rules).
+std::string assist(const std::string& id);
 }  // namespace partitions
 
 // A station sample against the partitions of the writer it came from.

@@ -16,18 +16,18 @@
 # (default 3650). Subjects: "CN=<node>,O=LDRN" (RFC 2253 order, as the permissions grants name them).
 #
 # Rules (Cyclone 0.10 access control matches topic names and partitions; a station writes its own
-# topics in the partition "station/<ID>", every other topic is in the default partition;
-# proto/dds.hpp "partitions"):
+# topics in the partition "station/<ID>", the server each station's assistance observations in
+# "assist/<ID>", every other topic is in the default partition; proto/dds.hpp "partitions"):
 #   server        publishes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
-#                 ldrn_v1_heartbeat; subscribes every ldrn_v1_* and ldrn_v2_* topic, in the default
-#                 partition and in "station/*".
+#                 ldrn_v1_heartbeat, and ldrn_v2_assist_observation in "assist/*"; subscribes every
+#                 ldrn_v1_* and ldrn_v2_* topic, in the default partition and in "station/*".
 #   station_<ID>  publishes ldrn_v2_observation (ldrn_v1_observation: older stations),
 #                 ldrn_v1_ephemeris, ldrn_v1_bits (observations, ephemerides, symbols),
 #                 ldrn_v1_station_info in partition "station/<ID>" only, ldrn_v1_heartbeat in the
 #                 default partition; subscribes ldrn_v1_heartbeat only.
 #   rover_<ID>    publishes ldrn_v1_solution, ldrn_v1_station_request, ldrn_v1_heartbeat;
 #                 subscribes ldrn_v1_assist_*, ldrn_v2_assist_*, ldrn_v1_station_assignment,
-#                 ldrn_v1_heartbeat.
+#                 ldrn_v1_heartbeat, and ldrn_v2_assist_observation in "assist/*" (any station's).
 # (ldrn_v2: the observation topics with the receiver's tracking flags, proto/idl/ldrn_v2.idl;
 # the v1 observation topics stay granted during the change.)
 # A station publishes under its own id only: Cyclone refuses a writer in another station's
@@ -200,9 +200,11 @@ openssl ca -config ca.cnf -keyfile identity_ca.key -cert identity_ca.pem -gencrl
 rm -f ca_index.txt.old ca_index.txt.attr.old ca_crlnumber.old
 
 STATION_TOPICS="ldrn_v2_observation ldrn_v1_observation ldrn_v1_ephemeris ldrn_v1_bits ldrn_v1_station_info"
+ASSIST_READ="$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
+ASSIST_STATIONS="$(criteria ldrn_v2_assist_observation "assist/*")"  # per-station assistance partitions
 make_node server
 revoked server || permissions server \
-  "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")" -- \
+  "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")" "$ASSIST_STATIONS" -- \
   "$(criteria "ldrn_v1_* ldrn_v2_*" "@default station/*")"
 for id in ${STATIONS//,/ }; do
   make_node "station_$id"
@@ -214,12 +216,12 @@ for id in ${ROVERS//,/ }; do
   make_node "rover_$id"
   revoked "rover_$id" && continue
   permissions "rover_$id" "$(criteria "ldrn_v1_solution ldrn_v1_station_request ldrn_v1_heartbeat")" -- \
-    "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
+    "$ASSIST_READ" "$ASSIST_STATIONS"
 done
 if [[ $BENCH == 1 ]]; then
   make_node bench
   revoked bench || permissions bench "$(criteria "$STATION_TOPICS" "station/*")" "$(criteria ldrn_v1_heartbeat)" -- \
-    "$(criteria "ldrn_v1_assist_* ldrn_v2_assist_* ldrn_v1_station_assignment ldrn_v1_heartbeat")"
+    "$ASSIST_READ" "$ASSIST_STATIONS"
 fi
 rm -f identity_ca.srl
 chmod 644 ./*.pem ./*.p7s ./*.xml

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <unordered_map>
 
 #include "ldrn_server/aggregate/aggregate.hpp"
 #include "ldrn_server/aggregate/fusion_collector.hpp"
@@ -44,7 +45,8 @@ struct Endpoints {
   MsgReader<SolutionMsg> sol;
   MsgReader<StationRequestMsg> req;
   MsgWriter<StationInfoMsg> a_info;
-  ObservationWriterV2 a_obs;     // ldrn_v2_assist_observation
+  ObservationWriterV2 a_obs;     // ldrn_v2_assist_observation in the default partition (older rovers; the
+                                 // per-station writers in "assist/<ID>" are Node::a_obs_station_)
   ObservationWriterV1 a_obs_v1;  // ldrn_v1_assist_observation (older rovers), written during the change
   MsgWriter<EphemerisMsg> a_eph;
   MsgWriter<BitStreamMsg> a_bits;
@@ -96,8 +98,9 @@ Decoded<ObservationMsg> validated(const ObservationMsg& m) {  // the form that k
 
 class Node {
  public:
-  Node(ServerConfig cfg, Endpoints ep, Archive ar, bool replay)
-      : cfg_(std::move(cfg)),
+  Node(const Participant& part, ServerConfig cfg, Endpoints ep, Archive ar, bool replay)
+      : part_(part),
+        cfg_(std::move(cfg)),
         ep_(std::move(ep)),
         ar_(std::move(ar), ArchiveWriterOptions{kArchiveQueueMax, cfg_.commit_period_ms, kArchiveTxnMaxEpochs}),
         replay_(replay),
@@ -130,15 +133,20 @@ class Node {
     ep_.hb.take([&](Decoded<HeartbeatMsg>&& d) { on_heartbeat(std::move(d), now); });
     ep_.sol.take([&](Decoded<SolutionMsg>&& d) { on_solution(std::move(d), now); });
     ep_.req.take([&](Decoded<StationRequestMsg>&& d) { on_request(std::move(d), now); });
-    // The v1 copy (the same epoch without the tracking flags) only while a node reads v1 and not
-    // v2 (an older rover): a current rover reads both topics (to work with an older server too), and
-    // converting and writing every epoch twice for it doubled the cost of assistance.
-    if (now >= next_v1_check_) {
+    // Each station's epochs go to its own partition "assist/<ID>" (a rover reads only the stations
+    // it may use). The copies, checked once a second (a reader that just joined gets them within a
+    // second): in the default partition only while a reader there exists (a rover older than the
+    // per-station partitions), and on the v1 topic only while a node reads v1 and no v2 (a rover
+    // older than v2): a current rover also reads v1 until it sees a v2 epoch (to work with an older
+    // server), and converting and writing every epoch once more for it doubled the cost.
+    if (now >= next_copy_check_) {
+      default_copy_ = ep_.a_obs.matched() > 0;
       v1_copy_ = v1_only_readers();
-      next_v1_check_ = now + kS;
+      next_copy_check_ = now + kS;
     }
     for (auto& m : queue_.pop_due(now)) {
-      publish(ep_.a_obs.write(m));
+      if (auto* w = station_writer(m.source_id)) publish(w->write(m));
+      if (default_copy_) publish(ep_.a_obs.write(m));
       if (v1_copy_) publish(ep_.a_obs_v1.write(m));
     }
     for (auto& e : ar_.take_new_ephemerides()) {  // archived just now
@@ -166,13 +174,32 @@ class Node {
     queue_.push(std::move(m), now);
   }
 
-  // Whether some participant reads the v1 assistance topic but not the v2 one (checked once a
-  // second: an older rover that just joined gets v1 epochs within a second).
+  // Whether some participant reads the v1 assistance topic but not the v2 one in any partition
+  // (the default one or a station's).
   bool v1_only_readers() const {
     const auto v1 = proto::matched_reader_participants(ep_.a_obs_v1.handle());
     if (v1.empty()) return false;
-    const auto v2 = proto::matched_reader_participants(ep_.a_obs.handle());
+    auto v2 = proto::matched_reader_participants(ep_.a_obs.handle());
+    for (const auto& [id, w] : a_obs_station_) {
+      const auto k = proto::matched_reader_participants(w.handle());
+      v2.insert(v2.end(), k.begin(), k.end());
+    }
+    std::sort(v2.begin(), v2.end());
     return std::any_of(v1.begin(), v1.end(), [&](const auto& k) { return !std::binary_search(v2.begin(), v2.end(), k); });
+  }
+
+  // The writer of station `id`'s assistance epochs (partition "assist/<id>"; its own implicit
+  // publisher, since Cyclone 0.10 cannot change a publisher's partitions), created on the
+  // station's first epoch. nullptr (reported) if Cyclone refuses it.
+  ObservationWriterV2* station_writer(const std::string& id) {
+    auto it = a_obs_station_.find(id);
+    if (it != a_obs_station_.end()) return &it->second;
+    auto w = ObservationWriterV2::create(part_, topics::kAssistObservationV2, QosProfile::kAssist, {partitions::assist(id)});
+    if (!w) {
+      publish(gnss::Error{partitions::assist(id), w.error().message()});
+      return nullptr;
+    }
+    return &a_obs_station_.emplace(id, std::move(*w)).first->second;
   }
 
   // Writes everything still queued, commits and stops the archive writer.
@@ -517,6 +544,8 @@ class Node {
                              {"pending", fusion_.pending()}};
     j["pending_assist_epochs"] = queue_.pending();
     j["assist_v1_copy"] = v1_copy_;
+    j["assist_default_copy"] = default_copy_;
+    j["assist_station_writers"] = a_obs_station_.size();
     j["errors"] = errors_;
     j["publish_errors"] = publish_errors_;
     if (ntrip) {
@@ -544,6 +573,7 @@ class Node {
     return j.dump();
   }
 
+  const Participant& part_;
   ServerConfig cfg_;
   Endpoints ep_;
   ArchiveWriter ar_;  // owns the Archive; its thread does every archive write
@@ -561,8 +591,11 @@ class Node {
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0, ntrip_upload_errors_ = 0;
   uint32_t hb_seq_ = 0;
   std::optional<gnss::GpsTime> hb_last_time_;  // network time of the last heartbeat
-  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0, next_v1_check_ = 0;
-  bool v1_copy_ = true;  // assistance also on the v1 topic (v1_only_readers)
+  int64_t next_commit_ = 0, next_retention_ = 0, next_hb_ = 0, next_status_ = 0, next_copy_check_ = 0;
+  bool v1_copy_ = true;        // assistance also on the v1 topic (v1_only_readers)
+  bool default_copy_ = true;   // also in the default partition (a reader there)
+  // Per station, its assistance writer in "assist/<ID>" (after ep_: destroyed before it).
+  std::unordered_map<std::string, ObservationWriterV2> a_obs_station_;
 };
 
 }  // namespace
@@ -649,7 +682,7 @@ int run_server(const ServerArgs& a, const std::atomic<bool>& stop) {
     }
   }
 
-  Node node(*cfg, std::move(*ep), std::move(*ar), replay);
+  Node node(*part, *cfg, std::move(*ep), std::move(*ar), replay);
   StatusHttp http;
   if (cfg->http_enabled) {
     auto port = http.start(cfg->http_bind, cfg->http_port);

@@ -8,6 +8,7 @@ namespace {
 
 TEST(StationPartition, OwnPartitionOnly) {
   EXPECT_EQ(partitions::station("base1"), "station/base1");
+  EXPECT_EQ(partitions::assist("base1"), "assist/base1");
   EXPECT_EQ(check_station_partition({"station/base1"}, "base1"), PartitionCheck::kOwn);
   EXPECT_EQ(check_station_partition({"station/base2"}, "base1"), PartitionCheck::kOther);
   EXPECT_EQ(check_station_partition({"station/base1", "station/base2"}, "base1"), PartitionCheck::kOther);

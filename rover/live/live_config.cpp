@@ -52,6 +52,7 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
   f.get("live", "start_timeout_s", o.start_timeout_s, 0, 600);
   f.get("live", "base_wait_ms", o.base_wait_ms, 0, 5000);
   f.get("live", "max_base_age_s", o.max_base_age_s, 0.05, 30);
+  f.get("live", "assist_candidates", o.assist_candidates, 0, 8);
   f.get("dds", "domain_id", o.domain_id, 0, 230);
   auto& c = o.streams;
   f.get("source", "kind", c.kind);

@@ -15,6 +15,9 @@
 //                                 # (data time: wall = base_wait_ms / speed, at least 1 ms) (0..5000)
 //   max_base_age_s    = 2.0       # never difference against a base epoch older than this (data
 //                                 # time): no stale fixes while a station is silent (0.05..30)
+//   assist_candidates = 2         # besides the current station, subscribe to the assistance of this
+//                                 # many next candidates of the server's list (0..8): their feeds
+//                                 # tell the station choice which are live (rover/live/rover_live.hpp)
 //   [dds]
 //   domain_id         = 0         # 0..230
 //   [source]                      # where the rover's own observations come from (keys as the
@@ -56,6 +59,7 @@ struct LiveOptions {
   double start_timeout_s = 10.0;
   int base_wait_ms = 50;
   double max_base_age_s = 2.0;
+  int assist_candidates = 2;
   uint32_t domain_id = 0;
   // [source]: kind "rinex" (replay) or the receiver's streams (kind sigmf | pipe | tcp).
   bool receiver_source() const { return streams.kind != "rinex"; }

@@ -1,5 +1,6 @@
 #include "rover/live/rover_live.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -37,10 +38,9 @@ using gnss::wall_from_unix_s;
 using Clock = std::chrono::system_clock;
 constexpr int64_t kS = 1'000'000'000;
 
+// The observation readers are Live's (one per station partition, and the v1 one).
 struct Endpoints {
   MsgReader<StationInfoMsg> info;
-  ObservationReaderV2 obs;     // ldrn_v2_assist_observation
-  ObservationReaderV1 obs_v1;  // ldrn_v1_assist_observation (an older server), read during the change
   MsgReader<EphemerisMsg> eph;
   MsgReader<StationAssignmentMsg> assign;
   MsgReader<HeartbeatMsg> hb_in;
@@ -53,10 +53,6 @@ struct Endpoints {
 gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   auto info = MsgReader<StationInfoMsg>::create(p, topics::kAssistStationInfo, QosProfile::kState);
   if (!info) return info.error();
-  auto obs = ObservationReaderV2::create(p, topics::kAssistObservationV2, QosProfile::kAssist);
-  if (!obs) return obs.error();
-  auto obs_v1 = ObservationReaderV1::create(p, topics::kAssistObservation, QosProfile::kAssist);
-  if (!obs_v1) return obs_v1.error();
   auto eph = MsgReader<EphemerisMsg>::create(p, topics::kAssistEphemeris, QosProfile::kState);
   if (!eph) return eph.error();
   auto assign = MsgReader<StationAssignmentMsg>::create(p, topics::kStationAssignment, QosProfile::kState);
@@ -71,7 +67,7 @@ gnss::Result<Endpoints> make_endpoints(const Participant& p) {
   if (!req) return req.error();
   auto hb = MsgWriter<HeartbeatMsg>::create(p, topics::kHeartbeat, QosProfile::kHeartbeat);
   if (!hb) return hb.error();
-  return Endpoints{std::move(*info), std::move(*obs), std::move(*obs_v1), std::move(*eph), std::move(*assign),
+  return Endpoints{std::move(*info), std::move(*eph), std::move(*assign),
                    std::move(*hb_in), std::move(*bits), std::move(*sol), std::move(*req), std::move(*hb)};
 }
 
@@ -91,12 +87,21 @@ struct StationFeed {
 
 // A heartbeat must put the network this much further ahead (data time) to realign the replay.
 constexpr double kRealignMinS = 1e-3;
+// A station's assistance reader no longer wanted is deleted after this long (wall): a station
+// missing from one candidate list and back in the next keeps its reader (and its feed).
+constexpr int64_t kUnwantedReaderLingerNs = 5 * kS;
+
+// A reader of one station's assistance epochs (partition "assist/<ID>", its own subscriber).
+struct StationReader {
+  ObservationReaderV2 reader;
+  int64_t unwanted_since_ns = 0;  // 0 = wanted
+};
 
 class Live {
  public:
-  Live(const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav, std::optional<gnss::Vec3> approx,
-       SolutionOutput out)
-      : a_(a), o_(std::move(o)), ep_(std::move(ep)), nav_(nav), approx_(approx), out_(std::move(out)) {}
+  Live(const Participant& part, const RoverLiveArgs& a, LiveOptions o, Endpoints ep, nav::NavStore& nav,
+       std::optional<gnss::Vec3> approx, SolutionOutput out)
+      : part_(part), a_(a), o_(std::move(o)), ep_(std::move(ep)), nav_(nav), approx_(approx), out_(std::move(out)) {}
 
   void poll(int64_t now) {
     ep_.info.take([&](Decoded<StationInfoMsg>&& d) {
@@ -111,12 +116,14 @@ class Live {
     if (new_eph && assisted_) assisted_->add_assistance(nav_);
     // A server during the version change publishes each epoch on both topics: v2 first, and a
     // v1 copy of an epoch already held is dropped; a v2 copy replaces a v1 one (same time).
-    ep_.obs.take_stamped(
-        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, true); },
-        4096);
-    ep_.obs_v1.take_stamped(
-        [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, false); },
-        4096);
+    for (auto& [id, r] : readers_)
+      r.reader.take_stamped(
+          [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, true); },
+          4096);
+    if (obs_v1_)
+      obs_v1_->take_stamped(
+          [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, false); },
+          4096);
     ep_.bits.take([&](Decoded<BitStreamMsg>&& d) {
       if (valid(d, sum_.invalid_bit_stream, topics::kAssistBitStream)) on_bits(std::move(*d.value));
     });
@@ -161,6 +168,7 @@ class Live {
       next_hb_ = now + kS;
     }
     check_silence(now);
+    update_subscriptions(now);
   }
 
   // Polls DDS until wall time `until` (or stop); returns false when stopped.
@@ -187,6 +195,7 @@ class Live {
     f.last_recv_wall_ns = now;
     if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
     if (v2) ++sum_.observations_v2; else ++sum_.observations_v1;
+    if (v2 && obs_v1_) close_v1_reader();
     if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().msg.epoch.time) {
       f.epochs.push_back({std::move(*d.value), source_ns > 0 ? std::min(source_ns, now) : now, v2});
     } else if (v2) {
@@ -317,6 +326,85 @@ class Live {
     if (sum_.bit_streams % 256 == 0) nav_bits_.prune(t);
   }
 
+  // The stations whose assistance the rover reads: the current one (before an assignment the one
+  // --station names) and the next assist_candidates of the server's latest list.
+  std::vector<std::string> wanted_stations() const {
+    std::vector<std::string> w;
+    if (!station_.empty()) w.push_back(station_);
+    else if (a_.station) w.push_back(*a_.station);
+    int extra = 0;
+    for (const auto& c : candidates_) {
+      if (extra >= o_.assist_candidates) break;
+      if (std::find(w.begin(), w.end(), c.station_id) != w.end()) continue;
+      w.push_back(c.station_id);
+      ++extra;
+    }
+    return w;
+  }
+
+  // Readers for the wanted stations (created before any is deleted, so the server never sees the
+  // rover without a v2 reader while it reads v1); readers unwanted for kUnwantedReaderLingerNs
+  // deleted, with their feed (the station is no longer known to be live). The v1 reader (default
+  // partition: an older server writes every station there) with the first station reader, until a
+  // v2 epoch shows the server writes per-station partitions.
+  void update_subscriptions(int64_t now) {
+    const auto want = wanted_stations();
+    for (const auto& id : want) {
+      auto it = readers_.find(id);
+      if (it != readers_.end()) {
+        it->second.unwanted_since_ns = 0;
+        continue;
+      }
+      auto r = ObservationReaderV2::create(part_, topics::kAssistObservationV2, QosProfile::kAssist,
+                                           {partitions::assist(id)});
+      if (!r) {
+        if (++sum_.subscription_errors == 1)
+          fmt::print(stderr, "ldrn_rover[{}]: cannot subscribe to {}: {} (further ones counted only)\n", o_.rover_id,
+                     partitions::assist(id), r.error().message());
+        continue;
+      }
+      readers_.emplace(id, StationReader{std::move(*r), 0});
+      ++sum_.station_subscriptions;
+    }
+    for (auto it = readers_.begin(); it != readers_.end();) {
+      auto& r = it->second;
+      if (std::find(want.begin(), want.end(), it->first) != want.end()) {
+        ++it;
+        continue;
+      }
+      if (r.unwanted_since_ns == 0) r.unwanted_since_ns = now;
+      if (now - r.unwanted_since_ns < kUnwantedReaderLingerNs) {
+        ++it;
+        continue;
+      }
+      if (auto f = feeds_.find(it->first); f != feeds_.end()) {
+        f->second.epochs.clear();
+        f->second.last_recv_wall_ns = 0;
+      }
+      it = readers_.erase(it);
+    }
+    if (!obs_v1_ && !v1_closed_ && !readers_.empty()) {
+      auto r = ObservationReaderV1::create(part_, topics::kAssistObservation, QosProfile::kAssist);
+      if (r) obs_v1_.emplace(std::move(*r));
+      else v1_closed_ = true;  // not fatal: only an older server needs it
+    }
+  }
+  void close_v1_reader() {
+    obs_v1_.reset();
+    v1_closed_ = true;
+    if (!a_.quiet)
+      fmt::print(stderr, "ldrn_rover[{}]: the server writes per-station assistance (v2): v1 reader closed\n", o_.rover_id);
+  }
+
+ public:
+  // Stations whose assistance the rover reads now (sorted).
+  std::vector<std::string> subscribed_stations() const {
+    std::vector<std::string> v;
+    for (const auto& [id, r] : readers_) v.push_back(id);
+    return v;
+  }
+
+ private:
   void request() {
     StationRequestMsg q;
     q.rover_id = o_.rover_id;
@@ -404,9 +492,13 @@ class Live {
     return {};
   }
 
+  const Participant& part_;
   const RoverLiveArgs& a_;
   LiveOptions o_;
   Endpoints ep_;
+  std::map<std::string, StationReader> readers_;  // by station id
+  std::optional<ObservationReaderV1> obs_v1_;
+  bool v1_closed_ = false;
   nav::NavStore& nav_;
   std::optional<gnss::Vec3> approx_;
   RoverSource* assisted_ = nullptr;
@@ -572,10 +664,11 @@ void print_summary(const RoverLiveArgs& a, const LiveOptions& o, const RoverLive
                    const LiveFiles& f) {
   fmt::print(stderr,
              "ldrn_rover[{}]: {} epochs: {} fixed, {} float, {} single, {} none; {} without assistance, {} station "
-             "switches, mean age of data {:.3f} s; base epochs received {} v2, {} v1; {} navigation bit streams ({} SBAS); invalid samples discarded: "
+             "switches, {} station subscriptions, mean age of data {:.3f} s; base epochs received {} v2, {} v1; {} navigation bit streams ({} SBAS); invalid samples discarded: "
              "{} station info, {} observation, {} ephemeris, {} bit stream, {} heartbeat, {} assignment; write "
              "errors: {} solution, {} heartbeat, {} station request -> {}, {}, {}, {}, {}\n",
-             o.rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches, s.mean_age_s,
+             o.rover_id, s.epochs, s.fixed, s.floats, s.single, s.none, s.without_assistance, s.switches,
+             s.station_subscriptions, s.mean_age_s,
              s.observations_v2, s.observations_v1, s.bit_streams, s.sbas_bit_streams, s.invalid_station_info, s.invalid_observation, s.invalid_ephemeris,
              s.invalid_bit_stream, s.invalid_heartbeat, s.invalid_assignment, s.solution_write_errors,
              s.heartbeat_write_errors, s.request_write_errors, a.out_pos, live.output().diag_path(),
@@ -664,7 +757,7 @@ int run_rover_live(const RoverLiveArgs& args, RoverSource& src, const std::atomi
   if (!files) return fail(files.error());
 
   nav::NavStore nav;  // from the source (take_navigation) and over DDS
-  Live live(a, *o, std::move(*ep), nav, approx, std::move(*out));
+  Live live(*part, a, *o, std::move(*ep), nav, approx, std::move(*out));
   live.set_bits_log(files->bits.get());
   live.set_assisted(&src);
   const NavBitWipeoffSource wipeoff(live.nav_bits());

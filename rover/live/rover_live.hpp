@@ -15,7 +15,13 @@
 //
 // Station choice: --station ID asks the server for station ID, --nearest (default) for the
 // station nearest to [live] approx_ecef_m (or the RINEX APPROX POSITION). The server answers
-// with a ranked candidate list; when the current station sends nothing for station_silent_s
+// with a ranked candidate list. The rover reads the assistance epochs of the current station and
+// of the next [live] assist_candidates of that list only (the server writes each station's in its
+// partition "assist/<ID>"; a reader per station, created when wanted, deleted 5 s after it no
+// longer is), so it knows which of them are live. Until the first v2 epoch arrives there it also
+// reads the v1 topic in the default partition (an older server writes every station there; it
+// does not write per-station partitions, so with it the rover uses the v1 copies, without the
+// tracking flags). When the current station sends nothing for station_silent_s
 // (wall time), the rover switches to the next live candidate and says so on stderr. When the
 // list's front is markedly nearer than the current station ([live] nearer_switch_ratio;
 // station_choice.hpp: at start-up the first station to publish may be a distant one), it
@@ -69,6 +75,9 @@ struct RoverLiveSummary {
   size_t epochs = 0, fixed = 0, floats = 0, single = 0, none = 0;
   size_t without_assistance = 0;
   size_t switches = 0;
+  // Readers of a station's assistance partition created ("assist/<ID>": the current station and
+  // the next [live] assist_candidates of the server's list), and the ones Cyclone refused.
+  size_t station_subscriptions = 0, subscription_errors = 0;
   double mean_age_s = 0;
   size_t bit_streams = 0, sbas_bit_streams = 0;  // fused navigation bit streams received
   // Valid base epochs received by observation topic version (a server during the version change

@@ -4,7 +4,7 @@
 # network program exists. The tests start build/bin programs: they depend on them.
 ldrn_dds_test(dds_network_test SOURCES network_test.cpp bad_samples_test.cpp impersonation_test.cpp domain_lease_test.cpp symbols_test.cpp sbas_receiver_vote_test.cpp
                                       receiver_network_test.cpp
-                                      output_identity_test.cpp version_mix_test.cpp
+                                      output_identity_test.cpp version_mix_test.cpp assist_partition_test.cpp
               DEPS ldrn_server_archive ldrn_proto ldrn_rinex ldrn_solution PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(dds_network_test ldrn_server ldrn_station ldrn_rover_live_bin ldrn_rover ldrn_sim_app ldrn_ifgen_app)
 # The rover's receiver on IF over DDS (a binary of its own: built without the others' programs).

@@ -2,7 +2,7 @@
 // server reads stations on both ldrn_v1_observation and ldrn_v2_observation, archives the v2
 // tracking flags, and relays every station on ldrn_v2_assist_observation, and on the v1 assist
 // topic too while a node reads v1 but not v2 (an older rover); the rover reads both assist topics
-// (an older server writes v1 only). Bounded: every wait is at most 10 s, the rover's 4 s.
+// (an older server writes v1 only) until a v2 epoch arrives in its station's partition. Bounded: every wait is at most 10 s, the rover's 4 s.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -167,8 +167,9 @@ TEST(VersionMix, ServerSendsNoV1CopyToARoverThatReadsV2) {
   EXPECT_EQ(n_v1, 0);
 }
 
-// A rover reads base epochs on both assist topics: an older server's v1 only, a new server's v2
-// (and its v1 copy, which the rover does not use twice).
+// A rover reads base epochs on both assist topics: an older server's v1 only (default partition),
+// a new server's v2 in the station's partition "assist/<ID>"; once a v2 epoch came there the rover
+// closes its v1 reader (the server's v1 copies, meant for older rovers, no longer reach it).
 TEST(VersionMix, RoverReadsV1AndV2Assist) {
   const DomainLease lease;
   const uint32_t kDomain = lease.domain();
@@ -181,18 +182,19 @@ TEST(VersionMix, RoverReadsV1AndV2Assist) {
   auto p = Participant::create(kDomain);
   ASSERT_TRUE(p.ok()) << p.error().message();
   auto w1 = ObservationWriterV1::create(*p, topics::kAssistObservation, QosProfile::kAssist);
-  auto w2 = ObservationWriterV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);
+  auto w2 = ObservationWriterV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist, {partitions::assist("good")});
   ASSERT_TRUE(w1.ok() && w2.ok());
   ASSERT_GE(w1->wait_matched(1, 10s), 1) << rover.log();
   ASSERT_GE(w2->wait_matched(1, 10s), 1) << rover.log();
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(w1->write(epoch("good", i, false)).ok());  // older server
-  for (int i = 3; i < 7; ++i) {                                                        // new server: both
-    ASSERT_TRUE(w2->write(epoch("good", i, true)).ok());
-    ASSERT_TRUE(w1->write(epoch("good", i, true)).ok());
-  }
+  for (int i = 3; i < 7; ++i) ASSERT_TRUE(w2->write(epoch("good", i, true)).ok());    // new server
+  // The rover (still waiting for the network time: start_timeout_s) closes its v1 reader.
+  ASSERT_TRUE(wait_for([&] { return w1->matched() == 0; }, 3s)) << rover.log();
+  for (int i = 3; i < 7; ++i) ASSERT_TRUE(w1->write(epoch("good", i, true)).ok());  // a v1 copy: not read
   ASSERT_EQ(rover.wait(60s), 0) << rover.log();
   const std::string log = rover.log();
-  EXPECT_NE(log.find("base epochs received 4 v2, 7 v1"), std::string::npos) << log;
+  EXPECT_NE(log.find("v1 reader closed"), std::string::npos) << log;
+  EXPECT_NE(log.find("base epochs received 4 v2, 3 v1"), std::string::npos) << log;
   EXPECT_NE(log.find("0 observation, "), std::string::npos) << log;  // none invalid
 }
 

@@ -14,6 +14,7 @@ station_silent_s = 0.5
 request_period_s = 2
 start_timeout_s = 5
 base_wait_ms = 20
+assist_candidates = 3
 [dds]
 domain_id = 9
 [rtk]
@@ -24,6 +25,8 @@ elevation_min_deg = 10.0
   EXPECT_EQ(o->domain_id, 9u);
   EXPECT_DOUBLE_EQ(o->rtk.elevation_min_deg, 10.0);
   EXPECT_EQ(o->base_wait_ms, 20);
+  EXPECT_EQ(o->assist_candidates, 3);
+  EXPECT_EQ(parse_live_options("", "r.toml")->assist_candidates, 2);
 }
 
 // `ldrn_rover live --profile paper` passes the profile as an override; a file may name it too.
@@ -44,6 +47,8 @@ TEST(LiveConfig, Rejects) {
   EXPECT_FALSE(parse_live_options("[rtk]\nno_such_key = 3\n", "r.toml").ok());
   EXPECT_FALSE(parse_live_options("[live]\nstation_silent_s = 100\n", "r.toml").ok());
   EXPECT_FALSE(parse_live_options("[live]\nrover_id = \"\"\n", "r.toml").ok());
+  EXPECT_FALSE(parse_live_options("[live]\nassist_candidates = 9\n", "r.toml").ok());
+  EXPECT_FALSE(parse_live_options("[live]\nassist_candidates = -1\n", "r.toml").ok());
 }
 
 }  // namespace
