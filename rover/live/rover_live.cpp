@@ -124,6 +124,7 @@ class Live {
       obs_v1_->take_stamped(
           [&](Decoded<ObservationMsg>&& d, int64_t source_ns) { on_base_epoch(std::move(d), source_ns, now, false); },
           4096);
+    if (seen_v2_ && obs_v1_) close_v1_reader();  // after taking what it holds
     ep_.bits.take([&](Decoded<BitStreamMsg>&& d) {
       if (valid(d, sum_.invalid_bit_stream, topics::kAssistBitStream)) on_bits(std::move(*d.value));
     });
@@ -195,7 +196,7 @@ class Live {
     f.last_recv_wall_ns = now;
     if (!first_assist_) first_assist_ = std::make_pair(d.value->epoch.time, now);
     if (v2) ++sum_.observations_v2; else ++sum_.observations_v1;
-    if (v2 && obs_v1_) close_v1_reader();
+    if (v2) seen_v2_ = true;
     if (f.epochs.empty() || d.value->epoch.time > f.epochs.back().msg.epoch.time) {
       f.epochs.push_back({std::move(*d.value), source_ns > 0 ? std::min(source_ns, now) : now, v2});
     } else if (v2) {
@@ -498,7 +499,7 @@ class Live {
   Endpoints ep_;
   std::map<std::string, StationReader> readers_;  // by station id
   std::optional<ObservationReaderV1> obs_v1_;
-  bool v1_closed_ = false;
+  bool v1_closed_ = false, seen_v2_ = false;
   nav::NavStore& nav_;
   std::optional<gnss::Vec3> approx_;
   RoverSource* assisted_ = nullptr;
