@@ -160,6 +160,7 @@ class Node {
   // Replay: feed archived data as if it had just arrived (not archived again).
   void replay_info(const StationInfoMsg& s) {
     reg_.on_info(s);
+    station_writer(s.station_id);  // before its first epoch: a rover may subscribe to it by then
     publish(ep_.a_info.write(s));
     if (ntrip) ntrip->on_info(s, false);
   }
@@ -282,6 +283,7 @@ class Node {
     const auto& s = *d.value;
     reg_.on_info(s);
     report(ar_.put_station(s, now));
+    station_writer(s.station_id);  // before its first epoch: a rover may subscribe to it by then
     publish(ep_.a_info.write(s));
     if (ntrip) ntrip->on_info(s, from_upload);
     auto it = pending_.find(s.station_id);

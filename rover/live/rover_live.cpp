@@ -327,12 +327,16 @@ class Live {
     if (sum_.bit_streams % 256 == 0) nav_bits_.prune(t);
   }
 
-  // The stations whose assistance the rover reads: the current one (before an assignment the one
-  // --station names) and the next assist_candidates of the server's latest list.
+  // The stations whose assistance the rover reads: the current one and the next assist_candidates
+  // of the server's latest list. Before the first assignment: the station --station names, else
+  // the 1 + assist_candidates nearest to the rover's position by the StationInfos received (the
+  // server writes a station's partition from its StationInfo on, so the rover is matched before
+  // the station's first epochs, which it would otherwise miss while it waits for the list).
   std::vector<std::string> wanted_stations() const {
     std::vector<std::string> w;
     if (!station_.empty()) w.push_back(station_);
     else if (a_.station) w.push_back(*a_.station);
+    else if (approx_ && candidates_.empty()) return nearest_by_info(static_cast<size_t>(1 + o_.assist_candidates));
     int extra = 0;
     for (const auto& c : candidates_) {
       if (extra >= o_.assist_candidates) break;
@@ -348,6 +352,16 @@ class Live {
   // deleted, with their feed (the station is no longer known to be live). The v1 reader (default
   // partition: an older server writes every station there) with the first station reader, until a
   // v2 epoch shows the server writes per-station partitions.
+  std::vector<std::string> nearest_by_info(size_t n) const {
+    std::vector<std::pair<double, std::string>> d;
+    for (const auto& [id, f] : feeds_)
+      if (f.info) d.emplace_back((f.info->arp_ecef_m - *approx_).norm(), id);
+    std::sort(d.begin(), d.end());
+    std::vector<std::string> w;
+    for (size_t i = 0; i < std::min(n, d.size()); ++i) w.push_back(d[i].second);
+    return w;
+  }
+
   void update_subscriptions(int64_t now) {
     const auto want = wanted_stations();
     for (const auto& id : want) {
