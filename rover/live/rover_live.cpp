@@ -347,11 +347,7 @@ class Live {
     return w;
   }
 
-  // Readers for the wanted stations (created before any is deleted, so the server never sees the
-  // rover without a v2 reader while it reads v1); readers unwanted for kUnwantedReaderLingerNs
-  // deleted, with their feed (the station is no longer known to be live). The v1 reader (default
-  // partition: an older server writes every station there) with the first station reader, until a
-  // v2 epoch shows the server writes per-station partitions.
+  // The n stations nearest to approx_ among those whose StationInfo the rover holds.
   std::vector<std::string> nearest_by_info(size_t n) const {
     std::vector<std::pair<double, std::string>> d;
     for (const auto& [id, f] : feeds_)
@@ -362,6 +358,11 @@ class Live {
     return w;
   }
 
+  // Readers for the wanted stations (created before any is deleted, so the server never sees the
+  // rover without a v2 reader while it reads v1); readers unwanted for kUnwantedReaderLingerNs
+  // deleted, with their feed (the station is no longer known to be live). The v1 reader (default
+  // partition: an older server writes every station there) with the first station reader, until a
+  // v2 epoch shows the server writes per-station partitions.
   void update_subscriptions(int64_t now) {
     const auto want = wanted_stations();
     for (const auto& id : want) {
@@ -411,15 +412,6 @@ class Live {
       fmt::print(stderr, "ldrn_rover[{}]: the server writes per-station assistance (v2): v1 reader closed\n", o_.rover_id);
   }
 
- public:
-  // Stations whose assistance the rover reads now (sorted).
-  std::vector<std::string> subscribed_stations() const {
-    std::vector<std::string> v;
-    for (const auto& [id, r] : readers_) v.push_back(id);
-    return v;
-  }
-
- private:
   void request() {
     StationRequestMsg q;
     q.rover_id = o_.rover_id;

@@ -187,6 +187,7 @@ TEST(VersionMix, RoverReadsV1AndV2Assist) {
   ASSERT_GE(w1->wait_matched(1, 10s), 1) << rover.log();
   ASSERT_GE(w2->wait_matched(1, 10s), 1) << rover.log();
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(w1->write(epoch("good", i, false)).ok());  // older server
+  ASSERT_EQ(dds_wait_for_acks(w1->handle(), DDS_SECS(5)), DDS_RETCODE_OK);  // in the rover's reader before any v2
   for (int i = 3; i < 7; ++i) ASSERT_TRUE(w2->write(epoch("good", i, true)).ok());    // new server
   // The rover (still waiting for the network time: start_timeout_s) closes its v1 reader.
   ASSERT_TRUE(wait_for([&] { return w1->matched() == 0; }, 3s)) << rover.log();
