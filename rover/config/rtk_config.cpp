@@ -87,6 +87,7 @@ const std::vector<Key>& keys() {
       {"slip_doppler_sigma_hz", &RtkOptions::slip_doppler_sigma_hz, "persistent: Doppler sigma of the phase-continuity test, Hz"},
       {"slip_gf_rate_mps", &RtkOptions::slip_gf_rate_mps, "persistent: geometry-free drift allowed, m/s"},
       {"slip_test_alpha", &RtkOptions::slip_test_alpha, "persistent: false-alarm probability of each continuity test"},
+      {"slip_innovation_test", &RtkOptions::slip_innovation_test, "persistent: carry a phase with neither Doppler nor a second carrier on LLI alone and w-test its carried ambiguity against the epoch (false: never carried)"},
       {"persist_amb_noise_cyc", &RtkOptions::persist_amb_noise_cyc, "persistent: random walk of a carried ambiguity, cycles per sqrt(s)"},
       {"persist_epoch_fallback", &RtkOptions::persist_epoch_fallback, "persistent: when the carried state gives no fix, try the epoch as the one-epoch engine would (its own x prior conditioned on the last fix)"},
       {"persist_max_gap_s", &RtkOptions::persist_max_gap_s, "persistent: longest gap over which an ambiguity is carried, s"},

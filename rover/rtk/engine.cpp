@@ -423,8 +423,9 @@ bool same_key(const DdId& a, gnss::FreqId f, gnss::SatId sat, gnss::SatId ref) {
 }  // namespace
 
 std::vector<bool> RtkEngine::continuity(const DdCandidates& c, const gnss::ObsEpoch& rover,
-                                        const gnss::ObsEpoch& base) const {
+                                        const gnss::ObsEpoch& base, std::vector<bool>& verified) const {
   std::vector<bool> ok(c.list.size(), false);
+  verified.assign(c.list.size(), false);
   if (!prev_rover_ || !prev_base_) return ok;
   ContinuityOptions co;
   co.doppler_sigma_hz = opt_.slip_doppler_sigma_hz;
@@ -432,6 +433,7 @@ std::vector<bool> RtkEngine::continuity(const DdCandidates& c, const gnss::ObsEp
   co.gf_rate_mps = opt_.slip_gf_rate_mps;
   co.alpha = opt_.slip_test_alpha;
   co.max_gap_s = opt_.persist_max_gap_s;
+  co.unverified_lli_only = opt_.slip_innovation_test;
   std::vector<ContinuityTrack> tr, tb;
   for (const auto& k : c.list) {
     tr.push_back({k.sat, k.rover_sig});
@@ -439,8 +441,60 @@ std::vector<bool> RtkEngine::continuity(const DdCandidates& c, const gnss::ObsEp
   }
   const auto vr = check_phase_continuity(*prev_rover_, rover, tr, co);
   const auto vb = check_phase_continuity(*prev_base_, base, tb, co);
-  for (size_t i = 0; i < ok.size(); ++i) ok[i] = vr[i].continuous && vb[i].continuous;
+  for (size_t i = 0; i < ok.size(); ++i) {
+    ok[i] = vr[i].continuous && vb[i].continuous;
+    verified[i] = ok[i] && vr[i].verified && vb[i].verified;
+  }
   return ok;
+}
+
+int RtkEngine::screen_carried_slips(const DdCandidates& c, const std::vector<nav::SatGeometry>& geo) {
+  const double z = normal_two_sided_z(opt_.slip_test_alpha);
+  const std::vector<bool> all(c.list.size(), true);
+  auto verified = [&](int cand) { return cand >= 0 && static_cast<size_t>(cand) < verified_.size() && verified_[static_cast<size_t>(cand)]; };
+  int marked = 0;
+  for (size_t iter = 0; iter < c.list.size(); ++iter) {
+    const DdSystem sys = build_dd_system(c, geo, all, opt_);
+    const PriorRows pr = carried_prior(sys, c);
+    if (pr.n_carried == 0) break;
+    const long nn = sys.n_phase;
+    std::vector<long> tested;
+    for (long j = 0; j < nn; ++j) {
+      const DdId& id = sys.ids[static_cast<size_t>(j)];
+      if (pr.from[static_cast<size_t>(j)] != 0 && !(verified(id.cand) && verified(id.ref_cand))) tested.push_back(j);
+    }
+    if (tested.empty()) break;
+    const long m = sys.y.size(), r = pr.A.rows();
+    // [A_x 0 | A_N; H_x 0 | H_N] over [δx (6), Δ (1) | N], b = [b_prior; y] (all whitened).
+    Eigen::MatrixXd Ax = Eigen::MatrixXd::Zero(r + m, 7), An(r + m, nn);
+    Eigen::VectorXd b(r + m);
+    Ax.topLeftCorner(r, 6) = pr.A.leftCols(6);
+    Ax.block(r, 0, m, 3) = sys.H_pos;
+    An << pr.A.rightCols(nn), sys.H_amb;
+    b << pr.b, sys.y;
+    const MixedSolve m0 = solve_mixed(srif_diffuse(6), Ax.leftCols(6), An, b);
+    if (!m0.ok) break;
+    double w2_max = 0;
+    long j_max = -1;
+    for (long j : tested) {
+      Ax.col(6).setZero();
+      Ax.col(6).head(r) = -pr.A.col(6 + j);
+      const MixedSolve mj = solve_mixed(srif_diffuse(7), Ax, An, b);
+      if (!mj.ok) continue;
+      const double w2 = m0.chi2 - mj.chi2;
+      if (w2 > w2_max) {
+        w2_max = w2;
+        j_max = j;
+      }
+    }
+    if (j_max < 0 || !(w2_max > z * z)) break;
+    const DdId& id = sys.ids[static_cast<size_t>(j_max)];
+    const int k = !verified(id.cand) ? id.cand : id.ref_cand;
+    if (k < 0 || static_cast<size_t>(k) >= continuous_.size() || !continuous_[static_cast<size_t>(k)]) break;
+    continuous_[static_cast<size_t>(k)] = false;
+    ++marked;
+  }
+  return marked;
 }
 
 RtkEngine::PriorRows RtkEngine::carried_prior(const DdSystem& sys, const DdCandidates& c) const {
@@ -588,7 +642,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
   d.screened = cand.screened;
   const bool persistent = opt_.ambiguity_mode == AmbiguityMode::kPersistent;
   if (persistent) {
-    continuous_ = continuity(cand, rover, *base);
+    continuous_ = continuity(cand, rover, *base, verified_);
+    if (opt_.slip_innovation_test && carried_) screen_carried_slips(cand, rover_geo);
     d.n_phase_breaks = static_cast<int>(std::count(continuous_.begin(), continuous_.end(), false));
     prev_rover_ = rover;
     prev_base_ = *base;

@@ -28,6 +28,17 @@
 //     (phase_continuity.hpp: LLI, Doppler-predicted phase change, geometry-free change, gap); the
 //     lock/C/N0 screens apply through the candidate list (a screened signal is no candidate).
 //     A key is carried when its satellite and its reference are continuous at both receivers.
+//  a'. (RtkOptions::slip_innovation_test) a phase with neither Doppler nor a second carrier on
+//     its satellite (an L1-only receiver without Doppler: nothing in one receiver's observations
+//     can vouch for it) is carried on LLI and gap alone, and the carried ambiguity is tested
+//     against this epoch instead: with the joint prior rows of step b beside the DD rows, the
+//     hypothesis "N_j jumped by an unknown Δ since" is one extra real parameter on the prior rows
+//     (column −A_prior[:, N_j]); its w² = χ²₀ − χ²_j (Baarda's w-test of the prior, the
+//     time-differenced phase against the position change the filter predicts, jointly with every
+//     other carried ambiguity). The largest |w| beyond z(slip_test_alpha) marks that phase not
+//     continuous (its satellite's, or the reference's when the satellite is verified) and the
+//     test repeats; a slip the geometry cannot separate (e.g. on the reference) fails the float
+//     test of step c instead. Verified phases (Doppler, geometry-free) are not tested.
 //  b. the DD system's ambiguity j takes its prior from the carried state: the same key directly, or
 //     after a change of reference r₀ → r, N(j, r) = N(j, r₀) − N(r, r₀) (a linear map T of the
 //     carried vector); otherwise it is diffuse (new). The joint prior over [x; T N_c] (mean
@@ -228,7 +239,14 @@ class RtkEngine {
     int n_carried = 0;
   };
   PriorRows carried_prior(const DdSystem& sys, const DdCandidates& c) const;
-  std::vector<bool> continuity(const DdCandidates& c, const gnss::ObsEpoch& rover, const gnss::ObsEpoch& base) const;
+  // Per candidate: continuous at rover and base; verified[i]: by a Doppler or geometry-free test
+  // at both (not by LLI alone: slip_innovation_test).
+  std::vector<bool> continuity(const DdCandidates& c, const gnss::ObsEpoch& rover, const gnss::ObsEpoch& base,
+                               std::vector<bool>& verified) const;
+  // Step a' (slip_innovation_test): the innovation w-test of every carried ambiguity that rests on
+  // an unverified phase; marks the flagged candidates not continuous, largest |w| first, until
+  // none exceeds z(slip_test_alpha). Returns how many were marked.
+  int screen_carried_slips(const DdCandidates& c, const std::vector<nav::SatGeometry>& geo);
   void carry(const FloatSolve& f);
   // Thresholds in force (RtkOptions::test_thresholds), cached per dof / dimension.
   double nis_threshold_per_dof(int dof) const;
@@ -263,7 +281,7 @@ class RtkEngine {
     Eigen::MatrixXd P;  // (6 + k)², about (x_, n_cyc)
   };
   std::optional<Carried> carried_;
-  std::vector<bool> continuous_;
+  std::vector<bool> continuous_, verified_;
   std::optional<gnss::ObsEpoch> prev_rover_, prev_base_;
   std::vector<std::pair<DdId, std::int64_t>> validated_;
   // Persistent mode's epoch-engine fallback (persist_epoch_fallback): the prior the one-epoch

@@ -208,6 +208,11 @@ struct RtkOptions {
   double slip_gf_rate_mps = 0.01;
   // Two-sided false-alarm probability of each continuity test (threshold z = Φ⁻¹(1 − α/2) σ).
   double slip_test_alpha = 1e-4;
+  // A phase with neither Doppler nor a second carrier (L1-only receivers without Doppler, the
+  // cssrlib and GSI files on L1) is carried on LLI and gap alone and its carried ambiguity is
+  // w-tested against the epoch at slip_test_alpha (engine.hpp "Persistent ambiguities" step a').
+  // false: such a phase is never carried ("no_doppler").
+  bool slip_innovation_test = true;
   // Random walk of each carried ambiguity, cycles per √s: time-correlated phase errors (multipath,
   // antenna, residual troposphere) are not white, so without it the carried float ambiguities grow
   // confident beyond the data and q(ň)/n of the right integers grows with time (measured on

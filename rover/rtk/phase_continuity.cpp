@@ -66,7 +66,7 @@ std::vector<ContinuityVerdict> check_phase_continuity(const gnss::ObsEpoch& prev
   for (size_t i = 0; i < n; ++i) {
     if (!v[i].reason.empty()) continue;
     if (!d[i]) {
-      if (partner[i] < 0) v[i].reason = "no_doppler";
+      if (partner[i] < 0 && !opt.unverified_lli_only) v[i].reason = "no_doppler";
       continue;
     }
     std::vector<double> others;
@@ -80,6 +80,7 @@ std::vector<ContinuityVerdict> check_phase_continuity(const gnss::ObsEpoch& prev
     v[i].doppler_stat_cyc = stat;
     v[i].doppler_thr_cyc = z * std::sqrt(var_d * k);
     if (std::abs(stat) > v[i].doppler_thr_cyc) v[i].reason = "doppler";
+    else v[i].verified = true;
   }
   // 4. Geometry-free, on the satellite's first partner (both tracks fail together).
   std::vector<bool> gf_bad(n, false);
@@ -96,11 +97,14 @@ std::vector<ContinuityVerdict> check_phase_continuity(const gnss::ObsEpoch& prev
     if (std::abs(v[i].gf_change_m) > v[i].gf_thr_m) {
       gf_bad[i] = true;
       gf_bad[static_cast<size_t>(j)] = true;
+    } else {
+      v[i].verified = true;
     }
   }
   for (size_t i = 0; i < n; ++i) {
     if (gf_bad[i] && v[i].reason.empty()) v[i].reason = "geometry_free";
     v[i].continuous = v[i].reason.empty();
+    if (!v[i].continuous) v[i].verified = false;
   }
   return v;
 }

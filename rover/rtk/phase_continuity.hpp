@@ -16,7 +16,12 @@
 //     n ≥ 2 others has variance σ_d² (1 + 1/n) (with one other 2 σ_d²; none: σ_d²).
 //     A whole-cycle slip k shows as k; with σ_D = 0.2 Hz at dt = 1 s, z(1e-4) = 3.89 the threshold
 //     is 0.62 cycles against one other track. A track without Doppler skips the test only when
-//     check 4 applies to it, else it fails ("no_doppler");
+//     check 4 applies to it, else it fails ("no_doppler") — unless unverified_lli_only is set:
+//     then it passes checks 1-2 alone and is reported continuous but not verified
+//     (ContinuityVerdict::verified = false), for the caller to test against its own prediction
+//     (the engine's innovation test of the carried ambiguity, engine.hpp "Persistent ambiguities"
+//     step a'); a single-frequency receiver without Doppler (RINEX 2 L1 C1, the cssrlib files)
+//     has no other continuity evidence in the observations of one receiver;
 //  4. "geometry_free": where the satellite has two tracks (two carriers), the change of
 //       g = λ_a Φ_a − λ_b Φ_b   [m]
 //     must satisfy |Δg| ≤ z · 2 σ_phase_m + gf_rate_mps · dt (σ of Δg: √(4 σ²) for four phases;
@@ -41,10 +46,14 @@ struct ContinuityOptions {
   double gf_rate_mps = 0.01;
   double alpha = 1e-4;           // two-sided false-alarm probability per test
   double max_gap_s = 2.0;
+  // A track with neither Doppler nor a second carrier: continuous on LLI and gap alone, not
+  // verified (check 3 above). false: it fails "no_doppler".
+  bool unverified_lli_only = false;
 };
 
 struct ContinuityVerdict {
   bool continuous = false;
+  bool verified = false;     // continuous by a Doppler or geometry-free test (not by LLI alone)
   std::string reason;        // "" when continuous, else the first failed check (see above)
   double doppler_stat_cyc = 0;  // d minus the median of the others (0 when not tested)
   double doppler_thr_cyc = 0;

@@ -684,6 +684,62 @@ TEST(RtkEnginePersistent, SlipTheChecksMissIsCaughtByTheCarriedStateAtTheFirstEp
   EXPECT_GT(r.sols[10].diag.n_amb_carried, 0);
 }
 
+// Single frequency without Doppler (an L1-only receiver's RINEX 2 with L1 C1 only): no check of
+// one receiver can vouch for the phase, so without slip_innovation_test nothing is carried; with
+// it every phase is carried on LLI alone and an unflagged slip is caught by the innovation
+// w-test of its carried ambiguity (engine.hpp "Persistent ambiguities" step a').
+RtkOptions l1_only_persistent() {
+  RtkOptions o;
+  o.ambiguity_mode = AmbiguityMode::kPersistent;
+  o.use_gps_l2c = o.use_gps_l2w = o.use_gps_l5 = false;
+  o.use_galileo_e5a = o.use_galileo_e5b = false;
+  return o;
+}
+
+TEST(RtkEnginePersistent, SingleFrequencyWithoutDopplerIsCarriedOnlyWithTheInnovationTest) {
+  RtkOptions off = l1_only_persistent();
+  off.slip_innovation_test = false;
+  Scenario s_off;
+  const RunResult r_off = run(s_off, off, 12, no_change);
+  Scenario s_on;
+  const RunResult r_on = run(s_on, l1_only_persistent(), 12, no_change);
+  for (size_t k = 1; k < r_on.sols.size(); ++k) {
+    EXPECT_EQ(r_off.sols[k].diag.n_amb_carried, 0) << "epoch " << k;
+    EXPECT_GT(r_off.sols[k].diag.n_phase_breaks, 0) << "epoch " << k;
+    EXPECT_EQ(r_on.sols[k].diag.n_phase_breaks, 0) << "epoch " << k;
+    EXPECT_EQ(r_on.sols[k].diag.n_amb_carried, r_on.sols[k].diag.n_dd) << "epoch " << k;
+    EXPECT_GE(r_on.sols[k].diag.n_dd, 4) << "epoch " << k;
+  }
+}
+
+TEST(RtkEnginePersistent, SingleFrequencySlipWithoutLliIsCaughtByTheInnovationTest) {
+  Scenario sc;
+  int prn = 0;
+  // From epoch 8 on, +1 cycle on the first GPS satellite's L1 (19 cm), LLI clear, no Doppler.
+  const RunResult r = run(sc, l1_only_persistent(), 16, [&](int k, gnss::ObsEpoch& e) {
+    if (k < 8) return;
+    for (auto& s : e.sats) {
+      if (s.sat.sys != gnss::System::Gps) continue;
+      prn = s.sat.prn;
+      for (auto& o : s.signals)
+        if (o.sig == gnss::signals::kGpsL1CA) *o.carrier_cyc += 1.0;
+      break;
+    }
+  });
+  ASSERT_GT(prn, 0);
+  const auto& d8 = r.sols[8].diag;
+  EXPECT_GE(d8.n_phase_breaks, 1);  // the innovation test marked it
+  EXPECT_FALSE(d8.carried_dropped); // and only it: the others stay carried
+  EXPECT_LT(d8.n_amb_carried, d8.n_dd);
+  EXPECT_GE(d8.n_amb_carried, d8.n_dd - 1);
+  EXPECT_EQ(r.sols[9].diag.n_phase_breaks, 0);  // the new ambiguity is carried from there on
+  for (size_t k = 0; k < r.sols.size(); ++k)
+    if (r.sols[k].status == FixStatus::kFixed) {
+      EXPECT_LT(r.err_m[k], 0.02) << "epoch " << k;
+    }
+  EXPECT_EQ(r.sols[10].status, FixStatus::kFixed);
+}
+
 TEST(PhaseGeometryStrength, ZeroWhenTheRowsSpanTwoDirectionsPositiveInThree) {
   // Line-of-sight unit vectors of four satellites; DD rows e_k - e_ref.
   const Eigen::Vector3d ref = Eigen::Vector3d(0.1, 0.2, 1.0).normalized();
