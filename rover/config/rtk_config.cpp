@@ -89,6 +89,7 @@ const std::vector<Key>& keys() {
       {"slip_test_alpha", &RtkOptions::slip_test_alpha, "persistent: false-alarm probability of each continuity test"},
       {"slip_innovation_test", &RtkOptions::slip_innovation_test, "persistent: carry a phase with neither Doppler nor a second carrier on LLI alone and w-test its carried ambiguity against the epoch (false: never carried)"},
       {"persist_amb_noise_cyc", &RtkOptions::persist_amb_noise_cyc, "persistent: random walk of a carried ambiguity, cycles per sqrt(s)"},
+      {"persist_amb_noise_dt_max_s", &RtkOptions::persist_amb_noise_dt_max_s, "persistent: the ambiguity noise is added per update over at most this much of the interval, s (0 = random walk over the whole interval)"},
       {"persist_epoch_fallback", &RtkOptions::persist_epoch_fallback, "persistent: when the carried state gives no fix, try the epoch as the one-epoch engine would (its own x prior conditioned on the last fix)"},
       {"persist_max_gap_s", &RtkOptions::persist_max_gap_s, "persistent: longest gap over which an ambiguity is carried, s"},
       {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},
@@ -257,6 +258,7 @@ gnss::Status validate(const RtkOptions& o) {
                         range("slip_gf_rate_mps", o.slip_gf_rate_mps, 0, 10),
                         range("slip_test_alpha", o.slip_test_alpha, 1e-12, 0.5),
                         range("persist_amb_noise_cyc", o.persist_amb_noise_cyc, 0, 10),
+                        range("persist_amb_noise_dt_max_s", o.persist_amb_noise_dt_max_s, 0, 1e6),
                         range("persist_max_gap_s", o.persist_max_gap_s, 0, 3600),
                         range("score_cn0_hi_dbhz", o.score_cn0_hi_dbhz - o.score_cn0_lo_dbhz, 1e-3, 100),
                         range("score_el_hi_deg", o.score_el_hi_deg - o.score_el_lo_deg, 1e-3, 90)}) {

@@ -270,7 +270,10 @@ bool RtkEngine::time_update(double dt) {
     if (k > 0) {
       P.topRightCorner(6, k) = F * P.topRightCorner(6, k);
       P.bottomLeftCorner(k, 6) = P.topRightCorner(6, k).transpose();
-      P.bottomRightCorner(k, k).diagonal().array() += opt_.persist_amb_noise_cyc * opt_.persist_amb_noise_cyc * dt;
+      // Per update, at most persist_amb_noise_dt_max_s of it (options.hpp): the noise stands in for
+      // the correlation of consecutive updates' phase errors, not for a drift of the integer.
+      const double dt_n = opt_.persist_amb_noise_dt_max_s > 0 ? std::min(dt, opt_.persist_amb_noise_dt_max_s) : dt;
+      P.bottomRightCorner(k, k).diagonal().array() += opt_.persist_amb_noise_cyc * opt_.persist_amb_noise_cyc * dt_n;
     }
   }
   return true;

@@ -218,6 +218,15 @@ struct RtkOptions {
   // confident beyond the data and q(ň)/n of the right integers grows with time (measured on
   // matrtklib_static: q₁ from 0.5 to 11 over 30 s, then the integer-fit test refuses).
   double persist_amb_noise_cyc = 0.01;
+  // The variance persist_amb_noise_cyc² · dt is added per measurement update over at most this
+  // much of the interval dt, s (0 = a random walk over the whole interval). The noise is not a
+  // drift of the integer: it de-weights the carried information because the filter treats the
+  // errors of consecutive updates as independent when they are not; that overconfidence comes
+  // once per update, whatever the interval, so it is added per update at the rate it was
+  // measured at (1 Hz: persist_amb_noise_cyc above). As a random walk over 30 s intervals (the
+  // GSI data) it forgot what each update brought, and the L1-only floats never converged:
+  // bench/realdata/README.md "Single-frequency RTK".
+  double persist_amb_noise_dt_max_s = 1.0;
   // Longest gap over which an ambiguity is carried, s (longer: the phase tests lose power).
   double persist_max_gap_s = 31.0;
   // When the carried state gives no fix, solve the epoch once more as the epoch mode would, from
