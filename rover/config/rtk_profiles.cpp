@@ -43,10 +43,10 @@ const std::vector<RtkProfile>& rtk_profiles() {
   static const std::vector<RtkProfile> p = {
       {"default", "our engine (the paper's configuration plus N-choose-2, the code w-test, the integer-fit test, "
                   "at least 4 ambiguities to fix, the fix precision and dynamics checks; L2W and E5b, C/N0 mask "
-                  "relative to the receiver; float ambiguities carried across epochs: ambiguity_mode = persistent)",
+                  "relative to the receiver)",
        rtk::RtkOptions{}},
       {"paper", "the paper's engine, as its Configuration section states: N-choose-1 only, no w-test, "
-                "no integer-fit test, no minimum ambiguity count, no L2W/E5b, 37.5 dB-Hz absolute C/N0 mask, one epoch of integers",
+                "no integer-fit test, no minimum ambiguity count, no L2W/E5b, 37.5 dB-Hz absolute C/N0 mask",
        paper_rtk_options()},
   };
   return p;

@@ -199,7 +199,7 @@ struct RtkOptions {
   double fix_start_pf_ils_max = 0.0;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
-  AmbiguityMode ambiguity_mode = AmbiguityMode::kPersistent;  // bench/realdata/README.md "Single-frequency RTK"
+  AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;  // persistent: bench/realdata/README.md "Single-frequency RTK"
   // Doppler continuity test: the measured phase change over dt against −(D₀ + D₁)/2·dt, between
   // satellites of one receiver and frequency (clock terms cancel). σ of one receiver's Doppler:
   double slip_doppler_sigma_hz = 0.2;
