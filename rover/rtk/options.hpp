@@ -199,7 +199,7 @@ struct RtkOptions {
   double fix_start_pf_ils_max = 0.0;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
-  AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;
+  AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;  // persistent: bench/realdata/README.md "Single-frequency RTK"
   // Doppler continuity test: the measured phase change over dt against −(D₀ + D₁)/2·dt, between
   // satellites of one receiver and frequency (clock terms cancel). σ of one receiver's Doppler:
   double slip_doppler_sigma_hz = 0.2;
@@ -208,11 +208,25 @@ struct RtkOptions {
   double slip_gf_rate_mps = 0.01;
   // Two-sided false-alarm probability of each continuity test (threshold z = Φ⁻¹(1 − α/2) σ).
   double slip_test_alpha = 1e-4;
+  // A phase with neither Doppler nor a second carrier (L1-only receivers without Doppler, the
+  // cssrlib and GSI files on L1) is carried on LLI and gap alone and its carried ambiguity is
+  // w-tested against the epoch at slip_test_alpha (engine.hpp "Persistent ambiguities" step a').
+  // false: such a phase is never carried ("no_doppler").
+  bool slip_innovation_test = true;
   // Random walk of each carried ambiguity, cycles per √s: time-correlated phase errors (multipath,
   // antenna, residual troposphere) are not white, so without it the carried float ambiguities grow
   // confident beyond the data and q(ň)/n of the right integers grows with time (measured on
   // matrtklib_static: q₁ from 0.5 to 11 over 30 s, then the integer-fit test refuses).
   double persist_amb_noise_cyc = 0.01;
+  // The variance persist_amb_noise_cyc² · dt is added per measurement update over at most this
+  // much of the interval dt, s (0 = a random walk over the whole interval). The noise is not a
+  // drift of the integer: it de-weights the carried information because the filter treats the
+  // errors of consecutive updates as independent when they are not; that overconfidence comes
+  // once per update, whatever the interval, so it is added per update at the rate it was
+  // measured at (1 Hz: persist_amb_noise_cyc above). As a random walk over 30 s intervals (the
+  // GSI data) it forgot what each update brought, and the L1-only floats never converged:
+  // bench/realdata/README.md "Single-frequency RTK".
+  double persist_amb_noise_dt_max_s = 1.0;
   // Longest gap over which an ambiguity is carried, s (longer: the phase tests lose power).
   double persist_max_gap_s = 31.0;
   // When the carried state gives no fix, solve the epoch once more as the epoch mode would, from
