@@ -10,7 +10,7 @@ namespace ldrn::receiver_test {
 namespace {
 
 gnss::SatId highest(const std::vector<sdr::ChannelStatus>& chans, const gnss::Signal& sig, const GpsTime& t) {
-  const sim::OpenSkySource src(bundled_nav_cached(), sky(SimBand{gnss::kFreqL1_hz, {sig}, {}}));
+  const sim::OpenSkySource src(bundled_nav_cached(), sky(SimBand{gnss::kFreqL1_hz, {sig}, {}, {}}));
   gnss::SatId best{};
   double el = -1;
   for (const auto& c : chans)
@@ -25,7 +25,7 @@ TEST(ReceiverSimE1, TracksEveryVisibleGalileoE1OnThePilotWithIInavTimeAndSlipFre
   const nav::NavStore& nav = bundled_nav_cached();
   const uint64_t seed = 21;
   std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}, {}}};
   const double dur = 14.0;
   const SimRun r = run_receiver_bands(nav, bands, dur, /*assistance=*/true, seed);
 

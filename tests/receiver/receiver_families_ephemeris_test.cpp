@@ -37,7 +37,7 @@ void expect_equal_to_file(const SimRun& r, const nav::NavStore& nav, gnss::Syste
 
 TEST(ReceiverSimSlow, DecodesGalileoInavEphemeridesFromE1B) {
   const nav::NavStore& nav = bundled_nav_cached();
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}, {}}};
   const nav::NavStore none;
   const SimRun r = run_receiver_bands(nav, bands, 40.0, /*assistance=*/true, 23, {}, &none);
   for (const auto& [k, v] : r.diag.ephemerides_by_signal) std::printf("%s ephemerides %lld\n", k.c_str(), static_cast<long long>(v));
@@ -48,8 +48,8 @@ TEST(ReceiverSimSlow, DecodesGalileoInavEphemeridesFromE1B) {
 
 TEST(ReceiverSimSlow, DecodesCnavFromL2cAndDatesL2cByItself) {
   const nav::NavStore& nav = bundled_nav_cached();
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA}, {}},
-                                   {gnss::kFreqL2_hz, {gnss::signals::kGpsL2CML}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA}, {}, {}},
+                                   {gnss::kFreqL2_hz, {gnss::signals::kGpsL2CML}, {}, {}}};
   const nav::NavStore none;
   const SimRun r = run_receiver_bands(nav, bands, 55.0, /*assistance=*/true, 43, {}, &none);
   for (const auto& [k, v] : r.diag.ephemerides_by_signal) std::printf("%s ephemerides %lld\n", k.c_str(), static_cast<long long>(v));

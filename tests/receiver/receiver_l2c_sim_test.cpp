@@ -17,9 +17,9 @@ TEST(ReceiverSimL2c, TracksL2cOnTheClPilotBesideL1InOneEpochPerSatellite) {
   const nav::NavStore& nav = bundled_nav_cached();
   const uint64_t seed = 41;
   std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA}, {}},
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA}, {}, {}},
                                    {gnss::kFreqL2_hz, {gnss::signals::kGpsL2CML},
-                                    {gnss::signals::kGpsL2CML, gnss::signals::kGpsL2CL}}};
+                                    {gnss::signals::kGpsL2CML, gnss::signals::kGpsL2CL}, {}}};
   const double dur = 16.0;
   sdr::ReceiverOptions ro;
   ro.max_channels_per_band = 20;  // 2X and 2L of the 7 L2C satellites (and the 2 without L2C trying)

@@ -14,7 +14,7 @@ TEST(ReceiverSimSbas, TracksTheVisibleGeosDecodesTheirMessagesAndHandsOutTheirSy
   const nav::NavStore& nav = bundled_nav_cached();
   const uint64_t seed = 31;
   std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}, {}}};
   const double dur = 17.0;
   // GPS assistance only; the SBAS PRNs the scenario simulates configured (sbas_prns), their GEO
   // ephemerides decoded from MT9. Room for 9 GPS + 5 GEOs.

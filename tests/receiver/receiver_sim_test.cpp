@@ -91,7 +91,7 @@ TEST(ReceiverSim, TracksEveryVisibleGpsSignalWithUnbiasedCodeAndSlipFreeFullCycl
 // be off by ≥ 20 ms = 6000 km).
 TEST(ReceiverSim, LnavDatesGpsOnTheFirstTlmHowOnceTheTimeIsKnown) {
   const nav::NavStore nav = bundled_nav();
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}, {}}};
   sdr::ReceiverOptions ro;
   ro.max_channels_per_band = 16;
   const SimRun r = run_receiver_bands(nav, bands, 9.0, /*assistance=*/true, 31, ro);

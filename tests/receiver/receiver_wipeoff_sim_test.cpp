@@ -20,7 +20,7 @@
 namespace ldrn::receiver_test {
 namespace {
 
-const std::vector<SimBand> kL1Bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}}};
+const std::vector<SimBand> kL1Bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA, gnss::signals::kSbasL1}, {}, {}}};
 
 sdr::ReceiverOptions l1_options(const nav::NavStore& nav) {
   sdr::ReceiverOptions ro;
@@ -227,7 +227,7 @@ TEST(ReceiverWipeoff, OwnDecisionsOnE1KeepTheFullCyclePhase) {
   const nav::NavStore& nav = bundled_nav_cached();
   const uint64_t seed = 21;
   std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
-  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}}};
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGalE1BC}, {}, {}}};
   sdr::ReceiverOptions ro;
   ro.wipeoff.own_decisions = true;
   const SimRun r = run_receiver_bands(nav, bands, 12.0, /*assistance=*/true, seed, ro);
