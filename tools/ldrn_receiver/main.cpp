@@ -1,7 +1,7 @@
 // ldrn_receiver: the software receiver on recorded or streamed IF samples (docs/receiver.md).
 //
 //   ldrn_receiver --if L1.sigmf-meta [--if L2.sigmf-meta] --rinex OUT.obs [--json SUMMARY.json]
-//                 [--config F] [--set key=value ...] [--position X,Y,Z] [--nav NAV] [--realtime]
+//                 [--config F] [--set key=value ...] [--position X,Y,Z | --approx-position X,Y,Z] [--nav NAV] [--realtime]
 //   ldrn_receiver --raw FILE --datatype ci8 --rate 4e6 --frequency 1575.42e6 ...   (headerless)
 //
 // --wipeoff-symbols LOG (a navigation symbol log, common/nav/codecs/symbol_log.hpp: `ldrn_sim if`
@@ -64,6 +64,7 @@ struct Args {
   std::string rinex, json, config, nav, nav_out;
   std::vector<std::string> sets;
   std::vector<double> position;
+  std::vector<double> approx_position;
   bool realtime = false;
   double realtime_speed = 1.0;
   int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
@@ -158,6 +159,11 @@ int run(const Args& a) {
   if (!a.position.empty()) {
     if (a.position.size() != 3) return fail("--position: expected X,Y,Z (ECEF, m)");
     opt->position_ecef_m = gnss::Vec3(a.position[0], a.position[1], a.position[2]);
+  }
+  if (!a.approx_position.empty()) {
+    if (a.approx_position.size() != 3) return fail("--approx-position: expected X,Y,Z (ECEF, m)");
+    if (!a.position.empty()) return fail("--approx-position: not with --position (a known position assists already)");
+    opt->approx_position_ecef_m = gnss::Vec3(a.approx_position[0], a.approx_position[1], a.approx_position[2]);
   }
   std::vector<sdr::StreamSpec> specs;
   for (const auto& m : a.if_meta) specs.push_back(sdr::sigmf_stream(m));
@@ -420,6 +426,10 @@ int main(int argc, char** argv) {
   app.add_option("--config", a.config, "receiver TOML configuration");
   app.add_option("--set", a.sets, "override one configuration key: key=value (repeatable)");
   app.add_option("--position", a.position, "known antenna position X,Y,Z (ECEF, m): clock-only solution")->delimiter(',');
+  app.add_option("--approx-position", a.approx_position,
+                 "rough position X,Y,Z (ECEF, m) for assisted acquisition only (with --nav: a rover joining the network); "
+                 "the receiver still solves its own")
+      ->delimiter(',');
   app.add_option("--nav", a.nav, "RINEX navigation file as assistance (ephemerides are decoded from the signals anyway)");
   app.add_option("--nav-out", a.nav_out, "RINEX 3 navigation output: the ephemerides the receiver holds at the end");
   app.add_flag("--realtime", a.realtime, "pace the input at its sample rate, as a front end delivers it");

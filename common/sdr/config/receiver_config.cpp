@@ -73,6 +73,7 @@ void load_acquisition(config::Table t, sdr::AcquisitionPolicy& a) {
   t.get("cold_retry_cost_scaled", a.cold_retry_cost_scaled);
   t.get("assisted_window_hz", a.assisted_window_hz, 10.0, 50000.0);
   t.get("searches_per_block", a.searches_per_block, 1, 1000);
+  t.get("assist_from_own_fix", a.assist_from_own_fix);
   t.finish();
 }
 

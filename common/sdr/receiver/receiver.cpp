@@ -158,8 +158,17 @@ struct Receiver::Impl {
     Visibility vis = Visibility::kUnknown;
     std::optional<double> doppler_hz;
   };
+  // The position acquisition predicts from: the known one; a rover's latest single-point fix,
+  // else its rough position (AcquisitionPolicy::assist_from_own_fix).
+  std::optional<gnss::Vec3> assist_position() const {
+    if (opt.position_ecef_m) return opt.position_ecef_m;
+    if (!opt.acquisition.assist_from_own_fix) return std::nullopt;
+    return spp_position ? spp_position : opt.approx_position_ecef_m;
+  }
+
   Prediction predict(const gnss::SatId& sat, const gnss::Signal& sig, int64_t n) const {
-    if (!opt.position_ecef_m) return {};
+    const auto pos = assist_position();
+    if (!pos) return {};
     const auto t = time_of(static_cast<double>(n));
     if (!t) return {};
     if (!nav.select(sat, *t, true)) {
@@ -171,9 +180,9 @@ struct Receiver::Impl {
     const auto st0 = nav.sat_state(sat, *t - kNominalTravel_s);
     const auto st1 = nav.sat_state(sat, *t + 1.0 - kNominalTravel_s);
     if (!st0 || !st1) return {};
-    const double r0 = gnss::range_sagnac_m(*opt.position_ecef_m, st0->r_ecef_m);
-    const double r1 = gnss::range_sagnac_m(*opt.position_ecef_m, st1->r_ecef_m);
-    const auto ae = gnss::az_el(*opt.position_ecef_m, st0->r_ecef_m);
+    const double r0 = gnss::range_sagnac_m(*pos, st0->r_ecef_m);
+    const double r1 = gnss::range_sagnac_m(*pos, st1->r_ecef_m);
+    const auto ae = gnss::az_el(*pos, st0->r_ecef_m);
     if (ae.el_rad < 0.0) return {Visibility::kBelowHorizon, std::nullopt};
     return {Visibility::kAbove, -(r1 - r0) / sig.wavelength_m()};
   }

@@ -15,7 +15,8 @@
 //   3. lost channels are released and their satellite re-searched soon near the last Doppler;
 //   4. free channels take signals from the search list: an FFT search over the latest samples,
 //      cold (±doppler_max_hz) or, with an ephemeris, the receiver's position and time, assisted
-//      (predicted Doppler ± assisted_window_hz, bins ≤ half the inverse code period); assisted,
+//      (predicted Doppler ± assisted_window_hz, bins ≤ half the inverse code period; a rover
+//      without a known position: its latest single-point fix, else approx_position_ecef_m); assisted,
 //      a satellite below the horizon is not searched and a PRN the nav store does not list (while
 //      it lists others of its system) is searched 10 times less often. SBAS: only the PRNs of
 //      sbas_prns and of the nav store. GPS L2C with L1 C/A on another band: no search, handed
@@ -69,6 +70,11 @@ struct AcquisitionPolicy {
   bool cold_retry_cost_scaled = true;
   double assisted_window_hz = 800.0;
   int searches_per_block = 2;       // bounds the search work per pushed block
+  // No known position (a rover): assisted searches (visibility, predicted Doppler) use the
+  // receiver's latest single-point fix, else ReceiverOptions::approx_position_ecef_m. A rover
+  // with the network's ephemerides then stops searching the satellites below its horizon and
+  // searches the others in the assisted window; false: a rover's searches stay cold.
+  bool assist_from_own_fix = true;
 };
 
 // Data wipeoff (issue 10; the paper's "Navigation data bit wipeoff"; TrackingChannel's "Data
@@ -103,6 +109,11 @@ struct ReceiverOptions {
   int max_channels_per_band = 12;
   double epoch_interval_s = 0.2;
   std::optional<gnss::Vec3> position_ecef_m;  // station: the known antenna position
+  // A rover's rough position (ECEF, m: its last fix, the network's nearest station; tens of km
+  // off shift a predicted Doppler by tens of Hz): acquisition assistance only, until the
+  // receiver's own single-point fix replaces it (AcquisitionPolicy::assist_from_own_fix); never
+  // a known position in the solution. Ignored with position_ecef_m.
+  std::optional<gnss::Vec3> approx_position_ecef_m;
   ChannelOptions channel;                     // sample rate and IF set per band
   AcquisitionPolicy acquisition;
   double clock_steer_threshold_s = 50e-9;  // re-steer when the solved bias exceeds this
