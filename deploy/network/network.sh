@@ -4,7 +4,7 @@
 #   network.sh start [-n N] [-s SPEED] [-d DOMAIN] [-a AGE_MS] [-r RUNDIR] [--scenario DIR] [--station ID]
 #                    [--rover-pcv FILE] [--ntrip-port P] [--source receiver|recording|rinex] [--if-rate HZ]
 #                    [--if-signals LIST] [--preroll S] [--ready-timeout S] [--secure [--pki DIR]]
-#                    [--rover-source rinex|receiver] [--rover-preroll S]
+#                    [--rover-source rinex|receiver] [--rover-preroll S] [--rover-wipeoff on|off]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -40,6 +40,10 @@
 #              0: the rover's IF starts at the scenario start, the rover is started with the
 #              network running and aligns to its time (its first epochs come after its first
 #              fix: time to first fix with assistance).
+#              --rover-wipeoff on | off (default): the rover's receiver wipes the network's fused
+#              symbols off (LNAV predictions on GPS L1 C/A, observed SBAS symbols; [wipeoff]
+#              enabled = true in RUNDIR/rover_receiver.toml, the stations' receiver.toml plus
+#              that table); off: Costas on every data signal, as the stations.
 # Timing (receiver/recording): a receiver forms epochs as fast as its samples come; its epochs
 # before the scenario start are warm-up (not published). Once every station has formed its
 # first epoch at the scenario start (RUNDIR/ID.ready; --ready-timeout s, default 900, at most),
@@ -71,7 +75,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
-ROVER_SOURCE=rinex; ROVER_PREROLL=""
+ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=off
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -92,6 +96,7 @@ while [[ $# -gt 0 ]]; do
     --ready-timeout) READY_TIMEOUT="$2"; shift 2;;
     --rover-source) ROVER_SOURCE="$2"; shift 2;;
     --rover-preroll) ROVER_PREROLL="$2"; shift 2;;
+    --rover-wipeoff) ROVER_WIPEOFF="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -107,6 +112,7 @@ as() {
 }
 [[ -z "$SOURCE" ]] && { [[ -n "$SCEN" ]] && SOURCE=receiver || SOURCE=rinex; }
 [[ -z "$ROVER_PREROLL" ]] && ROVER_PREROLL="$PREROLL"
+[[ "$ROVER_WIPEOFF" == on || "$ROVER_WIPEOFF" == off ]] || die "--rover-wipeoff $ROVER_WIPEOFF: on or off"
 # A receiver rover with a pre-roll warms up with the receiver stations (or before the RINEX ones start).
 ROVER_WARM=0; [[ "$ROVER_SOURCE" == receiver ]] && python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) > 0 else 1)' "$ROVER_PREROLL" && ROVER_WARM=1
 [[ -z "$SPEED" ]] && { [[ "$SOURCE" == rinex ]] && SPEED=1 || SPEED=auto; }
@@ -264,6 +270,10 @@ PY
     # The scenario start (the rover's first epoch): the stations' first published epoch.
     T0="$(manifest_get "$SCEN" '"%d:%.3f" % (m["gps_week"], m["start_tow_s"])')"
     write_receiver_toml "$NAV" "$RUNDIR/receiver.toml"
+    # The rover's receiver: the stations' options, plus data wipeoff from the network's symbols.
+    { cat "$RUNDIR/receiver.toml"
+      [[ "$ROVER_WIPEOFF" == on ]] && printf '[wipeoff]\nenabled = true\n'
+      true; } > "$RUNDIR/rover_receiver.toml"
   fi
   if [[ "$SOURCE" == receiver || "$ROVER_SOURCE" == receiver ]]; then
     [[ -x "$BIN/ldrn_sim" ]] || die "$BIN/ldrn_sim not built (set LDRN_BIN)"
@@ -300,7 +310,7 @@ PY
     printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/rover.fifo" "$IF_RATE" >> "$RUNDIR/rover.toml"
     printf 'center_frequency_hz = 1575.42e6\nstart_gpst = "%s"\nreceiver_config = "%s"\n' \
       "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$ROVER_PREROLL")" \
-      "$RUNDIR/receiver.toml" >> "$RUNDIR/rover.toml"
+      "$RUNDIR/rover_receiver.toml" >> "$RUNDIR/rover.toml"
   fi
   # From a simulator scenario: a calibrated relative rover table, else the stations' ANTEX entry.
   if [[ -n "$ROVER_PCV" ]]; then

@@ -69,12 +69,12 @@ gnss::Result<std::optional<source::SourceEpoch>> ReceiverRoverSource::next() {
   // band-0 sample of its instant); a later due time replaces it (epoch_played).
   auto ref = std::chrono::system_clock::now();
   if (const auto idx = core_->receiver().sample_index_of(se.epoch.time)) {
-    const auto n = static_cast<int64_t>(std::ceil(*idx));
+    const auto n = static_cast<int64_t>(std::ceil(*idx + sbas_lag_s_ * core_->sample_rate_hz()));
     const auto it = std::lower_bound(arrivals_.begin(), arrivals_.end(), n,
                                      [](const auto& a, int64_t v) { return a.first < v; });
     if (it != arrivals_.end()) ref = it->second;
   }
-  out_.emplace_back(se.epoch.time, ref);
+  out_.push_back(Out{se.epoch.time, ref});
   if (!opt_.rinex_out.empty()) rinex_epochs_.push_back(se.epoch);
   return r;
 }
@@ -89,15 +89,25 @@ void ReceiverRoverSource::update_position(const gnss::ObsEpoch& e) {
 
 void ReceiverRoverSource::epoch_published(const gnss::GpsTime& t) {
   core_->epoch_published(t);
-  while (!out_.empty() && out_.front().first < t) out_.pop_front();  // given out, not published
-  if (out_.empty() || !(out_.front().first == t)) return;
-  latency_.add(std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - out_.front().second).count());
+  while (!out_.empty() && out_.front().t < t) out_.pop_front();  // given out, not published
+  if (out_.empty() || !(out_.front().t == t)) return;
+  using ms = std::chrono::duration<double, std::milli>;
+  const double total_ms = ms(std::chrono::system_clock::now() - out_.front().ref).count();
+  const double wait_ms = ms(out_.front().base_wait).count();
+  latency_.add(total_ms);
+  own_latency_.add(std::max(0.0, total_ms - wait_ms));
+  base_wait_.add(wait_ms);
   out_.pop_front();
 }
 
 void ReceiverRoverSource::epoch_played(const gnss::GpsTime& t, std::chrono::system_clock::time_point due) {
-  for (auto& [te, ref] : out_)
-    if (te == t) ref = std::max(ref, due);
+  for (auto& o : out_)
+    if (o.t == t) o.ref = std::max(o.ref, due);
+}
+
+void ReceiverRoverSource::base_waited(const gnss::GpsTime& t, std::chrono::nanoseconds wait) {
+  for (auto& o : out_)
+    if (o.t == t) o.base_wait += wait;
 }
 
 void ReceiverRoverSource::add_assistance(const nav::NavStore& nav) {
@@ -108,6 +118,10 @@ void ReceiverRoverSource::add_assistance(const nav::NavStore& nav) {
 void ReceiverRoverSource::set_wipeoff_source(const sdr::WipeoffSymbolSource* w) {
   wipeoff_given_ = w != nullptr;
   wipeoff_wired_ = attach_wipeoff_source(core_->receiver(), w);
+  // With wipeoff on SBAS the epochs are formed sbas_lag_s after their instant (receiver.hpp).
+  const auto& ro = opt_.receiver.receiver;
+  const bool sbas = std::any_of(ro.signals.begin(), ro.signals.end(), [](const gnss::Signal& s) { return s.sys == gnss::System::Sbas; });
+  sbas_lag_s_ = wipeoff_given_ && wipeoff_wired_ && ro.wipeoff.enabled && sbas ? ro.wipeoff.sbas_lag_s : 0.0;
 }
 
 std::optional<gnss::ReplayClock> ReceiverRoverSource::clock() const { return paced_->clock(); }
@@ -133,12 +147,25 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
                           "{:.2f} CPU s polling the network inside it), {} assistance updates",
                           receiver_cpu_s(), data, data > 0 ? receiver_cpu_s() / data : 0.0, poll_cpu_s_, assistance_updates_));
   const auto f = [](const std::optional<double>& x) { return x ? fmt::format("{:.1f}", *x) : std::string("-"); };
-  v.push_back(fmt::format("rover receiver: latency from an epoch's last sample (or its due time) to its Solution "
-                          "p50 {} ms, p99 {} ms, max {} ms over {} epochs",
-                          f(latency_.percentile(0.5)), f(latency_.percentile(0.99)), f(latency_.max()), latency_.count()));
+  const auto q = [&f](const sdr::LatencyWindow& w) {
+    return fmt::format("p50 {} ms, p99 {} ms, max {} ms", f(w.percentile(0.5)), f(w.percentile(0.99)), f(w.max()));
+  };
+  v.push_back(fmt::format("rover receiver: latency from an epoch's last sample (or its due time{}) to its Solution "
+                          "{} over {} epochs; without the wait for the base epoch {}; that wait {}",
+                          sbas_lag_s_ > 0 ? fmt::format("; the SBAS lag of {:.3f} s not counted", sbas_lag_s_) : std::string(),
+                          q(latency_), latency_.count(), q(own_latency_), q(base_wait_)));
   v.push_back(fmt::format("rover receiver: data wipeoff {}", !wipeoff_given_ ? "off (no symbol source)"
                                                               : wipeoff_wired_ ? "source: the network's symbols (wiped when [wipeoff] enabled)"
                                                                                : "not in this receiver yet (the network's symbols are held and logged only)"));
+  if (opt_.receiver.receiver.wipeoff.enabled) {
+    const auto& d = core_->receiver().diagnostics();
+    std::string modes;
+    for (const auto& [m, n] : d.wipeoff_obs_by_mode) modes += fmt::format("{}{} {}", modes.empty() ? "" : ", ", m, n);
+    v.push_back(fmt::format("rover receiver: wipeoff {} intervals wiped, {} fell back to Costas ({} symbols missing, {} "
+                            "contradicted); observations by wipeoff mode: {}",
+                            d.wipeoff_wiped_intervals, d.wipeoff_fallback_intervals, d.wipeoff_symbols_missing,
+                            d.wipeoff_symbols_contradicted, modes.empty() ? "-" : modes));
+  }
   if (!opt_.rinex_out.empty())
     v.push_back(fmt::format("rover receiver: {} epochs -> {}", rinex_epochs_.size(), opt_.rinex_out));
   return v;

@@ -17,8 +17,13 @@
 //   * measured (summary_lines): the CPU time of the receiver on the rover's thread per second of
 //     samples (thread CPU inside next(), less the poll hook's), and the latency from the wall
 //     time an epoch's last sample had been pushed — or the time it was due on the rover's clock
-//     (epoch_played), if later — to epoch_published() (the Solution written): p50/p99/max. It
-//     contains the rover's wait for the base epoch (at most [live] base_wait_ms).
+//     (epoch_played), if later — to epoch_published() (the Solution written): p50/p99/max, with
+//     the rover's wait for the base epoch (at most [live] base_wait_ms) and without it
+//     (base_waited), and that wait alone. With data wipeoff on SBAS the epoch's last sample is
+//     the one sbas_lag_s after its instant (the lagged SBAS channels need it before the epoch
+//     can be formed): the SBAS lag is not counted. The base wait is the network's (a station
+//     epoch published later than the rover's own); the rest is the rover's: receiver, RTK
+//     engine, outputs.
 // Errors: as source::ReceiverSource::open; a position given in the receiver options (the rover
 // solves its own); the RINEX file that cannot be written (finish).
 #include <atomic>
@@ -63,6 +68,7 @@ class ReceiverRoverSource final : public RoverSource {
   std::string describe() const override { return paced_->describe() + ", no known position"; }
   void epoch_published(const gnss::GpsTime& t) override;
   void epoch_played(const gnss::GpsTime& t, std::chrono::system_clock::time_point due) override;
+  void base_waited(const gnss::GpsTime& t, std::chrono::nanoseconds wait) override;
   std::optional<source::RealtimeStatus> realtime_status() const override { return core_->realtime_status(); }
 
   void add_assistance(const nav::NavStore& nav) override;
@@ -75,6 +81,8 @@ class ReceiverRoverSource final : public RoverSource {
   double receiver_cpu_s() const { return cpu_s_ - poll_cpu_s_; }
   double data_s() const;
   const sdr::LatencyWindow& latency() const { return latency_; }
+  const sdr::LatencyWindow& latency_without_base_wait() const { return own_latency_; }
+  const sdr::LatencyWindow& base_wait() const { return base_wait_; }
   int64_t assistance_updates() const { return assistance_updates_; }
 
  private:
@@ -91,9 +99,16 @@ class ReceiverRoverSource final : public RoverSource {
   std::optional<gnss::GpsTime> last_spp_t_;
   double cpu_s_ = 0, poll_cpu_s_ = 0;
   std::deque<std::pair<int64_t, std::chrono::system_clock::time_point>> arrivals_;  // (band 0 end sample, pushed)
-  // Given out, not yet published: (time, latency reference: last sample pushed or due, if later).
-  std::deque<std::pair<gnss::GpsTime, std::chrono::system_clock::time_point>> out_;
-  sdr::LatencyWindow latency_{3000};
+  // Given out, not yet published: time, latency reference (last sample pushed or due, if
+  // later), the base wait so far.
+  struct Out {
+    gnss::GpsTime t;
+    std::chrono::system_clock::time_point ref;
+    std::chrono::nanoseconds base_wait{0};
+  };
+  std::deque<Out> out_;
+  double sbas_lag_s_ = 0;  // the epochs' formation lag from SBAS wipeoff (s of samples), not counted
+  sdr::LatencyWindow latency_{3000}, own_latency_{3000}, base_wait_{3000};
   int64_t assistance_updates_ = 0;
   bool wipeoff_wired_ = false, wipeoff_given_ = false;
 };

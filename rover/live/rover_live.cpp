@@ -559,8 +559,10 @@ int replay(const RoverLiveArgs& a, const LiveOptions& o, Live& live, OwnEpochs& 
     // Give the base epoch of this time a moment to arrive: until base_wait after the epoch was due.
     const auto limit = clock.wall_at(t) + base_wait;
     const int64_t deadline_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(limit.time_since_epoch()).count();
+    const auto wait0 = Clock::now();
     while (!live.have_epoch_at(t, deadline_ns) && Clock::now() < limit && !stop.load())
       live.wait_until(Clock::now() + std::chrono::milliseconds(1), stop);
+    own.source().base_waited(t, std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - wait0));
     if (auto st = live.process(re->epoch, deadline_ns, age_csv); !st) return fail(st.error());
     own.source().epoch_published(t);
     re = own.next();
@@ -597,6 +599,8 @@ gnss::Result<std::unique_ptr<ReceiverRoverSource>> open_receiver_source(const Ro
   if (!rx) return rx.error();
   ro.receiver.receiver = *rx;
   ro.receiver.receiver.position_ecef_m.reset();
+  // [live] approx_ecef_m: a rough position for assisted acquisition until the receiver's own fix.
+  if (o.approx_ecef_m) ro.receiver.receiver.approx_position_ecef_m = gnss::Vec3((*o.approx_ecef_m)[0], (*o.approx_ecef_m)[1], (*o.approx_ecef_m)[2]);
   ro.receiver.realtime = o.realtime;
   ro.receiver.marker_name = o.rover_id;
   if (!a.start.empty()) {

@@ -17,8 +17,10 @@
 //   finish():            the run ended: write what the source keeps until then (the receiver's
 //                        RINEX observation file). Errors name the file.
 //   epoch_played(t, due): the rover plays the epoch at t (one next() gave) now; it was due at
-//                        `due` on the rover's clock. Then epoch_published(t) once its Solution
-//                        is written (a receiver measures the latency between the two).
+//                        `due` on the rover's clock. Then base_waited(t, w): it waited w (wall)
+//                        for the base epoch of t ([live] base_wait_ms at most); then
+//                        epoch_published(t) once its Solution is written (a receiver measures the
+//                        latency between the two, with and without the base wait).
 //   clock():             a source paced on the network's clock (--start with --sync-wall or
 //                        --sync-wall-file): that clock, once known; the rover plays its epochs on
 //                        it.
@@ -41,6 +43,7 @@ class RoverSource : public source::ObservationSource {
   virtual void set_poll_hook(std::function<void()>) {}
   virtual gnss::Status finish() { return {}; }
   virtual void epoch_played(const gnss::GpsTime& /*t*/, std::chrono::system_clock::time_point /*due*/) {}
+  virtual void base_waited(const gnss::GpsTime& /*t*/, std::chrono::nanoseconds /*wait*/) {}
   virtual std::optional<gnss::ReplayClock> clock() const { return std::nullopt; }
 };
 
