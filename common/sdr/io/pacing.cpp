@@ -30,8 +30,12 @@ std::chrono::nanoseconds Pacer::due_after_start(std::int64_t end_index) const {
 }
 
 PacedSampleSource::PacedSampleSource(std::unique_ptr<SampleSource> inner, const PacingOptions& opt,
-                                     std::shared_ptr<PacingClock> clock)
-    : inner_(std::move(inner)), opt_(opt), clock_(std::move(clock)), pacer_(inner_->format().sample_rate_hz, opt) {}
+                                     std::shared_ptr<PacingClock> clock, std::shared_ptr<PacingStart> group_start)
+    : inner_(std::move(inner)),
+      opt_(opt),
+      clock_(std::move(clock)),
+      pacer_(inner_->format().sample_rate_hz, opt),
+      group_start_(std::move(group_start)) {}
 
 gnss::Result<std::optional<BlockInfo>> PacedSampleSource::next_block(std::size_t max_samples,
                                                                      std::vector<SampleI16>& out) {
@@ -64,7 +68,8 @@ void PacedSampleSource::note_read(std::chrono::nanoseconds d) {
 void PacedSampleSource::pace(const std::optional<BlockInfo>& block) {
   if (!block) return;
   if (!start_) {
-    start_ = clock_->now();
+    start_ = group_start_ && group_start_->at ? *group_start_->at : clock_->now();
+    if (group_start_) group_start_->at = start_;
     start_index_ = block->first_sample_index;
   }
   const auto end_index = block->first_sample_index + static_cast<std::int64_t>(block->samples) - start_index_;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "common/sdr/io/sample_source.hpp"
 
@@ -51,11 +52,21 @@ struct PacingStats {
   std::chrono::nanoseconds max_oversleep{0};
 };
 
-// Wraps a source; the first block starts the clock.
+// The start instant shared by the aligned streams of one front end (L1 and L2 from sample-time
+// aligned recordings or pipes): the first block of any of them starts the clock of all, so
+// sample k after each stream's first is due at the same instant in every stream. Without it
+// each stream starts at its own first block, and a stream read after another's first push runs
+// behind it by that push for the whole run (a two-band receiver then saw a backlog of that
+// push's length in every round and never resumed its searches).
+struct PacingStart {
+  std::optional<std::chrono::nanoseconds> at;
+};
+
+// Wraps a source; the first block starts the clock (the group's, with a shared PacingStart).
 class PacedSampleSource final : public SampleSource {
  public:
   PacedSampleSource(std::unique_ptr<SampleSource> inner, const PacingOptions& opt,
-                    std::shared_ptr<PacingClock> clock);
+                    std::shared_ptr<PacingClock> clock, std::shared_ptr<PacingStart> group_start = nullptr);
   const StreamFormat& format() const override { return inner_->format(); }
   const std::string& name() const override { return inner_->name(); }
   std::int64_t next_sample_index() const override { return inner_->next_sample_index(); }
@@ -65,7 +76,8 @@ class PacedSampleSource final : public SampleSource {
   gnss::Result<std::int64_t> skip(std::int64_t samples) override { return inner_->skip(samples); }
   const PacingStats& stats() const { return stats_; }
   // The clock instant at which sample `index` is (or was) due: the first block's delivery instant
-  // + (index - its first index) / (fs * speed_factor). None before the first block.
+  // (of the group's first stream, with a PacingStart) + (index - this stream's first index) /
+  // (fs * speed_factor). None before this stream's first block.
   std::optional<std::chrono::nanoseconds> due_at(std::int64_t index) const;
   // The first delivered block's first sample index; none before it.
   std::optional<std::int64_t> first_index() const {
@@ -80,6 +92,7 @@ class PacedSampleSource final : public SampleSource {
   PacingOptions opt_;
   std::shared_ptr<PacingClock> clock_;
   Pacer pacer_;
+  std::shared_ptr<PacingStart> group_start_;
   std::optional<std::chrono::nanoseconds> start_;
   std::int64_t start_index_ = 0;
   PacingStats stats_;

@@ -90,8 +90,10 @@ gnss::Result<std::vector<ReceiverStream>> open_streams(const std::vector<StreamS
   }
   if (pacing) {
     if (!(pacing->options.speed_factor > 0)) return gnss::Error{"receiver input: pacing.speed_factor", "must be > 0"};
+    // One start for the streams of the front end: sample k of each is due at the same instant.
+    const auto start = std::make_shared<io::PacingStart>();
     for (auto& s : streams) {
-      auto p = std::make_unique<io::PacedSampleSource>(std::move(s.source), pacing->options, pacing->clock);
+      auto p = std::make_unique<io::PacedSampleSource>(std::move(s.source), pacing->options, pacing->clock, start);
       s.paced = p.get();
       s.source = std::move(p);
     }

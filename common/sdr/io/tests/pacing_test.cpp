@@ -61,6 +61,37 @@ TEST(Pacing, FastConsumerWaitsForEachBlocksLastSample) {
   EXPECT_EQ(src->stats().blocks_late, 0);
 }
 
+// Two aligned streams (L1, L2) sharing a start: the second's first block, read after the first
+// stream's first push (here 7 ms of processing), is due with the first's, not 7 ms later.
+TEST(Pacing, StreamsOfOneFrontEndShareTheStartInstant) {
+  for (const bool shared : {true, false}) {
+    auto clock = std::make_shared<FakeClock>();
+    const auto dir = testutil::scratch_dir();
+    const auto start = shared ? std::make_shared<PacingStart>() : nullptr;
+    const auto open = [&](const char* name) {
+      auto rec = open_sigmf(testutil::write_sigmf(dir / name, testutil::meta_json(SampleType::kCi8, 1000.0), 1000));
+      EXPECT_TRUE(rec.ok());
+      return std::make_unique<PacedSampleSource>(std::move(rec->source), PacingOptions{}, clock, start);
+    };
+    auto l1 = open("l1");
+    auto l2 = open("l2");
+    std::vector<SampleI16> buf;
+    const auto t0 = clock->now();
+    ASSERT_TRUE(l1->next_block(10, buf).ok());  // due t0 + 10 ms
+    clock->advance(milliseconds(7));            // the L1 push
+    ASSERT_TRUE(l2->next_block(10, buf).ok());
+    for (int k = 2; k <= 5; ++k) {
+      ASSERT_TRUE(l1->next_block(10, buf).ok());
+      ASSERT_TRUE(l2->next_block(10, buf).ok());
+    }
+    // Sample 50 of both streams: due t0 + 50 ms shared; on its own clock (started at its first
+    // read: after L1's first block, 10 ms, and the push, 7 ms) the L2 stream runs 17 ms behind.
+    EXPECT_EQ(*l1->due_at(50), t0 + milliseconds(50));
+    EXPECT_EQ(*l2->due_at(50), t0 + milliseconds(shared ? 50 : 67)) << "shared " << shared;
+    EXPECT_EQ(clock->now(), t0 + milliseconds(shared ? 50 : 67)) << "shared " << shared;
+  }
+}
+
 TEST(Pacing, SlowConsumerIsNotHeldBackAndIsCountedLate) {
   auto clock = std::make_shared<FakeClock>();
   auto src = paced_file(testutil::scratch_dir(), 1000, 1000.0, clock);
