@@ -7,7 +7,9 @@
 #     the software receiver on its own antenna's simulated IF, and so does the rover: the
 #     simulator streams each antenna's IF (GPS L1 C/A + SBAS + Galileo E1 B+C, 2.1 Msps ci8)
 #     through a FIFO (network.sh --source receiver --rover-source receiver, paced -s auto:
-#     60 % of what the machine sustained in the 40 s pre-roll). Scored beside the same rover
+#     60 % of what the machine sustained in the 40 s pre-roll); the rover's receiver wipes the
+#     network's fused symbols off (LNAV predictions, observed SBAS: network.sh --rover-wipeoff,
+#     default on; LDRN_DEMO_ROVER_WIPEOFF=off for Costas as the stations). Scored beside the same rover
 #     receiver's RINEX post-processed (ldrn_rover rtk) against the master station's receiver
 #     RINEX as the server archived it (ldrn_server export), and beside the simulator's own
 #     RINEX post-processed (the observation-level simulator's receiver). Each station's
@@ -70,7 +72,7 @@ LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/experiments/calibrate_pcv.sh" urban-core-d
 sed -n '/^calibrated/,$p' "$OUT/pcv.log"
 PCV=$OUT/pcv/rover_pcv_calibrated.csv
 echo
-NET=(--source "$STATIONS" --rover-source "$ROVER")
+NET=(--source "$STATIONS" --rover-source "$ROVER" --rover-wipeoff "${LDRN_DEMO_ROVER_WIPEOFF:-on}")
 [ "$STATIONS" = rinex ] && [ "$ROVER" = rinex ] && NET+=(-s 10)
 LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" "${NET[@]}" -d 35 -r "$OUT/network" --rover-pcv "$PCV"
 if [ "$ROVER" = receiver ]; then

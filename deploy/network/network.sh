@@ -40,7 +40,7 @@
 #              0: the rover's IF starts at the scenario start, the rover is started with the
 #              network running and aligns to its time (its first epochs come after its first
 #              fix: time to first fix with assistance).
-#              --rover-wipeoff on | off (default): the rover's receiver wipes the network's fused
+#              --rover-wipeoff on (default) | off: the rover's receiver wipes the network's fused
 #              symbols off (LNAV predictions on GPS L1 C/A, observed SBAS symbols; [wipeoff]
 #              enabled = true in RUNDIR/rover_receiver.toml, the stations' receiver.toml plus
 #              that table); off: Costas on every data signal, as the stations.
@@ -75,7 +75,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
-ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=off
+ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=on
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;

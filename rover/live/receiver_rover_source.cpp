@@ -101,6 +101,10 @@ void ReceiverRoverSource::epoch_published(const gnss::GpsTime& t) {
 }
 
 void ReceiverRoverSource::epoch_played(const gnss::GpsTime& t, std::chrono::system_clock::time_point due) {
+  // A paced source's samples arrive at the front end's pace: the latency runs from them, and a
+  // replay clock that plays the epoch later (one aligned to the first epoch's output) adds to it.
+  // An unpaced file or pipe runs ahead: its epochs wait for their due time, which is not latency.
+  if (opt_.receiver.realtime) return;
   for (auto& o : out_)
     if (o.t == t) o.ref = std::max(o.ref, due);
 }

@@ -16,7 +16,8 @@
 //     out (after the warm-up), for post-processing (rnx2rtkp) beside the live solution;
 //   * measured (summary_lines): the CPU time of the receiver on the rover's thread per second of
 //     samples (thread CPU inside next(), less the poll hook's), and the latency from the wall
-//     time an epoch's last sample had been pushed — or the time it was due on the rover's clock
+//     time an epoch's last sample had been pushed — or, unless the source is paced ([source]
+//     realtime: its samples arrive in real time), the time it was due on the rover's clock
 //     (epoch_played), if later — to epoch_published() (the Solution written): p50/p99/max, with
 //     the rover's wait for the base epoch (at most [live] base_wait_ms) and without it
 //     (base_waited), and that wait alone. With data wipeoff on SBAS the epoch's last sample is
