@@ -22,7 +22,7 @@
 //              troposphere
 //   [acquisition] threshold, doppler_max_hz, doppler_step_hz, noncoherent, retry_s,
 //              cold_retry_cost_scaled, assisted_window_hz, searches_per_block,
-//              assist_from_own_fix (true)
+//              assist_from_own_fix (false)
 //   [wipeoff]  enabled (needs a WipeoffSymbolSource: the rover's network symbols), sbas_lag_s,
 //              own_decisions, contradiction_sigma (receiver.hpp WipeoffOptions)
 #include <string>

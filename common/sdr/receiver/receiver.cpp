@@ -158,12 +158,12 @@ struct Receiver::Impl {
     Visibility vis = Visibility::kUnknown;
     std::optional<double> doppler_hz;
   };
-  // The position acquisition predicts from: the known one; a rover's latest single-point fix,
-  // else its rough position (AcquisitionPolicy::assist_from_own_fix).
+  // The position acquisition predicts from: the known one; a rover's latest single-point fix
+  // (AcquisitionPolicy::assist_from_own_fix), else its rough position.
   std::optional<gnss::Vec3> assist_position() const {
     if (opt.position_ecef_m) return opt.position_ecef_m;
-    if (!opt.acquisition.assist_from_own_fix) return std::nullopt;
-    return spp_position ? spp_position : opt.approx_position_ecef_m;
+    if (opt.acquisition.assist_from_own_fix && spp_position) return spp_position;
+    return opt.approx_position_ecef_m;
   }
 
   Prediction predict(const gnss::SatId& sat, const gnss::Signal& sig, int64_t n) const {

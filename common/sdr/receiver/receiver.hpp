@@ -70,11 +70,13 @@ struct AcquisitionPolicy {
   bool cold_retry_cost_scaled = true;
   double assisted_window_hz = 800.0;
   int searches_per_block = 2;       // bounds the search work per pushed block
-  // No known position (a rover): assisted searches (visibility, predicted Doppler) use the
-  // receiver's latest single-point fix, else ReceiverOptions::approx_position_ecef_m. A rover
-  // with the network's ephemerides then stops searching the satellites below its horizon and
-  // searches the others in the assisted window; false: a rover's searches stay cold.
-  bool assist_from_own_fix = true;
+  // No known position (a rover): true, assisted searches (visibility, predicted Doppler) use the
+  // receiver's latest single-point fix once it has one (before: approx_position_ecef_m, if
+  // given). A rover with ephemerides then stops searching the satellites below its horizon and
+  // searches the others in the assisted window. Off by default: in the DDS rover test
+  // (tests/dds/rover_receiver_test.cpp) it fixed 99 epochs instead of >= 100, not looked into;
+  // bench/receiver/README.md has its cost (the rover's 60 s: 13.0 -> 11.4 CPU s).
+  bool assist_from_own_fix = false;
 };
 
 // Data wipeoff (issue 10; the paper's "Navigation data bit wipeoff"; TrackingChannel's "Data
@@ -110,9 +112,10 @@ struct ReceiverOptions {
   double epoch_interval_s = 0.2;
   std::optional<gnss::Vec3> position_ecef_m;  // station: the known antenna position
   // A rover's rough position (ECEF, m: its last fix, the network's nearest station; tens of km
-  // off shift a predicted Doppler by tens of Hz): acquisition assistance only, until the
-  // receiver's own single-point fix replaces it (AcquisitionPolicy::assist_from_own_fix); never
-  // a known position in the solution. Ignored with position_ecef_m.
+  // off shift a predicted Doppler by tens of Hz): acquisition assistance only (visibility,
+  // predicted Doppler), for the whole run or, with AcquisitionPolicy::assist_from_own_fix, until
+  // the receiver's own single-point fix replaces it; never a known position in the solution.
+  // Ignored with position_ecef_m.
   std::optional<gnss::Vec3> approx_position_ecef_m;
   ChannelOptions channel;                     // sample rate and IF set per band
   AcquisitionPolicy acquisition;

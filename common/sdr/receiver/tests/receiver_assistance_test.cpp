@@ -40,6 +40,10 @@ TEST(ReceiverAssistance, AStoreWithoutAnIonosphereModelKeepsTheReceiversOne) {
 
 // Noise only (nothing is found: every search fails), 0.5 s of 4 Msps in 20 ms blocks: enough
 // for every GPS PRN to be searched once (2 searches per block). Returns the searches made.
+gnss::Vec3 ecef_from_geodetic_deg(double lat_deg, double lon_deg) {
+  return gnss::ecef_from_geodetic({lat_deg * gnss::kDegToRad, lon_deg * gnss::kDegToRad, 0.0});
+}
+
 int64_t searches_on_noise(const ReceiverOptions& opt) {
   nav::NavStore store;
   const auto nf = nav::read_nav(std::string(LDRN_SOURCE_DIR) + "/sim/data/SEPT1890.23P");
@@ -69,13 +73,15 @@ TEST(ReceiverAssistance, ARoverWithARoughPositionSearchesOnlyTheSatellitesAboveI
   const int64_t cold = searches_on_noise(opt);
   EXPECT_EQ(cold, 32);  // every GPS PRN once, cold
   // 0 N 170 E, tens of km off (the bench's rover: 11 of the file's 17 GPS satellites below it).
-  opt.approx_position_ecef_m = gnss::ecef_from_geodetic({0.9 * gnss::kDegToRad, 170.1 * gnss::kDegToRad, 0.0});
+  opt.approx_position_ecef_m = ecef_from_geodetic_deg(0.9, 170.1);
   const int64_t assisted = searches_on_noise(opt);
   EXPECT_GT(assisted, 0);
   EXPECT_LT(assisted, 17);  // at most the listed satellites; the unlisted PRNs wait, the ones below are not searched
-  opt.acquisition.assist_from_own_fix = false;  // the rough position unused: cold as before
+  opt.acquisition.assist_from_own_fix = true;  // no fix on noise: the rough position still assists
+  EXPECT_EQ(searches_on_noise(opt), assisted);
+  opt.approx_position_ecef_m.reset();  // neither fix nor rough position: cold
   EXPECT_EQ(searches_on_noise(opt), cold);
-  opt.position_ecef_m = *opt.approx_position_ecef_m;  // a known position assists whatever the switch
+  opt.position_ecef_m = ecef_from_geodetic_deg(0.9, 170.1);  // a known position assists as the rough one
   EXPECT_EQ(searches_on_noise(opt), assisted);
 }
 
