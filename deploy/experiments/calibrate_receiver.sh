@@ -15,7 +15,7 @@
 #   station                 no wipeoff, scalar fixed B_theta, L2C CM+CL (the station channel)
 #   rover                   data wipeoff (LNAV predicted, SBAS observed: the simulator's transmitted
 #                           symbols, --wipeoff-symbols), E1-B/CM own decisions, vector tracking,
-#                           adaptive B_theta, L2C CM+CL (Table 1 row 1)
+#                           adaptive B_theta, L2C CM+CL, the assisted anchor (Table 1 row 1)
 #   rover_nowipe            as rover without wipeoff (row 2)
 #   rover_scalar_adaptive   as rover, scalar channels (row 3)
 #   rover_scalar_fixed      as rover, scalar channels with a fixed B_theta (row 4)
@@ -45,13 +45,22 @@ SCEN_FILE=$SCEN
 [ -f "$SCEN_FILE" ] || SCEN_FILE=$ROOT/sim/scenarios/$SCEN.toml
 CONFIGS=${CONFIGS:-station}
 mkdir -p "$OUT"
+# The rover configs date a re-acquired channel from the receiver's own clock fix, position and
+# ephemerides at once ([assisted_anchor] enabled, docs/receiver.md "The assisted anchor"): the
+# rover has the network's ephemerides and its own fix, as the paper's rover does, so it need not
+# wait 6-15 s for the signal's telemetry (without wipeoff: LLI bit 1 until the telemetry gives the
+# polarity). The station config keeps the default (off): a static reference station under open
+# sky re-acquires rarely, and its rows must be the station receiver as the network runs it
+# (deploy/network/config/station.toml leaves it off: telemetry-dated observations only, every
+# Costas phase resolved before its first epoch).
+ANCHOR='[assisted_anchor]\nenabled = true\n'
 config_lines() {  # the receiver TOML lines of a config (after signals/channels/sbas_prns)
   case "$1" in
     station) ;;
-    rover) printf 'vector = true\n[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n';;
-    rover_nowipe) printf 'vector = true\n[channel]\ncarrier_adaptive = true\n';;
-    rover_scalar_adaptive) printf '[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n';;
-    rover_scalar_fixed) printf '[wipeoff]\nenabled = true\nown_decisions = true\n';;
+    rover) printf "vector = true\n[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n$ANCHOR";;
+    rover_nowipe) printf "vector = true\n[channel]\ncarrier_adaptive = true\n$ANCHOR";;
+    rover_scalar_adaptive) printf "[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n$ANCHOR";;
+    rover_scalar_fixed) printf "[wipeoff]\nenabled = true\nown_decisions = true\n$ANCHOR";;
     rover_l2cl) config_lines rover;;
     *) echo "calibrate_receiver.sh: unknown config $1" >&2; exit 2;;
   esac
