@@ -32,7 +32,7 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SCEN=${1:-urban-core-drive}
 OUT=${2:-$ROOT/out/calibrate_receiver}
 SEEDS=${SEEDS:-7 8 9}
-STATIONS=${STATIONS:-MAST}
+STATIONS=${STATIONS-MAST}  # STATIONS="" : the rover alone
 LENGTH=${LENGTH:-short}
 RATE=${RATE:-2.1e6}
 PREROLL=${PREROLL:-10}
@@ -102,7 +102,7 @@ for seed in $SEEDS; do
   done
   first=0
 done
-MADE="$MADE, $STATIONS with the first seed) -> ldrn_receiver --nav NAV --config receiver.toml (24 channels"
+MADE="$MADE${STATIONS:+, $STATIONS with the first seed}) -> ldrn_receiver --nav NAV --config receiver.toml (24 channels"
 for c in $CONFIGS; do
   # shellcheck disable=SC2086
   "$BIN/ldrn_receiver_truth" --scenario "$SCEN_FILE" --length "$LENGTH" ${RX_ARGS[$c]} --config "$OUT/$c/receiver.toml" \
