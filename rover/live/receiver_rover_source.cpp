@@ -164,7 +164,7 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
   if (opt_.receiver.receiver.wipeoff.enabled) {
     const auto& d = core_->receiver().diagnostics();
     std::string modes;
-    for (const auto& [m, n] : d.wipeoff_obs_by_mode) modes += fmt::format("{}{} {}", modes.empty() ? "" : ", ", m, n);
+    for (const auto& [mode, count] : d.wipeoff_obs_by_mode) modes += fmt::format("{}{} {}", modes.empty() ? "" : ", ", mode, count);
     v.push_back(fmt::format("rover receiver: wipeoff {} intervals wiped, {} fell back to Costas ({} symbols missing, {} "
                             "contradicted); observations by wipeoff mode: {}",
                             d.wipeoff_wiped_intervals, d.wipeoff_fallback_intervals, d.wipeoff_symbols_missing,
