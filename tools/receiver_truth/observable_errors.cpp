@@ -28,7 +28,13 @@ double median(std::vector<double>& v) {
 }
 
 // Alternating solution of y = common(t) + scale_k · x_k: common by median per epoch, x_k by
-// mean per arc. Returns the iterations used.
+// median per arc (median polish). Returns the iterations used. The arc's median, not its mean: an
+// epoch whose common term is wrong (few signals there, a falsely locked one among them moving the
+// median by hundreds of cycles) would shift a mean-fitted x_k of every arc through it, and arcs
+// through different such epochs then disagree by cycles; wherever an epoch's median falls between
+// two such groups every signal shows the same fake step (urban-core-drive rover seed 7: ~600
+// cycles over 12 epochs of 4 signals, two SBAS false locks among them, gave G20/E07 an 11.5-cycle
+// offset against G06/E26 and ~10 equal "slips" on every L1 signal at >= 45 dB-Hz).
 int solve_two_way(const std::vector<Row>& rows, size_t n_epochs, size_t n_arcs, bool phase, int max_iterations,
                   std::vector<double>& common, std::vector<double>& x) {
   common.assign(n_epochs, 0.0);
@@ -44,7 +50,8 @@ int solve_two_way(const std::vector<Row>& rows, size_t n_epochs, size_t n_arcs, 
       seen[static_cast<size_t>(r.arc)] = true;
       x[static_cast<size_t>(r.arc)] = y(r) / scale(r);
     }
-  std::vector<double> tmp, sum(n_arcs), cnt(n_arcs);
+  std::vector<double> tmp;
+  std::vector<std::vector<double>> by_arc_values(n_arcs);
   int it = 0;
   for (; it < max_iterations; ++it) {
     for (size_t e = 0; e < n_epochs; ++e) {
@@ -52,16 +59,12 @@ int solve_two_way(const std::vector<Row>& rows, size_t n_epochs, size_t n_arcs, 
       for (size_t i : by_epoch[e]) tmp.push_back(y(rows[i]) - scale(rows[i]) * x[static_cast<size_t>(rows[i].arc)]);
       common[e] = tmp.empty() ? 0.0 : median(tmp);
     }
-    std::fill(sum.begin(), sum.end(), 0.0);
-    std::fill(cnt.begin(), cnt.end(), 0.0);
-    for (const auto& r : rows) {
-      sum[static_cast<size_t>(r.arc)] += (y(r) - common[r.epoch]) / scale(r);
-      cnt[static_cast<size_t>(r.arc)] += 1;
-    }
+    for (auto& v : by_arc_values) v.clear();
+    for (const auto& r : rows) by_arc_values[static_cast<size_t>(r.arc)].push_back((y(r) - common[r.epoch]) / scale(r));
     double change_m = 0;
     for (size_t k = 0; k < n_arcs; ++k) {
-      if (cnt[k] == 0) continue;
-      const double nx = sum[k] / cnt[k];
+      if (by_arc_values[k].empty()) continue;
+      const double nx = median(by_arc_values[k]);
       change_m = std::max(change_m, std::abs(nx - x[k]) * (phase ? 0.2 : 1.0));
       x[k] = nx;
     }

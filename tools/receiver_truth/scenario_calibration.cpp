@@ -168,7 +168,8 @@ void reacquisition_events(const ReceiverRun& run, const ScenarioCalibrationArgs&
 }
 
 // Noise samples and phase steps of one receiver from its residuals against the direct path.
-void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, sim::CalibrationInput& in, std::string& slips_csv) {
+void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, sim::CalibrationInput& in, std::string& slips_csv,
+                     std::string& residuals_csv) {
   std::map<double, size_t> epoch_of;  // time tag (s since the first epoch) -> index
   const gnss::GpsTime t0 = run.epochs.front().time;
   for (size_t i = 0; i < run.epochs.size(); ++i) epoch_of[std::round((run.epochs[i].time - t0) * 1e3)] = i;
@@ -207,6 +208,9 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
     const double lambda = x.sig.wavelength_m();
     const TruthCell* c = cell(x.t, x.sat, x.sig);
     const bool ok = enough(x.t);
+    residuals_csv += fmt::format("{},{},{:.3f},{:.4f},{:.3f},{:.1f},{},{},{}\n", x.sat.to_string(), x.sig.code(), x.t - t0,
+                                 x.phase_m / lambda, x.code_m, x.cn0_true_dbhz, x.lli, x.arc,
+                                 per_epoch[std::llround((x.t - t0) * 1e3)]);
     if (ok && c && c->clean && x.t - arc.first >= a.settle_s && arc.slips == 0 && !(x.lli & 2))
       in.noise.push_back({fam, x.cn0_true_dbhz, x.code_m, x.phase_m / lambda});
     const auto p = prev.find(x.arc);
@@ -274,6 +278,7 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
   sim::CalibrationInput in;
   int coasted = 0;
   std::string slips_csv = "receiver,sat,signal,t_s,step_cyc,cn0_true_dbhz,lli\n";
+  std::string residuals_csv = "receiver,sat,signal,t_s,phase_cyc,code_m,cn0_true_dbhz,lli,arc,epoch_signals\n";
   std::string events_csv = "receiver,sat,signal,family,t_return_s,blocked_s,present_s,code_lock_s,half_cycle_s,full_cycle_lock_s\n";
   for (const auto& x : a.inputs) {
     const std::string& path = x.rinex;
@@ -293,11 +298,15 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
       q = csv.find('\n', p);
       events_csv += id + "," + csv.substr(p, q - p + 1);
     }
-    std::string sl;
-    noise_and_steps(*run, a, in, sl);
+    std::string sl, res;
+    noise_and_steps(*run, a, in, sl, res);
     for (size_t p = 0, q; p < sl.size(); p = q + 1) {
       q = sl.find('\n', p);
       slips_csv += id + "," + sl.substr(p, q - p + 1);
+    }
+    for (size_t p = 0, q; p < res.size(); p = q + 1) {
+      q = res.find('\n', p);
+      residuals_csv += id + "," + res.substr(p, q - p + 1);
     }
   }
   sim::ReceiverCalibration cal;
@@ -386,6 +395,7 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
     std::filesystem::create_directories(a.out_dir);
     std::ofstream(a.out_dir + "/events.csv") << events_csv;
     std::ofstream(a.out_dir + "/slips.csv") << slips_csv;
+    std::ofstream(a.out_dir + "/residuals.csv") << residuals_csv;
     std::ofstream bins(a.out_dir + "/noise_bins.csv");
     bins << "family,cn0_dbhz,code_sigma_m,phase_sigma_cyc,samples\n";
     for (SignalKind f : w->sc.sky.signals) {

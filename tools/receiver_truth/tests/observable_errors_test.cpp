@@ -154,3 +154,86 @@ TEST(ObservableErrors, CountsHalfCycleSlipsAndUnresolvedEpochs) {
 
 }  // namespace
 }  // namespace ldrn::receiver_truth
+
+namespace ldrn::receiver_truth {
+namespace {
+
+// Few signals and off-carrier ones must not make fake slips elsewhere (urban-core-drive rover
+// seed 7, issue 10): group A (3 signals) is absent during epochs 40-51, where group B (2 signals)
+// shares the epochs with two SBAS signals whose carriers are 600 and 700 cycles off there (a false
+// lock; the same side, so the epoch median is half of one). At epoch 70 one A signal ends: with
+// two each of A, B and SBAS the median falls between groups. No signal may step outside the bad
+// epochs. (With an arc's ambiguity the mean over its epochs, B's and the SBAS arcs' were pulled by
+// the bad epochs, and every signal showed the same step at 70.)
+TEST(ObservableErrors, OffCarrierSignalsInAFewSignalEpochMakeNoSlipsOnOtherArcs) {
+  struct S {
+    SatId sat;
+    Signal sig;
+    double r0_m, v_mps;
+    int to;                 // epochs present [0, to)
+    bool absent_40_52 = false;
+    double off_cyc = 0;     // carrier error over epochs 40-51
+  };
+  const std::vector<S> sims{
+      {{gnss::System::Gps, 1}, sg::kGpsL1CA, 2.1e7, 300, 70, true},
+      {{gnss::System::Gps, 2}, sg::kGpsL1CA, 2.2e7, -400, 100, true},
+      {{gnss::System::Galileo, 5}, sg::kGalE1BC, 2.4e7, 200, 100, true},
+      {{gnss::System::Gps, 3}, sg::kGpsL1CA, 2.3e7, 100, 100},
+      {{gnss::System::Gps, 4}, sg::kGpsL1CA, 2.0e7, -50, 100},
+      {{gnss::System::Sbas, 130}, sg::kSbasL1, 3.7e7, 5, 100, false, 600},
+      {{gnss::System::Sbas, 122}, sg::kSbasL1, 3.8e7, -5, 100, false, 700},
+  };
+  const GpsTime t0 = GpsTime::from_week_tow(2269, 534600.0);
+  auto range = [](const S& s, double t) { return s.r0_m + s.v_mps * t; };
+  std::mt19937_64 rng(20261217);
+  std::normal_distribution<double> code_noise(0, 0.3), phase_noise(0, 0.002);
+  std::vector<gnss::ObsEpoch> epochs;
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.2 * k, clock_m = gnss::kSpeedOfLight_mps * (1e-7 + 2e-9 * t);
+    gnss::ObsEpoch e;
+    e.time = t0 + t;
+    for (const auto& s : sims) {
+      const bool bad = k >= 40 && k < 52;
+      if (k >= s.to || (s.absent_40_52 && bad)) continue;
+      gnss::SignalObs o;
+      o.sig = s.sig;
+      o.pseudorange_m = range(s, t) + clock_m + code_noise(rng);
+      o.carrier_cyc = (range(s, t) + clock_m + phase_noise(rng)) / s.sig.wavelength_m() + 1000 + (bad ? s.off_cyc : 0.0);
+      o.cn0_dbhz = 45;
+      e.sats.push_back({s.sat, {o}});
+    }
+    epochs.push_back(e);
+  }
+  const TruthFn truth = [&](const SatId& sat, const Signal& sig, const GpsTime& t) -> std::optional<Truth> {
+    for (const auto& s : sims)
+      if (s.sat == sat && s.sig == sig) return Truth{range(s, t - t0), range(s, t - t0) / sig.wavelength_m(), 45};
+    return std::nullopt;
+  };
+  const auto r = observable_errors(epochs, truth);
+  ASSERT_EQ(r.arcs.size(), sims.size() + 3);  // the A signals: new arcs after their 2.4 s gap
+  // Steps between epochs outside the bad ones (inside them every signal follows a clock the false
+  // locks set; ldrn_receiver_truth --calibration-out leaves epochs of fewer than 5 signals out).
+  std::map<int, std::pair<double, double>> last;  // arc -> (epoch index, eta m)
+  int steps_outside = 0;
+  for (const auto& x : r.residuals) {
+    const double k = std::round((x.t - t0) / 0.2);
+    const bool bad = k >= 40 && k < 52;
+    if (auto it = last.find(x.arc); it != last.end() && !bad && !(it->second.first >= 40 && it->second.first < 52) &&
+                                    std::abs(x.phase_m - it->second.second) / x.sig.wavelength_m() > 0.25) {
+      ++steps_outside;
+      ADD_FAILURE() << "step on " << x.sat.to_string() << " at epoch " << k;
+    }
+    last[x.arc] = {k, x.phase_m};
+  }
+  EXPECT_EQ(steps_outside, 0);
+  // Away from the bad epochs the residuals are the noise.
+  for (const auto& x : r.residuals) {
+    const double k = std::round((x.t - t0) / 0.2);
+    if (k < 40 || k >= 52) {
+      EXPECT_LT(std::abs(x.phase_m), 0.02) << x.sat.to_string() << " " << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ldrn::receiver_truth
