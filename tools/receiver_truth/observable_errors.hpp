@@ -14,9 +14,12 @@
 //   phase:  q_i(t) = λ_i·L_i(t) − λ_i·φ_i(t)            = m(t) + λ_i·a_k + η_i(t)
 // M(t), m(t): the receiver clock (common to every signal of the epoch, in metres); b_i a
 // constant code bias per arc; a_k the carrier ambiguity of arc k (cycles, from the receiver's
-// arbitrary phase origin). Both are solved by alternating medians/means (a two-way layout with
-// missing cells): m(t) = median_i(q_i(t) − λ_i a_k), a_k = mean_t(q_i(t) − m(t))/λ_i, until
-// the change is below 1 µm. ε, η are then the errors reported (zero-mean per arc).
+// arbitrary phase origin). Both are solved by alternating medians (median polish of a two-way
+// layout with missing cells): m(t) = median_i(q_i(t) − λ_i a_k), a_k = median_t(q_i(t) − m(t))/λ_i,
+// until the change is below 1 µm. ε, η are then the errors reported (zero-median per arc). The
+// arc's median rather than its mean: a few epochs whose clock is wrong (few signals, off-carrier
+// ones among them) must not shift the ambiguity of every arc through them (a mean did: fake
+// common-mode slips wherever an epoch median later fell between arcs shifted differently).
 // An arc ends at LLI bit 0 (loss of lock) or a gap of more than max_gap_s. Within an arc, a
 // step |η(t) − η(t−1)| above slip_threshold_cyc·λ is a cycle slip (counted; half-cycle if the
 // step is within ±1/8 cycle of ½). Half-cycle consistency: every L1 (or L2) arc's ambiguity a_k
