@@ -16,8 +16,15 @@ bool FusionCollector::add(proto::BitStreamMsg m, int64_t now_ns) {
   std::erase_if(h.last_ns, [&](const auto& kv) { return now_ns - kv.second > recent; });
   if (h.last_ns.empty()) h.since_ns = now_ns;  // (re)heard after a silence: the hold-off restarts
   h.last_ns[m.source_id] = now_ns;
-  if (std::find(h.voted.begin(), h.voted.end(), id) != h.voted.end()) {
+  const auto v = std::find_if(h.voted.begin(), h.voted.end(), [&](const Heard::Voted& x) { return x.id == id; });
+  if (v != h.voted.end()) {
     ++late_;
+    if (!v->symbols.empty()) {
+      const std::vector<uint8_t>& got = s.symbols();
+      uint64_t differ = 0;
+      for (size_t i = 0; i < got.size() && i < v->symbols.size(); ++i) differ += got[i] != v->symbols[i];
+      late_disagree_[m.source_id] += differ;  // an entry (maybe 0) for every station heard late
+    }
     return false;
   }
   auto [it, fresh] = slots_.try_emplace({sk, id});
@@ -41,19 +48,29 @@ bool FusionCollector::complete(const SigKey& sk, const Slot& slot, int64_t now_n
   return true;
 }
 
+bool FusionCollector::quorum(const SigKey& sk, const Slot& slot) const {
+  if (o_.observed_quorum <= 0 || std::get<2>(sk) != nav::SymbolKind::kObserved) return false;
+  if (slot.streams.size() < static_cast<size_t>(o_.observed_quorum)) return false;
+  const nav::SymbolStream& first = slot.streams.front().stream;
+  return std::all_of(slot.streams.begin() + 1, slot.streams.end(), [&](const proto::BitStreamMsg& m) {
+    return m.stream.symbols() == first.symbols();
+  });
+}
+
 std::vector<std::vector<proto::BitStreamMsg>> FusionCollector::take_due(int64_t now_ns) {
   std::vector<std::vector<proto::BitStreamMsg>> out;
   const int64_t window = static_cast<int64_t>(o_.window_ms) * 1'000'000;
   for (auto it = slots_.begin(); it != slots_.end();) {
     const auto& [sk, id] = it->first;
     const bool done = complete(sk, it->second, now_ns);
-    if (!done && now_ns - it->second.first_wall_ns < window) {
+    const bool by_quorum = !done && quorum(sk, it->second);
+    if (!done && !by_quorum && now_ns - it->second.first_wall_ns < window) {
       ++it;
       continue;
     }
-    ++(done ? complete_ : by_window_);
+    ++(done ? complete_ : by_quorum ? by_quorum_ : by_window_);
     auto& voted = heard_[sk].voted;
-    voted.push_back(id);
+    voted.push_back({id, by_quorum ? it->second.streams.front().stream.symbols() : std::vector<uint8_t>{}});
     if (voted.size() > kVotedKept) voted.pop_front();
     out.push_back(std::move(it->second.streams));
     it = slots_.erase(it);

@@ -538,10 +538,13 @@ class Node {
                             {"outvoted_symbols_by_station", f.outvoted}};
     };
     j["bit_fusion"] = {{"predicted", fusion_json(fusion_predicted_)}, {"observed", fusion_json(fusion_observed_)}};
-    // Spans voted once every regular station had sent them / when fusion_window_ms ran out.
-    // Streams of a span already voted are late: archived, not voted again.
+    // Spans voted once every regular station had sent them / when fusion_window_ms ran out / once
+    // fusion_observed_quorum stations agreed. Streams of a span already voted are late: archived,
+    // not voted again; those of a quorum span are compared with its vote.
     j["bit_fusion_spans"] = {{"complete", fusion_.closed_complete()},
                              {"by_window", fusion_.closed_by_window()},
+                             {"by_quorum", fusion_.closed_by_quorum()},
+                             {"late_disagreeing_symbols_by_station", fusion_.late_disagreeing_symbols()},
                              {"late_streams", fusion_.late()},
                              {"pending", fusion_.pending()}};
     j["pending_assist_epochs"] = queue_.pending();
@@ -588,7 +591,7 @@ class Node {
   std::map<std::string, HeartbeatMsg> station_hb_;  // last heartbeat per station
   std::map<std::string, int64_t> latest_;  // latest archived (or queued) epoch time per station
   std::map<std::string, std::deque<std::pair<ObservationMsg, int64_t>>> pending_;
-  FusionCollector fusion_{{cfg_.fusion_window_ms, cfg_.fusion_expect_recent_s}};
+  FusionCollector fusion_{{cfg_.fusion_window_ms, cfg_.fusion_expect_recent_s, cfg_.fusion_observed_quorum}};
   FusionStats fusion_predicted_, fusion_observed_;
   uint64_t archived_epochs_ = 0, fused_ = 0, errors_ = 0, publish_errors_ = 0, ntrip_upload_errors_ = 0;
   uint32_t hb_seq_ = 0;

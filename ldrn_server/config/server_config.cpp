@@ -19,6 +19,7 @@ gnss::Result<ServerConfig> parse_server_config(const std::string& text, const st
   f.get("validation", "unknown_station_grace_s", c.unknown_station_grace_s, 0, 60);
   f.get("bits", "fusion_window_ms", c.fusion_window_ms, 1, 10000);
   f.get("bits", "fusion_expect_recent_s", c.fusion_expect_recent_s, 0.1, 3600);
+  f.get("bits", "fusion_observed_quorum", c.fusion_observed_quorum, 0, 1000);
   f.get("http", "enabled", c.http_enabled);
   f.get("http", "bind", c.http_bind);
   f.get("http", "port", c.http_port, 0, 65535);

@@ -19,6 +19,8 @@
 //   fusion_window_ms   = 1000         # vote a span when every regular station has sent it, at the latest
 //                                   # this long after its first stream (1..10000; fusion_collector.hpp)
 //   fusion_expect_recent_s = 10      # "regular": sent a stream of the satellite/signal within this (0.1..3600)
+//   fusion_observed_quorum = 3       # vote an observed (SBAS) span as soon as this many stations sent it
+//                                   # and agree on every symbol (0 = off: wait as above; 0..1000)
 //   [http]
 //   enabled            = true
 //   bind               = "127.0.0.1"  # loopback by default
@@ -80,6 +82,7 @@ struct ServerConfig {
   double unknown_station_grace_s = 2.0;
   int fusion_window_ms = 1000;
   double fusion_expect_recent_s = 10.0;
+  int fusion_observed_quorum = 3;
   bool http_enabled = true;
   std::string http_bind = "127.0.0.1";
   int http_port = 8470;

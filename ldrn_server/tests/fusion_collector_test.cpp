@@ -7,14 +7,16 @@ namespace {
 
 constexpr int64_t kMs = 1'000'000;
 
-proto::BitStreamMsg span(const std::string& src, double tow) {
+proto::BitStreamMsg span(const std::string& src, double tow, nav::SymbolKind kind = nav::SymbolKind::kObserved,
+                         size_t flip = 0) {
   nav::SymbolStreamFields f;
   f.sat = {gnss::System::Sbas, 131};
   f.sig = gnss::signals::kSbasL1;
   f.t_first = gnss::GpsTime::from_week_tow(2320, tow);
   f.symbol_period_ns = 2'000'000;
   f.symbols = std::vector<uint8_t>(50, 1);
-  f.kind = nav::SymbolKind::kObserved;
+  for (size_t i = 0; i < flip; ++i) f.symbols[i] = 0;  // the first `flip` symbols demodulated wrong
+  f.kind = kind;
   f.validity = nav::GpsInterval{f.t_first, f.t_first + 0.1};
   return proto::BitStreamMsg{src, *nav::SymbolStream::make(std::move(f)), {src}, 1};
 }
@@ -106,6 +108,53 @@ TEST(FusionCollector, SpansOfOtherSatellitesOrKindsAreSeparate) {
   ASSERT_EQ(d.size(), 1u);  // A's observed span; B's predicted one waits
   EXPECT_EQ(d[0][0].source_id, "A");
   EXPECT_EQ(c.pending(), 1u);
+}
+
+TEST(FusionCollector, AnObservedSpanIsVotedOnceTheQuorumAgreesWithoutWaitingForTheSlowest) {
+  FusionCollector c({.window_ms = 1000, .expect_recent_s = 10, .observed_quorum = 3});
+  // Five regular stations (after the hold-off).
+  for (const char* st : {"A", "B", "C", "D", "E"}) c.add(span(st, 100.0), 0);
+  ASSERT_EQ(c.take_due(1000 * kMs).size(), 1u);
+  // Span 100.1: A, B agree; not yet a quorum.
+  c.add(span("A", 100.1), 1010 * kMs);
+  c.add(span("B", 100.1), 1012 * kMs);
+  EXPECT_TRUE(c.take_due(1013 * kMs).empty());
+  // C agrees: due now, D and E not waited for.
+  c.add(span("C", 100.1), 1015 * kMs);
+  auto d = c.take_due(1015 * kMs);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].size(), 3u);
+  EXPECT_EQ(c.closed_by_quorum(), 1u);
+  // D's stream is late but compared with the vote: it demodulated 4 symbols wrong; E agrees.
+  EXPECT_FALSE(c.add(span("D", 100.1, nav::SymbolKind::kObserved, 4), 1040 * kMs));
+  EXPECT_FALSE(c.add(span("E", 100.1), 1050 * kMs));
+  EXPECT_EQ(c.late(), 2u);
+  EXPECT_EQ(c.late_disagreeing_symbols().at("D"), 4u);
+  EXPECT_EQ(c.late_disagreeing_symbols().at("E"), 0u);
+  // Span 100.2: the first three disagree (B flipped one): no early vote; due when all five sent.
+  c.add(span("A", 100.2), 1110 * kMs);
+  c.add(span("B", 100.2, nav::SymbolKind::kObserved, 1), 1111 * kMs);
+  c.add(span("C", 100.2), 1112 * kMs);
+  c.add(span("D", 100.2), 1113 * kMs);
+  EXPECT_TRUE(c.take_due(1113 * kMs).empty());
+  c.add(span("E", 100.2), 1114 * kMs);
+  d = c.take_due(1114 * kMs);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].size(), 5u);
+  EXPECT_EQ(c.closed_by_quorum(), 1u);
+}
+
+TEST(FusionCollector, PredictedSpansIgnoreTheQuorum) {
+  FusionCollector c({.window_ms = 1000, .expect_recent_s = 10, .observed_quorum = 2});
+  const auto kP = nav::SymbolKind::kPredicted;
+  for (const char* st : {"A", "B", "C"}) c.add(span(st, 100.0, kP), 0);
+  ASSERT_EQ(c.take_due(1000 * kMs).size(), 1u);
+  c.add(span("A", 100.1, kP), 1010 * kMs);
+  c.add(span("B", 100.1, kP), 1011 * kMs);
+  EXPECT_TRUE(c.take_due(1012 * kMs).empty());  // waits for C (rule (a))
+  c.add(span("C", 100.1, kP), 1013 * kMs);
+  EXPECT_EQ(c.take_due(1013 * kMs).size(), 1u);
+  EXPECT_EQ(c.closed_by_quorum(), 0u);
 }
 
 }  // namespace
