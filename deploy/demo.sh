@@ -89,6 +89,12 @@ for kind, f in j.get("bit_fusion", {}).items():
     out = ", ".join(f"{k} {v}" for k, v in sorted(f["outvoted_symbols_by_station"].items()) if v)
     print(f"server bit fusion ({kind}): {f['fused_streams']} streams voted from {f['input_streams']} station streams, "
           f"{f['disagreeing_symbols']} of {f['symbols']} symbols disagreed" + (f" (outvoted: {out})" if out else ""))
+sp = j.get("bit_fusion_spans", {})
+if sp:
+    late = ", ".join(f"{k} {v}" for k, v in sorted(sp.get("late_disagreeing_symbols_by_station", {}).items()) if v)
+    print(f"server bit fusion spans: {sp.get('complete', 0)} complete, {sp.get('by_quorum', 0)} by quorum, "
+          f"{sp.get('by_window', 0)} by window, {sp.get('late_streams', 0)} late streams"
+          + (f" (late symbols differing from the vote: {late})" if late else ""))
 PY
 "$BUILD_DIR/bin/ldrn_rover" rtk --quiet --rover "$SIM/rover.obs" --base "$SIM/MAST.obs" --nav "$SIM/nav.rnx" \
   --set rover_pcv_file="$PCV" --out "$OUT/sim_postprocessed.pos"
