@@ -178,7 +178,8 @@ BenchResult run_bench(const BenchConfig& c) {
   std::optional<MsgWriter<StationInfoMsg>> info;
   std::optional<ObservationWriterV2> obs;  // v2, as ldrn_station
   std::vector<OwnStation> own;  // kParticipantPerStation
-  auto assist = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist);  // as ldrn_rover live
+  const Partitions assist_parts = c.assist_default_partition ? Partitions{} : Partitions{partitions::kAllAssist};
+  auto assist = ObservationReaderV2::create(*p, topics::kAssistObservationV2, QosProfile::kAssist, assist_parts);
   auto ws = WaitSet::create(*p);
   if (!assist || !ws) {
     r.error = "DDS setup failed: " + (!assist ? assist.error().message() : ws.error().message());
@@ -217,10 +218,11 @@ BenchResult run_bench(const BenchConfig& c) {
       own.push_back(OwnStation{std::move(*sp), std::move(*i), std::move(*o)});
     }
   }
-  // Discovery: every station's observation writer matched by the server, and the server's
-  // assistance writer matched by our reader.
+  // Discovery: every station's observation writer matched by the server, and (default partition)
+  // the server's assistance writer matched by our reader. The per-station assistance writers
+  // exist only once the server has the stations' StationInfo: waited for below.
   auto all_matched = [&] {
-    if (assist->matched() < 1) return false;
+    if (c.assist_default_partition && assist->matched() < 1) return false;
     if (obs) return obs->matched() >= 1;
     for (const auto& st : own)
       if (st.obs.matched() < 1) return false;
@@ -250,6 +252,15 @@ BenchResult run_bench(const BenchConfig& c) {
     (void)(obs ? info->write(si) : own[static_cast<size_t>(s)].info.write(si));
   }
   std::this_thread::sleep_for(1s);
+  const int assist_writers = c.assist_default_partition ? 1 : c.stations;
+  while (assist->matched() < assist_writers && std::chrono::steady_clock::now() < disc_deadline)
+    std::this_thread::sleep_for(5ms);
+  if (assist->matched() < assist_writers) {
+    r.error = fmt::format("discovery incomplete: {} of {} assistance writers matched the rover reader",
+                          assist->matched(), assist_writers);
+    stop_server();
+    return r;
+  }
   const double srv_cpu1 = proc_cpu_s(srv);
 
   std::atomic<bool> done{false};
@@ -341,9 +352,10 @@ std::string to_string(StationLayout l) {
 std::string format_result(const BenchConfig& c, const BenchResult& r) {
   if (!r.error.empty()) return fmt::format("{:4d} stations: error: {}", c.stations, r.error);
   const std::string head = fmt::format(
-      "{:4d} stations ({}, {}): discovery {:.2f} s (server CPU {:.2f} s); server CPU during the run {:.2f} s, "
+      "{:4d} stations ({}, {}, rover reads {}): discovery {:.2f} s (server CPU {:.2f} s); server CPU during the run {:.2f} s, "
       "peak RSS {:.1f} MB; bench process CPU {:.2f} s, peak RSS {:.1f} MB\n",
-      c.stations, to_string(c.layout), c.pki.empty() ? "plain" : "secured", r.discovery_s, r.server_cpu_discovery_s,
+      c.stations, to_string(c.layout), c.pki.empty() ? "plain" : "secured",
+      c.assist_default_partition ? "the default partition" : "assist/*", r.discovery_s, r.server_cpu_discovery_s,
       r.server_cpu_run_s, r.server_rss_mb, r.bench_cpu_s, r.bench_rss_mb);
   return head + fmt::format(
       "{:4d} stations x {:.0f} Hz x {} signals, {:.1f} s: published {} ({} write errors), archived {} "

@@ -34,6 +34,10 @@ struct BenchConfig {
   std::string server_bin;    // ldrn_server
   std::string workdir = "/tmp";
   double warmup_s = 1.0;     // latencies of the first seconds are not counted
+  // The rover's reader: every station's assistance partition ("assist/*", the path ldrn_rover
+  // live takes: the server's per-station writers), or the default partition (the copy the
+  // server makes only while such a reader exists, for rovers older than the partitions).
+  bool assist_default_partition = false;
 };
 
 struct BenchResult {

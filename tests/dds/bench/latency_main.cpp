@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   app.add_option("--pki", c.pki,
                  "DDS Security: a make-pki.sh directory made with --bench; implies "
                  "--participant-per-station; the server runs secured as 'server'");
+  app.add_flag("--assist-default-partition", c.assist_default_partition,
+               "the rover reads the default partition (the server's copy for older rovers) instead of "
+               "every station's assist/<ID> partition");
   app.add_option("--secure-xml", c.secure_xml, "the secured configuration fragment for the server");
   app.add_option("--discovery-timeout-s", c.discovery_timeout_s, "give up when discovery takes longer");
   CLI11_PARSE(app, argc, argv);
