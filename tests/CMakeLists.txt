@@ -25,7 +25,7 @@ target_compile_definitions(receiver_low_doppler_test PRIVATE LDRN_SOURCE_DIR="${
 ldrn_test(receiver_ephemeris_test SOURCES receiver/receiver_ephemeris_test.cpp DEPS ldrn_sdr_receiver ldrn_station_frontend ldrn_ifgen ldrn_sim_navsym LABELS slow)
 target_compile_definitions(receiver_ephemeris_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The other signal families (Galileo E1 B+C, SBAS L1, GPS L2C on a second band) on simulated IF.
-foreach(t receiver_e1_sim_test receiver_sbas_sim_test receiver_l2c_sim_test)
+foreach(t receiver_e1_sim_test receiver_sbas_sim_test receiver_sbas_false_lock_sim_test receiver_l2c_sim_test)
   ldrn_test(${t} SOURCES receiver/${t}.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
   target_compile_definitions(${t} PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -368,6 +368,7 @@ int run(const Args& a) {
                           {"max_verified_error_s", diag.assisted_anchor_max_verified_error_s},
                           {"symbol_polarities", diag.symbol_polarities},
                           {"symbol_polarity_mismatches", diag.symbol_polarity_mismatches}};
+  j["false_locks"] = {{"corrected", diag.false_locks}, {"by_signal", diag.false_locks_by_signal}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;

@@ -4,3 +4,4 @@ ldrn_test(sdr_channel_wipeoff_test SOURCES tests/tracking_channel_wipeoff_test.c
 add_executable(sdr_channel_wipeoff_sweep tests/wipeoff_sweep.cpp)
 target_link_libraries(sdr_channel_wipeoff_sweep PRIVATE ldrn_sdr_channel)
 ldrn_test(sdr_channel_tracking_test SOURCES tests/tracking_channel_test.cpp DEPS ldrn_sdr_channel LABELS unit)
+ldrn_test(sdr_channel_false_lock_test SOURCES tests/tracking_channel_false_lock_test.cpp DEPS ldrn_sdr_channel LABELS unit)

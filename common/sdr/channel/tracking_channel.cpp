@@ -8,6 +8,7 @@
 #include "common/sdr/correlator.hpp"
 #include "common/sdr/tracking/carrier_policy.hpp"
 #include "common/sdr/tracking/discriminators.hpp"
+#include "common/sdr/tracking/false_lock.hpp"
 #include "common/sdr/tracking/loop_filter.hpp"
 
 namespace ldrn::sdr {
@@ -220,6 +221,10 @@ struct TrackingChannel::Impl {
   std::array<cd, 3> acc_code{};  // E/P/L for the code discriminator (pilot + wiped data when joint)
   cd acc_data_prompt{};
   int acc_n = 0;
+  // Costas false lock (ChannelOptions::false_lock): the carrier prompt over the first ⌊K/2⌋ and
+  // the last ⌈K/2⌉ periods of the current interval.
+  std::array<cd, 2> acc_half{};
+  tracking::FalseLockDetector false_lock;
   // Symbol accumulation.
   double sym_acc = 0;
   int sym_n = 0;
@@ -257,7 +262,8 @@ struct TrackingChannel::Impl {
   explicit Impl(const ChannelOptions& o)
       : opt(o),
         pll(tracking::CarrierLoopOptions{tracking::LoopOrder::kThird, o.pullin_fll_bw_hz}),
-        lock(o.lock_intervals, o.lock_sliding) {}
+        lock(o.lock_intervals, o.lock_sliding),
+        false_lock(tracking::FalseLockOptions{o.false_lock.window_s, 50, o.false_lock.threshold_sigma}) {}
 
   double fs() const { return opt.sample_rate_hz; }
   // Costas (sign-insensitive) carrier discriminator: no pilot, or the pilot's phase in its long
@@ -416,6 +422,7 @@ struct TrackingChannel::Impl {
     acc[kPrompt] += p;
     acc[kLate] += l;
     acc_data_prompt += pd;
+    acc_half[static_cast<size_t>(acc_n < interval_periods / 2 ? 0 : 1)] += p;
     // Joint code tracking (pilot locked): the data component joins the code discriminator with its
     // symbol wiped off by its own prompt's sign (a symbol is one code period for E1-B and CM):
     // twice the power of the pilot alone.
@@ -533,7 +540,35 @@ struct TrackingChannel::Impl {
     last_mode = own ? WipeoffMode::kOwnDecisions : WipeoffMode::kNone;
     const double perr = costas() ? tracking::costas_atan_cyc(pdisc) : tracking::pll_atan2_cyc(pdisc);
     const double s = costas() && p.real() < 0 ? -1.0 : 1.0;
+    const bool check = costas() && acc_n == interval_periods;
     finish_interval(perr, p, costas(), s, true, t_s);
+    if (check) check_false_lock(t_s);
+    acc_half = {};
+  }
+
+  // --- Costas false frequency lock (ChannelOptions::false_lock; tracking/false_lock.hpp) -------
+
+  // After a whole Costas interval of K ≥ 2 periods (its halves in acc_half, the loops updated).
+  void check_false_lock(double t_s) {
+    if (!opt.false_lock.enabled || interval_periods < 2 || state != ChannelState::kTracking) return;
+    const auto d = false_lock.push(acc_half[0], acc_half[1], t_s);
+    diag.false_lock_windows = false_lock.windows();
+    if (!d) return;
+    // The replica steps onto the signal: NCO, loop integrators and the code rate's carrier aiding.
+    const double step = d->correction_hz;
+    doppler_hz += step;
+    pll.reset(pll.state().freq_state_hz + step, pll.state().rate_hzps);
+    if (carrier) carrier->reset(doppler_hz, carrier->filter().state().rate_hzps, aid_hz());
+    code_rate_chips_per_s += step / spec.carrier_hz * spec.chip_rate_hz;
+    // The accumulated phase drifted by an unknown number of half cycles while off the signal, and
+    // the loop settles on either Costas point: the half cycle is unresolved until telemetry (or
+    // the known symbols' vote) resolves it again; the code loop's transients restart.
+    inverted.reset();
+    pv = PolarityVote{};
+    since_trauma_s = 0.0;
+    ++diag.false_locks;
+    diag.last_false_lock_step_hz = step;
+    diag.last_false_lock_sample = seg_start;
   }
 
   // The loops' update after an interval's discriminators: carrier (perr), C/N0 (on cn0_p), s_θ
@@ -609,6 +644,7 @@ struct TrackingChannel::Impl {
       acc[static_cast<size_t>(j)] += w * tap(out, dc, j);
       acc_code[static_cast<size_t>(j)] += w * tap(out, dc, j);
     }
+    if (!iv_wiped) acc_half[static_cast<size_t>(acc_n < interval_periods / 2 ? 0 : 1)] += p;
     if (iv_wiped) {
       if (sym_start || pieces.empty()) pieces.push_back({ks->level, cd{}, 0});
       pieces.back().sum += pol * p;
@@ -720,8 +756,10 @@ struct TrackingChannel::Impl {
       ++diag.wiped_intervals;
       last_mode = iv_mode;
       finish_interval(tracking::pll_atan2_cyc(p), p, false, 1.0, true, t_s);
+      acc_half = {};
       return;
     }
+    const bool check = !iv_wiped && acc_n == interval_periods;
     if (contra) {
       // Fall back to Costas on the receiver's own decisions; the wiped E/P/L are not used.
       p = {};
@@ -734,6 +772,8 @@ struct TrackingChannel::Impl {
     last_mode = WipeoffMode::kNone;
     const double s = p.real() < 0 ? -1.0 : 1.0;
     finish_interval(tracking::costas_atan_cyc(p), p, true, s, !contra, t_s);
+    if (check) check_false_lock(t_s);
+    acc_half = {};
   }
 
   // --- Adaptive carrier loop and Doppler aid (ChannelOptions::carrier_*, set_doppler_aid) ------

@@ -142,6 +142,16 @@ struct ChannelOptions {
   double loss_cn0_dbhz = 23.0;
   double loss_lock_min = 0.2;
   double loss_after_s = 1.5;
+  // Costas false frequency lock (tracking/false_lock.hpp): in tracking, every Costas interval of
+  // K ≥ 2 code periods is split into halves whose cross product over a window says whether the
+  // loop sits 1/(2 T_a) off the signal (SBAS 250 Hz, C/A at 10 ms 50 Hz); if so the replica's
+  // frequency steps onto the signal, the half cycle becomes unresolved (telemetry resolves it
+  // again) and ChannelDiagnostics::false_locks counts it (the receiver flags loss of lock).
+  struct FalseLock {
+    bool enabled = true;
+    double window_s = 0.5;          // N = max(50, window_s / T_a) intervals per decision
+    double threshold_sigma = 6.0;   // κ: false alarm ≤ 2 Q(κ) = 2e-9 per window
+  } false_lock;
   // Data wipeoff (below, "Data wipeoff"); off by default: the channel then behaves as without it.
   struct Wipeoff {
     // Accept known symbols (push_known_symbol) on a data-only signal (GPS L1 C/A, SBAS L1).
@@ -222,6 +232,14 @@ struct ChannelDiagnostics {
   int64_t polarity_votes = 0;          // whole known symbols that voted on the half cycle
   int64_t polarity_vote_restarts = 0;  // votes restarted for too many disagreeing symbols
   bool polarity_from_symbols = false;  // the polarity was decided from known symbols
+  // Costas false frequency locks corrected (ChannelOptions::false_lock): their count, the
+  // replica's frequency step of the last (±1/(2 T_a), Hz) and the first sample of the first
+  // segment correlated after it (the carrier phase is continuous before and after, but the arc
+  // is broken: observations at or after this sample follow the signal again).
+  int64_t false_lock_windows = 0;  // detector windows completed (each one decision)
+  int64_t false_locks = 0;
+  std::optional<double> last_false_lock_step_hz;
+  std::optional<int64_t> last_false_lock_sample;
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a

@@ -100,6 +100,10 @@ struct Slot {
   bool symbol_polarity_counted = false;
   ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
   int64_t serial = 0;                   // the receiver's count of channels started before this one
+  // Costas false locks the channel corrected (ChannelDiagnostics::false_locks) already counted,
+  // and the sample from which the next epoch carries loss of lock for the last one.
+  int64_t false_locks_seen = 0;
+  std::optional<int64_t> false_lock_lli_from;
 };
 
 // A sliced search in progress (Shedding::search_slice_points).
@@ -718,6 +722,7 @@ struct Receiver::Impl {
   void advance_slot(Band& b, Slot& s) {
     if (!wipeoff_active()) {
       s.ch->advance(b.window);
+      note_false_locks(s);
       return;
     }
     const bool lagged = s.ch->spec().sat.sys == gnss::System::Sbas;
@@ -726,6 +731,22 @@ struct Receiver::Impl {
     feed_known_symbols(s, limit);
     s.ch->advance_until(b.window, limit);
     sum_wipeoff_diagnostics(s);
+    note_false_locks(s);
+  }
+
+  // A Costas false lock the channel corrected (tracking/false_lock.hpp): counted, and the first
+  // epoch at or after the correction carries loss of lock (the phase before it followed the
+  // alias). The half cycle is unresolved in the channel until the next frame; that frame's
+  // polarity is not compared with the one before the correction.
+  void note_false_locks(Slot& s) {
+    const ChannelDiagnostics& d = s.ch->diagnostics();
+    if (d.false_locks == s.false_locks_seen) return;
+    const int64_t n = d.false_locks - s.false_locks_seen;
+    diag.false_locks += n;
+    diag.false_locks_by_signal[s.ch->spec().sat.to_string() + ":" + s.ch->spec().signal.code()] += n;
+    s.false_locks_seen = d.false_locks;
+    s.false_lock_lli_from = d.last_false_lock_sample;
+    s.last_polarity.reset();
   }
 
   // The source's symbols for the symbol starts from the channel's next code epoch to the one at
@@ -805,6 +826,10 @@ struct Receiver::Impl {
         } else if (s.published_unresolved) {
           if (snap->half_cycle_added) s.pending_lli |= gnss::kLliLossOfLock;
           s.published_unresolved = false;
+        }
+        if (s.false_lock_lli_from && n_e >= static_cast<double>(*s.false_lock_lli_from)) {
+          s.pending_lli |= gnss::kLliLossOfLock;
+          s.false_lock_lli_from.reset();
         }
         o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : gnss::kLliHalfCycle));
         o.tracking = gnss::TrackingFlags{snap->coherent_code, to_gnss(snap->wipeoff)};

@@ -302,6 +302,10 @@ struct ReceiverDiagnostics {
   int64_t symbol_polarities = 0;
   int64_t symbol_polarity_mismatches = 0;
   std::map<std::string, int64_t> wipeoff_obs_by_mode;  // observations in epochs, by the snapshot's WipeoffMode
+  // Costas false frequency locks corrected by the channels (ChannelOptions::false_lock), in all
+  // and by "SAT:code" (e.g. "S37:1C"); each breaks its arc (LLI loss of lock).
+  int64_t false_locks = 0;
+  std::map<std::string, int64_t> false_locks_by_signal;
   VectorTrackingDiagnostics vector;
 };
 

@@ -31,6 +31,10 @@ struct SyntheticIfOptions {
   double cn0_dbhz = 40.0;
   std::optional<double> step_s;
   double cn0_after_dbhz = 30.0;
+  // A carrier frequency step of doppler_step_hz at doppler_step_at_s (phase continuous): e.g.
+  // 1/(2 T_a) puts a Costas loop of T_a that was locked onto its false lock.
+  std::optional<double> doppler_step_at_s;
+  double doppler_step_hz = 0.0;
   // Blockages: no signal in [first, second) (noise only).
   std::vector<std::pair<double, double>> blocked_s;
 };
@@ -52,8 +56,14 @@ class SyntheticIf {
     const int64_t j = floor_div(m - o_.symbol_offset_periods, pps_) + 1;
     return levels_.at(static_cast<size_t>(std::max<int64_t>(0, j)));
   }
-  double carrier_cyc(double t) const { return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t; }
-  double doppler_hz(double t) const { return o_.doppler_hz + o_.doppler_rate_hzps * t; }
+  double carrier_cyc(double t) const {
+    const double step = o_.doppler_step_at_s && t > *o_.doppler_step_at_s ? o_.doppler_step_hz * (t - *o_.doppler_step_at_s) : 0.0;
+    return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t + step;
+  }
+  double doppler_hz(double t) const {
+    const double step = o_.doppler_step_at_s && t > *o_.doppler_step_at_s ? o_.doppler_step_hz : 0.0;
+    return o_.doppler_hz + o_.doppler_rate_hzps * t + step;
+  }
   double cn0_dbhz(double t) const { return o_.step_s && t >= *o_.step_s ? o_.cn0_after_dbhz : o_.cn0_dbhz; }
   // Code (satellite) time since code period 0 started: τ(t).
   double code_time_s(double t) const { return (t - o_.t0_s) + (carrier_cyc(t) - carrier_cyc(o_.t0_s)) / spec_.carrier_hz; }
