@@ -151,7 +151,7 @@ TEST(ReceiverSimSbasFalseLock, AliasedGeoIsCorrectedAndFlaggedOnlyWithTheDetecto
   ASSERT_TRUE(t_lli) << "no LLI after the step";
   std::printf("with the detector: LLI at %.1f s (%.2f s after the step), %d of %d later epochs on the signal\n", *t_lli,
               *t_lli - t_step, locked_after, late);
-  EXPECT_LT(*t_lli - t_step, 1.05 + 0.2);  // two 0.5 s windows, the next 5 Hz epoch
+  EXPECT_LT(*t_lli - t_step, 0.15 + 0.2);  // 50 intervals at 45 dB-Hz, the next 5 Hz epoch
   EXPECT_GE(late, 5);
   EXPECT_EQ(locked_after, late);
   // Every epoch on the alias before the correction: at most the detection delay's.
@@ -159,7 +159,7 @@ TEST(ReceiverSimSbasFalseLock, AliasedGeoIsCorrectedAndFlaggedOnlyWithTheDetecto
   for (const auto& x : vn)
     if (x.t_s > t_step && x.t_s < *t_lli) unflagged_aliased += std::abs(x.doppler_err_hz + 250.0) < 15.0;
   std::printf("epochs published on the alias before the correction: %d\n", unflagged_aliased);
-  EXPECT_LE(unflagged_aliased, 6);
+  EXPECT_LE(unflagged_aliased, 1);
 }
 
 }  // namespace

@@ -552,7 +552,7 @@ struct TrackingChannel::Impl {
   void check_false_lock(double t_s) {
     if (!opt.false_lock.enabled || interval_periods < 2 || state != ChannelState::kTracking) return;
     const auto d = false_lock.push(acc_half[0], acc_half[1], t_s);
-    diag.false_lock_windows = false_lock.windows();
+    diag.false_lock_looks = false_lock.looks();
     if (!d) return;
     // The replica steps onto the signal: NCO, loop integrators and the code rate's carrier aiding.
     const double step = d->correction_hz;

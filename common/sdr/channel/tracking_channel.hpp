@@ -143,14 +143,15 @@ struct ChannelOptions {
   double loss_lock_min = 0.2;
   double loss_after_s = 1.5;
   // Costas false frequency lock (tracking/false_lock.hpp): in tracking, every Costas interval of
-  // K ≥ 2 code periods is split into halves whose cross product over a window says whether the
-  // loop sits 1/(2 T_a) off the signal (SBAS 250 Hz, C/A at 10 ms 50 Hz); if so the replica's
-  // frequency steps onto the signal, the half cycle becomes unresolved (telemetry resolves it
-  // again) and ChannelDiagnostics::false_locks counts it (the receiver flags loss of lock).
+  // K ≥ 2 code periods is split into halves whose cross products over sliding windows (50, 100,
+  // ... intervals up to window_s) say whether the loop sits 1/(2 T_a) off the signal (SBAS
+  // 250 Hz, C/A at 10 ms 50 Hz); if so the replica's frequency steps onto the signal, the half
+  // cycle becomes unresolved (telemetry resolves it again) and ChannelDiagnostics::false_locks
+  // counts it (the receiver flags loss of lock).
   struct FalseLock {
     bool enabled = true;
-    double window_s = 0.5;          // N = max(50, window_s / T_a) intervals per decision
-    double threshold_sigma = 6.0;   // κ: false alarm ≤ 2 Q(κ) = 2e-9 per window
+    double window_s = 1.0;          // the longest window (at least 50 intervals)
+    double threshold_sigma = 8.0;   // κ: ~6e-9 false alarms per second of an SBAS channel
   } false_lock;
   // Data wipeoff (below, "Data wipeoff"); off by default: the channel then behaves as without it.
   struct Wipeoff {
@@ -236,7 +237,7 @@ struct ChannelDiagnostics {
   // replica's frequency step of the last (±1/(2 T_a), Hz) and the first sample of the first
   // segment correlated after it (the carrier phase is continuous before and after, but the arc
   // is broken: observations at or after this sample follow the signal again).
-  int64_t false_lock_windows = 0;  // detector windows completed (each one decision)
+  int64_t false_lock_looks = 0;    // intervals after which the detector evaluated its windows
   int64_t false_locks = 0;
   std::optional<double> last_false_lock_step_hz;
   std::optional<int64_t> last_false_lock_sample;

@@ -11,6 +11,8 @@
 //              pullin_fll_bw_hz, pullin_dll_bw_hz, pullin_min_s, pullin_max_s, lock_intervals,
 //              lock_sliding (false), coherent_lock_min, loss_cn0_dbhz, loss_lock_min, loss_after_s,
 //              early_late_spacing_chips, boc_spacing_chips,
+//              false_lock (true), false_lock_window_s, false_lock_threshold_sigma (Costas false
+//              frequency lock: ChannelOptions::false_lock),
 //              carrier_adaptive (false), carrier_reduced_bw_hz, carrier_gamma1, carrier_gamma0,
 //              carrier_hysteresis, carrier_amplitude_intervals, carrier_open_loop_relax_intervals,
 //              aided_loss_after_s, carrier_relock_jump (false)

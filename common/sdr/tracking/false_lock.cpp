@@ -1,5 +1,6 @@
 #include "common/sdr/tracking/false_lock.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -25,48 +26,72 @@ FalseLockOptions checked(const FalseLockOptions& o) {
 FalseLockDetector::FalseLockDetector(const FalseLockOptions& opt) : opt_(checked(opt)) {}
 
 void FalseLockDetector::reset() {
-  n_ = 0;
-  sum_ = {};
-  sum_norm_ = 0;
+  cum_y_.clear();
+  cum_p_.clear();
+}
+
+std::optional<FalseLockWindow> FalseLockDetector::window(long n) const {
+  if (n < 2 || static_cast<long>(cum_y_.size()) < n + 1) return std::nullopt;
+  const size_t last = cum_y_.size() - 1, first = last - static_cast<size_t>(n);
+  const std::complex<double> z = cum_y_[last] - cum_y_[first];
+  const double p = cum_p_[last] - cum_p_[first];
+  const double nd = static_cast<double>(n);
+  // Per-component variance of y about the window mean: (Σ|y|² − |Z|²/N) / (2 (N − 1)).
+  const double var = std::max(0.0, (p - std::norm(z) / nd) / (2.0 * (nd - 1.0)));
+  const double sigma_d = std::sqrt(2.0 * nd * var);
+  FalseLockWindow w;
+  w.estimate_hz = std::arg(z) / (2.0 * M_PI * 0.5 * interval_s_);
+  w.intervals = n;
+  if (sigma_d > 0) {
+    w.z_plus = (z.imag() - z.real()) / sigma_d;
+    w.z_minus = (-z.imag() - z.real()) / sigma_d;
+  }
+  return w;
 }
 
 std::optional<FalseLockDecision> FalseLockDetector::push(std::complex<double> first_half,
                                                          std::complex<double> second_half, double interval_s) {
   if (!(interval_s > 0.0)) throw std::invalid_argument("false lock: interval_s must be > 0");
-  // A different T_a restarts the window (a code period varies by a sample with the Doppler: that
+  // A different T_a restarts the windows (a code period varies by a sample with the Doppler: that
   // is the same T_a).
   if (std::abs(interval_s - interval_s_) > 0.1 * interval_s) {
     reset();
     interval_s_ = interval_s;
+    n_max_ = std::max(opt_.min_intervals, std::lround(opt_.window_s / interval_s));
   }
   const std::complex<double> y = std::conj(first_half) * second_half;
-  sum_ += y;
-  sum_norm_ += std::norm(y);
-  ++n_;
-  const long n_window = std::max(opt_.min_intervals, std::lround(opt_.window_s / interval_s_));
-  if (n_ < n_window) return std::nullopt;
-  const double n = static_cast<double>(n_);
-  // Per-component variance of y about the window mean: (Σ|y|² − |Z|²/N) / (2 (N − 1)).
-  const double var = std::max(0.0, (sum_norm_ - std::norm(sum_) / n) / (2.0 * (n - 1.0)));
-  const double sigma_d = std::sqrt(2.0 * n * var);
-  FalseLockWindow w;
-  const double dt = 0.5 * interval_s_;
-  w.estimate_hz = std::arg(sum_) / (2.0 * M_PI * dt);
-  w.intervals = n_;
-  const double d_plus = sum_.imag() - sum_.real(), d_minus = -sum_.imag() - sum_.real();
-  w.z_plus = sigma_d > 0 ? d_plus / sigma_d : 0.0;
-  w.z_minus = sigma_d > 0 ? d_minus / sigma_d : 0.0;
-  last_ = w;
-  ++windows_;
-  const std::complex<double> z = sum_;
-  reset();
-  const double phase = std::abs(std::arg(z));
-  if (!(sigma_d > 0) || phase <= M_PI / 4 || phase >= 3 * M_PI / 4) return std::nullopt;
-  const bool plus = z.imag() > 0;
-  const double zs = plus ? w.z_plus : w.z_minus;
-  if (zs <= opt_.threshold_sigma) return std::nullopt;
-  const double alias_hz = 1.0 / (2.0 * interval_s_);
-  return FalseLockDecision{w.estimate_hz, plus ? alias_hz : -alias_hz, zs};
+  if (cum_y_.empty()) {
+    cum_y_.push_back({});
+    cum_p_.push_back(0.0);
+  }
+  cum_y_.push_back(cum_y_.back() + y);
+  cum_p_.push_back(cum_p_.back() + std::norm(y));
+  if (static_cast<long>(cum_y_.size()) > n_max_ + 1) {
+    cum_y_.pop_front();
+    cum_p_.pop_front();
+    // Rebase once per n_max pushes so that the sums stay of the order of a window's.
+    if (cum_p_.front() > 4.0 * (cum_p_.back() - cum_p_.front()) + 1e-300) {
+      const std::complex<double> y0 = cum_y_.front();
+      const double p0 = cum_p_.front();
+      for (auto& c : cum_y_) c -= y0;
+      for (auto& c : cum_p_) c -= p0;
+    }
+  }
+  if (static_cast<long>(cum_y_.size()) < opt_.min_intervals + 1) return std::nullopt;
+  ++looks_;
+  for (long n = opt_.min_intervals; n <= n_max_; n *= 2) {
+    const auto w = window(n);
+    if (!w) break;
+    const double phase = std::abs(w->estimate_hz) * 2.0 * M_PI * 0.5 * interval_s_;
+    if (phase <= M_PI / 4 || phase >= 3 * M_PI / 4) continue;
+    const bool plus = w->estimate_hz > 0;
+    const double zs = plus ? w->z_plus : w->z_minus;
+    if (zs <= opt_.threshold_sigma) continue;
+    const double alias_hz = 1.0 / (2.0 * interval_s_);
+    reset();
+    return FalseLockDecision{w->estimate_hz, plus ? alias_hz : -alias_hz, zs, n};
+  }
+  return std::nullopt;
 }
 
 }  // namespace ldrn::sdr::tracking

@@ -25,24 +25,34 @@
 //     D± = Re(Z · e^{∓jπ/2}) − Re(Z) = ±Im Z − Re Z,
 // whose mean is −N|A1A2| under a true lock and +N|A1A2| on the alias. For independent y_k with
 // circular noise of per-component variance s_y² (estimated from the window's own y_k about their
-// mean), Var D± = 2 N s_y². A false lock at ±1/(2 T_a) is declared when
+// mean: ŝ_y² = (Σ|y_k|² − |Z|²/N) / (2(N − 1))), Var D± = 2 N s_y². A false lock at ±1/(2 T_a) is
+// declared when
 //     D± > κ · √(2N) · ŝ_y    and    |arg Z| ∈ (π/4, 3π/4)  (nearer the alias than 0 or π).
-// False alarm: on a true lock E[D] < 0, so P(D > κσ_D) ≤ Q(κ) per window and sign, whatever the
-// signal level (with noise alone, E[D] = 0: exactly Q(κ) for Gaussian D). With κ = 6 (the
-// default): 2 Q(6) = 2.0e-9 per window, one false alarm in ~8 years of one SBAS channel at 0.5 s
-// windows. The CLT makes D Gaussian to within a few % at N ≥ 50 (the minimum window) and ŝ_y has a
-// relative error ~1/√(2N) ≤ 10 %: the measured rate (tests/false_lock_test.cpp, κ = 3 and 4 on
-// noise-only and locked prompts) follows Q(κ) within those errors.
+// Sliding windows at several scales: after every interval the statistic is evaluated over the
+// last N = N_min, 2 N_min, 4 N_min, ... ≤ N_max intervals (N_min = min_intervals, N_max =
+// window_s / T_a), so a strong signal is caught after N_min intervals wherever the false lock
+// began, a weak one by the longer windows. After a decision the windows restart.
+// False alarm: on a true lock E[D] < 0, so P(D > κσ_D) ≤ P(T_{N−1} > κ) per look and sign
+// whatever the signal level (D/(√(2N) ŝ_y) is Student-t with N − 1 degrees of freedom for
+// Gaussian y; with noise alone E[D] = 0 and the bound is reached). Looks one interval apart share
+// all but one interval: the effective number of independent looks per second is about
+// Σ_scales 1/(N T_a) times a small factor (3), so the rate is about
+//     3 · Σ_j 1/(2^j N_min T_a) · 2 · P(T_{N_min−1} > κ)   per second,
+// with κ = 8 and N_min = 50 (P(T_49 > 8) ≈ 1e-10): ~6e-9 per second of an SBAS channel (scales
+// 50-400 of 2 ms), ~1e-9 of a C/A channel (50-100 of 10 ms). The CLT makes D Gaussian to within a
+// few % at N ≥ 50; the measured tail (tests/false_lock_test.cpp, noise-only prompts, fixed
+// windows) follows the normal tail at κ = 2 and 3.
 // Detection: on the alias E[D] = N|A1A2| and σ_D = √(2N) s_y with s_y² = 2σ⁴(2 ρ + 1) (ρ =
 // |A|²/(2σ²) the SNR of one half, C/N0 · T_a/2 · sinc²(1/4) at the alias), so the z-score is
 //     E[D]/σ_D = √N · ρ / √(2ρ + 1):
-// SBAS (N = 250, halves of 1 ms): 7.9 at a true 30 dB-Hz (detected in ~1 window), 16 at 35; C/A
-// (N = 50 intervals of 10 ms, halves of 5 ms): 9.5 at 30 dB-Hz.
+// SBAS (halves of 1 ms): 25 after 50 intervals (0.1 s) at a true 45 dB-Hz, 10.4 after 100 (0.2 s)
+// at 35, 10 after 400 (0.8 s) at 30; C/A (halves of 5 ms): 31 after 50 intervals (0.5 s) at 40.
 // The correction: the replica's frequency steps by +1/(2 T_a) or −1/(2 T_a) (the caller's NCO
 // and loop integrators); its accumulated carrier phase has drifted by an unknown number of half
 // cycles during the false lock, so the caller flags the arc broken (loss of lock) and the half
 // cycle unresolved until telemetry resolves it again.
 #include <complex>
+#include <deque>
 #include <optional>
 
 #include "common/gnss/result.hpp"
@@ -50,11 +60,12 @@
 namespace ldrn::sdr::tracking {
 
 struct FalseLockOptions {
-  // Window length in seconds; N = max(min_intervals, lround(window_s / T_a)) Costas intervals.
-  double window_s = 0.5;
+  // The longest window in seconds: N_max = max(min_intervals, lround(window_s / T_a)) intervals.
+  double window_s = 1.0;
+  // N_min: the shortest window (the scales are N_min · 2^j ≤ N_max).
   long min_intervals = 50;
-  // κ: the decision threshold in standard deviations of D (false alarm ≤ Q(κ) per window and sign).
-  double threshold_sigma = 6.0;
+  // κ: the decision threshold in standard deviations of D (Student-t with N − 1 dof).
+  double threshold_sigma = 8.0;
 };
 gnss::Status validate(const FalseLockOptions& o);
 
@@ -62,9 +73,10 @@ struct FalseLockDecision {
   double estimate_hz = 0;          // arg Z / (2π Δt): the window's mean frequency error δf
   double correction_hz = 0;        // ±1/(2 T_a): the step to add to the replica's frequency
   double z_score = 0;              // D / (√(2N) ŝ_y) of the chosen sign
+  long intervals = 0;              // N of the window that decided
 };
 
-// One window's statistics at its end (diagnostics and tests).
+// The statistics of one window (the last `intervals` intervals).
 struct FalseLockWindow {
   double estimate_hz = 0;
   double z_plus = 0, z_minus = 0;  // D+ and D− over √(2N) ŝ_y
@@ -77,24 +89,26 @@ class FalseLockDetector {
   explicit FalseLockDetector(const FalseLockOptions& opt = {});
 
   // One Costas interval of length interval_s (> 0): the prompts of its first and second halves
-  // (T_a/2 apart between centres). A change of interval_s by more than 10 % restarts the window. Returns a decision
-  // when a window ends on a false lock; the window restarts after every decision.
+  // (T_a/2 apart between centres). A change of interval_s by more than 10 % restarts the windows.
+  // Returns a decision when a window shows a false lock; the windows restart after it.
   std::optional<FalseLockDecision> push(std::complex<double> first_half, std::complex<double> second_half,
                                         double interval_s);
-  // Forget the current window (state change, NCO step, re-lock).
+  // Forget the intervals held (state change, NCO step, re-lock).
   void reset();
-  // The last completed window (nullopt before the first).
-  const std::optional<FalseLockWindow>& last_window() const { return last_; }
-  long windows() const { return windows_; }
+  // The statistics over the last n intervals (nullopt when fewer are held or n < 2).
+  std::optional<FalseLockWindow> window(long n) const;
+  // Pushes at which at least the shortest window was evaluated.
+  long looks() const { return looks_; }
+  long max_intervals() const { return n_max_; }
 
  private:
   FalseLockOptions opt_;
   double interval_s_ = 0;
-  long n_ = 0;
-  std::complex<double> sum_{};
-  double sum_norm_ = 0;  // Σ |y_k|²
-  std::optional<FalseLockWindow> last_;
-  long windows_ = 0;
+  long n_max_ = 0;
+  // Cumulative sums of y and |y|² at each of the last n_max + 1 pushes (rebased to keep them small).
+  std::deque<std::complex<double>> cum_y_;
+  std::deque<double> cum_p_;
+  long looks_ = 0;
 };
 
 }  // namespace ldrn::sdr::tracking

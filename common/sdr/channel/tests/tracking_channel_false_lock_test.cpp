@@ -85,21 +85,21 @@ void expect_alias_corrected(const AliasCase& c, uint64_t seed) {
   EXPECT_GT(t_fix, t_step);
   EXPECT_LT(t_fix, t_step + c.delay_s);
   EXPECT_LT(max_doppler_error_hz(on, t_fix + 0.3, dur), 15.0);
-  EXPECT_GT(on.diag.false_lock_windows, 0);
+  EXPECT_GT(on.diag.false_lock_looks, 0);
 }
 
-// SBAS L1 (T_a = one 2 ms symbol): the 250 Hz alias, both signs. Windows of 250 intervals (0.5 s);
-// z-score √N ρ/√(2ρ+1) = 16 at 35 dB-Hz (one window after the first whole one: < 1 s), 43 at 45.
+// SBAS L1 (T_a = one 2 ms symbol): the 250 Hz alias, both signs. z-score √N ρ/√(2ρ+1): 10.4
+// after 100 intervals (0.2 s) at 35 dB-Hz, 25 after 50 (0.1 s) at 45 (κ = 8).
 TEST(TrackingChannelFalseLock, SbasOnItsAliasIsSteppedBackOntoTheSignal) {
   const SignalSpec spec = sbas_spec();
   uint64_t seed = 41;
   for (const double cn0 : {35.0, 45.0})
-    for (const double step : {250.0, -250.0}) expect_alias_corrected({spec, cn0, step, 1.05, 1.0}, seed++);
+    for (const double step : {250.0, -250.0}) expect_alias_corrected({spec, cn0, step, cn0 >= 45.0 ? 0.15 : 0.3, 1.0}, seed++);
 }
 
-// GPS L1 C/A (T_a 10 ms): the 50 Hz alias. Windows of 50 intervals (0.5 s).
+// GPS L1 C/A (T_a 10 ms): the 50 Hz alias. The shortest window is 50 intervals (0.5 s).
 TEST(TrackingChannelFalseLock, CaOnItsAliasIsSteppedBackOntoTheSignal) {
-  expect_alias_corrected({ca_spec(), 40.0, 50.0, 1.05, 6.0}, 7);
+  expect_alias_corrected({ca_spec(), 40.0, 50.0, 0.6, 6.0}, 7);
 }
 
 // The corrected channel's half cycle is unresolved until telemetry (the harness's frame vote)
@@ -134,7 +134,7 @@ TEST(TrackingChannelFalseLock, CorrectionUnresolvesTheHalfCycle) {
   EXPECT_FALSE(ch->polarity().has_value());
 }
 
-// A locked SBAS channel at 30-45 dB-Hz over 12 s each (about 23 windows in tracking): no
+// A locked SBAS channel at 30-45 dB-Hz over 12 s each (about 4000 looks in tracking): no
 // correction; and a locked C/A channel at 30 dB-Hz. Pulled in at 42 dB-Hz, the C/N0 steps down at
 // 2 s (a 1 ms pull-in from a hand-over 30 Hz off does not hold at 30 dB-Hz).
 SyntheticIfOptions stepped_down(double cn0_dbhz, uint64_t seed) {
@@ -148,15 +148,15 @@ TEST(TrackingChannelFalseLock, LockedChannelsNeverTrigger) {
   uint64_t seed = 100;
   for (const double cn0 : {30.0, 35.0, 40.0, 45.0}) {
     const auto r = run_lanes(sbas_spec(), stepped_down(cn0, seed++), {lane(true)}, harness(12.0, 1.0));
-    std::printf("SBAS %.0f dB-Hz: %lld windows, %lld corrections\n", cn0, static_cast<long long>(r[0].diag.false_lock_windows),
+    std::printf("SBAS %.0f dB-Hz: %lld looks, %lld corrections\n", cn0, static_cast<long long>(r[0].diag.false_lock_looks),
                 static_cast<long long>(r[0].diag.false_locks));
     EXPECT_EQ(r[0].state, ChannelState::kTracking) << cn0;
-    EXPECT_GE(r[0].diag.false_lock_windows, 20) << cn0;
+    EXPECT_GE(r[0].diag.false_lock_looks, 400) << cn0;
     EXPECT_EQ(r[0].diag.false_locks, 0) << cn0;
   }
   const auto r = run_lanes(ca_spec(), stepped_down(30.0, 9), {lane(true)}, harness(12.0, 6.0));
   EXPECT_EQ(r[0].state, ChannelState::kTracking);
-  EXPECT_GE(r[0].diag.false_lock_windows, 20);
+  EXPECT_GE(r[0].diag.false_lock_looks, 400);
   EXPECT_EQ(r[0].diag.false_locks, 0);
 }
 

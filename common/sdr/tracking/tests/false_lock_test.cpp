@@ -8,6 +8,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 namespace ldrn::sdr::tracking {
@@ -60,8 +61,9 @@ RunResult run(FalseLockDetector& det, double cn0_dbhz, double df_hz, double t_a_
 }
 
 // SBAS (T_a = 2 ms) on its 250 Hz alias, both signs, 30-45 dB-Hz (the C/N0 the loop would report
-// is 3.9 dB lower): found with the right sign within the derived delay — one window of 250
-// intervals (0.5 s) at 35 dB-Hz and above, at most two at 30 dB-Hz (z-score 7.9 vs κ = 6).
+// is 3.9 dB lower): found with the right sign within the derived delay — the z-score
+// √N ρ/√(2ρ+1) passes κ = 8 at the 50-interval window at 40-45 dB-Hz (17, 25), the 100 one at 35
+// (10.4), the 400 one at 30 (10).
 TEST(FalseLock, SbasAliasIsFoundWithItsSign) {
   for (const double cn0 : {30.0, 35.0, 40.0, 45.0})
     for (const double df : {250.0, -250.0})
@@ -71,8 +73,7 @@ TEST(FalseLock, SbasAliasIsFoundWithItsSign) {
         const RunResult r = run(det, cn0, df, 0.002, 2000, seed);
         ASSERT_EQ(r.decisions, 1);
         EXPECT_DOUBLE_EQ(r.correction_hz, df);
-        EXPECT_LT(r.first_decision_interval, cn0 >= 35.0 ? 250 : 500);
-        ASSERT_TRUE(det.last_window());
+        EXPECT_LT(r.first_decision_interval, cn0 >= 40.0 ? 50 : cn0 >= 35.0 ? 100 : 400);
       }
 }
 
@@ -83,39 +84,71 @@ TEST(FalseLock, CaAliasAtFiftyHzIsFound) {
     const RunResult r = run(det, 30.0, df, 0.010, 500, 3);
     ASSERT_EQ(r.decisions, 1);
     EXPECT_DOUBLE_EQ(r.correction_hz, df);
-    EXPECT_LT(r.first_decision_interval, 100);
+    EXPECT_LT(r.first_decision_interval, 50);
   }
 }
 
 // A true lock (residual frequency error up to ±20 Hz: far more than a locked loop keeps) never
-// triggers: 20000 windows per C/N0 = 10 000 s of an SBAS channel.
+// triggers: 500 000 intervals per C/N0 = 1000 s of an SBAS channel, each a look at 4 windows.
 TEST(FalseLock, TrueLockNeverTriggers) {
   for (const double cn0 : {25.0, 30.0, 35.0, 45.0})
     for (const double df : {0.0, 20.0, -20.0}) {
       FalseLockDetector det;
       const RunResult r = run(det, cn0, df, 0.002, 250L * 2000, 11, false);
       EXPECT_EQ(r.decisions, 0) << cn0 << " dB-Hz " << df << " Hz";
-      // The estimate is the residual.
-      ASSERT_TRUE(det.last_window());
+      EXPECT_GT(det.looks(), 400000);
+      // The estimate is the residual (σ ≈ 1.3 Hz over 500 intervals at 45 dB-Hz).
+      const auto w = det.window(det.max_intervals());
+      ASSERT_TRUE(w);
+      if (cn0 >= 45.0) {
+        EXPECT_NEAR(w->estimate_hz, df, 6.0);
+      }
     }
 }
 
-// The threshold's derivation: D / (√(2N) ŝ_y) is standard normal on noise alone (E[D] = 0), so the
-// tail above κ is Q(κ). 20000 windows of 250 intervals: the fraction above 2 and 3 against
-// Q(2) = 2.28e-2, Q(3) = 1.35e-3 (binomial σ 4 % and 19 % there; CLT and ŝ error a few % more).
+// A false lock that begins after a long true lock is caught as fast as one from the start (the
+// windows slide): 20 s locked, then the alias, at 35 and 45 dB-Hz.
+TEST(FalseLock, AliasAfterALongTrueLockIsCaughtAsFast) {
+  for (const double cn0 : {35.0, 45.0}) {
+    FalseLockDetector det;
+    std::mt19937_64 rng(3);
+    long k = 0;
+    for (; k < 10000; ++k) {
+      const Halves h = halves(cn0, 0.0, 0.002, k, 0.1, rng);
+      ASSERT_FALSE(det.push(h.first, h.second, 0.002));
+    }
+    std::optional<long> at;
+    for (; k < 12000 && !at; ++k) {
+      const Halves h = halves(cn0, 250.0, 0.002, k, 0.1, rng);
+      if (const auto d = det.push(h.first, h.second, 0.002)) {
+        at = k - 10000;
+        EXPECT_DOUBLE_EQ(d->correction_hz, 250.0);
+      }
+    }
+    ASSERT_TRUE(at) << cn0;
+    std::printf("%.0f dB-Hz: alias caught %ld intervals after it began\n", cn0, *at);
+    EXPECT_LT(*at, cn0 >= 45.0 ? 50 : 100) << cn0;
+  }
+}
+
+// The threshold's derivation: D / (√(2N) ŝ_y) is (nearly) standard normal on noise alone
+// (E[D] = 0; Student-t with 249 dof), so the tail above κ is Q(κ). 20000 disjoint windows of 250
+// intervals: the fraction above 2 and 3 against Q(2) = 2.28e-2, Q(3) = 1.35e-3 (binomial σ 4 %
+// and 19 % there; CLT and ŝ error a few % more).
 TEST(FalseLock, StatisticTailIsGaussianOnNoise) {
   FalseLockDetector det;
   std::mt19937_64 rng(5);
   long windows = 0, above2 = 0, above3 = 0;
-  for (long k = 0; windows < 20000; ++k) {
+  for (long k = 1; windows < 20000; ++k) {
     const Halves h = halves(0.0, 0.0, 0.002, k, 0.0, rng, false);
-    det.push(h.first, h.second, 0.002);
-    if (det.windows() > windows) {
-      windows = det.windows();
-      for (const double z : {det.last_window()->z_plus, det.last_window()->z_minus}) {
-        above2 += z > 2.0;
-        above3 += z > 3.0;
-      }
+    ASSERT_FALSE(det.push(h.first, h.second, 0.002));
+    if (k % 250 != 0) continue;
+    const auto w = det.window(250);
+    ASSERT_TRUE(w);
+    ++windows;
+    for (const double z : {w->z_plus, w->z_minus}) {
+      above2 += z > 2.0;
+      above3 += z > 3.0;
     }
   }
   const double q2 = 0.5 * std::erfc(2.0 / std::sqrt(2.0)), q3 = 0.5 * std::erfc(3.0 / std::sqrt(2.0));
