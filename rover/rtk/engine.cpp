@@ -265,6 +265,7 @@ bool RtkEngine::time_update(double dt) {
   }
   if (carried_) {  // [x; N]: F_j = diag(F, I), Q_j = diag(Q, 0)
     Eigen::MatrixXd& P = carried_->P;
+    carried_->memo.clear();
     const long k = P.rows() - 6;
     P.topLeftCorner<6, 6>() = F * P.topLeftCorner<6, 6>() * F.transpose() + Q;
     if (k > 0) {
@@ -455,6 +456,19 @@ int RtkEngine::screen_carried_slips(const DdCandidates& c, const std::vector<nav
   const double z = normal_two_sided_z(opt_.slip_test_alpha);
   const std::vector<bool> all(c.list.size(), true);
   auto verified = [&](int cand) { return cand >= 0 && static_cast<size_t>(cand) < verified_.size() && verified_[static_cast<size_t>(cand)]; };
+  // Only a DD whose satellite and reference are both continuous (by carried_prior's lookup of the
+  // first candidate of their satellite and frequency) can take a prior, and it is tested when one of
+  // its two candidates is unverified: with no unverified candidate whose key is continuous there is
+  // nothing to test (the loop below would build the system and find the tested set empty).
+  auto key_continuous = [&](size_t i) {
+    for (size_t q = 0; q < c.list.size(); ++q)
+      if (c.list[q].sat == c.list[i].sat && c.list[q].freq == c.list[i].freq) return q < continuous_.size() && continuous_[q];
+    return false;
+  };
+  bool any_unverified = false;
+  for (size_t i = 0; i < c.list.size() && !any_unverified; ++i)
+    any_unverified = !verified(static_cast<int>(i)) && key_continuous(i);
+  if (!any_unverified) return 0;
   int marked = 0;
   for (size_t iter = 0; iter < c.list.size(); ++iter) {
     const DdSystem sys = build_dd_system(c, geo, all, opt_);
@@ -553,15 +567,42 @@ RtkEngine::PriorRows RtkEngine::carried_prior(const DdSystem& sys, const DdCandi
   if (kc == 0) return pr;
   Eigen::MatrixXd T(kc, k);
   for (long r = 0; r < kc; ++r) T.row(r) = rows[static_cast<size_t>(r)];
-  const Eigen::MatrixXd& P = cs.P;
-  Eigen::MatrixXd C(6 + kc, 6 + kc);
-  C.topLeftCorner(6, 6) = P.topLeftCorner(6, 6);
-  C.topRightCorner(6, kc) = P.topRightCorner(6, k) * T.transpose();
-  C.bottomLeftCorner(kc, 6) = C.topRightCorner(6, kc).transpose();
-  C.bottomRightCorner(kc, kc) = T * P.bottomRightCorner(k, k) * T.transpose();
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(6 + kc);
-  mean.tail(kc) = T * cs.n_cyc;
-  const auto s = srif_from_moments(mean, 0.5 * (C + C.transpose()));
+  const Carried::PriorMemo* memo = nullptr;
+  for (const auto& e : cs.memo)
+    if (e.T.rows() == kc && e.T.cols() == k && (e.T.array() == T.array()).all()) memo = &e;
+  if (!memo) {
+    // C = [P_xx, P_xN Tᵀ; T P_Nx, (T P_NN) Tᵀ], mean = [0; T N̂_c]. Each row of T is e_p (same key),
+    // −e_m or e_p − e_m (change of reference): the products are formed from those (at most two)
+    // entries, x_p − x_m, which is what the dense products give bit for bit (the other terms are
+    // exact zeros).
+    std::vector<long> plus(static_cast<size_t>(kc), -1), minus(static_cast<size_t>(kc), -1);
+    for (long r = 0; r < kc; ++r)
+      for (long i = 0; i < k; ++i) {
+        if (T(r, i) == 1.0) plus[static_cast<size_t>(r)] = i;
+        else if (T(r, i) == -1.0) minus[static_cast<size_t>(r)] = i;
+      }
+    auto comb = [&](long r, auto&& at) {  // (T v)(r) for v(i) = at(i)
+      const long p = plus[static_cast<size_t>(r)], q = minus[static_cast<size_t>(r)];
+      if (p >= 0 && q >= 0) return at(p) - at(q);
+      return p >= 0 ? at(p) : -at(q);
+    };
+    const Eigen::MatrixXd& P = cs.P;
+    Eigen::MatrixXd C(6 + kc, 6 + kc);
+    C.topLeftCorner(6, 6) = P.topLeftCorner(6, 6);
+    for (long r = 0; r < kc; ++r)
+      for (long a = 0; a < 6; ++a) C(a, 6 + r) = comb(r, [&](long i) { return P(a, 6 + i); });
+    C.bottomLeftCorner(kc, 6) = C.topRightCorner(6, kc).transpose();
+    Eigen::MatrixXd TP(kc, k);  // T P_NN
+    for (long l = 0; l < k; ++l)
+      for (long r = 0; r < kc; ++r) TP(r, l) = comb(r, [&](long i) { return P(6 + i, 6 + l); });
+    for (long r2 = 0; r2 < kc; ++r2)
+      for (long r1 = 0; r1 < kc; ++r1) C(6 + r1, 6 + r2) = comb(r2, [&](long i) { return TP(r1, i); });
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(6 + kc);
+    for (long r = 0; r < kc; ++r) mean(6 + r) = comb(r, [&](long i) { return cs.n_cyc(i); });
+    cs.memo.push_back({T, srif_from_moments(mean, 0.5 * (C + C.transpose()))});
+    memo = &cs.memo.back();
+  }
+  const auto& s = memo->s;
   if (!s) {
     std::fill(pr.from.begin(), pr.from.end(), 0);
     return pr;
@@ -867,8 +908,9 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     }
   }
   if (persistent) {
-    // Carry the float joint posterior (engine header, step e); publish the fix.
-    const SrifState marg = marginalize(fs.ms);
+    // Carry the float joint posterior (engine header, step e); publish the fix. (Not fixed: post
+    // is that marginal already.)
+    const SrifState marg = fixed ? marginalize(fs.ms) : post;
     const auto dxf = marg.estimate();
     if (!dxf || d.fix_inconsistent) {
       carried_.reset();

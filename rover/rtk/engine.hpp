@@ -279,6 +279,14 @@ class RtkEngine {
     std::vector<DdId> ids;
     Eigen::VectorXd n_cyc;
     Eigen::MatrixXd P;  // (6 + k)², about (x_, n_cyc)
+    // carried_prior's square-root prior of [x; T N_c] per map T already asked for at this (P, n_cyc):
+    // the slip screen and the float solves of one epoch ask for the same T again and again (a
+    // change of P, in time_update, clears it). A pure cache: the same inputs give the same bits.
+    struct PriorMemo {
+      Eigen::MatrixXd T;
+      std::optional<SrifState> s;
+    };
+    mutable std::vector<PriorMemo> memo;
   };
   std::optional<Carried> carried_;
   std::vector<bool> continuous_, verified_;

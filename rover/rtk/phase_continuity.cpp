@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 namespace ldrn::rtk {
 
@@ -28,10 +29,18 @@ Pair find_pair(const gnss::ObsEpoch& prev, const gnss::ObsEpoch& cur, const Cont
   if (const auto* s = cur.find(t.sat)) p.o1 = s->find(t.sig);
   return p;
 }
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+// two_sided_z of the last alpha asked (200 erfc per call; every epoch asks the same alpha twice).
+double two_sided_z_cached(double alpha) {
+  thread_local std::optional<std::pair<double, double>> last;  // (alpha, z)
+  if (!last || last->first != alpha) last = std::pair<double, double>{alpha, two_sided_z(alpha)};
+  return last->second;
+}
+// Median of the ascending values `sorted` with one element equal to `x` left out (x is among them).
+double median_without(const std::vector<double>& sorted, double x) {
+  const size_t p = static_cast<size_t>(std::lower_bound(sorted.begin(), sorted.end(), x) - sorted.begin());
+  auto at = [&](size_t q) { return sorted[q < p ? q : q + 1]; };
+  const size_t n = sorted.size() - 1;
+  return n % 2 ? at(n / 2) : 0.5 * (at(n / 2 - 1) + at(n / 2));
 }
 }  // namespace
 
@@ -41,7 +50,7 @@ std::vector<ContinuityVerdict> check_phase_continuity(const gnss::ObsEpoch& prev
   const size_t n = tracks.size();
   std::vector<ContinuityVerdict> v(n);
   const double dt = cur.time - prev.time;
-  const double z = two_sided_z(opt.alpha);
+  const double z = two_sided_z_cached(opt.alpha);
   std::vector<Pair> pairs(n);
   std::vector<std::optional<double>> d(n);  // Doppler discrepancy, cycles
   for (size_t i = 0; i < n; ++i) {
@@ -62,21 +71,31 @@ std::vector<ContinuityVerdict> check_phase_continuity(const gnss::ObsEpoch& prev
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j < n && partner[i] < 0; ++j)
       if (j != i && tracks[j].sat == tracks[i].sat && v[i].reason.empty() && v[j].reason.empty()) partner[i] = static_cast<int>(j);
-  // 3. Doppler, between tracks of one frequency.
+  // 3. Doppler, between tracks of one frequency: each track against the median of the others'
+  // discrepancies (the sorted discrepancies of its frequency with one copy of its own left out).
+  std::vector<gnss::FreqId> freq(n);
+  for (size_t i = 0; i < n; ++i) freq[i] = gnss::freq_of(tracks[i].sig);
+  std::vector<std::pair<gnss::FreqId, std::vector<double>>> sorted_d;  // per frequency, ascending
+  for (size_t i = 0; i < n; ++i) {
+    if (!d[i]) continue;
+    auto it = std::find_if(sorted_d.begin(), sorted_d.end(), [&](const auto& g) { return g.first == freq[i]; });
+    if (it == sorted_d.end()) it = sorted_d.insert(sorted_d.end(), {freq[i], {}});
+    it->second.push_back(*d[i]);
+  }
+  for (auto& g : sorted_d) std::sort(g.second.begin(), g.second.end());
   for (size_t i = 0; i < n; ++i) {
     if (!v[i].reason.empty()) continue;
     if (!d[i]) {
       if (partner[i] < 0 && !opt.unverified_lli_only) v[i].reason = "no_doppler";
       continue;
     }
-    std::vector<double> others;
-    for (size_t j = 0; j < n; ++j)
-      if (j != i && d[j] && gnss::freq_of(tracks[j].sig) == gnss::freq_of(tracks[i].sig)) others.push_back(*d[j]);
+    const auto& all = std::find_if(sorted_d.begin(), sorted_d.end(), [&](const auto& g) { return g.first == freq[i]; })->second;
+    const size_t n_others = all.size() - 1;
     const double lambda = tracks[i].sig.wavelength_m();
     const double s_phi = opt.sigma_phase_m / lambda;
     const double var_d = 0.5 * (opt.doppler_sigma_hz * dt) * (opt.doppler_sigma_hz * dt) + 2 * s_phi * s_phi;
-    const double k = others.empty() ? 1.0 : others.size() == 1 ? 2.0 : 1.0 + 1.0 / static_cast<double>(others.size());
-    const double stat = others.empty() ? *d[i] : *d[i] - median(others);
+    const double k = n_others == 0 ? 1.0 : n_others == 1 ? 2.0 : 1.0 + 1.0 / static_cast<double>(n_others);
+    const double stat = n_others == 0 ? *d[i] : *d[i] - median_without(all, *d[i]);
     v[i].doppler_stat_cyc = stat;
     v[i].doppler_thr_cyc = z * std::sqrt(var_d * k);
     if (std::abs(stat) > v[i].doppler_thr_cyc) v[i].reason = "doppler";

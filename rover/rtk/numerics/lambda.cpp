@@ -24,19 +24,23 @@ Reduction failed(int n) {
   return r;
 }
 
+// The decorrelation works on L (column-major, as Reduction holds it), Z and Zᵀ⁻¹ =: W (Z_inv
+// transposed, so that its row operations are column operations on contiguous memory). Z and W are
+// integer-valued (|entries| ≤ 2^40 < 2^53, else the reduction fails): their updates are exact.
+//
 // Integer Gauss transformation on column j with row i (i > j): makes |L(i,j)| ≤ 1/2.
-//   Z ← Z G, G = I − μ e_i e_jᵀ;  L ← L G;  Z⁻¹ ← G⁻¹ Z⁻¹ (row i += μ row j).
-void gauss(Reduction& r, int i, int j) {
+//   Z ← Z G, G = I − μ e_i e_jᵀ;  L ← L G;  Z⁻¹ ← G⁻¹ Z⁻¹ (row i += μ row j, i.e. W col i += μ W col j).
+void gauss(Reduction& r, Eigen::MatrixXd& W, int i, int j) {
   const int n = static_cast<int>(r.D.size());
   const double mu = std::round(r.L(i, j));
   if (mu == 0.0) return;
-  for (int k = i; k < n; ++k) r.L(k, j) -= mu * r.L(k, i);
+  r.L.col(j).tail(n - i) -= mu * r.L.col(i).tail(n - i);
   r.Z.col(j) -= mu * r.Z.col(i);
-  r.Z_inv.row(i) += mu * r.Z_inv.row(j);
+  W.col(i) += mu * W.col(j);
 }
 
 // Swap of z_j and z_{j+1} with the LᵀDL factors updated (de Jonge & Tiberius 1996, §3.4).
-void permute(Reduction& r, int j, double del) {
+void permute(Reduction& r, Eigen::MatrixXd& W, int j, double del) {
   const int n = static_cast<int>(r.D.size());
   const double l = r.L(j + 1, j);
   const double eta = r.D(j) / del;
@@ -50,9 +54,9 @@ void permute(Reduction& r, int j, double del) {
     r.L(j + 1, k) = eta * a0 + lam * a1;
   }
   r.L(j + 1, j) = lam;
-  for (int k = j + 2; k < n; ++k) std::swap(r.L(k, j), r.L(k, j + 1));
+  r.L.col(j).tail(n - j - 2).swap(r.L.col(j + 1).tail(n - j - 2));
   r.Z.col(j).swap(r.Z.col(j + 1));
-  r.Z_inv.row(j).swap(r.Z_inv.row(j + 1));
+  W.col(j).swap(W.col(j + 1));
 }
 
 }  // namespace
@@ -119,23 +123,26 @@ void decorrelate(Reduction& r) {
   int k = n - 2;
   long guard = 0;
   const long guard_max = 100L * n * n * n + 1000;
+  Eigen::MatrixXd W = r.Z_inv.transpose();
   while (j >= 0) {
     if (++guard > guard_max) {
+      r.Z_inv = W.transpose();
       r.ok = false;
       return;
     }
     if (j <= k)
-      for (int i = j + 1; i < n; ++i) gauss(r, i, j);
+      for (int i = j + 1; i < n; ++i) gauss(r, W, i, j);
     const double l = r.L(j + 1, j);
     const double del = r.D(j) + l * l * r.D(j + 1);
     if (del < r.D(j + 1) * (1.0 - kSwapTol)) {
-      permute(r, j, del);
+      permute(r, W, j, del);
       k = j;
       j = n - 2;
     } else {
       --j;
     }
   }
+  r.Z_inv = W.transpose();
   if (r.Z.cwiseAbs().maxCoeff() > kMaxZEntry || r.Z_inv.cwiseAbs().maxCoeff() > kMaxZEntry ||
       !r.D.allFinite() || r.D.minCoeff() <= 0.0)
     r.ok = false;
