@@ -30,13 +30,33 @@ Reduction failed(int n) {
 //
 // Integer Gauss transformation on column j with row i (i > j): makes |L(i,j)| ≤ 1/2.
 //   Z ← Z G, G = I − μ e_i e_jᵀ;  L ← L G;  Z⁻¹ ← G⁻¹ Z⁻¹ (row i += μ row j, i.e. W col i += μ W col j).
+// y ← y + a x over n entries (distinct columns), two at a time (one SSE2 operation each pair);
+// every entry is y_k + a·x_k rounded once per operation, whatever the grouping.
+void axpy(double* __restrict y, const double* __restrict x, double a, int n) {
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    y[k] += a * x[k];
+    y[k + 1] += a * x[k + 1];
+  }
+  if (k < n) y[k] += a * x[k];
+}
+void axmy(double* __restrict y, const double* __restrict x, double a, int n) {  // y ← y − a x
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    y[k] -= a * x[k];
+    y[k + 1] -= a * x[k + 1];
+  }
+  if (k < n) y[k] -= a * x[k];
+}
+
 void gauss(Reduction& r, Eigen::MatrixXd& W, int i, int j) {
   const int n = static_cast<int>(r.D.size());
-  const double mu = std::round(r.L(i, j));
-  if (mu == 0.0) return;
-  r.L.col(j).tail(n - i) -= mu * r.L.col(i).tail(n - i);
-  r.Z.col(j) -= mu * r.Z.col(i);
-  W.col(i) += mu * W.col(j);
+  const double lij = r.L(i, j);
+  if (std::abs(lij) < 0.5) return;  // round(lij) = 0 (half away from zero)
+  const double mu = std::round(lij);
+  axmy(r.L.col(j).data() + i, r.L.col(i).data() + i, mu, n - i);
+  axmy(r.Z.col(j).data(), r.Z.col(i).data(), mu, n);
+  axpy(W.col(i).data(), W.col(j).data(), mu, n);
 }
 
 // Swap of z_j and z_{j+1} with the LᵀDL factors updated (de Jonge & Tiberius 1996, §3.4).
