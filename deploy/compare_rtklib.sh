@@ -3,10 +3,11 @@
 # both scored by ldrn_eval, with their speed (epochs per second, single-threaded, median of 3 runs)
 # and the speed ratio.
 #
-#   deploy/compare_rtklib.sh [bundled|matrtklib_static|cssrlib_2021078] [--out DIR] [--config FILE]
+#   deploy/compare_rtklib.sh [bundled|matrtklib_static|cssrlib_2021078] [--out DIR] [--config FILE] [--set key=value ...]
 #
 # `bundled` is the excerpt in tests/data (no ../shared/data needed). Needs a build (deploy/test.sh
 # or cmake) and, for the RTKLIB column, the rtklib package (deploy/setup.sh installs it).
+# RUNS=n (default 3) runs each; TIMING=cpu times CPU (user + system) instead of wall.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 DATASET=${1:-bundled}
@@ -14,10 +15,12 @@ shift || true
 OUT=""
 CONFIG="$ROOT/deploy/configs/rtklib_equivalent.toml"
 RUNS=${RUNS:-3}
+SETS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
     --config) CONFIG=$2; shift 2 ;;
+    --set) SETS+=(--set "$2"); shift 2 ;;
     *) echo "compare_rtklib.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -49,20 +52,33 @@ esac
 OUT=${OUT:-$(mktemp -d /tmp/ldrn_compare.XXXXXX)}
 mkdir -p "$OUT"
 
-# Median wall time of RUNS runs of a command, seconds.
-median_time() {
-  local times=()
-  for _ in $(seq "$RUNS"); do
+# Median time of RUNS runs of a command, seconds: wall time, or with TIMING=cpu the process's CPU
+# time (user + system, getrusage of the child), which a loaded machine disturbs less.
+TIMING=${TIMING:-wall}
+one_time() {
+  if [ "$TIMING" = cpu ]; then
+    # wait4: the rusage of this one child (RUSAGE_CHILDREN would count the interpreter's own helpers)
+    python3 -c 'import os, shutil, sys
+null = os.open(os.devnull, os.O_WRONLY)
+fa = [(os.POSIX_SPAWN_DUP2, null, 1), (os.POSIX_SPAWN_DUP2, null, 2)]
+pid = os.posix_spawn(shutil.which(sys.argv[1]), sys.argv[1:], os.environ, file_actions=fa)
+_, _, ru = os.wait4(pid, 0)
+print(ru.ru_utime + ru.ru_stime)' "$@"
+  else
     local t0 t1
     t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N)
-    times+=("$(echo "$t1 - $t0" | bc -l)")
-  done
+    echo "$t1 - $t0" | bc -l
+  fi
+}
+median_time() {
+  local times=()
+  for _ in $(seq "$RUNS"); do times+=("$(one_time "$@")"); done
   printf '%s\n' "${times[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'
 }
 
 SOLS=(--solution "$OUT/ldrn.pos" --label ldrn_rover)
 LDRN_CMD=(taskset -c 0 "$BIN/ldrn_rover" rtk --quiet --no-progress --rover "$ROVER" --base "$BASE" --nav "$NAV" $BASE_ARG
-          --config "$CONFIG" --out "$OUT/ldrn.pos")
+          --config "$CONFIG" ${SETS[@]+"${SETS[@]}"} --out "$OUT/ldrn.pos")
 "${LDRN_CMD[@]}"
 T_LDRN=$(median_time "${LDRN_CMD[@]}")
 
@@ -108,11 +124,11 @@ echo "dataset: $DATASET  ($ROVER vs $BASE)"
 EPOCHS=$(grep -c '^>' "$ROVER" || true)
 [ "$EPOCHS" -gt 0 ] || EPOCHS=$(python3 -c "import json;print(json.load(open('$OUT/scores.json'))[0]['epochs'])")
 echo
-printf '%-10s %8s %10s %12s\n' tool epochs wall_s epochs_per_s
+printf '%-10s %8s %10s %12s\n' tool epochs "${TIMING}_s" epochs_per_s
 printf '%-10s %8d %10.3f %12.0f\n' ldrn_rover "$EPOCHS" "$T_LDRN" "$(echo "$EPOCHS / $T_LDRN" | bc -l)"
 if [ -n "$T_RTK" ]; then
   printf '%-10s %8d %10.3f %12.0f\n' rnx2rtkp "$EPOCHS" "$T_RTK" "$(echo "$EPOCHS / $T_RTK" | bc -l)"
-  printf 'speed ratio ldrn_rover / rnx2rtkp: %.1fx (same input, one core each, median of %d runs)\n' \
-    "$(echo "$T_RTK / $T_LDRN" | bc -l)" "$RUNS"
+  printf 'speed ratio ldrn_rover / rnx2rtkp: %.1fx (same input, one core each, median of %d runs, %s time)\n' \
+    "$(echo "$T_RTK / $T_LDRN" | bc -l)" "$RUNS" "$TIMING"
 fi
 echo "outputs in $OUT"
