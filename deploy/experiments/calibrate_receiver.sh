@@ -20,6 +20,10 @@
 #   rover_scalar_adaptive   as rover, scalar channels (row 3)
 #   rover_scalar_fixed      as rover, scalar channels with a fixed B_theta (row 4)
 #   rover_l2cl              as rover, L2C on the CL pilot alone (G2L; row 5)
+#   rover_nohc              as rover with the channels' half-cycle check off ([wipeoff]
+#                           half_cycle_check = false): the before of that check, same receiver mode
+#                           as rover, so never merged (MERGE_CONFIGS: the configs merged, default
+#                           CONFIGS less rover_nohc)
 # Each config gives one calibration (OUT_DIR/<config>/receiver_calibration.toml, rows keyed by the
 # receiver mode its options describe); with several, merge_receiver_calibrations.py merges them
 # into OUT_DIR/receiver_calibration.toml (measured rows win over theory rows of the same key).
@@ -62,6 +66,7 @@ config_lines() {  # the receiver TOML lines of a config (after signals/channels/
     rover_scalar_adaptive) printf "[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\n$ANCHOR";;
     rover_scalar_fixed) printf "[wipeoff]\nenabled = true\nown_decisions = true\n$ANCHOR";;
     rover_l2cl) config_lines rover;;
+    rover_nohc) printf "vector = true\n[channel]\ncarrier_adaptive = true\n[wipeoff]\nenabled = true\nown_decisions = true\nhalf_cycle_check = false\n$ANCHOR";;
     *) echo "calibrate_receiver.sh: unknown config $1" >&2; exit 2;;
   esac
 }
@@ -109,7 +114,9 @@ for c in $CONFIGS; do
     --calibration-out "$OUT/$c/receiver_calibration.toml" --out-dir "$OUT/$c/truth" \
     --made-with "$MADE; config $c: $(tr '\n' ' ' < "$OUT/$c/receiver.toml" | sed 's/sbas_prns = \[[0-9,]*\] //')) -> ldrn_receiver_truth --scenario --calibration-out (deploy/experiments/calibrate_receiver.sh)"
 done
-set -- $CONFIGS
+MERGE_CONFIGS=${MERGE_CONFIGS:-$(for c in $CONFIGS; do [ "$c" = rover_nohc ] || echo "$c"; done)}
+set -- $MERGE_CONFIGS
+CONFIGS=$MERGE_CONFIGS
 if [ $# = 1 ]; then
   cp "$OUT/$1/receiver_calibration.toml" "$OUT/receiver_calibration.toml"
 else

@@ -360,6 +360,11 @@ int run(const Args& a) {
                   {"symbols_missing", diag.wipeoff_symbols_missing},
                   {"symbols_contradicted", diag.wipeoff_symbols_contradicted},
                   {"contradicted_intervals", diag.wipeoff_contradicted_intervals}};
+  int64_t hc_total = 0;
+  for (const auto& [sig, n] : diag.half_cycle_detections_by_signal) hc_total += n;
+  j["half_cycle"] = {{"checked_intervals", diag.half_cycle_checked_intervals},
+                     {"detections", hc_total},
+                     {"detections_by_signal", diag.half_cycle_detections_by_signal}};
   j["assisted_anchor"] = {{"anchors", diag.assisted_anchors},
                           {"refusals", diag.assisted_anchor_refusals},
                           {"verified", diag.assisted_anchors_verified},

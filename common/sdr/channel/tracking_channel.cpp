@@ -58,6 +58,7 @@ struct SegmentRecord {
   double carrier_step_cyc = 0;  // Doppler cycles per sample
   double doppler_hz = 0;
   WipeoffMode wipeoff = WipeoffMode::kNone;  // the mode of the interval the segment belongs to
+  int64_t half_cycle_detections = 0;         // the channel's half-cycle detections before the segment
 };
 
 // Interim estimators (replaced by common/sdr/tracking's when they land).
@@ -307,6 +308,7 @@ struct TrackingChannel::Impl {
     if (long_code_search() && pilot_search_active()) search_candidates(w.view(seg_start, seg_start + n), nco);
 
     history.push_back({seg_start, seg_start + n, code_epoch, in_period, step, carrier_cyc, dopp_step, doppler_hz});
+    history.back().half_cycle_detections = diag.half_cycle_detections;
     while (!history.empty() && static_cast<double>(seg_start - history.front().start) > kHistory_s * fs())
       history.pop_front();
 
@@ -416,6 +418,10 @@ struct TrackingChannel::Impl {
     acc[kPrompt] += p;
     acc[kLate] += l;
     acc_data_prompt += pd;
+    if (pilot_check_active() && lock_stat && *lock_stat > 0.5) {  // Im of the pilot prompt: noise when phase locked
+      ++hc_noise_n;
+      hc_noise_var += (p.imag() * p.imag() - hc_noise_var) / static_cast<double>(std::min<int64_t>(hc_noise_n, kNoiseWindow));
+    }
     // Joint code tracking (pilot locked): the data component joins the code discriminator with its
     // symbol wiped off by its own prompt's sign (a symbol is one code period for E1-B and CM):
     // twice the power of the pilot alone.
@@ -533,7 +539,37 @@ struct TrackingChannel::Impl {
     last_mode = own ? WipeoffMode::kOwnDecisions : WipeoffMode::kNone;
     const double perr = costas() ? tracking::costas_atan_cyc(pdisc) : tracking::pll_atan2_cyc(pdisc);
     const double s = costas() && p.real() < 0 ? -1.0 : 1.0;
+    const int n = acc_n;
     finish_interval(perr, p, costas(), s, true, t_s);
+    if (pilot_check_active() && hc_noise_n >= kNoiseMin) check_half_cycle(p, n, hc_noise_var, true);
+  }
+
+  // --- Half-cycle check (header: "Half-cycle check") ---------------------------------------------
+
+  double hc_g = 0;             // the CUSUM
+  double hc_noise_var = 0;     // pilot: per-period variance of Im of the pilot prompt while locked
+  int64_t hc_noise_n = 0;
+  // A synced pilot of a channel with own decisions (the rover's E1-C, L2 CL): its sign is known.
+  bool pilot_check_active() const {
+    return opt.wipeoff.half_cycle_check && opt.wipeoff.own_decisions && pilot_comp >= 0 && !costas() &&
+           state == ChannelState::kTracking;
+  }
+  // One checked interval: s the prompt whose in-phase part is positive on the right half cycle,
+  // over n periods; var the per-period variance of its quadrature part. Called after the
+  // interval's loop update, so a correction moves the NCO of the next segment.
+  void check_half_cycle(cd s, int n, double var, bool pilot) {
+    if (!(var > 0) || n <= 0) return;
+    ++diag.half_cycle_checked_intervals;
+    const double z = s.real() / std::sqrt(var * n);
+    hc_g = std::max(0.0, hc_g + std::min(-z, opt.wipeoff.half_cycle_clip) - opt.wipeoff.half_cycle_k);
+    if (hc_g <= opt.wipeoff.half_cycle_h) return;
+    hc_g = 0;
+    ++diag.half_cycle_detections;
+    if (pilot) ++diag.half_cycle_detections_pilot;
+    diag.last_half_cycle_sample = seg_start;
+    if (!opt.wipeoff.half_cycle_correct) return;
+    carrier_cyc += 0.5;  // the replica back on the signal's half cycle (RINEX L moves by −½)
+    lock.rotate(0.5);
   }
 
   // The loops' update after an interval's discriminators: carrier (perr), C/N0 (on cn0_p), s_θ
@@ -701,6 +737,9 @@ struct TrackingChannel::Impl {
     const double t_s = iv_period_s * acc_n;
     ++diag.intervals;
     cd p = acc[kPrompt];
+    const cd wiped = p;  // Σ σ_pol · d_k · P_k: Re > 0 on the right half cycle
+    const int n_iv = acc_n;
+    const bool check = iv_wiped && opt.wipeoff.half_cycle_check && noise_n >= kNoiseMin;
     bool contra = false;
     if (iv_wiped) {
       for (const auto& pc : pieces)
@@ -720,6 +759,7 @@ struct TrackingChannel::Impl {
       ++diag.wiped_intervals;
       last_mode = iv_mode;
       finish_interval(tracking::pll_atan2_cyc(p), p, false, 1.0, true, t_s);
+      if (check) check_half_cycle(wiped, n_iv, noise_var, false);
       return;
     }
     if (contra) {
@@ -734,6 +774,8 @@ struct TrackingChannel::Impl {
     last_mode = WipeoffMode::kNone;
     const double s = p.real() < 0 ? -1.0 : 1.0;
     finish_interval(tracking::costas_atan_cyc(p), p, true, s, !contra, t_s);
+    // A contradicted interval (Costas on own decisions holds π as well as 0) is evidence too.
+    if (check) check_half_cycle(wiped, n_iv, noise_var, false);
   }
 
   // --- Adaptive carrier loop and Doppler aid (ChannelOptions::carrier_*, set_doppler_aid) ------
@@ -952,6 +994,7 @@ std::optional<ChannelSnapshot> TrackingChannel::snapshot_at(double n) const {
   s.half_cycle_added = half;
   s.wipeoff = it->wipeoff;
   s.state = m.state;
+  s.half_cycle_detections = it->half_cycle_detections;
   return s;
 }
 
@@ -977,7 +1020,10 @@ bool TrackingChannel::pilot_synced() const { return impl_->pilot_synced; }
 
 std::vector<ChannelSymbol> TrackingChannel::take_symbols() { return std::exchange(impl_->symbols, {}); }
 
-void TrackingChannel::set_polarity(bool inverted) { impl_->inverted = inverted; }
+void TrackingChannel::set_polarity(bool inverted) {
+  if (impl_->inverted != inverted) impl_->hc_g = 0;  // the half cycle re-resolved: the evidence restarts
+  impl_->inverted = inverted;
+}
 std::optional<bool> TrackingChannel::polarity() const { return impl_->inverted; }
 
 // --- Data wipeoff ---------------------------------------------------------------------------

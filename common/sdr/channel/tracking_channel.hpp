@@ -163,6 +163,17 @@ struct ChannelOptions {
     double polarity_min_s = 0.1;
     double polarity_max_disagree = 0.1;
     double polarity_sigma = 5.0;
+    // Half-cycle check ("Half-cycle check" below): a channel whose carrier sign is known — an
+    // interval wiped with known symbols (kPredicted / kObserved), or a synced pilot of a channel
+    // with own_decisions (E1-C, L2 CL: the pilot's sign is known; the decided data prompt's is not
+    // evidence, its sign *is* the decision) — runs a CUSUM on the normalised in-phase wiped prompt
+    // and, past half_cycle_h, declares the loop half a cycle off: counted, the NCO moved back by
+    // half a cycle (half_cycle_correct), the snapshots after it flagged (half_cycle_corrections).
+    bool half_cycle_check = true;
+    double half_cycle_k = 1.0;     // CUSUM reference value (σ units per interval)
+    double half_cycle_h = 9.0;     // CUSUM threshold
+    double half_cycle_clip = 3.0;  // largest evidence one interval contributes (σ units): a wrong symbol's cap
+    bool half_cycle_correct = true;
   } wipeoff;
 };
 
@@ -185,6 +196,9 @@ struct ChannelSnapshot {
   bool half_cycle_added = false;   // carrier_phase_cyc includes the half cycle of an inverted Costas loop
   WipeoffMode wipeoff = WipeoffMode::kNone;
   ChannelState state = ChannelState::kPullIn;
+  // Half-cycle detections (ChannelOptions::Wipeoff::half_cycle_check; corrected or not) before
+  // this instant's segment: a change between two epochs is a phase discontinuity (LLI loss of lock).
+  int64_t half_cycle_detections = 0;
 };
 
 // One data symbol for telemetry: the data prompt's I summed over the symbol (sign = decision),
@@ -222,6 +236,11 @@ struct ChannelDiagnostics {
   int64_t polarity_votes = 0;          // whole known symbols that voted on the half cycle
   int64_t polarity_vote_restarts = 0;  // votes restarted for too many disagreeing symbols
   bool polarity_from_symbols = false;  // the polarity was decided from known symbols
+  // Half-cycle check (ChannelOptions::Wipeoff::half_cycle_check).
+  int64_t half_cycle_checked_intervals = 0;  // intervals that fed the CUSUM
+  int64_t half_cycle_detections = 0;         // CUSUM alarms (each one corrected when half_cycle_correct)
+  int64_t half_cycle_detections_pilot = 0;   // ... of them on a pilot (own-decision channels)
+  std::optional<int64_t> last_half_cycle_sample;  // the first sample after the last correction
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a
@@ -298,6 +317,31 @@ class TrackingChannel {
   // Q(κ + A/σ√n) ≤ Q(κ); a wrong one is caught with Q(κ − A/σ√n), → 1 at high C/N0.
   // The mode of the interval a segment belongs to is in ChannelSnapshot::wipeoff (kNone for
   // Costas and fallback intervals).
+  //
+  // Half-cycle check (ChannelOptions::Wipeoff::half_cycle_*). After wipeoff a loop on the right
+  // half cycle has Re S > 0; a loop that slipped by half a cycle (in a fade, a blockage in open
+  // loop, a contradiction fallback: Costas holds π as well as 0) has Re S < 0 on every interval
+  // that follows, until telemetry's next frame (LNAV 6 s, SBAS 1 s; never for a pilot). Per
+  // checked interval of n periods, z = Re S / (σ √n) (σ² the per-period variance of Im of the
+  // wiped prompt, estimated while phase locked), and a one-sided CUSUM
+  //   g_i = max(0, g_{i−1} + min(−z_i, c) − k),   alarm when g_i > h   (k, h, c: _k, _h, _clip)
+  // Under H0 (right half cycle, post-correlation amplitude a = √(2·C/N0·T) ≥ 0) −z ~ N(−a, 1); the
+  // worst case is no signal (a = 0: a blockage the channel bridges), for which Siegmund's
+  // approximation gives the mean run between false alarms ARL0 ≈ (e^{2k(h+1.166)} − 2k(h+1.166) − 1)/(2k²):
+  // 3.4·10⁸ intervals at k = 1, h = 9 (940 h of noise-only 10 ms intervals per channel), and
+  // rarer with any signal. Under H1 (−z ~ N(a, 1)) the mean delay is ≈ (h + 1.166)/(min(a, c) − k)
+  // intervals, at least ⌊h/(c − k)⌋ + 1 = 5: 50 ms for C/A and SBAS at T 10 ms from about 30 dB-Hz
+  // (a ≥ c), ≈ 80 ms at 25 dB-Hz (a = 2.5), ≈ 0.2 s at 21 dB-Hz (a = 1.6); a pilot's a is that
+  // of its own power share over its interval (E1-C 12 ms, CL 20 ms). The clip bounds one wrong known symbol's weight: a C/A symbol is
+  // two intervals (2(c − k) = 4 < h), so isolated wrong symbols are contradicted (above) but never
+  // an alarm; a run of ≥ 3 wrong LNAV symbols (a stale prediction) is indistinguishable from a
+  // half-cycle slip and is treated as one (corrected, flagged; corrected back, flagged again, when
+  // the symbols are right again: the published phase is never silently on the wrong half cycle).
+  // On an alarm the NCO moves half a cycle (the wiped prompt positive again; s_θ's held sums
+  // rotated with it), g restarts, and snapshots from the next segment on carry the incremented
+  // half_cycle_corrections. Samples from the slip to the alarm keep the slipped phase; the
+  // correction makes the arc's phase a whole number of cycles from its phase before the slip
+  // (±1 undetermined), which is why the receiver flags it as a loss of lock.
   // Known symbols starting at code epoch >= next_code_epoch() are kept (others ignored).
   void push_known_symbol(const KnownSymbol& s);
   bool has_known_symbol(int64_t code_epoch) const;

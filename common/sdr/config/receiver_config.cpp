@@ -95,6 +95,9 @@ void load_wipeoff(config::Table t, sdr::WipeoffOptions& w) {
   t.get("contradiction_sigma", w.contradiction_sigma, 0.5, 20.0);
   t.get("polarity_from_symbols", w.polarity_from_symbols);
   t.get("polarity_min_s", w.polarity_min_s, 0.02, 10.0);
+  t.get("half_cycle_check", w.half_cycle_check);
+  t.get("half_cycle_h", w.half_cycle_h, 2.0, 100.0);
+  t.get("half_cycle_correct", w.half_cycle_correct);
   t.finish();
 }
 

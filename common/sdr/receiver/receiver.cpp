@@ -99,6 +99,7 @@ struct Slot {
   bool published_unresolved = false;    // an epoch carried its phase with the half cycle unresolved
   bool symbol_polarity_counted = false;
   ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
+  int64_t half_cycle_detections_published = 0;  // the channel's half-cycle detections at its last measured epoch
   int64_t serial = 0;                   // the receiver's count of channels started before this one
 };
 
@@ -381,6 +382,9 @@ struct Receiver::Impl {
     co.wipeoff.contradiction_sigma = opt.wipeoff.contradiction_sigma;
     co.wipeoff.polarity_from_symbols = opt.wipeoff.polarity_from_symbols;
     co.wipeoff.polarity_min_s = opt.wipeoff.polarity_min_s;
+    co.wipeoff.half_cycle_check = opt.wipeoff.half_cycle_check;
+    co.wipeoff.half_cycle_h = opt.wipeoff.half_cycle_h;
+    co.wipeoff.half_cycle_correct = opt.wipeoff.half_cycle_correct;
     co.sample_rate_hz = b.cfg.sample_rate_hz;
     co.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
     auto ch = TrackingChannel::create(*spec, Handover{code_epoch_sample, doppler_hz}, co);
@@ -718,6 +722,7 @@ struct Receiver::Impl {
   void advance_slot(Band& b, Slot& s) {
     if (!wipeoff_active()) {
       s.ch->advance(b.window);
+      sum_wipeoff_diagnostics(s);  // own decisions' pilot checks (counts only)
       return;
     }
     const bool lagged = s.ch->spec().sat.sys == gnss::System::Sbas;
@@ -767,6 +772,9 @@ struct Receiver::Impl {
     diag.wipeoff_symbols_missing += d.symbols_missing - o.symbols_missing;
     diag.wipeoff_symbols_contradicted += d.symbols_contradicted - o.symbols_contradicted;
     diag.wipeoff_contradicted_intervals += d.contradicted_intervals - o.contradicted_intervals;
+    diag.half_cycle_checked_intervals += d.half_cycle_checked_intervals - o.half_cycle_checked_intervals;
+    if (d.half_cycle_detections != o.half_cycle_detections)
+      diag.half_cycle_detections_by_signal[s.ch->spec().signal.to_string()] += d.half_cycle_detections - o.half_cycle_detections;
     o = d;
   }
 
@@ -805,6 +813,13 @@ struct Receiver::Impl {
         } else if (s.published_unresolved) {
           if (snap->half_cycle_added) s.pending_lli |= gnss::kLliLossOfLock;
           s.published_unresolved = false;
+        }
+        // A half-cycle detection of the channel (tracking_channel.hpp "Half-cycle check") between
+        // this signal's previous epoch and this one: the phase moved by half a cycle (corrected) or
+        // is known to be off by one — a phase discontinuity, so the arc is broken.
+        if (snap->half_cycle_detections != s.half_cycle_detections_published) {
+          s.pending_lli |= gnss::kLliLossOfLock;
+          s.half_cycle_detections_published = snap->half_cycle_detections;
         }
         o.lli = static_cast<uint8_t>(s.pending_lli | (snap->half_cycle_resolved ? 0 : gnss::kLliHalfCycle));
         o.tracking = gnss::TrackingFlags{snap->coherent_code, to_gnss(snap->wipeoff)};
@@ -938,6 +953,8 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
     return gnss::Error{"receiver", "assisted_anchor.max_fix_age_s must be in (0, 600] s"};
   if (!(opt.wipeoff.contradiction_sigma > 0.0))
     return gnss::Error{"receiver", "wipeoff.contradiction_sigma must be positive"};
+  if (!(opt.wipeoff.half_cycle_h > 0.0))
+    return gnss::Error{"receiver", "wipeoff.half_cycle_h must be positive"};
   for (const auto& b : bands)
     if (b.sample_rate_hz != bands.front().sample_rate_hz)
       return gnss::Error{"receiver", "the bands' streams must share one sample rate (aligned front end)"};

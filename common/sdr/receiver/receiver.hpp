@@ -111,6 +111,12 @@ struct WipeoffOptions {
   // polarity_min_s, then wipes them; false: it waits for telemetry's polarity.
   bool polarity_from_symbols = true;
   double polarity_min_s = 0.1;  // [0.02, 10]
+  // The channels' half-cycle check (ChannelOptions::Wipeoff::half_cycle_*, tracking_channel.hpp
+  // "Half-cycle check"): acts on intervals wiped with known symbols and, with own_decisions, on the
+  // synced pilots; a detection is a loss of lock (LLI bit 0) at the first epoch after it.
+  bool half_cycle_check = true;
+  double half_cycle_h = 9.0;  // [2, 100]
+  bool half_cycle_correct = true;
 };
 
 // The assisted anchor (issue 10): a channel that (re-)acquires is dated from the receiver's own
@@ -289,6 +295,10 @@ struct ReceiverDiagnostics {
   int64_t wipeoff_symbols_missing = 0;
   int64_t wipeoff_symbols_contradicted = 0;
   int64_t wipeoff_contradicted_intervals = 0;
+  // Half-cycle check (WipeoffOptions::half_cycle_check): the channels' detections by signal
+  // ("G1C", "E1X", ...; pilots included), and the checked intervals.
+  std::map<std::string, int64_t> half_cycle_detections_by_signal;
+  int64_t half_cycle_checked_intervals = 0;
   // Assisted anchors (AssistedAnchorOptions): channels dated from the solution; refusals by
   // reason ("no_time", "no_position", "no_ephemeris", "residual", "symbol_grid"; counted once per
   // reason and channel); verified / contradicted by the channel's own telemetry later;

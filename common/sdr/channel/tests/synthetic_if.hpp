@@ -33,6 +33,9 @@ struct SyntheticIfOptions {
   double cn0_after_dbhz = 30.0;
   // Blockages: no signal in [first, second) (noise only).
   std::vector<std::pair<double, double>> blocked_s;
+  // Carrier phase steps (t_s, Δ cycles) of the signal from t_s on (a receiver's phase slip seen
+  // from the signal's side: the half-cycle check's tests).
+  std::vector<std::pair<double, double>> phase_steps;
 };
 
 class SyntheticIf {
@@ -52,7 +55,11 @@ class SyntheticIf {
     const int64_t j = floor_div(m - o_.symbol_offset_periods, pps_) + 1;
     return levels_.at(static_cast<size_t>(std::max<int64_t>(0, j)));
   }
-  double carrier_cyc(double t) const { return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t; }
+  double carrier_cyc(double t) const {
+    double steps = 0;
+    for (const auto& [ts, d] : o_.phase_steps) steps += t >= ts ? d : 0.0;
+    return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t + steps;
+  }
   double doppler_hz(double t) const { return o_.doppler_hz + o_.doppler_rate_hzps * t; }
   double cn0_dbhz(double t) const { return o_.step_s && t >= *o_.step_s ? o_.cn0_after_dbhz : o_.cn0_dbhz; }
   // Code (satellite) time since code period 0 started: τ(t).

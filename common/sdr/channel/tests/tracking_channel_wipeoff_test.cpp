@@ -105,15 +105,19 @@ TEST(ChannelWipeoff, SbasWipedAcrossSymbolEdgesBeatsCostasAt28DbHz) {
 // Wrong symbols at 40 dB-Hz (a 10 ms piece of a wrong C/A symbol: A/σ ≈ 14, so the 3σ test
 // catches it with certainty, and a right one fails it with Q(17) ≈ 0): every interval holding a
 // flipped symbol falls back to Costas, is counted and flagged kNone, and the loop stays on the
-// right half cycle throughout; wipeoff resumes with the right symbols.
+// right half cycle throughout; wipeoff resumes with the right symbols. The flipped symbols are
+// isolated (every other one over 0.5 s): a run of wrong symbols is a half-cycle slip to the
+// half-cycle check (LongRunOfWrongSymbolsIsTakenForAHalfCycleSlipBothWays), an isolated one
+// adds at most 2 (c − k) = 4 < h to its CUSUM.
 TEST(ChannelWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) {
   const auto spec = ca_spec();
   auto io = stepped_if(5, 40.0);
   const test::SyntheticIf truth(spec, io, 10.0);
   std::set<int64_t> flipped;
+  const int pps = truth.periods_per_symbol();
   SymbolFeed feed = [&](int64_t k, double t) -> std::optional<int> {
     const int lv = truth.level_of_period(k);
-    if (t >= 6.0 && t < 6.5) {
+    if (t >= 6.0 && t < 6.5 && (k / pps) % 2 == 0) {
       flipped.insert(k);
       return -lv;
     }
@@ -123,22 +127,147 @@ TEST(ChannelWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) {
   ho.duration_s = 9.0;
   const auto r = test::run_lanes(spec, io, {Lane{wiped_options(), feed}}, ho);
   const auto& d = r[0].diag;
-  std::printf("flipped %zu symbols: contradicted pieces %lld, intervals %lld; wiped intervals %lld, fallback %lld\n",
+  std::printf("flipped %zu symbols: contradicted pieces %lld, intervals %lld; wiped intervals %lld, fallback %lld; "
+              "half-cycle detections %lld\n",
               flipped.size(), static_cast<long long>(d.symbols_contradicted), static_cast<long long>(d.contradicted_intervals),
-              static_cast<long long>(d.wiped_intervals), static_cast<long long>(d.fallback_intervals));
-  ASSERT_EQ(flipped.size(), 25u);  // 0.5 s of 20 ms symbols
+              static_cast<long long>(d.wiped_intervals), static_cast<long long>(d.fallback_intervals),
+              static_cast<long long>(d.half_cycle_detections));
+  ASSERT_GE(flipped.size(), 12u);  // every other of 0.5 s of 20 ms symbols
+  ASSERT_LE(flipped.size(), 13u);
   // A C/A symbol is two 10 ms intervals, one piece each.
   EXPECT_EQ(d.symbols_contradicted, 2 * static_cast<int64_t>(flipped.size()));
   EXPECT_EQ(d.contradicted_intervals, 2 * static_cast<int64_t>(flipped.size()));
   EXPECT_EQ(d.fallback_intervals, d.contradicted_intervals);
+  EXPECT_EQ(d.half_cycle_detections, 0);
+  EXPECT_GT(d.half_cycle_checked_intervals, 700);
   EXPECT_EQ(test::phase_stats(r[0], 5.0).wrong_half, 0.0);
   int flagged = 0, wiped_after = 0, n_after = 0;
   for (const auto& x : r[0].samples) {
     if (x.t_s > 6.02 && x.t_s < 6.48) flagged += x.wipeoff == WipeoffMode::kNone ? 1 : 0;
     if (x.t_s > 7.0) ++n_after, wiped_after += x.wipeoff == WipeoffMode::kPredicted ? 1 : 0;
   }
-  EXPECT_GE(flagged, 44);  // every 10 ms sample inside the window (46, less the edges)
+  EXPECT_GE(flagged, 20);  // the 10 ms samples inside the flipped symbols (about half of 46)
+  EXPECT_LE(flagged, 28);
   EXPECT_EQ(wiped_after, n_after);
+}
+
+// --- Half-cycle check (tracking_channel.hpp "Half-cycle check") ------------------------------
+// The signal's carrier steps by half a cycle at 6 s (tests/synthetic_if.hpp phase_steps): a wiped
+// loop is then at π, which its contradiction fallback (Costas on own decisions) holds, and
+// telemetry (the harness's, once: polarity_period_s 100 s) never re-resolves it. With the check
+// the CUSUM fires within the derived delay — ⌊h/(c − k)⌋ + 1 = 5 intervals when a = √(2·C/N0·T) ≥ c
+// (40 dB-Hz: a = 14), ≈ (h + 1.166)/(E min(a + N, c) − k) ≈ 5-6 intervals at 30 dB-Hz (a = 4.5),
+// plus the interval the step falls in — and the NCO moves back: the replica is on the right half
+// cycle from then on. Without it the lane stays half a cycle off.
+struct SlipRun {
+  double delay_s = 0;
+  int64_t detections = 0;
+  double wrong_half_on = 0, wrong_half_off = 0;
+};
+SlipRun run_half_cycle_step(double cn0, uint64_t seed, double bound_s) {
+  const auto spec = ca_spec();
+  auto io = stepped_if(seed, cn0);
+  io.phase_steps = {{6.0, 0.5}};
+  const test::SyntheticIf truth(spec, io, 10.0);
+  ChannelOptions off = wiped_options();
+  off.wipeoff.half_cycle_check = false;
+  test::HarnessOptions ho;
+  ho.duration_s = 9.0;
+  ho.polarity_period_s = 100.0;
+  const auto r = test::run_lanes(spec, io, {Lane{wiped_options(), truth_feed(truth)}, Lane{off, truth_feed(truth)}}, ho);
+  SlipRun out;
+  out.detections = r[0].diag.half_cycle_detections;
+  if (r[0].diag.last_half_cycle_sample) out.delay_s = static_cast<double>(*r[0].diag.last_half_cycle_sample) / io.sample_rate_hz - 6.0;
+  out.wrong_half_on = test::phase_stats(r[0], 6.0 + bound_s).wrong_half;
+  out.wrong_half_off = test::phase_stats(r[1], 6.0 + bound_s).wrong_half;
+  std::printf("%.0f dB-Hz: detections %lld, delay %.0f ms (bound %.0f ms); wrong half after the bound: check %.3f, no check %.3f; "
+              "before the step: %lld detections would be false alarms (checked %lld intervals)\n",
+              cn0, static_cast<long long>(out.detections), out.delay_s * 1e3, bound_s * 1e3, out.wrong_half_on, out.wrong_half_off,
+              static_cast<long long>(out.delay_s < 0 ? out.detections : 0),
+              static_cast<long long>(r[0].diag.half_cycle_checked_intervals));
+  EXPECT_EQ(test::phase_stats(r[0], 5.0, 6.0).wrong_half, 0.0);  // both lanes right before the step
+  EXPECT_EQ(test::phase_stats(r[1], 5.0, 6.0).wrong_half, 0.0);
+  return out;
+}
+
+TEST(ChannelHalfCycle, AWipedChannelForcedHalfACycleOffIsFlaggedAndCorrectedAt40DbHz) {
+  const double bound_s = 0.01 * (5 + 1);  // 5 intervals + the one the step falls in
+  const auto r = run_half_cycle_step(40.0, 21, bound_s);
+  EXPECT_EQ(r.detections, 1);
+  EXPECT_GT(r.delay_s, 0.0);
+  EXPECT_LE(r.delay_s, bound_s + 0.001);
+  EXPECT_EQ(r.wrong_half_on, 0.0);
+  EXPECT_GT(r.wrong_half_off, 0.95);  // without the check: half a cycle off to the end
+}
+
+// At 30 dB-Hz (a = 4.5) the check fires within the derived delay (mean ≈ 5-6 intervals). Without
+// it the lane of seed 22 left π by itself for a whole cycle (its atan2 intervals between the
+// contradicted ones: a 10 ms piece at π passes the 3σ contradiction test 7 % of the time), so the
+// half-cycle state held indefinitely is the 40 dB-Hz case above; at 25 dB-Hz no π state lasted
+// long enough to detect (a piece at π passes 69 % of the time).
+TEST(ChannelHalfCycle, AWipedChannelForcedHalfACycleOffIsFlaggedAndCorrectedAt30DbHz) {
+  const double bound_s = 0.01 * (2 * 6 + 1);  // twice the mean delay + the interval of the step
+  const auto r = run_half_cycle_step(30.0, 22, bound_s);
+  EXPECT_EQ(r.detections, 1);
+  EXPECT_GT(r.delay_s, 0.0);
+  EXPECT_LE(r.delay_s, bound_s);
+  EXPECT_EQ(r.wrong_half_on, 0.0);
+}
+
+// No false alarm on clean wiped channels at 35-45 dB-Hz over 15 s each (C/A and SBAS: about 1400
+// checked 10 ms intervals per run; 2.1 Msps to keep the test short). Theory: under H0 the CUSUM's increments have mean −a − k ≤ −7
+// (a ≥ 6 at 35 dB-Hz), so an alarm is beyond any run; even without signal ARL0 ≈ 3.4·10⁸ intervals.
+TEST(ChannelHalfCycle, CleanWipedChannelsGiveNoFalseAlarmAt35To45DbHz) {
+  struct Case {
+    SignalSpec spec;
+    double cn0;
+    uint64_t seed;
+    double polarity_period_s;
+  };
+  for (const Case& c : {Case{ca_spec(), 35.0, 31, 6.0}, Case{ca_spec(), 45.0, 32, 6.0}, Case{sbas_spec(), 35.0, 33, 1.0}}) {
+    auto io = stepped_if(c.seed, c.cn0);
+    io.sample_rate_hz = 2.1e6;
+    const test::SyntheticIf truth(c.spec, io, 17.0);
+    test::HarnessOptions ho;
+    ho.duration_s = 16.0;
+    ho.polarity_period_s = c.polarity_period_s;
+    const auto r = test::run_lanes(c.spec, io, {Lane{wiped_options(), truth_feed(truth)}}, ho);
+    const auto& d = r[0].diag;
+    std::printf("%s %.0f dB-Hz: checked %lld intervals, detections %lld, wrong half %.4f\n", c.spec.signal.to_string().c_str(), c.cn0,
+                static_cast<long long>(d.half_cycle_checked_intervals), static_cast<long long>(d.half_cycle_detections),
+                test::phase_stats(r[0], 5.0).wrong_half);
+    EXPECT_GT(d.half_cycle_checked_intervals, 1300);
+    EXPECT_EQ(d.half_cycle_detections, 0);
+    EXPECT_EQ(test::phase_stats(r[0], 5.0).wrong_half, 0.0);
+  }
+}
+
+// A stale prediction wrong on every symbol for 0.5 s is, to the channel, a half-cycle slip (the
+// header's trade-off): detected at its start (the NCO moves half a cycle: the replica is then off
+// the true carrier by half a cycle, flagged) and again at its end (moved back, flagged): the
+// phase is on the right half cycle again within the delay, and never silently on the wrong one.
+TEST(ChannelHalfCycle, LongRunOfWrongSymbolsIsTakenForAHalfCycleSlipBothWays) {
+  const auto spec = ca_spec();
+  auto io = stepped_if(5, 40.0);
+  const test::SyntheticIf truth(spec, io, 10.0);
+  SymbolFeed feed = [&](int64_t k, double t) -> std::optional<int> {
+    const int lv = truth.level_of_period(k);
+    return t >= 6.0 && t < 6.5 ? -lv : lv;
+  };
+  test::HarnessOptions ho;
+  ho.duration_s = 9.0;
+  ho.polarity_period_s = 100.0;
+  const auto r = test::run_lanes(spec, io, {Lane{wiped_options(), feed}}, ho);
+  const auto& d = r[0].diag;
+  ASSERT_TRUE(d.last_half_cycle_sample.has_value());
+  const double last_s = static_cast<double>(*d.last_half_cycle_sample) / io.sample_rate_hz;
+  std::printf("detections %lld, the last at %.3f s; contradicted intervals %lld\n", static_cast<long long>(d.half_cycle_detections),
+              last_s, static_cast<long long>(d.contradicted_intervals));
+  EXPECT_EQ(d.half_cycle_detections, 2);
+  EXPECT_GT(last_s, 6.5);
+  EXPECT_LE(last_s, 6.5 + 0.061);
+  EXPECT_EQ(test::phase_stats(r[0], 6.6).wrong_half, 0.0);
+  EXPECT_LE(d.contradicted_intervals, 2 * 6);  // until each detection
 }
 
 // Missing symbols (the source has none, e.g. late): Costas for those symbols, counted, then wiped again.
