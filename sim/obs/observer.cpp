@@ -355,6 +355,7 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
         tr.half_cycle_left_s = first || ideal ? 0.0 : tr.draw.half_cycle_s;
         tr.half_inverted = u_rx[3] < 0.5;
+        tr.slip_flag_left_s.reset();
         lli = 1;
         output = true;
       }
@@ -363,6 +364,13 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
       if (tr.mode != g.state) {  // LOS <-> reflected-only: the loop slips
         tr.mode = g.state;
         tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
+        tr.slip_flag_left_s.reset();
+        lli = 1;
+      } else if (tr.slip_flag_left_s && (*tr.slip_flag_left_s -= dt) <= 1e-9) {
+        // the receiver flags its earlier slip (its half-cycle check, telemetry's polarity): a loss
+        // of lock, and a half cycle corrected back onto a whole one
+        tr.slip_flag_left_s.reset();
+        if (std::abs(tr.ambiguity_cyc - std::round(tr.ambiguity_cyc)) > 0.25) tr.ambiguity_cyc += 0.5;
         lli = 1;
       } else if (!ideal && u_rx[4] < beh_->slip_probability(fam, cn0, dt)) {
         // an unflagged slip: whole cycles keep an integer, a half cycle leaves none (path
@@ -371,6 +379,9 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         tr.ambiguity_cyc += half ? 0.5 : (u_rx[5] < 0.5 * (1 + beh_->half_cycle_slip_share(fam)) ? 1.0 : -1.0);
         const bool integer = std::abs(tr.ambiguity_cyc - std::round(tr.ambiguity_cyc)) < 0.25;
         lock_events_.push_back({t_tag, g.sat, g.sig, std::floor(tr.ambiguity_cyc), integer ? tr.mode : PathState::kReflectedOnly});
+        // u_rx[3] is the lock's draw (the half-cycle sense), unused on a tracked epoch: the flag's
+        // delay takes it, so files without slip_flag_* draw the same stream as before.
+        if (!tr.slip_flag_left_s) tr.slip_flag_left_s = beh_->slip_flag_delay_s(fam, u_rx[3]);
       }
       if (tr.half_cycle_left_s > 0) tr.half_cycle_left_s -= dt;
     }

@@ -161,6 +161,9 @@ class Observer {
     ReacquisitionDraw draw;
     double half_cycle_left_s = 0;  // LLI bit 1 while > 0
     bool half_inverted = false;    // the carrier half a cycle off while unresolved
+    // An unflagged slip the receiver will flag (ReceiverBehaviour::slip_flag_delay_s): the time
+    // left until that epoch's LLI loss of lock (the phase then back on a whole cycle).
+    std::optional<double> slip_flag_left_s;
   };
   const GeometryModel& geo_;
   const Scenario& sc_;

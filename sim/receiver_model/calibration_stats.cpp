@@ -188,6 +188,7 @@ FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in
   const auto& e = opt.slip_bin_edges_dbhz;
   for (size_t i = 0; i + 1 < e.size(); ++i) r.slips.push_back({e[i], e[i + 1], 0.0, 0.0});
   double n_slip = 0, n_half = 0;
+  std::vector<std::pair<double, bool>> flag;
   for (const auto& s : in.steps) {
     if (s.family != family || r.slips.empty()) continue;
     SlipBin* b = &r.slips.front();
@@ -198,9 +199,16 @@ FamilyCalibration calibrate_family(SignalKind family, const CalibrationInput& in
       b->slips += 1;
       n_slip += 1;
       n_half += s.half_cycle;
+      flag.emplace_back(s.flag_s, s.flagged);
     }
   }
   r.half_cycle_slip_share = n_slip > 0 ? n_half / n_slip : 0.0;
+  if (!flag.empty()) {
+    const KaplanMeier kf = kaplan_meier(flag);
+    r.slip_flag_delay_s = km_quantiles(kf, opt.quantiles, r.slip_flag_tail_share);
+    r.slip_flag_events = kf.events;
+    r.slip_flag_censored = kf.censored;
+  }
   return r;
 }
 

@@ -15,7 +15,8 @@
 //    1.4826 * median |x - median x|, then sigma^2 = a / c + b / c^2 by weighted least squares
 //    with weights n / (2 sigma^4) (the variance of a variance estimate from n samples), a, b >= 0
 //    (one of them 0 if the joint fit makes it negative).
-//  * Slips: exposure (s) and count per C/N0 bin (slip_bin_edges_dbhz).
+//  * Slips: exposure (s) and count per C/N0 bin (slip_bin_edges_dbhz); the delay to the
+//    receiver's flag of a slip, Kaplan-Meier as the re-acquisition (censored at the arc's end).
 #include <optional>
 #include <utility>
 #include <vector>
@@ -34,6 +35,9 @@ struct PhaseStep {  // two consecutive phase epochs of one arc
   SignalKind family = SignalKind::kGpsL1CA;
   double cn0_dbhz = 0, dt_s = 0;
   bool slip = false, half_cycle = false;
+  // A slip: the time from its epoch to the receiver's flag (flagged) or to its arc's end (censored).
+  double flag_s = 0;
+  bool flagged = false;
 };
 
 struct ReacqEvent {

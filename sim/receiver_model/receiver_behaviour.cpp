@@ -72,6 +72,14 @@ double ReceiverBehaviour::slip_probability(SignalKind f, double cn0_dbhz, double
   return -std::expm1(-r->slip_rate_per_s(cn0_dbhz) * dt_s);
 }
 
+std::optional<double> ReceiverBehaviour::slip_flag_delay_s(SignalKind f, double u) const {
+  const FamilyCalibration* r = row(f);
+  if (!r || r->slip_flag_delay_s.q.size() < 2) return std::nullopt;
+  const double flagged = 1.0 - r->slip_flag_tail_share;
+  if (!(u < flagged)) return std::nullopt;
+  return r->slip_flag_delay_s.at(u / flagged);
+}
+
 double ReceiverBehaviour::half_cycle_slip_share(SignalKind f) const {
   const FamilyCalibration* r = row(f);
   return r ? r->half_cycle_slip_share : 0.0;

@@ -12,6 +12,7 @@
 //     error_models.hpp with [noise] (20 ms integration for every signal), no slips.
 // Pure: the caller passes uniform numbers in [0, 1), so the random streams stay its own.
 #include <memory>
+#include <optional>
 
 #include "common/gnss/ids.hpp"
 #include "common/gnss/result.hpp"
@@ -52,6 +53,10 @@ class ReceiverBehaviour {
   // Probability of a slip within dt at this C/N0, and the share of slips that are half cycles.
   double slip_probability(SignalKind f, double cn0_dbhz, double dt_s) const;
   double half_cycle_slip_share(SignalKind f) const;
+  // When the receiver flags an unflagged slip later (LLI loss of lock, the phase back on a whole
+  // cycle): the delay drawn from the row's slip_flag_* (u uniform in [0, 1)); none when the row
+  // has none measured or u falls in the never-flagged tail.
+  std::optional<double> slip_flag_delay_s(SignalKind f, double u) const;
   const FamilyCalibration* row(SignalKind f) const;
 
  private:

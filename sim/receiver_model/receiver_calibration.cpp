@@ -139,6 +139,12 @@ FamilyCalibration read_row(config::Table& t) {
   if (!t.has("code_sigma_a_m2hz") || !t.has("phase_sigma_a_cyc2hz"))
     t.fail_table("needs code_sigma_a_m2hz and phase_sigma_a_cyc2hz");
   t.get("half_cycle_slip_share", r.half_cycle_slip_share, 0.0, 1.0);
+  if (t.has("slip_flag_delay_s")) {
+    read_quantiles(t, "slip_flag_delay_s", r.slip_flag_delay_s);
+    t.get("slip_flag_tail_share", r.slip_flag_tail_share, 0.0, 1.0);
+    t.get("slip_flag_events", r.slip_flag_events, 0, 1000000000);
+    t.get("slip_flag_censored", r.slip_flag_censored, 0, 1000000000);
+  }
   std::vector<double> lo, hi, ex, n;
   t.get("slip_cn0_lo_dbhz", lo);
   t.get("slip_cn0_hi_dbhz", hi);
@@ -245,6 +251,10 @@ std::string format_receiver_calibration(const ReceiverCalibration& c, const std:
     o += "slip_cn0_lo_dbhz = " + list(lo) + "\nslip_cn0_hi_dbhz = " + list(hi) + "\nslip_exposure_s = " + list(ex) +
          "\nslip_count = " + list(n) + "\n";
     o += fmt::format("half_cycle_slip_share = {}\n", num(r.half_cycle_slip_share));
+    if (!r.slip_flag_delay_s.q.empty())
+      o += "slip_flag_delay_s = " + list(r.slip_flag_delay_s.q) +
+           fmt::format("\nslip_flag_tail_share = {}\nslip_flag_events = {}\nslip_flag_censored = {}\n", num(r.slip_flag_tail_share),
+                       r.slip_flag_events, r.slip_flag_censored);
   }
   return o;
 }

@@ -21,7 +21,12 @@
 //     fitted by weighted least squares on C/N0 bins of robust (1.4826 MAD) sigmas, for the
 //     row's coherent integration time integration_s;
 //   * unflagged cycle slips per second of phase tracking, by C/N0 bin, and the share of them that
-//     are half cycles.
+//     are half cycles;
+//   * the delay from an unflagged slip to the receiver's flag of it later in the same arc (a loss
+//     of lock, LLI bit 0, at a later epoch with no gap: the channel's half-cycle check, telemetry's
+//     polarity), Kaplan-Meier over the slips (censored at the end of their arc), as quantiles of the
+//     flagged part and the share never flagged within the largest observed time (optional keys:
+//     a file without them is a receiver that never flags a slip, the behaviour before them).
 // Rows marked source = "theory" are derived from a measured row of the same family (e.g. data
 // wipeoff before the rover's wipeoff exists): see derive_wipeoff_row.
 //
@@ -90,6 +95,10 @@ struct FamilyCalibration {
   // slips
   std::vector<SlipBin> slips;
   double half_cycle_slip_share = 0;
+  // The receiver's later flag of an unflagged slip (keys slip_flag_*; absent: never flagged).
+  QuantileTable slip_flag_delay_s;   // slip epoch -> first flagged epoch, conditional on a flag; empty: none measured
+  double slip_flag_tail_share = 1;   // never flagged within the largest observed time (KM survival there)
+  int slip_flag_events = 0, slip_flag_censored = 0;
   // The slip rate at a C/N0: the bin's; below the lowest bin the lowest's, above the highest the
   // highest's.
   double slip_rate_per_s(double cn0_dbhz) const;

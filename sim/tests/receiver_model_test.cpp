@@ -332,6 +332,67 @@ TEST(ReceiverBehaviour, NoiseAndSlipsFollowTheFile) {
   EXPECT_NE(missing.error().message().find("cal.toml"), std::string::npos);
 }
 
+// The receiver's later flag of an unflagged slip (slip_flag_*): round trip through the file; a
+// file without the keys (every file before the half-cycle check) never flags (the old behaviour);
+// draws follow the flagged share and the quantiles; the statistics from steps are Kaplan-Meier
+// with the arc's end censoring.
+TEST(ReceiverBehaviour, SlipFlagDelayFollowsTheFileAndIsOptional) {
+  ReceiverCalibration c = sample_calibration();
+  const std::string old_text = format_receiver_calibration(c, {});
+  EXPECT_EQ(old_text.find("slip_flag"), std::string::npos);
+  auto old = parse_receiver_calibration(old_text, "old.toml");
+  ASSERT_TRUE(old.ok()) << old.error().message();
+  auto old_cal = std::make_shared<const ReceiverCalibration>(*old);
+  auto bo = ReceiverBehaviour::calibrated(old_cal, WipeoffMode::kNone, {SignalKind::kGpsL1CA}, "old.toml");
+  ASSERT_TRUE(bo.ok());
+  for (double u : {0.0, 0.3, 0.99}) EXPECT_FALSE(bo->slip_flag_delay_s(SignalKind::kGpsL1CA, u).has_value());
+
+  c.rows[0].slip_flag_delay_s.q = {0.2, 0.2, 0.4, 1.0, 6.0};
+  c.rows[0].slip_flag_tail_share = 0.25;
+  c.rows[0].slip_flag_events = 6;
+  c.rows[0].slip_flag_censored = 2;
+  auto back = parse_receiver_calibration(format_receiver_calibration(c, {}), "new.toml");
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  const FamilyCalibration* r = back->find(SignalKind::kGpsL1CA, WipeoffMode::kNone);
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->slip_flag_delay_s.q, c.rows[0].slip_flag_delay_s.q);
+  EXPECT_DOUBLE_EQ(r->slip_flag_tail_share, 0.25);
+  EXPECT_EQ(r->slip_flag_events, 6);
+  EXPECT_EQ(r->slip_flag_censored, 2);
+  auto cal = std::make_shared<const ReceiverCalibration>(*back);
+  auto b = ReceiverBehaviour::calibrated(cal, WipeoffMode::kNone, {SignalKind::kGpsL1CA}, "new.toml");
+  ASSERT_TRUE(b.ok());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  const size_t n = 40000;
+  std::vector<double> d;
+  for (size_t i = 0; i < n; ++i)
+    if (const auto x = b->slip_flag_delay_s(SignalKind::kGpsL1CA, U(rng))) d.push_back(*x);
+  const double eps = dkw_eps(n);
+  EXPECT_NEAR(static_cast<double>(d.size()) / n, 0.75, eps);
+  std::sort(d.begin(), d.end());
+  for (double x : {0.3, 0.7, 2.0}) {
+    const double f = static_cast<double>(std::upper_bound(d.begin(), d.end(), x) - d.begin()) / static_cast<double>(d.size());
+    EXPECT_NEAR(f, r->slip_flag_delay_s.cdf(x), dkw_eps(d.size())) << x;
+  }
+
+  // From steps: 4 slips, flagged after 0.2 s and 0.6 s, censored at 1 s and 3 s (their arcs ended).
+  CalibrationInput in;
+  for (const auto& [t, flagged] : std::vector<std::pair<double, bool>>{{0.2, true}, {0.6, true}, {1.0, false}, {3.0, false}}) {
+    PhaseStep s{SignalKind::kGpsL1CA, 40, 0.2, true, false};
+    s.flag_s = t;
+    s.flagged = flagged;
+    in.steps.push_back(s);
+  }
+  in.steps.push_back({SignalKind::kGpsL1CA, 40, 0.2, false, false});  // not a slip: not in the flag statistics
+  const FamilyCalibration m = calibrate_family(SignalKind::kGpsL1CA, in, CalibrationOptions{}, 0.01);
+  EXPECT_EQ(m.slip_flag_events, 2);
+  EXPECT_EQ(m.slip_flag_censored, 2);
+  EXPECT_DOUBLE_EQ(m.slip_flag_tail_share, 0.5);  // KM: S = (1 - 1/4)(1 - 1/3) = 0.5, the last time censored
+  EXPECT_DOUBLE_EQ(m.slip_flag_delay_s.q.front(), 0.2);
+  EXPECT_DOUBLE_EQ(m.slip_flag_delay_s.q.back(), 0.6);
+}
+
 TEST(ReceiverBehaviour, IdealIsThePerfectReceiver) {
   NoiseOptions n;
   const auto b = ReceiverBehaviour::ideal(n, 0.2);

@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
+#include <tuple>
 
 #include "common/gnss/constants.hpp"
 #include "common/rinex/obs.hpp"
@@ -202,6 +204,16 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
   auto enough = [&](const gnss::GpsTime& t) { return per_epoch[std::llround((t - t0) * 1e3)] >= a.min_signals; };
   std::map<int, const Residual*> prev;  // arc -> previous residual
   std::map<int, bool> prev_jump;        // arc -> the previous step was a jump
+  // A slip's flag: the receiver's next arc of the signal starting right after (no gap: a loss of
+  // lock, LLI bit 0) — else censored at the arc's end.
+  auto flag_of = [&](int arc_index, const gnss::GpsTime& t) -> std::pair<double, bool> {
+    const Arc& a = r.arcs[static_cast<size_t>(arc_index)];
+    std::optional<gnss::GpsTime> next;
+    for (const auto& b : r.arcs)
+      if (b.sat == a.sat && b.sig == a.sig && b.first - a.last > 0 && (!next || b.first - *next < 0)) next = b.first;
+    if (next && *next - a.last < 0.3) return {*next - t, true};
+    return {a.last - t, false};
+  };
   for (const auto& x : r.residuals) {
     const Arc& arc = r.arcs[static_cast<size_t>(x.arc)];
     const SignalKind fam = sim::family_of(x.sig);
@@ -227,11 +239,14 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
         const bool jump = step > 0.25;
         const bool slip = jump && !prev_jump[x.arc];
         prev_jump[x.arc] = jump;
-        in.steps.push_back({fam, 0.5 * (x.cn0_true_dbhz + p->second->cn0_true_dbhz), dt, slip,
-                            slip && std::abs(step - std::floor(step) - 0.5) <= 0.125});
+        sim::PhaseStep st{fam, 0.5 * (x.cn0_true_dbhz + p->second->cn0_true_dbhz), dt, slip,
+                          slip && std::abs(step - std::floor(step) - 0.5) <= 0.125};
+        if (slip) std::tie(st.flag_s, st.flagged) = flag_of(x.arc, x.t);
+        in.steps.push_back(st);
         if (jump)
-          slips_csv += fmt::format("{},{},{:.3f},{:.3f},{:.1f},{}\n", x.sat.to_string(), x.sig.code(), x.t - t0,
-                                   (x.phase_m - p->second->phase_m) / lambda, x.cn0_true_dbhz, x.lli);
+          slips_csv += fmt::format("{},{},{:.3f},{:.3f},{:.1f},{},{},{}\n", x.sat.to_string(), x.sig.code(), x.t - t0,
+                                   (x.phase_m - p->second->phase_m) / lambda, x.cn0_true_dbhz, x.lli, slip ? 1 : 0,
+                                   slip ? fmt::format("{:.1f}{}", st.flag_s, st.flagged ? "" : "+") : "");
       }
     }
     prev[x.arc] = &x;
@@ -277,7 +292,9 @@ int run_scenario_calibration(const ScenarioCalibrationArgs& a, const sdr::Receiv
   const sim::World* w = worlds.begin()->second.get();
   sim::CalibrationInput in;
   int coasted = 0;
-  std::string slips_csv = "receiver,sat,signal,t_s,step_cyc,cn0_true_dbhz,lli\n";
+  // slip: the first jump of a run (a counted slip); flag_s: from it to the receiver's flag, or to
+  // the arc's end with a '+' (censored)
+  std::string slips_csv = "receiver,sat,signal,t_s,step_cyc,cn0_true_dbhz,lli,slip,flag_s\n";
   std::string residuals_csv = "receiver,sat,signal,t_s,phase_cyc,code_m,cn0_true_dbhz,lli,arc,epoch_signals\n";
   std::string events_csv = "receiver,sat,signal,family,t_return_s,blocked_s,present_s,code_lock_s,half_cycle_s,full_cycle_lock_s\n";
   for (const auto& x : a.inputs) {
