@@ -362,9 +362,13 @@ int run(const Args& a) {
                   {"contradicted_intervals", diag.wipeoff_contradicted_intervals}};
   int64_t hc_total = 0;
   for (const auto& [sig, n] : diag.half_cycle_detections_by_signal) hc_total += n;
+  nlohmann::json hc_events = nlohmann::json::array();
+  for (const auto& e : diag.half_cycle_events)
+    hc_events.push_back({{"signal", e.signal}, {"delay_s", e.delay_s}, {"cn0_dbhz", e.cn0_dbhz}});
   j["half_cycle"] = {{"checked_intervals", diag.half_cycle_checked_intervals},
                      {"detections", hc_total},
-                     {"detections_by_signal", diag.half_cycle_detections_by_signal}};
+                     {"detections_by_signal", diag.half_cycle_detections_by_signal},
+                     {"events", hc_events}};
   j["assisted_anchor"] = {{"anchors", diag.assisted_anchors},
                           {"refusals", diag.assisted_anchor_refusals},
                           {"verified", diag.assisted_anchors_verified},

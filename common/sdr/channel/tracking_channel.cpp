@@ -547,6 +547,7 @@ struct TrackingChannel::Impl {
   // --- Half-cycle check (header: "Half-cycle check") ---------------------------------------------
 
   double hc_g = 0;             // the CUSUM
+  int64_t hc_run_start = 0;    // first sample of the first interval of the CUSUM's current run (g > 0)
   double hc_noise_var = 0;     // pilot: per-period variance of Im of the pilot prompt while locked
   int64_t hc_noise_n = 0;
   // A synced pilot of a channel with own decisions (the rover's E1-C, L2 CL): its sign is known.
@@ -561,12 +562,15 @@ struct TrackingChannel::Impl {
     if (!(var > 0) || n <= 0) return;
     ++diag.half_cycle_checked_intervals;
     const double z = s.real() / std::sqrt(var * n);
+    const double interval_samples = n * period_slots / code_step_slots();
+    if (hc_g == 0) hc_run_start = seg_start - static_cast<int64_t>(std::lround(interval_samples));
     hc_g = std::max(0.0, hc_g + std::min(-z, opt.wipeoff.half_cycle_clip) - opt.wipeoff.half_cycle_k);
     if (hc_g <= opt.wipeoff.half_cycle_h) return;
     hc_g = 0;
     ++diag.half_cycle_detections;
     if (pilot) ++diag.half_cycle_detections_pilot;
     diag.last_half_cycle_sample = seg_start;
+    diag.last_half_cycle_delay_s = static_cast<double>(seg_start - hc_run_start) / fs();
     if (!opt.wipeoff.half_cycle_correct) return;
     carrier_cyc += 0.5;  // the replica back on the signal's half cycle (RINEX L moves by −½)
     lock.rotate(0.5);

@@ -241,6 +241,7 @@ struct ChannelDiagnostics {
   int64_t half_cycle_detections = 0;         // CUSUM alarms (each one corrected when half_cycle_correct)
   int64_t half_cycle_detections_pilot = 0;   // ... of them on a pilot (own-decision channels)
   std::optional<int64_t> last_half_cycle_sample;  // the first sample after the last correction
+  double last_half_cycle_delay_s = 0;  // its CUSUM's run: from the last interval with g = 0 to the alarm
 };
 
 // Data wipeoff: a navigation symbol known before it is demodulated (an LNAV prediction, a

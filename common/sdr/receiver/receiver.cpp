@@ -773,8 +773,12 @@ struct Receiver::Impl {
     diag.wipeoff_symbols_contradicted += d.symbols_contradicted - o.symbols_contradicted;
     diag.wipeoff_contradicted_intervals += d.contradicted_intervals - o.contradicted_intervals;
     diag.half_cycle_checked_intervals += d.half_cycle_checked_intervals - o.half_cycle_checked_intervals;
-    if (d.half_cycle_detections != o.half_cycle_detections)
-      diag.half_cycle_detections_by_signal[s.ch->spec().signal.to_string()] += d.half_cycle_detections - o.half_cycle_detections;
+    if (d.half_cycle_detections != o.half_cycle_detections) {
+      const auto& spec = s.ch->spec();
+      diag.half_cycle_detections_by_signal[spec.signal.to_string()] += d.half_cycle_detections - o.half_cycle_detections;
+      diag.half_cycle_events.push_back({spec.sat.to_string() + " " + spec.signal.to_string(), d.last_half_cycle_delay_s,
+                                        s.ch->cn0_dbhz().value_or(0.0)});
+    }
     o = d;
   }
 

@@ -299,6 +299,14 @@ struct ReceiverDiagnostics {
   // ("G1C", "E1X", ...; pilots included), and the checked intervals.
   std::map<std::string, int64_t> half_cycle_detections_by_signal;
   int64_t half_cycle_checked_intervals = 0;
+  // Each detection: the satellite and signal ("G12 G2X"), the CUSUM run's length (s: from its
+  // last interval with no evidence to the alarm) and the channel's C/N0 then.
+  struct HalfCycleDetection {
+    std::string signal;
+    double delay_s = 0;
+    double cn0_dbhz = 0;
+  };
+  std::vector<HalfCycleDetection> half_cycle_events;
   // Assisted anchors (AssistedAnchorOptions): channels dated from the solution; refusals by
   // reason ("no_time", "no_position", "no_ephemeris", "residual", "symbol_grid"; counted once per
   // reason and channel); verified / contradicted by the channel's own telemetry later;
