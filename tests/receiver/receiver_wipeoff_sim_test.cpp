@@ -200,9 +200,12 @@ TEST(ReceiverWipeoff, WithoutTheLagSbasSymbolsAreLateAndSbasRunsCostas) {
   expect_clean_phase(w.r, gnss::signals::kSbasL1, 4);
 }
 
-// A source wrong about every GPS symbol for 1 s: each such interval is contradicted (C/N0 ≥ 40
-// dB-Hz: caught with certainty), falls back to Costas and is flagged kNone in the observables;
-// the phase stays full-cycle (no slip, no half cycle).
+// A source wrong about every GPS symbol for 1 s: the intervals are contradicted (C/N0 ≥ 40 dB-Hz:
+// caught with certainty), fall back to Costas and are flagged kNone in the observables — until
+// the channels' half-cycle check takes the run for a half-cycle slip (a run of wrong symbols is
+// indistinguishable from one: tracking_channel.hpp "Half-cycle check") after 5 intervals, moves the
+// NCO half a cycle and flags the next epoch (LLI bit 0); at the window's end the same again. The
+// single differences stay full-cycle (every GPS channel moved alike; no half cycle left).
 TEST(ReceiverWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) {
   sdr::WipeoffOptions wo;
   wo.enabled = true;
@@ -212,11 +215,25 @@ TEST(ReceiverWipeoff, WrongSymbolsAreContradictedFallBackToCostasAndAreFlagged) 
   });
   const auto& d = w.r.diag;
   ASSERT_GT(w.flipped, 100);
-  // Two 10 ms intervals per flipped 20 ms symbol, every one caught.
-  EXPECT_EQ(d.wipeoff_symbols_contradicted, 2 * w.flipped);
-  EXPECT_EQ(d.wipeoff_contradicted_intervals, 2 * w.flipped);
-  ASSERT_TRUE(d.wipeoff_obs_by_mode.count("none"));
-  EXPECT_GE(d.wipeoff_obs_by_mode.at("none"), 5 * 5);  // 5 epochs in the second, 5+ GPS satellites
+  const int64_t channels = w.flipped / 50;  // 50 symbols a second per GPS channel
+  std::printf("GPS channels %lld: half-cycle detections %lld, contradicted intervals %lld\n", static_cast<long long>(channels),
+              static_cast<long long>(d.half_cycle_detections_by_signal.count("G1C") ? d.half_cycle_detections_by_signal.at("G1C") : 0),
+              static_cast<long long>(d.wipeoff_contradicted_intervals));
+  ASSERT_TRUE(d.half_cycle_detections_by_signal.count("G1C"));
+  EXPECT_EQ(d.half_cycle_detections_by_signal.at("G1C"), 2 * channels);
+  EXPECT_EQ(d.wipeoff_symbols_contradicted, d.wipeoff_contradicted_intervals);
+  EXPECT_GE(d.wipeoff_contradicted_intervals, 2 * 5 * channels);
+  EXPECT_LE(d.wipeoff_contradicted_intervals, 2 * 6 * channels);
+  ASSERT_EQ(d.half_cycle_events.size(), static_cast<size_t>(2 * channels));
+  for (const auto& e : d.half_cycle_events) EXPECT_LE(e.delay_s, 0.061) << e.signal;
+  // Every detection breaks the arc at the next epoch: LLI bit 0 on GPS L1 C/A twice per channel.
+  int lli_breaks = 0;
+  for (const auto& e : w.r.epochs)
+    if (kStart + 10.0 <= e.time && e.time < kStart + 11.4)
+      for (const auto& so : e.sats)
+        if (so.sat.sys == gnss::System::Gps)
+          if (const auto* o = so.find(gnss::signals::kGpsL1CA); o && (o->lli & gnss::kLliLossOfLock)) ++lli_breaks;
+  EXPECT_EQ(lli_breaks, 2 * channels);
   expect_clean_phase(w.r, gnss::signals::kGpsL1CA, 5);
 }
 
