@@ -37,6 +37,9 @@ struct SyntheticIfOptions {
   double doppler_step_hz = 0.0;
   // Blockages: no signal in [first, second) (noise only).
   std::vector<std::pair<double, double>> blocked_s;
+  // Carrier phase steps (t_s, Δ cycles) of the signal from t_s on (a receiver's phase slip seen
+  // from the signal's side: the half-cycle check's tests).
+  std::vector<std::pair<double, double>> phase_steps;
 };
 
 class SyntheticIf {
@@ -58,7 +61,9 @@ class SyntheticIf {
   }
   double carrier_cyc(double t) const {
     const double step = o_.doppler_step_at_s && t > *o_.doppler_step_at_s ? o_.doppler_step_hz * (t - *o_.doppler_step_at_s) : 0.0;
-    return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t + step;
+    double steps = 0;
+    for (const auto& [ts, d] : o_.phase_steps) steps += t >= ts ? d : 0.0;
+    return o_.phase0_cyc + o_.doppler_hz * t + 0.5 * o_.doppler_rate_hzps * t * t + step + steps;
   }
   double doppler_hz(double t) const {
     const double step = o_.doppler_step_at_s && t > *o_.doppler_step_at_s ? o_.doppler_step_hz : 0.0;
