@@ -104,5 +104,80 @@ TEST(ReceiverSimL2c, TracksL2cOnTheClPilotBesideL1InOneEpochPerSatellite) {
   }
 }
 
+
+// Latency (issue 10 Show 4): pushed in 2 ms blocks, as a paced front end delivers them, every
+// epoch comes out of the push that brings the last of its samples on both bands: the L2C channels
+// answer from their 20 ms CM period in progress (its NCO is set at its start), so the epoch does
+// not wait for the period to end (before: up to 20 ms of samples later, p50 ~20 ms in
+// `ldrn_rover live`). The observables of those epochs are the simulator's truth within the noise,
+// as in the test above.
+TEST(ReceiverSimL2c, EpochComesOutWithItsLastSampleNotAtTheEndOfTheL2cCodePeriods) {
+  const nav::NavStore& nav = bundled_nav_cached();
+  const uint64_t seed = 43;
+  std::printf("noise seed %llu\n", static_cast<unsigned long long>(seed));
+  const std::vector<SimBand> bands{{gnss::kFreqL1_hz, {gnss::signals::kGpsL1CA}, {}, {}},
+                                   {gnss::kFreqL2_hz, {gnss::signals::kGpsL2CML}, {}, {}}};
+  const double fs = 2.5e6;
+  const int block_ms = 2;
+  const auto block = static_cast<int64_t>(block_ms * 1e-3 * fs);
+  int64_t epochs = 0, late = 0, l2_obs = 0, l2_in_progress = 0;
+  int64_t max_lag = 0;
+  PushOptions push;
+  push.block_ms = block_ms;
+  push.on_epoch = [&](const sdr::Receiver& rx, int band, int64_t end_index, const gnss::ObsEpoch& e) {
+    const auto n_e = rx.sample_index_of(e.time);
+    ASSERT_TRUE(n_e.has_value());
+    // Samples of the push's block past the epoch's instant: at most one block (the push that
+    // brought the last of them: the L2 band's, pushed after L1's).
+    const auto lag = end_index - static_cast<int64_t>(std::floor(*n_e));
+    ++epochs;
+    max_lag = std::max(max_lag, lag);
+    if (lag > block + 1 || band != 1) {
+      ++late;
+      std::printf("epoch %s: formed at band %d's push, %lld samples after its instant\n", e.time.to_string().c_str(), band,
+                  static_cast<long long>(lag));
+    }
+    // An L2C signal whose CM period holding the instant had not ended at that push: its transmit
+    // time t_e − ρ/c is that far into its 20 ms period (ignoring the code Doppler, < 1e-5).
+    for (const auto& so : e.sats)
+      if (const auto* o = find_signal(so, gnss::signals::kGpsL2CML)) {
+        ++l2_obs;
+        const double into_s = std::fmod((e.time - *o->pseudorange_m / gnss::kSpeedOfLight_mps).tow_s(), 0.02);
+        if ((0.02 - into_s) * fs > static_cast<double>(lag) + 1.0) ++l2_in_progress;
+      }
+  };
+  sdr::ReceiverOptions ro;
+  ro.max_channels_per_band = 12;
+  const double dur = 16.0;
+  const SimRun r = run_receiver_bands(nav, bands, dur, /*assistance=*/true, seed, ro, nullptr, fs, {}, push);
+  std::printf("%lld epochs (%lld formed later than the push with their last sample; largest lag %lld samples = %.2f ms); "
+              "%lld L2C observations, %lld of them from a CM period in progress\n",
+              static_cast<long long>(epochs), static_cast<long long>(late), static_cast<long long>(max_lag),
+              1e3 * static_cast<double>(max_lag) / fs, static_cast<long long>(l2_obs), static_cast<long long>(l2_in_progress));
+  EXPECT_GE(epochs, 10);  // from 13.4 s (the first LNAV subframe dates the channels)
+  EXPECT_EQ(late, 0);
+  EXPECT_GE(l2_obs, 40);
+  // With 2 ms blocks and 20 ms periods about 90 % of them: the case the epochs used to wait for.
+  EXPECT_GT(l2_in_progress, l2_obs / 2);
+
+  // Against the simulator's truth: single differences to G06 (the receiver clock cancels).
+  const gnss::SatId ref{gnss::System::Gps, 6};
+  for (const gnss::Signal sig : {gnss::signals::kGpsL1CA, gnss::signals::kGpsL2CML}) {
+    const SdErrors e = sd_errors(r, bands, sig, ref, sig);
+    EXPECT_GE(e.epochs_with_ref, 8) << sig.code();
+    EXPECT_GE(e.code_m.size(), 3u) << sig.code();
+    for (const auto& [sat, v] : e.code_m) {
+      const auto& ph = e.phase_m.at(sat);
+      std::printf("%s-%s %s code SD error mean %+.2f m sd %.2f m; phase SD error mean %+.4f m sd %.4f m (%zu epochs)\n",
+                  sat.to_string().c_str(), ref.to_string().c_str(), sig.code().c_str(), mean(v), sd(v), mean(ph), sd(ph),
+                  v.size());
+      EXPECT_LT(std::abs(mean(v)), 1.5) << sat.to_string();
+      EXPECT_LT(sd(v), 1.5) << sat.to_string();
+      for (double x : ph) EXPECT_LT(std::abs(x), 0.025) << sat.to_string();
+      EXPECT_LT(sd(ph), 0.006) << sat.to_string();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ldrn::receiver_test

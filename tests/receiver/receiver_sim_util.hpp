@@ -80,6 +80,14 @@ struct StationIf {
   sim::IfGenerator gen;
 };
 
+// How run_receiver_bands pushes: blocks of block_ms (1 ms multiples) per band, band by band; after
+// each push, on_epoch sees every epoch that push completed with the band and the sample index the
+// pushed block ended at.
+struct PushOptions {
+  int block_ms = 20;
+  std::function<void(const sdr::Receiver&, int band, int64_t end_index, const gnss::ObsEpoch&)> on_epoch;
+};
+
 // duration_s of IF of every band into one receiver (known position; optionally with assistance).
 inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<SimBand>& bands, double duration_s,
                                  bool assistance, uint64_t noise_seed, sdr::ReceiverOptions ro = {},
@@ -87,7 +95,8 @@ inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<Sim
                                  // Called before the first push with the band generators (whose symbol
                                  // streams appear as they render).
                                  const std::function<void(sdr::Receiver&, const std::vector<std::unique_ptr<sim::IfGenerator>>&)>&
-                                     before_run = {}) {
+                                     before_run = {},
+                                 const PushOptions& push = {}) {
   std::vector<std::unique_ptr<sim::OpenSkySource>> srcs;
   std::vector<std::unique_ptr<sim::IfGenerator>> gens;
   std::vector<sdr::BandConfig> bcs;
@@ -112,17 +121,20 @@ inline SimRun run_receiver_bands(const nav::NavStore& nav, const std::vector<Sim
   std::vector<std::complex<int16_t>> block;
   int64_t index = 0;
   const int blocks_ms = static_cast<int>(duration_s * 1000);
-  for (int ms = 0; ms < blocks_ms; ms += 20) {
+  for (int ms = 0; ms < blocks_ms; ms += push.block_ms) {
     for (size_t bi = 0; bi < gens.size(); ++bi) {
       block.clear();
-      for (int k = 0; k < 20 && ms + k < blocks_ms; ++k) {
+      for (int k = 0; k < push.block_ms && ms + k < blocks_ms; ++k) {
         gens[bi]->next_block(iq);
         for (size_t i = 0; i + 1 < iq.size(); i += 2) block.emplace_back(iq[i], iq[i + 1]);
       }
       EXPECT_TRUE((*rx)->push(static_cast<int>(bi), index, block).ok());
+      for (auto& e : (*rx)->take_epochs()) {
+        if (push.on_epoch) push.on_epoch(**rx, static_cast<int>(bi), index + static_cast<int64_t>(block.size()), e);
+        r.epochs.push_back(std::move(e));
+      }
     }
     index += static_cast<int64_t>(block.size());
-    for (auto& e : (*rx)->take_epochs()) r.epochs.push_back(std::move(e));
     for (auto& s : (*rx)->take_sbas_symbols()) r.sbas_symbols.push_back(s);
     for (auto& s : (*rx)->take_sbas_corrected()) r.sbas_corrected.push_back(std::move(s));
   }

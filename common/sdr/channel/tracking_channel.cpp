@@ -280,19 +280,40 @@ struct TrackingChannel::Impl {
     return code_rate_chips_per_s * spec.slots_per_chip / fs();
   }
 
-  // One primary code period from seg_start. Returns false when the window lacks the samples.
-  bool run_segment(const SampleWindow& w) {
+  // The NCO over the segment from seg_start (one primary code period): set when the previous
+  // segment ended (the loops update only at segment ends, and nothing between two segments moves
+  // the NCO), so it is known before the segment's samples are. run_segment correlates with it;
+  // snapshot_at answers from it for the segment in progress. wipeoff: the segment's flag as far as
+  // it is known now (final off the wipeoff path: kOwnDecisions follows from the state; on it the
+  // open interval's mode, which its end may still re-flag: settled_sample()).
+  SegmentRecord next_record() const {
     const double step = code_step_slots();
     const double in_period = std::fmod(code_phase_slots, period_slots);
     const double remaining = period_slots - in_period;
     const auto n = static_cast<int64_t>(std::ceil(remaining / step));
+    SegmentRecord r{seg_start, seg_start + n, code_epoch, in_period, step, carrier_cyc, doppler_hz / fs(), doppler_hz};
+    if (state == ChannelState::kTracking) {
+      if (wipeoff_path())
+        r.wipeoff = acc_n > 0 ? iv_mode : WipeoffMode::kNone;
+      else if (own_decisions_active())
+        r.wipeoff = WipeoffMode::kOwnDecisions;
+    }
+    return r;
+  }
+
+  // One primary code period from seg_start. Returns false when the window lacks the samples.
+  bool run_segment(const SampleWindow& w) {
+    SegmentRecord rec = next_record();
+    rec.wipeoff = WipeoffMode::kNone;  // on_period flags it
+    const double step = rec.code_step_slots;
+    const int64_t n = rec.end - rec.start;
     if (seg_start + n > end_limit) return false;  // advance_until: not past the caller's limit
     if (!w.contains(seg_start, seg_start + n)) {
       if (seg_start < w.first_index()) lose(LossReason::kLowCn0);
       return false;
     }
     const double if_step = opt.if_hz / fs();
-    const double dopp_step = doppler_hz / fs();
+    const double dopp_step = rec.carrier_step_cyc;
     // Total NCO phase at seg_start: the IF part from the sample index (exact modulo 1), the Doppler part accumulated.
     const long double if_phase = std::fmod(static_cast<long double>(opt.if_hz) / static_cast<long double>(fs()) *
                                                static_cast<long double>(seg_start),
@@ -302,11 +323,11 @@ struct TrackingChannel::Impl {
     std::array<cd, 6> out{};
     const size_t n_out = tables.size() * taps_slots.size();
     correlate(w.view(seg_start, seg_start + n), nco, tables, taps_slots, std::span<cd>(out.data(), n_out));
-    const int table_period = static_cast<int>(std::lround((code_phase_slots - in_period) / period_slots)) %
+    const int table_period = static_cast<int>(std::lround((code_phase_slots - rec.code_phase_slots) / period_slots)) %
                              std::max(1, static_cast<int>(std::lround(longest_slots / period_slots)));
     if (long_code_search() && pilot_search_active()) search_candidates(w.view(seg_start, seg_start + n), nco);
 
-    history.push_back({seg_start, seg_start + n, code_epoch, in_period, step, carrier_cyc, dopp_step, doppler_hz});
+    history.push_back(rec);
     while (!history.empty() && static_cast<double>(seg_start - history.front().start) > kHistory_s * fs())
       history.pop_front();
 
@@ -928,9 +949,20 @@ void TrackingChannel::advance(const SampleWindow& w) {
 
 std::optional<ChannelSnapshot> TrackingChannel::snapshot_at(double n) const {
   const Impl& m = *impl_;
-  const auto it = std::find_if(m.history.rbegin(), m.history.rend(),
-                               [&](const SegmentRecord& r) { return static_cast<double>(r.start) <= n; });
-  if (it == m.history.rend() || n > static_cast<double>(it->end)) return std::nullopt;
+  // The completed segments first, then the segment in progress (its NCO is known: next_record).
+  // At a segment boundary the completed segment answers (as before the segment in progress did).
+  const auto found = std::find_if(m.history.rbegin(), m.history.rend(),
+                                  [&](const SegmentRecord& r) { return static_cast<double>(r.start) <= n; });
+  std::optional<SegmentRecord> pending;
+  const SegmentRecord* it = nullptr;
+  if (found != m.history.rend() && n <= static_cast<double>(found->end)) {
+    it = &*found;
+  } else if (m.state != ChannelState::kLost && n >= static_cast<double>(m.seg_start) &&
+             (m.history.empty() || n > static_cast<double>(m.history.back().end))) {
+    pending = m.next_record();
+    if (n <= static_cast<double>(pending->end)) it = &*pending;
+  }
+  if (!it) return std::nullopt;
   const double dn = n - static_cast<double>(it->start);
   ChannelSnapshot s;
   s.code_epoch = it->code_epoch;
@@ -1008,6 +1040,12 @@ void TrackingChannel::advance_until(const SampleWindow& w, int64_t end_sample) {
 }
 
 WipeoffMode TrackingChannel::wipeoff_mode() const { return impl_->last_mode; }
+
+int64_t TrackingChannel::measurable_until_sample() const {
+  const Impl& m = *impl_;
+  if (m.state == ChannelState::kTracking && m.wipeoff_path()) return settled_sample();
+  return m.next_record().end;
+}
 
 int64_t TrackingChannel::settled_sample() const {
   const Impl& m = *impl_;

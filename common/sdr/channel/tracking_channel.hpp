@@ -54,7 +54,12 @@
 //
 // Measurement instants: the channel keeps the NCO state at the start of its recent segments, so
 // the receiver can ask for the replica's code and carrier phase at any sample instant they cover
-// (snapshot_at). The carrier phase is minus the replica's accumulated Doppler phase (cycles, the
+// (snapshot_at), the segment in progress included: the loops update only at segment ends, so the
+// NCO's start state and its code and carrier rates over a segment are fixed when it starts and its
+// replica at any of its samples is known before the samples are (the same numbers the correlator
+// will use: not an extrapolation). An epoch therefore need not wait for an L2 CM channel's 20 ms
+// period to end. The snapshot's status (C/N0, s_θ, coherent code, half cycle) is the channel's
+// when asked: in the segment in progress, that of its intervals completed so far. The carrier phase is minus the replica's accumulated Doppler phase (cycles, the
 // RINEX sign: L·λ grows with range, dL/dt = −f_D), continuous while the channel lives; a Costas loop's half-cycle ambiguity is resolved by
 // telemetry (set_polarity) and flagged until then.
 #include <array>
@@ -258,8 +263,14 @@ class TrackingChannel {
   // Processes every whole segment that `w` holds from next_sample() on. A window that no longer
   // holds next_sample() (the channel fell behind the retention) loses the channel (kLost).
   void advance(const SampleWindow& w);
-  // Replica state at fractional sample index n; nullopt outside the recent segments.
+  // Replica state at fractional sample index n; nullopt outside the recent segments and the
+  // segment in progress ([next_sample(), its end]; not for a lost channel).
   std::optional<ChannelSnapshot> snapshot_at(double n) const;
+  // Before this sample the replica and the wipeoff flag snapshot_at gives are final (the status
+  // fields are the channel's current ones): the end of the segment in progress (its NCO and its flag
+  // are set when it starts), or, on the wipeoff path in tracking, settled_sample() (an open
+  // interval's wipeoff flag is final only at its end).
+  int64_t measurable_until_sample() const;
   // Code epoch (primary period index) starting at the first sample `sample` of a segment, if recent.
   std::optional<int64_t> code_epoch_starting_at(int64_t sample) const;
   // Fractional sample index of the latest code epoch that starts a data symbol (tracking, symbol

@@ -821,17 +821,19 @@ struct Receiver::Impl {
     return e;
   }
 
+  // The epoch at band-0 sample n_e can be formed: every band holds its samples past n_e and every
+  // live channel's replica there is final (TrackingChannel::measurable_until_sample): a channel
+  // whose code period holding n_e is still in progress (L2 CM: 20 ms) answers from that period's
+  // NCO, set at its start, so the epoch does not wait for the period to end; with wipeoff the
+  // channels on the wipeoff path (GPS L1 C/A, SBAS) wait for the interval holding n_e to end (its
+  // contradiction test may re-flag it), the lagged SBAS ones sbas_lag_s behind.
   bool channels_past(double n_e) const {
     for (const auto& b : bands)
-      for (const auto& s : b.slots)
-        if (s.ch->state() != ChannelState::kLost && static_cast<double>(s.ch->next_sample()) <= n_e + 1.0) return false;
-    // With wipeoff, also every interval holding the instant completed (its wipeoff flag final).
-    if (wipeoff_active())
-      for (const auto& b : bands)
-        for (const auto& s : b.slots)
-          if (s.ch->state() != ChannelState::kLost && static_cast<double>(s.ch->settled_sample()) <= n_e + 1.0) return false;
-    for (const auto& b : bands)
       if (static_cast<double>(b.window.end_index()) <= n_e + 1.0) return false;
+    for (const auto& b : bands)
+      for (const auto& s : b.slots)
+        if (s.ch->state() != ChannelState::kLost && static_cast<double>(s.ch->measurable_until_sample()) <= n_e + 1.0)
+          return false;
     return true;
   }
 

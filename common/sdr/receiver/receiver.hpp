@@ -21,7 +21,11 @@
 //      it lists others of its system) is searched 10 times less often. SBAS: only the PRNs of
 //      sbas_prns and of the nav store. GPS L2C with L1 C/A on another band: no search, handed
 //      over from the satellite's L1 C/A once that knows its bit edges;
-//   5. epochs whose sample instant every live channel has passed are formed: GPS-time epochs
+//   5. epochs whose sample instant every band's samples have passed are formed, as soon as they
+//      have: each channel's replica at the instant comes from the code period holding it, the one in
+//      progress included (its NCO is set at its start: TrackingChannel::snapshot_at), so an epoch
+//      does not wait for an L2 CM channel's 20 ms period to end (with wipeoff, the wipeoff-path
+//      channels' interval holding the instant must have ended: below). GPS-time epochs
 //      every epoch_interval_s, each signal's pseudorange from its transmit time, carrier phase,
 //      Doppler, C/N0, s_θ (always), LLI (loss of lock since the signal's previous epoch,
 //      half-cycle unresolved) and the tracking flags (coherent code, wipeoff; docs/receiver.md
@@ -94,8 +98,9 @@ struct AcquisitionPolicy {
 //   * SBAS: the network's observed symbols reach the rover after the signal (station latency
 //     25-60 ms + the network), so with wipeoff active every SBAS channel runs sbas_lag_s behind the
 //     newest sample of its band (the band's SampleWindow retains that much more); epochs are formed
-//     once every channel, the lagged ones included, has passed the epoch's instant, so all
-//     observables of an epoch are at one GPS instant and the epochs come out sbas_lag_s later.
+//     once every channel on the wipeoff path (C/A, SBAS), the lagged ones included, has completed
+//     its interval holding the epoch's instant (its wipeoff flag final), so all observables of an
+//     epoch are at one GPS instant and the epochs come out sbas_lag_s later.
 //   * Galileo E1 B+C and GPS L2C CM+CL: `own_decisions` wipes the data component (E1-B, CM) by the
 //     sign of its own prompt (decision-directed, symbol = one code period) and adds it to the
 //     pilot's prompt in the carrier discriminator (atan2): the pilot fixes the half cycle, the

@@ -111,5 +111,72 @@ TEST(TrackingChannel, PullInRateTransientDoesNotThrowTrackingOffTheCarrier) {
   std::printf("channels off the carrier after 1.5 s: %d of 25\n", off);
 }
 
+
+// The replica of the segment in progress (snapshot_at between next_sample() and the segment's end,
+// before its samples are in) is the one the correlator then uses: the same code epoch, code phase,
+// carrier phase and Doppler, bit for bit, once the segment has been processed — through pull-in
+// (FLL/PLL and DLL updating at every period) and tracking. Blocks of 0.7 ms end inside the C/A
+// channel's 1 ms periods; for GPS L2C (2X, 20 ms CM periods) most blocks do. The L2C signal here
+// is not a real one (only the NCO is compared; the channel stays in pull-in).
+TEST(TrackingChannel, SnapshotOfTheSegmentInProgressIsTheReplicaItsCorrelationUses) {
+  for (const gnss::Signal sig : {gnss::signals::kGpsL1CA, gnss::signals::kGpsL2CML}) {
+    SCOPED_TRACE(sig.code());
+    const auto spec = signal_spec({gnss::System::Gps, 6}, sig);
+    ASSERT_TRUE(spec.ok());
+    const Baseband b = make_baseband(*spec, -30.0, 48.0, 1.2, 3);
+    ChannelOptions opt;
+    opt.sample_rate_hz = kFs;
+    auto ch = TrackingChannel::create(*spec, Handover{0.0, 0.0}, opt);
+    ASSERT_TRUE(ch.ok());
+    SampleWindow w(static_cast<int64_t>(0.2 * kFs));
+    const auto block = static_cast<size_t>(0.0007 * kFs);
+    std::vector<SampleWindow::Sample> x(block);
+    const std::complex<double> step = std::polar(1.0, kTwoPi * b.doppler_hz / kFs);
+    std::complex<double> z = 1.0;
+    std::vector<std::pair<double, ChannelSnapshot>> pending;  // asked before the segment's samples were in
+    int compared = 0, compared_tracking = 0;
+    for (size_t n0 = 0; n0 + block <= b.chips.size(); n0 += block) {
+      for (size_t i = 0; i < block; ++i) {
+        const std::complex<double> v = b.amplitude * static_cast<double>(b.chips[n0 + i]) * z + b.noise[n0 + i];
+        x[i] = {static_cast<int16_t>(std::lround(v.real())), static_cast<int16_t>(std::lround(v.imag()))};
+        z *= step;
+      }
+      w.append(static_cast<int64_t>(n0), x);
+      (*ch)->advance(w);
+      ASSERT_NE((*ch)->state(), ChannelState::kLost);
+      // Answered now from the segments completed since.
+      for (auto it = pending.begin(); it != pending.end();) {
+        if (it->first >= static_cast<double>((*ch)->next_sample())) {
+          ++it;
+          continue;
+        }
+        const auto now = (*ch)->snapshot_at(it->first);
+        ASSERT_TRUE(now.has_value());
+        EXPECT_EQ(now->code_epoch, it->second.code_epoch);
+        EXPECT_EQ(now->code_phase_chips, it->second.code_phase_chips);
+        EXPECT_EQ(now->carrier_phase_cyc, it->second.carrier_phase_cyc);
+        EXPECT_EQ(now->doppler_hz, it->second.doppler_hz);
+        ++compared;
+        if (now->state == ChannelState::kTracking) ++compared_tracking;
+        it = pending.erase(it);
+      }
+      // The segment in progress: known to its end, before its samples are.
+      const auto next = static_cast<double>((*ch)->next_sample());
+      const auto until = static_cast<double>((*ch)->measurable_until_sample());
+      ASSERT_GT(until, static_cast<double>(w.end_index()));
+      for (const double n : {next + 0.25, next + 0.37 * (until - next), until - 1.5}) {
+        const auto snap = (*ch)->snapshot_at(n);
+        ASSERT_TRUE(snap.has_value()) << n;
+        pending.emplace_back(n, *snap);
+      }
+      EXPECT_FALSE((*ch)->snapshot_at(until + 1.0).has_value());
+    }
+    std::printf("%s: %d snapshots of a segment in progress compared after it (%d in tracking)\n", sig.code().c_str(),
+                compared, compared_tracking);
+    EXPECT_GT(compared, 100);
+    if (sig == gnss::signals::kGpsL1CA) EXPECT_GT(compared_tracking, 100);
+  }
+}
+
 }  // namespace
 }  // namespace ldrn::sdr
