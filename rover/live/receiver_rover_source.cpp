@@ -44,6 +44,7 @@ gnss::Result<std::unique_ptr<ReceiverRoverSource>> ReceiverRoverSource::open(Rec
 }
 
 void ReceiverRoverSource::on_round(const source::ReceiverRound& r) {
+  last_round_ = std::chrono::system_clock::now();
   if (r.band0_read) arrivals_.emplace_back(r.end_sample, r.band0_pushed);
   // Arrival times are needed back to the sample of the oldest epoch not yet formed: 10 s kept.
   const auto keep = static_cast<int64_t>(10.0 * core_->sample_rate_hz());
@@ -74,7 +75,7 @@ gnss::Result<std::optional<source::SourceEpoch>> ReceiverRoverSource::next() {
                                      [](const auto& a, int64_t v) { return a.first < v; });
     if (it != arrivals_.end()) ref = it->second;
   }
-  out_.push_back(Out{se.epoch.time, ref});
+  out_.push_back(Out{se.epoch.time, ref, {}, std::max(ref, last_round_), std::chrono::system_clock::now()});
   if (!opt_.rinex_out.empty()) rinex_epochs_.push_back(se.epoch);
   return r;
 }
@@ -92,11 +93,19 @@ void ReceiverRoverSource::epoch_published(const gnss::GpsTime& t) {
   while (!out_.empty() && out_.front().t < t) out_.pop_front();  // given out, not published
   if (out_.empty() || !(out_.front().t == t)) return;
   using ms = std::chrono::duration<double, std::milli>;
-  const double total_ms = ms(std::chrono::system_clock::now() - out_.front().ref).count();
-  const double wait_ms = ms(out_.front().base_wait).count();
+  const auto now = std::chrono::system_clock::now();
+  const Out& o = out_.front();
+  const double total_ms = ms(now - o.ref).count();
+  const double wait_ms = ms(o.base_wait).count();
   latency_.add(total_ms);
   own_latency_.add(std::max(0.0, total_ms - wait_ms));
   base_wait_.add(wait_ms);
+  // A later due time (epoch_played) moves the reference past the formation: that part is 0.
+  const auto formed = std::max(o.formed, o.ref);
+  const auto handed = std::max(o.handed, formed);
+  split_formed_.add(ms(formed - o.ref).count());
+  split_handed_.add(ms(handed - formed).count());
+  split_solution_.add(std::max(0.0, ms(now - handed).count() - wait_ms));
   out_.pop_front();
 }
 
@@ -158,6 +167,13 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
                           "{} over {} epochs; without the wait for the base epoch {}; that wait {}",
                           sbas_lag_s_ > 0 ? fmt::format("; the SBAS lag of {:.3f} s not counted", sbas_lag_s_) : std::string(),
                           q(latency_), latency_.count(), q(own_latency_), q(base_wait_)));
+  v.push_back(fmt::format("rover receiver: latency split: to the end of the receiver round that formed the epoch {}; "
+                          "to its hand-over {}; to the Solution less the base wait {}",
+                          q(split_formed_), q(split_handed_), q(split_solution_)));
+  if (const auto rt = core_->realtime_status(); rt && rt->latency_ms_p50)
+    v.push_back(fmt::format("rover receiver: latency from the instant the epoch's band-0 sample was due (the pacer's) to its "
+                            "Solution p50 {} ms, p99 {} ms, max {} ms",
+                            f(rt->latency_ms_p50), f(rt->latency_ms_p99), f(rt->latency_ms_max)));
   v.push_back(fmt::format("rover receiver: data wipeoff {}", !wipeoff_given_ ? "off (no symbol source)"
                                                               : wipeoff_wired_ ? "source: the network's symbols (wiped when [wipeoff] enabled)"
                                                                                : "not in this receiver yet (the network's symbols are held and logged only)"));

@@ -24,7 +24,12 @@
 //     the one sbas_lag_s after its instant (the lagged SBAS channels need it before the epoch
 //     can be formed): the SBAS lag is not counted. The base wait is the network's (a station
 //     epoch published later than the rover's own); the rest is the rover's: receiver, RTK
-//     engine, outputs.
+//     engine, outputs. The same latency split (latency_split()): from the reference to the end
+//     of the receiver round that formed the epoch (the bands' reads and pushes of that round:
+//     the receiver), from there to next() handing it out (the rest of the round: the DDS poll
+//     hook, the realtime monitor; the navigation hand-over), and from there to the Solution less
+//     the base wait (the RTK engine and the outputs). realtime_status(): the pacer's latency, from
+//     the instant the epoch's band-0 sample was due (not when its block was pushed).
 // Errors: as source::ReceiverSource::open; a position given in the receiver options (the rover
 // solves its own); the RINEX file that cannot be written (finish).
 #include <atomic>
@@ -84,6 +89,12 @@ class ReceiverRoverSource final : public RoverSource {
   const sdr::LatencyWindow& latency() const { return latency_; }
   const sdr::LatencyWindow& latency_without_base_wait() const { return own_latency_; }
   const sdr::LatencyWindow& base_wait() const { return base_wait_; }
+  struct LatencySplit {
+    const sdr::LatencyWindow& to_formed;    // reference -> the end of the round that formed the epoch
+    const sdr::LatencyWindow& to_handed;    // -> next() handing it out
+    const sdr::LatencyWindow& to_solution;  // -> epoch_published(), less the base wait
+  };
+  LatencySplit latency_split() const { return {split_formed_, split_handed_, split_solution_}; }
   int64_t assistance_updates() const { return assistance_updates_; }
 
  private:
@@ -106,10 +117,13 @@ class ReceiverRoverSource final : public RoverSource {
     gnss::GpsTime t;
     std::chrono::system_clock::time_point ref;
     std::chrono::nanoseconds base_wait{0};
+    std::chrono::system_clock::time_point formed, handed;  // the end of the round that formed it; next() returning it
   };
+  std::chrono::system_clock::time_point last_round_{};  // the end of the receiver's last round (before the poll hook)
   std::deque<Out> out_;
   double sbas_lag_s_ = 0;  // the epochs' formation lag from SBAS wipeoff (s of samples), not counted
   sdr::LatencyWindow latency_{3000}, own_latency_{3000}, base_wait_{3000};
+  sdr::LatencyWindow split_formed_{3000}, split_handed_{3000}, split_solution_{3000};
   int64_t assistance_updates_ = 0;
   bool wipeoff_wired_ = false, wipeoff_given_ = false;
 };
