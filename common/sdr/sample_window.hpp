@@ -13,8 +13,13 @@ namespace ldrn::sdr {
 class SampleWindow {
  public:
   using Sample = std::complex<int16_t>;
-  // retain_samples: how many samples before the newest one stay addressable.
-  explicit SampleWindow(int64_t retain_samples) : retain_(retain_samples) {}
+  // retain_samples: how many samples before the newest one stay addressable. The buffer's whole
+  // capacity (kBufferFactor x the retention) is reserved here: grown by doubling, a 4 Msps
+  // window copied its samples at 64, 128, 256 and 512 ms of input, the last two 13 and 26 ms of
+  // CPU inside one push (bench/receiver/README.md, Show 7).
+  explicit SampleWindow(int64_t retain_samples) : retain_(retain_samples) {
+    buf_.reserve(static_cast<size_t>(std::max<int64_t>(0, kBufferFactor * retain_)));
+  }
 
   // Appends a block whose first sample has index first_index; a gap (first_index > end_index())
   // restarts the window at first_index (the caller counts the lost samples).

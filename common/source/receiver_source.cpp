@@ -76,6 +76,10 @@ gnss::Result<std::unique_ptr<ReceiverSource>> ReceiverSource::open(ReceiverSourc
     ro.shedding.max_channels = opt.receiver.max_channels_per_band;
     ro.shedding.min_channels = std::min(ro.shedding.min_channels, ro.shedding.max_channels);
     src->rt_.emplace(ro, pacing->clock);
+    // As ldrn_receiver --realtime: no page faults, no FFT planning and no whole search in a push.
+    sdr::configure_realtime_memory();
+    src->rx_->prepare();
+    src->rx_->set_shedding(src->rt_->shedding());
   }
   src->opt_ = std::move(opt);
   return src;

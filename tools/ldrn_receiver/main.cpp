@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -66,6 +67,8 @@ struct Args {
   std::vector<double> position;
   std::vector<double> approx_position;
   bool realtime = false;
+  bool profile = false;
+  bool pacing_only = false;
   double realtime_speed = 1.0;
   int64_t slice_points = sdr::LoadSheddingOptions{}.search_slice_points;
   double duration_s = 0;
@@ -139,19 +142,120 @@ double thread_cpu_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// The longest pushes (wall, CPU, s of samples), longest first.
+// The longest pushes (wall, thread CPU, s of samples, the receiver's phases on the monotonic
+// clock: Receiver::set_profile_clock), longest first: by
+// wall time (5) and by CPU time (8); and how many pushes took more than each budget of CPU.
 struct PushTime {
   double wall_s = 0, cpu_s = 0, data_s = 0;
+  sdr::PushProfile phases;
 };
-std::vector<PushTime> g_longest_pushes;
-void note_push(double wall_s, double cpu_s, double data_s) {
-  if (g_longest_pushes.size() == 5 && wall_s <= g_longest_pushes.back().wall_s) return;
-  if (g_longest_pushes.size() == 5) g_longest_pushes.pop_back();
-  g_longest_pushes.push_back({wall_s, cpu_s, data_s});
-  std::sort(g_longest_pushes.begin(), g_longest_pushes.end(), [](const PushTime& a, const PushTime& b) { return a.wall_s > b.wall_s; });
+std::vector<PushTime> g_longest_pushes, g_costliest_pushes;
+constexpr std::array<double, 5> kPushBudgets_ms{1, 2, 5, 10, 20};
+std::array<int64_t, kPushBudgets_ms.size()> g_pushes_over{};
+int64_t g_pushes = 0;
+void keep_top(std::vector<PushTime>& v, size_t n, const PushTime& p, double PushTime::*key) {
+  if (v.size() == n && p.*key <= v.back().*key) return;
+  if (v.size() == n) v.pop_back();
+  v.push_back(p);
+  std::sort(v.begin(), v.end(), [&](const PushTime& a, const PushTime& b) { return a.*key > b.*key; });
+}
+void note_push(double wall_s, double cpu_s, double data_s, const sdr::PushProfile& phases) {
+  const PushTime p{wall_s, cpu_s, data_s, phases};
+  keep_top(g_longest_pushes, 5, p, &PushTime::wall_s);
+  keep_top(g_costliest_pushes, 8, p, &PushTime::cpu_s);
+  ++g_pushes;
+  for (size_t i = 0; i < kPushBudgets_ms.size(); ++i) g_pushes_over[i] += cpu_s * 1e3 > kPushBudgets_ms[i];
+}
+nlohmann::json push_json(const PushTime& p) {
+  nlohmann::json ph = nlohmann::json::object();
+  for (int k = 0; k < sdr::kPushPhases; ++k)
+    if (p.phases.phase_s[static_cast<size_t>(k)] >= 5e-5)
+      ph[sdr::to_string(static_cast<sdr::PushPhase>(k))] = std::round(p.phases.phase_s[static_cast<size_t>(k)] * 1e5) / 100;
+  return {{"data_s", std::round(p.data_s * 1000) / 1000}, {"wall_ms", std::round(p.wall_s * 1e5) / 100},
+          {"cpu_ms", std::round(p.cpu_s * 1e5) / 100}, {"phases_ms", ph}};
 }
 
 nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+// The pacers' wake-up latencies: counts per bin ("<50us", "50-100us", ..., ">=500000us"), the
+// bound of the 50/99/99.9 % quantiles, and the largest ones with their instant on the monotonic
+// clock (the same time base in every process: two runs side by side compare).
+nlohmann::json wakeups_json(const sdr::io::WakeupHistogram& h, const std::vector<std::pair<double, double>>& latest) {
+  nlohmann::json bins = nlohmann::json::array();
+  const auto& e = sdr::io::kWakeupBinEdges_us;
+  for (size_t i = 0; i < h.counts.size(); ++i) {
+    const std::string lo = i == 0 ? "0" : fmt::format("{:g}", e[i - 1]);
+    const std::string hi = i < e.size() ? fmt::format("{:g}", e[i]) : "inf";
+    bins.push_back({{"us", lo + "-" + hi}, {"count", h.counts[i]}});
+  }
+  nlohmann::json lw = nlohmann::json::array();
+  for (const auto& [due_s, ms] : latest) lw.push_back({{"monotonic_s", std::round(due_s * 1e4) / 1e4}, {"late_ms", std::round(ms * 100) / 100}});
+  return {{"sleeps", h.total()},
+          {"bins", bins},
+          {"p50_below_us", opt_json(h.quantile_bound_us(0.5))},
+          {"p99_below_us", opt_json(h.quantile_bound_us(0.99))},
+          {"p999_below_us", opt_json(h.quantile_bound_us(0.999))},
+          {"latest", lw}};
+}
+
+// --pacing-only: the streams read and paced exactly as a --realtime run reads them, nothing
+// pushed: the platform's part (wake-ups, reads) without any receiver work.
+int run_pacing_only(std::vector<sdr::ReceiverStream>& streams, int64_t max_samples, const std::string& json) {
+  const double fs = streams.front().band.sample_rate_hz;
+  const auto block = static_cast<size_t>(std::llround(fs * 0.002));
+  std::vector<std::complex<int16_t>> k;
+  int64_t done = 0;
+  const auto t0 = Clock::now();
+  for (bool end = false; !end && done < max_samples;)
+    for (size_t i = 0; i < streams.size(); ++i) {
+      auto r = sdr::read_block(streams[i], block, k);
+      if (!r) return fail(r.error().message());
+      if (!r->has_value()) {
+        end = true;
+        break;
+      }
+      if (i == 0) done = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
+    }
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  sdr::io::WakeupHistogram h;
+  std::vector<std::pair<double, double>> latest;
+  nlohmann::json j;
+  int64_t late = 0, ours = 0, source = 0, platform = 0, blocks = 0;
+  double max_read_ms = 0, max_lag_ms = 0;
+  for (const auto& s : streams) {
+    const auto& ps = s.paced->stats();
+    for (size_t b = 0; b < h.counts.size(); ++b) h.counts[b] += ps.wakeups.counts[b];
+    for (const auto& [due, l] : ps.latest_wakeups)
+      latest.emplace_back(std::chrono::duration<double>(due).count(), std::chrono::duration<double>(l).count() * 1e3);
+    late += ps.blocks_late;
+    ours += ps.blocks_late_ours;
+    source += ps.blocks_late_source;
+    platform += ps.blocks_late_platform;
+    blocks += ps.blocks;
+    max_read_ms = std::max(max_read_ms, std::chrono::duration<double>(ps.max_read).count() * 1e3);
+    max_lag_ms = std::max(max_lag_ms, std::chrono::duration<double>(ps.max_lag).count() * 1e3);
+  }
+  std::sort(latest.begin(), latest.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+  if (latest.size() > sdr::io::kLatestWakeups) latest.resize(sdr::io::kLatestWakeups);
+  j["mode"] = "pacing_only";
+  j["data_s"] = static_cast<double>(done) / fs;
+  j["wall_s"] = wall_s;
+  j["blocks"] = blocks;
+  j["overruns"] = late;
+  j["overruns_by_cause"] = {{"ours", ours}, {"source", source}, {"platform", platform}};
+  j["max_source_lag_ms"] = max_lag_ms;
+  j["max_read_ms"] = max_read_ms;
+  j["wakeups"] = wakeups_json(h, latest);
+  if (!json.empty()) {
+    std::ofstream f(json);
+    f << j.dump(2) << "\n";
+    if (!f) return fail(json + ": cannot write");
+  }
+  std::fprintf(stderr, "ldrn_receiver --pacing-only: %.2f s of samples in %.2f s, %lld blocks late (%lld platform), latest wake-up %.2f ms\n",
+               static_cast<double>(done) / fs, wall_s, static_cast<long long>(late), static_cast<long long>(platform),
+               latest.empty() ? 0.0 : latest.front().second);
+  return 0;
+}
 
 int run(const Args& a) {
   auto opt = sdr::receiver_options(a.config, a.sets);
@@ -189,10 +293,17 @@ int run(const Args& a) {
   auto opened = sdr::open_streams(specs, pacing);
   if (!opened) return fail(opened.error().message());
   auto& streams = *opened;
+  if (a.pacing_only) {
+    if (!a.realtime) return fail("--pacing-only: needs --realtime");
+    return run_pacing_only(streams, a.duration_s > 0 ? static_cast<int64_t>(a.duration_s * streams.front().band.sample_rate_hz) : INT64_MAX,
+                           a.json);
+  }
   std::vector<sdr::BandConfig> bands;
   for (const auto& s : streams) bands.push_back(s.band);
   auto rx = sdr::Receiver::create(bands, *opt);
   if (!rx) return fail(rx.error().message());
+  if (a.realtime || a.profile)
+    (*rx)->set_profile_clock([] { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); });
   if (!a.nav.empty()) {
     auto file = nav::read_nav(a.nav);
     if (!file) return fail(file.error().message());
@@ -237,6 +348,11 @@ int run(const Args& a) {
   rt_opt.latency_window = 1u << 20;  // the whole run (5 Hz: 58 h)
   rt_opt.shedding.search_slice_points = a.slice_points;
   sdr::RealtimeMonitor monitor(rt_opt, pacing_clock);
+  if (a.realtime) {
+    if (!sdr::configure_realtime_memory()) std::fprintf(stderr, "ldrn_receiver: mallopt refused: searches may page-fault\n");
+    (*rx)->prepare();                        // FFT plans before the first sample is due
+    (*rx)->set_shedding(monitor.shedding());  // sliced searches from the first push
+  }
   int64_t done = 0;
   double next_progress_s = 10;
   const auto t0 = Clock::now();
@@ -255,7 +371,8 @@ int run(const Args& a) {
       const auto w0 = Clock::now();
       const double c0 = thread_cpu_s();
       if (auto st = (*rx)->push(static_cast<int>(i), (*r)->first_sample_index, k); !st.ok()) return fail(st.error().message());
-      note_push(std::chrono::duration<double>(Clock::now() - w0).count(), thread_cpu_s() - c0, static_cast<double>(done) / fs);
+      note_push(std::chrono::duration<double>(Clock::now() - w0).count(), thread_cpu_s() - c0, static_cast<double>(done) / fs,
+                (*rx)->last_push_profile());
       if (i == 0) done = (*r)->first_sample_index + static_cast<int64_t>((*r)->samples);
     }
     // Traced 0.3 s behind the newest sample: every channel (SBAS lagged by sbas_lag_s < 0.5 s at
@@ -396,6 +513,11 @@ int run(const Args& a) {
                      {"searches_outlived", diag.searches_outlived},
                      {"shedding_at_end", c.shedding_now.searches_paused || c.shedding_now.channel_cap.has_value()}};
     j["overruns"] = c.overruns;  // blocks delivered > 10 ms after their due time (the receiver was behind)
+    if (c.overruns_attributed)    // io/pacing.hpp: ours / the source's I/O / the platform not running us
+      j["overruns_by_cause"] = {{"ours", c.overruns_ours}, {"source", c.overruns_source}, {"platform", c.overruns_platform},
+                                {"max_lag_ours_ms", c.max_lag_ours_ms}};
+    j["busy_share"] = c.busy_from_cpu ? "thread CPU time" : "1 - waited / elapsed";
+    j["wakeups"] = wakeups_json(c.wakeups, c.latest_wakeups);
     j["max_source_lag_ms"] = c.max_source_lag_ms;
     j["max_read_ms"] = c.max_read_ms;  // the source's own stalls (file I/O)
     j["reads_over_10ms"] = c.reads_over_late_threshold;
@@ -403,11 +525,17 @@ int run(const Args& a) {
     nlohmann::json wl = nlohmann::json::array();
     for (const auto& [t, ms] : c.worst_lags) wl.push_back({{"data_s", std::round(t * 1000) / 1000}, {"backlog_ms", std::round(ms * 100) / 100}});
     j["worst_backlogs"] = wl;
-    nlohmann::json lp = nlohmann::json::array();
-    for (const auto& p : g_longest_pushes)
-      lp.push_back({{"data_s", std::round(p.data_s * 1000) / 1000}, {"wall_ms", std::round(p.wall_s * 1e5) / 100},
-                    {"cpu_ms", std::round(p.cpu_s * 1e5) / 100}});
-    j["longest_pushes"] = lp;  // wall >> cpu: the thread was not running (scheduling), not our work
+  }
+  if (a.realtime || a.profile) {
+    nlohmann::json lp = nlohmann::json::array(), cp = nlohmann::json::array();
+    for (const auto& p : g_longest_pushes) lp.push_back(push_json(p));
+    for (const auto& p : g_costliest_pushes) cp.push_back(push_json(p));
+    j["longest_pushes"] = lp;     // by wall time; wall >> cpu: the thread was not running (scheduling), not our work
+    j["costliest_pushes"] = cp;   // by thread CPU time, with the receiver's phases
+    nlohmann::json over = nlohmann::json::object();
+    for (size_t i = 0; i < kPushBudgets_ms.size(); ++i) over[fmt::format("{:g}", kPushBudgets_ms[i])] = g_pushes_over[i];
+    j["pushes"] = g_pushes;
+    j["pushes_over_cpu_ms"] = over;
   }
   if (!a.json.empty()) {
     std::ofstream f(a.json);
@@ -442,6 +570,9 @@ int main(int argc, char** argv) {
   app.add_option("--nav", a.nav, "RINEX navigation file as assistance (ephemerides are decoded from the signals anyway)");
   app.add_option("--nav-out", a.nav_out, "RINEX 3 navigation output: the ephemerides the receiver holds at the end");
   app.add_flag("--realtime", a.realtime, "pace the input at its sample rate, as a front end delivers it");
+  app.add_flag("--pacing-only", a.pacing_only,
+               "with --realtime: read and pace the input, push nothing (the platform's wake-ups and reads alone)");
+  app.add_flag("--profile", a.profile, "CPU time of every push by phase (on with --realtime): costliest_pushes in the JSON");
   app.add_option("--realtime-speed", a.realtime_speed, "with --realtime: pace at this multiple of the sample rate (tests of shedding)");
   app.add_option("--realtime-slice-points", a.slice_points,
                  "with --realtime: acquisition work per block, correlation points (default 160000; 0 = whole searches, "

@@ -3,6 +3,24 @@
 // would have arrived from a front end running at the stream's sample rate (times speed_factor),
 // measured on a steady clock from the first block. A consumer slower than that is never held
 // back further; the lag is counted (PacingStats) so overruns can be reported.
+//
+// Why a block was late (PacingStats::blocks_late_ours / _source / _platform), from measured
+// data per block, with a clock that knows the calling thread's CPU time (PacingClock::thread_cpu;
+// the steady clock does: CLOCK_THREAD_CPUTIME_ID). Between the deliveries of blocks k−1 and k
+// the consumer's thread used c_k of CPU (its processing, the read's own CPU) and the read took
+// w_k of wall time (an upper bound of its I/O wait: a page-cache read of a 2 ms block is a few µs
+// of CPU; one thread-CPU read per block, as those cost ~1.4 µs each here). On a core of its own, never preempted and never
+// woken late, block k would have been delivered at
+//   h_k = max(due_k, h_{k−1} + c_k)                  (h_0 = the first delivery)
+// and, with the source's I/O waits too, at g_k = max(due_k, g_{k−1} + c_k + w_k). A late block
+// (delivered > late_threshold after due_k) is
+//   ours      when h_k − due_k > late_threshold: our own processing alone would have made it late;
+//   source    else when g_k − due_k > late_threshold: the reads' I/O waits made it late;
+//   platform  else: the thread was not running while it could have (woken late from its sleep,
+//             preempted by another process, a descheduled vCPU).
+// A 100 ms gap in which the thread does not run makes ~45 blocks of 2 ms late, all "platform"
+// (h and g stay on time); a 28 ms push makes the next ~10 late, all "ours".
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -23,9 +41,26 @@ class PacingClock {
   virtual ~PacingClock() = default;
   virtual std::chrono::nanoseconds now() const = 0;
   virtual void sleep_until(std::chrono::nanoseconds t) = 0;
+  // The CPU time the calling thread has used, if the clock knows it (the late-block attribution
+  // and the monitor's busy share need it).
+  virtual std::optional<std::chrono::nanoseconds> thread_cpu() const { return std::nullopt; }
 };
-// std::chrono::steady_clock.
+// std::chrono::steady_clock (CLOCK_MONOTONIC: one time base for every process on the machine,
+// so two runs' wake-up events can be compared), thread CPU time from CLOCK_THREAD_CPUTIME_ID.
 std::shared_ptr<PacingClock> steady_pacing_clock();
+
+// Wake-up latencies (how long after its due time a sleep returned), counted in fixed bins:
+// bin i holds latencies in [kWakeupBinEdges_us[i-1], kWakeupBinEdges_us[i]) µs (bin 0 from 0,
+// the last one open-ended).
+inline constexpr std::array<double, 13> kWakeupBinEdges_us{50, 100, 200, 500, 1e3, 2e3, 5e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5};
+struct WakeupHistogram {
+  std::array<std::int64_t, kWakeupBinEdges_us.size() + 1> counts{};
+  void add(std::chrono::nanoseconds late);
+  std::int64_t total() const;
+  // The smallest bin edge (µs) at or above which fewer than (1 - p) of the wake-ups lie: an upper
+  // bound of the p-quantile; none while empty or when it falls in the open-ended bin.
+  std::optional<double> quantile_bound_us(double p) const;
+};
 
 // The pacing arithmetic: when the sample with index `samples_delivered - 1` is due.
 class Pacer {
@@ -50,7 +85,18 @@ struct PacingStats {
   std::int64_t reads_over_late_threshold = 0;
   // How long after the due time a sleep returned (the thread was woken late: scheduling).
   std::chrono::nanoseconds max_oversleep{0};
+  WakeupHistogram wakeups;  // every sleep's wake-up latency
+  // The largest wake-up latencies: (the due instant on the pacing clock, latency), largest first
+  // (kLatestWakeups of them).
+  std::vector<std::pair<std::chrono::nanoseconds, std::chrono::nanoseconds>> latest_wakeups;
+  // blocks_late by cause (the header's attribution; all zero when the clock has no thread_cpu).
+  std::int64_t blocks_late_ours = 0;
+  std::int64_t blocks_late_source = 0;
+  std::int64_t blocks_late_platform = 0;
+  bool attributed = false;  // the clock gave thread CPU times: the three counts sum to blocks_late
+  std::chrono::nanoseconds max_lag_ours{0};  // h_k − due_k at its largest
 };
+inline constexpr std::size_t kLatestWakeups = 10;
 
 // The start instant shared by the aligned streams of one front end (L1 and L2 from sample-time
 // aligned recordings or pipes): the first block of any of them starts the clock of all, so
@@ -87,6 +133,8 @@ class PacedSampleSource final : public SampleSource {
  private:
   void pace(const std::optional<BlockInfo>& block);
   void note_read(std::chrono::nanoseconds d);
+  template <class Sample>
+  gnss::Result<std::optional<BlockInfo>> read(std::size_t max_samples, std::vector<Sample>& out);
 
   std::unique_ptr<SampleSource> inner_;
   PacingOptions opt_;
@@ -96,6 +144,10 @@ class PacedSampleSource final : public SampleSource {
   std::optional<std::chrono::nanoseconds> start_;
   std::int64_t start_index_ = 0;
   PacingStats stats_;
+  // Attribution state: the thread CPU at the last delivery, the hypothetical deliveries h and g,
+  // the read's I/O wait since the last delivery.
+  std::optional<std::chrono::nanoseconds> cpu_at_delivery_;
+  std::chrono::nanoseconds h_{0}, g_{0}, io_wait_{0};
 };
 
 }  // namespace ldrn::sdr::io

@@ -1,9 +1,17 @@
 #include "common/sdr/receiver/realtime.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 
 namespace ldrn::sdr {
+
+bool configure_realtime_memory() {
+  const bool mmap_ok = mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024) == 1;
+  const bool trim_ok = mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1;
+  return mmap_ok && trim_ok;
+}
 
 sdr::Shedding LoadShedder::update(double now_s, double lag_s, double busy, int channels) {
   stats_.max_lag_s = std::max(stats_.max_lag_s, lag_s);
@@ -18,7 +26,12 @@ sdr::Shedding LoadShedder::update(double now_s, double lag_s, double busy, int c
     paused_since_s_.reset();
   }
   // 2. channels: one step down per cap_step_s while far behind, one step up per calm hold
-  if (lag_s > opt_.cap_lag_s && busy > opt_.cap_busy) {
+  if (lag_s <= opt_.cap_lag_s)
+    behind_since_s_.reset();
+  else if (!behind_since_s_)
+    behind_since_s_ = now_s;
+  const bool sustained = behind_since_s_ && now_s - *behind_since_s_ >= opt_.sustained_s;
+  if (lag_s > opt_.cap_lag_s && (busy > opt_.cap_busy || sustained)) {
     calm_since_s_.reset();
     // Only channels beyond min_channels are shed (a start-up backlog with few channels costs none).
     if (channels > opt_.min_channels && (!last_step_s_ || now_s - *last_step_s_ >= opt_.cap_step_s)) {
@@ -69,6 +82,12 @@ RealtimeMonitor::RealtimeMonitor(const RealtimeOptions& opt, std::shared_ptr<io:
 
 double RealtimeMonitor::now_s() const { return std::chrono::duration<double>(clock_->now()).count(); }
 
+std::optional<double> RealtimeMonitor::cpu_s() const {
+  const auto c = clock_->thread_cpu();
+  if (!c) return std::nullopt;
+  return std::chrono::duration<double>(*c).count();
+}
+
 double RealtimeMonitor::waited_s(const std::vector<ReceiverStream>& streams) {
   double w = 0;
   for (const auto& s : streams)
@@ -88,10 +107,12 @@ bool RealtimeMonitor::after_round(Receiver& rx, const std::vector<ReceiverStream
   lag_s_ = now - std::chrono::duration<double>(*due).count();
   note_lag(static_cast<double>(end_index - first_index_) / fs_, lag_s_ * 1e3);
   const double waited = waited_s(streams);
-  if (!busy_mark_) busy_mark_ = {now, waited};
-  if (now - busy_mark_->first >= 1.0) {
-    busy_ = std::clamp(1.0 - (waited - busy_mark_->second) / (now - busy_mark_->first), 0.0, 1.0);
-    busy_mark_ = {now, waited};
+  if (!busy_mark_) busy_mark_ = BusyMark{now, waited, cpu_s()};
+  if (const double dt = now - busy_mark_->now_s; dt >= 1.0) {
+    const auto cpu = cpu_s();  // once a window: a thread-CPU read costs ~1.4 µs here
+    busy_ = cpu && busy_mark_->cpu_s ? std::clamp((*cpu - *busy_mark_->cpu_s) / dt, 0.0, 1.0)
+                                     : std::clamp(1.0 - (waited - busy_mark_->waited_s) / dt, 0.0, 1.0);
+    busy_mark_ = BusyMark{now, waited, cpu};
   }
   int running = 0;
   for (const auto& c : rx.channels()) running += c.state != ChannelState::kLost;
@@ -145,14 +166,27 @@ RealtimeCounters RealtimeMonitor::counters(const Receiver& rx, const std::vector
   }
   c.waited_s = waited_s(streams);
   if (c.elapsed_s - c.waited_s > 0 && c.data_s > 0) c.processing_rtf = c.data_s / (c.elapsed_s - c.waited_s);
+  c.overruns_attributed = true;
   for (const auto& s : streams) {
     if (!s.paced) continue;
     c.overruns += s.paced->stats().blocks_late;
     c.max_source_lag_ms = std::max(c.max_source_lag_ms, std::chrono::duration<double>(s.paced->stats().max_lag).count() * 1e3);
     c.max_read_ms = std::max(c.max_read_ms, std::chrono::duration<double>(s.paced->stats().max_read).count() * 1e3);
     c.reads_over_late_threshold += s.paced->stats().reads_over_late_threshold;
-    c.max_oversleep_ms = std::max(c.max_oversleep_ms, std::chrono::duration<double>(s.paced->stats().max_oversleep).count() * 1e3);
+    const auto& ps = s.paced->stats();
+    c.max_oversleep_ms = std::max(c.max_oversleep_ms, std::chrono::duration<double>(ps.max_oversleep).count() * 1e3);
+    c.overruns_ours += ps.blocks_late_ours;
+    c.overruns_source += ps.blocks_late_source;
+    c.overruns_platform += ps.blocks_late_platform;
+    c.overruns_attributed = c.overruns_attributed && ps.attributed;
+    c.max_lag_ours_ms = std::max(c.max_lag_ours_ms, std::chrono::duration<double>(ps.max_lag_ours).count() * 1e3);
+    for (size_t i = 0; i < c.wakeups.counts.size(); ++i) c.wakeups.counts[i] += ps.wakeups.counts[i];
+    for (const auto& [due, late] : ps.latest_wakeups)
+      c.latest_wakeups.emplace_back(std::chrono::duration<double>(due).count(), std::chrono::duration<double>(late).count() * 1e3);
   }
+  std::sort(c.latest_wakeups.begin(), c.latest_wakeups.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+  if (c.latest_wakeups.size() > io::kLatestWakeups) c.latest_wakeups.resize(io::kLatestWakeups);
+  c.busy_from_cpu = cpu_s().has_value();
   c.worst_lags = worst_;
   const auto& ss = shedder_.stats();
   c.search_pause_events = ss.pause_events;

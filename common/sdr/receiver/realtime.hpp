@@ -13,8 +13,12 @@
 //                     epochs, max over the run;
 //   backlog (lag)   = now − the due instant of the newest sample pushed, s (0 to a few ms when
 //                     the receiver keeps up);
-//   busy share      = 1 − (time the pacers slept waiting for samples) / (time elapsed), over
-//                     about the last second (1 = never caught up);
+//   busy share      = the thread's CPU time / the time elapsed, over about the last second
+//                     (PacingClock::thread_cpu: CLOCK_THREAD_CPUTIME_ID; 1 = a whole core): time
+//                     the thread was runnable but another process (or the host) ran is not ours,
+//                     so preemption does not read as overload. A clock without thread CPU time
+//                     (none in the product) falls back to 1 − (time the pacers slept) / (time
+//                     elapsed), which counts preemption as busy;
 //   processing real-time factor = data seconds pushed / (elapsed − waited) seconds: how many
 //                     times faster than the samples arrive the receiver processes them here
 //                     (includes time other processes took from its core);
@@ -25,14 +29,19 @@
 // the backlog, the busy share and the channels running. Output: sdr::Shedding, in its order:
 //   lag > pause_lag_s                        -> acquisition searches paused, until lag <
 //                                               resume_lag_s (searches run in the slack only);
-//   lag > cap_lag_s and busy > cap_busy,
+//   lag > cap_lag_s and (busy > cap_busy, or
+//     the lag above cap_lag_s for the whole
+//     last sustained_s),
 //     still, every cap_step_s                -> channel cap one below the channels running, down
 //                                               to min_channels (lowest C/N0 released first;
 //                                               never with min_channels or fewer running);
 //   lag < recover_lag_s for recover_hold_s   -> cap + 1 (a cap at max_channels is lifted).
-// A backlog with idle time in between is scheduling (another process on the core), which no
-// channel shed would cure: channels are shed only when the receiver is also never idle. Samples
-// are never dropped: the sources block, and the backlog shows in the counters.
+// A backlog while the receiver used little of the core is scheduling (another process on the
+// core, the host), which no channel shed would cure: channels are shed when the receiver itself
+// uses the core (busy share in CPU time), or when it has not caught up for sustained_s (the share
+// of the core it is given, however small, is short of its need: then shedding does cure it;
+// preemption in bursts, after which it catches up, does not count).
+// Samples are never dropped: the sources block, and the backlog shows in the counters.
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -57,6 +66,7 @@ struct LoadSheddingOptions {
   int max_channels = 12;  // the configured channels per band
   double recover_lag_s = 0.02;
   double recover_hold_s = 5.0;
+  double sustained_s = 10.0;
   // Bounded work (always, on a paced source): searches in slices of at most this many
   // correlation points per block (Shedding::search_slice_points): 4 C/A bins at 4 Msps
   // (~0.4 ms), one E1 B+C or L2 CM bin. 0: whole searches.
@@ -90,6 +100,7 @@ class LoadShedder {
   std::optional<double> last_step_s_;   // last time the cap was lowered
   std::optional<double> calm_since_s_;  // lag below recover_lag_s since
   std::optional<double> paused_since_s_;
+  std::optional<double> behind_since_s_;  // lag above cap_lag_s at every update since
 };
 
 // Latencies (ms): percentiles over the last `window` values, count and maximum over all.
@@ -141,7 +152,27 @@ struct RealtimeCounters {
   double max_read_ms = 0;              // the longest read inside a source (its own stall)
   int64_t reads_over_late_threshold = 0;
   double max_oversleep_ms = 0;  // the latest wake-up after a pacer's sleep (scheduling)
+  // Overruns by cause (io/pacing.hpp: ours = our processing alone would have made the block late;
+  // source = the reads' I/O waits; platform = the thread did not run while it could have); all
+  // when overruns_attributed.
+  int64_t overruns_ours = 0, overruns_source = 0, overruns_platform = 0;
+  bool overruns_attributed = false;
+  double max_lag_ours_ms = 0;  // the largest lateness our processing alone would have caused
+  io::WakeupHistogram wakeups;  // the pacers' sleeps' wake-up latencies (summed over the streams)
+  // The largest wake-up latencies: (the due instant on the pacing clock s, latency ms).
+  std::vector<std::pair<double, double>> latest_wakeups;
+  bool busy_from_cpu = false;   // the busy share was the thread's CPU time (PacingClock::thread_cpu)
 };
+
+// Memory for a paced run (process-wide; call once before pacing starts): glibc's malloc serves
+// every size up to 32 MiB from its heap (M_MMAP_THRESHOLD at its maximum) and never returns freed
+// memory to the system (M_TRIM_THRESHOLD), so the buffers a search allocates and frees (its
+// samples as floats and their copy, 320 KB each for C/A at 4 Msps; the FFT scratch) reuse pages
+// already resident. Without it each was a fresh mmap whose first touches page-faulted: the
+// conversion of a C/A search's 40 000 samples took 0.6-1.7 ms and their copy ~1 ms inside one push
+// (bench/receiver/README.md, Show 7), where either is ~0.05 ms on resident memory. The heap then
+// stays at its peak size (the receiver's is tens of MB). False where mallopt refused.
+bool configure_realtime_memory();
 
 class RealtimeMonitor {
  public:
@@ -171,7 +202,12 @@ class RealtimeMonitor {
   LoadShedder shedder_;
   LatencyWindow latency_;
   int64_t without_due_ = 0;
-  std::optional<std::pair<double, double>> busy_mark_;  // (clock s, waited s) at the window start
+  struct BusyMark {
+    double now_s = 0, waited_s = 0;
+    std::optional<double> cpu_s;
+  };
+  std::optional<BusyMark> busy_mark_;  // at the busy window's start
+  std::optional<double> cpu_s() const;
   double busy_ = 0, lag_s_ = 0;
   void note_lag(double data_s, double lag_ms);
   static constexpr size_t kWorstLags = 5;

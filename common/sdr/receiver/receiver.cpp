@@ -124,6 +124,28 @@ struct Band {
 }  // namespace
 
 struct Receiver::Impl {
+  // --- push profile (Receiver::set_profile_clock) --------------------------------------------
+  std::function<double()> prof_clock;
+  PushProfile prof;
+  PushPhase prof_phase = PushPhase::kOther;
+  double prof_mark = 0;
+  // Time since the last mark goes to the current phase; then `p` is current.
+  void phase_to(PushPhase p) {
+    if (!prof_clock) return;
+    const double t = prof_clock();
+    prof.phase_s[static_cast<size_t>(prof_phase)] += t - prof_mark;
+    prof_mark = t;
+    prof_phase = p;
+  }
+  struct PhaseScope {
+    Impl& m;
+    PushPhase prev;
+    PhaseScope(Impl& im, PushPhase p) : m(im), prev(im.prof_phase) { m.phase_to(p); }
+    ~PhaseScope() { m.phase_to(prev); }
+    PhaseScope(const PhaseScope&) = delete;
+    PhaseScope& operator=(const PhaseScope&) = delete;
+  };
+
   ReceiverOptions opt;
   std::vector<Band> bands;
   nav::NavStore nav;
@@ -242,7 +264,11 @@ struct Receiver::Impl {
     auto& p = *b.pending;
     const int bins = static_cast<int>(std::max<int64_t>(1, *shedding.search_slice_points / std::max<int64_t>(1, p.acq.points_per_bin())));
     ++diag.search_slices;
-    const auto r = p.acq.step_search(bins);
+    std::optional<AcqResult> r;
+    {
+      PhaseScope ph(*this, PushPhase::kSearchSlice);
+      r = p.acq.step_search(bins);
+    }
     if (!r) return;
     auto c = std::find_if(b.candidates.begin(), b.candidates.end(), [&](const Candidate& x) { return x.sat == p.sat && x.signal == p.signal; });
     if (c != b.candidates.end() && !tracked(b, p.sat, p.signal)) {
@@ -257,6 +283,7 @@ struct Receiver::Impl {
   }
 
   void search(Band& b) {
+    PhaseScope ph(*this, PushPhase::kSearchSetup);
     if (shedding.searches_paused) {
       ++diag.shed_search_rounds;
       return;
@@ -336,8 +363,12 @@ struct Receiver::Impl {
         continue_search(b);  // its first slice now; one search in progress per band
         break;
       }
-      const auto r = acq->search(xf);
-      conclude(b, c, r ? std::optional<AcqResult>(*r) : std::nullopt, n0, end, retry_factor);
+      std::optional<AcqResult> r;
+      {
+        PhaseScope slice_ph(*this, PushPhase::kSearchSlice);
+        if (auto whole = acq->search(xf)) r = *whole;
+      }
+      conclude(b, c, r, n0, end, retry_factor);
     }
     // Searched candidates go to the back of the list so every signal gets its turn.
     std::stable_partition(b.candidates.begin(), b.candidates.end(),
@@ -373,6 +404,7 @@ struct Receiver::Impl {
   }
 
   void start_channel(Band& b, const Candidate& c, double code_epoch_sample, double doppler_hz) {
+    PhaseScope ph(*this, PushPhase::kChannelStart);
     auto spec = signal_spec(c.sat, c.signal);
     if (!spec) return;
     ChannelOptions co = opt.channel;
@@ -600,6 +632,7 @@ struct Receiver::Impl {
   }
 
   void telemetry(Slot& s) {
+    PhaseScope ph(*this, prof_phase == PushPhase::kCatchUp ? PushPhase::kCatchUp : PushPhase::kTelemetry);
     const auto& spec = s.ch->spec();
     const auto symbols = s.ch->take_symbols();
     auto it = decoders.find({spec.sat, spec.signal});
@@ -716,6 +749,7 @@ struct Receiver::Impl {
   // One channel over the band's samples: as far as they go, or sbas_lag_s short of them (SBAS with
   // wipeoff), the known symbols of the periods it is about to integrate fed first.
   void advance_slot(Band& b, Slot& s) {
+    PhaseScope ph(*this, prof_phase == PushPhase::kCatchUp ? PushPhase::kCatchUp : PushPhase::kTrack);
     if (!wipeoff_active()) {
       s.ch->advance(b.window);
       return;
@@ -883,6 +917,7 @@ struct Receiver::Impl {
   }
 
   void form_epochs() {
+    PhaseScope ph(*this, PushPhase::kEpochs);
     if (!clock) return;
     if (!next_epoch) {
       const auto t = time_of(static_cast<double>(bands.front().window.end_index()));
@@ -990,6 +1025,12 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
   Impl& m = *impl_;
   if (band < 0 || band >= static_cast<int>(m.bands.size())) return gnss::Error{"receiver", "no band " + std::to_string(band)};
   Band& b = m.bands[static_cast<size_t>(band)];
+  if (m.prof_clock) {
+    m.prof = {};
+    m.prof_phase = PushPhase::kOther;
+    m.prof_mark = m.prof_clock();
+  }
+  const double prof_t0 = m.prof_mark;
   if (b.window.end_index() != first_index && b.window.end_index() != b.window.first_index()) ++m.diag.sample_gaps;
   b.window.append(first_index, block);
   for (auto& s : b.slots) {
@@ -1020,11 +1061,18 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
   m.apply_channel_cap(b);
   m.search(b);
   // Newly started channels catch up over the retained samples.
-  for (auto& s : b.slots) {
-    m.advance_slot(b, s);
-    m.telemetry(s);
+  {
+    Impl::PhaseScope ph(m, PushPhase::kCatchUp);
+    for (auto& s : b.slots) {
+      m.advance_slot(b, s);
+      m.telemetry(s);
+    }
   }
   m.form_epochs();
+  if (m.prof_clock) {
+    m.phase_to(PushPhase::kOther);
+    m.prof.total_s = m.prof_mark - prof_t0;
+  }
   return {};
 }
 
@@ -1069,6 +1117,43 @@ std::vector<ChannelTraceRow> Receiver::channel_snapshots(int band, double sample
 }
 
 void Receiver::set_shedding(const Shedding& s) { impl_->shedding = s; }
+
+void Receiver::prepare() {
+  // One single-bin search of each (band, signal) on zeros: FFTW plans the size (plans_for caches
+  // it for the process; FFTW_ESTIMATE plans the same whenever it is asked) and runs it once, and
+  // the SIMD kernels are dispatched. The receiver's state is untouched.
+  for (const auto& b : impl_->bands)
+    for (const auto& sig : b.signals) {
+      const auto c = std::find_if(b.candidates.begin(), b.candidates.end(), [&](const Candidate& x) { return x.signal == sig; });
+      if (c == b.candidates.end()) continue;
+      AcqOptions ao;
+      ao.sample_rate_hz = b.cfg.sample_rate_hz;
+      ao.if_hz = sig.carrier_hz() - b.cfg.center_frequency_hz;
+      ao.doppler_max_hz = 0;
+      ao.noncoherent = 1;
+      auto acq = Acquirer::create(c->sat, sig, ao);
+      if (!acq) continue;
+      const std::vector<std::complex<float>> zeros(static_cast<size_t>(acq->period_samples()));
+      (void)acq->search(zeros);
+    }
+}
+
+void Receiver::set_profile_clock(std::function<double()> cpu_now_s) { impl_->prof_clock = std::move(cpu_now_s); }
+const PushProfile& Receiver::last_push_profile() const { return impl_->prof; }
+
+const char* to_string(PushPhase p) {
+  switch (p) {
+    case PushPhase::kTrack: return "track";
+    case PushPhase::kTelemetry: return "telemetry";
+    case PushPhase::kSearchSetup: return "search_setup";
+    case PushPhase::kSearchSlice: return "search_slice";
+    case PushPhase::kChannelStart: return "channel_start";
+    case PushPhase::kCatchUp: return "catch_up";
+    case PushPhase::kEpochs: return "epochs";
+    case PushPhase::kOther: return "other";
+  }
+  return "?";
+}
 
 void Receiver::set_wipeoff_source(const WipeoffSymbolSource* source) { impl_->wipeoff_source = source; }
 

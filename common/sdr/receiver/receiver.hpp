@@ -28,7 +28,9 @@
 //      "Observation flags"). The receiver clock is solved from the pseudoranges (known
 //      position: clock only) and steered, so epoch instants are on GPS time.
 // Bands are pushed in any order; an epoch is formed from the bands' channels at the same GPS time.
+#include <array>
 #include <complex>
+#include <functional>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -322,6 +324,25 @@ struct Shedding {
   std::optional<int64_t> search_slice_points;  // none: whole searches (searches_per_block per block)
 };
 
+// Where a push() spends its time (strict real time: finding the pushes that run long), on the
+// profile clock (Receiver::set_profile_clock). The phases are exclusive (a channel started inside a search counts as kChannelStart, not kSearch):
+//   kTrack        the channels' correlation and loops over the new samples (TrackingChannel::advance);
+//   kTelemetry    symbols into the decoders, frames into the slots, ephemerides into the nav store;
+//   kSearchSetup  a search's set-up: candidate selection, prediction, Acquirer::create (replica
+//                 FFTs, FFTW plan on first use of a size), samples to float, begin_search;
+//   kSearchSlice  search bins (Acquirer::step_search / search);
+//   kChannelStart TrackingChannel::create and the signal's decoder;
+//   kCatchUp      newly started channels over the retained samples (and their first symbols);
+//   kEpochs       epoch formation: snapshots, the clock solution, steering, the vector filter;
+//   kOther        the window append, releases, the channel cap.
+enum class PushPhase : int { kTrack, kTelemetry, kSearchSetup, kSearchSlice, kChannelStart, kCatchUp, kEpochs, kOther };
+inline constexpr int kPushPhases = 8;
+const char* to_string(PushPhase p);
+struct PushProfile {
+  std::array<double, kPushPhases> phase_s{};  // by PushPhase, s of the profile clock
+  double total_s = 0;                         // the whole push
+};
+
 class Receiver {
  public:
   // Errors: no bands, a band rate too low for a requested signal, no requested signal on any band.
@@ -349,6 +370,18 @@ class Receiver {
   std::vector<ChannelTraceRow> channel_snapshots(int band, double sample) const;
   // Applies from the next push().
   void set_shedding(const Shedding& s);
+  // With a clock (s; ldrn_receiver passes the monotonic clock, whose reads cost ~30 ns, where
+  // the thread's CPU clock costs ~1.4 µs a read on the project's VM and two dozen per push would
+  // take 2 % of a core; tests inject one), every push() measures its phases into
+  // last_push_profile(); without (the default) nothing is measured. Beside the push's thread CPU
+  // time (measured once around it by the caller) the phases show where a long push went; a push
+  // whose wall time exceeds its CPU time was descheduled, not busy.
+  void set_profile_clock(std::function<double()> cpu_now_s);
+  const PushProfile& last_push_profile() const;
+  // Creates the FFT plans and replica tables every search of the configured signals will use, so
+  // that the first search of each does not pay for them inside a push (call before pacing starts;
+  // Receiver::create does not, as an unpaced run does not need it). Results are unchanged.
+  void prepare();
   // Where GPS L1 C/A and SBAS L1 channels find known symbols (WipeoffOptions; not owned, nullptr =
   // none). Used only with ReceiverOptions::wipeoff.enabled; set it before the first push().
   void set_wipeoff_source(const WipeoffSymbolSource* source);

@@ -122,6 +122,137 @@ TEST(Pacing, DueTimeOfASampleIsCountedFromTheFirstBlocksDelivery) {
   EXPECT_EQ(src->due_at(750), t0 + milliseconds(750));
 }
 
+// A clock with a model of the consumer thread's CPU time: work() moves both the clock and the CPU
+// time (our processing), preempted() only the clock (another process, the host), and a sleep can
+// return late (oversleep).
+class CpuModelClock final : public PacingClock {
+ public:
+  nanoseconds now() const override { return now_; }
+  void sleep_until(nanoseconds t) override {
+    if (t > now_) now_ = t;
+    now_ += oversleep;
+  }
+  std::optional<nanoseconds> thread_cpu() const override { return cpu_; }
+  void work(nanoseconds d) {
+    now_ += d;
+    cpu_ += d;
+  }
+  void preempted(nanoseconds d) { now_ += d; }
+  nanoseconds oversleep{0};
+
+ private:
+  nanoseconds now_{std::chrono::seconds(1000)}, cpu_{std::chrono::seconds(5)};
+};
+
+// A source whose reads take `read_time` of the clock without CPU (I/O waits), from block `from`.
+class SlowReads final : public SampleSource {
+ public:
+  SlowReads(std::unique_ptr<SampleSource> inner, std::shared_ptr<CpuModelClock> clock) : inner_(std::move(inner)), clock_(std::move(clock)) {}
+  const StreamFormat& format() const override { return inner_->format(); }
+  const std::string& name() const override { return inner_->name(); }
+  std::int64_t next_sample_index() const override { return inner_->next_sample_index(); }
+  std::optional<std::int64_t> total_samples() const override { return inner_->total_samples(); }
+  gnss::Result<std::optional<BlockInfo>> next_block(std::size_t n, std::vector<SampleI16>& out) override {
+    clock_->preempted(read_time);
+    return inner_->next_block(n, out);
+  }
+  gnss::Result<std::optional<BlockInfo>> next_block(std::size_t n, std::vector<SampleF32>& out) override {
+    clock_->preempted(read_time);
+    return inner_->next_block(n, out);
+  }
+  gnss::Result<std::int64_t> skip(std::int64_t n) override { return inner_->skip(n); }
+  nanoseconds read_time{0};
+
+ private:
+  std::unique_ptr<SampleSource> inner_;
+  std::shared_ptr<CpuModelClock> clock_;
+};
+
+// 2 ms blocks at 1 MHz (2000 samples), a consumer needing 0.2 ms of CPU per block; one event at
+// block 100: `event` is applied before that block's read. Returns the stats after 400 blocks.
+template <class Event>
+PacingStats run_with_event(Event event, SlowReads** slow_out = nullptr) {
+  auto clock = std::make_shared<CpuModelClock>();
+  auto rec = open_sigmf(testutil::write_sigmf(testutil::scratch_dir() / "a", testutil::meta_json(SampleType::kCi8, 1e6), 400 * 2000));
+  EXPECT_TRUE(rec.ok());
+  auto slow = std::make_unique<SlowReads>(std::move(rec->source), clock);
+  SlowReads* sp = slow.get();
+  if (slow_out) *slow_out = sp;
+  PacedSampleSource src(std::move(slow), PacingOptions{}, clock);
+  std::vector<SampleI16> buf;
+  for (int k = 0; k < 400; ++k) {
+    if (k == 100) event(*clock, *sp);
+    auto b = src.next_block(2000, buf);
+    EXPECT_TRUE(b.ok() && b->has_value());
+    clock->work(milliseconds(0) + std::chrono::microseconds(200));
+    if (k == 100) sp->read_time = nanoseconds{0};
+  }
+  return src.stats();
+}
+
+// A 100 ms gap in which the thread does not run (a descheduled vCPU): every block it makes late
+// is the platform's, none ours; the counts by cause add up.
+TEST(PacingAttribution, AGapWithoutOurCpuIsThePlatforms) {
+  const auto st = run_with_event([](CpuModelClock& c, SlowReads&) { c.preempted(milliseconds(100)); });
+  // late by 100 ms at block 100, catching up 1.8 ms per block: blocks 100..150 are > 10 ms late
+  EXPECT_GT(st.blocks_late, 40);
+  EXPECT_TRUE(st.attributed);
+  EXPECT_EQ(st.blocks_late_platform, st.blocks_late);
+  EXPECT_EQ(st.blocks_late_ours, 0);
+  EXPECT_EQ(st.blocks_late_source, 0);
+  EXPECT_LE(st.max_lag_ours, std::chrono::microseconds(200));
+}
+
+// The same 100 ms as our own processing (CPU time): every late block is ours.
+TEST(PacingAttribution, ALongPushOfOurOwnIsOurs) {
+  const auto st = run_with_event([](CpuModelClock& c, SlowReads&) { c.work(milliseconds(100)); });
+  EXPECT_GT(st.blocks_late, 40);
+  EXPECT_EQ(st.blocks_late_ours, st.blocks_late);
+  EXPECT_EQ(st.blocks_late_platform, 0);
+  EXPECT_GE(st.max_lag_ours, milliseconds(98));
+}
+
+// A read that waits 100 ms for I/O (a page-cache miss): the source's.
+TEST(PacingAttribution, ASlowReadIsTheSources) {
+  const auto st = run_with_event([](CpuModelClock&, SlowReads& s) { s.read_time = milliseconds(100); });
+  EXPECT_GT(st.blocks_late, 40);
+  EXPECT_EQ(st.blocks_late_source, st.blocks_late);
+  EXPECT_EQ(st.reads_over_late_threshold, 1);
+}
+
+// Both in one episode: a 30 ms push of ours, then a 100 ms gap: our push alone would have made
+// (30 - 10) / 1.8 ≈ 11 blocks late; the rest of the episode is the platform's.
+TEST(PacingAttribution, AnEpisodeIsSplitByWhatOurCpuAloneWouldHaveCaused) {
+  const auto st = run_with_event([](CpuModelClock& c, SlowReads&) {
+    c.work(milliseconds(30));
+    c.preempted(milliseconds(100));
+  });
+  EXPECT_EQ(st.blocks_late_ours, 11);
+  EXPECT_GT(st.blocks_late_platform, 50);
+  EXPECT_EQ(st.blocks_late_ours + st.blocks_late_platform + st.blocks_late_source, st.blocks_late);
+}
+
+TEST(PacingAttribution, WakeUpLatenciesAreBinnedAndTheLatestKept) {
+  auto clock = std::make_shared<CpuModelClock>();
+  auto rec = open_sigmf(testutil::write_sigmf(testutil::scratch_dir() / "w", testutil::meta_json(SampleType::kCi8, 1e6), 40 * 2000));
+  ASSERT_TRUE(rec.ok());
+  PacedSampleSource src(std::move(rec->source), PacingOptions{}, clock);
+  std::vector<SampleI16> buf;
+  for (int k = 0; k < 40; ++k) {
+    clock->oversleep = k == 20 ? milliseconds(101) : std::chrono::microseconds(30);
+    ASSERT_TRUE(src.next_block(2000, buf).ok());
+  }
+  const auto& w = src.stats().wakeups;
+  EXPECT_EQ(w.total(), src.stats().blocks_waited);
+  EXPECT_EQ(w.counts[0], w.total() - 1);                   // < 50 µs
+  EXPECT_EQ(w.counts[11], 1);                              // [100, 200) ms
+  EXPECT_EQ(src.stats().max_oversleep, milliseconds(101));
+  ASSERT_FALSE(src.stats().latest_wakeups.empty());
+  EXPECT_EQ(src.stats().latest_wakeups.front().second, milliseconds(101));
+  EXPECT_EQ(*w.quantile_bound_us(0.5), 50.0);
+  EXPECT_FALSE(WakeupHistogram{}.quantile_bound_us(0.5));
+}
+
 // The real steady clock: only a lower bound (a sleep never ends early), so load cannot fail it.
 TEST(Pacing, SteadyClockNeverDeliversEarly) {
   auto rec = open_sigmf(

@@ -92,6 +92,30 @@ TEST(LoadShedding, TheCapRisesOneStepPerCalmHoldAndIsLiftedAtTheConfiguredChanne
   EXPECT_FALSE(s.current().channel_cap);  // 11 + 1 = the configured 12: lifted
 }
 
+// Preempted in bursts (the hog run of bench/receiver/README.md: not scheduled for up to 0.97 s,
+// then caught up): far behind at times, but the receiver itself used 3 % of the core: no channel.
+TEST(LoadShedding, BurstsOfPreemptionAfterWhichItCatchesUpShedNoChannel) {
+  LoadShedder s({});
+  for (int n = 0; n < 30; ++n) {
+    s.update(n + 0.95, 0.95, 0.03, 12);  // woken after 950 ms
+    for (int k = 1; k <= 20; ++k) s.update(n + 0.95 + 0.002 * k, 0.95 - 0.05 * k, 0.03, 12);  // catching up
+    s.update(n + 1.0, 0.001, 0.03, 12);
+  }
+  EXPECT_FALSE(s.current().channel_cap);
+}
+
+// Never caught up for sustained_s: the share of the core it is given is short of its need,
+// however little of the core that is: shedding cures that.
+TEST(LoadShedding, ABacklogThatNeverClearsShedsAChannelEvenWhenTheCoreIsShared) {
+  LoadSheddingOptions o;
+  LoadShedder s(o);
+  double t = 0;
+  for (; t < o.sustained_s - 0.1; t += 0.1) s.update(t, 0.2 + 0.01 * t, 0.3, 12);
+  EXPECT_FALSE(s.current().channel_cap);
+  s.update(o.sustained_s, 0.3, 0.3, 12);
+  EXPECT_EQ(s.current().channel_cap, 11);
+}
+
 TEST(LatencyWindow, PercentilesOverTheWindowMaxAndCountOverAll) {
   LatencyWindow w(100);
   EXPECT_FALSE(w.percentile(0.5));
@@ -121,6 +145,27 @@ class FakeClock final : public io::PacingClock {
   std::chrono::nanoseconds now_{std::chrono::seconds(100)};
 };
 
+// A clock with the receiver thread's CPU time modelled (or none: thread_cpu() empty): work()
+// moves the clock and the CPU time, preempted() only the clock.
+class CpuModelClock final : public io::PacingClock {
+ public:
+  explicit CpuModelClock(bool knows_cpu) : knows_cpu_(knows_cpu) {}
+  std::chrono::nanoseconds now() const override { return now_; }
+  void sleep_until(std::chrono::nanoseconds t) override { now_ = std::max(now_, t); }
+  std::optional<std::chrono::nanoseconds> thread_cpu() const override {
+    return knows_cpu_ ? std::optional(cpu_) : std::nullopt;
+  }
+  void work(std::chrono::nanoseconds d) {
+    now_ += d;
+    cpu_ += d;
+  }
+  void preempted(std::chrono::nanoseconds d) { now_ += d; }
+
+ private:
+  bool knows_cpu_;
+  std::chrono::nanoseconds now_{std::chrono::seconds(100)}, cpu_{0};
+};
+
 constexpr double kFs = 2.1e6;
 constexpr size_t kBlock = 4200;  // 2 ms
 const std::chrono::nanoseconds kBlockDur{2'000'000};
@@ -131,7 +176,7 @@ struct PacedRun {
   std::unique_ptr<Receiver> rx;
   gnss::GpsTime start = gnss::GpsTime::from_week_tow(2269, 534600.0);
 
-  PacedRun(std::shared_ptr<FakeClock> clock, int64_t samples) {
+  PacedRun(std::shared_ptr<io::PacingClock> clock, int64_t samples) {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     const auto path = std::filesystem::temp_directory_path() / ("ldrn_rt_" + std::to_string(::getpid()) + info->name() + ".ci8");
     {
@@ -198,6 +243,38 @@ TEST(RealtimeMonitor, AReceiverTwiceTooSlowPausesSearchesCountsOverrunsAndItsFac
   EXPECT_NEAR(*c.processing_rtf, 0.5, 0.011);
   EXPECT_TRUE(c.shedding_now.searches_paused);
   EXPECT_FALSE(c.shedding_now.channel_cap);  // no channel running: none to shed
+}
+
+// The receiver needs 50 µs of CPU per 2 ms block (2.5 % of the core) but is descheduled 950 ms of
+// every second, then catches up and waits. Measured in the thread's CPU time the busy share is
+// 2.5 %; as 1 − waited / elapsed (the wall clock, the fallback without thread CPU) it read ~97 %,
+// which the shedder took for overload and capped channels on (bench/receiver/README.md, Show 7).
+TEST(RealtimeMonitor, BusyShareIsTheThreadsCpuTimeSoPreemptionIsNotOverload) {
+  for (const bool knows_cpu : {true, false}) {
+    auto clock = std::make_shared<CpuModelClock>(knows_cpu);
+    PacedRun run(clock, 1500 * static_cast<int64_t>(kBlock));  // 3 s
+    RealtimeMonitor m({}, clock);
+    int64_t end = 0;
+    double max_busy = 0;
+    for (int k = 0; run.round(end); ++k) {
+      clock->work(std::chrono::microseconds(50));
+      if (k % 500 == 250) clock->preempted(std::chrono::milliseconds(950));
+      m.after_round(*run.rx, run.streams, end);
+      max_busy = std::max(max_busy, m.busy());
+    }
+    const auto c = m.counters(*run.rx, run.streams);
+    EXPECT_EQ(c.busy_from_cpu, knows_cpu);
+    EXPECT_GT(c.max_backlog_ms, 900);
+    if (knows_cpu) {
+      EXPECT_LT(max_busy, 0.05);
+      EXPECT_TRUE(c.overruns_attributed);
+      EXPECT_EQ(c.overruns_platform, c.overruns);  // all late blocks: the thread was not running
+      EXPECT_EQ(c.overruns_ours, 0);
+    } else {
+      EXPECT_GT(max_busy, 0.9);
+      EXPECT_FALSE(c.overruns_attributed);
+    }
+  }
 }
 
 TEST(RealtimeMonitor, EpochLatencyIsFromItsSamplesDueTimeToWhenItIsOut) {
