@@ -177,8 +177,8 @@ nlohmann::json push_json(const PushTime& p) {
 
 nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
-// The pacers' wake-up latencies: counts per bin ("<50us", "50-100us", ..., ">=500000us"), the
-// bound of the 50/99/99.9 % quantiles, and the largest ones with their instant on the monotonic
+// The pacers' wake-up latencies: counts per bin ("0-50" µs, "50-100", ..., "500000-inf"), the
+// bound of the 50/99/99.9 % quantiles, and those over 10 ms with their instant on the monotonic
 // clock (the same time base in every process: two runs side by side compare).
 nlohmann::json wakeups_json(const sdr::io::WakeupHistogram& h, const std::vector<std::pair<double, double>>& latest) {
   nlohmann::json bins = nlohmann::json::array();
@@ -195,7 +195,7 @@ nlohmann::json wakeups_json(const sdr::io::WakeupHistogram& h, const std::vector
           {"p50_below_us", opt_json(h.quantile_bound_us(0.5))},
           {"p99_below_us", opt_json(h.quantile_bound_us(0.99))},
           {"p999_below_us", opt_json(h.quantile_bound_us(0.999))},
-          {"latest", lw}};
+          {"late", lw}};
 }
 
 // --pacing-only: the streams read and paced exactly as a --realtime run reads them, nothing
@@ -225,7 +225,7 @@ int run_pacing_only(std::vector<sdr::ReceiverStream>& streams, int64_t max_sampl
   for (const auto& s : streams) {
     const auto& ps = s.paced->stats();
     for (size_t b = 0; b < h.counts.size(); ++b) h.counts[b] += ps.wakeups.counts[b];
-    for (const auto& [due, l] : ps.latest_wakeups)
+    for (const auto& [due, l] : ps.late_wakeups)
       latest.emplace_back(std::chrono::duration<double>(due).count(), std::chrono::duration<double>(l).count() * 1e3);
     late += ps.blocks_late;
     ours += ps.blocks_late_ours;
@@ -235,8 +235,7 @@ int run_pacing_only(std::vector<sdr::ReceiverStream>& streams, int64_t max_sampl
     max_read_ms = std::max(max_read_ms, std::chrono::duration<double>(ps.max_read).count() * 1e3);
     max_lag_ms = std::max(max_lag_ms, std::chrono::duration<double>(ps.max_lag).count() * 1e3);
   }
-  std::sort(latest.begin(), latest.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-  if (latest.size() > sdr::io::kLatestWakeups) latest.resize(sdr::io::kLatestWakeups);
+  std::sort(latest.begin(), latest.end());
   j["mode"] = "pacing_only";
   j["data_s"] = static_cast<double>(done) / fs;
   j["wall_s"] = wall_s;
@@ -517,7 +516,7 @@ int run(const Args& a) {
       j["overruns_by_cause"] = {{"ours", c.overruns_ours}, {"source", c.overruns_source}, {"platform", c.overruns_platform},
                                 {"max_lag_ours_ms", c.max_lag_ours_ms}};
     j["busy_share"] = c.busy_from_cpu ? "thread CPU time" : "1 - waited / elapsed";
-    j["wakeups"] = wakeups_json(c.wakeups, c.latest_wakeups);
+    j["wakeups"] = wakeups_json(c.wakeups, c.late_wakeups);
     j["max_source_lag_ms"] = c.max_source_lag_ms;
     j["max_read_ms"] = c.max_read_ms;  // the source's own stalls (file I/O)
     j["reads_over_10ms"] = c.reads_over_late_threshold;

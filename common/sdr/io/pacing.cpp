@@ -130,12 +130,7 @@ void PacedSampleSource::pace(const std::optional<BlockInfo>& block) {
     const auto woke = clock_->now() - due;
     stats_.max_oversleep = std::max(stats_.max_oversleep, woke);
     stats_.wakeups.add(woke);
-    auto& lw = stats_.latest_wakeups;
-    if (lw.size() < kLatestWakeups || woke > lw.back().second) {
-      if (lw.size() == kLatestWakeups) lw.pop_back();
-      lw.emplace_back(due, woke);
-      std::sort(lw.begin(), lw.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-    }
+    if (woke > opt_.late_threshold && stats_.late_wakeups.size() < kMaxLateWakeups) stats_.late_wakeups.emplace_back(due, woke);
     ++stats_.blocks_waited;
     cpu_at_delivery_ = cpu;  // a sleep uses no CPU
     return;

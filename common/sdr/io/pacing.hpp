@@ -86,9 +86,9 @@ struct PacingStats {
   // How long after the due time a sleep returned (the thread was woken late: scheduling).
   std::chrono::nanoseconds max_oversleep{0};
   WakeupHistogram wakeups;  // every sleep's wake-up latency
-  // The largest wake-up latencies: (the due instant on the pacing clock, latency), largest first
-  // (kLatestWakeups of them).
-  std::vector<std::pair<std::chrono::nanoseconds, std::chrono::nanoseconds>> latest_wakeups;
+  // Every wake-up later than late_threshold: (the due instant on the pacing clock, latency), in
+  // time order, the first kMaxLateWakeups of them (two processes' gaps compare on the monotonic clock).
+  std::vector<std::pair<std::chrono::nanoseconds, std::chrono::nanoseconds>> late_wakeups;
   // blocks_late by cause (the header's attribution; all zero when the clock has no thread_cpu).
   std::int64_t blocks_late_ours = 0;
   std::int64_t blocks_late_source = 0;
@@ -96,7 +96,7 @@ struct PacingStats {
   bool attributed = false;  // the clock gave thread CPU times: the three counts sum to blocks_late
   std::chrono::nanoseconds max_lag_ours{0};  // h_k − due_k at its largest
 };
-inline constexpr std::size_t kLatestWakeups = 10;
+inline constexpr std::size_t kMaxLateWakeups = 4096;
 
 // The start instant shared by the aligned streams of one front end (L1 and L2 from sample-time
 // aligned recordings or pipes): the first block of any of them starts the clock of all, so

@@ -181,11 +181,10 @@ RealtimeCounters RealtimeMonitor::counters(const Receiver& rx, const std::vector
     c.overruns_attributed = c.overruns_attributed && ps.attributed;
     c.max_lag_ours_ms = std::max(c.max_lag_ours_ms, std::chrono::duration<double>(ps.max_lag_ours).count() * 1e3);
     for (size_t i = 0; i < c.wakeups.counts.size(); ++i) c.wakeups.counts[i] += ps.wakeups.counts[i];
-    for (const auto& [due, late] : ps.latest_wakeups)
-      c.latest_wakeups.emplace_back(std::chrono::duration<double>(due).count(), std::chrono::duration<double>(late).count() * 1e3);
+    for (const auto& [due, late] : ps.late_wakeups)
+      c.late_wakeups.emplace_back(std::chrono::duration<double>(due).count(), std::chrono::duration<double>(late).count() * 1e3);
   }
-  std::sort(c.latest_wakeups.begin(), c.latest_wakeups.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-  if (c.latest_wakeups.size() > io::kLatestWakeups) c.latest_wakeups.resize(io::kLatestWakeups);
+  std::sort(c.late_wakeups.begin(), c.late_wakeups.end());
   c.busy_from_cpu = cpu_s().has_value();
   c.worst_lags = worst_;
   const auto& ss = shedder_.stats();

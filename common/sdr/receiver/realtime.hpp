@@ -159,8 +159,8 @@ struct RealtimeCounters {
   bool overruns_attributed = false;
   double max_lag_ours_ms = 0;  // the largest lateness our processing alone would have caused
   io::WakeupHistogram wakeups;  // the pacers' sleeps' wake-up latencies (summed over the streams)
-  // The largest wake-up latencies: (the due instant on the pacing clock s, latency ms).
-  std::vector<std::pair<double, double>> latest_wakeups;
+  // The wake-ups later than late_threshold: (the due instant on the pacing clock s, latency ms), in time order.
+  std::vector<std::pair<double, double>> late_wakeups;
   bool busy_from_cpu = false;   // the busy share was the thread's CPU time (PacingClock::thread_cpu)
 };
 

@@ -1119,9 +1119,10 @@ std::vector<ChannelTraceRow> Receiver::channel_snapshots(int band, double sample
 void Receiver::set_shedding(const Shedding& s) { impl_->shedding = s; }
 
 void Receiver::prepare() {
-  // One single-bin search of each (band, signal) on zeros: FFTW plans the size (plans_for caches
-  // it for the process; FFTW_ESTIMATE plans the same whenever it is asked) and runs it once, and
-  // the SIMD kernels are dispatched. The receiver's state is untouched.
+  // One single-bin search of each (band, signal) on zeros, over as many periods as a real one:
+  // FFTW plans the size (plans_for caches it for the process; FFTW_ESTIMATE plans the same
+  // whenever it is asked) and runs it once, the SIMD kernels are dispatched, and the heap grows to
+  // a search's buffers (kept, with configure_realtime_memory). The receiver's state is untouched.
   for (const auto& b : impl_->bands)
     for (const auto& sig : b.signals) {
       const auto c = std::find_if(b.candidates.begin(), b.candidates.end(), [&](const Candidate& x) { return x.signal == sig; });
@@ -1130,11 +1131,11 @@ void Receiver::prepare() {
       ao.sample_rate_hz = b.cfg.sample_rate_hz;
       ao.if_hz = sig.carrier_hz() - b.cfg.center_frequency_hz;
       ao.doppler_max_hz = 0;
-      ao.noncoherent = 1;
+      ao.noncoherent = impl_->opt.acquisition.noncoherent;
       auto acq = Acquirer::create(c->sat, sig, ao);
       if (!acq) continue;
-      const std::vector<std::complex<float>> zeros(static_cast<size_t>(acq->period_samples()));
-      (void)acq->search(zeros);
+      const std::vector<std::complex<float>> zeros(static_cast<size_t>(acq->period_samples()) * static_cast<size_t>(ao.noncoherent));
+      if (acq->begin_search(zeros).ok()) (void)acq->step_search(1);
     }
 }
 

@@ -232,7 +232,7 @@ TEST(PacingAttribution, AnEpisodeIsSplitByWhatOurCpuAloneWouldHaveCaused) {
   EXPECT_EQ(st.blocks_late_ours + st.blocks_late_platform + st.blocks_late_source, st.blocks_late);
 }
 
-TEST(PacingAttribution, WakeUpLatenciesAreBinnedAndTheLatestKept) {
+TEST(PacingAttribution, WakeUpLatenciesAreBinnedAndTheLateOnesListed) {
   auto clock = std::make_shared<CpuModelClock>();
   auto rec = open_sigmf(testutil::write_sigmf(testutil::scratch_dir() / "w", testutil::meta_json(SampleType::kCi8, 1e6), 40 * 2000));
   ASSERT_TRUE(rec.ok());
@@ -247,8 +247,8 @@ TEST(PacingAttribution, WakeUpLatenciesAreBinnedAndTheLatestKept) {
   EXPECT_EQ(w.counts[0], w.total() - 1);                   // < 50 µs
   EXPECT_EQ(w.counts[11], 1);                              // [100, 200) ms
   EXPECT_EQ(src.stats().max_oversleep, milliseconds(101));
-  ASSERT_FALSE(src.stats().latest_wakeups.empty());
-  EXPECT_EQ(src.stats().latest_wakeups.front().second, milliseconds(101));
+  ASSERT_EQ(src.stats().late_wakeups.size(), 1u);  // only the one over late_threshold
+  EXPECT_EQ(src.stats().late_wakeups.front().second, milliseconds(101));
   EXPECT_EQ(*w.quantile_bound_us(0.5), 50.0);
   EXPECT_FALSE(WakeupHistogram{}.quantile_bound_us(0.5));
 }
