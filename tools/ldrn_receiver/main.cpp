@@ -22,7 +22,10 @@
 // returned by the receiver minus the instant its sample (band 0's index of the epoch time on the
 // receiver clock) was due from the pacer. Behind the source, work is shed
 // (common/sdr/receiver/realtime.hpp: searches first, then the lowest-C/N0 channels down to 4)
-// and counted under "shedding".
+// and counted under "shedding". Every late block is attributed (overruns_by_cause: ours / source
+// / platform, common/sdr/io/pacing.hpp); costliest_pushes has the pushes with the most thread CPU
+// and their phases (Receiver::set_profile_clock). --pacing-only paces the input and pushes
+// nothing: the platform's wake-up latencies and late blocks without any receiver work.
 // --wipeoff-symbols FILE gives the receiver's data wipeoff (issue 10; `[wipeoff] enabled = true`)
 // the symbols of a navigation symbol log (common/nav/codecs/symbol_log.hpp; `ldrn_sim run
 // --nav-symbols gps_l1ca,sbas_l1` writes what the satellites sent): GPS as predicted, SBAS as
