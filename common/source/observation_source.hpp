@@ -89,6 +89,12 @@ struct RealtimeStatus {
   std::optional<double> latency_ms_p50, latency_ms_p99, latency_ms_max;
   std::optional<double> processing_rtf;  // data seconds / busy seconds
   int64_t overruns = 0;                  // blocks delivered > 10 ms after their due time
+  // The overruns by cause (common/sdr/io/pacing.hpp: our processing / the source's reads / the
+  // platform not running the thread), when the pacing clock knows the thread's CPU time.
+  struct OverrunCauses {
+    int64_t ours = 0, source = 0, platform = 0;
+  };
+  std::optional<OverrunCauses> overrun_causes;
   int64_t search_rounds_skipped = 0;     // shed 1: acquisition search rounds not run
   int64_t channels_released = 0;         // shed 2: channels released by the channel cap
   bool searches_paused = false;          // shedding now

@@ -205,6 +205,7 @@ std::optional<RealtimeStatus> ReceiverSource::realtime_status() const {
   s.latency_ms_max = c.latency_ms_max;
   s.processing_rtf = c.processing_rtf;
   s.overruns = c.overruns;
+  if (c.overruns_attributed) s.overrun_causes = RealtimeStatus::OverrunCauses{c.overruns_ours, c.overruns_source, c.overruns_platform};
   s.search_rounds_skipped = c.search_rounds_skipped;
   s.channels_released = c.channels_released;
   s.searches_paused = c.shedding_now.searches_paused;

@@ -88,8 +88,11 @@ std::vector<std::string> ReceiverSource::summary_lines(size_t n) const {
                             c.decisions, c.dropped_before_time_known, c.dropped_late, c.duplicates, c.batches,
                             c.incomplete_batches, c.symbols, c.symbols_flipped, c.corrected_streams));
   }
-  if (const auto rt = realtime_status())
+  if (const auto rt = realtime_status()) {
     v.push_back(fmt::format("receiver: {} epochs timed; {}", rt->epochs_measured, realtime_detail(*rt)));
+    if (const auto& oc = rt->overrun_causes)
+      v.push_back(fmt::format("receiver: overruns by cause: {} ours, {} source, {} platform", oc->ours, oc->source, oc->platform));
+  }
   return v;
 }
 

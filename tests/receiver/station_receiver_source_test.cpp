@@ -90,8 +90,14 @@ TEST(StationReceiverSource, PacedBeyondItsSpeedCountsOverrunsShedWorkAndItsFacto
   EXPECT_GT(*rt->processing_rtf, 0.0);
   EXPECT_LT(*rt->processing_rtf, 100.0);  // it fell behind a source at 100x
   EXPECT_EQ(rt->epochs_measured, 0);      // 0.5 s: no epoch yet (no transmit time)
+  // Behind by its own processing (10x too slow for the pace): the overruns are ours, and the
+  // causes add up (the steady clock knows the thread's CPU time).
+  ASSERT_TRUE(rt->overrun_causes);
+  EXPECT_EQ(rt->overrun_causes->ours + rt->overrun_causes->source + rt->overrun_causes->platform, rt->overruns);
+  EXPECT_GT(rt->overrun_causes->ours, rt->overruns / 2);
   const auto lines = (*src)->summary_lines(0);
   EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string& l) { return l.find("rt: lat") != std::string::npos; }));
+  EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string& l) { return l.find("overruns by cause") != std::string::npos; }));
   std::filesystem::remove(o.streams.front().path);
 }
 
