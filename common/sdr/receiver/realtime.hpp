@@ -23,7 +23,11 @@
 //                     times faster than the samples arrive the receiver processes them here
 //                     (includes time other processes took from its core);
 //   overruns        = blocks the pacers delivered more than PacingOptions::late_threshold
-//                     (10 ms) after their due time (PacingStats::blocks_late).
+//                     (10 ms) after their due time (PacingStats::blocks_late), by cause: ours /
+//                     source / platform (io/pacing.hpp: from the thread's CPU time per block;
+//                     "ours" is an upper bound where the platform charges a stopped vCPU's time
+//                     to the running thread, as this project's VM does: measure the floor with
+//                     ldrn_receiver --pacing-only).
 //
 // Shedding (LoadShedder, pure: time comes in as numbers). Input after every round of blocks:
 // the backlog, the busy share and the channels running. Output: sdr::Shedding, in its order:
