@@ -253,9 +253,13 @@ int run_pacing_only(std::vector<sdr::ReceiverStream>& streams, int64_t max_sampl
     f << j.dump(2) << "\n";
     if (!f) return fail(json + ": cannot write");
   }
-  std::fprintf(stderr, "ldrn_receiver --pacing-only: %.2f s of samples in %.2f s, %lld blocks late (%lld platform), latest wake-up %.2f ms\n",
+  double latest_ms = 0;
+  for (const auto& [due_s, ms] : latest) latest_ms = std::max(latest_ms, ms);
+  std::fprintf(stderr,
+               "ldrn_receiver --pacing-only: %.2f s of samples in %.2f s, %lld blocks late (%lld platform, %lld source, %lld ours), "
+               "%zu wake-ups over 10 ms (latest %.2f ms)\n",
                static_cast<double>(done) / fs, wall_s, static_cast<long long>(late), static_cast<long long>(platform),
-               latest.empty() ? 0.0 : latest.front().second);
+               static_cast<long long>(source), static_cast<long long>(ours), latest.size(), latest_ms);
   return 0;
 }
 
