@@ -76,6 +76,10 @@ gnss::Result<std::unique_ptr<ReceiverSource>> ReceiverSource::open(ReceiverSourc
     ro.shedding.max_channels = opt.receiver.max_channels_per_band;
     ro.shedding.min_channels = std::min(ro.shedding.min_channels, ro.shedding.max_channels);
     src->rt_.emplace(ro, pacing->clock);
+    // As ldrn_receiver --realtime: no page faults, no FFT planning and no whole search in a push.
+    sdr::configure_realtime_memory();
+    src->rx_->prepare();
+    src->rx_->set_shedding(src->rt_->shedding());
   }
   src->opt_ = std::move(opt);
   return src;
@@ -201,6 +205,7 @@ std::optional<RealtimeStatus> ReceiverSource::realtime_status() const {
   s.latency_ms_max = c.latency_ms_max;
   s.processing_rtf = c.processing_rtf;
   s.overruns = c.overruns;
+  if (c.overruns_attributed) s.overrun_causes = RealtimeStatus::OverrunCauses{c.overruns_ours, c.overruns_source, c.overruns_platform};
   s.search_rounds_skipped = c.search_rounds_skipped;
   s.channels_released = c.channels_released;
   s.searches_paused = c.shedding_now.searches_paused;
