@@ -145,13 +145,14 @@ struct ChannelOptions {
   // Costas false frequency lock (tracking/false_lock.hpp): in tracking, every Costas interval of
   // K ≥ 2 code periods is split into halves whose cross products over sliding windows (50, 100,
   // ... intervals up to window_s) say whether the loop sits 1/(2 T_a) off the signal (SBAS
-  // 250 Hz, C/A at 10 ms 50 Hz); if so the replica's frequency steps onto the signal, the half
+  // 250 Hz, C/A at 10 ms 50 Hz), or off it by any mean error above 1/8 of that; if so the
+  // replica's frequency steps onto the signal, the half
   // cycle becomes unresolved (telemetry resolves it again) and ChannelDiagnostics::false_locks
   // counts it (the receiver flags loss of lock).
   struct FalseLock {
     bool enabled = true;
     double window_s = 1.0;          // the longest window (at least 50 intervals)
-    double threshold_sigma = 8.0;   // κ: ~6e-9 false alarms per second of an SBAS channel
+    double threshold_sigma = 9.0;   // κ: ~6e-10 false alarms per second of an SBAS channel
   } false_lock;
   // Data wipeoff (below, "Data wipeoff"); off by default: the channel then behaves as without it.
   struct Wipeoff {

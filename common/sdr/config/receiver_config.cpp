@@ -72,7 +72,7 @@ void load_channel(config::Table t, sdr::ChannelOptions& c) {
   t.get("boc_spacing_chips", c.boc_spacing_chips, 0.05, 0.6);
   t.get("false_lock", c.false_lock.enabled);
   t.get("false_lock_window_s", c.false_lock.window_s, 0.05, 10.0);
-  t.get("false_lock_threshold_sigma", c.false_lock.threshold_sigma, 3.0, 20.0);
+  t.get("false_lock_threshold_sigma", c.false_lock.threshold_sigma, 3.0, 30.0);
   load_carrier_policy(t, c);
   t.finish();
 }

@@ -12,6 +12,7 @@ gnss::Status validate(const FalseLockOptions& o) {
   if (!(std::isfinite(o.window_s) && o.window_s > 0.0)) return err("window_s", "must be > 0");
   if (o.min_intervals < 10) return err("min_intervals", "must be >= 10 (the window's own variance estimate)");
   if (!(std::isfinite(o.threshold_sigma) && o.threshold_sigma > 0.0)) return err("threshold_sigma", "must be > 0");
+  if (!(o.min_offset_of_alias > 0.0 && o.min_offset_of_alias < 1.0)) return err("min_offset_of_alias", "must be in (0, 1)");
   return gnss::Status::success();
 }
 
@@ -45,6 +46,8 @@ std::optional<FalseLockWindow> FalseLockDetector::window(long n) const {
   if (sigma_d > 0) {
     w.z_plus = (z.imag() - z.real()) / sigma_d;
     w.z_minus = (-z.imag() - z.real()) / sigma_d;
+    // At the window's own offset θ̂ = arg Z: (Re(Z e^{−jθ̂}) − Re Z) / (√N ŝ |e^{jθ̂} − 1|).
+    w.z_offset = std::abs(z) * std::sin(0.5 * std::abs(std::arg(z))) / std::sqrt(nd * var);
   }
   return w;
 }
@@ -79,17 +82,20 @@ std::optional<FalseLockDecision> FalseLockDetector::push(std::complex<double> fi
   }
   if (static_cast<long>(cum_y_.size()) < opt_.min_intervals + 1) return std::nullopt;
   ++looks_;
+  const double alias_hz = 1.0 / (2.0 * interval_s_);
+  const double theta_min = opt_.min_offset_of_alias * M_PI / 2.0;
   for (long n = opt_.min_intervals; n <= n_max_; n *= 2) {
     const auto w = window(n);
     if (!w) break;
-    const double phase = std::abs(w->estimate_hz) * 2.0 * M_PI * 0.5 * interval_s_;
-    if (phase <= M_PI / 4 || phase >= 3 * M_PI / 4) continue;
-    const bool plus = w->estimate_hz > 0;
-    const double zs = plus ? w->z_plus : w->z_minus;
-    if (zs <= opt_.threshold_sigma) continue;
-    const double alias_hz = 1.0 / (2.0 * interval_s_);
+    const double theta = std::abs(w->estimate_hz) * 2.0 * M_PI * 0.5 * interval_s_;
+    if (theta <= theta_min || theta >= 3 * M_PI / 4) continue;
+    if (w->z_offset <= opt_.threshold_sigma) continue;
+    // Near the alias (within 1/4 of it: a window that began before the false lock mixes 0 and the
+    // alias): step by it exactly; else by the window's mean error.
+    const double sgn = w->estimate_hz > 0 ? 1.0 : -1.0;
+    const bool alias = std::abs(std::abs(w->estimate_hz) - alias_hz) < alias_hz / 4.0;
     reset();
-    return FalseLockDecision{w->estimate_hz, plus ? alias_hz : -alias_hz, zs, n};
+    return FalseLockDecision{w->estimate_hz, alias ? sgn * alias_hz : w->estimate_hz, w->z_offset, n, alias};
   }
   return std::nullopt;
 }

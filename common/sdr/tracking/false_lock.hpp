@@ -25,28 +25,34 @@
 //     D± = Re(Z · e^{∓jπ/2}) − Re(Z) = ±Im Z − Re Z,
 // whose mean is −N|A1A2| under a true lock and +N|A1A2| on the alias. For independent y_k with
 // circular noise of per-component variance s_y² (estimated from the window's own y_k about their
-// mean: ŝ_y² = (Σ|y_k|² − |Z|²/N) / (2(N − 1))), Var D± = 2 N s_y². A false lock at ±1/(2 T_a) is
-// declared when
-//     D± > κ · √(2N) · ŝ_y    and    |arg Z| ∈ (π/4, 3π/4)  (nearer the alias than 0 or π).
+// mean: ŝ_y² = (Σ|y_k|² − |Z|²/N) / (2(N − 1))), Var D± = 2 N s_y². The same statistic at the
+// window's own offset θ̂ = arg Z (the loop off the signal by any δf, not only the alias: seen on
+// the moving rover's IF as a loop ramping from 125 Hz off onto the alias over seconds),
+//     z = (Re(Z e^{−jθ̂}) − Re Z) / (√N ŝ_y |e^{jθ̂} − 1|) = |Z| sin(|θ̂|/2) / (√N ŝ_y),
+// equal to D±/(√(2N) ŝ_y) on the alias. The loop is declared off the signal when
+//     z > κ    and    |θ̂| ∈ (m·π/2, 3π/4)   (m = min_offset_of_alias: |δf| > m/(2 T_a)),
+// and the replica steps by ±1/(2 T_a) when f̂ is within 1/4 of the alias (a window begun before
+// the false lock mixes 0 and the alias), by f̂ otherwise.
 // Sliding windows at several scales: after every interval the statistic is evaluated over the
 // last N = N_min, 2 N_min, 4 N_min, ... ≤ N_max intervals (N_min = min_intervals, N_max =
 // window_s / T_a), so a strong signal is caught after N_min intervals wherever the false lock
 // began, a weak one by the longer windows. After a decision the windows restart.
-// False alarm: on a true lock E[D] < 0, so P(D > κσ_D) ≤ P(T_{N−1} > κ) per look and sign
-// whatever the signal level (D/(√(2N) ŝ_y) is Student-t with N − 1 degrees of freedom for
-// Gaussian y; with noise alone E[D] = 0 and the bound is reached). Looks one interval apart share
-// all but one interval: the effective number of independent looks per second is about
-// Σ_scales 1/(N T_a) times a small factor (3), so the rate is about
-//     3 · Σ_j 1/(2^j N_min T_a) · 2 · P(T_{N_min−1} > κ)   per second,
-// with κ = 8 and N_min = 50 (P(T_49 > 8) ≈ 1e-10): ~6e-9 per second of an SBAS channel (scales
-// 50-400 of 2 ms), ~1e-9 of a C/A channel (50-100 of 10 ms). The CLT makes D Gaussian to within a
-// few % at N ≥ 50; the measured tail (tests/false_lock_test.cpp, noise-only prompts, fixed
-// windows) follows the normal tail at κ = 2 and 3.
+// False alarm: z ≤ |Z|/(√N ŝ_y), and on a true lock |Z| sin(θ̂/2) ≈ |Im Z|/2 is noise only, so
+// the worst case is noise alone, where |Z|/(√N s_y) is Rayleigh: P(z > κ) ≤ e^{−κ²/2} per look
+// for a known s_y; with ŝ_y from the window's N samples the tail is that of an F(2, 2(N−1))
+// variable, (1 + κ²/(N−1))^{−(N−1)}: 4e-11 at κ = 9, N = 50 (and the sector |θ̂| > m·π/2 halves
+// it again at least). Looks one interval apart share all but one interval: the effective number of
+// independent looks per second is about Σ_scales 1/(N T_a) times a small factor (3): ~6e-10 false
+// alarms per second of an SBAS channel (scales 50-400 of 2 ms), ~1e-10 of a C/A channel (50-100
+// of 10 ms). The CLT makes Z Gaussian to within a few % at N ≥ 50; the measured tail
+// (tests/false_lock_test.cpp, noise-only prompts, fixed windows) follows the normal one at D± > 2
+// and 3σ, and no look of 500 000 per C/N0 on locked prompts passes κ.
 // Detection: on the alias E[D] = N|A1A2| and σ_D = √(2N) s_y with s_y² = 2σ⁴(2 ρ + 1) (ρ =
 // |A|²/(2σ²) the SNR of one half, C/N0 · T_a/2 · sinc²(1/4) at the alias), so the z-score is
 //     E[D]/σ_D = √N · ρ / √(2ρ + 1):
 // SBAS (halves of 1 ms): 25 after 50 intervals (0.1 s) at a true 45 dB-Hz, 10.4 after 100 (0.2 s)
-// at 35, 10 after 400 (0.8 s) at 30; C/A (halves of 5 ms): 31 after 50 intervals (0.5 s) at 40.
+// at 35, 10 after 400 (0.8 s) at 30; C/A (halves of 5 ms): 31 after 50 intervals (0.5 s) at 40
+// (κ = 9).
 // The correction: the replica's frequency steps by +1/(2 T_a) or −1/(2 T_a) (the caller's NCO
 // and loop integrators); its accumulated carrier phase has drifted by an unknown number of half
 // cycles during the false lock, so the caller flags the arc broken (loss of lock) and the half
@@ -64,22 +70,27 @@ struct FalseLockOptions {
   double window_s = 1.0;
   // N_min: the shortest window (the scales are N_min · 2^j ≤ N_max).
   long min_intervals = 50;
-  // κ: the decision threshold in standard deviations of D (Student-t with N − 1 dof).
-  double threshold_sigma = 8.0;
+  // κ: the decision threshold on z.
+  double threshold_sigma = 9.0;
+  // m: the smallest mean frequency error acted on, as a fraction of the alias 1/(2 T_a) (SBAS
+  // 31 Hz, C/A at 10 ms 6.25 Hz): a locked loop's mean error over ≥ 50 intervals is far below.
+  double min_offset_of_alias = 0.125;
 };
 gnss::Status validate(const FalseLockOptions& o);
 
 struct FalseLockDecision {
   double estimate_hz = 0;          // arg Z / (2π Δt): the window's mean frequency error δf
-  double correction_hz = 0;        // ±1/(2 T_a): the step to add to the replica's frequency
-  double z_score = 0;              // D / (√(2N) ŝ_y) of the chosen sign
+  double correction_hz = 0;        // the step to add to the replica's frequency: ±1/(2 T_a) or f̂
+  double z_score = 0;              // z at θ̂
   long intervals = 0;              // N of the window that decided
+  bool alias = false;              // f̂ within 1/4 of ±1/(2 T_a): stepped by the alias exactly
 };
 
 // The statistics of one window (the last `intervals` intervals).
 struct FalseLockWindow {
   double estimate_hz = 0;
   double z_plus = 0, z_minus = 0;  // D+ and D− over √(2N) ŝ_y
+  double z_offset = 0;             // z at θ̂ = arg Z
   long intervals = 0;
 };
 

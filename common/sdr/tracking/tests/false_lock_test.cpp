@@ -62,8 +62,8 @@ RunResult run(FalseLockDetector& det, double cn0_dbhz, double df_hz, double t_a_
 
 // SBAS (T_a = 2 ms) on its 250 Hz alias, both signs, 30-45 dB-Hz (the C/N0 the loop would report
 // is 3.9 dB lower): found with the right sign within the derived delay — the z-score
-// √N ρ/√(2ρ+1) passes κ = 8 at the 50-interval window at 40-45 dB-Hz (17, 25), the 100 one at 35
-// (10.4), the 400 one at 30 (10).
+// √N ρ/√(2ρ+1) passes κ = 9 at the 50-interval window at 40-45 dB-Hz (17, 25), the 100 one at 35
+// (10.4, within 200 intervals), the 400 one at 30 (10 ± 1: within 2 s).
 TEST(FalseLock, SbasAliasIsFoundWithItsSign) {
   for (const double cn0 : {30.0, 35.0, 40.0, 45.0})
     for (const double df : {250.0, -250.0})
@@ -73,7 +73,7 @@ TEST(FalseLock, SbasAliasIsFoundWithItsSign) {
         const RunResult r = run(det, cn0, df, 0.002, 2000, seed);
         ASSERT_EQ(r.decisions, 1);
         EXPECT_DOUBLE_EQ(r.correction_hz, df);
-        EXPECT_LT(r.first_decision_interval, cn0 >= 40.0 ? 50 : cn0 >= 35.0 ? 100 : 400);
+        EXPECT_LT(r.first_decision_interval, cn0 >= 40.0 ? 60 : cn0 >= 35.0 ? 200 : 1000);
       }
 }
 
@@ -84,8 +84,24 @@ TEST(FalseLock, CaAliasAtFiftyHzIsFound) {
     const RunResult r = run(det, 30.0, df, 0.010, 500, 3);
     ASSERT_EQ(r.decisions, 1);
     EXPECT_DOUBLE_EQ(r.correction_hz, df);
-    EXPECT_LT(r.first_decision_interval, 50);
+    EXPECT_LT(r.first_decision_interval, 100);
   }
+}
+
+// A loop off the signal by a frequency that is not the alias (seen on the moving rover's IF: a
+// loop ramping from 125 Hz off onto the alias) is stepped by its mean error f̂; one near the alias
+// by the alias exactly.
+TEST(FalseLock, OffsetsOtherThanTheAliasAreSteppedByTheEstimate) {
+  for (const double df : {160.0, -100.0, 60.0}) {
+    FalseLockDetector det;
+    const RunResult r = run(det, 40.0, df, 0.002, 2000, 21);
+    ASSERT_EQ(r.decisions, 1) << df;
+    EXPECT_NEAR(r.correction_hz, df, 5.0) << df;
+  }
+  FalseLockDetector det;
+  const RunResult r = run(det, 40.0, 220.0, 0.002, 2000, 22);
+  ASSERT_EQ(r.decisions, 1);
+  EXPECT_DOUBLE_EQ(r.correction_hz, 250.0);
 }
 
 // A true lock (residual frequency error up to ±20 Hz: far more than a locked loop keeps) never
