@@ -18,8 +18,11 @@
 # Environment: SEEDS ("7 8"), RXS ("rover MAST"), CONFIGS ("station rover"), LENGTH (short),
 # RATE (2.1e6), PREROLL (10), BIN (build/bin), SIM_BIN (BIN: ldrn_sim, ldrn_receiver_truth), NICE (5).
 # Writes OUT_DIR/<rx>_<seed>/<config>_<off|on>/{rx.obs,rx.json,truth/} and OUT_DIR/summary.csv:
-#   rx,seed,config,detector,false_locks,sbas_jumps,sbas_unflagged,sbas_unflagged_ge45,ca_unflagged,e1_unflagged
-# (unflagged: LLI bit 0 clear on the jump's epoch; a run of jumps counts once).
+#   rx,seed,config,detector,false_locks,sbas_jumps,sbas_unflagged,sbas_unflagged_ge45,ca_unflagged,e1_unflagged,
+#   sbas_alias_epochs,sbas_jump_epochs
+# (a run of jumps of one signal, epochs 0.2 s apart, counts once; unflagged: LLI bit 0 clear on its
+# first jump; sbas_alias_epochs: SBAS jumps of 49-51 cycles, 250 Hz over 0.2 s; sbas_jump_epochs:
+# every SBAS jump).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SCEN=${1:-urban-core-drive}
@@ -41,7 +44,7 @@ SCEN_FILE=$SCEN
 [ -f "$SCEN_FILE" ] || SCEN_FILE=$ROOT/sim/scenarios/$SCEN.toml
 mkdir -p "$OUT"
 SUMMARY=$OUT/summary.csv
-[ -f "$SUMMARY" ] || echo "rx,seed,config,detector,false_locks,sbas_jumps,sbas_unflagged,sbas_unflagged_ge45,ca_unflagged,e1_unflagged" > "$SUMMARY"
+[ -f "$SUMMARY" ] || echo "rx,seed,config,detector,false_locks,sbas_jumps,sbas_unflagged,sbas_unflagged_ge45,ca_unflagged,e1_unflagged,sbas_alias_epochs,sbas_jump_epochs" > "$SUMMARY"
 config_lines() {
   case "$1" in
     station) ;;
@@ -58,6 +61,10 @@ count() {  # slips.csv sat-prefix signal [min_cn0]
       if (!(key in last) || t - last[key] > 0.25) { if ($6 + 0 >= m && int($7) % 2 == 0) n++ }
       last[key] = t }
     END { printf "%d", n + 0 }' "$1"
+}
+epochs() {  # slips.csv: SBAS jumps of 49-51 cycles, and all SBAS jumps
+  awk -F, 'NR > 1 && substr($2, 1, 1) == "S" { s = $5 < 0 ? -$5 : $5; a += (s > 49 && s < 51); n++ }
+    END { printf "%d,%d", a + 0, n + 0 }' "$1"
 }
 runs() { awk -F, -v p="$2" 'NR > 1 && substr($2, 1, 1) == p { key = $2 ":" $3; t = $4 + 0
       if (!(key in last) || t - last[key] > 0.25) n++; last[key] = t } END { printf "%d", n + 0 }' "$1"; }
@@ -90,7 +97,7 @@ for seed in $SEEDS; do
           --config "$R/receiver.toml" --calibration-out "$R/calibration.toml" --out-dir "$R/truth" > "$R/truth.log" 2>&1 || true
         S=$R/truth/slips.csv
         fls=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('false_locks', {}).get('corrected', 0))" "$R/rx.json")
-        echo "$rx,$seed,$c,$det,$fls,$(runs "$S" S),$(count "$S" S 1C),$(count "$S" S 1C 45),$(count "$S" G 1C),$(count "$S" E 1X)" | tee -a "$SUMMARY"
+        echo "$rx,$seed,$c,$det,$fls,$(runs "$S" S),$(count "$S" S 1C),$(count "$S" S 1C 45),$(count "$S" G 1C),$(count "$S" E 1X),$(epochs "$S")" | tee -a "$SUMMARY"
       done
     done
     rm -f "$IF.sigmf-data"

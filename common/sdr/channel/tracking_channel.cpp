@@ -551,6 +551,14 @@ struct TrackingChannel::Impl {
   // After a whole Costas interval of K ≥ 2 periods (its halves in acc_half, the loops updated).
   void check_false_lock(double t_s) {
     if (!opt.false_lock.enabled || interval_periods < 2 || state != ChannelState::kTracking) return;
+    // A Doppler-aided channel (hybrid vector tracking) runs at the central filter's f̄_D plus the
+    // loop's residual: a mean error there is the filter's, and a step would fight the aid
+    // (measured: a station IF in the rover config, a channel 220 Hz off its aid at the start,
+    // stepped 29 times in 10 s). Not checked while aided.
+    if (aid_hz()) {
+      false_lock.reset();
+      return;
+    }
     const auto d = false_lock.push(acc_half[0], acc_half[1], t_s);
     diag.false_lock_looks = false_lock.looks();
     if (!d) return;

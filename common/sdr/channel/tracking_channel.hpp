@@ -148,7 +148,7 @@ struct ChannelOptions {
   // 250 Hz, C/A at 10 ms 50 Hz), or off it by any mean error above 1/8 of that; if so the
   // replica's frequency steps onto the signal, the half
   // cycle becomes unresolved (telemetry resolves it again) and ChannelDiagnostics::false_locks
-  // counts it (the receiver flags loss of lock).
+  // counts it (the receiver flags loss of lock). Not while Doppler-aided (set_doppler_aid).
   struct FalseLock {
     bool enabled = true;
     double window_s = 1.0;          // the longest window (at least 50 intervals)
