@@ -5,6 +5,7 @@
 
 #include "common/sdr/tracking/cn0_estimator.hpp"
 #include "common/sdr/tracking/discriminators.hpp"
+#include "common/sdr/tracking/false_lock.hpp"
 #include "common/sdr/tracking/loop_filter.hpp"
 
 namespace ldrn::sdr::tracking {
@@ -49,5 +50,19 @@ BENCHMARK(BM_Cn0Add);
 
 }  // namespace
 }  // namespace ldrn::sdr::tracking
+
+// The Costas false-lock detector: one push per interval (SBAS: 500 per second), each a look at
+// up to 4 sliding windows (false_lock.hpp).
+static void BM_FalseLockPush(benchmark::State& st) {
+  ldrn::sdr::tracking::FalseLockDetector det;
+  std::complex<double> a{3.0, 1.0}, b{2.9, 1.2};
+  const std::complex<double> r = std::polar(1.0, 0.01);
+  for (auto _ : st) {
+    a *= r;
+    b *= r;
+    benchmark::DoNotOptimize(det.push(a, b, 0.002));
+  }
+}
+BENCHMARK(BM_FalseLockPush);
 
 BENCHMARK_MAIN();
