@@ -35,6 +35,8 @@ target_compile_definitions(receiver_wipeoff_sim_test PRIVATE LDRN_SOURCE_DIR="${
 # The assisted anchor (issue 10): channels dated from the receiver's solution, verified by telemetry.
 ldrn_test(receiver_assisted_anchor_sim_test SOURCES receiver/receiver_assisted_anchor_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
 target_compile_definitions(receiver_assisted_anchor_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ldrn_test(receiver_reacquisition_sim_test SOURCES receiver/receiver_reacquisition_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
+target_compile_definitions(receiver_reacquisition_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ldrn_test(receiver_families_ephemeris_test SOURCES receiver/receiver_families_ephemeris_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS slow)
 target_compile_definitions(receiver_families_ephemeris_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The receiver's telemetry decoders on the simulator's symbol streams.

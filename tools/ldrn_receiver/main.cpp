@@ -368,6 +368,15 @@ int run(const Args& a) {
                           {"max_verified_error_s", diag.assisted_anchor_max_verified_error_s},
                           {"symbol_polarities", diag.symbol_polarities},
                           {"symbol_polarity_mismatches", diag.symbol_polarity_mismatches}};
+  j["reacquisition"] = {{"losses_hot", diag.reacquisition.losses_hot},
+                        {"searches", diag.reacquisition.searches},
+                        {"acquisitions", diag.reacquisition.acquisitions},
+                        {"code_window_misses", diag.reacquisition.code_window_misses},
+                        {"no_prediction", diag.reacquisition.no_prediction},
+                        {"predicted_dopplers", diag.reacquisition.predicted_dopplers},
+                        {"predicted_symbol_edges", diag.reacquisition.predicted_symbol_edges},
+                        {"doppler_rejections", diag.reacquisition.doppler_rejections},
+                        {"velocity_fixes", diag.reacquisition.velocity_fixes}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;
   j["clock_solutions"] = diag.clock_solutions;

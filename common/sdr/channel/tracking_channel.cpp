@@ -864,6 +864,8 @@ gnss::Result<std::unique_ptr<TrackingChannel>> TrackingChannel::create(const Sig
     m.periods_per_symbol = std::max(1, static_cast<int>(std::lround(sym / sp.code_period_s)));
   }
   if (m.periods_per_symbol > 1) m.bit_sync.emplace(m.periods_per_symbol);
+  if (h.symbol_phase && m.periods_per_symbol > 1)  // known from a predicted transmit time: no bit sync
+    m.symbol_phase = (*h.symbol_phase % m.periods_per_symbol + m.periods_per_symbol) % m.periods_per_symbol;
   if (m.pilot_comp >= 0) {
     const auto& pt = sp.components[static_cast<size_t>(m.pilot_comp)].table.slots;
     const long p = sp.primary_period_slots();

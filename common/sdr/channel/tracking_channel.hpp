@@ -170,6 +170,11 @@ struct ChannelOptions {
 struct Handover {
   double code_epoch_sample = 0;  // fractional sample index at which a primary code period starts
   double doppler_hz = 0;         // carrier Doppler (baseband frequency minus IF)
+  // Where data symbols start, when known before the channel starts (the receiver's hot
+  // re-acquisition: the predicted transmit time of the hand-over's code epoch): the index, mod
+  // the periods per symbol, of the code periods that start a symbol, the hand-over's period being
+  // 0. Bit synchronisation is then skipped (it needs about 20 sign changes: 0.4-1 s of LNAV).
+  std::optional<int64_t> symbol_phase;
 };
 
 // The replica at a sample instant.

@@ -108,6 +108,22 @@ void load_assisted_anchor(config::Table t, sdr::AssistedAnchorOptions& a) {
   t.finish();
 }
 
+// Hot re-acquisition (ReacquisitionOptions in receiver.hpp): lost signals searched narrowly
+// around the receiver's prediction every retry_s instead of the cold back-off.
+void load_reacquisition(config::Table t, sdr::ReacquisitionOptions& r) {
+  t.get("enabled", r.enabled);
+  t.get("retry_s", r.retry_s, 0.01, 10.0);
+  t.get("max_s", r.max_s, 0.0, 3600.0);
+  t.get("window_hz", r.window_hz, 10.0, 5000.0);
+  t.get("code_window_chips", r.code_window_chips, 0.5, 1000.0);
+  t.get("pullin_min_s", r.pullin_min_s, 0.0, 60.0);
+  t.get("predicted_doppler_handover", r.predicted_doppler_handover);
+  t.get("predicted_symbol_edge", r.predicted_symbol_edge);
+  t.get("max_doppler_error_hz", r.max_doppler_error_hz, 1.0, 1000.0);
+  t.get("doppler_check_s", r.doppler_check_s, 0.0, 600.0);
+  t.finish();
+}
+
 }  // namespace
 
 gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt) {
@@ -141,6 +157,7 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   load_acquisition(root.sub("acquisition"), opt.acquisition);
   load_wipeoff(root.sub("wipeoff"), opt.wipeoff);
   load_assisted_anchor(root.sub("assisted_anchor"), opt.assisted_anchor);
+  load_reacquisition(root.sub("reacquisition"), opt.reacquisition);
   root.finish();
   return root.status();
 }

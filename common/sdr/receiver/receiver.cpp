@@ -6,6 +6,8 @@
 #include <set>
 #include <variant>
 
+#include <Eigen/Dense>
+
 #include "common/gnss/constants.hpp"
 #include "common/nav/geometry.hpp"
 #include "common/sdr/acquisition.hpp"
@@ -86,6 +88,7 @@ struct Candidate {
   std::optional<double> doppler_hint_hz;
   bool unlisted_deferred = false;  // deferred once as a PRN the nav store does not list
   int failures = 0;                // consecutive searches below threshold (the retry interval doubles)
+  std::optional<int64_t> hot_until_sample;  // ReacquisitionOptions: hot searches until this sample
 };
 
 struct Slot {
@@ -100,6 +103,18 @@ struct Slot {
   bool symbol_polarity_counted = false;
   ChannelDiagnostics wipeoff_seen;      // the channel's wipeoff counts already summed into the receiver's
   int64_t serial = 0;                   // the receiver's count of channels started before this one
+  // Hot re-acquisition (ReacquisitionOptions): the channel was started by a hot search and its
+  // Doppler is still checked against the prediction; from which sample it tracks; released as a
+  // false lock.
+  bool hot_check = false;
+  std::optional<int64_t> tracking_from_sample;
+  bool rejected = false;
+};
+
+// Where a hot search (ReacquisitionOptions) puts the new channel.
+struct HotStart {
+  std::optional<int64_t> symbol_phase;
+  double pullin_min_s = 0;
 };
 
 // A sliced search in progress (Shedding::search_slice_points).
@@ -266,6 +281,7 @@ struct Receiver::Impl {
       b.pending.reset();  // slicing switched off: the search starts over whole
     }
     const int64_t end = b.window.end_index();
+    if (opt.reacquisition.enabled) hot_searches(b, end);
     int budget = opt.acquisition.searches_per_block;
     for (auto& c : b.candidates) {
       if (static_cast<int>(b.slots.size()) >= channel_limit()) break;
@@ -372,10 +388,260 @@ struct Receiver::Impl {
     });
   }
 
-  void start_channel(Band& b, const Candidate& c, double code_epoch_sample, double doppler_hz) {
+  // --- hot re-acquisition (ReacquisitionOptions; receiver.hpp has the equations) -----------
+
+  // The line of sight and the satellite's motion for a receiver at pos at receiver time t.
+  struct SatMotion {
+    gnss::Vec3 u{0, 0, 0};         // unit vector receiver → satellite
+    double v_sat_along_mps = 0;    // u · v_sat
+    double clock_drift_mps = 0;    // c ḃ_sat
+    gnss::GpsTime t_tx;            // predicted transmit time (satellite clock) of the signal arriving at t
+    double el_rad = 0;
+  };
+  std::optional<SatMotion> sat_motion(const gnss::SatId& sat, const gnss::GpsTime& t, const gnss::Vec3& pos) const {
+    double tau = sat.sys == gnss::System::Sbas ? kGeoTravel_s : kNominalTravel_s;
+    std::optional<nav::SatState> st;
+    for (int it = 0; it < 3; ++it) {
+      st = nav.sat_state(sat, t - tau);
+      if (!st) return std::nullopt;
+      tau = gnss::range_sagnac_m(pos, st->r_ecef_m) / gnss::kSpeedOfLight_mps;
+    }
+    const gnss::Vec3 d = st->r_ecef_m - pos;
+    const double r = d.norm();
+    if (!(r > 0.0)) return std::nullopt;
+    const gnss::Vec3 u = d / r;
+    return SatMotion{u, u.dot(st->v_ecef_mps), gnss::kSpeedOfLight_mps * st->clock_drift_sps, t - tau + st->clock_s,
+                     gnss::az_el(pos, st->r_ecef_m).el_rad};
+  }
+
+  // The receiver's velocity and clock drift from its steady channels' Dopplers, once per push.
+  struct VelocityFix {
+    gnss::Vec3 v_rx_mps{0, 0, 0};
+    double clock_drift_mps = 0;  // c ḃ_rx
+    double sigma_mps = 0;        // rms residual (at least 0.2 m/s)
+    Eigen::Matrix4d cov_unit = Eigen::Matrix4d::Zero();  // (HᵀH)⁻¹
+  };
+  std::optional<std::optional<VelocityFix>> velocity_cache;  // reset by push()
+  bool hot_fault_used = false;  // ReacquisitionOptions::fault_sat
+
+  std::optional<VelocityFix> velocity_fix(const gnss::GpsTime& t, const gnss::Vec3& pos) {
+    if (!velocity_cache) velocity_cache.emplace(solve_velocity(t, pos));
+    return *velocity_cache;
+  }
+
+  std::optional<VelocityFix> solve_velocity(const gnss::GpsTime& t, const gnss::Vec3& pos) {
+    struct Row {
+      Eigen::Vector4d h;
+      double y = 0;
+    };
+    std::vector<Row> rows;
+    for (const auto& b : bands)
+      for (const auto& s : b.slots) {
+        const TrackingChannel& ch = *s.ch;
+        if (s.hot_check || ch.state() != ChannelState::kTracking || ch.locked_s() < 1.0) continue;
+        const auto ls = ch.lock_stat();
+        const auto cn0 = ch.cn0_dbhz();
+        if (!ls || *ls < opt.channel.coherent_lock_min || !cn0 || *cn0 < 30.0) continue;
+        const auto m = sat_motion(ch.spec().sat, t, pos);
+        if (!m) continue;
+        const double lambda = ch.spec().signal.wavelength_m();
+        rows.push_back({Eigen::Vector4d(-m->u.x(), -m->u.y(), -m->u.z(), 1.0),
+                        -lambda * ch.doppler_hz() - m->v_sat_along_mps + m->clock_drift_mps});
+      }
+    for (;;) {
+      if (rows.size() < 5) return std::nullopt;
+      Eigen::Matrix4d n = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d g = Eigen::Vector4d::Zero();
+      for (const auto& r : rows) {
+        n += r.h * r.h.transpose();
+        g += r.h * r.y;
+      }
+      const Eigen::FullPivLU<Eigen::Matrix4d> lu(n);
+      if (!lu.isInvertible()) return std::nullopt;
+      const Eigen::Vector4d x = lu.solve(g);
+      size_t worst = 0;
+      double worst_abs = -1, ss = 0;
+      for (size_t i = 0; i < rows.size(); ++i) {
+        const double e = rows[i].y - rows[i].h.dot(x);
+        ss += e * e;
+        if (std::abs(e) > worst_abs) {
+          worst_abs = std::abs(e);
+          worst = i;
+        }
+      }
+      if (rows.size() >= 6 && worst_abs > 1.5) {  // a reflection's or a false lock's Doppler
+        rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(worst));
+        continue;
+      }
+      VelocityFix f;
+      f.v_rx_mps = x.head<3>();
+      f.clock_drift_mps = x[3];
+      f.sigma_mps = std::max(0.2, std::sqrt(ss / static_cast<double>(rows.size() - 4)));
+      f.cov_unit = lu.inverse();
+      ++diag.reacquisition.velocity_fixes;
+      return f;
+    }
+  }
+
+  struct HotPrediction {
+    double doppler_hz = 0, sigma_hz = 0;
+    gnss::GpsTime t_tx;  // of the signal arriving at the sample predicted for
+    bool above = true;   // above the horizon
+  };
+  // What the receiver's solution says about a signal at band-0 sample n (nullopt: not enough to say).
+  std::optional<HotPrediction> hot_predict(const gnss::SatId& sat, const gnss::Signal& sig, double n) {
+    const auto t = time_of(n);
+    if (!clock_solved || !t || !last_solution_sample || (n - *last_solution_sample) / fs() > opt.assisted_anchor.max_fix_age_s)
+      return std::nullopt;
+    const auto pos = assist_position(*t, n);
+    if (!pos) return std::nullopt;
+    const auto m = sat_motion(sat, *t, *pos);
+    if (!m) return std::nullopt;
+    HotPrediction p;
+    p.t_tx = m->t_tx;
+    p.above = m->el_rad >= 0.0;
+    if (vector && vector->initialised())
+      if (const auto d = vector->predict_doppler(sat, sig, *t)) {
+        p.doppler_hz = d->doppler_hz;
+        p.sigma_hz = std::max(1.0, d->sigma_hz);
+        return p;
+      }
+    const auto vf = velocity_fix(*t, *pos);
+    if (!vf) return std::nullopt;
+    const double lambda = sig.wavelength_m();
+    const Eigen::Vector4d h(-m->u.x(), -m->u.y(), -m->u.z(), 1.0);
+    const double rate_mps = m->v_sat_along_mps - m->u.dot(vf->v_rx_mps) + vf->clock_drift_mps - m->clock_drift_mps;
+    p.doppler_hz = -rate_mps / lambda;
+    p.sigma_hz = std::max(1.0, vf->sigma_mps * std::sqrt(std::max(0.0, h.dot(vf->cov_unit * h))) / lambda);
+    return p;
+  }
+
+  enum class HotOutcome { kSearched, kNotYet, kNoPrediction, kBelowHorizon };
+
+  // One narrow search around the prediction (ReacquisitionOptions); a channel when found.
+  HotOutcome hot_search(Band& b, Candidate& c, int64_t end) {
+    const ReacquisitionOptions& ro = opt.reacquisition;
+    const auto spec = signal_spec(c.sat, c.signal);
+    if (!spec) return HotOutcome::kNoPrediction;
+    const double fs_b = b.cfg.sample_rate_hz;
+    const double t_code = spec->code_period_s;
+    const int64_t need = static_cast<int64_t>(std::ceil(t_code * fs_b)) * opt.acquisition.noncoherent;
+    if (end - b.window.first_index() < need) return HotOutcome::kNotYet;
+    const int64_t n0 = end - need;
+    const auto p = hot_predict(c.sat, c.signal, static_cast<double>(n0));
+    if (!p) return HotOutcome::kNoPrediction;
+    if (!p->above) return HotOutcome::kBelowHorizon;
+    AcqOptions ao;
+    ao.sample_rate_hz = fs_b;
+    ao.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
+    ao.doppler_center_hz = p->doppler_hz;
+    ao.doppler_max_hz = ro.window_hz;
+    ao.doppler_step_hz = std::min(opt.acquisition.doppler_step_hz, 0.5 / t_code);
+    ao.noncoherent = opt.acquisition.noncoherent;
+    auto acq = Acquirer::create(c.sat, c.signal, ao);
+    if (!acq) return HotOutcome::kNoPrediction;
+    const auto view = b.window.view(n0, end);
+    std::vector<std::complex<float>> xf(view.size());
+    std::transform(view.begin(), view.end(), xf.begin(), [](std::complex<int16_t> x) { return std::complex<float>(x.real(), x.imag()); });
+    const auto r = acq->search(xf);
+    ++diag.searches;
+    ++diag.reacquisition.searches;
+    c.next_try_sample = end + static_cast<int64_t>(std::llround(ro.retry_s * fs_b));
+    c.doppler_hint_hz.reset();
+    if (!r || r->peak_metric < opt.acquisition.threshold) return HotOutcome::kSearched;
+    // The peak must sit where the prediction puts the code: the next code epoch after n0 starts
+    // (T − (t_tx(n0) mod T)) f_s samples later.
+    const double into_s = p->t_tx - p->t_tx.rounded(t_code);  // [−T/2, T/2]
+    const double to_next_s = into_s <= 0.0 ? -into_s : t_code - into_s;
+    const double period = static_cast<double>(acq->period_samples());
+    double d = r->code_phase_samples - std::fmod(to_next_s * fs_b, period);
+    d -= period * std::round(d / period);
+    if (std::abs(d) / fs_b * spec->chip_rate_hz > ro.code_window_chips) {
+      ++diag.reacquisition.code_window_misses;
+      return HotOutcome::kSearched;
+    }
+    if (static_cast<int>(b.slots.size()) >= channel_limit()) return HotOutcome::kSearched;
+    HotStart hs;
+    hs.pullin_min_s = ro.pullin_min_s;
+    // Symbol edges from the transmit time of the channel's first code epoch.
+    int pps = 1;
+    for (const auto& comp : spec->components)
+      if (comp.kind == Component::kData && comp.symbol_period_s) {
+        pps = std::max(1, static_cast<int>(std::lround(*comp.symbol_period_s / t_code)));
+        break;
+      }
+    if (ro.predicted_symbol_edge && pps > 1) {
+      const gnss::GpsTime t_k = (p->t_tx + r->code_phase_samples / fs_b).rounded(t_code);
+      const auto k = static_cast<int64_t>(std::llround(t_k.tow_s() / t_code));
+      const int64_t m = (k % pps + pps) % pps;  // the first epoch's place within its symbol
+      hs.symbol_phase = (pps - m) % pps;
+      ++diag.reacquisition.predicted_symbol_edges;
+    }
+    double f0 = r->doppler_hz;
+    if (ro.predicted_doppler_handover && p->sigma_hz <= ao.doppler_step_hz / 4.0 &&
+        std::abs(p->doppler_hz - r->doppler_hz) <= ao.doppler_step_hz / 2.0 + 3.0 * p->sigma_hz) {
+      f0 = p->doppler_hz;
+      ++diag.reacquisition.predicted_dopplers;
+    }
+    if (ro.fault_sat == c.sat && !hot_fault_used) {
+      f0 += ro.fault_doppler_offset_hz;
+      hot_fault_used = true;
+    }
+    ++diag.reacquisition.acquisitions;
+    start_channel(b, c, static_cast<double>(n0) + r->code_phase_samples, f0, &hs);
+    return HotOutcome::kSearched;
+  }
+
+  // The hot searches due on a band, before the cold ones (their own budget of searches_per_block).
+  void hot_searches(Band& b, int64_t end) {
+    int budget = opt.acquisition.searches_per_block;
+    for (auto& c : b.candidates) {
+      if (!c.hot_until_sample) continue;
+      if (static_cast<int>(b.slots.size()) >= channel_limit() || budget <= 0) break;
+      if (c.next_try_sample > end || tracked(b, c.sat, c.signal)) continue;
+      if (end > *c.hot_until_sample || (is_gps_l2c(c.signal) && l1ca_on_other_band(b))) {
+        c.hot_until_sample.reset();  // the cold back-off from here (or L2C's hand-over)
+        c.failures = 0;
+        continue;
+      }
+      switch (hot_search(b, c, end)) {
+        case HotOutcome::kSearched: --budget; break;
+        case HotOutcome::kNotYet: return;
+        case HotOutcome::kNoPrediction: ++diag.reacquisition.no_prediction; break;  // the cold search below, this time
+        case HotOutcome::kBelowHorizon:
+          c.next_try_sample = end + static_cast<int64_t>(opt.acquisition.retry_s * b.cfg.sample_rate_hz);
+          break;
+      }
+    }
+  }
+
+  // A hot-started channel whose Doppler leaves the prediction in its first doppler_check_s of
+  // tracking is a false lock: marked for release.
+  void check_hot_channels(Band& b) {
+    const ReacquisitionOptions& ro = opt.reacquisition;
+    for (auto& s : b.slots) {
+      if (!s.hot_check || s.ch->state() != ChannelState::kTracking) continue;
+      const int64_t n = s.ch->next_sample();
+      if (!s.tracking_from_sample) s.tracking_from_sample = n;
+      if (static_cast<double>(n - *s.tracking_from_sample) / b.cfg.sample_rate_hz > ro.doppler_check_s) {
+        s.hot_check = false;
+        continue;
+      }
+      const auto p = hot_predict(s.ch->spec().sat, s.ch->spec().signal, static_cast<double>(n - 1));
+      if (!p || p->sigma_hz > ro.max_doppler_error_hz / 3.0) continue;
+      if (std::abs(s.ch->doppler_hz() - p->doppler_hz) > ro.max_doppler_error_hz) {
+        s.rejected = true;
+        ++diag.reacquisition.doppler_rejections;
+      }
+    }
+  }
+
+  void start_channel(Band& b, const Candidate& c, double code_epoch_sample, double doppler_hz,
+                     const HotStart* hot = nullptr) {
     auto spec = signal_spec(c.sat, c.signal);
     if (!spec) return;
     ChannelOptions co = opt.channel;
+    if (hot) co.pullin_min_s = hot->pullin_min_s;
     co.wipeoff.enabled = wipeoff_active();
     co.wipeoff.own_decisions = opt.wipeoff.own_decisions;
     co.wipeoff.contradiction_sigma = opt.wipeoff.contradiction_sigma;
@@ -383,12 +649,13 @@ struct Receiver::Impl {
     co.wipeoff.polarity_min_s = opt.wipeoff.polarity_min_s;
     co.sample_rate_hz = b.cfg.sample_rate_hz;
     co.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
-    auto ch = TrackingChannel::create(*spec, Handover{code_epoch_sample, doppler_hz}, co);
+    auto ch = TrackingChannel::create(*spec, Handover{code_epoch_sample, doppler_hz, hot ? hot->symbol_phase : std::nullopt}, co);
     if (!ch) return;
     ++diag.acquisitions;
     Slot s;
     s.ch = std::move(ch.value());
     s.serial = diag.acquisitions - 1;
+    s.hot_check = hot != nullptr;
     b.slots.push_back(std::move(s));
     const auto key = std::make_pair(c.sat, c.signal);
     auto it = decoders.find(key);
@@ -959,7 +1226,7 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
       // SBAS: not the 39 PRNs cold, only the configured ones and those the nav store knows
       // (add_assistance); GPS and Galileo: every PRN.
       const std::vector<int> prns = sig.sys == gnss::System::Sbas ? opt.sbas_prns : prns_of(sig.sys);
-      for (int prn : prns) b.candidates.push_back({gnss::SatId{sig.sys, prn}, sig, 0, std::nullopt});
+      for (int prn : prns) b.candidates.push_back({gnss::SatId{sig.sys, prn}, sig, 0, std::nullopt, false, 0, std::nullopt});
       ++n_signals;
     }
     m.bands.push_back(std::move(b));
@@ -979,7 +1246,7 @@ void Receiver::add_assistance(const nav::NavStore& nav) {
         if (sig.sys != gnss::System::Sbas) continue;
         const bool known = std::any_of(b.candidates.begin(), b.candidates.end(),
                                        [&](const Candidate& c) { return c.sat == sat && c.signal == sig; });
-        if (!known) b.candidates.push_back({sat, sig, 0, std::nullopt});
+        if (!known) b.candidates.push_back({sat, sig, 0, std::nullopt, false, 0, std::nullopt});
       }
   }
   // Assistance without an ionosphere model (a rover's network store before any) keeps the decoded one.
@@ -992,18 +1259,21 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
   Band& b = m.bands[static_cast<size_t>(band)];
   if (b.window.end_index() != first_index && b.window.end_index() != b.window.first_index()) ++m.diag.sample_gaps;
   b.window.append(first_index, block);
+  m.velocity_cache.reset();
   for (auto& s : b.slots) {
     m.advance_slot(b, s);
     m.telemetry(s);
   }
-  // Release lost channels; search them again soon near their last Doppler.
+  if (m.opt.reacquisition.enabled) m.check_hot_channels(b);
+  // Release lost channels (and hot-started false locks); search them again soon near their last
+  // Doppler (hot: ReacquisitionOptions).
   for (auto it = b.slots.begin(); it != b.slots.end();) {
-    if (it->ch->state() != ChannelState::kLost) {
+    if (it->ch->state() != ChannelState::kLost && !it->rejected) {
       ++it;
       continue;
     }
     ++m.diag.losses;
-    ++m.diag.loss_reasons[to_string(it->ch->loss_reason())];
+    ++m.diag.loss_reasons[it->rejected ? "doppler_mismatch" : to_string(it->ch->loss_reason())];
     const auto& spec = it->ch->spec();
     // An L2C hand-over that never pulled in is most likely a satellite without L2C (Block IIR):
     // handed over again only kUnlistedRetryFactor retry periods later.
@@ -1014,6 +1284,10 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
                             (no_l2c ? static_cast<int64_t>(kUnlistedRetryFactor * m.opt.acquisition.retry_s * b.cfg.sample_rate_hz) : 0);
         c.doppler_hint_hz = it->ch->doppler_hz();
         c.failures = 0;
+        if (m.opt.reacquisition.enabled && !no_l2c) {
+          c.hot_until_sample = b.window.end_index() + static_cast<int64_t>(m.opt.reacquisition.max_s * b.cfg.sample_rate_hz);
+          ++m.diag.reacquisition.losses_hot;
+        }
       }
     it = b.slots.erase(it);
   }

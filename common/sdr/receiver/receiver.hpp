@@ -153,6 +153,52 @@ struct AssistedAnchorOptions {
   double fault_offset_s = 0;
 };
 
+// Hot re-acquisition (issue 10, Show 1): a signal whose channel is lost while the receiver knows
+// where it is re-acquires as soon as the signal is back, not after the cold back-off (retry_s
+// doubling to 32 s while the signal is away). Needs what the assisted anchor needs — a solved
+// clock no older than AssistedAnchorOptions::max_fix_age_s, a position (known; else the vector
+// filter's state or the last single-point fix, no older than that) and the satellite's ephemeris —
+// and a Doppler prediction: the vector filter's f̄_D and its σ (ReceiverOptions::vector), else a
+// velocity fix from the Dopplers of the channels tracking steadily (s_θ ≥ coherent_lock_min,
+// ≥ 30 dB-Hz, locked ≥ 1 s; at least 5 rows; worst residual > 1.5 m/s screened while 6 or more):
+//   −λ_i f_i − u_i·v_sat,i + c ḃ_sat,i = −u_i·v_rx + c ḃ_rx        (u_i receiver → satellite)
+//   f̄_j = −(u_j·(v_sat,j − v_rx) + c ḃ_rx − c ḃ_sat,j) / λ_j,  σ_j = s·√(h_j (HᵀH)⁻¹ h_jᵀ) / λ_j
+// (s the rms residual, at least 0.2 m/s; σ at least 1 Hz). The predicted transmit time at the
+// search's first sample n0, t_tx(n0) = t_rx(n0) − τ + Δt_sv (the assisted anchor's), gives the
+// code phase: the next code epoch starts (T − (t_tx mod T))·f_s samples after n0.
+// For max_s after the loss, every retry_s, while the satellite is predicted above the horizon: an
+// FFT search of f̄_j ± window_hz (bins ≤ half the inverse code period), found when its peak passes
+// AcquisitionPolicy::threshold AND lies within code_window_chips of the predicted code phase (a
+// noise peak does so with probability 2·code_window_chips / code length: 1 % for C/A at 5 chips).
+// The channel then starts on the acquisition's code phase with
+//   * the Doppler f̄_j instead of the bin centre (± step/2 off) when predicted_doppler_handover,
+//     σ_j ≤ step/4 and f̄_j lies within step/2 + 3σ_j of the bin;
+//   * its symbol edges from the predicted transmit time of its first code epoch (t_k = that
+//     epoch's transmit time rounded to T: symbols start where t_k / T ≡ 0 mod periods per
+//     symbol; Handover::symbol_phase) when predicted_symbol_edge: no bit synchronisation;
+//   * pullin_min_s instead of ChannelOptions::pullin_min_s.
+// A hot-started channel whose Doppler in its first doppler_check_s of tracking leaves f̄_j by more
+// than max_doppler_error_hz while σ_j ≤ max_doppler_error_hz / 3 is a false lock (the Costas loop
+// k · 50 Hz off: a π per 10 ms interval): released (loss reason "doppler_mismatch") and searched
+// hot again at once. Without a prediction, or max_s after the loss, the cold back-off as before.
+// Off by default: a station's receiver is unchanged.
+struct ReacquisitionOptions {
+  bool enabled = false;
+  double retry_s = 0.2;             // [0.01, 10]
+  double max_s = 30.0;              // [0, 3600]
+  double window_hz = 250.0;         // [10, 5000]
+  double code_window_chips = 5.0;   // [0.5, 1000]
+  double pullin_min_s = 0.1;        // [0, 60]
+  bool predicted_doppler_handover = true;
+  bool predicted_symbol_edge = true;
+  double max_doppler_error_hz = 20.0;  // [1, 1000]
+  double doppler_check_s = 2.0;        // [0, 600]
+  // Fault injection (tests of the false-lock check only): the first hot start of fault_sat is
+  // handed over fault_doppler_offset_hz off the prediction.
+  std::optional<gnss::SatId> fault_sat;
+  double fault_doppler_offset_hz = 0;
+};
+
 struct ReceiverOptions {
   std::vector<gnss::Signal> signals{gnss::signals::kGpsL1CA};
   int max_channels_per_band = 12;
@@ -173,6 +219,7 @@ struct ReceiverOptions {
   std::vector<int> sbas_prns;
   WipeoffOptions wipeoff;
   AssistedAnchorOptions assisted_anchor;
+  ReacquisitionOptions reacquisition;
   // Hybrid vector tracking (the paper's): every epoch feeds a central nearly-constant-velocity
   // Kalman filter (vector_tracking/vector_filter.hpp) whose model Doppler f̄_D each tracking
   // channel closes its carrier loop around (set_doppler_aid, valid vector_aid_valid_s); false:
@@ -254,6 +301,19 @@ struct ChannelTraceRow {
   bool doppler_aided = false;
 };
 
+// Hot re-acquisition (ReacquisitionOptions).
+struct ReacquisitionDiagnostics {
+  int64_t losses_hot = 0;          // losses that started a hot period
+  int64_t searches = 0;            // hot searches run
+  int64_t acquisitions = 0;        // ... that started a channel
+  int64_t code_window_misses = 0;  // peaks above threshold outside the predicted code window
+  int64_t no_prediction = 0;       // hot periods ended early for want of a prediction (cold back-off)
+  int64_t predicted_dopplers = 0;  // channels started on f̄ instead of the bin centre
+  int64_t predicted_symbol_edges = 0;
+  int64_t doppler_rejections = 0;  // hot-started channels released as false locks
+  int64_t velocity_fixes = 0;      // Doppler velocity fixes solved (scalar receivers)
+};
+
 struct ReceiverDiagnostics {
   int64_t searches = 0;
   int64_t acquisitions = 0;       // searches above threshold (channels started)
@@ -303,6 +363,7 @@ struct ReceiverDiagnostics {
   int64_t symbol_polarity_mismatches = 0;
   std::map<std::string, int64_t> wipeoff_obs_by_mode;  // observations in epochs, by the snapshot's WipeoffMode
   VectorTrackingDiagnostics vector;
+  ReacquisitionDiagnostics reacquisition;
 };
 
 // Bounded work and load shedding for strict real time, set by the caller that owns the pacing
