@@ -27,7 +27,8 @@
 # SBAS_LATENCY (0.05), REUSE_IF=1, KEEP_TRACE=1 (keep the traces), BIN (build/bin), NICE (5).
 # Writes OUT_DIR/recovery.csv (every config × family), OUT_DIR/events.csv (every return),
 # OUT_DIR/slips.csv, OUT_DIR/recovery.md (the table), OUT_DIR/recovery_hist.png (gnuplot:
-# recovery time of GPS L1 C/A, wiped against not, per tracking mode).
+# recovery time of GPS L1 C/A, wiped against not, per tracking mode), OUT_DIR/recovery_hist_families.png
+# and recovery_families.md (recovery_hist.py: every family, every configuration).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 SCEN=${1:-urban-core-drive}
@@ -135,4 +136,6 @@ if command -v gnuplot > /dev/null && [ -s "$OUT/hist_labels.txt" ] && [ -n "$(tr
     set key autotitle columnheader top center; set ylabel 'returns'; set xlabel 'recovery time'; set yrange [0:*]; \
     plot for [i=2:$((n + 1))] '$OUT/hist.dat' using i:xtic(1)" || echo "gnuplot failed" >&2
 fi
-echo "receiver_recovery.sh: $OUT/recovery.csv, $OUT/recovery.md, $OUT/recovery_hist.png"
+# Per family (C/A, E1, SBAS), every configuration: recovery_hist_families.png (+ its table).
+python3 "$ROOT/deploy/experiments/recovery_hist.py" "$OUT" "$SCEN, seed $SEED${EXTRA:+, $EXTRA}" > "$OUT/recovery_families.md" || true
+echo "receiver_recovery.sh: $OUT/recovery.csv, $OUT/recovery.md, $OUT/recovery_hist.png, $OUT/recovery_hist_families.png"

@@ -113,8 +113,11 @@ void load_assisted_anchor(config::Table t, sdr::AssistedAnchorOptions& a) {
 void load_reacquisition(config::Table t, sdr::ReacquisitionOptions& r) {
   t.get("enabled", r.enabled);
   t.get("retry_s", r.retry_s, 0.01, 10.0);
+  t.get("retry_growth", r.retry_growth, 0.0, 1.0);
+  t.get("retry_max_s", r.retry_max_s, 0.01, 60.0);
   t.get("max_s", r.max_s, 0.0, 3600.0);
-  t.get("window_hz", r.window_hz, 10.0, 5000.0);
+  t.get("window_hz", r.window_hz, 0.0, 5000.0);
+  t.get("threshold", r.threshold, 1.0, 1000.0);
   t.get("code_window_chips", r.code_window_chips, 0.5, 1000.0);
   t.get("pullin_min_s", r.pullin_min_s, 0.0, 60.0);
   t.get("predicted_doppler_handover", r.predicted_doppler_handover);

@@ -89,6 +89,7 @@ struct Candidate {
   bool unlisted_deferred = false;  // deferred once as a PRN the nav store does not list
   int failures = 0;                // consecutive searches below threshold (the retry interval doubles)
   std::optional<int64_t> hot_until_sample;  // ReacquisitionOptions: hot searches until this sample
+  int64_t hot_since_sample = 0;             // ... since this one (the loss)
 };
 
 struct Slot {
@@ -424,9 +425,22 @@ struct Receiver::Impl {
   std::optional<std::optional<VelocityFix>> velocity_cache;  // reset by push()
   bool hot_fault_used = false;  // ReacquisitionOptions::fault_sat
 
+  // Without a fix now (too few steady channels: an urban canyon), the last one no older than
+  // AssistedAnchorOptions::max_fix_age_s, its σ grown by kMaxAccel_mps2 per second of age.
+  static constexpr double kMaxAccel_mps2 = 2.0;
+  std::optional<std::pair<gnss::GpsTime, VelocityFix>> last_velocity;
   std::optional<VelocityFix> velocity_fix(const gnss::GpsTime& t, const gnss::Vec3& pos) {
-    if (!velocity_cache) velocity_cache.emplace(solve_velocity(t, pos));
-    return *velocity_cache;
+    if (!velocity_cache) {
+      velocity_cache.emplace(solve_velocity(t, pos));
+      if (*velocity_cache) last_velocity = {t, **velocity_cache};
+    }
+    if (*velocity_cache) return *velocity_cache;
+    if (!last_velocity) return std::nullopt;
+    const double age = std::abs(t - last_velocity->first);
+    if (age > opt.assisted_anchor.max_fix_age_s) return std::nullopt;
+    VelocityFix f = last_velocity->second;
+    f.sigma_mps += kMaxAccel_mps2 * age;
+    return f;
   }
 
   std::optional<VelocityFix> solve_velocity(const gnss::GpsTime& t, const gnss::Vec3& pos) {
@@ -517,6 +531,7 @@ struct Receiver::Impl {
   }
 
   enum class HotOutcome { kSearched, kNotYet, kNoPrediction, kBelowHorizon };
+  static constexpr double kMaxHotWindow_hz = 1000.0;  // a poor prediction widens the window to 3σ, up to this
 
   // One narrow search around the prediction (ReacquisitionOptions); a channel when found.
   HotOutcome hot_search(Band& b, Candidate& c, int64_t end) {
@@ -535,7 +550,7 @@ struct Receiver::Impl {
     ao.sample_rate_hz = fs_b;
     ao.if_hz = c.signal.carrier_hz() - b.cfg.center_frequency_hz;
     ao.doppler_center_hz = p->doppler_hz;
-    ao.doppler_max_hz = ro.window_hz;
+    ao.doppler_max_hz = std::clamp(3.0 * p->sigma_hz, ro.window_hz, std::max(ro.window_hz, kMaxHotWindow_hz));
     ao.doppler_step_hz = std::min(opt.acquisition.doppler_step_hz, 0.5 / t_code);
     ao.noncoherent = opt.acquisition.noncoherent;
     auto acq = Acquirer::create(c.sat, c.signal, ao);
@@ -546,9 +561,11 @@ struct Receiver::Impl {
     const auto r = acq->search(xf);
     ++diag.searches;
     ++diag.reacquisition.searches;
-    c.next_try_sample = end + static_cast<int64_t>(std::llround(ro.retry_s * fs_b));
+    const double since_s = static_cast<double>(end - c.hot_since_sample) / fs_b;
+    const double retry_s = std::min(std::max(ro.retry_s, ro.retry_max_s), ro.retry_s + ro.retry_growth * since_s);
+    c.next_try_sample = end + static_cast<int64_t>(std::llround(retry_s * fs_b));
     c.doppler_hint_hz.reset();
-    if (!r || r->peak_metric < opt.acquisition.threshold) return HotOutcome::kSearched;
+    if (!r || r->peak_metric < ro.threshold) return HotOutcome::kSearched;
     // The peak must sit where the prediction puts the code: the next code epoch after n0 starts
     // (T − (t_tx(n0) mod T)) f_s samples later.
     const double into_s = p->t_tx - p->t_tx.rounded(t_code);  // [−T/2, T/2]
@@ -578,7 +595,7 @@ struct Receiver::Impl {
       ++diag.reacquisition.predicted_symbol_edges;
     }
     double f0 = r->doppler_hz;
-    if (ro.predicted_doppler_handover && p->sigma_hz <= ao.doppler_step_hz / 4.0 &&
+    if (ro.predicted_doppler_handover && p->sigma_hz <= std::min(ao.doppler_step_hz / 4.0, ro.max_doppler_error_hz / 2.0) &&
         std::abs(p->doppler_hz - r->doppler_hz) <= ao.doppler_step_hz / 2.0 + 3.0 * p->sigma_hz) {
       f0 = p->doppler_hz;
       ++diag.reacquisition.predicted_dopplers;
@@ -1226,7 +1243,7 @@ gnss::Result<std::unique_ptr<Receiver>> Receiver::create(const std::vector<BandC
       // SBAS: not the 39 PRNs cold, only the configured ones and those the nav store knows
       // (add_assistance); GPS and Galileo: every PRN.
       const std::vector<int> prns = sig.sys == gnss::System::Sbas ? opt.sbas_prns : prns_of(sig.sys);
-      for (int prn : prns) b.candidates.push_back({gnss::SatId{sig.sys, prn}, sig, 0, std::nullopt, false, 0, std::nullopt});
+      for (int prn : prns) b.candidates.push_back({gnss::SatId{sig.sys, prn}, sig, 0, std::nullopt, false, 0, std::nullopt, 0});
       ++n_signals;
     }
     m.bands.push_back(std::move(b));
@@ -1246,7 +1263,7 @@ void Receiver::add_assistance(const nav::NavStore& nav) {
         if (sig.sys != gnss::System::Sbas) continue;
         const bool known = std::any_of(b.candidates.begin(), b.candidates.end(),
                                        [&](const Candidate& c) { return c.sat == sat && c.signal == sig; });
-        if (!known) b.candidates.push_back({sat, sig, 0, std::nullopt, false, 0, std::nullopt});
+        if (!known) b.candidates.push_back({sat, sig, 0, std::nullopt, false, 0, std::nullopt, 0});
       }
   }
   // Assistance without an ionosphere model (a rover's network store before any) keeps the decoded one.
@@ -1286,6 +1303,7 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
         c.failures = 0;
         if (m.opt.reacquisition.enabled && !no_l2c) {
           c.hot_until_sample = b.window.end_index() + static_cast<int64_t>(m.opt.reacquisition.max_s * b.cfg.sample_rate_hz);
+          c.hot_since_sample = b.window.end_index();
           ++m.diag.reacquisition.losses_hot;
         }
       }

@@ -163,16 +163,18 @@ struct AssistedAnchorOptions {
 // ≥ 30 dB-Hz, locked ≥ 1 s; at least 5 rows; worst residual > 1.5 m/s screened while 6 or more):
 //   −λ_i f_i − u_i·v_sat,i + c ḃ_sat,i = −u_i·v_rx + c ḃ_rx        (u_i receiver → satellite)
 //   f̄_j = −(u_j·(v_sat,j − v_rx) + c ḃ_rx − c ḃ_sat,j) / λ_j,  σ_j = s·√(h_j (HᵀH)⁻¹ h_jᵀ) / λ_j
-// (s the rms residual, at least 0.2 m/s; σ at least 1 Hz). The predicted transmit time at the
+// (s the rms residual, at least 0.2 m/s; σ at least 1 Hz). Without a fix now (too few steady
+// channels), the last one no older than max_fix_age_s with s grown by 2 m/s per second of age
+// (a car's acceleration bound). The predicted transmit time at the
 // search's first sample n0, t_tx(n0) = t_rx(n0) − τ + Δt_sv (the assisted anchor's), gives the
 // code phase: the next code epoch starts (T − (t_tx mod T))·f_s samples after n0.
-// For max_s after the loss, every retry_s, while the satellite is predicted above the horizon: an
-// FFT search of f̄_j ± window_hz (bins ≤ half the inverse code period), found when its peak passes
-// AcquisitionPolicy::threshold AND lies within code_window_chips of the predicted code phase (a
+// For max_s after the loss, every retry_s (+ retry_growth per second since the loss), while the satellite is predicted above the horizon: an
+// FFT search of f̄_j ± max(window_hz, 3σ_j) (bins ≤ half the inverse code period), found when its
+// peak passes threshold AND lies within code_window_chips of the predicted code phase (a
 // noise peak does so with probability 2·code_window_chips / code length: 1 % for C/A at 5 chips).
 // The channel then starts on the acquisition's code phase with
 //   * the Doppler f̄_j instead of the bin centre (± step/2 off) when predicted_doppler_handover,
-//     σ_j ≤ step/4 and f̄_j lies within step/2 + 3σ_j of the bin;
+//     σ_j ≤ min(step/4, max_doppler_error_hz/2) and f̄_j lies within step/2 + 3σ_j of the bin;
 //   * its symbol edges from the predicted transmit time of its first code epoch (t_k = that
 //     epoch's transmit time rounded to T: symbols start where t_k / T ≡ 0 mod periods per
 //     symbol; Handover::symbol_phase) when predicted_symbol_edge: no bit synchronisation;
@@ -184,9 +186,14 @@ struct AssistedAnchorOptions {
 // Off by default: a station's receiver is unchanged.
 struct ReacquisitionOptions {
   bool enabled = false;
+  // The wait between hot searches: retry_s + retry_growth × the time since the loss, at most
+  // retry_max_s (each C/A search costs about 1 ms of CPU: a long blockage's searches thin out).
   double retry_s = 0.2;             // [0.01, 10]
-  double max_s = 30.0;              // [0, 3600]
-  double window_hz = 250.0;         // [10, 5000]
+  double retry_growth = 0.0;        // [0, 1] s per s
+  double retry_max_s = 1.0;         // [0.01, 60]
+  double max_s = 120.0;             // [0, 3600]
+  double window_hz = 0.0;           // [0, 5000]: half-window at least; 3σ_j (up to 1000 Hz) when wider (0: one bin while 3σ_j < step)
+  double threshold = 7.0;           // [1, 1000]: peak / grid mean (AcquisitionPolicy::threshold's metric)
   double code_window_chips = 5.0;   // [0.5, 1000]
   double pullin_min_s = 0.1;        // [0, 60]
   bool predicted_doppler_handover = true;
