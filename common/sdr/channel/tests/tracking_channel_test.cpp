@@ -174,7 +174,9 @@ TEST(TrackingChannel, SnapshotOfTheSegmentInProgressIsTheReplicaItsCorrelationUs
     std::printf("%s: %d snapshots of a segment in progress compared after it (%d in tracking)\n", sig.code().c_str(),
                 compared, compared_tracking);
     EXPECT_GT(compared, 100);
-    if (sig == gnss::signals::kGpsL1CA) EXPECT_GT(compared_tracking, 100);
+    if (sig == gnss::signals::kGpsL1CA) {
+      EXPECT_GT(compared_tracking, 100);
+    }
   }
 }
 
