@@ -207,12 +207,13 @@ void noise_and_steps(const ReceiverRun& run, const ScenarioCalibrationArgs& a, s
   // A slip's flag: the receiver's next arc of the signal starting right after (no gap: a loss of
   // lock, LLI bit 0) — else censored at the arc's end.
   auto flag_of = [&](int arc_index, const gnss::GpsTime& t) -> std::pair<double, bool> {
-    const Arc& a = r.arcs[static_cast<size_t>(arc_index)];
+    const Arc& slipped = r.arcs[static_cast<size_t>(arc_index)];
     std::optional<gnss::GpsTime> next;
     for (const auto& b : r.arcs)
-      if (b.sat == a.sat && b.sig == a.sig && b.first - a.last > 0 && (!next || b.first - *next < 0)) next = b.first;
-    if (next && *next - a.last < 0.3) return {*next - t, true};
-    return {a.last - t, false};
+      if (b.sat == slipped.sat && b.sig == slipped.sig && b.first - slipped.last > 0 && (!next || b.first - *next < 0))
+        next = b.first;
+    if (next && *next - slipped.last < 0.3) return {*next - t, true};
+    return {slipped.last - t, false};
   };
   for (const auto& x : r.residuals) {
     const Arc& arc = r.arcs[static_cast<size_t>(x.arc)];
