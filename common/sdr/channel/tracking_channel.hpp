@@ -202,7 +202,7 @@ struct Handover {
   // re-acquisition: the predicted transmit time of the hand-over's code epoch): the index, mod
   // the periods per symbol, of the code periods that start a symbol, the hand-over's period being
   // 0. Bit synchronisation is then skipped (it needs about 20 sign changes: 0.4-1 s of LNAV).
-  std::optional<int64_t> symbol_phase;
+  std::optional<int64_t> symbol_phase = std::nullopt;
 };
 
 // The replica at a sample instant.
