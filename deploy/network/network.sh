@@ -44,6 +44,9 @@
 #              symbols off (LNAV predictions on GPS L1 C/A, observed SBAS symbols; [wipeoff]
 #              enabled = true in RUNDIR/rover_receiver.toml, the stations' receiver.toml plus
 #              that table); off: Costas on every data signal, as the stations.
+#              --rover-sbas-lag S: with wipeoff, the rover's SBAS channels run S seconds of data
+#              behind their samples waiting for the fused symbols ([wipeoff] sbas_lag_s; the
+#              receiver's default 0.1 s when not given; at most 0.5 s).
 # Timing (receiver/recording): a receiver forms epochs as fast as its samples come; its epochs
 # before the scenario start are warm-up (not published). Once every station has formed its
 # first epoch at the scenario start (RUNDIR/ID.ready; --ready-timeout s, default 900, at most),
@@ -75,7 +78,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
-ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=on
+ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=on; ROVER_SBAS_LAG=
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -97,6 +100,7 @@ while [[ $# -gt 0 ]]; do
     --rover-source) ROVER_SOURCE="$2"; shift 2;;
     --rover-preroll) ROVER_PREROLL="$2"; shift 2;;
     --rover-wipeoff) ROVER_WIPEOFF="$2"; shift 2;;
+    --rover-sbas-lag) ROVER_SBAS_LAG="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -273,6 +277,7 @@ PY
     # The rover's receiver: the stations' options, plus data wipeoff from the network's symbols.
     { cat "$RUNDIR/receiver.toml"
       [[ "$ROVER_WIPEOFF" == on ]] && printf '[wipeoff]\nenabled = true\n'
+      [[ "$ROVER_WIPEOFF" == on && -n "$ROVER_SBAS_LAG" ]] && printf 'sbas_lag_s = %s\n' "$ROVER_SBAS_LAG"
       true; } > "$RUNDIR/rover_receiver.toml"
   fi
   if [[ "$SOURCE" == receiver || "$ROVER_SOURCE" == receiver ]]; then
