@@ -10,7 +10,9 @@
 # RATE Hz, ci8) -> `ldrn_receiver` (station channel: no wipeoff; the nav file as assistance; no
 # known position) -> RINEX; then `ldrn_receiver_truth --scenario ... --calibration-out` on all of
 # them. The IF is deleted after each receiver run (about 4 MB/s per band).
-# Environment: SEEDS ("7 8 9"), STATIONS (MAST), LENGTH (short), RATE (2.1e6), PREROLL (10),
+# Environment: SEEDS ("7 8 9"), RECEIVERS (the receivers of every seed, default "rover"; e.g.
+# RECEIVERS=MAST STATIONS="" CONFIGS=station: the station rows from the station alone), STATIONS
+# (MAST; first seed only), LENGTH (short), RATE (2.1e6), PREROLL (10),
 # BIN (build/bin), NICE (5), CONFIGS (the receivers run on every IF, default "station"):
 #   station                 no wipeoff, scalar fixed B_theta, L2C CM+CL (the station channel)
 #   rover                   data wipeoff (LNAV predicted, SBAS observed: the simulator's transmitted
@@ -37,6 +39,7 @@ SCEN=${1:-urban-core-drive}
 OUT=${2:-$ROOT/out/calibrate_receiver}
 SEEDS=${SEEDS:-7 8 9}
 STATIONS=${STATIONS-MAST}  # STATIONS="" : the rover alone
+RECEIVERS=${RECEIVERS:-rover}
 LENGTH=${LENGTH:-short}
 RATE=${RATE:-2.1e6}
 PREROLL=${PREROLL:-10}
@@ -73,7 +76,7 @@ config_lines() {  # the receiver TOML lines of a config (after signals/channels/
 config_signals() { [ "$1" = rover_l2cl ] && echo '"G1C", "E1X", "S1C", "G2L"' || echo '"G1C", "E1X", "S1C", "G2X"'; }
 for c in $CONFIGS; do config_lines "$c" > /dev/null; mkdir -p "$OUT/$c"; done
 declare -A RX_ARGS
-MADE="ldrn_sim if $(basename "$SCEN_FILE" .toml) --length $LENGTH --from-s -$PREROLL --rate-hz $RATE --band L1|L2 (seeds $SEEDS; receivers rover"
+MADE="ldrn_sim if $(basename "$SCEN_FILE" .toml) --length $LENGTH --from-s -$PREROLL --rate-hz $RATE --band L1|L2 (seeds $SEEDS; receivers $RECEIVERS"
 first=1
 for seed in $SEEDS; do
   SIM=$OUT/sim_$seed
@@ -85,8 +88,8 @@ for seed in $SEEDS; do
     { printf 'signals = [%s]\nchannels = 24\nsbas_prns = [%s]\n' "$(config_signals "$c")" "$prns"; config_lines "$c"; } \
       > "$OUT/$c/receiver.toml"
   done
-  rxs=rover
-  [ $first = 1 ] && rxs="rover $STATIONS"
+  rxs=$RECEIVERS
+  [ $first = 1 ] && rxs="$RECEIVERS $STATIONS"
   for rx in $rxs; do
     name=${rx}_$seed
     for band in L1 L2; do

@@ -24,12 +24,13 @@ ReceiverBehaviour ReceiverBehaviour::ideal(const NoiseOptions& noise, double rea
 }
 
 gnss::Result<ReceiverBehaviour> ReceiverBehaviour::calibrated(std::shared_ptr<const ReceiverCalibration> cal, const ReceiverMode& mode,
-                                                              const std::vector<SignalKind>& families, const std::string& file) {
+                                                              const std::vector<SignalKind>& families, const std::string& file,
+                                                              CalibrationSite site) {
   ReceiverBehaviour b;
   b.cal_ = std::move(cal);
   b.mode_ = mode;
   for (SignalKind f : families) {
-    const FamilyCalibration* r = b.cal_->find(f, mode);
+    const FamilyCalibration* r = b.cal_->find(f, mode, site);
     if (!r) return gnss::Error{file, "no [[row]] for family " + to_string(f) + " with " + to_string(mode)};
     b.rows_[static_cast<int>(f)] = r;
   }

@@ -32,10 +32,11 @@ class ReceiverBehaviour {
  public:
   // The ideal receiver of the scenario's [noise] and [channel].
   static ReceiverBehaviour ideal(const NoiseOptions& noise, double reacquisition_s);
-  // Calibrated: every family in `families` must have a row for `mode`, else an error naming the
-  // file, the family and the mode.
+  // Calibrated: every family in `families` must have a row for `mode` (at `site`, else the row
+  // without a site: ReceiverCalibration::find), else an error naming the file, the family and the mode.
   static gnss::Result<ReceiverBehaviour> calibrated(std::shared_ptr<const ReceiverCalibration> cal, const ReceiverMode& mode,
-                                                    const std::vector<SignalKind>& families, const std::string& file);
+                                                    const std::vector<SignalKind>& families, const std::string& file,
+                                                    CalibrationSite site = CalibrationSite::kAny);
   static gnss::Result<ReceiverBehaviour> calibrated(std::shared_ptr<const ReceiverCalibration> cal, WipeoffMode wipeoff,
                                                     const std::vector<SignalKind>& families, const std::string& file) {
     return calibrated(std::move(cal), ReceiverMode{wipeoff}, families, file);

@@ -14,6 +14,7 @@
 namespace ldrn::sim {
 
 std::string to_string(CalibrationSource s) { return s == CalibrationSource::kMeasured ? "measured" : "theory"; }
+std::string to_string(CalibrationSite s) { return s == CalibrationSite::kStation ? "station" : "any"; }
 
 double QuantileTable::at(double u) const {
   if (q.empty()) return 0;
@@ -55,11 +56,15 @@ double FamilyCalibration::coast_share_at(double blocked_s) const {
 
 const FamilyCalibration* ReceiverCalibration::find(SignalKind f, WipeoffMode w) const { return find(f, ReceiverMode{w}); }
 
-const FamilyCalibration* ReceiverCalibration::find(SignalKind f, const ReceiverMode& m) const {
+const FamilyCalibration* ReceiverCalibration::find(SignalKind f, const ReceiverMode& m, CalibrationSite site) const {
   const L2cTracking l2c = f == SignalKind::kGpsL2C ? m.l2c : L2cTracking::kJoint;
-  for (const auto& r : rows)
-    if (r.family == f && r.wipeoff == m.wipeoff && r.carrier == m.carrier && r.l2c == l2c) return &r;
-  return nullptr;
+  const FamilyCalibration* any = nullptr;
+  for (const auto& r : rows) {
+    if (!(r.family == f && r.wipeoff == m.wipeoff && r.carrier == m.carrier && r.l2c == l2c)) continue;
+    if (r.site == site) return &r;
+    if (r.site == CalibrationSite::kAny) any = &r;
+  }
+  return any;
 }
 
 namespace {
@@ -102,6 +107,10 @@ FamilyCalibration read_row(config::Table& t) {
   t.get("l2c", l2c);
   if (!enum_from(l2c, {L2cTracking::kJoint, L2cTracking::kPilotOnly}, r.l2c)) t.fail("l2c", "\"" + l2c + "\": expected cm_cl or cl");
   else if (r.l2c != L2cTracking::kJoint && r.family != SignalKind::kGpsL2C) t.fail("l2c", "only gps_l2c rows have l2c = \"cl\"");
+  std::string site = to_string(r.site);
+  t.get("site", site);
+  if (!enum_from(site, {CalibrationSite::kAny, CalibrationSite::kStation}, r.site))
+    t.fail("site", "\"" + site + "\": expected station or any");
   t.get("source", src);
   if (!enum_from(src, {CalibrationSource::kMeasured, CalibrationSource::kTheory}, r.source))
     t.fail("source", "\"" + src + "\": expected measured or theory");
@@ -197,12 +206,13 @@ gnss::Result<ReceiverCalibration> parse_receiver_calibration(const std::string& 
     root.get("scenario", c.scenario);
     root.get("receiver", c.receiver);
     root.get("made_with", c.made_with);
-    std::set<std::array<int, 4>> seen;
+    std::set<std::array<int, 5>> seen;
     for (auto& t : root.subs("row")) {
       FamilyCalibration r = read_row(t);
       if (!seen.insert({static_cast<int>(r.family), static_cast<int>(r.wipeoff), static_cast<int>(r.carrier),
-                        static_cast<int>(r.l2c)}).second)
-        t.fail("family", to_string(r.family) + " " + to_string(ReceiverMode{r.wipeoff, r.carrier, r.l2c}) + " appears twice");
+                        static_cast<int>(r.l2c), static_cast<int>(r.site)}).second)
+        t.fail("family", to_string(r.family) + " " + to_string(ReceiverMode{r.wipeoff, r.carrier, r.l2c}) + " site " +
+                             to_string(r.site) + " appears twice");
       c.rows.push_back(std::move(r));
     }
     root.finish();
@@ -227,6 +237,7 @@ std::string format_receiver_calibration(const ReceiverCalibration& c, const std:
     // carrier / l2c only when not the defaults: files made before they existed read and write back alike
     if (r.carrier != CarrierTracking::kScalarFixed) o += fmt::format("carrier = \"{}\"\n", to_string(r.carrier));
     if (r.l2c != L2cTracking::kJoint) o += fmt::format("l2c = \"{}\"\n", to_string(r.l2c));
+    if (r.site != CalibrationSite::kAny) o += fmt::format("site = \"{}\"\n", to_string(r.site));
     o += fmt::format("source = \"{}\"\nnote = {}\n", to_string(r.source), quoted(r.note));
     o += fmt::format("integration_s = {}\n", num(r.integration_s));
     o += fmt::format("reacq_events = {}\nreacq_censored = {}\nreacq_tail_share = {}\nreacq_horizon_s = {}\n", r.reacq_events,

@@ -27,6 +27,10 @@
 //     polarity), Kaplan-Meier over the slips (censored at the end of their arc), as quantiles of the
 //     flagged part and the share never flagged within the largest observed time (optional keys:
 //     a file without them is a receiver that never flags a slip, the behaviour before them).
+// A row may carry `site = "station"`: measured on the static reference stations alone (open sky,
+// no motion). The simulator's stations take such a row where there is one for their mode, else the
+// row without a site (measured on the rover, or pooled), which is also what the rover takes: the
+// moving rover's re-acquisitions, Costas aliases and slips are not a static station's.
 // Rows marked source = "theory" are derived from a measured row of the same family (e.g. data
 // wipeoff before the rover's wipeoff exists): see derive_wipeoff_row.
 //
@@ -42,6 +46,9 @@ namespace ldrn::sim {
 
 enum class CalibrationSource { kMeasured, kTheory };  // WipeoffMode: sim/scenario/scenario.hpp
 std::string to_string(CalibrationSource s);
+// Where a row was measured (key `site`, absent: any): kStation = on the static stations alone.
+enum class CalibrationSite { kAny, kStation };
+std::string to_string(CalibrationSite s);
 
 // A distribution as quantiles at equally spaced probabilities p_k = k / (n - 1), non-decreasing,
 // n >= 2. at(u) is the inverse CDF, linear between the quantiles (u in [0, 1]).
@@ -74,6 +81,7 @@ struct FamilyCalibration {
   CarrierTracking carrier = CarrierTracking::kScalarFixed;
   L2cTracking l2c = L2cTracking::kJoint;
   CalibrationSource source = CalibrationSource::kMeasured;
+  CalibrationSite site = CalibrationSite::kAny;  // part of the key
   std::string note;                  // how the row was made (theory rows: what was assumed)
   double integration_s = 0.01;       // coherent integration of the tracking loops
   // re-acquisition after a blockage
@@ -109,12 +117,13 @@ struct ReceiverCalibration {
   std::string scenario, receiver, made_with;
   std::vector<FamilyCalibration> rows;
   const FamilyCalibration* find(SignalKind f, WipeoffMode w) const;  // carrier scalar_fixed, l2c cm_cl
-  // The row of family f for the receiver mode m (m.l2c matters for gps_l2c only); nullptr if none.
-  const FamilyCalibration* find(SignalKind f, const ReceiverMode& m) const;
+  // The row of family f for the receiver mode m (m.l2c matters for gps_l2c only) at `site`: the
+  // row of that site if there is one, else the row without a site; nullptr if neither.
+  const FamilyCalibration* find(SignalKind f, const ReceiverMode& m, CalibrationSite site = CalibrationSite::kAny) const;
 };
 
 // Reads a calibration; errors name file:line:key. Checks: format_version 1, quantiles
-// non-decreasing and >= 0, shares in [0, 1], one row per (family, wipeoff, carrier, l2c).
+// non-decreasing and >= 0, shares in [0, 1], one row per (family, wipeoff, carrier, l2c, site).
 gnss::Result<ReceiverCalibration> parse_receiver_calibration(const std::string& text, const std::string& name);
 gnss::Result<ReceiverCalibration> load_receiver_calibration(const std::string& path);
 // The file: `header` (lines, written as '# ' comments: how it was made, units), then the keys.

@@ -152,8 +152,10 @@ gnss::Result<std::unique_ptr<World>> build_world(const Scenario& sc, std::option
     auto rb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.rover_mode(), w->sc.sky.signals,
                                             w->sc.receiver.calibration_file);
     if (!rb) return rb.error();
+    // The stations: the rows measured on the static stations where the file has them
+    // (receiver_calibration.hpp "site"), not the moving rover's.
     auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_mode(), w->sc.sky.signals,
-                                            w->sc.receiver.calibration_file);
+                                            w->sc.receiver.calibration_file, CalibrationSite::kStation);
     if (!sb) return sb.error();
     w->rover_behaviour = std::move(*rb);
     w->station_behaviour = std::move(*sb);

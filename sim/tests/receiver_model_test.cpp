@@ -142,6 +142,55 @@ TEST(ReceiverCalibrationFile, RowsKeyedByCarrierAndL2c) {
   EXPECT_NE(r.error().message().find("only gps_l2c rows"), std::string::npos) << r.error().message();
 }
 
+// Rows measured on the static stations alone (site = "station") serve the stations; the rover, and
+// a station without such a row for its family, take the row without a site.
+TEST(ReceiverCalibrationFile, StationSiteRowsServeTheStationsOnly) {
+  ReceiverCalibration c = sample_calibration();
+  FamilyCalibration st = sample_row();
+  st.site = CalibrationSite::kStation;
+  st.note = "station row";
+  st.slips = {{25, 60, 1500, 0}};
+  st.half_cycle_slip_share = 0;
+  c.rows.push_back(st);
+  FamilyCalibration sbas = sample_row();
+  sbas.family = SignalKind::kSbasL1;
+  sbas.note = "sbas any";
+  c.rows.push_back(sbas);
+  const std::string text = format_receiver_calibration(c, {});
+  EXPECT_NE(text.find("site = \"station\"\n"), std::string::npos);
+  EXPECT_EQ(text.find("site = \"any\""), std::string::npos);  // the default is not written
+  auto back = parse_receiver_calibration(text, "cal.toml");
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  const ReceiverMode none{WipeoffMode::kNone};
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, none)->note, "test row");
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, none, CalibrationSite::kStation)->note, "station row");
+  EXPECT_EQ(back->find(SignalKind::kSbasL1, none, CalibrationSite::kStation)->note, "sbas any");  // fallback
+  EXPECT_EQ(back->find(SignalKind::kGpsL1CA, ReceiverMode{WipeoffMode::kData}, CalibrationSite::kStation)->note,
+            back->find(SignalKind::kGpsL1CA, ReceiverMode{WipeoffMode::kData})->note);
+  const auto cal = std::make_shared<const ReceiverCalibration>(*back);
+  auto station = ReceiverBehaviour::calibrated(cal, none, {SignalKind::kGpsL1CA, SignalKind::kSbasL1}, "cal.toml",
+                                               CalibrationSite::kStation);
+  auto rover = ReceiverBehaviour::calibrated(cal, none, {SignalKind::kGpsL1CA, SignalKind::kSbasL1}, "cal.toml");
+  ASSERT_TRUE(station.ok() && rover.ok());
+  EXPECT_EQ(station->slip_probability(SignalKind::kGpsL1CA, 50, 1.0), 0.0);
+  EXPECT_GT(rover->slip_probability(SignalKind::kGpsL1CA, 50, 1.0), 0.0);
+  EXPECT_EQ(station->row(SignalKind::kSbasL1)->note, "sbas any");
+  // a second station row of the same key is an error; an unknown site too
+  std::string dup = text;
+  const auto p = dup.find("note = \"sbas any\"");
+  dup.insert(dup.rfind("source = ", p), "site = \"station\"\n");
+  const auto q = dup.find("family = \"sbas_l1\"");
+  dup.replace(q, std::string("family = \"sbas_l1\"").size(), "family = \"gps_l1ca\"");
+  auto r = parse_receiver_calibration(dup, "cal.toml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("site station appears twice"), std::string::npos) << r.error().message();
+  std::string bad = text;
+  bad.replace(bad.find("site = \"station\""), std::string("site = \"station\"").size(), "site = \"roof\"");
+  r = parse_receiver_calibration(bad, "cal.toml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("site"), std::string::npos) << r.error().message();
+}
+
 // Each broken field is reported as file:line:row[i].key.
 TEST(ReceiverCalibrationFile, ErrorsNameFileLineAndField) {
   const std::string good = format_receiver_calibration(sample_calibration(), {});
