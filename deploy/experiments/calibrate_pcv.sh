@@ -12,8 +12,9 @@
 # station antenna (TRM57971.00, the type of every simulated station), because calibrate-pcv
 # fits DD residuals with no antenna model applied: use it as rover_pcv_file WITHOUT antex_file
 # (the base pattern is inside it). Prints, as a labelled comparison only, the calibrated table
-# beside the simulator's true rover table (an absolute pattern: the difference contains the
-# station antenna's elevation pattern as well as the calibration error).
+# beside what it should find: the simulator's true rover table minus the station antenna's
+# elevation pattern (PCO up + NOAZI of sim/data/trm57971_igs05.atx), and the RMS of their
+# difference with the constant (which no DD sees) removed.
 # Defaults: --seconds 600, --seed 1001 (not the drive's seed: a different session's noise).
 # Binaries from $LDRN_BIN (default <repo>/build/bin).
 set -euo pipefail
@@ -50,7 +51,7 @@ PY
 )
 "$BIN/ldrn_rover" calibrate-pcv --rover "$ST/rover.obs" --base "$MAST_OBS" --nav "$ST/nav.rnx" \
   --rover-ecef="$ROVER_ECEF" --out "$OUT/rover_pcv_calibrated.csv"
-python3 - "$OUT/rover_pcv_calibrated.csv" "$ST/rover_pcv.csv" <<'PY'
+python3 - "$OUT/rover_pcv_calibrated.csv" "$ST/rover_pcv.csv" "$REPO/sim/data/trm57971_igs05.atx" <<'PY'
 import csv, math, sys
 def table(p):
     rows = [r for r in csv.reader(l for l in open(p) if not l.startswith("#"))]
@@ -63,18 +64,38 @@ def interp(rows, col, el):
             f = (el - a[0]) / (b[0] - a[0]) if b[0] > a[0] else 0
             return a[col] + f * (b[col] - a[col])
     return None
-print("calibrated vs the simulator's true rover PCV (comparison only; the runs use the calibrated table)")
-print(" el_deg " + " ".join(f"{h + '_cal_mm':>10} {h + '_true_mm':>10}" for h in hc[1:] if h in ht))
+# The station antenna as the simulator applies it (sim/obs/observer.cpp, antenna_model pco_pcv, NOAZI;
+# the horizontal PCO, <= 1.3 mm, left out): added to the station's range -PCO_up sin(el) + PCV(90 - el).
+pat, cur, f = {}, None, None
+for line in open(sys.argv[3]):
+    lab = line[60:].strip()
+    if lab == "START OF FREQUENCY": cur = line.split()[0]; pat[cur] = {}
+    elif cur and lab == "NORTH / EAST / UP": pat[cur]["up_m"] = float(line[:30].split()[2]) / 1e3
+    elif cur and line.strip().startswith("NOAZI"): pat[cur]["noazi_m"] = [float(x) / 1e3 for x in line.split()[1:]]
+    elif lab == "END OF FREQUENCY": cur = None
+def station_m(code, el):
+    p = pat[code]; z = 90.0 - el; i = min(int(z // 5), len(p["noazi_m"]) - 2); w = (z - 5 * i) / 5
+    return -p["up_m"] * math.sin(math.radians(el)) + (1 - w) * p["noazi_m"][i] + w * p["noazi_m"][i + 1]
+freq = {"l1_m": "G01", "l2_m": "G02"}
+def expected(col, h, el):  # what the calibration should find: rover minus station, 0 at zenith
+    r = interp(tru, ht.index(h), el)
+    return None if r is None else (r - interp(tru, ht.index(h), 90.0)) - (station_m(freq[h], el) - station_m(freq[h], 90.0))
+print("calibrated vs what it should find: the simulator's true rover PCV minus the station antenna (TRM57971 PCO_up + NOAZI),")
+print("both 0 at zenith (comparison only; the runs use the calibrated table). A constant offset cancels in every DD:")
+print("'DD RMS' is the RMS of (calibrated - expected) less its mean over the nodes from 15 to 70 deg (the sky of the session)")
+print(" el_deg " + " ".join(f"{h + '_cal_mm':>10} {h + '_exp_mm':>10}" for h in hc[1:] if h in ht and h in freq))
 for r in cal:
     cells = []
     for c, h in enumerate(hc[1:], 1):
-        if h not in ht: continue
-        t = interp(tru, ht.index(h), r[0])
-        cells.append(f"{1e3 * r[c]:10.2f} {1e3 * t:10.2f}" if t is not None else f"{1e3 * r[c]:10.2f} {'-':>10}")
+        if h not in ht or h not in freq: continue
+        e = expected(c, h, r[0])
+        cells.append(f"{1e3 * r[c]:10.2f} {1e3 * e:10.2f}" if e is not None else f"{1e3 * r[c]:10.2f} {'-':>10}")
     print(f"{r[0]:7.1f} " + " ".join(cells))
 for c, h in enumerate(hc[1:], 1):
-    if h not in ht: continue
-    d = [r[c] - interp(tru, ht.index(h), r[0]) for r in cal if interp(tru, ht.index(h), r[0]) is not None]
-    print(f"{h}: RMS(calibrated - true) {1e3 * math.sqrt(sum(x * x for x in d) / len(d)):.2f} mm over {len(d)} nodes")
+    if h not in ht or h not in freq: continue
+    d = [r[c] - expected(c, h, r[0]) for r in cal if 15.0 <= r[0] <= 70.0 and expected(c, h, r[0]) is not None]
+    m = sum(d) / len(d)
+    print(f"{h}: DD RMS(calibrated - expected) {1e3 * math.sqrt(sum((x - m) ** 2 for x in d) / len(d)):.2f} mm over "
+          f"{len(d)} nodes (15-70 deg; constant offset {1e3 * m:.2f} mm removed)")
 PY
 echo "calibrate_pcv.sh: $OUT/rover_pcv_calibrated.csv (use as rover_pcv_file, without antex_file)"
