@@ -34,6 +34,8 @@ rtk::RtkOptions paper_rtk_options() {
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.
   o.min_ambiguities_to_fix = 1;
+  // The configured stochastic model (Configuration: fixed σ), no variance factor from the data.
+  o.variance_factor = false;
   // One epoch of integer states (Robust measurement update): explicit, whatever the default.
   o.ambiguity_mode = rtk::AmbiguityMode::kEpoch;
   return o;

@@ -149,7 +149,9 @@ RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3&
       table_(std::move(table)),
       rover_cn0_({opt_.cn0_rel_quantile, opt_.cn0_rel_bin_deg, opt_.cn0_rel_min_samples}),
       base_cn0_({opt_.cn0_rel_quantile, opt_.cn0_rel_bin_deg, opt_.cn0_rel_min_samples}),
-      track_({opt_.vel_noise_h_mps, opt_.vel_noise_v_mps, opt_.fix_dynamics_alpha, opt_.fix_dynamics_max_gap_s}) {
+      track_({opt_.vel_noise_h_mps, opt_.vel_noise_v_mps, opt_.fix_dynamics_alpha, opt_.fix_dynamics_max_gap_s}),
+      vf_({opt_.variance_factor_tau_s, opt_.variance_factor_min_dof, opt_.variance_factor_code_min, opt_.variance_factor_max},
+          {opt_.variance_factor_tau_s, opt_.variance_factor_min_dof, opt_.variance_factor_phase_min, opt_.variance_factor_max}) {
   if (opt_.test_thresholds == TestThresholds::kConstant) wtest_threshold_ = opt_.float_wtest_max;
   else wtest_threshold_ = opt_.wtest_alpha > 0 ? normal_two_sided_z(opt_.wtest_alpha) : 0.0;
   if (opt_.fix_radius_m > 0 && opt_.fix_radius_alpha > 0)
@@ -680,7 +682,13 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       base_cn0_time_ = base->time;
     }
   }
+  if (opt_.variance_factor) {
+    vf_.begin_epoch();
+    d.variance_factor_code = vf_.code_factor();
+    d.variance_factor_phase = vf_.phase_factor();
+  }
   DdCandidates cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
+  if (opt_.variance_factor) vf_.scale(cand);
   d.n_candidates = static_cast<int>(cand.list.size());
   d.n_screened = static_cast<int>(cand.screened.size());
   d.screened = cand.screened;
@@ -710,6 +718,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     if (!reset_from_code(rover, d)) return sol;
     rover_geo = geometry_at(rover, x_.head<3>());
     cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
+    if (opt_.variance_factor) vf_.scale(cand);
     active.assign(cand.list.size(), true);
     d.excluded.clear();
     passed = float_search(cand, rover_geo, active, fs, d);
@@ -875,6 +884,12 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     fixed = c && dynamics_check(rover.time, *c, from_epoch ? Vec6(xe_) : x_, d);
   }
 
+  if (opt_.variance_factor) {
+    // This epoch's samples of the variance factors (variance_factor.hpp): the accepted float
+    // solve's code rows; a full fix's carrier rows with its integers.
+    if (fs.passed) vf_.observe_float(rover.time, fs.sys);
+    if (fixed && !fix_sub) vf_.observe_fixed(rover.time, ff.sys, n_fix);
+  }
   // Carry the real states forward: conditioned on the integers, or with them marginalised.
   SrifState post;
   if (fixed) {

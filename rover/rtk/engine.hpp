@@ -92,6 +92,7 @@
 #include "rover/rtk/numerics/aperture.hpp"
 #include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/options.hpp"
+#include "rover/rtk/variance_factor.hpp"
 
 namespace ldrn::rtk {
 
@@ -161,6 +162,9 @@ struct EpochDiagnostics {
   bool carried_dropped = false;   // the carried state was dropped (float test failed with it, or a fix disagreed)
   bool fix_inconsistent = false;  // a fix was refused: integers differ from the last validated ones
   bool epoch_fallback = false;    // the epoch-engine fallback ran (no fix on the carried state; persist_epoch_fallback)
+  // variance_factor on (variance_factor.hpp): the factors the code and phase variances were
+  // scaled by this epoch (1 = the configured model; also when off).
+  double variance_factor_code = 1.0, variance_factor_phase = 1.0;
   std::vector<DdResidual> residuals;  // fixed epochs only
 };
 
@@ -269,6 +273,7 @@ class RtkEngine {
   Cn0Reference rover_cn0_, base_cn0_;  // cn0_mask = relative: learnt per receiver
   std::optional<gnss::GpsTime> base_cn0_time_;  // the base epoch last learnt from (a base epoch serves several rover epochs)
   FixTrack track_;                     // published fixes (fix_track.hpp)
+  StochasticScale vf_;                 // variance_factor: online code/phase variance factors
   bool initialized_ = false;
   gnss::GpsTime t_last_;
   Vec6 x_ = Vec6::Zero();   // state estimate

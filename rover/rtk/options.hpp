@@ -113,6 +113,19 @@ struct RtkOptions {
   // σ0-with-weighting variance above (for signals with a C/N0 at rover or base); "" = none.
   std::string noise_model_file;
   std::vector<NoiseModelEntry> noise_model;  // the file's entries: filled by rover/config's loader, not a key
+  // Beyond the paper (issue 11): online variance factors of the stochastic model from the data's
+  // own residuals (variance_factor.hpp has the estimator): the code (phase) variances above, or the
+  // noise model's, are multiplied by k_code (k_phase), the forgetting weighted median of
+  // (χ²/d)/median(χ²(d)/d) of the code-only position fits of the accepted float solves (the
+  // carrier-only fits of the fixed epochs with their integers), once variance_factor_min_dof
+  // degrees of freedom are behind it, clamped to [variance_factor_{code,phase}_min,
+  // variance_factor_max]. false = the configured model (the paper).
+  bool variance_factor = false;
+  double variance_factor_tau_s = 600.0;     // forgetting time constant, s
+  double variance_factor_min_dof = 30.0;    // forgotten Σ dof before a factor applies
+  double variance_factor_code_min = 0.01;   // floor of k_code (σ scale 0.1)
+  double variance_factor_phase_min = 0.01;  // floor of k_phase (σ scale 0.1)
+  double variance_factor_max = 100.0;       // ceiling of both (σ scale 10)
 
   // --- dynamics: nearly constant velocity, velocity random walk per sqrt(s) ---
   double vel_noise_h_mps = 0.4;     // horizontal velocity deviation over 1 s
