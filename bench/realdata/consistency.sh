@@ -10,6 +10,12 @@
 # of the same receivers only in part). consistency.py writes the quantile table and a Q-Q PNG.
 #
 #   bench/realdata/consistency.sh [--out DIR] [--seeds "1 2"] [--datasets "matrtklib_static cssrlib_2021078"]
+#                                 [--models "configured calibrated online"]
+#
+# Models: configured (the config's σ), calibrated (the calibrate-noise file, in-sample), online
+# (the configured σ scaled by the engine's online variance factors, `--set variance_factor=true`:
+# out of sample by construction, the factors are estimated from the run's own past epochs),
+# unfloored (the same with the factors' floors at 1e-4: the estimator alone).
 #
 # Outputs in DIR (default a new /tmp/ldrn_consistency.XXXXXX): consistency.md (table),
 # consistency.csv, consistency.png (normal-score Q-Q per statistic), runs/<dataset>/<scenario>/…
@@ -18,13 +24,14 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BIN=${BIN:-$ROOT/build/bin}
 SHARED=${LDRN_SHARED_DATA:-$ROOT/../shared/data}
-OUT=; SEEDS="1 2"; DATASETS="matrtklib_static cssrlib_2021078"
+OUT=; SEEDS="1 2"; DATASETS="matrtklib_static cssrlib_2021078"; MODELS="configured calibrated online"
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --datasets) DATASETS=$2; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --models) MODELS=$2; shift 2 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "consistency.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -61,8 +68,13 @@ for ds in $DATASETS; do
     fi
     for cfg in default rtklib_cfg; do
       C=(); [ $cfg = rtklib_cfg ] && C=(--config "$RC")
-      for model in configured calibrated; do
-        M=(); [ $model = calibrated ] && M=(--set "noise_model_file=$W/noise_$cfg.csv")
+      for model in $MODELS; do
+        M=()
+        case $model in
+          calibrated) M=(--set "noise_model_file=$W/noise_$cfg.csv") ;;
+          online) M=(--set variance_factor=true) ;;  # the configured σ scaled by the online variance factors
+          unfloored) M=(--set variance_factor=true --set variance_factor_code_min=1e-4 --set variance_factor_phase_min=1e-4) ;;
+        esac
         "$BIN/ldrn_rover" consistency --open-tests "${C[@]}" "${M[@]}" --rover "$R" --base "$BASE" "${NAVS[@]/#/--nav=}" \
           "$BASE_ARG" "$KNOWN" --max-fix-error-m $MAXERR --out "$S/${cfg}_$model" > "$S/${cfg}_$model.txt" 2> "$S/${cfg}_$model.log" \
           || echo "consistency $ds $sc $cfg $model: exit $? (no fixed-correct epoch?)" >> "$S/${cfg}_$model.log"

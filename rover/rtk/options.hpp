@@ -123,8 +123,12 @@ struct RtkOptions {
   bool variance_factor = false;
   double variance_factor_tau_s = 600.0;     // forgetting time constant, s
   double variance_factor_min_dof = 30.0;    // forgotten Σ dof before a factor applies
-  double variance_factor_code_min = 0.01;   // floor of k_code (σ scale 0.1)
-  double variance_factor_phase_min = 0.01;  // floor of k_phase (σ scale 0.1)
+  // Floors (bench/realdata/README.md "Online variance factors"): the code factor estimated on
+  // the three real receiver pairs is 0.015-0.03, and believed that far it makes wrong fixes
+  // (time-correlated code errors the white model does not carry); 0.05 (σ scale 0.22) made none
+  // on the tuning seeds. Phase 0.1 (σ scale 0.32): the L1-only estimates 0.05 are below it.
+  double variance_factor_code_min = 0.05;   // floor of k_code
+  double variance_factor_phase_min = 0.1;   // floor of k_phase
   double variance_factor_max = 100.0;       // ceiling of both (σ scale 10)
 
   // --- dynamics: nearly constant velocity, velocity random walk per sqrt(s) ---
