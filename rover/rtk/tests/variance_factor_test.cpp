@@ -89,7 +89,9 @@ TEST(VarianceFactor, OneUntilWarmAndClampedToItsFloor) {
   e.add(t0(), 0.001 * 10, 10, 1.0);  // 10 dof: below min_dof
   e.add(t0() + 1.0, 0.001 * 10, 10, 1.0);
   EXPECT_EQ(e.factor(), 1.0);
-  e.add(t0() + 2.0, 0.001 * 10, 10, 1.0);  // ~30 dof (a little forgotten) : still below
+  e.add(t0() + 2.0, 0.001 * 10, 10, 1.0);  // 10 (1 + e^(-1/600) + e^(-2/600)) < 30: still below
+  EXPECT_LT(e.weight(), 30.0);
+  EXPECT_EQ(e.factor(), 1.0);
   e.add(t0() + 3.0, 0.001 * 10, 10, 1.0);
   EXPECT_GE(e.weight(), 30.0);
   EXPECT_LT(*e.median(), 0.01);
