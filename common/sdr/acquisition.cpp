@@ -286,6 +286,17 @@ std::optional<AcqResult> Acquirer::step_search(int max_bins) {
   return r;
 }
 
+gnss::Status Acquirer::set_doppler_window(double center_hz, double max_hz) {
+  auto& m = *impl_;
+  const std::string where = "acquisition:PRN " + std::to_string(m.prn);
+  if (pending_) return gnss::Error{where, "set_doppler_window during a sliced search"};
+  if (!std::isfinite(center_hz) || !(max_hz >= 0) || max_hz / m.opt.doppler_step_hz > 2000)
+    return gnss::Error{where, "doppler window: max_hz must be >= 0 and max_hz / doppler_step_hz <= 2000"};
+  m.opt.doppler_center_hz = center_hz;
+  m.opt.doppler_max_hz = max_hz;
+  return {};
+}
+
 int64_t Acquirer::points_per_bin() const {
   return static_cast<int64_t>(impl_->n) * impl_->opt.noncoherent * static_cast<int64_t>(impl_->replica_fft.size());
 }

@@ -57,6 +57,12 @@ class Acquirer {
   ~Acquirer();
   int period_samples() const;
   double code_period_s() const;  // primary code period searched (C/A 1 ms, E1 4 ms, CM 20 ms)
+  // Moves the Doppler window (AcqOptions::doppler_center_hz, doppler_max_hz; the step, rate,
+  // IF and periods stay) so one Acquirer serves a signal's repeated searches around a changing
+  // prediction (the receiver's hot re-acquisition) without its replica FFT and buffers again.
+  // Error (the Acquirer unchanged) for max_hz < 0, more than 2000 half-window bins, or while a
+  // sliced search is in progress.
+  gnss::Status set_doppler_window(double center_hz, double max_hz);
   // Needs noncoherent * period_samples() samples (fewer periods are used if shorter; error if < 1).
   gnss::Result<AcqResult> search(std::span<const std::complex<float>> samples) const;
 

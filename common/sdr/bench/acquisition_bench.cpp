@@ -33,6 +33,49 @@ void run(benchmark::State& st, const gnss::SatId& sat, const gnss::Signal& g, Ac
   st.counters["searches_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The receiver's hot re-acquisition (ReacquisitionOptions): one bin at the predicted Doppler,
+// 10 periods, C/A at the rover's 2.1 Msps; a new Acquirer per search (as before) against one
+// Acquirer per signal whose window moves with the prediction (set_doppler_window).
+AcqOptions hot() {
+  AcqOptions o;
+  o.sample_rate_hz = 2.1e6;
+  o.doppler_center_hz = 1234.0;
+  o.doppler_max_hz = 0.0;
+  return o;
+}
+std::vector<std::complex<float>> noise(size_t n) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> d(0.0f, 30.0f);
+  std::vector<std::complex<float>> x(n);
+  for (auto& v : x) v = {d(rng), d(rng)};
+  return x;
+}
+void BM_CaHotNewAcquirer(benchmark::State& st) {
+  const auto x = noise(21000);
+  double f = 1234.0;
+  for (auto _ : st) {
+    AcqOptions o = hot();
+    o.doppler_center_hz = f;
+    f += 0.37;
+    auto a = Acquirer::create({gnss::System::Gps, 1}, sig::kGpsL1CA, o);
+    auto r = a->search(x);
+    benchmark::DoNotOptimize(r);
+  }
+}
+void BM_CaHotReused(benchmark::State& st) {
+  const auto x = noise(21000);
+  auto a = Acquirer::create({gnss::System::Gps, 1}, sig::kGpsL1CA, hot());
+  double f = 1234.0;
+  for (auto _ : st) {
+    (void)a->set_doppler_window(f, 0.0);
+    f += 0.37;
+    auto r = a->search(x);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_CaHotNewAcquirer)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CaHotReused)->Unit(benchmark::kMicrosecond);
+
 AcqOptions cold() { return {}; }
 AcqOptions assisted() {  // the receiver's assisted search: predicted Doppler ± 800 Hz
   AcqOptions o;

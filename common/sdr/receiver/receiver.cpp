@@ -140,6 +140,9 @@ struct Band {
   std::vector<Slot> slots;
   std::vector<Candidate> candidates;
   std::vector<gnss::Signal> signals;
+  // One Acquirer per hot-searched signal (ReacquisitionOptions): its window moves with the
+  // prediction (Acquirer::set_doppler_window), its replica FFT and buffers are made once.
+  std::map<std::pair<gnss::SatId, gnss::Signal>, Acquirer> hot_acquirers;
 };
 
 }  // namespace
@@ -589,8 +592,16 @@ struct Receiver::Impl {
     ao.doppler_max_hz = std::clamp(3.0 * p->sigma_hz, ro.window_hz, std::max(ro.window_hz, kMaxHotWindow_hz));
     ao.doppler_step_hz = std::min(opt.acquisition.doppler_step_hz, 0.5 / t_code);
     ao.noncoherent = opt.acquisition.noncoherent;
-    auto acq = Acquirer::create(c.sat, c.signal, ao);
-    if (!acq) return HotOutcome::kNoPrediction;
+    const auto key = std::make_pair(c.sat, c.signal);
+    auto cached = b.hot_acquirers.find(key);
+    if (cached == b.hot_acquirers.end()) {
+      auto made = Acquirer::create(c.sat, c.signal, ao);
+      if (!made) return HotOutcome::kNoPrediction;
+      cached = b.hot_acquirers.emplace(key, std::move(*made)).first;
+    } else if (!cached->second.set_doppler_window(ao.doppler_center_hz, ao.doppler_max_hz).ok()) {
+      return HotOutcome::kNoPrediction;
+    }
+    const Acquirer* acq = &cached->second;
     const auto view = b.window.view(n0, end);
     std::vector<std::complex<float>> xf(view.size());
     std::transform(view.begin(), view.end(), xf.begin(), [](std::complex<int16_t> x) { return std::complex<float>(x.real(), x.imag()); });
