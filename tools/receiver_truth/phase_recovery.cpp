@@ -73,6 +73,8 @@ SlipCounts slip_counts(const std::vector<RecoveryInstant>& s, double c, const Re
   int off = 0;
   std::vector<double> excursion;  // N over the current excursion
   bool prev_wrong = false, prev_claimed = false;
+  std::optional<int64_t> first_claim_serial;
+  double first_claim_t = 0;
   for (size_t i = 0; i < s.size(); ++i) {
     const auto& x = s[i];
     if (!(x.visible && claim(x, o))) {
@@ -84,7 +86,11 @@ SlipCounts slip_counts(const std::vector<RecoveryInstant>& s, double c, const Re
     const bool wrong = !right(x, c);
     if (wrong) r.wrong_half_s += dt;
     const bool same = serial && *serial == x.rx->serial;
-    if (wrong && !(same && prev_claimed && prev_wrong)) ++r.half_cycle_errors;
+    if (first_claim_serial != x.rx->serial) first_claim_serial = x.rx->serial, first_claim_t = x.t_s;
+    if (wrong && !(same && prev_claimed && prev_wrong)) {
+      ++r.half_cycle_errors;
+      r.wrong_entries.push_back({x.t_s, x.rx->serial, wrap_half(x.rx->phase_cyc - x.true_phase_cyc - c), x.t_s - first_claim_t});
+    }
     prev_wrong = wrong;
     prev_claimed = true;
     const double n = x.rx->phase_cyc - x.true_phase_cyc;

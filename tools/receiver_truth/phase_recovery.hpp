@@ -91,6 +91,13 @@ struct SlipCounts {
     bool after_gap = false;            // across an outage
   };
   std::vector<Jump> jumps;
+  struct WrongEntry {                  // one half-cycle error: an entry into claim ∧ ¬right
+    double t_s = 0;                    // its first instant
+    int64_t serial = 0;                // the channel
+    double error_cyc = 0;              // wrap(L − Φ − c) there
+    double since_first_claim_s = 0;    // since the channel's first claimed instant
+  };
+  std::vector<WrongEntry> wrong_entries;
 };
 
 // wrap(x) ∈ [−½, ½).

@@ -169,7 +169,9 @@ int run_trace_scoring(const TraceScoringArgs& a) {
   std::map<sim::SignalKind, std::vector<const std::vector<RecoveryInstant>*>> by_family;
   for (const auto& [k, v] : series) by_family[sim::family_of(simulated(k.second))].push_back(&v);
   std::filesystem::create_directories(a.out_dir);
-  std::ofstream ev(a.out_dir + "/recovery_events.csv"), sl(a.out_dir + "/slips.csv"), sm(a.out_dir + "/recovery_summary.csv");
+  std::ofstream ev(a.out_dir + "/recovery_events.csv"), sl(a.out_dir + "/slips.csv"), sm(a.out_dir + "/recovery_summary.csv"),
+      he(a.out_dir + "/half_cycle_errors.csv");
+  he << "label,sat,signal,family,t_s,serial,error_cyc,since_first_claim_s\n";
   ev << "label,sat,signal,family,t_return_s,blocked_s,present_s,kept,recovery_s\n";
   sl << "label,sat,signal,family,t_s,delta_cyc,after_gap\n";
   sm << "label,family,offset_cyc,returns,recovered,censored,kept,recovery_p50_ms,recovery_p90_ms,recovery_max_ms,"
@@ -206,6 +208,9 @@ int run_trace_scoring(const TraceScoringArgs& a) {
       tot.half_cycle_errors += s.half_cycle_errors;
       tot.exposure_s += s.exposure_s;
       tot.wrong_half_s += s.wrong_half_s;
+      for (const auto& we : s.wrong_entries)
+        he << fmt::format("{},{},{},{},{:.3f},{},{:.3f},{:.3f}\n", a.label, k.first.to_string(), k.second.code(), to_string(fam), we.t_s,
+                          we.serial, we.error_cyc, we.since_first_claim_s);
       for (const auto& j : s.jumps)
         sl << fmt::format("{},{},{},{},{:.3f},{:.3f},{}\n", a.label, k.first.to_string(), k.second.code(), to_string(fam), j.t_s,
                           j.delta_cyc, j.after_gap ? 1 : 0);
