@@ -509,6 +509,7 @@ int run(const Args& a) {
                         {"predicted_dopplers", diag.reacquisition.predicted_dopplers},
                         {"predicted_symbol_edges", diag.reacquisition.predicted_symbol_edges},
                         {"doppler_rejections", diag.reacquisition.doppler_rejections},
+                        {"doppler_watch_releases", diag.reacquisition.doppler_watch_releases},
                         {"velocity_fixes", diag.reacquisition.velocity_fixes}};
   j["loss_reasons"] = diag.loss_reasons;
   j["ephemerides_decoded"] = diag.ephemerides_decoded;

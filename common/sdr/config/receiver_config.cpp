@@ -130,6 +130,7 @@ void load_reacquisition(config::Table t, sdr::ReacquisitionOptions& r) {
   t.get("predicted_symbol_edge", r.predicted_symbol_edge);
   t.get("max_doppler_error_hz", r.max_doppler_error_hz, 1.0, 1000.0);
   t.get("doppler_check_s", r.doppler_check_s, 0.0, 600.0);
+  t.get("doppler_watch_s", r.doppler_watch_s, 0.0, 60.0);
   t.finish();
 }
 

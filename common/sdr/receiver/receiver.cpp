@@ -115,6 +115,9 @@ struct Slot {
   bool hot_check = false;
   std::optional<int64_t> tracking_from_sample;
   bool rejected = false;
+  // The Doppler watch (ReacquisitionOptions::doppler_watch_s): the last sample checked, and since
+  // which sample the Doppler has been off the prediction.
+  std::optional<int64_t> watch_checked_sample, watch_off_since;
 };
 
 // Where a hot search (ReacquisitionOptions) puts the new channel.
@@ -684,7 +687,11 @@ struct Receiver::Impl {
   void check_hot_channels(Band& b) {
     const ReacquisitionOptions& ro = opt.reacquisition;
     for (auto& s : b.slots) {
-      if (!s.hot_check || s.ch->state() != ChannelState::kTracking) continue;
+      if (s.ch->state() != ChannelState::kTracking) continue;
+      if (!s.hot_check) {
+        watch_channel(b, s);
+        continue;
+      }
       const int64_t n = s.ch->next_sample();
       if (!s.tracking_from_sample) s.tracking_from_sample = n;
       if (static_cast<double>(n - *s.tracking_from_sample) / b.cfg.sample_rate_hz > ro.doppler_check_s) {
@@ -697,6 +704,28 @@ struct Receiver::Impl {
         s.rejected = true;
         ++diag.reacquisition.doppler_rejections;
       }
+    }
+  }
+
+  // The Doppler watch after the hot check's window (ReacquisitionOptions::doppler_watch_s), every
+  // kWatchStep_s of the channel's samples.
+  static constexpr double kWatchStep_s = 0.05;
+  void watch_channel(const Band& b, Slot& s) {
+    const ReacquisitionOptions& ro = opt.reacquisition;
+    if (!(ro.doppler_watch_s > 0.0)) return;
+    const int64_t n = s.ch->next_sample();
+    const double fs_b = b.cfg.sample_rate_hz;
+    if (s.watch_checked_sample && static_cast<double>(n - *s.watch_checked_sample) < kWatchStep_s * fs_b) return;
+    s.watch_checked_sample = n;
+    const auto p = hot_predict(s.ch->spec().sat, s.ch->spec().signal, static_cast<double>(n - 1));
+    if (!p || p->sigma_hz > ro.max_doppler_error_hz / 3.0 || std::abs(s.ch->doppler_hz() - p->doppler_hz) <= ro.max_doppler_error_hz) {
+      s.watch_off_since.reset();
+      return;
+    }
+    if (!s.watch_off_since) s.watch_off_since = n;
+    if (static_cast<double>(n - *s.watch_off_since) >= ro.doppler_watch_s * fs_b) {
+      s.rejected = true;
+      ++diag.reacquisition.doppler_watch_releases;
     }
   }
 

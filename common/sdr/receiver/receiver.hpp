@@ -195,7 +195,14 @@ struct AssistedAnchorOptions {
 // A hot-started channel whose Doppler in its first doppler_check_s of tracking leaves f̄_j by more
 // than max_doppler_error_hz while σ_j ≤ max_doppler_error_hz / 3 is a false lock (the Costas loop
 // k · 50 Hz off: a π per 10 ms interval): released (loss reason "doppler_mismatch") and searched
-// hot again at once. Without a prediction, or max_s after the loss, the cold back-off as before.
+// hot again at once. After that window every tracking channel (hot or cold started) stays
+// watched: one whose Doppler stays off f̄_j by more than max_doppler_error_hz (σ_j as above) for
+// doppler_watch_s in a row is released the same way (counted as doppler_watch_releases): a
+// channel that lost the signal in a fade but whose C/N0 and s_θ estimates flicker above the loss
+// floors (ChannelOptions::loss_after_s needs them below for 1.5 s in a row) drifts off in noise
+// by tens of Hz per second and claims lock on a wandering phase (urban-core drive, seed 9: one
+// such arc gave 105 of 153 half-cycle-error entries); released, the signal is searched hot again.
+// Without a prediction, or max_s after the loss, the cold back-off as before.
 // Off by default: a station's receiver is unchanged.
 struct ReacquisitionOptions {
   bool enabled = false;
@@ -213,6 +220,7 @@ struct ReacquisitionOptions {
   bool predicted_symbol_edge = true;
   double max_doppler_error_hz = 20.0;  // [1, 1000]
   double doppler_check_s = 2.0;        // [0, 600]
+  double doppler_watch_s = 0.5;        // [0, 60]; 0: no watch after doppler_check_s
   // Fault injection (tests of the false-lock check only): the first hot start of fault_sat is
   // handed over fault_doppler_offset_hz off the prediction.
   std::optional<gnss::SatId> fault_sat;
@@ -331,6 +339,7 @@ struct ReacquisitionDiagnostics {
   int64_t predicted_dopplers = 0;  // channels started on f̄ instead of the bin centre
   int64_t predicted_symbol_edges = 0;
   int64_t doppler_rejections = 0;  // hot-started channels released as false locks
+  int64_t doppler_watch_releases = 0;  // channels released by the Doppler watch (after doppler_check_s)
   int64_t velocity_fixes = 0;      // Doppler velocity fixes solved (scalar receivers)
 };
 
