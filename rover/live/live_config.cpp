@@ -37,6 +37,13 @@ gnss::Status check_source(LiveOptions& o, const std::string& name) {
 
 }  // namespace
 
+sdr::ReceiverOptions rover_receiver_defaults() {
+  sdr::ReceiverOptions o;
+  o.assisted_anchor.enabled = true;
+  o.reacquisition.enabled = true;
+  return o;
+}
+
 gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std::string& name,
                                              const std::vector<std::string>& overrides) {
   LiveOptions o;

@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "common/gnss/result.hpp"
+#include "common/sdr/receiver/receiver.hpp"
 #include "common/source/receiver_source.hpp"
 #include "rover/rtk/options.hpp"
 
@@ -72,6 +73,13 @@ struct LiveOptions {
   std::string receiver_config;  // resolved against the config file's directory
   rtk::RtkOptions rtk;
 };
+
+// The rover receiver's defaults, under receiver_config (a key of that file overrides them):
+// ReceiverOptions{} with the assisted anchor ([assisted_anchor] enabled) and hot re-acquisition
+// ([reacquisition] enabled) on — a rover knows where it is, and re-acquires a signal back from a
+// blockage in 0.1-0.3 s instead of the cold back-off's seconds (docs/receiver.md, "Hot
+// re-acquisition"). A station's receiver keeps ReceiverOptions{} (both off).
+sdr::ReceiverOptions rover_receiver_defaults();
 
 // path "" = defaults. overrides: "rtk.key=value" as for `ldrn_rover rtk --set`.
 gnss::Result<LiveOptions> load_live_options(const std::string& path, const std::vector<std::string>& overrides = {});

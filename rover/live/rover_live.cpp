@@ -695,7 +695,7 @@ gnss::Result<std::unique_ptr<ReceiverRoverSource>> open_receiver_source(const Ro
   auto specs = source::stream_specs(o.streams);
   if (!specs) return specs.error();
   ro.receiver.streams = std::move(*specs);
-  auto rx = sdr::receiver_options(o.receiver_config, {});
+  auto rx = sdr::receiver_options(o.receiver_config, {}, rover_receiver_defaults());
   if (!rx) return rx.error();
   ro.receiver.receiver = *rx;
   ro.receiver.receiver.position_ecef_m.reset();

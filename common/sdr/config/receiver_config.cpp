@@ -172,8 +172,9 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   return root.status();
 }
 
-gnss::Result<sdr::ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets) {
-  sdr::ReceiverOptions opt;
+gnss::Result<sdr::ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets,
+                                                    const sdr::ReceiverOptions& base) {
+  sdr::ReceiverOptions opt = base;
   if (!config_path.empty()) {
     auto text = config::Table::read_file(config_path);
     if (!text) return text.error();

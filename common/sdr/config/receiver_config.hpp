@@ -38,7 +38,9 @@ namespace ldrn::sdr {
 
 // Reads the keys present in `root` into opt (absent keys keep opt's values).
 gnss::Status load_receiver_options(config::Table root, ReceiverOptions& opt);
-// File (may be empty: defaults) then the --set overrides.
-gnss::Result<ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets);
+// File (may be empty: defaults) then the --set overrides, on top of `base` (ReceiverOptions{}
+// unless a program has its own defaults: the rover's, rover/live/live_config.hpp).
+gnss::Result<ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets,
+                                               const ReceiverOptions& base = {});
 
 }  // namespace ldrn::sdr

@@ -203,11 +203,14 @@ struct AssistedAnchorOptions {
 // by tens of Hz per second and claims lock on a wandering phase (urban-core drive, seed 9: one
 // such arc gave 105 of 153 half-cycle-error entries); released, the signal is searched hot again.
 // Without a prediction, or max_s after the loss, the cold back-off as before.
-// Off by default: a station's receiver is unchanged.
+// Off by default: a station's receiver is unchanged. The rover's receiver (ldrn_rover live)
+// starts from rover::rover_receiver_defaults(), which turns it and the assisted anchor on.
 struct ReacquisitionOptions {
   bool enabled = false;
   // The wait between hot searches: retry_s + retry_growth × the time since the loss, at most
-  // retry_max_s (each C/A search costs about 1 ms of CPU: a long blockage's searches thin out).
+  // retry_max_s (a one-bin C/A search at 2.1 Msps costs about 0.09 ms of CPU with the signal's
+  // Acquirer reused, 0.8 ms with a new one: bench_acquisition BM_CaHot*; a long blockage's
+  // searches thin out).
   double retry_s = 0.2;             // [0.01, 10]
   double retry_growth = 0.0;        // [0, 1] s per s
   double retry_max_s = 1.0;         // [0.01, 60]

@@ -2,6 +2,11 @@
 
 #include "rover/live/live_config.hpp"
 
+#include <filesystem>
+#include <fstream>
+
+#include "common/sdr/config/receiver_config.hpp"
+
 namespace ldrn::rover {
 namespace {
 
@@ -30,6 +35,25 @@ elevation_min_deg = 10.0
 }
 
 // `ldrn_rover live --profile paper` passes the profile as an override; a file may name it too.
+// The rover's receiver: assisted anchor and hot re-acquisition on unless its file says otherwise;
+// the station's defaults (ReceiverOptions{}) keep both off.
+TEST(LiveConfig, RoverReceiverDefaults) {
+  const sdr::ReceiverOptions station;
+  EXPECT_FALSE(station.reacquisition.enabled);
+  EXPECT_FALSE(station.assisted_anchor.enabled);
+  auto d = sdr::receiver_options("", {}, rover_receiver_defaults());
+  ASSERT_TRUE(d.ok()) << d.error().message();
+  EXPECT_TRUE(d->reacquisition.enabled);
+  EXPECT_TRUE(d->assisted_anchor.enabled);
+  const auto path = (std::filesystem::temp_directory_path() / "ldrn_rover_receiver_defaults_test.toml").string();
+  std::ofstream(path) << "[reacquisition]\nenabled = false\n";
+  auto f = sdr::receiver_options(path, {}, rover_receiver_defaults());
+  std::filesystem::remove(path);
+  ASSERT_TRUE(f.ok()) << f.error().message();
+  EXPECT_FALSE(f->reacquisition.enabled);
+  EXPECT_TRUE(f->assisted_anchor.enabled);
+}
+
 TEST(LiveConfig, RtkProfile) {
   auto o = parse_live_options("[rtk]\ncn0_min_dbhz = 35\n", "r.toml", {"profile=paper"});
   ASSERT_TRUE(o.ok()) << o.error().message();
