@@ -187,5 +187,30 @@ TEST(ReceiverReacquisition, AHotPullInStarted300HzOffIsRejectedAndReacquiredRigh
   }
 }
 
+// The same false lock with the hot check's window closed at once (doppler_check_s 0): the Doppler
+// watch (doppler_watch_s 0.5 s) releases it instead, half a second later; with the watch off too
+// the false lock stays until the loss test and the signal is not back in full-cycle lock in time.
+TEST(ReceiverReacquisition, TheDopplerWatchReleasesAFalseLockTheCheckMissed) {
+  const auto blocked = two_blocked();
+  sdr::ReceiverOptions ro;
+  ro.reacquisition.enabled = true;
+  ro.reacquisition.fault_sat = blocked[0].sat;
+  ro.reacquisition.fault_doppler_offset_hz = 300.0;
+  ro.reacquisition.doppler_check_s = 0.0;
+  const Outcome o = run(blocked, ro, 21.0, 61);
+  EXPECT_EQ(o.diag.reacquisition.doppler_rejections, 0);
+  EXPECT_GE(o.diag.reacquisition.doppler_watch_releases, 1);
+  for (const auto& b : blocked) {
+    ASSERT_TRUE(o.full_cycle_after_s.at(b.sat)) << b.sat.to_string();
+    EXPECT_LE(*o.full_cycle_after_s.at(b.sat), 3.0) << b.sat.to_string();
+    EXPECT_EQ(o.wrong_full_cycle.at(b.sat), 0) << b.sat.to_string();
+  }
+  ro.reacquisition.doppler_watch_s = 0.0;
+  const Outcome u = run(blocked, ro, 21.0, 61);
+  EXPECT_EQ(u.diag.reacquisition.doppler_watch_releases, 0);
+  const auto& f = u.full_cycle_after_s.at(blocked[0].sat);
+  EXPECT_TRUE(!f || *f > 3.0) << "the false lock was released without the watch";
+}
+
 }  // namespace
 }  // namespace ldrn::receiver_test

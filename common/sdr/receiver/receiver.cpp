@@ -694,7 +694,7 @@ struct Receiver::Impl {
       }
       const int64_t n = s.ch->next_sample();
       if (!s.tracking_from_sample) s.tracking_from_sample = n;
-      if (static_cast<double>(n - *s.tracking_from_sample) / b.cfg.sample_rate_hz > ro.doppler_check_s) {
+      if (static_cast<double>(n - *s.tracking_from_sample) / b.cfg.sample_rate_hz >= ro.doppler_check_s) {  // 0: no check
         s.hot_check = false;
         continue;
       }

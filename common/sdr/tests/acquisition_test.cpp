@@ -185,6 +185,39 @@ TEST(Acquisition, SlicedSearchEqualsTheWholeSearch) {
   EXPECT_TRUE(same(*r, whole));
 }
 
+// One Acquirer whose window moves (the receiver's hot re-acquisition) gives what a new Acquirer
+// with that window gives, bit for bit; a bad window or one during a sliced search is refused.
+TEST(Acquisition, AMovedWindowEqualsANewAcquirer) {
+  auto p = shared("if_pocketsdr_samples/L1_20211202_084700_4MHz_IQ.bin");
+  if (p.empty()) GTEST_SKIP() << "shared data if_pocketsdr_samples absent";
+  const auto x = *read_ci8(p, 40000);
+  AcqOptions o;
+  o.if_hz = 1250.0;
+  auto moved = Acquirer::create({gnss::System::Gps, 26}, sig::kGpsL1CA, o);
+  ASSERT_TRUE(moved.ok());
+  // PRN 26 is at about -750 Hz (acq_L1_4MHz.txt): one bin on it, one bin off it, a narrow window.
+  for (const auto& [centre, half] : {std::pair{-1983.0, 0.0}, std::pair{4000.0, 0.0}, std::pair{-700.0, 500.0}}) {
+    ASSERT_TRUE(moved->set_doppler_window(centre, half).ok());
+    AcqOptions n = o;
+    n.doppler_center_hz = centre;
+    n.doppler_max_hz = half;
+    const auto a = *moved->search(x);
+    const auto b = *Acquirer::create({gnss::System::Gps, 26}, sig::kGpsL1CA, n)->search(x);
+    EXPECT_EQ(a.peak_metric, b.peak_metric) << centre;
+    EXPECT_EQ(a.doppler_hz, b.doppler_hz) << centre;
+    EXPECT_EQ(a.code_phase_samples, b.code_phase_samples) << centre;
+  }
+  const auto on = *moved->search(x);  // the last window holds the signal
+  EXPECT_GT(on.peak_metric, 10);
+  EXPECT_FALSE(moved->set_doppler_window(0.0, -1.0).ok());
+  EXPECT_FALSE(moved->set_doppler_window(0.0, 250.0 * 2001).ok());
+  ASSERT_TRUE(moved->begin_search(x).ok());
+  EXPECT_FALSE(moved->set_doppler_window(0.0, 0.0).ok());
+  while (!moved->step_search(1)) {
+  }
+  EXPECT_TRUE(moved->set_doppler_window(0.0, 0.0).ok());
+}
+
 TEST(Acquisition, ASlicedSearchNeedsOneCodePeriod) {
   auto acq = Acquirer::create({gnss::System::Gps, 1}, sig::kGpsL1CA, AcqOptions{});
   ASSERT_TRUE(acq.ok());
