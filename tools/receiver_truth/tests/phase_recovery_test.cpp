@@ -81,6 +81,11 @@ TEST(PhaseRecovery, WrongHalfCycleIsAnErrorNotALockAndJumpsAreClassified) {
   // Entries into the wrong half: 12.5 s, the slow slip passing it (14.07-14.18 s), 15.0 s (+0.3), and
   // again after the spike (which put the replica on the right half for one instant).
   EXPECT_EQ(sl.half_cycle_errors, 4);
+  ASSERT_EQ(sl.wrong_entries.size(), 4u);  // half_cycle_errors.csv: one row per entry
+  EXPECT_NEAR(sl.wrong_entries[0].t_s, 12.5, 1e-6);
+  EXPECT_NEAR(std::abs(sl.wrong_entries[0].error_cyc), 0.5, 1e-6);
+  EXPECT_NEAR(sl.wrong_entries[2].t_s, 15.0, 1e-6);
+  EXPECT_NEAR(sl.wrong_entries[2].error_cyc, 0.3, 1e-6);
   EXPECT_EQ(sl.outage_jumps, 1);
   EXPECT_EQ(sl.half_cycle_slips, 1);
   EXPECT_EQ(sl.cycle_slips, 1);
