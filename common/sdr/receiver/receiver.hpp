@@ -222,7 +222,7 @@ struct ReacquisitionOptions {
   bool predicted_doppler_handover = true;
   bool predicted_symbol_edge = true;
   double max_doppler_error_hz = 20.0;  // [1, 1000]
-  double doppler_check_s = 2.0;        // [0, 600]
+  double doppler_check_s = 2.0;        // [0, 600]; 0: no hot check
   double doppler_watch_s = 0.5;        // [0, 60]; 0: no watch after doppler_check_s
   // Fault injection (tests of the false-lock check only): the first hot start of fault_sat is
   // handed over fault_doppler_offset_hz off the prediction.
