@@ -130,6 +130,7 @@ void load_reacquisition(config::Table t, sdr::ReacquisitionOptions& r) {
   t.get("predicted_symbol_edge", r.predicted_symbol_edge);
   t.get("max_doppler_error_hz", r.max_doppler_error_hz, 1.0, 1000.0);
   t.get("doppler_check_s", r.doppler_check_s, 0.0, 600.0);
+  t.get("doppler_watch_s", r.doppler_watch_s, 0.0, 60.0);
   t.finish();
 }
 
@@ -171,8 +172,9 @@ gnss::Status load_receiver_options(config::Table root, sdr::ReceiverOptions& opt
   return root.status();
 }
 
-gnss::Result<sdr::ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets) {
-  sdr::ReceiverOptions opt;
+gnss::Result<sdr::ReceiverOptions> receiver_options(const std::string& config_path, const std::vector<std::string>& sets,
+                                                    const sdr::ReceiverOptions& base) {
+  sdr::ReceiverOptions opt = base;
   if (!config_path.empty()) {
     auto text = config::Table::read_file(config_path);
     if (!text) return text.error();

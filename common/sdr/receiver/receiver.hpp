@@ -195,12 +195,22 @@ struct AssistedAnchorOptions {
 // A hot-started channel whose Doppler in its first doppler_check_s of tracking leaves f̄_j by more
 // than max_doppler_error_hz while σ_j ≤ max_doppler_error_hz / 3 is a false lock (the Costas loop
 // k · 50 Hz off: a π per 10 ms interval): released (loss reason "doppler_mismatch") and searched
-// hot again at once. Without a prediction, or max_s after the loss, the cold back-off as before.
-// Off by default: a station's receiver is unchanged.
+// hot again at once. After that window every tracking channel (hot or cold started) stays
+// watched: one whose Doppler stays off f̄_j by more than max_doppler_error_hz (σ_j as above) for
+// doppler_watch_s in a row is released the same way (counted as doppler_watch_releases): a
+// channel that lost the signal in a fade but whose C/N0 and s_θ estimates flicker above the loss
+// floors (ChannelOptions::loss_after_s needs them below for 1.5 s in a row) drifts off in noise
+// by tens of Hz per second and claims lock on a wandering phase (urban-core drive, seed 9: one
+// such arc gave 105 of 153 half-cycle-error entries); released, the signal is searched hot again.
+// Without a prediction, or max_s after the loss, the cold back-off as before.
+// Off by default: a station's receiver is unchanged. The rover's receiver (ldrn_rover live)
+// starts from rover::rover_receiver_defaults(), which turns it and the assisted anchor on.
 struct ReacquisitionOptions {
   bool enabled = false;
   // The wait between hot searches: retry_s + retry_growth × the time since the loss, at most
-  // retry_max_s (each C/A search costs about 1 ms of CPU: a long blockage's searches thin out).
+  // retry_max_s (a one-bin C/A search at 2.1 Msps costs about 0.09 ms of CPU with the signal's
+  // Acquirer reused, 0.8 ms with a new one: bench_acquisition BM_CaHot*; a long blockage's
+  // searches thin out).
   double retry_s = 0.2;             // [0.01, 10]
   double retry_growth = 0.0;        // [0, 1] s per s
   double retry_max_s = 1.0;         // [0.01, 60]
@@ -212,7 +222,8 @@ struct ReacquisitionOptions {
   bool predicted_doppler_handover = true;
   bool predicted_symbol_edge = true;
   double max_doppler_error_hz = 20.0;  // [1, 1000]
-  double doppler_check_s = 2.0;        // [0, 600]
+  double doppler_check_s = 2.0;        // [0, 600]; 0: no hot check
+  double doppler_watch_s = 0.5;        // [0, 60]; 0: no watch after doppler_check_s
   // Fault injection (tests of the false-lock check only): the first hot start of fault_sat is
   // handed over fault_doppler_offset_hz off the prediction.
   std::optional<gnss::SatId> fault_sat;
@@ -331,6 +342,7 @@ struct ReacquisitionDiagnostics {
   int64_t predicted_dopplers = 0;  // channels started on f̄ instead of the bin centre
   int64_t predicted_symbol_edges = 0;
   int64_t doppler_rejections = 0;  // hot-started channels released as false locks
+  int64_t doppler_watch_releases = 0;  // channels released by the Doppler watch (after doppler_check_s)
   int64_t velocity_fixes = 0;      // Doppler velocity fixes solved (scalar receivers)
 };
 
