@@ -55,6 +55,7 @@ const std::vector<Key>& keys() {
       {"troposphere_model", &RtkOptions::troposphere_model, "Saastamoinen + Niell at both receivers"},
       {"troposphere_rel_humidity", &RtkOptions::troposphere_rel_humidity, "relative humidity of the standard atmosphere (0 = hydrostatic only)"},
       {"ionosphere_model", &RtkOptions::ionosphere_model, "broadcast Klobuchar difference"},
+      {"ionosphere_weight_ppm", &RtkOptions::ionosphere_weight_ppm, "ionosphere-weighted model: sigma of each satellite's single-difference slant L1 ionosphere = this x 1e-6 x baseline x obliquity, integrated out of the DD covariance (0 = off, the paper)"},
       {"max_age_s", &RtkOptions::max_age_s, "oldest usable base observation, s"},
       {"noise_model_file", &RtkOptions::noise_model_file, "code/phase variance model from `ldrn_rover calibrate-noise` (\"\" = sigma_code_m/sigma_phase_m)"},
       {"vel_noise_h_mps", &RtkOptions::vel_noise_h_mps, "horizontal velocity deviation over 1 s, m/s"},

@@ -212,6 +212,64 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
   return out;
 }
 
+double ionosphere_weight_sigma_m(double ppm, double baseline_m, double el_rad) {
+  constexpr double kRe_m = 6371e3, kShell_m = 350e3;
+  const double s = kRe_m * std::cos(el_rad) / (kRe_m + kShell_m);
+  return ppm * 1e-6 * baseline_m / std::sqrt(1.0 - s * s);
+}
+
+namespace {
+
+// One DD row of the ionosphere-weighted model: DD = SD(cand) − SD(ref) on one frequency; its
+// ionosphere is sign · μ · (I_cand − I_ref), I the satellites' SD slant L1 delays (code +1,
+// carrier −1).
+struct IonoRow {
+  int cand = -1, ref = -1;
+  double mu = 0, sign = 0;
+};
+
+double iono_mu(const DdCandidate& cj) {
+  const double r = gnss::kFreqL1_hz / cj.rover_sig.carrier_hz();
+  return r * r;
+}
+
+// Whiten the unwhitened DD system (H_pos, y, H_amb = λ on the carrier rows) by the Cholesky
+// factor of C = C_noise + G Σ_I Gᵀ (options.hpp ionosphere_weight_ppm). Code rows come first, so
+// the factor's leading n_code block is that of the code rows alone (kept for the code w-test).
+void ionosphere_weighted_whiten(const DdCandidates& c, const RtkOptions& opt, const std::vector<IonoRow>& rows,
+                                Eigen::MatrixXd C, DdSystem& sys) {
+  const long m = static_cast<long>(rows.size());
+  if (m == 0) return;
+  // one ionosphere parameter per satellite (all its frequencies share it)
+  std::map<gnss::SatId, long> col;
+  std::vector<double> sigma;
+  auto column = [&](int cand) {
+    const auto& cd = c.list[static_cast<size_t>(cand)];
+    auto [it, added] = col.try_emplace(cd.sat, static_cast<long>(sigma.size()));
+    if (added) sigma.push_back(ionosphere_weight_sigma_m(opt.ionosphere_weight_ppm, c.baseline_m, cd.el_rad));
+    return it->second;
+  };
+  std::vector<std::pair<long, long>> cols(static_cast<size_t>(m));
+  for (long r = 0; r < m; ++r)
+    cols[static_cast<size_t>(r)] = {column(rows[static_cast<size_t>(r)].cand), column(rows[static_cast<size_t>(r)].ref)};
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(m, static_cast<long>(sigma.size()));
+  for (long r = 0; r < m; ++r) {
+    const auto& ro = rows[static_cast<size_t>(r)];
+    G(r, cols[static_cast<size_t>(r)].first) += ro.sign * ro.mu * sigma[static_cast<size_t>(cols[static_cast<size_t>(r)].first)];
+    G(r, cols[static_cast<size_t>(r)].second) -= ro.sign * ro.mu * sigma[static_cast<size_t>(cols[static_cast<size_t>(r)].second)];
+  }
+  C.noalias() += G * G.transpose();
+  const Eigen::LLT<Eigen::MatrixXd> llt(C);
+  const Eigen::MatrixXd L = llt.matrixL();
+  const auto Lv = L.triangularView<Eigen::Lower>();
+  Lv.solveInPlace(sys.H_pos);
+  Lv.solveInPlace(sys.y);
+  Lv.solveInPlace(sys.H_amb);
+  sys.code_chol_m = L.topLeftCorner(sys.n_code, sys.n_code);
+}
+
+}  // namespace
+
 DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeometry>& geo,
                          const std::vector<bool>& active, const RtkOptions& opt) {
   // Group active candidates by frequency and tracking-mode pair (rover code, base code): signals
@@ -266,6 +324,21 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeomet
   sys.phase_y_m.setZero(m_phase);
   sys.wavelength_m.setZero(m_phase);
   int rc = 0, rp = 0;  // code rows [0, m_code), carrier rows [m_code, m_code + m_phase)
+  // Ionosphere-weighted model: the rows stay unwhitened in the loop, their noise covariance goes
+  // into C_full (the same group blocks), and ionosphere_weighted_whiten below whitens all rows
+  // at once.
+  const bool iono_weighted = opt.ionosphere_weight_ppm > 0 && c.baseline_m > 0;
+  Eigen::MatrixXd C_full;
+  std::vector<IonoRow> iono_rows;
+  if (iono_weighted) {
+    C_full.setZero(m_code + m_phase, m_code + m_phase);
+    iono_rows.resize(static_cast<size_t>(m_code + m_phase));
+  }
+  auto group_cov = [](const Eigen::VectorXd& v, double vref) {
+    Eigen::MatrixXd C = Eigen::MatrixXd::Constant(v.size(), v.size(), vref);
+    C.diagonal() += v;
+    return C;
+  };
   // DD covariance: diag(v_j) + v_ref (all ones); whiten with its Cholesky factor.
   auto whiten = [](const Eigen::VectorXd& v, double vref, Eigen::MatrixXd& H, Eigen::VectorXd& y, Eigen::MatrixXd* A) {
     const long n = v.size();
@@ -300,6 +373,7 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeomet
       yc(k) = (cj.code_sd_m - gj.range_m) - (cr.code_sd_m - gref.range_m);
       vc(k) = cj.var_code_sd_m2;
       sys.code_ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
+      if (iono_weighted) iono_rows[static_cast<size_t>(rc + k)] = {i, ref, iono_mu(cj), +1.0};
       ++k;
       if (!cr.has_phase || !cj.has_phase) continue;
       Hg.row(kp) = h;
@@ -307,7 +381,24 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeomet
       vp(kp) = cj.var_phase_sd_m2;
       lam(kp) = cj.wavelength_m;
       sys.ids.push_back({cj.freq, cj.sat, cr.sat, i, ref});
+      if (iono_weighted) iono_rows[static_cast<size_t>(m_code + rp + kp)] = {i, ref, iono_mu(cj), -1.0};
       ++kp;
+    }
+    if (iono_weighted) {
+      C_full.block(rc, rc, n, n) = group_cov(vc, cr.var_code_sd_m2);
+      sys.H_pos.block(rc, 0, n, 3) = Hc;
+      sys.y.segment(rc, n) = yc;
+      rc += n;
+      if (np == 0) continue;
+      C_full.block(m_code + rp, m_code + rp, np, np) = group_cov(vp, cr.var_phase_sd_m2);
+      sys.phase_H_pos_m.block(rp, 0, np, 3) = Hg;
+      sys.phase_y_m.segment(rp, np) = yp;
+      sys.wavelength_m.segment(rp, np) = lam;
+      sys.H_pos.block(m_code + rp, 0, np, 3) = Hg;
+      sys.y.segment(m_code + rp, np) = yp;
+      sys.H_amb.block(m_code + rp, rp, np, np) = lam.asDiagonal();
+      rp += np;
+      continue;
     }
     whiten(vc, cr.var_code_sd_m2, Hc, yc, nullptr);
     sys.H_pos.block(rc, 0, n, 3) = Hc;
@@ -325,6 +416,7 @@ DdSystem build_dd_system(const DdCandidates& c, const std::vector<nav::SatGeomet
     sys.H_amb.block(m_code + rp, rp, np, np) = Ap;
     rp += np;
   }
+  if (iono_weighted) ionosphere_weighted_whiten(c, opt, iono_rows, C_full, sys);
   return sys;
 }
 

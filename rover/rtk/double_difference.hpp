@@ -67,6 +67,9 @@ struct ScreenedSignal {
 struct DdCandidates {
   std::vector<DdCandidate> list;
   std::vector<ScreenedSignal> screened;
+  // Rover–base distance, m, for the ionosphere-weighted model (RtkOptions::ionosphere_weight_ppm;
+  // set by the engine; 0: that model contributes nothing).
+  double baseline_m = 0;
 };
 
 // The C/N0 a signal must reach at one receiver (dB-Hz), from its signal and elevation there
@@ -106,7 +109,17 @@ struct DdSystem {
   Eigen::MatrixXd phase_H_pos_m;  // n_phase × 3
   Eigen::VectorXd phase_y_m;      // n_phase
   Eigen::VectorXd wavelength_m;   // n_phase
+  // Lower Cholesky factor of the covariance of the code DD rows (n_code × n_code, metres²) when
+  // those rows are correlated across groups (the ionosphere-weighted model): the code rows were
+  // whitened by it. Empty: each group's code rows were whitened by their own group covariance.
+  Eigen::MatrixXd code_chol_m;
 };
+
+// The ionosphere-weighted model (RtkOptions::ionosphere_weight_ppm): σ of the single-difference
+// slant L1 ionosphere of a satellite at elevation el for a rover–base distance b, metres:
+//   σ_I = ppm · 10⁻⁶ · b · M(el),  M(el) = 1 / sqrt(1 − (R_e cos el / (R_e + h))²),
+// R_e = 6371 km, h = 350 km (thin-shell obliquity).
+double ionosphere_weight_sigma_m(double ppm, double baseline_m, double el_rad);
 
 // Forms the DD system for candidates whose `active[i]` is true. A group is one frequency and one
 // (rover, base) tracking-mode pair, so inter-mode phase offsets cancel. The reference of each group is

@@ -57,6 +57,31 @@ std::string to_string(AmbiguityMode m) {
   return "?";
 }
 
+// The code w-test's outlier directions when the code DD rows share one covariance (DdSystem::
+// code_chol_m, the ionosphere-weighted model): an outlier on a satellite-signal's code is a unit
+// DD vector on its row (−1 on every row of its group when it is the reference), whitened by the
+// same factor as the rows.
+template <class Test>
+void code_wtest_joint(const DdSystem& sys, long nx, long rows, Test& test) {
+  const long m_dd = sys.n_code;
+  const auto L = sys.code_chol_m.triangularView<Eigen::Lower>();
+  auto whitened = [&](const Eigen::VectorXd& dd) {
+    Eigen::VectorXd ct = Eigen::VectorXd::Zero(rows);
+    ct.segment(nx, m_dd) = L.solve(dd);
+    return ct;
+  };
+  for (long k0 = 0; k0 < m_dd;) {
+    const int ref = sys.code_ids[static_cast<size_t>(k0)].ref_cand;
+    long k1 = k0;
+    while (k1 < m_dd && sys.code_ids[static_cast<size_t>(k1)].ref_cand == ref) ++k1;
+    for (long k = k0; k < k1; ++k) test(sys.code_ids[static_cast<size_t>(k)].cand, whitened(Eigen::VectorXd::Unit(m_dd, k)));
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(m_dd);
+    r.segment(k0, k1 - k0).setConstant(-1.0);
+    test(ref, whitened(r));
+    k0 = k1;
+  }
+}
+
 CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const DdCandidates& c) {
   CodeWTest out;
   out.w.assign(c.list.size(), 0.0);
@@ -99,6 +124,12 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
       out.cand = cand;
     }
   };
+  // Code rows correlated across groups (the ionosphere-weighted model): whitened by the factor
+  // of all code rows (code_wtest_joint below).
+  if (sys.code_chol_m.rows() == m_dd && m_dd > 0) {
+    code_wtest_joint(sys, nx, rows, test);
+    return out;
+  }
   // Groups are consecutive code rows sharing a reference (build_dd_system's order).
   for (long k0 = 0; k0 < m_dd;) {
     const int ref = sys.code_ids[static_cast<size_t>(k0)].ref_cand;
@@ -681,6 +712,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     }
   }
   DdCandidates cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
+  cand.baseline_m = (x_.head<3>() - base_ecef_m_).norm();
   d.n_candidates = static_cast<int>(cand.list.size());
   d.n_screened = static_cast<int>(cand.screened.size());
   d.screened = cand.screened;
@@ -710,6 +742,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     if (!reset_from_code(rover, d)) return sol;
     rover_geo = geometry_at(rover, x_.head<3>());
     cand = make_candidates(rover, rover_geo, *base, base_geo, opt_, ant_, cn0_thresholds());
+    cand.baseline_m = (x_.head<3>() - base_ecef_m_).norm();
     active.assign(cand.list.size(), true);
     d.excluded.clear();
     passed = float_search(cand, rover_geo, active, fs, d);

@@ -107,6 +107,17 @@ struct RtkOptions {
   bool troposphere_model = true;    // Saastamoinen + Niell at rover and base
   double troposphere_rel_humidity = 0.7;  // standard-atmosphere humidity (0 = hydrostatic only)
   bool ionosphere_model = false;    // broadcast Klobuchar difference (short baselines: off)
+  // Beyond the paper: the ionosphere-weighted model for long baselines (Odijk 2002; Teunissen's
+  // "ionosphere-weighted" GNSS model). The single-difference slant L1 ionosphere I_s of each
+  // satellite s is a random parameter with E(I_s) = 0 and σ_I(s) = ionosphere_weight_ppm · 10⁻⁶ ·
+  // b · M(el_s) (b: rover–base distance, M: thin-shell obliquity at 350 km), integrated out of
+  // the DD system: the DD covariance gains G Σ_I Gᵀ, G the DD rows' ionosphere coefficients (code
+  // +μ_f, carrier −μ_f, μ_f = (f_L1/f)², satellite +, reference −). It does not remove the
+  // ionosphere; it stops the float, the w-test and the integer-fit test from treating an
+  // ionospheric DD of a few cm (a 15 km baseline: double_difference.hpp) as a phase error of a
+  // few mm, which made a wrong integer set that absorbs it into the position fit better than the
+  // right one. 0 = off (the paper's engine). The value: docs/table1.md "Row 10".
+  double ionosphere_weight_ppm = 0.0;
   double max_age_s = 30.0;          // base observations older than this are not used
   // Beyond the paper: the stochastic model from data (noise_model.hpp; `ldrn_rover calibrate-noise`
   // writes the file). For each (frequency, kind) the file has, its V(el, C/N0) replaces the

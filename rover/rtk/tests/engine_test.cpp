@@ -8,7 +8,9 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <map>
 
+#include "common/gnss/constants.hpp"
 #include "rover/rtk/numerics/aperture.hpp"
 #include "rover/rtk/numerics/srif.hpp"
 #include "rover/rtk/tests/synthetic.hpp"
@@ -404,6 +406,87 @@ TEST(CodeWTest, SquaredEqualsTheChiSquareDropOfExcludingTheSignal) {
   EXPECT_EQ(c.list[static_cast<size_t>(w.cand)].sat, bad.bad);
   EXPECT_EQ(c.list[static_cast<size_t>(w.cand)].freq.band, '1');
   EXPECT_GT(w.w_max, 4.0);
+}
+
+// The ionosphere-weighted model (options.hpp ionosphere_weight_ppm): the code rows are whitened
+// jointly across groups (GPS L1 and L2 share each satellite's ionosphere), and the w-test follows
+// that whitening: w_k² is still the χ² drop of excluding candidate k, for every candidate.
+TEST(CodeWTest, IonosphereWeightedSquaredEqualsTheChiSquareDrop) {
+  WTestEpoch e;
+  e.opt.ionosphere_weight_ppm = 2.0;
+  e.c.baseline_m = 15000.0;
+  const auto& opt = e.opt;
+  const auto& rgeo = e.rgeo;
+  const DdCandidates& c = e.c;
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
+  R.diagonal() << 2.0, 2.5, 1.5, 1.0, 1.0, 1.0;
+  auto chi2_of = [&](const std::vector<bool>& a, DdSystem* out) {
+    const DdSystem sys = build_dd_system(c, rgeo, a, opt);
+    Eigen::MatrixXd Hx = Eigen::MatrixXd::Zero(sys.y.size(), 6);
+    Hx.leftCols<3>() = sys.H_pos;
+    const MixedSolve ms = solve_mixed(SrifState{R, Eigen::VectorXd::Zero(6)}, Hx, sys.H_amb, sys.y);
+    EXPECT_TRUE(ms.ok);
+    if (out) *out = sys;
+    return ms.chi2;
+  };
+  const std::vector<bool> all(c.list.size(), true);
+  DdSystem sys;
+  const double chi2 = chi2_of(all, &sys);
+  ASSERT_EQ(sys.code_chol_m.rows(), sys.n_code);
+  // the code rows of two bands are correlated: the factor is not block diagonal by group
+  EXPECT_GT(sys.code_chol_m.cwiseAbs().sum() - sys.code_chol_m.diagonal().cwiseAbs().sum(), 0.0);
+  const CodeWTest w = code_wtest(R, sys, c);
+  int tested = 0;
+  for (size_t k = 0; k < c.list.size(); ++k) {
+    std::vector<bool> a = all;
+    a[k] = false;
+    const double drop = chi2 - chi2_of(a, nullptr);
+    EXPECT_NEAR(w.w[k] * w.w[k], drop, 1e-6 * std::max(1.0, chi2)) << c.list[k].sat.to_string() << " band " << c.list[k].freq.band;
+    tested += w.w[k] != 0.0;
+  }
+  EXPECT_EQ(tested, static_cast<int>(c.list.size()));
+  // 0 ppm (or no baseline): the system of the plain model, bit for bit
+  e.c.baseline_m = 0.0;
+  const DdSystem plain = build_dd_system(e.c, rgeo, all, opt);
+  RtkOptions off = opt;
+  off.ionosphere_weight_ppm = 0.0;
+  const DdSystem ref = build_dd_system(e.c, rgeo, all, off);
+  EXPECT_EQ(plain.code_chol_m.size(), 0);
+  EXPECT_EQ((plain.y - ref.y).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((plain.H_pos - ref.H_pos).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// A pure ionospheric DD (code +I, carrier −I, L2 scaled by (f1/f2)²) of the size the model
+// expects costs χ² ≈ its dof share under the weighted model, and far more under the plain one.
+TEST(IonosphereWeighting, SigmaAndWhitenedIonosphereError) {
+  EXPECT_NEAR(ionosphere_weight_sigma_m(2.0, 15000.0, gnss::kPi / 2), 0.030, 1e-12);
+  EXPECT_GT(ionosphere_weight_sigma_m(2.0, 15000.0, 0.0), 3.1 * 0.030);  // obliquity 3.14 at the horizon
+  EXPECT_LT(ionosphere_weight_sigma_m(2.0, 15000.0, 0.0), 3.2 * 0.030);
+  WTestEpoch e;
+  e.c.baseline_m = 15000.0;
+  // replace the observations' errors by a satellite-wise ionosphere of ±σ_I (alternating signs)
+  std::map<gnss::SatId, double> iono;
+  int k = 0;
+  for (const auto& cd : e.c.list)
+    if (!iono.count(cd.sat)) iono[cd.sat] = (k++ % 2 ? 1.0 : -1.0) * ionosphere_weight_sigma_m(2.0, 15000.0, cd.el_rad);
+  DdCandidates c = e.c;
+  for (auto& cd : c.list) {
+    const auto& g = e.rgeo[static_cast<size_t>(cd.geo_index)];
+    const double mu = std::pow(gnss::kFreqL1_hz / cd.rover_sig.carrier_hz(), 2);
+    cd.code_sd_m = g.range_m + mu * iono[cd.sat];
+    cd.phase_sd_m = g.range_m - mu * iono[cd.sat];
+  }
+  const std::vector<bool> all(c.list.size(), true);
+  auto chi2_at_truth = [&](double ppm) {
+    RtkOptions o = e.opt;
+    o.ionosphere_weight_ppm = ppm;
+    const DdSystem sys = build_dd_system(c, e.rgeo, all, o);
+    return sys.y.squaredNorm();  // at δr = 0, N = 0: the true state of these observations
+  };
+  const double weighted = chi2_at_truth(2.0), plain = chi2_at_truth(0.0);
+  const double m = static_cast<double>(build_dd_system(c, e.rgeo, all, e.opt).y.size());
+  EXPECT_LT(weighted, 2.0 * m);
+  EXPECT_GT(plain, 20.0 * weighted);
 }
 
 // A DD group whose code covariance does not factorise is not w-tested, and says so: the group is
