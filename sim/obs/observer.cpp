@@ -382,6 +382,10 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         // u_rx[3] is the lock's draw (the half-cycle sense), unused on a tracked epoch: the flag's
         // delay takes it, so files without slip_flag_* draw the same stream as before.
         if (!tr.slip_flag_left_s) tr.slip_flag_left_s = beh_->slip_flag_delay_s(fam, u_rx[3]);
+        // a half cycle inverts the data: the next whole frame's polarity flags it (no draw)
+        if (half)
+          if (const auto p = beh_->polarity_flag_delay_s(fam, t_tag.tow_s()))
+            tr.slip_flag_left_s = tr.slip_flag_left_s ? std::min(*tr.slip_flag_left_s, *p) : *p;
       }
       if (tr.half_cycle_left_s > 0) tr.half_cycle_left_s -= dt;
     }

@@ -80,6 +80,23 @@ std::optional<double> ReceiverBehaviour::slip_flag_delay_s(SignalKind f, double 
   return r->slip_flag_delay_s.at(u / flagged);
 }
 
+double ReceiverBehaviour::frame_period_s(SignalKind f) {
+  switch (f) {
+    case SignalKind::kGpsL1CA: return 6.0;
+    case SignalKind::kSbasL1: return 1.0;
+    case SignalKind::kGpsL2C: return 12.0;
+    case SignalKind::kGalE1: return 2.0;
+  }
+  return 6.0;
+}
+
+std::optional<double> ReceiverBehaviour::polarity_flag_delay_s(SignalKind f, double t_s) const {
+  if (!polarity_flag_ || !cal_) return std::nullopt;
+  const double T = frame_period_s(f);
+  const double next_start = std::ceil(t_s / T - 1e-9) * T;
+  return next_start - t_s + T;
+}
+
 double ReceiverBehaviour::half_cycle_slip_share(SignalKind f) const {
   const FamilyCalibration* r = row(f);
   return r ? r->half_cycle_slip_share : 0.0;

@@ -57,6 +57,16 @@ class ReceiverBehaviour {
   // cycle): the delay drawn from the row's slip_flag_* (u uniform in [0, 1)); none when the row
   // has none measured or u falls in the never-flagged tail.
   std::optional<double> slip_flag_delay_s(SignalKind f, double u) const;
+  // The receiver's telemetry check of the data polarity (ReceiverOptions::half_cycle_polarity_flag):
+  // a half-cycle slip at receiver time of week t_s inverts the data of every frame after it, and
+  // the receiver flags it when the first whole frame after the slip is decoded:
+  //   delay = (ceil(t / T) - t / T) T + T,  T = frame_period_s(f)
+  // (the frame in progress holds both polarities). None when off or for the ideal receiver (no
+  // slips). Deterministic: no draw, so the random streams are those of before.
+  std::optional<double> polarity_flag_delay_s(SignalKind f, double t_s) const;
+  // LNAV subframe 6 s (GPS L1 C/A), SBAS message 1 s, CNAV message 12 s (L2C), I/NAV page 2 s (E1).
+  static double frame_period_s(SignalKind f);
+  void set_polarity_flag(bool on) { polarity_flag_ = on; }
   const FamilyCalibration* row(SignalKind f) const;
 
  private:
@@ -64,6 +74,7 @@ class ReceiverBehaviour {
   double reacquisition_s_ = 0.2;
   std::shared_ptr<const ReceiverCalibration> cal_;
   ReceiverMode mode_;
+  bool polarity_flag_ = false;
   const FamilyCalibration* rows_[4] = {nullptr, nullptr, nullptr, nullptr};
 };
 

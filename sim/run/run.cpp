@@ -155,6 +155,8 @@ gnss::Result<std::unique_ptr<World>> build_world(const Scenario& sc, std::option
     auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_mode(), w->sc.sky.signals,
                                             w->sc.receiver.calibration_file);
     if (!sb) return sb.error();
+    rb->set_polarity_flag(w->sc.receiver.half_cycle_polarity_flag);
+    sb->set_polarity_flag(w->sc.receiver.half_cycle_polarity_flag);
     w->rover_behaviour = std::move(*rb);
     w->station_behaviour = std::move(*sb);
   }

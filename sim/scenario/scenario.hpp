@@ -194,6 +194,13 @@ struct ReceiverOptions {
   // The rover receiver's carrier loop and L2C components (Table 1 rows 3-5); stations stay scalar_fixed, cm_cl.
   CarrierTracking rover_carrier = CarrierTracking::kScalarFixed;
   L2cTracking rover_l2c = L2cTracking::kJoint;
+  // The receiver's telemetry compares each decoded frame's data polarity with the previous one
+  // (common/sdr/receiver/receiver.cpp, apply: a change sets LLI loss of lock and the half cycle is
+  // put back): an unflagged half-cycle slip is flagged at the end of the first whole frame after
+  // it (LNAV subframe 6 s, SBAS message 1 s, CNAV message 12 s, I/NAV page 2 s), or earlier when
+  // the row's measured slip_flag_delay_s draws earlier (ReceiverBehaviour::polarity_flag_delay_s).
+  // false: only the row's measured flag delays (rows without them never flag: files before).
+  bool half_cycle_polarity_flag = true;
   ReceiverMode rover_mode() const { return {rover_wipeoff, rover_carrier, rover_l2c}; }
   ReceiverMode station_mode() const { return {station_wipeoff, CarrierTracking::kScalarFixed, L2cTracking::kJoint}; }
 };

@@ -368,6 +368,7 @@ void read_receiver(Tab t, ReceiverOptions& r) {
   r.station_wipeoff = read_wipeoff(t, "station_wipeoff", r.station_wipeoff);
   r.rover_carrier = read_carrier(t, "rover_carrier", r.rover_carrier);
   r.rover_l2c = read_l2c(t, "rover_l2c", r.rover_l2c);
+  t.boolean("half_cycle_polarity_flag", r.half_cycle_polarity_flag);
   t.finish();
 }
 
