@@ -45,6 +45,29 @@ std::string test_calibration_file() {
   return p.string();
 }
 
+// Slips at 0.01/s at every C/N0, all of them half cycles, never flagged by the row itself (no
+// slip_flag_* keys): what the polarity check of the receiver's telemetry flags.
+std::string half_slip_calibration_file() {
+  ReceiverCalibration c;
+  c.scenario = "test";
+  for (SignalKind f : {SignalKind::kGpsL1CA, SignalKind::kGpsL2C, SignalKind::kGalE1, SignalKind::kSbasL1}) {
+    FamilyCalibration r;
+    r.family = f;
+    r.integration_s = 0.01;
+    r.code_lock_delay_s.q = {0.0, 0.0};
+    r.half_cycle_s.q = {0, 0};
+    r.full_cycle_lock_delay_s = r.code_lock_delay_s;
+    r.code_m = {3000, 5e5};
+    r.phase_cyc = {1e-6, 0};
+    r.slips = {SlipBin{0, 100, 100, 1}};
+    r.half_cycle_slip_share = 1;
+    c.rows.push_back(r);
+  }
+  const fs::path p = fs::temp_directory_path() / ("ldrn_sim_receiver_test_half_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(p) << format_receiver_calibration(c, {"test calibration: half-cycle slips"});
+  return p.string();
+}
+
 std::unique_ptr<World> urban(ReceiverModelKind model, const std::string& cal_file) {
   std::ifstream f("sim/scenarios/urban-core-drive.toml");
   std::stringstream ss;
@@ -225,6 +248,69 @@ TEST(SimReceiver, StationNoiseHasTheFileSigma) {
   std::printf("station noise: n %ld, mean z^2 code %.4f phase %.4f (tolerance %.4f)\n", n, zc2 / static_cast<double>(n), zp2 / static_cast<double>(n), tol);
   EXPECT_NEAR(zc2 / static_cast<double>(n), 1.0, tol);
   EXPECT_NEAR(zp2 / static_cast<double>(n), 1.0, tol);
+  fs::remove(cal);
+}
+
+// A station's unflagged half-cycle slips: with the telemetry polarity check each lasts at most
+// two frames of its family (ReceiverBehaviour::polarity_flag_delay_s) and ends with LLI bit 0 and
+// the carrier back on a whole cycle; without it (half_cycle_polarity_flag = false, the files
+// before) some last longer. The state is read off the carrier against the noise-free model.
+TEST(SimReceiver, StationHalfCycleSlipsEndAtTheNextWholeFrame) {
+  const std::string cal = half_slip_calibration_file();
+  for (bool flag : {true, false}) {
+    auto w = urban(ReceiverModelKind::kCalibrated, cal);
+    ASSERT_TRUE(w);
+    w->sc.receiver.half_cycle_polarity_flag = flag;
+    auto sb = ReceiverBehaviour::calibrated(w->calibration, w->sc.receiver.station_mode(), w->sc.sky.signals, cal);
+    ASSERT_TRUE(sb.ok());
+    sb->set_polarity_flag(flag);
+    w->station_behaviour = std::move(*sb);
+    const ReceiverModel model = w->station_model(w->master());
+    Observer obs(*w->geo, w->sc, model, 5);
+    std::map<std::pair<int, char>, double> base;  // the integer of the arc's lock
+    std::map<std::pair<int, char>, double> half_since;
+    double longest_over_frames = 0;  // longest half-cycle run / (2 T_f)
+    long halves = 0, flagged_ends = 0;
+    const double dt = 1.0 / w->sc.output.obs_rate_hz;
+    for (long k = 0; k < w->epochs; ++k) {
+      const gnss::GpsTime t = w->sc.start_time + static_cast<double>(k) * dt;
+      const gnss::ObsEpoch ep = obs.step(t, {}, {}, nullptr);
+      (void)obs.take_lock_events();
+      const ClockState clk = obs.clock();
+      for (const auto& g : w->geo->evaluate(model, t - clk.bias_s, model.fixed_enu_m, gnss::Vec3::Zero(), clk)) {
+        const gnss::SatObs* so = ep.find(g.sat);
+        const gnss::SignalObs* o = so ? so->find(g.sig) : nullptr;
+        if (!o) continue;
+        const auto key = std::make_pair(g.sat.index(), g.sig.band);
+        const double x = *o->carrier_cyc - g.phase_m / g.lambda_m;
+        const double f = std::abs(x - std::round(x));
+        const double T = ReceiverBehaviour::frame_period_s(family_of(g.sig));
+        const auto it = half_since.find(key);
+        if (f > 0.25) {
+          if (it == half_since.end()) {
+            half_since[key] = 0;
+            ++halves;
+          } else {
+            it->second += dt;
+            longest_over_frames = std::max(longest_over_frames, it->second / (2 * T));
+          }
+        } else if (it != half_since.end()) {
+          if (o->lli & 1) ++flagged_ends;
+          half_since.erase(it);
+        }
+      }
+    }
+    std::printf("polarity flag %d: %ld half-cycle states, %ld ended with LLI, longest %.2f x two frames\n", flag, halves,
+                flagged_ends, longest_over_frames);
+    ASSERT_GT(halves, 20);
+    if (flag) {
+      EXPECT_LE(longest_over_frames, 1.0 + 1e-6);
+      // the others: a second half cycle first (about 1 - exp(-0.01 x 9 s) of them), or the data ended
+      EXPECT_GE(flagged_ends, halves * 3 / 4);
+    } else {
+      EXPECT_GT(longest_over_frames, 1.0);
+    }
+  }
   fs::remove(cal);
 }
 
