@@ -9,9 +9,12 @@ add_executable(ldrn_rover app/main.cpp app/calibrate_noise_cmd.cpp app/consisten
 target_compile_options(ldrn_rover PRIVATE ${LDRN_WARNINGS})
 target_link_libraries(ldrn_rover PRIVATE ldrn_rover_app CLI11::CLI11)
 # rover/assist: what the rover keeps of the network's assistance (navigation symbols).
-# wipeoff_symbols: the held symbols as the receiver's wipeoff source (common/sdr/receiver).
-ldrn_library(ldrn_rover_assist SOURCES assist/nav_bits.cpp assist/wipeoff_symbols.cpp DEPS ldrn_nav ldrn_sdr_channel)
-ldrn_test(rover_assist_test SOURCES assist/tests/nav_bits_test.cpp assist/tests/wipeoff_symbols_test.cpp DEPS ldrn_rover_assist LABELS unit)
+# wipeoff_symbols: the held symbols as the receiver's wipeoff source (common/sdr/receiver);
+# wipeoff_timing: their arrival against the receiver's look-ups (the SBAS lag's budget).
+ldrn_library(ldrn_rover_assist SOURCES assist/nav_bits.cpp assist/wipeoff_symbols.cpp assist/wipeoff_timing.cpp
+             DEPS ldrn_nav ldrn_sdr_channel fmt::fmt)
+ldrn_test(rover_assist_test SOURCES assist/tests/nav_bits_test.cpp assist/tests/wipeoff_symbols_test.cpp
+          assist/tests/wipeoff_timing_test.cpp DEPS ldrn_rover_assist LABELS unit)
 ldrn_test(rover_config_test SOURCES config/tests/rtk_config_test.cpp config/tests/noise_model_file_test.cpp DEPS ldrn_rover_config LABELS unit)
 add_subdirectory(live)
 # `ldrn_rover calibrate-noise` on the bundled real excerpt (rover/app/calibrate_noise_cmd.cpp).

@@ -4,6 +4,13 @@ namespace ldrn::rover {
 
 std::optional<sdr::WipeoffSymbol> NavBitWipeoffSource::symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
                                                                  const gnss::GpsTime& t_transmit) const {
+  auto w = look_up(sat, sig, t_transmit);
+  if (observer_) observer_(sat, sig, t_transmit, w.has_value());
+  return w;
+}
+
+std::optional<sdr::WipeoffSymbol> NavBitWipeoffSource::look_up(const gnss::SatId& sat, const gnss::Signal& sig,
+                                                               const gnss::GpsTime& t_transmit) const {
   const nav::SymbolStream* s = store_.stream_at(sat, sig, t_transmit);
   if (!s) return std::nullopt;
   const auto bit = s->symbol_at(t_transmit);

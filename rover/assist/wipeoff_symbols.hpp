@@ -13,6 +13,9 @@
 // A symbol the store does not hold (no stream, outside its symbols or validity window) is
 // std::nullopt: the channel falls back to Costas for it. The store outlives the source; both
 // are used on one thread (the rover's: the store is filled between the receiver's pushes).
+// An observer (set_observer) sees every look-up and whether it found a symbol (wipeoff_timing.hpp).
+#include <functional>
+
 #include "common/sdr/receiver/wipeoff_source.hpp"
 #include "rover/assist/nav_bits.hpp"
 
@@ -28,10 +31,15 @@ class NavBitWipeoffSource final : public sdr::WipeoffSymbolSource {
   explicit NavBitWipeoffSource(const NavBitStore& store, WipeoffSourceOptions opt = {}) : store_(store), opt_(opt) {}
   std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
                                               const gnss::GpsTime& t_transmit) const override;
+  using Observer = std::function<void(const gnss::SatId&, const gnss::Signal&, const gnss::GpsTime&, bool found)>;
+  void set_observer(Observer f) { observer_ = std::move(f); }
 
  private:
+  std::optional<sdr::WipeoffSymbol> look_up(const gnss::SatId& sat, const gnss::Signal& sig,
+                                            const gnss::GpsTime& t_transmit) const;
   const NavBitStore& store_;
   WipeoffSourceOptions opt_;
+  Observer observer_;
 };
 
 }  // namespace ldrn::rover

@@ -1109,6 +1109,8 @@ struct Receiver::Impl {
     diag.wipeoff_wiped_intervals += d.wiped_intervals - o.wiped_intervals;
     diag.wipeoff_fallback_intervals += d.fallback_intervals - o.fallback_intervals;
     diag.wipeoff_symbols_missing += d.symbols_missing - o.symbols_missing;
+    if (d.symbols_missing != o.symbols_missing)
+      diag.wipeoff_symbols_missing_by_signal[s.ch->spec().signal.to_string()] += d.symbols_missing - o.symbols_missing;
     diag.wipeoff_symbols_contradicted += d.symbols_contradicted - o.symbols_contradicted;
     diag.wipeoff_contradicted_intervals += d.contradicted_intervals - o.contradicted_intervals;
     diag.half_cycle_checked_intervals += d.half_cycle_checked_intervals - o.half_cycle_checked_intervals;

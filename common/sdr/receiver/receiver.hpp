@@ -367,6 +367,7 @@ struct ReceiverDiagnostics {
   int64_t wipeoff_wiped_intervals = 0;
   int64_t wipeoff_fallback_intervals = 0;
   int64_t wipeoff_symbols_missing = 0;
+  std::map<std::string, int64_t> wipeoff_symbols_missing_by_signal;  // key: Signal::to_string() ("G1C", "S1C")
   int64_t wipeoff_symbols_contradicted = 0;
   int64_t wipeoff_contradicted_intervals = 0;
   // Half-cycle check (WipeoffOptions::half_cycle_check): the channels' detections by signal
