@@ -32,6 +32,9 @@ endforeach()
 # Data wipeoff (issue 10): no source = the golden RINEX; known symbols against Costas; fallback.
 ldrn_test(receiver_wipeoff_sim_test SOURCES receiver/receiver_wipeoff_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen ldrn_rinex LABELS scenario)
 target_compile_definitions(receiver_wipeoff_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The rover's SBAS wipeoff with its samples on the network's clock (rover/live/receiver_rover_source.hpp).
+ldrn_test(rover_sbas_network_clock_test SOURCES receiver/rover_sbas_network_clock_test.cpp DEPS ldrn_rover_live ldrn_ifgen LABELS scenario)
+target_compile_definitions(rover_sbas_network_clock_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The assisted anchor (issue 10): channels dated from the receiver's solution, verified by telemetry.
 ldrn_test(receiver_assisted_anchor_sim_test SOURCES receiver/receiver_assisted_anchor_sim_test.cpp DEPS ldrn_sdr_receiver ldrn_ifgen LABELS scenario)
 target_compile_definitions(receiver_assisted_anchor_sim_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

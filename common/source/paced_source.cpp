@@ -72,7 +72,7 @@ gnss::Result<std::optional<SourceEpoch>> PacedSource::next() {
       if (auto st = begin_timeline(se.epoch.time); !st) return st.error();
       stats_.first_time = se.epoch.time;
     }
-    se.due_wall = clock_->wall_at(se.epoch.time);
+    se.due_wall = clock_->wall_at(se.epoch.time + formation_lag_s_);
     const auto now = Clock::now();
     if (now > se.due_wall) {
       ++stats_.late_epochs;

@@ -59,6 +59,10 @@ class PacedSource final : public ObservationSource {
   std::vector<std::string> summary_lines(size_t symbol_streams_published) const override;
   std::string describe() const override;
   const PacingStats& stats() const { return stats_; }
+  // Data seconds after its instant at which every epoch is due (default 0): a receiver that forms
+  // its epochs that late by design (the rover's SBAS channels run sbas_lag_s behind its samples,
+  // which arrive on the network's clock: rover/live/receiver_rover_source.hpp). >= 0.
+  void set_formation_lag_s(double lag_s) { formation_lag_s_ = lag_s; }
   // The timeline, once the first epoch at or after start was formed (the sync file read): the
   // clock every due time comes from, and its speed (the sync file's when it named one).
   const std::optional<gnss::ReplayClock>& clock() const { return clock_; }
@@ -71,6 +75,7 @@ class PacedSource final : public ObservationSource {
   const std::atomic<bool>* stop_;
   std::optional<gnss::ReplayClock> clock_;
   PacingStats stats_;
+  double formation_lag_s_ = 0;
 };
 
 }  // namespace ldrn::source

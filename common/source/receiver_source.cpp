@@ -108,8 +108,11 @@ gnss::Result<std::optional<SourceEpoch>> ReceiverSource::next() {
     }
     if (opt_.stop && opt_.stop->load()) ended_ = true;
     round.at_end = ended_;
+    for (auto& e : rx_->take_epochs()) {
+      queue_.push_back(std::move(e));
+      ++round.epochs_formed;
+    }
     if (hook_) hook_(round);
-    for (auto& e : rx_->take_epochs()) queue_.push_back(std::move(e));
     if (rt_) {
       for (size_t k = queue_pos_; k < queue_.size(); ++k) due_.emplace_back(queue_[k].time, rt_->due_of(*rx_, streams_, queue_[k].time));
       rt_->after_round(*rx_, streams_, samples_);

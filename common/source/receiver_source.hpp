@@ -11,8 +11,9 @@
 // Pacing: with realtime the streams are paced at their sample rate (a recording behaves like a
 // front end); a pipe or socket is paced by its writer. An epoch is due as soon as it is formed.
 // next() reads one block per stream per round (20 ms of samples, 2 ms when realtime), pushes
-// them, and after every round calls the round hook (set_round_hook: the station hands its due
-// SBAS symbols over there, the rover polls the network), then takes the epochs formed.
+// them, and after every round takes the epochs formed, then calls the round hook (set_round_hook:
+// the station hands its due SBAS symbols over there, the rover polls the network and waits for
+// the network's clock).
 // take_navigation() hands over every ephemeris and ionosphere model the receiver decoded since
 // the last call, and every LNAV subframe and page it decoded (the decoders' last copies:
 // Receiver::lnav_decoders), for a station's predictions.
@@ -67,12 +68,13 @@ struct ReceiverSourceOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
-// After every round of blocks pushed (one per stream), before the epochs are taken.
+// After every round of blocks pushed (one per stream) and the epochs it completed queued.
 struct ReceiverRound {
   bool band0_read = false;  // band 0 had a block this round
   int64_t end_sample = 0;   // band 0's sample index after its newest block
   std::chrono::system_clock::time_point band0_pushed;  // when band 0's block had been pushed
   bool at_end = false;      // a stream ended: the last round
+  int epochs_formed = 0;    // epochs the receiver completed in this round (queued for next())
 };
 using RoundHook = std::function<void(const ReceiverRound&)>;
 

@@ -5,6 +5,7 @@
 #                    [--rover-pcv FILE] [--ntrip-port P] [--source receiver|recording|rinex] [--if-rate HZ]
 #                    [--if-signals LIST] [--preroll S] [--ready-timeout S] [--secure [--pki DIR]]
 #                    [--rover-source rinex|receiver] [--rover-preroll S] [--rover-wipeoff on|off]
+#                    [--rover-sbas-lag S] [--rover-sample-clock network|writer]
 #   network.sh run   (same options: start, wait for the rover to finish, stop, print the summary)
 #   network.sh stop  [-r RUNDIR]
 #   network.sh status [-r RUNDIR]
@@ -47,6 +48,11 @@
 #              --rover-sbas-lag S: with wipeoff, the rover's SBAS channels run S seconds of data
 #              behind their samples waiting for the fused symbols ([wipeoff] sbas_lag_s; the
 #              receiver's default 0.1 s when not given; at most 0.5 s).
+#              --rover-sample-clock network (default) | writer: with wipeoff, the rover's receiver
+#              takes its samples no earlier than their time on the network's clock ([source]
+#              samples_on_network_clock = true), so its SBAS channels run the lag behind the
+#              network; writer: as fast as the simulator writes them (the epochs are still paced),
+#              which leaves the SBAS channels at the stations' own data time whatever the lag.
 # Timing (receiver/recording): a receiver forms epochs as fast as its samples come; its epochs
 # before the scenario start are warm-up (not published). Once every station has formed its
 # first epoch at the scenario start (RUNDIR/ID.ready; --ready-timeout s, default 900, at most),
@@ -78,7 +84,7 @@ export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 cmd="${1:-}"; shift || true
 N=2; SPEED=""; DOMAIN=0; AGE=0; RUNDIR=/tmp/ldrn-network; SCEN=""; STATION=""; ROVER_PCV=""; NTRIP_PORT=0
 SECURE=0; PKI=""; SOURCE=""; IF_RATE=2.1e6; IF_SIGNALS="G1C,S1C,E1X"; PREROLL=40; READY_TIMEOUT=900
-ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=on; ROVER_SBAS_LAG=
+ROVER_SOURCE=rinex; ROVER_PREROLL=""; ROVER_WIPEOFF=on; ROVER_SBAS_LAG=; ROVER_SAMPLE_CLOCK=network
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -n) N="$2"; shift 2;;
@@ -101,6 +107,7 @@ while [[ $# -gt 0 ]]; do
     --rover-preroll) ROVER_PREROLL="$2"; shift 2;;
     --rover-wipeoff) ROVER_WIPEOFF="$2"; shift 2;;
     --rover-sbas-lag) ROVER_SBAS_LAG="$2"; shift 2;;
+    --rover-sample-clock) ROVER_SAMPLE_CLOCK="$2"; shift 2;;
     *) echo "network.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -313,6 +320,7 @@ PY
   printf '[live]\nrover_id = "rover"\nstation_silent_s = %s\n[dds]\ndomain_id = %s\n' "$silent" "$DOMAIN" > "$RUNDIR/rover.toml"
   if [[ "$ROVER_SOURCE" == receiver ]]; then
     printf '[source]\nkind = "pipe"\npaths = ["%s"]\ndatatype = "ci8"\nsample_rate_hz = %s\n' "$RUNDIR/rover.fifo" "$IF_RATE" >> "$RUNDIR/rover.toml"
+    [[ "$ROVER_SAMPLE_CLOCK" == writer ]] && printf 'samples_on_network_clock = false\n' >> "$RUNDIR/rover.toml"
     printf 'center_frequency_hz = 1575.42e6\nstart_gpst = "%s"\nreceiver_config = "%s"\n' \
       "$(python3 -c 'import sys; w, t = sys.argv[1].split(":"); print(f"{w}:{float(t) - float(sys.argv[2]):.3f}")' "$T0" "$ROVER_PREROLL")" \
       "$RUNDIR/rover_receiver.toml" >> "$RUNDIR/rover.toml"

@@ -69,6 +69,7 @@ gnss::Result<LiveOptions> parse_live_options(const std::string& text, const std:
   f.get("source", "center_frequency_l2_hz", c.center_frequency_l2_hz, 0.0, 1e10);
   f.get("source", "start_gpst", c.start_gpst);
   f.get("source", "realtime", o.realtime);
+  f.get("source", "samples_on_network_clock", o.samples_on_network_clock);
   f.get("source", "receiver_config", o.receiver_config);
   if (auto s = f.finish(); !s) return s.error();
   if (auto s = check_source(o, name); !s) return s.error();

@@ -36,6 +36,11 @@
 //   start_gpst        = ""        # pipe/tcp: GPS time of sample 0, "WEEK:TOW" ("" = from the signals)
 //   realtime          = false     # pace the streams at their sample rate (a recording as a front
 //                                 # end); false: as fast as the CPU allows (a pipe: its writer's pace)
+//   samples_on_network_clock = true  # not realtime, paced on the network's clock (--start and a sync
+//                                 # wall), with SBAS wipeoff: each block of samples is taken no earlier
+//                                 # than the network's clock reaches it, so the SBAS channels run
+//                                 # [wipeoff] sbas_lag_s behind the network (receiver_rover_source.hpp);
+//                                 # false: as fast as the writer, the lag then buys nothing
 //   receiver_config   = ""        # receiver TOML (common/sdr/config/receiver_config.hpp); relative to
 //                                 # this file; "" = defaults. No position: the receiver solves its own.
 //   [rtk]                         # the RTK engine options: see `ldrn_rover config`
@@ -69,6 +74,7 @@ struct LiveOptions {
     return c;
   }();
   bool realtime = false;
+  bool samples_on_network_clock = true;
   std::string receiver_config;  // resolved against the config file's directory
   rtk::RtkOptions rtk;
 };

@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <thread>
 
 #include "common/sdr/receiver/observables.hpp"
 #include "common/sdr/receiver/rinex_output.hpp"
@@ -49,6 +50,49 @@ void ReceiverRoverSource::on_round(const source::ReceiverRound& r) {
   // Arrival times are needed back to the sample of the oldest epoch not yet formed: 10 s kept.
   const auto keep = static_cast<int64_t>(10.0 * core_->sample_rate_hz());
   while (!arrivals_.empty() && arrivals_.front().first < core_->samples_pushed() - keep) arrivals_.pop_front();
+  poll_if_due();
+  // The next block (as long as this round's) is taken once its last sample's time has come on
+  // the network's clock: waited for here, or, when this round completed an epoch, at the next
+  // next() (the epoch goes out first: waiting here would hold it one block longer).
+  if (opt_.samples_on_network_clock && sbas_lag_s_ > 0 && !opt_.receiver.realtime && !r.at_end && r.band0_read &&
+      last_end_sample_ > 0) {
+    const int64_t block = r.end_sample - last_end_sample_;
+    const int64_t target = r.end_sample + block;
+    // The epoch's last sample (its instant + the lag) comes in a block that ends up to one block
+    // later: that is when the epoch is due.
+    if (!formation_lag_set_) {
+      paced_->set_formation_lag_s(sbas_lag_s_ + static_cast<double>(block) / core_->sample_rate_hz());
+      formation_lag_set_ = true;
+    }
+    if (r.epochs_formed > 0) owed_target_ = target;
+    else wait_for_samples_on_clock(target);
+  }
+  if (r.band0_read) last_end_sample_ = r.end_sample;
+}
+
+// Returns once the network's clock has reached band-0 sample `target` (none before the pacing
+// clock exists), polling the network meanwhile.
+void ReceiverRoverSource::wait_for_samples_on_clock(int64_t target) {
+  const auto& clock = paced_->clock();
+  if (!clock) return;
+  const double fs = core_->sample_rate_hz();
+  const auto t0 = std::chrono::steady_clock::now();
+  bool waited = false;
+  for (;;) {
+    if (opt_.receiver.stop && opt_.receiver.stop->load()) break;
+    const auto now_idx = core_->receiver().sample_index_of(clock->data_now());
+    if (!now_idx || *now_idx >= static_cast<double>(target)) break;
+    waited = true;
+    const double ahead_wall_s = (static_cast<double>(target) - *now_idx) / fs / clock->speed;
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::min(ahead_wall_s, 0.002)));
+    poll_if_due();
+  }
+  if (!waited) return;
+  ++sample_wait_rounds_;
+  sample_wait_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void ReceiverRoverSource::poll_if_due() {
   if (!poll_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now < next_poll_) return;
@@ -60,6 +104,10 @@ void ReceiverRoverSource::on_round(const source::ReceiverRound& r) {
 }
 
 gnss::Result<std::optional<source::SourceEpoch>> ReceiverRoverSource::next() {
+  if (owed_target_) {
+    wait_for_samples_on_clock(*owed_target_);
+    owed_target_.reset();
+  }
   const double c0 = thread_cpu_s();
   auto r = paced_->next();
   cpu_s_ += thread_cpu_s() - c0;
@@ -159,6 +207,10 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
   v.push_back(fmt::format("rover receiver: {:.2f} CPU s for {:.1f} s of samples ({:.3f} CPU s per s of data; "
                           "{:.2f} CPU s polling the network inside it), {} assistance updates",
                           receiver_cpu_s(), data, data > 0 ? receiver_cpu_s() / data : 0.0, poll_cpu_s_, assistance_updates_));
+  if (sample_wait_rounds_ > 0)
+    v.push_back(fmt::format("rover receiver: samples taken on the network's clock (SBAS lag {:.3f} s behind it): waited "
+                            "{:.1f} s of wall time in {} rounds",
+                            sbas_lag_s_, sample_wait_s_, sample_wait_rounds_));
   const auto f = [](const std::optional<double>& x) { return x ? fmt::format("{:.1f}", *x) : std::string("-"); };
   const auto q = [&f](const sdr::LatencyWindow& w) {
     return fmt::format("p50 {} ms, p99 {} ms, max {} ms", f(w.percentile(0.5)), f(w.percentile(0.99)), f(w.max()));
@@ -181,9 +233,12 @@ std::vector<std::string> ReceiverRoverSource::summary_lines(size_t n) const {
     const auto& d = core_->receiver().diagnostics();
     std::string modes;
     for (const auto& [mode, count] : d.wipeoff_obs_by_mode) modes += fmt::format("{}{} {}", modes.empty() ? "" : ", ", mode, count);
-    v.push_back(fmt::format("rover receiver: wipeoff {} intervals wiped, {} fell back to Costas ({} symbols missing, {} "
+    std::string missing;
+    for (const auto& [sig, count] : d.wipeoff_symbols_missing_by_signal)
+      missing += fmt::format("{}{} {}", missing.empty() ? ": " : ", ", sig, count);
+    v.push_back(fmt::format("rover receiver: wipeoff {} intervals wiped, {} fell back to Costas ({} symbols missing{}, {} "
                             "contradicted); observations by wipeoff mode: {}",
-                            d.wipeoff_wiped_intervals, d.wipeoff_fallback_intervals, d.wipeoff_symbols_missing,
+                            d.wipeoff_wiped_intervals, d.wipeoff_fallback_intervals, d.wipeoff_symbols_missing, missing,
                             d.wipeoff_symbols_contradicted, modes.empty() ? "-" : modes));
   }
   if (!opt_.rinex_out.empty())

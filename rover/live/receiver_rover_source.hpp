@@ -30,6 +30,17 @@
 //     hook, the realtime monitor; the navigation hand-over), and from there to the Solution less
 //     the base wait (the RTK engine and the outputs). realtime_status(): the pacer's latency, from
 //     the instant the epoch's band-0 sample was due (not when its block was pushed).
+// Samples on the network's clock (with data wipeoff on SBAS, a pacing clock and a source that is
+// not paced at its sample rate itself): the receiver takes each block of samples no earlier than
+// the network's clock says its last sample was received (a front end's timing), polling the
+// network while it waits. The SBAS channels then run sbas_lag_s behind the network's time, which
+// is what the lag is for: a pipe from a simulator runs ahead of that time, and a receiver whose
+// epochs are paced (formed early, then held until due) would otherwise read the samples of the
+// next epoch the moment one is released — with its SBAS channels at the very data time the
+// stations are just then demodulating, whatever the lag (measured: issue 10, the demo's SBAS
+// symbols all missing). Its epochs then form sbas_lag_s plus up to one block (the block holding
+// the instant + the lag arrives at its end) after their instant: that is their due time
+// (PacedSource::set_formation_lag_s), so they are not counted late.
 // Errors: as source::ReceiverSource::open; a position given in the receiver options (the rover
 // solves its own); the RINEX file that cannot be written (finish).
 #include <atomic>
@@ -57,6 +68,7 @@ struct ReceiverRoverSourceOptions {
   source::PacingOptions pacing;            // inactive: epochs due when formed
   std::string rinex_out;                   // "" = no RINEX file
   double poll_period_s = 0.02;             // the poll hook's period (wall time) inside next()
+  bool samples_on_network_clock = true;    // with SBAS wipeoff and a pacing clock (above)
   double spp_period_s = 5.0;               // re-solve the approximate position this often (data time)
 };
 
@@ -96,10 +108,16 @@ class ReceiverRoverSource final : public RoverSource {
   };
   LatencySplit latency_split() const { return {split_formed_, split_handed_, split_solution_}; }
   int64_t assistance_updates() const { return assistance_updates_; }
+  const sdr::ReceiverDiagnostics& receiver_diagnostics() const { return core_->receiver().diagnostics(); }
+  // Samples on the network's clock: wall time waited for them, and the rounds that waited.
+  double sample_wait_s() const { return sample_wait_s_; }
+  int64_t sample_wait_rounds() const { return sample_wait_rounds_; }
 
  private:
   ReceiverRoverSource() = default;
   void on_round(const source::ReceiverRound& r);
+  void poll_if_due();
+  void wait_for_samples_on_clock(int64_t target);
   void update_position(const gnss::ObsEpoch& e);
   ReceiverRoverSourceOptions opt_;
   source::ReceiverSource* core_ = nullptr;      // owned by paced_
@@ -125,6 +143,11 @@ class ReceiverRoverSource final : public RoverSource {
   sdr::LatencyWindow latency_{3000}, own_latency_{3000}, base_wait_{3000};
   sdr::LatencyWindow split_formed_{3000}, split_handed_{3000}, split_solution_{3000};
   int64_t assistance_updates_ = 0;
+  int64_t last_end_sample_ = 0;  // band 0 after the previous round
+  std::optional<int64_t> owed_target_;  // the wait for the next block, deferred to next()
+  bool formation_lag_set_ = false;
+  double sample_wait_s_ = 0;
+  int64_t sample_wait_rounds_ = 0;
   bool wipeoff_wired_ = false, wipeoff_given_ = false;
 };
 

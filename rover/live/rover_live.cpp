@@ -17,6 +17,7 @@
 #include "proto/dds.hpp"
 #include "rover/assist/nav_bits.hpp"
 #include "rover/assist/wipeoff_symbols.hpp"
+#include "rover/assist/wipeoff_timing.hpp"
 #include "rover/config/antennas.hpp"
 #include "rover/config/aperture_config.hpp"
 #include "rover/live/live_config.hpp"
@@ -268,6 +269,9 @@ class Live {
   void set_assisted(RoverSource* s) { assisted_ = s; }
   // The network's navigation symbols held for the receiver's data wipeoff.
   const NavBitStore& nav_bits() const { return nav_bits_; }
+  // The SBAS streams' arrival against the receiver's look-ups (wipeoff_timing.hpp).
+  WipeoffTiming& wipeoff_timing() { return timing_; }
+  const WipeoffTiming& wipeoff_timing() const { return timing_; }
   // The position --nearest asks with (a receiver source's latest single-point position).
   void set_approx(const gnss::Vec3& p) { approx_ = p; }
   // Navigation data from the rover's own source (its navigation files; a receiver's decoded data).
@@ -323,6 +327,7 @@ class Live {
         for (const auto& l : *lines) std::fprintf(bits_log_, "%s\n", l.c_str());
     }
     const gnss::GpsTime t = m.stream.t_first();
+    timing_.arrived(m.stream, wall_now_ns());
     nav_bits_.add(std::move(m.stream));
     if (sum_.bit_streams % 256 == 0) nav_bits_.prune(t);
   }
@@ -518,6 +523,7 @@ class Live {
   std::optional<std::pair<gnss::GpsTime, int64_t>> first_assist_, network_time_;
   RoverLiveSummary sum_;
   NavBitStore nav_bits_;
+  WipeoffTiming timing_;
   std::FILE* bits_log_ = nullptr;
   double age_sum_ = 0;
   size_t age_n_ = 0;
@@ -702,6 +708,7 @@ gnss::Result<std::unique_ptr<ReceiverRoverSource>> open_receiver_source(const Ro
   // [live] approx_ecef_m: a rough position for assisted acquisition until the receiver's own fix.
   if (o.approx_ecef_m) ro.receiver.receiver.approx_position_ecef_m = gnss::Vec3((*o.approx_ecef_m)[0], (*o.approx_ecef_m)[1], (*o.approx_ecef_m)[2]);
   ro.receiver.realtime = o.realtime;
+  ro.samples_on_network_clock = o.samples_on_network_clock;
   ro.receiver.marker_name = o.rover_id;
   if (!a.start.empty()) {
     auto t = gnss::parse_gps_time(a.start);
@@ -771,7 +778,10 @@ int run_rover_live(const RoverLiveArgs& args, RoverSource& src, const std::atomi
   Live live(*part, a, *o, std::move(*ep), nav, approx, std::move(*out));
   live.set_bits_log(files->bits.get());
   live.set_assisted(&src);
-  const NavBitWipeoffSource wipeoff(live.nav_bits());
+  NavBitWipeoffSource wipeoff(live.nav_bits());
+  wipeoff.set_observer([&live](const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t, bool found) {
+    live.wipeoff_timing().asked(sat, sig, t, found, wall_now_ns());
+  });
   src.set_wipeoff_source(&wipeoff);
   src.set_poll_hook([&live] { live.poll(wall_now_ns()); });
   OwnEpochs own(src, live, follow_position);
@@ -787,7 +797,11 @@ int run_rover_live(const RoverLiveArgs& args, RoverSource& src, const std::atomi
   if (!a.quiet)
     for (const auto& l : src.summary_lines(0)) fmt::print(stderr, "{}\n", l);
   const auto s = live.summary();
-  if (!a.quiet) print_summary(a, *o, s, live, *files);
+  if (!a.quiet) {
+    print_summary(a, *o, s, live, *files);
+    if (live.wipeoff_timing().summary().streams > 0)
+      fmt::print(stderr, "ldrn_rover[{}]: SBAS wipeoff timing: {}\n", o->rover_id, live.wipeoff_timing().summary_line(a.speed));
+  }
   if (summary_out) *summary_out = s;
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the last Solution go out
   return rc;
