@@ -7,20 +7,21 @@
 
 namespace ldrn::rover {
 
-std::optional<double> WipeoffTimingSummary::margin_quantile_s(double p) const {
-  if (margins_s.empty()) return std::nullopt;
-  std::vector<double> v = margins_s;
+std::optional<double> WipeoffTimingSummary::quantile(const std::vector<double>& values, double p) {
+  if (values.empty()) return std::nullopt;
+  std::vector<double> v = values;
   const auto n = static_cast<double>(v.size());
   const auto k = static_cast<size_t>(std::clamp(std::ceil(p * n) - 1.0, 0.0, n - 1.0));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
 
-void WipeoffTiming::arrived(const nav::SymbolStream& s, int64_t now_ns) {
+void WipeoffTiming::arrived(const nav::SymbolStream& s, int64_t now_ns, std::optional<gnss::GpsTime> data_now) {
   if (!timed(s.sat()) || s.empty()) return;
   PerSig& p = by_sig_[{s.sat(), s.sig()}];
   if (p.streams.count(s.t_first_ns())) return;  // a repeat of a span held: timed by its first copy
   ++sum_.streams;
+  if (data_now) sum_.arrival_ages_s.push_back(*data_now - s.t_end());
   const int64_t t_end = gnss::gps_ns(s.t_end());
   Arrival a{t_end, now_ns, false};
   // Symbols of this stream asked for before it came: late by the earliest such ask.
@@ -41,10 +42,14 @@ void WipeoffTiming::arrived(const nav::SymbolStream& s, int64_t now_ns) {
 }
 
 void WipeoffTiming::asked(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t, bool found,
-                          int64_t now_ns) {
+                          int64_t now_ns, std::optional<gnss::GpsTime> data_now) {
   if (!timed(sat)) return;
   PerSig& p = by_sig_[{sat, sig}];
   const int64_t t_ns = gnss::gps_ns(t);
+  if (t_ns > p.newest_asked_ns) {
+    p.newest_asked_ns = t_ns;
+    if (data_now) sum_.ask_ages_s.push_back(*data_now - t);
+  }
   p.newest_ns = std::max(p.newest_ns, t_ns);
   if (found) {
     auto it = p.streams.upper_bound(t_ns);
@@ -79,6 +84,14 @@ std::string WipeoffTiming::summary_line(double speed) const {
                         p10 * 1e3, *p50 * 1e3, p90 * 1e3, p10 * speed * 1e3, *p50 * speed * 1e3, p90 * speed * 1e3, speed);
   }
   line += fmt::format("; look-ups missed: {} before their symbol had arrived, {} in a gap", s.misses_ahead, s.misses_gap);
+  const auto ages = [](const std::vector<double>& v) {
+    return fmt::format("p10 {:.1f} ms, p50 {:.1f} ms, p90 {:.1f} ms", *WipeoffTimingSummary::quantile(v, 0.1) * 1e3,
+                       *WipeoffTimingSummary::quantile(v, 0.5) * 1e3, *WipeoffTimingSummary::quantile(v, 0.9) * 1e3);
+  };
+  if (!s.arrival_ages_s.empty() && !s.ask_ages_s.empty())
+    line += fmt::format("; on the network's clock (data time): a stream's age at arrival (now - the transmit time of "
+                        "its last symbol's end) {}; a symbol's age at its first ask {}",
+                        ages(s.arrival_ages_s), ages(s.ask_ages_s));
   return line;
 }
 

@@ -13,7 +13,12 @@
 // classified by what the store held at that moment: nothing yet at or after the symbol's time
 // (ahead: the symbol has not arrived yet) or a later stream only (gap: the symbol's own stream
 // never came, or was lost).
-// Multiply by the replay speed for data seconds. Pure: wall times are passed in; memory bounded
+// On a network's clock (data_now passed in: the replay clock's data time at that wall time) the
+// ages in data time are kept as well: a stream's arrival age, data_now − the transmit time of the
+// end of its last symbol (the GEO travel time, ≈ 0.12-0.14 s, + the network's latency), and a
+// first ask's age, data_now − the transmit time of the symbol asked for (the travel time + the
+// rover's SBAS lag − its look-ahead); their difference is the margin in data time.
+// Multiply the wall margins by the replay speed for data seconds. Pure: wall times are passed in; memory bounded
 // (asks and arrivals older than keep_s of transmit time behind the newest are dropped).
 #include <cstdint>
 #include <map>
@@ -41,16 +46,20 @@ struct WipeoffTimingSummary {
   int64_t misses_ahead = 0;        // look-ups missed with no stream at or after the symbol's time yet
   int64_t misses_gap = 0;          // ... with a later stream held
   std::vector<double> margins_s;   // one per used stream, in the order their margins were taken
+  std::vector<double> arrival_ages_s;  // data s, per stream arrived with a data time
+  std::vector<double> ask_ages_s;      // data s, per first ask (of a symbol) with a data time
   int64_t streams_unused() const { return streams - streams_late - streams_early; }  // no look-up fell in (yet)
   // Quantile p in [0, 1] of margins_s (nearest rank), none when empty.
-  std::optional<double> margin_quantile_s(double p) const;
+  std::optional<double> margin_quantile_s(double p) const { return quantile(margins_s, p); }
+  static std::optional<double> quantile(const std::vector<double>& v, double p);
 };
 
 class WipeoffTiming {
  public:
   explicit WipeoffTiming(WipeoffTimingOptions o = {}) : o_(std::move(o)) {}
-  void arrived(const nav::SymbolStream& s, int64_t now_ns);
-  void asked(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t, bool found, int64_t now_ns);
+  void arrived(const nav::SymbolStream& s, int64_t now_ns, std::optional<gnss::GpsTime> data_now = std::nullopt);
+  void asked(const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t, bool found, int64_t now_ns,
+             std::optional<gnss::GpsTime> data_now = std::nullopt);
   const WipeoffTimingSummary& summary() const { return sum_; }
   // One line for the rover's summary (margins in ms of wall time and, × speed, of data time).
   std::string summary_line(double speed) const;
@@ -65,6 +74,7 @@ class WipeoffTiming {
   struct PerSig {
     std::map<int64_t, Arrival> streams;      // by t_first ns
     std::map<int64_t, int64_t> first_miss;   // symbol time ns -> wall ns of its first (missed) ask
+    int64_t newest_asked_ns = 0;             // the latest symbol time asked for (its first ask's age kept)
     int64_t newest_end_ns = 0;               // the latest end of an arrived stream
     int64_t newest_ns = 0;                   // the latest time seen (ask or stream end)
   };

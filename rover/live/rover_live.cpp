@@ -269,6 +269,14 @@ class Live {
   void set_assisted(RoverSource* s) { assisted_ = s; }
   // The network's navigation symbols held for the receiver's data wipeoff.
   const NavBitStore& nav_bits() const { return nav_bits_; }
+  // The data time now on the rover's source's network clock (a paced receiver), if it has one.
+  std::optional<gnss::GpsTime> network_data_now() const {
+    if (!assisted_) return std::nullopt;
+    const auto c = assisted_->clock();
+    if (!c) return std::nullopt;
+    return c->data_now();
+  }
+
   // The SBAS streams' arrival against the receiver's look-ups (wipeoff_timing.hpp).
   WipeoffTiming& wipeoff_timing() { return timing_; }
   const WipeoffTiming& wipeoff_timing() const { return timing_; }
@@ -327,7 +335,7 @@ class Live {
         for (const auto& l : *lines) std::fprintf(bits_log_, "%s\n", l.c_str());
     }
     const gnss::GpsTime t = m.stream.t_first();
-    timing_.arrived(m.stream, wall_now_ns());
+    timing_.arrived(m.stream, wall_now_ns(), network_data_now());
     nav_bits_.add(std::move(m.stream));
     if (sum_.bit_streams % 256 == 0) nav_bits_.prune(t);
   }
@@ -780,7 +788,7 @@ int run_rover_live(const RoverLiveArgs& args, RoverSource& src, const std::atomi
   live.set_assisted(&src);
   NavBitWipeoffSource wipeoff(live.nav_bits());
   wipeoff.set_observer([&live](const gnss::SatId& sat, const gnss::Signal& sig, const gnss::GpsTime& t, bool found) {
-    live.wipeoff_timing().asked(sat, sig, t, found, wall_now_ns());
+    live.wipeoff_timing().asked(sat, sig, t, found, wall_now_ns(), live.network_data_now());
   });
   src.set_wipeoff_source(&wipeoff);
   src.set_poll_hook([&live] { live.poll(wall_now_ns()); });
