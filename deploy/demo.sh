@@ -9,7 +9,8 @@
 #     through a FIFO (network.sh --source receiver --rover-source receiver, paced -s auto:
 #     60 % of what the machine sustained in the 40 s pre-roll); the rover's receiver wipes the
 #     network's fused symbols off (LNAV predictions, observed SBAS: network.sh --rover-wipeoff,
-#     default on; LDRN_DEMO_ROVER_WIPEOFF=off for Costas as the stations). Scored beside the same rover
+#     default on; LDRN_DEMO_ROVER_WIPEOFF=off for Costas as the stations; its SBAS channels run
+#     LDRN_DEMO_SBAS_LAG s, default 0.3, behind the network's clock). Scored beside the same rover
 #     receiver's RINEX post-processed (ldrn_rover rtk) against the master station's receiver
 #     RINEX as the server archived it (ldrn_server export), and beside the simulator's own
 #     RINEX post-processed (the observation-level simulator's receiver). Each station's
@@ -73,6 +74,9 @@ sed -n '/^calibrated/,$p' "$OUT/pcv.log"
 PCV=$OUT/pcv/rover_pcv_calibrated.csv
 echo
 NET=(--source "$STATIONS" --rover-source "$ROVER" --rover-wipeoff "${LDRN_DEMO_ROVER_WIPEOFF:-on}")
+# The rover's SBAS channels wait this long (data s) behind the network's clock for the fused SBAS
+# symbols: their measured age at the rover is p50 0.26 s of data here (docs/binaries/network.md).
+[ "$ROVER" = receiver ] && NET+=(--rover-sbas-lag "${LDRN_DEMO_SBAS_LAG:-0.3}")
 [ "$STATIONS" = rinex ] && [ "$ROVER" = rinex ] && NET+=(-s 10)
 LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" "${NET[@]}" -d 35 -r "$OUT/network" --rover-pcv "$PCV"
 if [ "$ROVER" = receiver ]; then

@@ -59,6 +59,22 @@ TEST(PacedSource, PassesThroughWhenInactive) {
   EXPECT_EQ(s.summary_lines(0).size(), 1u);
 }
 
+// A formation lag (the rover's SBAS lag on the network's clock) moves every due time by lag / speed.
+TEST(PacedSource, AFormationLagMovesEveryDueTime) {
+  PacingOptions o;
+  o.start = kT0;
+  o.speed = 2.0;
+  o.sync_wall_s = 1.0e9;
+  PacedSource s(std::make_unique<FakeReceiver>(kT0, 5), o);
+  s.set_formation_lag_s(0.12);
+  const auto v = drain(s);
+  ASSERT_EQ(v.size(), 5u);
+  for (const auto& e : v) {
+    const double due_s = std::chrono::duration<double>(e.due_wall - gnss::wall_from_unix_s(1.0e9)).count();
+    EXPECT_NEAR(due_s, (e.epoch.time - kT0 + 0.12) / 2.0, 1e-6);
+  }
+}
+
 TEST(PacedSource, WarmUpEpochsAreNotPublishedAndDueTimesFollowTheClock) {
   PacingOptions o;
   o.start = kT0 + 4.0;  // the first 20 epochs are warm-up
