@@ -81,7 +81,7 @@ NET=(--source "$STATIONS" --rover-source "$ROVER" --rover-wipeoff "${LDRN_DEMO_R
 LDRN_BIN=$BUILD_DIR/bin "$ROOT/deploy/network/network.sh" run --scenario "$SIM" "${NET[@]}" -d 35 -r "$OUT/network" --rover-pcv "$PCV"
 if [ "$ROVER" = receiver ]; then
   echo "rover receiver (its summary lines in $OUT/network/rover.log):"
-  grep -E '^(rover receiver|receiver:|  )' "$OUT/network/rover.log" | head -n 12 || true
+  grep -E '^(rover receiver|receiver:|  |ldrn_rover\[rover\]: SBAS wipeoff timing)' "$OUT/network/rover.log" | head -n 14 || true
 fi
 python3 - "$OUT/network/status.json" <<'PY'
 import json, sys
