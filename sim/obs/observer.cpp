@@ -384,8 +384,8 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         if (!tr.slip_flag_left_s) tr.slip_flag_left_s = beh_->slip_flag_delay_s(fam, u_rx[3]);
         // a half cycle inverts the data: the next whole frame's polarity flags it (no draw)
         if (half)
-          if (const auto p = beh_->polarity_flag_delay_s(fam, t_tag.tow_s()))
-            tr.slip_flag_left_s = tr.slip_flag_left_s ? std::min(*tr.slip_flag_left_s, *p) : *p;
+          if (const auto polarity_s = beh_->polarity_flag_delay_s(fam, t_tag.tow_s()))
+            tr.slip_flag_left_s = tr.slip_flag_left_s ? std::min(*tr.slip_flag_left_s, *polarity_s) : *polarity_s;
       }
       if (tr.half_cycle_left_s > 0) tr.half_cycle_left_s -= dt;
     }
