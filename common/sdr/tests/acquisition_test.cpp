@@ -195,8 +195,9 @@ TEST(Acquisition, AMovedWindowEqualsANewAcquirer) {
   o.if_hz = 1250.0;
   auto moved = Acquirer::create({gnss::System::Gps, 26}, sig::kGpsL1CA, o);
   ASSERT_TRUE(moved.ok());
-  // PRN 26 is at about -750 Hz (acq_L1_4MHz.txt): one bin on it, one bin off it, a narrow window.
-  for (const auto& [centre, half] : {std::pair{-1983.0, 0.0}, std::pair{4000.0, 0.0}, std::pair{-700.0, 500.0}}) {
+  // PRN 26 is at about -750 Hz of the file's centre (acq_L1_4MHz.txt), i.e. about -2000 Hz with
+  // this IF of 1250 Hz: one bin on it, one bin off it, a narrow window around it.
+  for (const auto& [centre, half] : {std::pair{-1983.0, 0.0}, std::pair{4000.0, 0.0}, std::pair{-1900.0, 500.0}}) {
     ASSERT_TRUE(moved->set_doppler_window(centre, half).ok());
     AcqOptions n = o;
     n.doppler_center_hz = centre;
@@ -209,6 +210,7 @@ TEST(Acquisition, AMovedWindowEqualsANewAcquirer) {
   }
   const auto on = *moved->search(x);  // the last window holds the signal
   EXPECT_GT(on.peak_metric, 10);
+  EXPECT_NEAR(on.doppler_hz, -2000.0, 250.0);
   EXPECT_FALSE(moved->set_doppler_window(0.0, -1.0).ok());
   EXPECT_FALSE(moved->set_doppler_window(0.0, 250.0 * 2001).ok());
   ASSERT_TRUE(moved->begin_search(x).ok());
