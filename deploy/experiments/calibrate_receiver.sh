@@ -17,7 +17,8 @@
 #   station                 no wipeoff, scalar fixed B_theta, L2C CM+CL (the station channel)
 #   rover                   data wipeoff (LNAV predicted, SBAS observed: the simulator's transmitted
 #                           symbols, --wipeoff-symbols), E1-B/CM own decisions, vector tracking,
-#                           adaptive B_theta, L2C CM+CL, the assisted anchor (Table 1 row 1)
+#                           adaptive B_theta, L2C CM+CL, the assisted anchor, hot re-acquisition
+#                           (Table 1 row 1)
 #   rover_nowipe            as rover without wipeoff (row 2)
 #   rover_scalar_adaptive   as rover, scalar channels (row 3)
 #   rover_scalar_fixed      as rover, scalar channels with a fixed B_theta (row 4)
@@ -60,7 +61,11 @@ mkdir -p "$OUT"
 # sky re-acquires rarely, and its rows must be the station receiver as the network runs it
 # (deploy/network/config/station.toml leaves it off: telemetry-dated observations only, every
 # Costas phase resolved before its first epoch).
-ANCHOR='[assisted_anchor]\nenabled = true\n'
+# They also run hot re-acquisition ([reacquisition] enabled, docs/receiver.md "Hot re-acquisition"): on by
+# default in the rover's receiver (rover::rover_receiver_defaults(), rover/live/live_config.hpp), off in the
+# stations', so the rover rows measure the receiver the rover runs (without it the code lock p50 was ~7.8 s;
+# with it the IF receiver recovers wiped C/A in 0-270 ms p50, docs/receiver.md "Hot re-acquisition, second pass").
+ANCHOR='[assisted_anchor]\nenabled = true\n[reacquisition]\nenabled = true\n'
 config_lines() {  # the receiver TOML lines of a config (after signals/channels/sbas_prns)
   case "$1" in
     station) ;;
