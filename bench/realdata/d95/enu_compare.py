@@ -6,7 +6,7 @@ truth (bench/realdata/README.md "Why d95 on cssrlib_2021078 differs from rnx2rtk
     enu_compare.py --pair A.pos B.pos ...       the same, plus the per-epoch difference A - B
                                                (epochs paired by order; both fixed)
 Reads both ldrn_rover's (date time ...) and rnx2rtkp's (week tow ...) llh .pos lines: columns
-3-6 are latitude, longitude, ellipsoidal height, Q. --truth X,Y,Z overrides the ECEF truth."""
+3-6 are latitude, longitude, ellipsoidal height, Q. --truth=X,Y,Z overrides the ECEF truth."""
 import math
 import sys
 
@@ -57,6 +57,8 @@ def stats(rows):
 
 
 def line(label, rows):
+    if not rows:
+        return '%-28s no fixed epoch' % label
     n, m, s, d = stats(rows)
     mm = lambda v: 1e3 * v
     return ('%-28s n %2d  mean E/N/U %5.1f %5.1f %5.1f mm  std %4.1f %4.1f %4.1f  p50 %4.1f  d95 %4.1f  max %4.1f'
@@ -72,6 +74,8 @@ def main(argv):
             pair = True
         elif a.startswith('--truth='):
             truth = tuple(float(v) for v in a.split('=', 1)[1].split(','))
+            if len(truth) != 3:
+                raise ValueError('--truth needs X,Y,Z (three numbers), got %r' % a)
         else:
             files.append(a)
     if not files or (pair and len(files) % 2):
@@ -86,6 +90,9 @@ def main(argv):
         print(line(a, [e for q, e in ra if q == 1]))
         print(line(b, [e for q, e in rb if q == 1]))
         diff = [[x[1][i] - y[1][i] for i in range(3)] for x, y in zip(ra, rb) if x[0] == 1 and y[0] == 1]
+        if not diff:
+            print('  per-epoch A - B: no epoch fixed in both')
+            continue
         n, m, s, _ = stats(diff)
         print('  per-epoch A - B: n %d  mean E/N/U %5.2f %5.2f %5.2f mm  std %4.2f %4.2f %4.2f mm'
               % (n, *[1e3 * v for v in m], *[1e3 * v for v in s]))
@@ -93,4 +100,8 @@ def main(argv):
 
 
 if __name__ == '__main__':
-    sys.exit(main(sys.argv[1:]))
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except (OSError, ValueError, IndexError) as e:
+        print('enu_compare.py: %s' % e, file=sys.stderr)
+        sys.exit(2)
