@@ -97,6 +97,7 @@ const std::vector<Key>& keys() {
       {"slip_innovation_test", &RtkOptions::slip_innovation_test, "persistent: carry a phase with neither Doppler nor a second carrier on LLI alone and w-test its carried ambiguity against the epoch (false: never carried)"},
       {"persist_amb_noise_cyc", &RtkOptions::persist_amb_noise_cyc, "persistent: random walk of a carried ambiguity, cycles per sqrt(s)"},
       {"persist_amb_noise_dt_max_s", &RtkOptions::persist_amb_noise_dt_max_s, "persistent: the ambiguity noise is added per update over at most this much of the interval, s (0 = random walk over the whole interval)"},
+      {"persist_epoch_fit_test", &RtkOptions::persist_epoch_fit_test, "persistent: the integer-fit test of a fix on carried ambiguities from this epoch's rows alone (χ² with N fixed, position free; false: q of the carried float)"},
       {"persist_epoch_fallback", &RtkOptions::persist_epoch_fallback, "persistent: when the carried state gives no fix, try the epoch as the one-epoch engine would (its own x prior conditioned on the last fix)"},
       {"persist_max_gap_s", &RtkOptions::persist_max_gap_s, "persistent: longest gap over which an ambiguity is carried, s"},
       {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},

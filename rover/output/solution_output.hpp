@@ -40,7 +40,8 @@ std::optional<solution::PosRecord> pos_record(const rtk::EpochSolution& s, const
 // gps_week,gps_tow_s,status,n_candidates,n_screened,n_dd,nis_per_dof,nis_threshold,float_trials,
 // aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,
 // time_update_failed,wtest_groups_skipped,…,variance_factor_code,variance_factor_phase (the factors
-// the variances were scaled by, 1 with variance_factor off),excluded,screened — excluded as "sat:freq:stage" and
+// the variances were scaled by, 1 with variance_factor off),fit_stat (the integer-fit test's statistic of the
+// last trial: q1, or the current-epoch fit χ² of a carried trial),excluded,screened — excluded as "sat:freq:stage" and
 // screened as "sat:code:reason", space-separated.
 std::string diag_csv_header();
 std::string diag_csv_row(const rtk::EpochSolution& s);

@@ -162,6 +162,19 @@ double phase_geometry_strength(const Eigen::MatrixXd& H_pos) {
   return Eigen::JacobiSVD<Eigen::MatrixXd>(H_pos).singularValues()(2);
 }
 
+EpochFit epoch_fit_chi2(const DdSystem& sys, const Eigen::VectorXd& n_cyc) {
+  EpochFit f;
+  const long m = sys.y.size();
+  if (n_cyc.size() != sys.H_amb.cols() || sys.H_pos.rows() != m || m <= 3) return f;
+  const Eigen::VectorXd r = sys.y - sys.H_amb * n_cyc;
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(sys.H_pos);
+  if (qr.rank() < 3) return f;
+  const Eigen::VectorXd e = r - sys.H_pos * qr.solve(r);
+  f.chi2 = e.squaredNorm();
+  f.dof = static_cast<int>(m) - 3;
+  return f;
+}
+
 double position_sigma_max_m(const Eigen::Matrix3d& C) {
   if (!C.allFinite()) return 0.0;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (C + C.transpose()), Eigen::EigenvaluesOnly);
@@ -782,6 +795,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       d.pf_ils = tr.pf_ils;
       d.mu = tr.mu;
       d.fit_threshold = tr.fit_threshold;
+      d.fit_stat = tr.fit_stat;
       sol.ratio = tr.q1 > 0 ? tr.q2 / tr.q1 : 0.0;
     }
     if (tr.precision_checked) d.fix_sigma_m = tr.sigma_m;
@@ -802,7 +816,16 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
       d.geometry_rejected = true;
       return false;
     };
-    const FixTrial tr = test_fix(f.ms, tests, geometry);
+    FixTests t = tests;
+    if (opt_.persist_epoch_fit_test && f.n_carried > 0 && tests.fit_threshold) {
+      // A fix on carried ambiguities: the integers against this epoch's rows alone (options.hpp
+      // persist_epoch_fit_test).
+      t.fit_override = [&](const Eigen::VectorXd& n) {
+        const EpochFit e = epoch_fit_chi2(f.sys, n);
+        return std::pair<double, double>{e.chi2, e.dof > 0 ? fit_threshold(e.dof) : 0.0};
+      };
+    }
+    const FixTrial tr = test_fix(f.ms, t, geometry);
     record(tr);
     if (!tr.accepted) return false;
     n_fix = tr.n;

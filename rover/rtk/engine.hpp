@@ -50,6 +50,10 @@
 //     (re-validation); a fix whose integers differ from the last validated ones on a key carried
 //     directly since is refused and the carried state dropped (two different integer sets on a
 //     continuous phase: one was wrong).
+//  d'. (RtkOptions::persist_epoch_fit_test) a fix trial whose float rests on carried ambiguities
+//     takes its integer-fit test from this epoch alone: epoch_fit_chi2, the χ² of the epoch's DD
+//     rows with N = ň and the position free, against fit_threshold(m − 3), instead of q(ň₁) of
+//     the carried float (which integrates time-correlated errors as if they were white).
 //  e. the float joint posterior [x̂; N̂] is what is carried (not the fixed solution): an accepted fix
 //     is published, never held.
 //  f. epoch-engine fallback (RtkOptions::persist_epoch_fallback): beside the carried state the
@@ -130,7 +134,8 @@ struct EpochDiagnostics {
   int wtest_groups_skipped = 0;   // DD groups of the accepted subset whose code covariance did not factorise
                                   // (Cholesky failed): their signals were not w-tested
   double nis_threshold = 0;       // per dof, at nis_dof (test_thresholds: constant or from the rate)
-  double fit_threshold = 0;       // integer-fit test: refuse when q1 > this (0 = off), at ils_dim
+  double fit_threshold = 0;       // integer-fit test: refuse when fit_stat > this (0 = off), at ils_dim (or the epoch fit's dof)
+  double fit_stat = 0;            // its statistic: q1, or the current-epoch fit χ² (persist_epoch_fit_test, a carried trial)
   int float_trials = 0;           // subsets tried at the float level
   int aperture_trials = 0;
   int ils_dim = 0;
@@ -207,6 +212,16 @@ CodeWTest code_wtest(const Eigen::MatrixXd& R_prior, const DdSystem& sys, const 
 // than three directions (e.g. two GPS and one Galileo satellite pair, however many carriers), and
 // the position error along that d is then unseen by the fixed carrier. 0 for fewer than three rows.
 double phase_geometry_strength(const Eigen::MatrixXd& H_pos);
+
+// The current-epoch integer fit (RtkOptions::persist_epoch_fit_test): the χ² of the whitened DD
+// rows of sys with the ambiguities fixed to n_cyc and the position free (least squares on H_pos,
+// no prior), χ²_e = ‖(I − H (HᵀH)⁻¹ Hᵀ)(y − H_N n)‖², and its degrees of freedom m − 3. dof ≤ 0
+// (or H_pos of rank < 3): {0, 0}.
+struct EpochFit {
+  double chi2 = 0;
+  int dof = 0;
+};
+EpochFit epoch_fit_chi2(const DdSystem& sys, const Eigen::VectorXd& n_cyc);
 
 // Largest standard deviation of a position covariance, m: sqrt of its largest eigenvalue (the σ
 // along the weakest direction; RtkOptions::fix_radius_m). 0 for a non-finite C, +inf when C has

@@ -255,6 +255,17 @@ struct RtkOptions {
   // GSI data) it forgot what each update brought, and the L1-only floats never converged:
   // bench/realdata/README.md "Single-frequency RTK".
   double persist_amb_noise_dt_max_s = 1.0;
+  // The integer-fit test of a fix resting on carried ambiguities judges the integers against this
+  // epoch's measurements alone (engine.hpp "Persistent ambiguities" step d'): with N = ň the DD
+  // code and carrier rows of the epoch, the position free (no prior), give
+  //   χ²_e = ‖(I − H (HᵀH)⁻¹ Hᵀ)(y − H_N ň)‖²  ~ χ²(m − 3) for the right integers,
+  // refused above fit_threshold(m − 3) (the same rule as the one-epoch fit test: 2 per dof with
+  // constant thresholds, χ²_α with rates). The carried float's own q(ň₁) is χ²(n) only for white
+  // errors: the carried floats average time-correlated errors (multipath, L1 ionosphere) as if
+  // white, so q(ň₁) of the right integers grows with time and the test refused them on the real
+  // GSI L1 file once the σ were realistic (bench/realdata/README.md "Single-frequency RTK, part
+  // 2"). false: q(ň₁) of the carried float against fit_threshold(n), as before.
+  bool persist_epoch_fit_test = true;
   // Longest gap over which an ambiguity is carried, s (longer: the phase tests lose power).
   double persist_max_gap_s = 31.0;
   // When the carried state gives no fix, solve the epoch once more as the epoch mode would, from

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <tuple>
 
 #include "rover/rtk/engine.hpp"  // position_sigma_max_m
 
@@ -84,7 +85,9 @@ FixTrial test_fix(const MixedSolve& ms, const FixTests& t, const std::function<b
   r.pf_ils = ils.pf_bootstrap;
   r.mu = difference_threshold(*t.table, n, ils.pf_bootstrap);
   r.fit_threshold = t.fit_threshold ? t.fit_threshold(n) : 0.0;
-  if (r.fit_threshold > 0 && ils.q_best > r.fit_threshold) {
+  r.fit_stat = ils.q_best;
+  if (t.fit_override) std::tie(r.fit_stat, r.fit_threshold) = t.fit_override(ils.best);
+  if (r.fit_threshold > 0 && r.fit_stat > r.fit_threshold) {
     r.fit_rejected = true;
     return r;
   }

@@ -39,6 +39,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "rover/rtk/numerics/aperture.hpp"
@@ -64,6 +65,10 @@ struct FixTests {
   double sigma_max_m = 0;                      // precision check (0 = off)
   int min_dim = 1;                             // fewest ambiguities of a fix (min_ambiguities_to_fix)
   double pf_bar = 0.001;                       // P̄_F: where the subset search stops (kLambda, kScore)
+  // When set, replaces the integer-fit test: given ň₁ it returns (statistic, threshold), and a
+  // statistic above the threshold refuses (fit_rejected). The engine's current-epoch fit of a fix
+  // on carried ambiguities (RtkOptions::persist_epoch_fit_test). Empty: q(ň₁) ≤ fit_threshold(k).
+  std::function<std::pair<double, double>(const Eigen::VectorXd&)> fit_override;
 };
 
 // One validated (or refused) integer candidate of one ambiguity set.
@@ -73,6 +78,7 @@ struct FixTrial {
   bool ils_ran = false;   // the ILS ran (dimension ≥ min_dim, model factorised): q1 … fit_threshold are set
   double q1 = 0, q2 = 0, mu = 0, pf_ils = 1.0;
   double fit_threshold = 0;
+  double fit_stat = 0;    // the fit test's statistic: q(ň₁), or fit_override's
   bool fit_rejected = false, precision_rejected = false, extra_rejected = false;
   bool precision_checked = false;
   double sigma_m = 0;     // √λ_max of the conditioned position covariance (precision_checked)

@@ -823,6 +823,80 @@ TEST(RtkEnginePersistent, SingleFrequencySlipWithoutLliIsCaughtByTheInnovationTe
   EXPECT_EQ(r.sols[10].status, FixStatus::kFixed);
 }
 
+TEST(EpochFitChi2, IsTheResidualOfTheRowsWithTheIntegersFixedAndThePositionFree) {
+  // 6 rows: 3 code + 3 carrier (ambiguity columns on the carrier rows), whitened.
+  DdSystem sys;
+  sys.H_pos.resize(6, 3);
+  sys.H_pos << 0.3, -0.2, 0.9, -0.5, 0.4, 0.7, 0.1, 0.8, 0.6, 3.0, -2.0, 9.0, -5.0, 4.0, 7.0, 1.0, 8.0, 6.0;
+  sys.H_amb = Eigen::MatrixXd::Zero(6, 3);
+  sys.H_amb.bottomRows(3) = 19.0 * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d dr(0.1, -0.3, 0.2), n(4, -7, 12);
+  const Eigen::VectorXd e = (Eigen::VectorXd(6) << 0.5, -1.0, 0.3, 0.8, -0.2, 0.4).finished();
+  sys.y = sys.H_pos * dr + sys.H_amb * n + e;
+  const EpochFit f = epoch_fit_chi2(sys, n);
+  EXPECT_EQ(f.dof, 3);
+  const Eigen::MatrixXd H = sys.H_pos;
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6) - H * (H.transpose() * H).inverse() * H.transpose();
+  EXPECT_NEAR(f.chi2, e.dot(P * e), 1e-9);
+  // A wrong integer on one carrier row moves that row by 19 whitened units: the fit sees it.
+  Eigen::Vector3d wrong = n;
+  wrong(1) += 1;
+  const EpochFit g = epoch_fit_chi2(sys, wrong);
+  const Eigen::VectorXd d = (Eigen::VectorXd(6) << 0, 0, 0, 0, 19.0, 0).finished();
+  EXPECT_NEAR(g.chi2, (e + d).dot(P * (e + d)), 1e-9);
+  EXPECT_GT(g.chi2, 10 * f.chi2);
+  // Too few rows for a redundancy, or the wrong size: nothing.
+  EXPECT_EQ(epoch_fit_chi2(sys, Eigen::VectorXd::Zero(2)).dof, 0);
+  DdSystem three = sys;
+  three.H_pos = sys.H_pos.topRows(3);
+  three.H_amb = sys.H_amb.topRows(3);
+  three.y = sys.y.head(3);
+  EXPECT_EQ(epoch_fit_chi2(three, n).dof, 0);
+}
+
+// The mechanism of persist_epoch_fit_test: a slowly growing phase error on one satellite (the
+// time-correlated error an L1 ionosphere drift or multipath makes) is averaged by the carried float
+// ambiguities as if it were white, so q(ň₁) of the carried float grows with time and the
+// carried-float fit test refuses the right integers; judged on each epoch's own rows they fit, and
+// every fix stays right.
+TEST(RtkEnginePersistent, SlowPhaseDriftDoesNotMakeTheFitTestRefuseTheRightIntegers) {
+  auto drift = [](int k, gnss::ObsEpoch& e) {
+    for (auto& s : e.sats) {
+      if (s.sat.sys != gnss::System::Gps) continue;
+      for (auto& o : s.signals)
+        if (o.sig == gnss::signals::kGpsL1CA) *o.carrier_cyc += 0.0006 / o.sig.wavelength_m() * k;  // 0.6 mm per epoch
+      break;
+    }
+  };
+  const int n = 80;
+  // The carried state alone (no epoch-engine fallback), so each epoch's diagnostics are its trial's.
+  RtkOptions epoch_fit = l1_only_persistent();
+  epoch_fit.persist_epoch_fallback = false;
+  RtkOptions carried_fit = epoch_fit;
+  carried_fit.persist_epoch_fit_test = false;
+  Scenario s_off;
+  const RunResult off = run(s_off, carried_fit, n, drift);
+  Scenario s_on;
+  const RunResult on = run(s_on, epoch_fit, n, drift);
+  int fixed_off = 0, fixed_on = 0, fit_refused_off = 0, fit_refused_on = 0;
+  for (int k = n / 2; k < n; ++k) {
+    const auto& a = off.sols[static_cast<size_t>(k)];
+    const auto& b = on.sols[static_cast<size_t>(k)];
+    fixed_off += a.status == FixStatus::kFixed;
+    fixed_on += b.status == FixStatus::kFixed;
+    fit_refused_off += a.diag.n_amb_carried > 0 && a.diag.fit_stat > a.diag.fit_threshold && a.diag.fit_threshold > 0;
+    fit_refused_on += b.diag.n_amb_carried > 0 && b.diag.fit_stat > b.diag.fit_threshold && b.diag.fit_threshold > 0;
+  }
+  EXPECT_GE(fit_refused_off, n / 4) << "the carried-float fit should refuse once the drift has grown";
+  EXPECT_LE(fixed_off, n / 4);
+  EXPECT_EQ(fit_refused_on, 0);
+  EXPECT_EQ(fixed_on, n / 2);
+  for (size_t k = 0; k < on.sols.size(); ++k)
+    if (on.sols[k].status == FixStatus::kFixed) {
+      EXPECT_LT(on.err_m[k], 0.03) << "epoch " << k;
+    }
+}
+
 TEST(PhaseGeometryStrength, ZeroWhenTheRowsSpanTwoDirectionsPositiveInThree) {
   // Line-of-sight unit vectors of four satellites; DD rows e_k - e_ref.
   const Eigen::Vector3d ref = Eigen::Vector3d(0.1, 0.2, 1.0).normalized();
