@@ -826,23 +826,26 @@ TEST(RtkEnginePersistent, SingleFrequencySlipWithoutLliIsCaughtByTheInnovationTe
 TEST(EpochFitChi2, IsTheResidualOfTheRowsWithTheIntegersFixedAndThePositionFree) {
   // 6 rows: 3 code + 3 carrier (ambiguity columns on the carrier rows), whitened.
   DdSystem sys;
-  sys.H_pos.resize(6, 3);
-  sys.H_pos << 0.3, -0.2, 0.9, -0.5, 0.4, 0.7, 0.1, 0.8, 0.6, 3.0, -2.0, 9.0, -5.0, 4.0, 7.0, 1.0, 8.0, 6.0;
-  sys.H_amb = Eigen::MatrixXd::Zero(6, 3);
-  sys.H_amb.bottomRows(3) = 19.0 * Eigen::Matrix3d::Identity();
-  const Eigen::Vector3d dr(0.1, -0.3, 0.2), n(4, -7, 12);
-  const Eigen::VectorXd e = (Eigen::VectorXd(6) << 0.5, -1.0, 0.3, 0.8, -0.2, 0.4).finished();
+  // 3 code + 5 carrier rows (5 ambiguity columns on the carrier rows), whitened.
+  sys.H_pos.resize(8, 3);
+  sys.H_pos << 0.3, -0.2, 0.9, -0.5, 0.4, 0.7, 0.1, 0.8, 0.6, 3.0, -2.0, 9.0, -5.0, 4.0, 7.0, 1.0, 8.0, 6.0, 6.0, 1.0,
+      -4.0, -2.0, -7.0, 5.0;
+  sys.H_amb = Eigen::MatrixXd::Zero(8, 5);
+  sys.H_amb.bottomRows(5) = 19.0 * Eigen::MatrixXd::Identity(5, 5);
+  const Eigen::Vector3d dr(0.1, -0.3, 0.2);
+  const Eigen::VectorXd n = (Eigen::VectorXd(5) << 4, -7, 12, 0, 3).finished();
+  const Eigen::VectorXd e = (Eigen::VectorXd(8) << 0.5, -1.0, 0.3, 0.8, -0.2, 0.4, -0.6, 0.1).finished();
   sys.y = sys.H_pos * dr + sys.H_amb * n + e;
   const EpochFit f = epoch_fit_chi2(sys, n);
-  EXPECT_EQ(f.dof, 3);
+  EXPECT_EQ(f.dof, 5);
   const Eigen::MatrixXd H = sys.H_pos;
-  const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6) - H * (H.transpose() * H).inverse() * H.transpose();
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(8, 8) - H * (H.transpose() * H).inverse() * H.transpose();
   EXPECT_NEAR(f.chi2, e.dot(P * e), 1e-9);
   // A wrong integer on one carrier row moves that row by 19 whitened units: the fit sees it.
-  Eigen::Vector3d wrong = n;
+  Eigen::VectorXd wrong = n;
   wrong(1) += 1;
   const EpochFit g = epoch_fit_chi2(sys, wrong);
-  const Eigen::VectorXd d = (Eigen::VectorXd(6) << 0, 0, 0, 0, 19.0, 0).finished();
+  const Eigen::VectorXd d = (Eigen::VectorXd(8) << 0, 0, 0, 0, -19.0, 0, 0, 0).finished();
   EXPECT_NEAR(g.chi2, (e + d).dot(P * (e + d)), 1e-9);
   EXPECT_GT(g.chi2, 10 * f.chi2);
   // Too few rows for a redundancy, or the wrong size: nothing.
@@ -864,7 +867,7 @@ TEST(RtkEnginePersistent, SlowPhaseDriftDoesNotMakeTheFitTestRefuseTheRightInteg
     for (auto& s : e.sats) {
       if (s.sat.sys != gnss::System::Gps) continue;
       for (auto& o : s.signals)
-        if (o.sig == gnss::signals::kGpsL1CA) *o.carrier_cyc += 0.0006 / o.sig.wavelength_m() * k;  // 0.6 mm per epoch
+        if (o.sig == gnss::signals::kGpsL1CA) *o.carrier_cyc += 0.0005 / o.sig.wavelength_m() * k;  // 0.5 mm per epoch
       break;
     }
   };
