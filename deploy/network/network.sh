@@ -283,7 +283,9 @@ PY
     write_receiver_toml "$NAV" "$RUNDIR/receiver.toml"
     # The rover's receiver: the stations' options, plus data wipeoff from the network's symbols.
     { cat "$RUNDIR/receiver.toml"
-      [[ "$ROVER_WIPEOFF" == on ]] && printf '[wipeoff]\nenabled = true\n'
+      # The rover's defaults (rover::rover_receiver_defaults) wipe off, track vector, adapt B_θ:
+      # say the wipeoff either way, so that --rover-wipeoff off turns it off.
+      [[ "$ROVER_WIPEOFF" == on ]] && printf '[wipeoff]\nenabled = true\n' || printf '[wipeoff]\nenabled = false\n'
       [[ "$ROVER_WIPEOFF" == on && -n "$ROVER_SBAS_LAG" ]] && printf 'sbas_lag_s = %s\n' "$ROVER_SBAS_LAG"
       true; } > "$RUNDIR/rover_receiver.toml"
   fi

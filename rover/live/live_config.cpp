@@ -38,7 +38,15 @@ gnss::Status check_source(LiveOptions& o, const std::string& name) {
 }  // namespace
 
 sdr::ReceiverOptions rover_receiver_defaults() {
+  // The paper's rover receiver (Table 1 row 1): data wipeoff from the network's symbols (LNAV
+  // predicted, SBAS observed; E1-B and L2 CM from the receiver's own decisions), hybrid vector
+  // tracking with the adaptive B_θ tiers; plus the assisted anchor and hot re-acquisition. A
+  // receiver config can turn each off ([wipeoff] enabled, vector, [channel] carrier_adaptive).
   sdr::ReceiverOptions o;
+  o.wipeoff.enabled = true;
+  o.wipeoff.own_decisions = true;
+  o.vector = true;
+  o.channel.carrier_adaptive = true;
   o.assisted_anchor.enabled = true;
   o.reacquisition.enabled = true;
   return o;

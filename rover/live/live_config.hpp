@@ -80,11 +80,14 @@ struct LiveOptions {
   rtk::RtkOptions rtk;
 };
 
-// The rover receiver's defaults, under receiver_config (a key of that file overrides them):
-// ReceiverOptions{} with the assisted anchor ([assisted_anchor] enabled) and hot re-acquisition
-// ([reacquisition] enabled) on — a rover knows where it is, and re-acquires a signal back from a
-// blockage in 0.1-0.3 s instead of the cold back-off's seconds (docs/receiver.md, "Hot
-// re-acquisition"). A station's receiver keeps ReceiverOptions{} (both off).
+// The rover receiver's defaults, under receiver_config (a key of that file overrides them): the
+// paper's receiver, Table 1 row 1 — data wipeoff from the network's symbols ([wipeoff] enabled,
+// own_decisions for E1-B and L2 CM), hybrid vector tracking (vector) with the adaptive B_θ tiers
+// ([channel] carrier_adaptive) — plus the assisted anchor ([assisted_anchor] enabled) and hot
+// re-acquisition ([reacquisition] enabled): a rover knows where it is, and re-acquires a signal
+// back from a blockage in 0.1-0.3 s instead of the cold back-off's seconds (docs/receiver.md,
+// "Hot re-acquisition"). Without the network's symbols the wiped channels fall back to Costas,
+// flagged. A station's receiver keeps ReceiverOptions{} (all off: it decodes its own symbols).
 sdr::ReceiverOptions rover_receiver_defaults();
 
 // path "" = defaults. overrides: "rtk.key=value" as for `ldrn_rover rtk --set`.

@@ -189,10 +189,12 @@ struct ReceiverOptions {
   ReceiverModelKind model = ReceiverModelKind::kCalibrated;
   // Default: the committed calibration of the IF receiver (sim/data, its header says how it was made).
   std::string calibration_file = "${LDRN_SIM_DATA}/receiver_calibration.toml";
-  WipeoffMode rover_wipeoff = WipeoffMode::kNone;    // the rover receiver has no wipeoff yet (issue 10)
+  // The rover receiver the product runs (rover::rover_receiver_defaults, the paper's Table 1 row 1):
+  // data wipeoff, hybrid vector tracking with the adaptive B_θ, L2C CM + CL.
+  WipeoffMode rover_wipeoff = WipeoffMode::kData;
   WipeoffMode station_wipeoff = WipeoffMode::kNone;  // stations decode their own symbols: no wipeoff
   // The rover receiver's carrier loop and L2C components (Table 1 rows 3-5); stations stay scalar_fixed, cm_cl.
-  CarrierTracking rover_carrier = CarrierTracking::kScalarFixed;
+  CarrierTracking rover_carrier = CarrierTracking::kVectorAdaptive;
   L2cTracking rover_l2c = L2cTracking::kJoint;
   // The receiver's telemetry compares each decoded frame's data polarity with the previous one
   // (common/sdr/receiver/receiver.cpp, apply: a change sets LLI loss of lock and the half cycle is

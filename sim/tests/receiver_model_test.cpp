@@ -222,14 +222,15 @@ TEST(ReceiverCalibrationFile, ErrorsNameFileLineAndField) {
   }
 }
 
-// The scenario's [receiver] table: defaults (calibrated, no wipeoff, the committed file) and
+// The scenario's [receiver] table: defaults (calibrated, the rover's receiver of ldrn_rover live:
+// wipeoff, vector adaptive; the committed file) and
 // errors naming the key.
 TEST(ScenarioReceiver, DefaultsAndErrors) {
   const std::string route = "[route]\nwaypoints_ij = [[0,0],[1,0]]\n";
   auto r = parse_scenario(route, "t.toml", LengthMode::kShort);
   ASSERT_TRUE(r.ok()) << r.error().message();
   EXPECT_EQ(r->receiver.model, ReceiverModelKind::kCalibrated);
-  EXPECT_EQ(r->receiver.rover_wipeoff, WipeoffMode::kNone);
+  EXPECT_EQ(r->receiver.rover_wipeoff, WipeoffMode::kData);
   EXPECT_NE(r->receiver.calibration_file.find("sim/data/receiver_calibration.toml"), std::string::npos);
   EXPECT_TRUE(r->channel.diffraction_errors);
   auto ideal = parse_scenario(route + "[receiver]\nmodel = \"ideal\"\nrover_wipeoff = \"data\"\n", "t.toml", LengthMode::kShort);
@@ -239,7 +240,7 @@ TEST(ScenarioReceiver, DefaultsAndErrors) {
   auto bad = parse_scenario(route + "[receiver]\nmodel = \"perfect\"\n", "t.toml", LengthMode::kShort);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message().find("receiver.model"), std::string::npos) << bad.error().message();
-  EXPECT_EQ(r->receiver.rover_carrier, CarrierTracking::kScalarFixed);
+  EXPECT_EQ(r->receiver.rover_carrier, CarrierTracking::kVectorAdaptive);
   EXPECT_EQ(r->receiver.rover_l2c, L2cTracking::kJoint);
   auto table1 = parse_scenario(route + "[receiver]\nrover_wipeoff = \"data\"\nrover_carrier = \"vector_adaptive\"\n"
                                        "rover_l2c = \"cl\"\n", "t.toml", LengthMode::kShort);

@@ -35,23 +35,34 @@ elevation_min_deg = 10.0
 }
 
 // `ldrn_rover live --profile paper` passes the profile as an override; a file may name it too.
-// The rover's receiver: assisted anchor and hot re-acquisition on unless its file says otherwise;
-// the station's defaults (ReceiverOptions{}) keep both off.
+// The rover's receiver: the paper's (wipeoff, vector, adaptive B_θ) with the assisted anchor and
+// hot re-acquisition, unless its file says otherwise; the station's defaults (ReceiverOptions{})
+// keep all of them off.
 TEST(LiveConfig, RoverReceiverDefaults) {
   const sdr::ReceiverOptions station;
   EXPECT_FALSE(station.reacquisition.enabled);
   EXPECT_FALSE(station.assisted_anchor.enabled);
+  EXPECT_FALSE(station.wipeoff.enabled);
+  EXPECT_FALSE(station.vector);
+  EXPECT_FALSE(station.channel.carrier_adaptive);
   auto d = sdr::receiver_options("", {}, rover_receiver_defaults());
   ASSERT_TRUE(d.ok()) << d.error().message();
   EXPECT_TRUE(d->reacquisition.enabled);
   EXPECT_TRUE(d->assisted_anchor.enabled);
+  EXPECT_TRUE(d->wipeoff.enabled);
+  EXPECT_TRUE(d->wipeoff.own_decisions);
+  EXPECT_TRUE(d->vector);
+  EXPECT_TRUE(d->channel.carrier_adaptive);
   const auto path = (std::filesystem::temp_directory_path() / "ldrn_rover_receiver_defaults_test.toml").string();
-  std::ofstream(path) << "[reacquisition]\nenabled = false\n";
+  std::ofstream(path) << "vector = false\n[reacquisition]\nenabled = false\n[wipeoff]\nenabled = false\n";
   auto f = sdr::receiver_options(path, {}, rover_receiver_defaults());
   std::filesystem::remove(path);
   ASSERT_TRUE(f.ok()) << f.error().message();
   EXPECT_FALSE(f->reacquisition.enabled);
+  EXPECT_FALSE(f->wipeoff.enabled);
+  EXPECT_FALSE(f->vector);
   EXPECT_TRUE(f->assisted_anchor.enabled);
+  EXPECT_TRUE(f->channel.carrier_adaptive);
 }
 
 TEST(LiveConfig, RtkProfile) {
