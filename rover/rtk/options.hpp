@@ -103,7 +103,10 @@ struct RtkOptions {
   // --- measurement model ---
   double sigma_code_m = 0.9;        // undifferenced, zenith
   double sigma_phase_m = 0.004;
-  ElevationWeighting weighting = ElevationWeighting::kInvSin;
+  // RTKLIB's form σ₀·sqrt(1 + 1/sin²el)/sqrt(2): more weight on low satellites than σ₀/sin(el);
+  // measured better on every real pair (clean, blockage tuning and held-back seeds; no wrong fix)
+  // and on the simulator's full drive (bench/realdata/README.md "Why d95 on cssrlib_2021078 …").
+  ElevationWeighting weighting = ElevationWeighting::kRtklib;
   bool troposphere_model = true;    // Saastamoinen + Niell at rover and base
   double troposphere_rel_humidity = 0.7;  // standard-atmosphere humidity (0 = hydrostatic only)
   bool ionosphere_model = false;    // broadcast Klobuchar difference (short baselines: off)
