@@ -8,7 +8,14 @@
 #   experiment.sh table1      SCENARIO --out DIR [--length short|full] [--seed N] [--profile default|paper]
 #                             [--rows 1,2,...]   the paper's Table 1, 15 rows, post-processed on the
 #                             simulator (deploy/experiments/table1.py says how each row is set;
-#                             docs/table1.md the results) -> DIR/table1.{csv,md,png}
+#                             docs/table1.md the results) -> DIR/table1.{csv,md,png}, and rnx2rtkp
+#                             beside the baseline row -> DIR/rtklib.csv (--no-rtklib: not)
+#   experiment.sh table2      SCENARIO --out DIR [--length short|full] [--seed N] [--ladder FILE]
+#                             [--reference best|instantaneous|continuous|fix-and-hold] [--stop-at-first]
+#                             the paper's Table 2 protocol on the Table-1 baseline row: our tests
+#                             tightened rung by rung (deploy/experiments/table2_ladder.toml) until
+#                             P_F <= rnx2rtkp's (deploy/experiments/table2.py; docs/table1.md
+#                             "Table 2: against RTKLIB") -> DIR/table2.{csv,md,json,png}, ladder.csv
 #
 # Options:
 #   --length short|full   simulated length (default short)
@@ -36,7 +43,7 @@ NETWORK="$REPO/deploy/network/network.sh"
 export CYCLONEDDS_URI="file://$REPO/deploy/dds/loopback.xml"
 SHARED="${LDRN_SHARED_DATA:-/work/shared/data}"
 
-usage() { sed -n '2,26p' "$0"; exit 2; }
+usage() { sed -n '2,34p' "$0"; exit 2; }
 die() { echo "experiment.sh: $*" >&2; exit 2; }
 
 MODE="${1:-}"; SCEN="${2:-}"
@@ -44,6 +51,11 @@ if [[ "$MODE" == table1 ]]; then
   [[ -n "$SCEN" ]] || usage
   shift 2
   exec python3 "$REPO/deploy/experiments/table1.py" "$SCEN" --bin "$BIN" "$@"
+fi
+if [[ "$MODE" == table2 ]]; then
+  [[ -n "$SCEN" ]] || usage
+  shift 2
+  exec python3 "$REPO/deploy/experiments/table2.py" "$SCEN" --bin "$BIN" "$@"
 fi
 [[ "$MODE" == age-of-data || "$MODE" == baseline ]] || usage
 [[ -n "$SCEN" ]] || usage

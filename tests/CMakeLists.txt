@@ -13,7 +13,10 @@ add_dependencies(golden_test ldrn_rover ldrn_eval ldrn_sim_app)
 ldrn_test(table1_test SOURCES golden/table1_test.cpp LABELS scenario)
 ldrn_test(table1_full_test SOURCES golden/table1_test.cpp LABELS slow)
 target_compile_definitions(table1_full_test PRIVATE LDRN_TABLE1_FULL=1)
-foreach(t table1_test table1_full_test)
+# The paper's Table-2 protocol (issue 10): rnx2rtkp beside the baseline row, our tests tightened
+# until P_F <= RTKLIB's (deploy/experiment.sh table2, short; skips without rnx2rtkp).
+ldrn_test(table2_test SOURCES golden/table2_test.cpp DEPS nlohmann_json::nlohmann_json LABELS scenario)
+foreach(t table1_test table1_full_test table2_test)
   target_compile_definitions(${t} PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LDRN_BIN_DIR="$<TARGET_FILE_DIR:ldrn_eval>")
   add_dependencies(${t} ldrn_rover ldrn_eval ldrn_sim_app)
 endforeach()

@@ -8,6 +8,8 @@
 // paper's values, dP_F computed against row 1, the checked rows those of Show 3 (2, 4, 8-11, 15).
 //   Table1.ShortRunMatchesGolden (label scenario; the short run: 613 epochs, a minute of CPU)
 //   Table1Full.FullRunMatchesGolden (label slow; the full run, tests/golden/table1_urban_full.csv)
+// Also: with rnx2rtkp installed, rtklib.csv (its three modes beside the baseline row) is scored on
+// the baseline row's epochs (not compared with a golden).
 // Refresh after a deliberate change: tests/golden/refresh_table1.sh [BUILD_DIR] [short|full].
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -123,6 +125,13 @@ void run_and_compare(const std::string& length, const std::string& golden_name) 
   const auto fresh = read_csv(out / "table1.csv");
   check_shape(fresh, ids);
   compare(golden, fresh);
+  // rnx2rtkp beside the baseline row (rtklib.csv, not part of the golden): its three modes scored
+  // on the baseline row's epochs.
+  if (std::system("command -v rnx2rtkp > /dev/null 2>&1") == 0) {
+    const auto rtk = read_csv(out / "rtklib.csv");
+    EXPECT_EQ(rtk.size(), 3u);
+    for (const auto& r : rtk) EXPECT_EQ(r.at("epochs"), fresh[0].at("epochs")) << r.at("mode");
+  }
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(out);
     fs::remove(out.string() + ".log");
