@@ -5,6 +5,7 @@ street-canyon blockage (bench/realdata/run.sh), against rnx2rtkp on the same deg
 
     bench/realdata/table2.py [--out DIR] [--datasets "matrtklib_static ..."] [--seeds "1 2 ..."]
                              [--held-back] [--ladder FILE] [--reference best|instantaneous|continuous|fix-and-hold]
+                             [--stop-at-first] [--reuse]
 
 For every rung, bench/realdata/run.sh runs `ldrn_rover rtk` at the defaults plus the rung's
 --set list (tool ldrn_default) on the clean files and every blockage seed (rnx2rtkp with the
@@ -16,8 +17,10 @@ first whose pooled P_F is at most it (else the ladder is exhausted and its last 
 held-back seeds (--held-back: run.sh's 9001-9005) are then only reported at the chosen rung, the
 defaults and each mode: nothing is chosen on them.
 
-Writes DIR/table2_realdata.md and .csv and DIR/rung_KK/ (each run.sh output). Exit 77 without
-rnx2rtkp or ../shared/data.
+--stop-at-first stops the ladder once every dataset has met its target (the rungs above are
+then not run); --reuse keeps a DIR/rung_KK that run.sh finished (its results.md written) instead
+of running it again. Writes DIR/table2_realdata.md and .csv and DIR/rung_KK/ (each run.sh
+output). Exit 77 without rnx2rtkp or ../shared/data.
 """
 import argparse
 import csv
@@ -66,6 +69,31 @@ def load_rung(d):
     return out
 
 
+def reference(rtk, ds, which):
+    """The reference mode of dataset ds on the tuning seeds pooled, and why."""
+    tun = rtk.get((ds, "tuning"))
+    if not tun:
+        die(f"{ds}: no tuning runs")
+    modes = [m for m in MODES if f"rnx2rtkp_{m}" in tun]
+    if not modes:
+        die(f"{ds}: no rnx2rtkp runs (data folder without rtklib confs?)")
+    if which != "best":
+        if which not in modes:
+            die(f"{ds}: no rnx2rtkp {which} run")
+        return which, "--reference", modes
+    best = max(modes, key=lambda m: (tun[f"rnx2rtkp_{m}"]["S"], -tun[f"rnx2rtkp_{m}"]["F"]))
+    return best, "most correct fixes on the tuning seeds", modes
+
+
+def meets(rtk, res, ds, which):
+    """Our tuning-seed P_F at most the reference's (on the epoch counts)."""
+    ref = reference(rtk, ds, which)[0]
+    R, o = rtk[(ds, "tuning")][f"rnx2rtkp_{ref}"], res[(ds, "tuning")]["ldrn_default"]
+    if o["N"] != R["N"]:
+        die(f"{ds}: {o['N']} epochs against rnx2rtkp's {R['N']}")
+    return o["F"] * R["N"] <= R["F"] * o["N"]
+
+
 def pc(n, d):
     return "" if d == 0 else f"{100.0 * n / d:.2f}"
 
@@ -78,6 +106,8 @@ def main():
     ap.add_argument("--held-back", action="store_true")
     ap.add_argument("--ladder", default=table2.DEFAULT_LADDER)
     ap.add_argument("--reference", default="best", choices=["best"] + MODES)
+    ap.add_argument("--stop-at-first", action="store_true")
+    ap.add_argument("--reuse", action="store_true")
     a = ap.parse_args()
     if shutil.which("rnx2rtkp") is None:
         die("rnx2rtkp not installed (Debian package rtklib): no reference", 77)
@@ -97,40 +127,30 @@ def main():
         if i > 0:
             cmd.append("--no-rtklib")
         print(f"table2.py: rung {i} ({name}): {' '.join(cmd)}", flush=True)
-        with open(os.path.join(out, f"rung_{i:02d}.log"), "w") as f:
-            r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-        if r.returncode == 77:
-            die("bench/realdata/run.sh: no ../shared/data", 77)
-        if r.returncode != 0:
-            die(f"run.sh failed ({r.returncode}), log {out}/rung_{i:02d}.log")
+        if not (a.reuse and os.path.exists(os.path.join(d, "results.md"))):
+            with open(os.path.join(out, f"rung_{i:02d}.log"), "w") as f:
+                r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
+            if r.returncode == 77:
+                die("bench/realdata/run.sh: no ../shared/data", 77)
+            if r.returncode != 0:
+                die(f"run.sh failed ({r.returncode}), log {out}/rung_{i:02d}.log")
         rungs.append((i, name, sets, load_rung(d)))
+        if a.stop_at_first and all(meets(rungs[0][3], rungs[-1][3], ds, a.reference) for ds in a.datasets.split()):
+            break
 
     rtk = rungs[0][3]
     lines = ["# Table-2 protocol on the real-data bench", "",
+             f"{len(rungs)} of {len(ladder)} rungs run{' (--stop-at-first)' if a.stop_at_first else ''}.", "",
              f"Ladder {os.path.relpath(os.path.abspath(a.ladder), REPO)}; datasets {a.datasets}; tuning seeds "
              f"{a.seeds}{'; held-back seeds 9001-9005 reported, not used' if a.held_back else ''}. P_F and "
              "availability pooled over the seeds (wrong-fix epochs / epochs); d95h: the worst seed's.", ""]
     rows = []
     for ds in a.datasets.split():
-        tun = rtk.get((ds, "tuning"))
-        if not tun:
-            die(f"{ds}: no tuning runs")
-        modes = [m for m in MODES if f"rnx2rtkp_{m}" in tun]
-        if not modes:
-            die(f"{ds}: no rnx2rtkp runs (data folder without rtklib confs?)")
-        if a.reference == "best":
-            ref = max(modes, key=lambda m: (tun[f"rnx2rtkp_{m}"]["S"], -tun[f"rnx2rtkp_{m}"]["F"]))
-            why = "most correct fixes on the tuning seeds"
-        else:
-            ref = a.reference
-            why = "--reference"
-        R = tun[f"rnx2rtkp_{ref}"]
+        ref, why, modes = reference(rtk, ds, a.reference)
+        R = rtk[(ds, "tuning")][f"rnx2rtkp_{ref}"]
         chosen, met = None, False
         for (i, name, sets, res) in rungs:
-            o = res[(ds, "tuning")]["ldrn_default"]
-            if o["N"] != R["N"]:
-                die(f"{ds} rung {i}: {o['N']} epochs against rnx2rtkp's {R['N']}")
-            if o["F"] * R["N"] <= R["F"] * o["N"]:
+            if meets(rtk, res, ds, a.reference):
                 chosen, met = i, True
                 break
         if chosen is None:

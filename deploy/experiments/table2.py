@@ -286,8 +286,9 @@ def plot(out, a, rtk, ref, runs, chosen):
         for r in rtk:
             f.write(f"\"{r['mode']}{' (ref.)' if r is ref else ''}\" {r['P_F']:.3f} {r['P_V']:.3f}\n")
         f.write("\n\n# paper: system P_F availability\n")
-        for p in (PAPER_OURS, PAPER_COMMERCIAL, PAPER_DEFAULTS):
-            f.write(f"\"paper {p[0].split(' (')[0]}\" {p[2]} {p[1]}\n")
+        for label, p in (("PpRx-PpEngine (Table 2)", PAPER_OURS), ("commercial RTK", PAPER_COMMERCIAL),
+                         ("Table 1 baseline", PAPER_DEFAULTS)):
+            f.write(f"\"paper {label}\" {p[2]} {p[1]}\n")
         f.write("\n\n# chosen rung\n")
         f.write(f"{chosen['rung']} {pct(chosen['e']['P_F']):.3f} {pct(chosen['e']['P_V']):.3f}\n")
     title = (f"{a.scenario} ({a.length}, seed {a.seed if a.seed is not None else 'default'}): "
