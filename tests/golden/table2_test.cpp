@@ -115,11 +115,19 @@ TEST(Table2, ProtocolAgainstRnx2rtkpOnTheBaselineRow) {
     EXPECT_EQ(ladder[i].at("epochs"), epochs);
     const bool meets = std::stoi(ladder[i].at("failures")) <= target * n + 1e-9;
     EXPECT_EQ(ladder[i].at("meets_reference"), meets ? "1" : "0");
-    if (met && static_cast<int>(i) < chosen) EXPECT_FALSE(meets) << "an earlier rung already met the target";
-    if (met && static_cast<int>(i) == chosen) EXPECT_TRUE(meets);
-    if (!met) EXPECT_FALSE(meets);
+    if (met && static_cast<int>(i) < chosen) {
+      EXPECT_FALSE(meets) << "an earlier rung already met the target";
+    }
+    if (met && static_cast<int>(i) == chosen) {
+      EXPECT_TRUE(meets);
+    }
+    if (!met) {
+      EXPECT_FALSE(meets);
+    }
   }
-  if (!met) EXPECT_EQ(chosen, static_cast<int>(ladder.size()) - 1) << "exhausted: the last rung is reported";
+  if (!met) {
+    EXPECT_EQ(chosen, static_cast<int>(ladder.size()) - 1) << "exhausted: the last rung is reported";
+  }
 
   // Rung 0 is the Table-1 baseline row (defaults, the same observations).
   const auto t1 = read_csv(kRepo / "tests" / "golden" / "table1_urban_short.csv");
