@@ -248,8 +248,11 @@ def write_antex(pcv_csv, path):
 
 def rtklib_conf(mode, elmask_deg, antex, path):
     """The template with the mode, our elevation mask, the calibrated rover antenna and no base
-    antenna (the table is relative to the station antenna), the base at its RINEX header."""
-    over = {"pos2-armode": mode, "pos1-elmask": f"{elmask_deg:g}", "ant1-anttype": RTKLIB_ANTENNA,
+    antenna (the table is relative to the station antenna), the base at its RINEX header.
+    pos1-posopt2 = on: rnx2rtkp applies a receiver antenna's PCV only with it (off: the PCO alone,
+    which is 0 here; measured on short seed 7 fix-and-hold: off, the table or its negation give
+    the same solution; on, the table P_F 0.33 %, d95v 7.4 cm, its negation 0.82 %, 12.7 cm)."""
+    over = {"pos2-armode": mode, "pos1-elmask": f"{elmask_deg:g}", "pos1-posopt2": "on", "ant1-anttype": RTKLIB_ANTENNA,
             "ant2-postype": "rinexhead", "ant2-anttype": "", "file-rcvantfile": antex, "out-solformat": "xyz"}
     seen, lines = set(), []
     for line in open(RTKLIB_TEMPLATE):
