@@ -13,7 +13,10 @@
 # Environment: SEEDS ("7 8 9"), RECEIVERS (the receivers of every seed, default "rover"; e.g.
 # RECEIVERS=MAST STATIONS="" CONFIGS=station: the station rows from the station alone), STATIONS
 # (MAST; first seed only), LENGTH (short), RATE (2.1e6), PREROLL (10),
-# BIN (build/bin), NICE (5), CONFIGS (the receivers run on every IF, default "station"):
+# BIN (build/bin), NICE (5), EXTRA (--set k=v for every receiver run and the scoring, e.g. a
+# candidate default), KEEP_IF=1 (keep the IF in IF_DIR, default OUT_DIR, and reuse it on the next
+# run: the receivers alone re-run; about 1 GB per receiver and seed), CONFIGS (the receivers run on every
+# IF, default "station"):
 #   station                 no wipeoff, scalar fixed B_theta, L2C CM+CL (the station channel)
 #   rover                   data wipeoff (LNAV predicted, SBAS observed: the simulator's transmitted
 #                           symbols, --wipeoff-symbols), E1-B/CM own decisions, vector tracking,
@@ -52,7 +55,11 @@ done
 SCEN_FILE=$SCEN
 [ -f "$SCEN_FILE" ] || SCEN_FILE=$ROOT/sim/scenarios/$SCEN.toml
 CONFIGS=${CONFIGS:-station}
-mkdir -p "$OUT"
+KEEP_IF=${KEEP_IF:-0}
+IF_DIR=${IF_DIR:-$OUT}
+sets=()
+for e in ${EXTRA:-}; do sets+=(--set "$e"); done
+mkdir -p "$OUT" "$IF_DIR"
 # The rover configs date a re-acquired channel from the receiver's own clock fix, position and
 # ephemerides at once ([assisted_anchor] enabled, docs/receiver.md "The assisted anchor"): the
 # rover has the network's ephemerides and its own fix, as the paper's rover does, so it need not
@@ -98,29 +105,30 @@ for seed in $SEEDS; do
   for rx in $rxs; do
     name=${rx}_$seed
     for band in L1 L2; do
+      [ "$KEEP_IF" = 1 ] && [ -s "$IF_DIR/${name}_$band.sigmf-data" ] && continue
       nice -n "$NICE" "$BIN/ldrn_sim" if "$SCEN_FILE" --length "$LENGTH" --seed "$seed" --receiver "$rx" --band $band \
-        --from-s "-$PREROLL" --rate-hz "$RATE" --out "$OUT/${name}_$band" 2>> "$OUT/ifgen.log"
+        --from-s "-$PREROLL" --rate-hz "$RATE" --out "$IF_DIR/${name}_$band" 2>> "$OUT/ifgen.log"
     done
     for c in $CONFIGS; do
       wo=()
       grep -q '^\[wipeoff\]' "$OUT/$c/receiver.toml" && wo=(--wipeoff-symbols "$SIM/nav_symbols.txt")
       /usr/bin/time -f "$c $name receiver: %U s user, %e s wall" nice -n "$NICE" "$BIN/ldrn_receiver" \
-        --if "$OUT/${name}_L1.sigmf-meta" --if "$OUT/${name}_L2.sigmf-meta" --nav "$SIM/nav.rnx" --marker "${rx:0:4}" \
-        --config "$OUT/$c/receiver.toml" "${wo[@]}" --rinex "$OUT/$c/$name.obs" --json "$OUT/$c/$name.json" \
+        --if "$IF_DIR/${name}_L1.sigmf-meta" --if "$IF_DIR/${name}_L2.sigmf-meta" --nav "$SIM/nav.rnx" --marker "${rx:0:4}" \
+        --config "$OUT/$c/receiver.toml" "${sets[@]}" "${wo[@]}" --rinex "$OUT/$c/$name.obs" --json "$OUT/$c/$name.json" \
         2> "$OUT/$c/$name.receiver.log"
       tail -1 "$OUT/$c/$name.receiver.log"
       RX_ARGS[$c]="${RX_ARGS[$c]:-} --rx $rx:$seed=$OUT/$c/$name.obs"
     done
-    rm -f "$OUT/${name}"_L?.sigmf-data
+    [ "$KEEP_IF" = 1 ] || rm -f "$IF_DIR/${name}"_L?.sigmf-data
   done
   first=0
 done
 MADE="$MADE${STATIONS:+, $STATIONS with the first seed}) -> ldrn_receiver --nav NAV --config receiver.toml (24 channels"
 for c in $CONFIGS; do
   # shellcheck disable=SC2086
-  "$BIN/ldrn_receiver_truth" --scenario "$SCEN_FILE" --length "$LENGTH" ${RX_ARGS[$c]} --config "$OUT/$c/receiver.toml" \
+  "$BIN/ldrn_receiver_truth" --scenario "$SCEN_FILE" --length "$LENGTH" ${RX_ARGS[$c]} --config "$OUT/$c/receiver.toml" "${sets[@]}" \
     --calibration-out "$OUT/$c/receiver_calibration.toml" --out-dir "$OUT/$c/truth" \
-    --made-with "$MADE; config $c: $(tr '\n' ' ' < "$OUT/$c/receiver.toml" | sed 's/sbas_prns = \[[0-9,]*\] //')) -> ldrn_receiver_truth --scenario --calibration-out (deploy/experiments/calibrate_receiver.sh)"
+    --made-with "$MADE; config $c: $(tr '\n' ' ' < "$OUT/$c/receiver.toml" | sed 's/sbas_prns = \[[0-9,]*\] //')${EXTRA:+; --set $EXTRA}) -> ldrn_receiver_truth --scenario --calibration-out (deploy/experiments/calibrate_receiver.sh)"
 done
 MERGE_CONFIGS=${MERGE_CONFIGS:-$(for c in $CONFIGS; do [ "$c" = rover_nohc ] || echo "$c"; done)}
 set -- $MERGE_CONFIGS

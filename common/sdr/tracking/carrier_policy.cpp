@@ -102,7 +102,12 @@ CarrierPolicyOutput AdaptiveCarrierLoop::update(const CarrierPolicyInput& in) {
     const auto e = noise_.estimate();
     std::optional<double> n;
     if (e && e->noise_power > 0.0 && e->signal_power >= kSignalWindowSnr * e->noise_power) n = e->noise_power;
-    if (!e || e->signal_power <= kNoiseWindowSnr * e->noise_power) n = m2;
+    // "No estimate" means noise only only over a full window of the estimator: one it reset (a
+    // change of T) holds the signal's power too, and M2 would be taken for the noise (σ then
+    // ≈ |S|/√2: z̄ ≈ 1.4, open loop on a strong signal; docs/receiver.md "L2C under the
+    // adaptive tiers").
+    const bool full = noise_.count() >= opt_.noise_window;
+    if ((!e && full) || (e && e->signal_power <= kNoiseWindowSnr * e->noise_power)) n = m2;
     if (n && *n > 0.0) {
       noise_estimates_.push_back(*n);
       while (noise_estimates_.size() > opt_.noise_history) noise_estimates_.pop_front();

@@ -27,7 +27,10 @@ void CnoEstimator::recompute_sums() {
 
 void CnoEstimator::add(std::complex<double> prompt, double interval_s) {
   if (!(interval_s > 0.0) || !std::isfinite(interval_s)) throw std::invalid_argument("CnoEstimator: interval_s must be > 0");
-  if (filled_ > 0 && interval_s != interval_s_) reset();
+  // A change of T resets; the jitter of one sample in an interval's length (a segment is a whole
+  // number of samples, its code period is not: at 20 ms and 2.1 Msps one interval in about eight
+  // is a sample longer) does not. Compared exactly, every L2C window reset before it was full.
+  if (filled_ > 0 && std::abs(interval_s - interval_s_) > kIntervalTolerance * interval_s_) reset();
   interval_s_ = interval_s;
   const double x = std::norm(prompt);
   const std::size_t k = x_.size();

@@ -32,13 +32,20 @@
 //
 // Failure modes: no estimate until the window is full; none when Ŝ² ≤ 0 or N̂ ≤ 0 (noise only,
 // or an amplitude change within the window): the result is then empty, never a made-up value.
-// A change of T resets the window (the moments of different T do not mix).
+// A change of T by more than kIntervalTolerance (relative) resets the window (the moments of
+// different T do not mix); smaller differences — an interval is a whole number of samples, so its
+// length jitters by one sample (5e-4 of 1 ms at 2.1 Msps, 2.4e-5 of 20 ms) — are the same T
+// (docs/receiver.md "L2C under the adaptive tiers").
 #include <complex>
 #include <cstddef>
 #include <optional>
 #include <vector>
 
 namespace ldrn::sdr::tracking {
+
+// Relative change of the accumulation length that counts as a new T (the power per accumulation
+// scales with T²: 1 % is 2 % in power, below the estimator's own scatter over a window).
+inline constexpr double kIntervalTolerance = 0.01;
 
 struct CnoEstimatorOptions {
   std::size_t window_accumulations = 100;   // K (≥ 2); choose K·T ≈ 1 s (see above)

@@ -45,12 +45,15 @@ struct Scenario {
   std::function<std::optional<double>(double)> aid;   // f̄_D at time t
   std::optional<double> aid_rate_hzps;                // the aid's own rate (default: the truth's)
   int intervals = 500;
+  // Every long_every-th interval is long_by_s longer (a segment is a whole number of samples).
+  int long_every = 0;
+  double long_by_s = 0;
 };
 Trace run(AdaptiveCarrierLoop& loop, const Scenario& s, std::mt19937_64& rng, double f_start_hz) {
   Trace tr;
   double p = 0, t = 0, f = f_start_hz;
   for (int k = 0; k < s.intervals; ++k) {
-    const double T = s.T;
+    const double T = s.long_every > 0 && k % s.long_every == s.long_every - 1 ? s.T + s.long_by_s : s.T;
     const double mean_theta = s.f0_hz * (t + 0.5 * T) + 0.5 * s.rate_hzps * (t * t + t * T + T * T / 3.0);
     const double e = mean_theta - (p + 0.5 * f * T);
     const cd pk = prompt(s.z(k), e, rng);
@@ -315,6 +318,34 @@ TEST(CarrierPolicy, NoiseFloorIsLearntAndHeldThroughAFade) {
   for (int k = 0; k < 99; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal);  // no σ yet
   for (int k = 820; k < 1000; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kOpenLoop) << k;
   for (int k = 1030; k < 1500; ++k) EXPECT_EQ(tr.out[k].tier, CarrierTier::kNominal) << k;
+}
+
+// GPS L2C at 40 dB-Hz (CL at 37 dB-Hz, T_a 20 ms: z ≈ 14), its intervals one sample (at
+// 2.1 Msps) longer every eighth time, as the channel's are: the noise floor is learnt and the
+// loop stays in its nominal tier. Before the fix the M2M4 window restarted at every longer
+// interval, never estimated, and the policy took the window's mean power (signal included) for the
+// noise: σ ≈ 10, z̄ ≈ 1.4, open loop on a strong signal (the vector receiver's L2C phase 4× the
+// scalar one's; docs/receiver.md "L2C under the adaptive tiers").
+TEST(CarrierPolicy, IntervalJitterOfOneSampleKeepsAStrongL2cLoopClosed) {
+  const uint64_t seed = 41;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  CarrierPolicyOptions p = policy();
+  p.noise_window = 50;  // the channel's: about 1 s of 20 ms intervals
+  AdaptiveCarrierLoop loop({}, p);
+  loop.reset(1000.0, 0.0);
+  Scenario s;
+  s.T = 0.02;
+  s.long_every = 8;
+  s.long_by_s = 1.0 / 2.1e6;
+  s.intervals = 1000;
+  s.z = [](int) { return 14.0; };
+  const auto tr = run(loop, s, rng, 1000.0);
+  ASSERT_TRUE(loop.noise_sigma().has_value());
+  EXPECT_NEAR(*loop.noise_sigma(), 1.0, 0.2);
+  int not_nominal = 0;
+  for (const auto& o : tr.out) not_nominal += o.tier != CarrierTier::kNominal;
+  EXPECT_EQ(not_nominal, 0);
 }
 
 // Closed loop through a 1.5 s blockage of a carrier with a 5 Hz/s Doppler ramp: aided and

@@ -100,5 +100,25 @@ TEST(CnoEstimator, WindowAndIntervalHandling) {
   EXPECT_EQ(high, 0);
 }
 
+// An interval is a whole number of samples, its code period is not: a GPS L2C interval (20 ms at
+// 2.1 Msps, 42 000 samples) is one sample longer about every eighth time. That is the same T: the
+// window fills and estimates (compared exactly, it restarted every eighth interval and never gave
+// an estimate: the L2C tiers' noise floor, docs/receiver.md "L2C under the adaptive tiers").
+TEST(CnoEstimator, OneSampleOfJitterInTheIntervalIsTheSameT) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  CnoEstimator est({.window_accumulations = 50});
+  const double T = 0.02, one_sample = 1.0 / 2.1e6;
+  const double a = std::sqrt(2.0 * std::pow(10.0, 3.7) * T);  // 37 dB-Hz, σ = 1 per component
+  for (int k = 0; k < 400; ++k) est.add({a + n(rng), n(rng)}, k % 8 == 3 ? T + one_sample : T);
+  EXPECT_EQ(est.count(), 50U);
+  const auto e = est.estimate();
+  ASSERT_TRUE(e.has_value());
+  EXPECT_NEAR(e->noise_power, 2.0, 0.8);
+  EXPECT_NEAR(e->cn0_dbhz, 37.0, 2.0);
+  est.add({a, 0.0}, 0.9 * T);  // a real change of T still restarts the window
+  EXPECT_EQ(est.count(), 1U);
+}
+
 }  // namespace
 }  // namespace ldrn::sdr::tracking
