@@ -13,6 +13,7 @@ BUILD="${1:-$ROOT/build}"
 LENGTH="${2:-short}"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
-LDRN_BIN="$BUILD/bin" "$ROOT/deploy/experiment.sh" table1 urban-core-drive --length "$LENGTH" --out "$TMP"
+# --no-rtklib: the golden is table1.csv alone (rnx2rtkp's rows, rtklib.csv, are checked by the test).
+LDRN_BIN="$BUILD/bin" "$ROOT/deploy/experiment.sh" table1 urban-core-drive --length "$LENGTH" --no-rtklib --out "$TMP"
 cp "$TMP/table1.csv" "$HERE/table1_urban_$LENGTH.csv"
 echo "refresh_table1.sh: rewrote tests/golden/table1_urban_$LENGTH.csv; review git diff tests/golden"
