@@ -56,6 +56,7 @@ struct Acquirer::Impl {
   int prn = 0;
   double period_s = 1e-3;
   AcqOptions opt;
+  std::optional<CodeWindow> window;  // set_code_window
   int n = 0;
   size_t stride = 0;  // n rounded up to 16 (keeps every stored period spectrum aligned)
   double chips_per_period = 1023;
@@ -171,6 +172,7 @@ struct Acquirer::SearchState {
   bool spectra_ready = false; // the period spectra of groups[group] are computed
   int bins_done = 0;
   double grid_sum = 0;
+  float grid_best = -1;  // the whole grid's peak (= best without a code window)
   float best = -1;
   int best_k = 0;
   double best_f = 0;
@@ -233,9 +235,25 @@ bool Acquirer::advance_search(SearchState& st, int max_bins) const {
     const int order = static_cast<int>(std::lround((b.fd - m.opt.doppler_center_hz) / m.opt.doppler_step_hz));
     const auto sm = detail::acq_sum_max(m.power.data(), n);
     st.grid_sum += sm.sum;
-    if (sm.max > st.best || (sm.max == st.best && order < st.best_bin_order)) {  // first k of the bin's maximum
-      st.best = sm.max;
-      st.best_k = static_cast<int>(std::find(m.power.begin(), m.power.end(), sm.max) - m.power.begin());
+    st.grid_best = std::max(st.grid_best, sm.max);
+    float bin_max = sm.max;
+    int bin_k = -1;  // the first k of the bin's maximum, found below when it is the best so far
+    if (m.window) {  // the window's cells, in increasing k from its start (circular)
+      const int n_i = m.n;
+      const int half = static_cast<int>(std::floor(std::min(m.window->half_width_samples, 0.5 * (n_i - 1))));
+      const int c = static_cast<int>(std::lround(m.window->centre_samples));
+      bin_max = -1;
+      for (int d = -half; d <= half; ++d) {
+        const int k = ((c + d) % n_i + n_i) % n_i;
+        if (m.power[static_cast<size_t>(k)] > bin_max) {
+          bin_max = m.power[static_cast<size_t>(k)];
+          bin_k = k;
+        }
+      }
+    }
+    if (bin_max > st.best || (bin_max == st.best && order < st.best_bin_order)) {  // first k of the bin's maximum
+      st.best = bin_max;
+      st.best_k = bin_k >= 0 ? bin_k : static_cast<int>(std::find(m.power.begin(), m.power.end(), sm.max) - m.power.begin());
       st.best_f = b.fd;
       st.best_bin_order = order;
     }
@@ -255,6 +273,7 @@ AcqResult Acquirer::finish_search(const SearchState& st) const {
   res.prn = m.prn;
   const double mean = st.grid_sum / (static_cast<double>(st.nbins) * m.n);
   res.peak_metric = mean > 0 ? st.best / mean : 0;
+  res.grid_peak_metric = mean > 0 ? st.grid_best / mean : 0;
   res.doppler_hz = st.best_f;
   res.code_phase_samples = st.best_k;
   res.code_phase_chips = st.best_k * m.chips_per_period / m.n;
@@ -294,6 +313,25 @@ gnss::Status Acquirer::set_doppler_window(double center_hz, double max_hz) {
     return gnss::Error{where, "doppler window: max_hz must be >= 0 and max_hz / doppler_step_hz <= 2000"};
   m.opt.doppler_center_hz = center_hz;
   m.opt.doppler_max_hz = max_hz;
+  return {};
+}
+
+gnss::Status Acquirer::set_code_window(std::optional<CodeWindow> w) {
+  auto& m = *impl_;
+  const std::string where = "acquisition:PRN " + std::to_string(m.prn);
+  if (pending_) return gnss::Error{where, "set_code_window during a sliced search"};
+  if (w && (!std::isfinite(w->centre_samples) || !std::isfinite(w->half_width_samples) || !(w->half_width_samples >= 0)))
+    return gnss::Error{where, "code window: finite centre and half width >= 0"};
+  m.window = w;
+  return {};
+}
+
+gnss::Status Acquirer::set_noncoherent(int periods) {
+  auto& m = *impl_;
+  const std::string where = "acquisition:PRN " + std::to_string(m.prn);
+  if (pending_) return gnss::Error{where, "set_noncoherent during a sliced search"};
+  if (periods < 1) return gnss::Error{where, "noncoherent must be >= 1"};
+  m.opt.noncoherent = periods;
   return {};
 }
 

@@ -16,7 +16,9 @@
 // product and inverse FFT per bin, period and component; FFTW plans are cached per size for the
 // process, buffers per Acquirer (reuse one Acquirer across searches to skip its replica FFT).
 // search() is const but uses the Acquirer's scratch: one search at a time per Acquirer.
-// Metric: peak / mean of the whole search grid (same as shared/data acq_*.txt "peak/mean").
+// Metric: peak / mean of the whole search grid (same as shared/data acq_*.txt "peak/mean"); with
+// a code window (set_code_window: a receiver that predicts where the code starts) the peak is the
+// largest cell within the window, over every Doppler bin, and the mean still the whole grid's.
 // Sign convention: input I + jQ with a positive Doppler meaning a carrier above f_centre + f_if.
 #include <complex>
 #include <cstdint>
@@ -30,6 +32,13 @@
 
 namespace ldrn::sdr {
 
+// The code phases a windowed search takes its peak from: the cells k (samples into the period)
+// whose circular distance to centre_samples is at most half_width_samples.
+struct CodeWindow {
+  double centre_samples = 0;
+  double half_width_samples = 0;
+};
+
 struct AcqOptions {
   double sample_rate_hz = 4e6;
   double if_hz = 0.0;
@@ -41,7 +50,8 @@ struct AcqOptions {
 
 struct AcqResult {
   int prn = 0;
-  double peak_metric = 0;        // peak / grid mean
+  double peak_metric = 0;        // peak / grid mean (with a code window: the window's peak)
+  double grid_peak_metric = 0;   // the whole grid's peak / grid mean (= peak_metric without a code window)
   double doppler_hz = 0;         // bin centre of the peak (absolute, incl. doppler_center_hz)
   double code_phase_samples = 0; // delay of the code start within the period, samples
   double code_phase_chips = 0;   // same in chips of the primary code
@@ -63,6 +73,11 @@ class Acquirer {
   // Error (the Acquirer unchanged) for max_hz < 0, more than 2000 half-window bins, or while a
   // sliced search is in progress.
   gnss::Status set_doppler_window(double center_hz, double max_hz);
+  // The peak from a code window only (nullopt: the whole grid, the default), and the code
+  // periods summed (AcqOptions::noncoherent), for the next searches. Errors (the Acquirer
+  // unchanged): a non-finite or negative window, noncoherent < 1, a sliced search in progress.
+  gnss::Status set_code_window(std::optional<CodeWindow> w);
+  gnss::Status set_noncoherent(int periods);
   // Needs noncoherent * period_samples() samples (fewer periods are used if shorter; error if < 1).
   gnss::Result<AcqResult> search(std::span<const std::complex<float>> samples) const;
 

@@ -71,9 +71,11 @@ struct Outcome {
   std::map<gnss::SatId, int> wrong_full_cycle;  // full-cycle epochs with |frac| ≥ 0.1 after the return
 };
 
-Outcome run(const std::vector<Blocked>& blocked, sdr::ReceiverOptions ro, double seconds, uint64_t seed) {
+Outcome run(const std::vector<Blocked>& blocked, sdr::ReceiverOptions ro, double seconds, uint64_t seed,
+            const std::vector<sim::OpenSkyOptions::Fade>& more_fades = {}) {
   SimBand band;
   for (const auto& b : blocked) band.fades.push_back({kStart + kBlockFrom_s, kStart + b.to_s, 80.0, {b.sat}});
+  for (const auto& f : more_fades) band.fades.push_back(f);
   ro.assisted_anchor.enabled = true;
   ro.wipeoff.enabled = true;
   std::unique_ptr<SimLnavSource> source;
@@ -210,6 +212,39 @@ TEST(ReceiverReacquisition, TheDopplerWatchReleasesAFalseLockTheCheckMissed) {
   EXPECT_EQ(u.diag.reacquisition.doppler_watch_releases, 0);
   const auto& f = u.full_cycle_after_s.at(blocked[0].sat);
   EXPECT_TRUE(!f || *f > 3.0) << "the false lock was released without the watch";
+}
+
+// A weak return (issue 10, Show 1: the vector rows' lost returns were the long weak ones): the
+// satellite comes back from an 80 dB blockage at about 34 dB-Hz for the rest of the run. The
+// whole grid's peak (10 periods, threshold 7) does not find it; the narrow search
+// (narrow_threshold 2.5, 40 ms, the ±5-chip window around the predicted code phase) does, and the
+// channel is in full-cycle lock within 2 s of the return with every published full-cycle epoch on
+// the right integer.
+TEST(ReceiverReacquisition, AWeakReturnIsFoundByTheNarrowSearchAndNotByTheWholeGrid) {
+  const sim::OpenSkySource src(bundled_nav_cached(), sky(SimBand{}));
+  const auto sats = sats_by_cn0();
+  ASSERT_GE(sats.size(), 3u);
+  const gnss::SatId weak = sats[2];
+  double cn0 = 0;
+  for (const auto& c : src.channels_at(kStart))
+    if (c.sat == weak && c.sig == gnss::signals::kGpsL1CA) cn0 = c.cn0_dbhz;
+  ASSERT_GT(cn0, 38.0);
+  constexpr double kReturn_s = kBlockFrom_s + 2.0, kRun_s = 22.0;
+  auto run_weak = [&](double narrow_threshold) {
+    sdr::ReceiverOptions ro;
+    ro.reacquisition.enabled = true;
+    ro.reacquisition.narrow_threshold = narrow_threshold;
+    return run({{weak, kReturn_s}}, ro, kRun_s, 61, {{kStart + kReturn_s, kStart + kRun_s, cn0 - 34.0, {weak}}});
+  };
+  const Outcome narrow = run_weak(2.5);
+  EXPECT_GE(narrow.diag.reacquisition.narrow_searches, 1);
+  EXPECT_GE(narrow.diag.reacquisition.narrow_acquisitions, 1);
+  ASSERT_TRUE(narrow.full_cycle_after_s.at(weak));
+  EXPECT_LE(*narrow.full_cycle_after_s.at(weak), 2.0);
+  EXPECT_EQ(narrow.wrong_full_cycle.at(weak), 0);
+  const Outcome whole = run_weak(0.0);
+  EXPECT_EQ(whole.diag.reacquisition.narrow_searches, 0);
+  EXPECT_FALSE(whole.full_cycle_after_s.at(weak)) << *whole.full_cycle_after_s.at(weak);
 }
 
 }  // namespace

@@ -505,6 +505,8 @@ int run(const Args& a) {
                         {"searches", diag.reacquisition.searches},
                         {"acquisitions", diag.reacquisition.acquisitions},
                         {"code_window_misses", diag.reacquisition.code_window_misses},
+                        {"narrow_searches", diag.reacquisition.narrow_searches},
+                        {"narrow_acquisitions", diag.reacquisition.narrow_acquisitions},
                         {"no_prediction", diag.reacquisition.no_prediction},
                         {"predicted_dopplers", diag.reacquisition.predicted_dopplers},
                         {"predicted_symbol_edges", diag.reacquisition.predicted_symbol_edges},

@@ -131,6 +131,10 @@ void load_reacquisition(config::Table t, sdr::ReacquisitionOptions& r) {
   t.get("max_doppler_error_hz", r.max_doppler_error_hz, 1.0, 1000.0);
   t.get("doppler_check_s", r.doppler_check_s, 0.0, 600.0);
   t.get("doppler_watch_s", r.doppler_watch_s, 0.0, 60.0);
+  t.get("narrow_threshold", r.narrow_threshold, 0.0, 1000.0);
+  if (r.narrow_threshold != 0.0 && r.narrow_threshold < 1.2) t.fail("narrow_threshold", "0 (off) or at least 1.2");
+  t.get("narrow_integration_s", r.narrow_integration_s, 0.001, 0.2);
+  t.get("narrow_max_periods", r.narrow_max_periods, 1, 200);
   t.finish();
 }
 

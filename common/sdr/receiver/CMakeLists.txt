@@ -6,3 +6,4 @@ ldrn_library(ldrn_sdr_receiver_io SOURCES streams.cpp realtime.cpp rinex_output.
 ldrn_test(sdr_receiver_realtime_test SOURCES tests/realtime_test.cpp DEPS ldrn_sdr_receiver_io LABELS unit)
 ldrn_test(sdr_receiver_test SOURCES tests/receiver_assistance_test.cpp DEPS ldrn_sdr_receiver LABELS unit)
 target_compile_definitions(sdr_receiver_test PRIVATE LDRN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ldrn_test(sdr_reacquisition_window_test SOURCES tests/reacquisition_window_test.cpp DEPS ldrn_sdr_receiver LABELS unit)

@@ -150,6 +150,26 @@ struct Band {
 
 }  // namespace
 
+double predicted_code_phase_samples(const gnss::GpsTime& t_tx, double code_period_s, double sample_rate_hz, double period_samples) {
+  const double into_s = t_tx - t_tx.rounded(code_period_s);  // [−T/2, T/2]
+  const double to_next_s = into_s <= 0.0 ? -into_s : code_period_s - into_s;
+  const double k = std::fmod(to_next_s * sample_rate_hz, period_samples);
+  return k < 0.0 ? k + period_samples : k;
+}
+
+double code_phase_offset_samples(double found_samples, double predicted_samples, double period_samples) {
+  double d = found_samples - predicted_samples;
+  d -= period_samples * std::round(d / period_samples);
+  return std::abs(d);
+}
+
+int narrow_periods(const ReacquisitionOptions& ro, int noncoherent, double code_period_s) {
+  const int wanted = std::max(noncoherent, static_cast<int>(std::lround(ro.narrow_integration_s / code_period_s)));
+  // The band keeps kRetention_s of samples: a search must fit in 0.2 s of them.
+  const int fits = std::max(1, static_cast<int>(std::floor(0.2 / code_period_s + 1e-9)));
+  return std::max(1, std::min({wanted, ro.narrow_max_periods, fits}));
+}
+
 struct Receiver::Impl {
   // --- push profile (Receiver::set_profile_clock) --------------------------------------------
   std::function<double()> prof_clock;
@@ -412,6 +432,11 @@ struct Receiver::Impl {
       if (&ob == &b) continue;
       for (const auto& o : ob.slots) {
         if (o.ch->spec().sat != c.sat || !(o.ch->spec().signal == gnss::signals::kGpsL1CA)) continue;
+        // Hot re-acquisition (the rover): only from an L1 channel that has the signal now — not
+        // one coasting open loop through the blockage, whose hand-over would time out in pull-in.
+        if (opt.reacquisition.enabled && (o.ch->state() != ChannelState::kTracking || !(o.ch->locked_s() > 0.0) ||
+                                          o.ch->carrier_tier() == tracking::CarrierTier::kOpenLoop))
+          continue;
         const auto edge = o.ch->last_symbol_edge_sample();
         if (!edge || *edge < static_cast<double>(b.window.first_index())) continue;
         ++diag.cross_band_handovers;
@@ -466,6 +491,7 @@ struct Receiver::Impl {
   };
   std::optional<std::optional<VelocityFix>> velocity_cache;  // reset by push()
   bool hot_fault_used = false;  // ReacquisitionOptions::fault_sat
+  std::set<gnss::SatId> l2c_tracked;  // satellites whose L2C channel tracked before a loss
 
   // Without a fix now (too few steady channels: an urban canyon), the last one no older than
   // AssistedAnchorOptions::max_fix_age_s, its σ grown by kMaxAccel_mps2 per second of age.
@@ -582,7 +608,9 @@ struct Receiver::Impl {
     if (!spec) return HotOutcome::kNoPrediction;
     const double fs_b = b.cfg.sample_rate_hz;
     const double t_code = spec->code_period_s;
-    const int64_t need = static_cast<int64_t>(std::ceil(t_code * fs_b)) * opt.acquisition.noncoherent;
+    const bool narrow = ro.narrow_threshold > 0.0;
+    const int periods = narrow ? narrow_periods(ro, opt.acquisition.noncoherent, t_code) : opt.acquisition.noncoherent;
+    const int64_t need = static_cast<int64_t>(std::ceil(t_code * fs_b)) * periods;
     if (end - b.window.first_index() < need) return HotOutcome::kNotYet;
     const int64_t n0 = end - need;
     const auto p = hot_predict(c.sat, c.signal, static_cast<double>(n0));
@@ -594,38 +622,52 @@ struct Receiver::Impl {
     ao.doppler_center_hz = p->doppler_hz;
     ao.doppler_max_hz = std::clamp(3.0 * p->sigma_hz, ro.window_hz, std::max(ro.window_hz, kMaxHotWindow_hz));
     ao.doppler_step_hz = std::min(opt.acquisition.doppler_step_hz, 0.5 / t_code);
-    ao.noncoherent = opt.acquisition.noncoherent;
+    ao.noncoherent = periods;
     const auto key = std::make_pair(c.sat, c.signal);
     auto cached = b.hot_acquirers.find(key);
     if (cached == b.hot_acquirers.end()) {
       auto made = Acquirer::create(c.sat, c.signal, ao);
       if (!made) return HotOutcome::kNoPrediction;
       cached = b.hot_acquirers.emplace(key, std::move(*made)).first;
-    } else if (!cached->second.set_doppler_window(ao.doppler_center_hz, ao.doppler_max_hz).ok()) {
+    } else if (!cached->second.set_doppler_window(ao.doppler_center_hz, ao.doppler_max_hz).ok() ||
+               !cached->second.set_noncoherent(periods).ok()) {
       return HotOutcome::kNoPrediction;
     }
-    const Acquirer* acq = &cached->second;
+    Acquirer* acq = &cached->second;
+    // Where the prediction puts the code: the next code epoch after n0 starts
+    // (T − (t_tx(n0) mod T)) f_s samples later.
+    const double period = static_cast<double>(acq->period_samples());
+    const double predicted = predicted_code_phase_samples(p->t_tx, t_code, fs_b, period);
+    const double half_window = ro.code_window_chips / spec->chip_rate_hz * fs_b;
+    if (!acq->set_code_window(narrow ? std::optional<CodeWindow>(CodeWindow{predicted, half_window}) : std::nullopt).ok())
+      return HotOutcome::kNoPrediction;
     const auto view = b.window.view(n0, end);
     std::vector<std::complex<float>> xf(view.size());
     std::transform(view.begin(), view.end(), xf.begin(), [](std::complex<int16_t> x) { return std::complex<float>(x.real(), x.imag()); });
     const auto r = acq->search(xf);
     ++diag.searches;
     ++diag.reacquisition.searches;
+    if (narrow) ++diag.reacquisition.narrow_searches;
     const double since_s = static_cast<double>(end - c.hot_since_sample) / fs_b;
     const double retry_s = std::min(std::max(ro.retry_s, ro.retry_max_s), ro.retry_s + ro.retry_growth * since_s);
     c.next_try_sample = end + static_cast<int64_t>(std::llround(retry_s * fs_b));
     c.doppler_hint_hz.reset();
-    if (!r || r->peak_metric < ro.threshold) return HotOutcome::kSearched;
-    // The peak must sit where the prediction puts the code: the next code epoch after n0 starts
-    // (T − (t_tx(n0) mod T)) f_s samples later.
-    const double into_s = p->t_tx - p->t_tx.rounded(t_code);  // [−T/2, T/2]
-    const double to_next_s = into_s <= 0.0 ? -into_s : t_code - into_s;
-    const double period = static_cast<double>(acq->period_samples());
-    double d = r->code_phase_samples - std::fmod(to_next_s * fs_b, period);
-    d -= period * std::round(d / period);
-    if (std::abs(d) / fs_b * spec->chip_rate_hz > ro.code_window_chips) {
-      ++diag.reacquisition.code_window_misses;
-      return HotOutcome::kSearched;
+    if (!r) return HotOutcome::kSearched;
+    if (narrow) {
+      // The window's peak (in the window by construction); a stronger whole-grid peak passing
+      // `threshold` elsewhere says the prediction is wrong (or a cross-correlation): not started.
+      if (r->grid_peak_metric >= ro.threshold && r->grid_peak_metric > r->peak_metric) {
+        ++diag.reacquisition.code_window_misses;
+        return HotOutcome::kSearched;
+      }
+      if (r->peak_metric < ro.narrow_threshold) return HotOutcome::kSearched;
+      if (r->grid_peak_metric < ro.threshold) ++diag.reacquisition.narrow_acquisitions;
+    } else {
+      if (r->peak_metric < ro.threshold) return HotOutcome::kSearched;
+      if (code_phase_offset_samples(r->code_phase_samples, predicted, period) / fs_b * spec->chip_rate_hz > ro.code_window_chips) {
+        ++diag.reacquisition.code_window_misses;
+        return HotOutcome::kSearched;
+      }
     }
     if (static_cast<int>(b.slots.size()) >= channel_limit()) return HotOutcome::kSearched;
     HotStart hs;
@@ -1425,7 +1467,10 @@ gnss::Status Receiver::push(int band, int64_t first_index, std::span<const std::
     const auto& spec = it->ch->spec();
     // An L2C hand-over that never pulled in is most likely a satellite without L2C (Block IIR):
     // handed over again only kUnlistedRetryFactor retry periods later.
-    const bool no_l2c = is_gps_l2c(spec.signal) && it->ch->loss_reason() == LossReason::kPullInTimeout;
+    // With hot re-acquisition, not a satellite whose L2C this receiver has tracked before.
+    if (is_gps_l2c(spec.signal) && it->ch->loss_reason() != LossReason::kPullInTimeout) m.l2c_tracked.insert(spec.sat);
+    const bool no_l2c = is_gps_l2c(spec.signal) && it->ch->loss_reason() == LossReason::kPullInTimeout &&
+                        !(m.opt.reacquisition.enabled && m.l2c_tracked.count(spec.sat));
     for (auto& c : b.candidates)
       if (c.sat == spec.sat && c.signal == spec.signal) {
         c.next_try_sample = b.window.end_index() +

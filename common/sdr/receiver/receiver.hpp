@@ -224,6 +224,23 @@ struct ReacquisitionOptions {
   double max_doppler_error_hz = 20.0;  // [1, 1000]
   double doppler_check_s = 2.0;        // [0, 600]; 0: no hot check
   double doppler_watch_s = 0.5;        // [0, 60]; 0: no watch after doppler_check_s
+  // The narrow search (issue 10, Show 1; docs/receiver.md "Re-acquisition from the prediction"):
+  // the receiver predicts where the code starts (above; on the urban drive within a sample of
+  // where the signal is found), so a hot search need only look there. With narrow_threshold > 0
+  // the peak is taken from the code window alone (Acquirer::set_code_window: ± code_window_chips
+  // around the predicted code phase, every Doppler bin) and accepted when it reaches
+  // narrow_threshold × the grid mean, the search summing max(AcquisitionPolicy::noncoherent,
+  // round(narrow_integration_s / T)) code periods (at most narrow_max_periods and 0.2 s). A
+  // whole-grid peak that passes `threshold` outside the window and above the window's peak says
+  // the prediction is wrong: not started, counted as a code-window miss. White noise alone would
+  // allow a far lower threshold (21 cells at K = 40 pass 2.5 with probability 6e-11); real noise
+  // and cross-correlations do not: on the PocketSDR L1 recording the 26 absent PRNs' whole grids
+  // at 40 periods reach 4.18 (acquisition_test PocketSdrRealNarrowWindowThreshold), so the
+  // default is 4 (a C/A signal found from about 35 dB-Hz instead of 37-38 at 7 over 10 periods).
+  // 0: the whole grid's peak must pass `threshold` and lie in the window (before this option).
+  double narrow_threshold = 4.0;       // 0 or [1.2, 1000]
+  double narrow_integration_s = 0.04;  // [0.001, 0.2]
+  int narrow_max_periods = 40;         // [1, 200]
   // Fault injection (tests of the false-lock check only): the first hot start of fault_sat is
   // handed over fault_doppler_offset_hz off the prediction.
   std::optional<gnss::SatId> fault_sat;
@@ -338,6 +355,8 @@ struct ReacquisitionDiagnostics {
   int64_t searches = 0;            // hot searches run
   int64_t acquisitions = 0;        // ... that started a channel
   int64_t code_window_misses = 0;  // peaks above threshold outside the predicted code window
+  int64_t narrow_searches = 0;     // searches with the peak from the code window (narrow_threshold)
+  int64_t narrow_acquisitions = 0; // ... that started a channel whose whole-grid peak was below threshold
   int64_t no_prediction = 0;       // hot periods ended early for want of a prediction (cold back-off)
   int64_t predicted_dopplers = 0;  // channels started on f̄ instead of the bin centre
   int64_t predicted_symbol_edges = 0;
@@ -450,6 +469,18 @@ struct PushProfile {
   std::array<double, kPushPhases> phase_s{};  // by PushPhase, s of the profile clock
   double total_s = 0;                         // the whole push
 };
+
+// Hot re-acquisition's prediction and window (ReacquisitionOptions; pure, for the tests):
+// where the code epoch after a search's first sample starts, given the predicted transmit time
+// t_tx of the signal arriving at that sample — (T − (t_tx mod T)) f_s samples later, modulo the
+// searched period's samples, in [0, period_samples);
+double predicted_code_phase_samples(const gnss::GpsTime& t_tx, double code_period_s, double sample_rate_hz,
+                                    double period_samples);
+// |found − predicted| modulo the period (the nearest way round), samples;
+double code_phase_offset_samples(double found_samples, double predicted_samples, double period_samples);
+// the code periods a narrow search sums: max(noncoherent, round(narrow_integration_s / T)), at
+// most narrow_max_periods and 0.2 s of samples, at least 1.
+int narrow_periods(const ReacquisitionOptions& ro, int noncoherent, double code_period_s);
 
 class Receiver {
  public:

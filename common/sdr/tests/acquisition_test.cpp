@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <set>
 
 #include "common/gnss/constants.hpp"
 #include "common/sdr/acquisition.hpp"
@@ -227,6 +228,55 @@ TEST(Acquisition, ASlicedSearchNeedsOneCodePeriod) {
   EXPECT_FALSE(acq->begin_search(few).ok());
   EXPECT_FALSE(acq->searching());
   EXPECT_FALSE(acq->step_search(5));
+}
+
+}  // namespace
+}  // namespace ldrn::sdr
+
+namespace ldrn::sdr {
+namespace {
+
+// The hot re-acquisition's narrow threshold (receiver.hpp ReacquisitionOptions::narrow_threshold,
+// narrow_integration_s 40 ms, ±5 chips) on real noise and real cross-correlations: the PocketSDR
+// L1 file (4 Msps, 0.5 s). Every PRN not in view, searched over the whole grid (±5 kHz, 250-Hz
+// bins, every code phase: 164000 cells, a superset of any window) at 40 periods, stays below
+// 4.5 (measured 4.18: white noise alone would peak near 2.1, so the default threshold is 4, not
+// 2.5); each satellite in view, windowed at its own code phase, is above 6 (the weakest, G18 at
+// 33.7 dB-Hz in the receiver: 7.05).
+TEST(Acquisition, PocketSdrRealNarrowWindowThreshold) {
+  auto p = shared("if_pocketsdr_samples/L1_20211202_084700_4MHz_IQ.bin");
+  if (p.empty()) GTEST_SKIP() << "shared data if_pocketsdr_samples absent";
+  const auto x = *read_ci8(p, 4 * 40000);
+  const double half = 5.0 / 1.023e6 * 4e6;
+  AcqOptions o;
+  o.noncoherent = 40;
+  const std::set<int> in_view{16, 18, 26, 29, 31, 32};
+  double noise_max = 0;
+  int above_3 = 0;  // PRNs whose grid reaches 3 somewhere
+  for (int prn = 1; prn <= 32; ++prn) {
+    if (in_view.count(prn)) continue;
+    const auto r = Acquirer::create({gnss::System::Gps, prn}, sig::kGpsL1CA, o)->search(x);
+    ASSERT_TRUE(r);
+    noise_max = std::max(noise_max, r->grid_peak_metric);
+    above_3 += r->grid_peak_metric >= 3.0;
+  }
+  o.doppler_max_hz = 0.0;
+  double weakest = 1e9;
+  for (int prn : in_view) {
+    AcqOptions full;
+    full.sample_rate_hz = 4e6;
+    const auto r = *Acquirer::create({gnss::System::Gps, prn}, sig::kGpsL1CA, full)->search(x);
+    auto acq = Acquirer::create({gnss::System::Gps, prn}, sig::kGpsL1CA, o);
+    ASSERT_TRUE(acq->set_doppler_window(r.doppler_hz, 0.0).ok());
+    ASSERT_TRUE(acq->set_code_window(CodeWindow{r.code_phase_samples + 7.0, half}).ok());
+    const auto w = *acq->search(x);
+    EXPECT_LE(std::abs(w.code_phase_samples - r.code_phase_samples), 2.0) << prn;
+    weakest = std::min(weakest, w.peak_metric);
+  }
+  std::printf("absent PRNs, whole grid at 40 periods: max %.2f, %d of 26 grids reach 3; in view: weakest %.2f\n", noise_max,
+              above_3, weakest);
+  EXPECT_LT(noise_max, 4.5);
+  EXPECT_GT(weakest, 6.0);
 }
 
 }  // namespace
