@@ -210,8 +210,12 @@ TEST(ReceiverReacquisition, TheDopplerWatchReleasesAFalseLockTheCheckMissed) {
   ro.reacquisition.doppler_watch_s = 0.0;
   const Outcome u = run(blocked, ro, 21.0, 61);
   EXPECT_EQ(u.diag.reacquisition.doppler_watch_releases, 0);
+  // Without the watch the false lock stays until the loss test (1.5 s of low C/N0) and the hot
+  // search after it: at least a second later than the watch's release (measured 2.2 s against
+  // 1.0 s with the narrow search; 3.2 s with the whole-grid search before it).
   const auto& f = u.full_cycle_after_s.at(blocked[0].sat);
-  EXPECT_TRUE(!f || *f > 3.0) << "the false lock was released without the watch";
+  const double watched = *o.full_cycle_after_s.at(blocked[0].sat);
+  EXPECT_TRUE(!f || *f > watched + 1.0) << "the false lock was released without the watch";
 }
 
 // A weak return (issue 10, Show 1: the vector rows' lost returns were the long weak ones): the
