@@ -79,6 +79,10 @@ std::unique_ptr<World> urban(ReceiverModelKind model, const std::string& cal_fil
   }
   sc->receiver.model = model;
   sc->receiver.calibration_file = cal_file;
+  // The test files' rows are of the default-constructed mode (no wipeoff, scalar fixed: Costas
+  // on every data signal); the scenario's rover runs the wiped vector receiver now.
+  sc->receiver.rover_wipeoff = WipeoffMode::kNone;
+  sc->receiver.rover_carrier = CarrierTracking::kScalarFixed;
   auto w = build_world(*sc, std::nullopt);
   if (!w) {
     ADD_FAILURE() << w.error().message();

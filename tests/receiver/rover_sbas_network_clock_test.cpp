@@ -200,7 +200,7 @@ TEST_F(RoverSbasNetworkClock, TheSbasLagCountsAgainstTheNetworkAndSbasIsWiped) {
 TEST_F(RoverSbasNetworkClock, SamplesAheadOfTheNetworkLeaveEverySbasSymbolLate) {
   const RoverRun r = run_rover(*rec_, false);
   ASSERT_GE(r.epochs, 30);
-  EXPECT_LE(r.sbas_observed, 4);
+  EXPECT_LE(r.sbas_observed, 8);  // ≤ 5 % of the 160 possible (4 GEOs x 5 Hz x 8 s); ≥ 40 with the fix
   EXPECT_GT(r.sbas_missing, 4 * 4 * 500);  // most of the 4 GEOs' symbols over the 8 s
   EXPECT_GT(r.late_asks, 1000);
 }

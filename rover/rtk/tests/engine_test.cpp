@@ -546,6 +546,9 @@ TEST(RtkEngine, WTestExcludesACodeOutlierTheNisTestPasses) {
     RtkOptions off;
     off.float_wtest_max = 0.0;          // the paper's float test
     off.min_ambiguities_to_fix = 1000;  // float solutions only
+    // σ₀/sin(el): the low satellite's outlier then often passes the NIS (the premise below);
+    // RTKLIB's form weights it more and the NIS catches it more often.
+    off.weighting = ElevationWeighting::kInvSin;
     RtkOptions on = off;
     on.float_wtest_max = 4.0;
     RtkEngine e_off(off, sc.nav, sc.base, {}, default_difference_table());
