@@ -24,43 +24,16 @@
 #include <string>
 #include <vector>
 
+#include "csv_rows.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kRepo = fs::path(LDRN_SOURCE_DIR);
 
-using Row = std::map<std::string, std::string>;
+using ldrn::golden_test::Row;
+using ldrn::golden_test::read_csv;
 
-// A CSV with a header line, no quoted commas except in double-quoted fields.
-std::vector<Row> read_csv(const fs::path& p) {
-  std::ifstream in(p);
-  EXPECT_TRUE(in) << p;
-  auto split = [](const std::string& line) {
-    std::vector<std::string> out;
-    std::string cur;
-    bool q = false;
-    for (char c : line) {
-      if (c == '"') q = !q;
-      else if (c == ',' && !q) out.push_back(cur), cur.clear();
-      else cur += c;
-    }
-    out.push_back(cur);
-    return out;
-  };
-  std::string line;
-  std::getline(in, line);
-  const auto head = split(line);
-  std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const auto v = split(line);
-    EXPECT_EQ(v.size(), head.size()) << p << ": " << line;
-    Row r;
-    for (size_t i = 0; i < head.size() && i < v.size(); ++i) r[head[i]] = v[i];
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 const std::set<std::string> kExact{"scenario", "description", "sign_checked", "sign_ok", "epochs", "fixed", "setting"};
 
