@@ -315,15 +315,20 @@ def write_rtklib_csv(path, rows):
                         "" if r["d95_h_m"] is None else f"{r['d95_h_m']:.4f}", r["epochs"], r["fixed"], r["setting"]])
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def add_common_args(ap):
+    """The arguments every experiment on Table 1's machinery takes (table1.py, table2.py)."""
     ap.add_argument("scenario")
     ap.add_argument("--out", required=True)
     ap.add_argument("--length", default="short", choices=["short", "full"])
     ap.add_argument("--seed", type=int)
     ap.add_argument("--profile", default="default", choices=["default", "paper"])
-    ap.add_argument("--rows", default="", help="comma-separated row ids (default: all 15)")
     ap.add_argument("--bin", default=os.environ.get("LDRN_BIN", os.path.join(REPO, "build", "bin")))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    add_common_args(ap)
+    ap.add_argument("--rows", default="", help="comma-separated row ids (default: all 15)")
     ap.add_argument("--keep", action="store_true", help="keep the simulator outputs (default: deleted at the end)")
     ap.add_argument("--reuse", action="store_true",
                     help="reuse DIR's simulator runs and rover antenna table where complete (a run cut short)")

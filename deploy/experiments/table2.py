@@ -119,15 +119,10 @@ def cm(x):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("scenario")
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--length", default="short", choices=["short", "full"])
-    ap.add_argument("--seed", type=int)
-    ap.add_argument("--profile", default="default", choices=["default", "paper"])
+    table1.add_common_args(ap)
     ap.add_argument("--ladder", default=DEFAULT_LADDER)
     ap.add_argument("--reference", default="best", choices=["best"] + [m for _, m in table1.RTKLIB_MODES])
     ap.add_argument("--stop-at-first", action="store_true", help="stop the ladder at the first rung that meets the target")
-    ap.add_argument("--bin", default=os.environ.get("LDRN_BIN", os.path.join(REPO, "build", "bin")))
     ap.add_argument("--keep", action="store_true", help="keep the simulator outputs (default: deleted at the end)")
     ap.add_argument("--reuse", action="store_true", help="reuse DIR's simulator run, antenna table and finished runs")
     a = ap.parse_args()
