@@ -25,6 +25,8 @@ rtk::RtkOptions paper_rtk_options() {
   o.fix_phase_geometry_min = 0.0;
   // Nor a precision condition on a fix's own position covariance.
   o.fix_radius_m = 0.0;
+  // Nor an exclusion order from the failed trial's integers: the score order alone.
+  o.aperture_fit_guided = 0;
   // Nor partial fixing: the whole set of one epoch's ambiguities or nothing.
   o.partial_fix = rtk::PartialFix::kOff;
   // Nor a dynamics-consistency check of a fix, nor a start-of-track test.

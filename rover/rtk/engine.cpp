@@ -386,6 +386,37 @@ std::vector<int> exclusion_order(const DdCandidates& c, const DdSystem& sys) {
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return c.list[a].score < c.list[b].score; });
   return order;
 }
+
+// The aperture exclusion's fit-guided candidates (options.hpp aperture_fit_guided): for the
+// failed trial's ILS best integers `best` of the float solve (ms over sys.ids), the candidates
+// with the largest |w_c|, w_c = uᵀ R_nᵀ (z_n − R_n ň) / ‖R_n u‖, u = +1 on c's DDs and −1 on the
+// DDs c is the reference of (Q⁻¹ = R_nᵀ R_n), those above w_min (the code w-test's z), at most k
+// of them, largest first.
+std::vector<int> fit_guided_candidates(const MixedSolve& ms, const DdSystem& sys, const Eigen::VectorXd& best, int k,
+                                       double w_min) {
+  std::vector<int> out;
+  const int n = ms.n_n;
+  if (k <= 0 || !ms.ok || best.size() != n || static_cast<int>(sys.ids.size()) != n) return out;
+  const Eigen::VectorXd g = ms.R_n.transpose() * (ms.z_n - ms.R_n * best);
+  std::vector<int> cands;
+  for (const auto& id : sys.ids) {
+    for (int c : {id.cand, id.ref_cand})
+      if (c >= 0 && std::find(cands.begin(), cands.end(), c) == cands.end()) cands.push_back(c);
+  }
+  std::vector<std::pair<double, int>> w;
+  for (int c : cands) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+    for (int j = 0; j < n; ++j) {
+      if (sys.ids[static_cast<size_t>(j)].cand == c) u[j] = 1.0;
+      if (sys.ids[static_cast<size_t>(j)].ref_cand == c) u[j] = -1.0;
+    }
+    const double den = (ms.R_n * u).norm();
+    if (den > 0 && std::abs(u.dot(g)) / den > w_min) w.emplace_back(std::abs(u.dot(g)) / den, c);
+  }
+  std::stable_sort(w.begin(), w.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (size_t i = 0; i < w.size() && static_cast<int>(i) < k; ++i) out.push_back(w[i].second);
+  return out;
+}
 }  // namespace
 
 bool RtkEngine::float_search(const DdCandidates& c, const std::vector<nav::SatGeometry>& geo, std::vector<bool>& active,
@@ -801,6 +832,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     if (tr.precision_checked) d.fix_sigma_m = tr.sigma_m;
     if (tr.precision_rejected) d.precision_rejected = true;
   };
+  Eigen::VectorXd last_best;  // the ILS best integers of the last trial (fit-guided exclusion)
   auto try_fix = [&](const FloatSolve& f) -> bool {
     if (!f.passed) {
       d.ils_dim = f.sys.n_phase;
@@ -827,6 +859,7 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     }
     const FixTrial tr = test_fix(f.ms, t, geometry);
     record(tr);
+    last_best = tr.ils_ran ? tr.best : Eigen::VectorXd();
     if (!tr.accepted) return false;
     n_fix = tr.n;
     return true;
@@ -837,7 +870,11 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     bool ok = try_fix(f);
     ++d.aperture_trials;
     if (!ok && f.passed && opt_.aperture_exclusion && opt_.exclusion_depth > 0) {
-      const std::vector<int> order = exclusion_order(cand, f.sys);
+      // The fit-guided candidates first (options.hpp aperture_fit_guided), then the score order.
+      const std::vector<int> guided = fit_guided_candidates(f.ms, f.sys, last_best, opt_.aperture_fit_guided, wtest_threshold_);
+      std::vector<int> order = guided;
+      for (int c : exclusion_order(cand, f.sys))
+        if (std::find(guided.begin(), guided.end(), c) == guided.end()) order.push_back(c);
       const int depth = std::min<int>(opt_.exclusion_depth, static_cast<int>(order.size()));
       for (int i = 0; i < depth && !ok; ++i) {
         std::vector<bool> a = act;
@@ -849,7 +886,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
           ok = true;
           act = a;
           f = std::move(t);
-          d.excluded.push_back({cand.list[order[i]].sat, cand.list[order[i]].freq, "aperture"});
+          const bool by_fit = i < static_cast<int>(guided.size());
+          d.excluded.push_back({cand.list[order[i]].sat, cand.list[order[i]].freq, by_fit ? "aperture_w" : "aperture"});
         }
       }
     }

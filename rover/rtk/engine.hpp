@@ -106,7 +106,7 @@ std::string to_string(FixStatus s);
 struct Exclusion {
   gnss::SatId sat;
   gnss::FreqId freq;
-  std::string stage;  // "float", "float_w" (flagged by the code w-test) or "aperture"
+  std::string stage;  // "float", "float_w" (flagged by the code w-test), "aperture" or "aperture_w" (aperture_fit_guided)
 };
 
 // Post-fit carrier DD residual of a fixed epoch (metres): what the model leaves, e.g. antenna

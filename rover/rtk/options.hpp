@@ -180,6 +180,17 @@ struct RtkOptions {
   // --- integer aperture ---
   double pf_bar = 0.001;            // fixed failure rate of the difference test
   bool aperture_exclusion = true;   // N-choose-1 exclusion on aperture failure (depth as above)
+  // Beyond the paper: the aperture exclusion first tries the satellite-signals the failed trial's
+  // own integers point at, then the score order. For the ILS best ň of the failed full-set trial
+  // and each candidate signal c, the ambiguity-domain w-statistic of "c's carrier is off by a
+  // constant" (a half-cycle or a slip): w_c = uᵀ Q⁻¹ (N̂ − ň) / sqrt(uᵀ Q⁻¹ u), u = +1 on the DDs
+  // of c, −1 on those c is the reference of. A good-C/N0 signal half a cycle off makes every
+  // integer fit badly (q(ň₁) ≈ 0.25 (Q⁻¹)_jj) and ranks high in no quality score, so the scored
+  // order never reaches it. This many of the largest |w_c| above the code w-test's z go first
+  // (0 = off, the paper); they count against exclusion_depth. 1 by default: urban-core-drive full
+  // seed 7 P_V 80.17 → 82.73 %, wrong fixes 18 → 17; held-back seed 21 75.69 → 78.11 %, 221 → 209
+  // (longest wrong run 6.4 → 8.6 s); short seeds and the real bench unchanged (docs/binaries/ldrn_rover.md).
+  int aperture_fit_guided = 1;
   int min_ambiguities_to_fix = 4;   // fewest DD ambiguities to attempt a fix (ours; the paper: 1, no minimum)
   // Beyond the paper: reject a fix whose best integer candidate fits badly, q(ň₁)/n > this
   // (q(ň₁) ~ χ²(n) for the right integers under the model). The difference test alone accepts

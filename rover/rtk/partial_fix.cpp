@@ -80,6 +80,7 @@ FixTrial test_fix(const MixedSolve& ms, const FixTests& t, const std::function<b
   const IlsResult ils = ils_lambda_sqrt_info(ms.n_float, ms.R_n, 2);
   if (!ils.ok) return r;
   r.ils_ran = true;
+  r.best = ils.best;
   r.q1 = ils.q_best;
   r.q2 = ils.q_second;
   r.pf_ils = ils.pf_bootstrap;

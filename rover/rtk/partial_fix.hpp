@@ -83,6 +83,7 @@ struct FixTrial {
   bool precision_checked = false;
   double sigma_m = 0;     // √λ_max of the conditioned position covariance (precision_checked)
   Eigen::VectorXd n;      // the integers b̌₁ (accepted only)
+  Eigen::VectorXd best;   // the ILS best integers (ils_ran), accepted or not
 };
 // The three tests on all ambiguities of ms (a full-set solve or SubsetSolve::ms). `extra`, when
 // given, runs after the difference test and before the precision check (the engine's carrier

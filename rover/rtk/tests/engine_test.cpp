@@ -878,6 +878,9 @@ TEST(RtkEnginePersistent, SlowPhaseDriftDoesNotMakeTheFitTestRefuseTheRightInteg
   // The carried state alone (no epoch-engine fallback), so each epoch's diagnostics are its trial's.
   RtkOptions epoch_fit = l1_only_persistent();
   epoch_fit.persist_epoch_fallback = false;
+  // The fit test alone: the fit-guided aperture exclusion would leave the drifting satellite out
+  // and fix on the rest, which is that option's mechanism, not this one's.
+  epoch_fit.aperture_fit_guided = 0;
   RtkOptions carried_fit = epoch_fit;
   carried_fit.persist_epoch_fit_test = false;
   Scenario s_off;
@@ -1046,6 +1049,59 @@ TEST(RtkEnginePersistent, FixWhosePositionSigmaExceedsTheRadiusIsRefused) {
   }
   EXPECT_GE(from_fallback, 3);
   EXPECT_GE(refused_late, 5);  // the prior's σ grows with the velocity noise: no fix held forever
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
+
+namespace ldrn::rtk {
+namespace {
+
+// --- Beyond the paper: the fit-guided aperture exclusion (RtkOptions::aperture_fit_guided) ---
+
+// An unflagged half-cycle slip on the L1 carrier of a strong, high satellite: no integer vector
+// fits (the fit test refuses every trial that keeps it), and the satellite scores too well for the
+// scored exclusion order to reach it within the depth. The failed trial's own integers point at it.
+TEST(RtkEngine, FitGuidedExclusionFindsAHalfCycleOnAStrongSignalTheScoreOrderNeverReaches) {
+  gnss::SatId bad{};
+  auto half_cycle = [&](int, gnss::ObsEpoch& e) {
+    if (bad.prn == 0) {
+      // The satellite of the second-highest C/N0 with an L1 carrier (the highest may be a reference).
+      std::vector<std::pair<double, gnss::SatId>> by_cn0;
+      for (const auto& s : e.sats)
+        for (const auto& o : s.signals)
+          if (o.sig.band == '1' && o.carrier_cyc && o.cn0_dbhz && s.sat.sys == gnss::System::Gps)
+            by_cn0.emplace_back(*o.cn0_dbhz, s.sat);
+      std::sort(by_cn0.begin(), by_cn0.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      ASSERT_GE(by_cn0.size(), 6u);
+      bad = by_cn0[1].second;
+    }
+    for (auto& s : e.sats)
+      if (s.sat == bad)
+        for (auto& o : s.signals)
+          if (o.sig.band == '1' && o.carrier_cyc) *o.carrier_cyc += 0.5;
+  };
+  RtkOptions off;
+  // A depth the scored order spends on the lowest-scored signals before it reaches the strong one
+  // (on the urban drive the slipped signals are past the default depth of 8).
+  off.exclusion_depth = 3;
+  off.aperture_fit_guided = 0;
+  RtkOptions on = off;
+  on.aperture_fit_guided = 1;
+  Scenario sc_off, sc_on;
+  const RunResult r_off = run(sc_off, off, 15, half_cycle);
+  const RunResult r_on = run(sc_on, on, 15, half_cycle);
+  int fixed_off = 0, fixed_on = 0, found = 0;
+  for (size_t k = 0; k < 15; ++k) {
+    fixed_off += r_off.sols[k].status == FixStatus::kFixed;
+    if (r_on.sols[k].status != FixStatus::kFixed) continue;
+    ++fixed_on;
+    EXPECT_LT(r_on.err_m[k], 0.05) << "epoch " << k;
+    found += has_exclusion(r_on.sols[k].diag, bad, '1', "aperture_w");
+  }
+  EXPECT_LE(fixed_off, 2);        // the scored order alone: the half cycle blocks the fix
+  EXPECT_GE(fixed_on, 12);        // guided: fixed, the slipped signal left out
+  EXPECT_GE(found, 12);
 }
 
 }  // namespace
