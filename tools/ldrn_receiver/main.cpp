@@ -10,6 +10,10 @@
 // LNAV predictions (known ahead), SBAS symbols as observed by the network, each known only once
 // the newest sample's time is past its end + 0.14 s (an upper bound of a GEO's travel time) +
 // --wipeoff-sbas-latency-s (station and network; the receiver's sbas_lag_s must cover it).
+// --wipeoff-sbas-late-fraction F [--wipeoff-sbas-late-span-s S] plays the network's late fused
+// streams: of every PRN's spans of S s of symbols (default 0.05, the stations' batches) a fraction
+// F, drawn by a fixed hash of (PRN, span), never arrives in time (the channel falls back to Costas
+// for them; docs/binaries/network.md "SBAS observations lost with SBAS wipeoff").
 // Needs `--set wipeoff.enabled=true` and a SigMF start time (the sample clock = GPS time).
 // --trace CSV writes every channel's replica (TrackingChannel::snapshot_at) every
 // --trace-interval-s of samples: state, carrier phase, s_θ, half cycle, wipeoff, carrier tier, dated
@@ -78,6 +82,8 @@ struct Args {
   std::string marker = "LDRN";
   std::string wipeoff_symbols, trace;
   double wipeoff_sbas_latency_s = 0.05;
+  double wipeoff_sbas_late_fraction = 0;
+  double wipeoff_sbas_late_span_s = 0.05;
   double trace_interval_s = 0.01;
 };
 
@@ -85,17 +91,30 @@ struct Args {
 class LogWipeoffSource final : public sdr::WipeoffSymbolSource {
  public:
   static constexpr double kGeoTravelMax_s = 0.14;
-  LogWipeoffSource(const rover::NavBitStore& store, double sbas_latency_s) : src_(store), latency_s_(sbas_latency_s) {}
+  LogWipeoffSource(const rover::NavBitStore& store, double sbas_latency_s, double late_fraction = 0, double late_span_s = 0.05)
+      : src_(store), latency_s_(sbas_latency_s), late_fraction_(late_fraction), late_span_s_(late_span_s) {}
   void set_now(const gnss::GpsTime& t) { now_ = t; }
   std::optional<sdr::WipeoffSymbol> symbol_at(const gnss::SatId& sat, const gnss::Signal& sig,
                                               const gnss::GpsTime& t) const override {
     if (sat.sys == gnss::System::Sbas && !(now_ && *now_ - t >= 0.002 + kGeoTravelMax_s + latency_s_)) return std::nullopt;
+    if (sat.sys == gnss::System::Sbas && late_fraction_ > 0 && late(sat, t)) return std::nullopt;
     return src_.symbol_at(sat, sig, t);
   }
 
  private:
+  // The span of t is late: a fixed hash (splitmix64) of (PRN, span index) below the fraction.
+  bool late(const gnss::SatId& sat, const gnss::GpsTime& t) const {
+    const auto span = static_cast<uint64_t>(std::floor((static_cast<double>(t.week()) * 604800.0 + t.tow_s()) / late_span_s_));
+    uint64_t z = span * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(sat.prn) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53 < late_fraction_;
+  }
   rover::NavBitWipeoffSource src_;
   double latency_s_;
+  double late_fraction_;
+  double late_span_s_;
   std::optional<gnss::GpsTime> now_;
 };
 
@@ -324,7 +343,11 @@ int run(const Args& a) {
     if (!bands.front().start_time) return fail("--wipeoff-symbols: the first stream has no start time (SigMF)");
     auto n = load_symbol_log(a.wipeoff_symbols, symbol_store);
     if (!n) return fail(n.error().message());
-    wipeoff_source.emplace(symbol_store, a.wipeoff_sbas_latency_s);
+    if (!(a.wipeoff_sbas_late_fraction >= 0 && a.wipeoff_sbas_late_fraction <= 1))
+      return fail("--wipeoff-sbas-late-fraction: must be in [0, 1]");
+    if (!(a.wipeoff_sbas_late_span_s >= 0.002 && a.wipeoff_sbas_late_span_s <= 60))
+      return fail("--wipeoff-sbas-late-span-s: must be in [0.002, 60]");
+    wipeoff_source.emplace(symbol_store, a.wipeoff_sbas_latency_s, a.wipeoff_sbas_late_fraction, a.wipeoff_sbas_late_span_s);
     (*rx)->set_wipeoff_source(&*wipeoff_source);
     std::fprintf(stderr, "ldrn_receiver: %d symbol streams from %s\n", *n, a.wipeoff_symbols.c_str());
   }
@@ -612,6 +635,11 @@ int main(int argc, char** argv) {
                  "observed (needs --set wipeoff.enabled=true)");
   app.add_option("--wipeoff-sbas-latency-s", a.wipeoff_sbas_latency_s,
                  "with --wipeoff-symbols: an SBAS symbol is known this long after it reached the network (default 0.05)");
+  app.add_option("--wipeoff-sbas-late-fraction", a.wipeoff_sbas_late_fraction,
+                 "with --wipeoff-symbols: this fraction of every PRN's SBAS symbol spans never arrives in time (the network's "
+                 "late fused streams; default 0)");
+  app.add_option("--wipeoff-sbas-late-span-s", a.wipeoff_sbas_late_span_s,
+                 "with --wipeoff-sbas-late-fraction: the span length, s (default 0.05: the stations' batches)");
   app.add_option("--trace", a.trace, "CSV: every channel's replica every --trace-interval-s (tools/receiver_truth --trace)");
   app.add_option("--trace-interval-s", a.trace_interval_s, "trace grid, s of samples (default 0.01)");
   CLI11_PARSE(app, argc, argv);

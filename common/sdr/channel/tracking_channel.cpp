@@ -38,6 +38,7 @@ const char* to_string(LossReason r) {
     case LossReason::kPullInTimeout: return "pull-in timeout";
     case LossReason::kLowCn0: return "low C/N0";
     case LossReason::kLowLockStatistic: return "low lock statistic";
+    case LossReason::kOpenLoopOutage: return "open-loop outage";
   }
   return "?";
 }
@@ -674,7 +675,16 @@ struct TrackingChannel::Impl {
     acc_n = 0;
     const bool bad = (cn0 && *cn0 < opt.loss_cn0_dbhz) || (lock_stat && *lock_stat < opt.loss_lock_min);
     bad_s = bad ? bad_s + t_s : 0.0;
-    if (bad_s > loss_limit_s()) lose(cn0 && *cn0 < opt.loss_cn0_dbhz ? LossReason::kLowCn0 : LossReason::kLowLockStatistic);
+    // The aid bridges a blockage for aided_loss_after_s of open loop, not longer: on noise the
+    // estimates flicker above the loss floors now and then (C/N0 of M2M4 on noise, a Costas s_θ
+    // folded to Re ≥ 0 reads ≈ 0.7), each reset bad_s, and a channel open loop on its aid stayed
+    // "tracking" through blockages of a minute (docs/receiver.md "The aided outage limit").
+    outage_open_s = !aided_outage ? 0.0 : outage_open_s + (carrier_open_loop() ? t_s : 0.0);
+    if (bad_s > loss_limit_s()) {
+      lose(cn0 && *cn0 < opt.loss_cn0_dbhz ? LossReason::kLowCn0 : LossReason::kLowLockStatistic);
+    } else if (outage_open_s > opt.aided_loss_after_s) {
+      lose(LossReason::kOpenLoopOutage);
+    }
   }
 
   // --- Data wipeoff (header: "Data wipeoff") ---------------------------------------------------
@@ -920,6 +930,7 @@ struct TrackingChannel::Impl {
     return o.frequency_hz;
   }
   bool aided_outage = false;
+  double outage_open_s = 0;     // open-loop time within the current aided outage (the loss test)
   double pending_jump_cyc = 0;  // the relock jump of this interval: its prompt is rotated with it for s_θ
   bool carrier_open_loop() const { return carrier && state == ChannelState::kTracking && tier == tracking::CarrierTier::kOpenLoop; }
   double loss_limit_s() const { return aided_outage ? opt.aided_loss_after_s : opt.loss_after_s; }

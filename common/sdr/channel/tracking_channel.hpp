@@ -49,8 +49,10 @@
 //             edges (SBAS 10 ms) on atan2.
 //   C/N0      is the whole signal's: the tracked component's estimate + 10 log10(1/power share)
 //             (E1-B/E1-C and CM/CL carry half each), over about 0.2 s of intervals (2 s at 20 ms).
-//   kLost     C/N0 below loss_cn0_dbhz or s_θ below loss_lock_min for loss_after_s. The receiver
-//             releases the channel and re-acquires near the last Doppler.
+//   kLost     C/N0 below loss_cn0_dbhz or s_θ below loss_lock_min for loss_after_s (in an aided
+//             outage aided_loss_after_s), or more than aided_loss_after_s of open loop on the aid
+//             in one aided outage. The receiver releases the channel and re-acquires near the
+//             last Doppler.
 //
 // Measurement instants: the channel keeps the NCO state at the start of its recent segments, so
 // the receiver can ask for the replica's code and carrier phase at any sample instant they cover
@@ -84,7 +86,7 @@ const char* to_string(ChannelState s);
 enum class WipeoffMode { kNone, kPredicted, kObserved, kOwnDecisions };
 const char* to_string(WipeoffMode m);
 
-enum class LossReason { kNone, kPullInTimeout, kLowCn0, kLowLockStatistic };
+enum class LossReason { kNone, kPullInTimeout, kLowCn0, kLowLockStatistic, kOpenLoopOutage };
 const char* to_string(LossReason r);
 
 struct ChannelOptions {
@@ -121,7 +123,10 @@ struct ChannelOptions {
   // (tracking/carrier_policy.hpp, aid_step_gain): 0 the loop's own NCO, 1 closed around f̄_D.
   double carrier_aid_step_gain = 0.0;
   // While open loop on an aid the loss test waits this long instead of loss_after_s: the aid
-  // bridges a blockage.
+  // bridges a blockage. It is also the longest open-loop time of one aided outage (from its first
+  // open-loop interval until the loop is nominal and phase locked again; reduced-tier intervals
+  // hold the count): beyond it the channel is lost (kOpenLoopOutage) whatever C/N0 and s_θ read,
+  // since on noise they flicker above the loss floors.
   double aided_loss_after_s = 6.0;
   // Code loop bandwidth by mode (the paper's four): pre-lock (pull-in, above), first and second
   // post-lock transients, steady state. A phase trauma (s_θ below coherent_lock_min) restarts
