@@ -29,8 +29,10 @@ void load_vector_filter(config::Table t, vector_tracking::VectorFilterOptions& v
     t.get("dynamics", d);
     if (d == "constant_velocity") v.dynamics = vector_tracking::Dynamics::kConstantVelocity;
     else if (d == "constant_acceleration") v.dynamics = vector_tracking::Dynamics::kConstantAcceleration;
-    else t.fail("dynamics", "must be constant_velocity or constant_acceleration");
+    else if (d == "singer") v.dynamics = vector_tracking::Dynamics::kSinger;
+    else t.fail("dynamics", "must be constant_velocity, constant_acceleration or singer");
   }
+  t.get("accel_time_constant_s", v.accel_time_constant_s, 0.01, 1e3);
   t.get("accel_psd_m2ps3", v.accel_psd_m2ps3, 0.0, 1e4);
   t.get("jerk_psd_m2ps5", v.jerk_psd_m2ps5, 0.0, 1e6);
   t.get("initial_accel_sigma_mps2", v.initial_accel_sigma_mps2, 0.0, 1e3);

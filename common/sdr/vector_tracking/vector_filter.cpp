@@ -107,13 +107,30 @@ std::optional<VectorState> VectorFilter::state() const {
   return s;
 }
 
+VectorFilter::AccelCoeffs VectorFilter::accel_coeffs(double dt) const {
+  if (opt_.dynamics == Dynamics::kConstantVelocity) return {0.0, 0.0, 1.0};
+  if (opt_.dynamics == Dynamics::kConstantAcceleration) return {0.5 * dt * dt, dt, 1.0};
+  // Singer: ȧ = −a/τ + w. a(Δt) = e^{−Δt/τ} a, v gains a τ (1 − e^{−Δt/τ}), r a τ² (Δt/τ − 1 + e^{−Δt/τ}).
+  const double tau = opt_.accel_time_constant_s, x = dt / tau, e = std::exp(-x);
+  // For small Δt/τ the closed forms cancel: their series (to x³) instead.
+  if (std::abs(x) < 1e-4) return {dt * dt * (0.5 - x / 6.0), dt * (1.0 - 0.5 * x), e};
+  return {tau * tau * (x - 1.0 + e), tau * (1.0 - e), e};
+}
+
+double VectorFilter::singer_variance_scale(double dt) const {
+  const double y = 2.0 * std::abs(dt) / opt_.accel_time_constant_s;
+  return y < 1e-6 ? 1.0 : (1.0 - std::exp(-y)) / y;
+}
+
 Eigen::MatrixXd VectorFilter::transition(double dt) const {
   const auto n = x_.size();
   Eigen::MatrixXd F = Eigen::MatrixXd::Identity(n, n);
   F.block<3, 3>(kR, kV) = dt * Eigen::Matrix3d::Identity();
-  if (opt_.dynamics == Dynamics::kConstantAcceleration) {
-    F.block<3, 3>(kR, kA) = 0.5 * dt * dt * Eigen::Matrix3d::Identity();
-    F.block<3, 3>(kV, kA) = dt * Eigen::Matrix3d::Identity();
+  if (opt_.dynamics != Dynamics::kConstantVelocity) {
+    const AccelCoeffs c = accel_coeffs(dt);
+    F.block<3, 3>(kR, kA) = c.r * Eigen::Matrix3d::Identity();
+    F.block<3, 3>(kV, kA) = c.v * Eigen::Matrix3d::Identity();
+    F.block<3, 3>(kA, kA) = c.a * Eigen::Matrix3d::Identity();
   }
   F(kB, kD) = dt;
   return F;
@@ -124,15 +141,20 @@ Eigen::MatrixXd VectorFilter::process_noise(double dt) const {
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n, n);
   const double qa = opt_.accel_psd_m2ps3, qb = opt_.clock_bias_psd_m2ps, qd = opt_.clock_drift_psd_m2ps3;
   const double dt2 = dt * dt, dt3 = dt2 * dt, dt4 = dt3 * dt, dt5 = dt4 * dt;
-  if (opt_.dynamics == Dynamics::kConstantAcceleration) {
+  if (opt_.dynamics != Dynamics::kConstantVelocity) {
     const double qj = opt_.jerk_psd_m2ps5;
+    // Singer: the white-jerk Q with the acceleration's row and column scaled by √s, s = (1 −
+    // e^{−2Δt/τ})/(2Δt/τ) (1 for Δt ≪ τ; the acceleration variance then saturates at q_j τ/2,
+    // its stationary value, instead of growing as q_j Δt through a coast). D Q D stays PSD.
+    const double s = opt_.dynamics == Dynamics::kSinger ? singer_variance_scale(dt) : 1.0;
+    const double rs = std::sqrt(s);
     for (int k = 0; k < 3; ++k) {
       Q(kR + k, kR + k) = qj * dt5 / 20.0;
       Q(kR + k, kV + k) = Q(kV + k, kR + k) = qj * dt4 / 8.0;
-      Q(kR + k, kA + k) = Q(kA + k, kR + k) = qj * dt3 / 6.0;
+      Q(kR + k, kA + k) = Q(kA + k, kR + k) = rs * qj * dt3 / 6.0;
       Q(kV + k, kV + k) = qj * dt3 / 3.0;
-      Q(kV + k, kA + k) = Q(kA + k, kV + k) = qj * dt2 / 2.0;
-      Q(kA + k, kA + k) = qj * dt;
+      Q(kV + k, kA + k) = Q(kA + k, kV + k) = rs * qj * dt2 / 2.0;
+      Q(kA + k, kA + k) = s * qj * dt;
     }
   } else {
     for (int k = 0; k < 3; ++k) {
@@ -328,7 +350,7 @@ bool VectorFilter::initialise(const gnss::ObsEpoch& e, UpdateDiagnostics& d) {
   }
   // Acceleration (constant-acceleration model only; the NCV model keeps it at 0 with no
   // variance, decoupled): unknown within the vehicle's range.
-  if (opt_.dynamics == Dynamics::kConstantAcceleration)
+  if (opt_.dynamics != Dynamics::kConstantVelocity)
     for (int k = 0; k < 3; ++k) P_(kA + k, kA + k) = opt_.initial_accel_sigma_mps2 * opt_.initial_accel_sigma_mps2;
   t_ = e.time;
   last_update_ = e.time;
@@ -431,8 +453,9 @@ std::optional<DopplerPrediction> VectorFilter::predict_doppler(const gnss::SatId
   const double k = -sig.carrier_hz() / kC;
   auto at = [&](double dt, Eigen::RowVectorXd* Hout) -> std::optional<double> {
     const gnss::Vec3 a = x_.segment<3>(kA);
-    const gnss::Vec3 r = x_.segment<3>(kR) + dt * x_.segment<3>(kV) + 0.5 * dt * dt * a;
-    const gnss::Vec3 v = x_.segment<3>(kV) + dt * a;
+    const AccelCoeffs c = accel_coeffs(dt);
+    const gnss::Vec3 r = x_.segment<3>(kR) + dt * x_.segment<3>(kV) + c.r * a;
+    const gnss::Vec3 v = x_.segment<3>(kV) + c.v * a;
     const double b = x_(kB) + dt * x_(kD);
     const auto g = geometry(sat_states_, sat, t_ + dt, r, b, false);
     if (!g) return std::nullopt;

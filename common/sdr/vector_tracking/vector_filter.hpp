@@ -83,20 +83,25 @@ using SatStateFn = std::function<std::optional<nav::SatState>(const gnss::SatId&
 // From a nav store (healthy records only); the store must outlive the function.
 SatStateFn sat_states_from(const nav::NavStore& nav);
 
-enum class Dynamics { kConstantVelocity, kConstantAcceleration };
+enum class Dynamics { kConstantVelocity, kConstantAcceleration, kSinger };
 
 struct VectorFilterOptions {
   // NCV by default: NCA extrapolates its acceleration estimate through a coast (every channel
   // faded: measured on a static antenna's 5 s fade, hundreds of slips against none with NCV;
   // docs/receiver.md "Vector tracking on a moving rover"); NCA is the better f̄_D while updates
   // arrive (AidFollowsACarInTown) but needs an acceleration that decays in a coast (Singer) first.
-  Dynamics dynamics = Dynamics::kConstantVelocity;
+  Dynamics dynamics = Dynamics::kSinger;
   double accel_psd_m2ps3 = 4.0;        // q_a (NCV): a car in town (σ_a ~ 2 m/s² over a second)
   // q_j (NCA): a white-jerk PSD for a car in town: its acceleration (1.2 m/s² longitudinal,
   // 2.3 m/s² in a 4 m/s turn of 7 m radius: sim/scenarios/urban-core-drive.toml; 2-3 m/s² is
   // ordinary urban driving) changes by ~2 m/s² within ~1 s, σ_a(1 s) = √(q_j·1 s) ≈ 2 m/s²
   // → q_j ≈ 4 m²/s⁵; chosen by a sweep on the simulator (docs/receiver.md).
   double jerk_psd_m2ps5 = 4.0;
+  // Singer (kSinger): the acceleration a first-order Gauss-Markov process of time constant τ
+  // (ȧ = −a/τ + w, w the white jerk of q_j): NCA while updates arrive (Δt = 0.2 s ≪ τ), but in a
+  // coast the extrapolated acceleration decays (the velocity gains at most a·τ) and its variance
+  // saturates at q_j·τ/2. > 0.
+  double accel_time_constant_s = 1.0;
   double initial_accel_sigma_mps2 = 3.0;  // NCA: the acceleration's prior σ per axis at a (re)start
   double clock_bias_psd_m2ps = 0.01;   // q_b
   double clock_drift_psd_m2ps3 = 0.04; // q_d
@@ -180,6 +185,12 @@ class VectorFilter {
  private:
   struct Row;
   void propagate(const gnss::GpsTime& t);
+  // The acceleration's coefficients over Δt in r, v and a (NCV: none; NCA: Δt²/2, Δt, 1; Singer: above).
+  struct AccelCoeffs {
+    double r = 0, v = 0, a = 1;
+  };
+  AccelCoeffs accel_coeffs(double dt) const;
+  double singer_variance_scale(double dt) const;
   Eigen::MatrixXd transition(double dt) const;
   Eigen::MatrixXd process_noise(double dt) const;
   int bias_index(const gnss::Signal& sig, bool create);

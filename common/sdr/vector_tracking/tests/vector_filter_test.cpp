@@ -426,5 +426,53 @@ TEST(VectorFilter, AidFollowsACarInTown) {
   EXPECT_GT(b.rms_hz, bound_hz);
 }
 
+// The coast after an acceleration, as a blockage on the urban drive gives it: the car accelerates
+// at 1.2 m/s² (CityDrive, 4 → 10 m/s) and the updates stop the instant it starts to cruise
+// (u = 5 s), for coast_s. The largest |f̄_D error| over the satellites at the end of the coast.
+double coast_error_hz(const VectorFilterOptions& opt, double coast_s) {
+  EpochGen gen(31);
+  gen.truth.make_city(30.0);
+  VectorFilter f(opt, [&](const gnss::SatId& s, const gnss::GpsTime& t) { return gen.sky.state(s, t); });
+  const auto e0 = gen.epoch(0.0);
+  for (int k = 0; k <= 125; ++k) f.update(gen.epoch(0.2 * k));  // to t = 25 s: u = 5 s of the second lap
+  double worst = 0;
+  for (const auto& so : e0.sats)
+    if (const auto p = f.predict_doppler(so.sat, so.signals[0].sig, gen.tag(25.0 + coast_s)))
+      worst = std::max(worst, std::abs(p->doppler_hz - gen.true_doppler(so.sat, so.signals[0].sig, 25.0 + coast_s)));
+  return worst;
+}
+
+// The Singer model (the default since docs/receiver.md "L2C slips traced"): on the car in town it
+// follows the accelerations as NCA does (the bound of AidFollowsACarInTown, a tenth of
+// a_max·0.2 s/λ), where the old default NCV lags them — the L2C open-loop drifts of 1.4-2 Hz on
+// the IF were that lag; through a coast it forgets its acceleration: after 3 s without updates
+// following a 1.2 m/s² acceleration that stopped, NCA extrapolates a·3 s (3.6 m/s, ~19 Hz at L1
+// on a satellite along the track), Singer at most a·τ·(1 − e^{−3 s/τ}). Fails on the old
+// default (NCV) and on NCA.
+TEST(VectorFilter, DefaultSingerFollowsTheCarAndForgetsItsAccelerationInACoast) {
+  VectorFilterOptions def;
+  ASSERT_EQ(def.dynamics, Dynamics::kSinger);
+  def.troposphere = false;
+  def.pseudorange_sigma_floor_m = 1.0;
+  def.pseudorange_sigma_ref_m = 0.1;
+  def.doppler_sigma_ref_hz = 0.1;
+  VectorFilterOptions nca = def, ncv = def;
+  nca.dynamics = Dynamics::kConstantAcceleration;
+  ncv.dynamics = Dynamics::kConstantVelocity;
+  const double bound_hz = 0.1 * CityDrive::max_accel_mps2() * 0.2 / kG1C.wavelength_m();
+  const AidScore a = city_aid_score(def, 28), b = city_aid_score(ncv, 28);
+  const double ca = coast_error_hz(def, 3.0), cn = coast_error_hz(nca, 3.0);
+  const double singer_bound_hz =
+      CityDrive::kAccel_mps2 * def.accel_time_constant_s * (1.0 - std::exp(-3.0 / def.accel_time_constant_s)) / kG1C.wavelength_m();
+  std::printf("Singer (tau %.1f s): city aid rms %.3f Hz (NCV %.3f; bound %.3f), within 3 sigma %.3f; after a 3 s coast "
+              "%.2f Hz (NCA %.2f Hz; a tau (1 - e^-3/tau) / lambda = %.2f Hz)\n",
+              def.accel_time_constant_s, a.rms_hz, b.rms_hz, bound_hz, a.within_3sigma, ca, cn, singer_bound_hz);
+  EXPECT_LT(a.rms_hz, bound_hz);
+  EXPECT_GE(a.within_3sigma, 0.95);
+  EXPECT_GT(b.rms_hz, bound_hz);
+  EXPECT_LT(ca, 1.2 * singer_bound_hz);
+  EXPECT_GT(cn, 2.0 * ca);
+}
+
 }  // namespace
 }  // namespace ldrn::sdr::vector_tracking
