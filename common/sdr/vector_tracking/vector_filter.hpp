@@ -16,13 +16,19 @@
 // Process model over Δt (per axis; Brown & Hwang, "Introduction to Random Signals and Applied
 // Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4), one of two dynamics models
 // (VectorFilterOptions::dynamics):
-//   nearly constant velocity (NCV, the default; white acceleration of PSD q_a, m²/s³):
+//   nearly constant velocity (NCV; white acceleration of PSD q_a, m²/s³):
 //   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]
 //   nearly constant acceleration (NCA; white jerk of PSD q_j, m²/s⁵; Bar-Shalom, Li &
 //   Kirubarajan, "Estimation with Applications to Tracking and Navigation", 2001, §6.2.3):
 //   [r; v; a]: F = [1 Δt Δt²/2; 0 1 Δt; 0 0 1],
 //              Q = q_j·[Δt⁵/20 Δt⁴/8 Δt³/6; Δt⁴/8 Δt³/3 Δt²/2; Δt³/6 Δt²/2 Δt]
-//   The acceleration states a_ecef_mps2 (3) exist in both; NCV keeps them at zero with no
+//   Singer (the default; Bar-Shalom et al. §8.2.3): the acceleration a first-order Gauss-Markov
+//   process of time constant τ, ȧ = −a/τ + w (w the white jerk of q_j), x = Δt/τ:
+//   F = [1 Δt τ²(x − 1 + e^{−x}); 0 1 τ(1 − e^{−x}); 0 0 e^{−x}], Q = NCA's with the
+//   acceleration's row and column scaled by √s, s = (1 − e^{−2x})/(2x): NCA for Δt ≪ τ (the 0.2 s
+//   updates), while in a coast the extrapolated acceleration decays (the velocity gains at most
+//   a·τ) and its variance saturates at q_j τ/2.
+//   The acceleration states a_ecef_mps2 (3) exist in all three; NCV keeps them at zero with no
 //   variance (decoupled: the NCV filter is the one of three position/velocity axes).
 //   Why NCA on a car: between two updates (0.2 s) the aid f̄_D is extrapolated by the model; NCV
 //   extrapolates a constant velocity, so on a car turning at 4 m/s on a 7 m radius (2.3 m/s²,
@@ -86,10 +92,12 @@ SatStateFn sat_states_from(const nav::NavStore& nav);
 enum class Dynamics { kConstantVelocity, kConstantAcceleration, kSinger };
 
 struct VectorFilterOptions {
-  // NCV by default: NCA extrapolates its acceleration estimate through a coast (every channel
-  // faded: measured on a static antenna's 5 s fade, hundreds of slips against none with NCV;
-  // docs/receiver.md "Vector tracking on a moving rover"); NCA is the better f̄_D while updates
-  // arrive (AidFollowsACarInTown) but needs an acceleration that decays in a coast (Singer) first.
+  // Singer by default (docs/receiver.md "L2C slips traced"): NCV lags a car's accelerations (the
+  // aid a staircase between updates: the open-loop drifts of 1.4-2 Hz that were most of the
+  // urban drive's L2C slips), NCA extrapolates its acceleration estimate through a coast (every
+  // channel faded: measured on a static antenna's 5 s fade, hundreds of slips against none with
+  // NCV; "Vector tracking on a moving rover"); Singer is NCA's aid while updates arrive
+  // (AidFollowsACarInTown's bound) and forgets the acceleration in a coast.
   Dynamics dynamics = Dynamics::kSinger;
   double accel_psd_m2ps3 = 4.0;        // q_a (NCV): a car in town (σ_a ~ 2 m/s² over a second)
   // q_j (NCA): a white-jerk PSD for a car in town: its acceleration (1.2 m/s² longitudinal,
@@ -161,7 +169,7 @@ struct VectorState {
   gnss::GpsTime t;
   gnss::Vec3 r_ecef_m{0, 0, 0};
   gnss::Vec3 v_ecef_mps{0, 0, 0};
-  gnss::Vec3 a_ecef_mps2{0, 0, 0};  // NCA; zero with NCV
+  gnss::Vec3 a_ecef_mps2{0, 0, 0};  // NCA and Singer; zero with NCV
   double clock_bias_m = 0;
   double clock_drift_mps = 0;
   std::map<gnss::Signal, double> inter_signal_bias_m;
