@@ -16,13 +16,19 @@
 // Process model over Δt (per axis; Brown & Hwang, "Introduction to Random Signals and Applied
 // Kalman Filtering", 4th ed., §9.3 and the two-state clock of §9.4), one of two dynamics models
 // (VectorFilterOptions::dynamics):
-//   nearly constant velocity (NCV, the default; white acceleration of PSD q_a, m²/s³):
+//   nearly constant velocity (NCV; white acceleration of PSD q_a, m²/s³):
 //   [r; v]: F = [1 Δt; 0 1], Q = q_a·[Δt³/3 Δt²/2; Δt²/2 Δt]
 //   nearly constant acceleration (NCA; white jerk of PSD q_j, m²/s⁵; Bar-Shalom, Li &
 //   Kirubarajan, "Estimation with Applications to Tracking and Navigation", 2001, §6.2.3):
 //   [r; v; a]: F = [1 Δt Δt²/2; 0 1 Δt; 0 0 1],
 //              Q = q_j·[Δt⁵/20 Δt⁴/8 Δt³/6; Δt⁴/8 Δt³/3 Δt²/2; Δt³/6 Δt²/2 Δt]
-//   The acceleration states a_ecef_mps2 (3) exist in both; NCV keeps them at zero with no
+//   Singer (the default; Bar-Shalom et al. §8.2.3): the acceleration a first-order Gauss-Markov
+//   process of time constant τ, ȧ = −a/τ + w (w the white jerk of q_j), x = Δt/τ:
+//   F = [1 Δt τ²(x − 1 + e^{−x}); 0 1 τ(1 − e^{−x}); 0 0 e^{−x}], Q = NCA's with the
+//   acceleration's row and column scaled by √s, s = (1 − e^{−2x})/(2x): NCA for Δt ≪ τ (the 0.2 s
+//   updates), while in a coast the extrapolated acceleration decays (the velocity gains at most
+//   a·τ) and its variance saturates at q_j τ/2.
+//   The acceleration states a_ecef_mps2 (3) exist in all three; NCV keeps them at zero with no
 //   variance (decoupled: the NCV filter is the one of three position/velocity axes).
 //   Why NCA on a car: between two updates (0.2 s) the aid f̄_D is extrapolated by the model; NCV
 //   extrapolates a constant velocity, so on a car turning at 4 m/s on a 7 m radius (2.3 m/s²,
@@ -83,20 +89,27 @@ using SatStateFn = std::function<std::optional<nav::SatState>(const gnss::SatId&
 // From a nav store (healthy records only); the store must outlive the function.
 SatStateFn sat_states_from(const nav::NavStore& nav);
 
-enum class Dynamics { kConstantVelocity, kConstantAcceleration };
+enum class Dynamics { kConstantVelocity, kConstantAcceleration, kSinger };
 
 struct VectorFilterOptions {
-  // NCV by default: NCA extrapolates its acceleration estimate through a coast (every channel
-  // faded: measured on a static antenna's 5 s fade, hundreds of slips against none with NCV;
-  // docs/receiver.md "Vector tracking on a moving rover"); NCA is the better f̄_D while updates
-  // arrive (AidFollowsACarInTown) but needs an acceleration that decays in a coast (Singer) first.
-  Dynamics dynamics = Dynamics::kConstantVelocity;
+  // Singer by default (docs/receiver.md "L2C slips traced"): NCV lags a car's accelerations (the
+  // aid a staircase between updates: the open-loop drifts of 1.4-2 Hz that were most of the
+  // urban drive's L2C slips), NCA extrapolates its acceleration estimate through a coast (every
+  // channel faded: measured on a static antenna's 5 s fade, hundreds of slips against none with
+  // NCV; "Vector tracking on a moving rover"); Singer is NCA's aid while updates arrive
+  // (AidFollowsACarInTown's bound) and forgets the acceleration in a coast.
+  Dynamics dynamics = Dynamics::kSinger;
   double accel_psd_m2ps3 = 4.0;        // q_a (NCV): a car in town (σ_a ~ 2 m/s² over a second)
   // q_j (NCA): a white-jerk PSD for a car in town: its acceleration (1.2 m/s² longitudinal,
   // 2.3 m/s² in a 4 m/s turn of 7 m radius: sim/scenarios/urban-core-drive.toml; 2-3 m/s² is
   // ordinary urban driving) changes by ~2 m/s² within ~1 s, σ_a(1 s) = √(q_j·1 s) ≈ 2 m/s²
   // → q_j ≈ 4 m²/s⁵; chosen by a sweep on the simulator (docs/receiver.md).
   double jerk_psd_m2ps5 = 4.0;
+  // Singer (kSinger): the acceleration a first-order Gauss-Markov process of time constant τ
+  // (ȧ = −a/τ + w, w the white jerk of q_j): NCA while updates arrive (Δt = 0.2 s ≪ τ), but in a
+  // coast the extrapolated acceleration decays (the velocity gains at most a·τ) and its variance
+  // saturates at q_j·τ/2. > 0.
+  double accel_time_constant_s = 1.0;
   double initial_accel_sigma_mps2 = 3.0;  // NCA: the acceleration's prior σ per axis at a (re)start
   double clock_bias_psd_m2ps = 0.01;   // q_b
   double clock_drift_psd_m2ps3 = 0.04; // q_d
@@ -156,7 +169,7 @@ struct VectorState {
   gnss::GpsTime t;
   gnss::Vec3 r_ecef_m{0, 0, 0};
   gnss::Vec3 v_ecef_mps{0, 0, 0};
-  gnss::Vec3 a_ecef_mps2{0, 0, 0};  // NCA; zero with NCV
+  gnss::Vec3 a_ecef_mps2{0, 0, 0};  // NCA and Singer; zero with NCV
   double clock_bias_m = 0;
   double clock_drift_mps = 0;
   std::map<gnss::Signal, double> inter_signal_bias_m;
@@ -180,6 +193,12 @@ class VectorFilter {
  private:
   struct Row;
   void propagate(const gnss::GpsTime& t);
+  // The acceleration's coefficients over Δt in r, v and a (NCV: none; NCA: Δt²/2, Δt, 1; Singer: above).
+  struct AccelCoeffs {
+    double r = 0, v = 0, a = 1;
+  };
+  AccelCoeffs accel_coeffs(double dt) const;
+  double singer_variance_scale(double dt) const;
   Eigen::MatrixXd transition(double dt) const;
   Eigen::MatrixXd process_noise(double dt) const;
   int bias_index(const gnss::Signal& sig, bool create);
