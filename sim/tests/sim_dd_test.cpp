@@ -15,10 +15,11 @@
 namespace ldrn::sim {
 namespace {
 
-std::unique_ptr<World> world(const std::string& name) {
+std::unique_ptr<World> world(const std::string& name, bool ideal_receiver = false) {
   auto sc = load_scenario("sim/scenarios/" + name + ".toml", LengthMode::kShort);
   EXPECT_TRUE(sc.ok()) << (sc.ok() ? "" : sc.error().message());
   if (!sc) return nullptr;
+  if (ideal_receiver) sc->receiver.model = ReceiverModelKind::kIdeal;
   auto w = build_world(*sc, std::nullopt);
   EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message());
   return w ? std::move(*w) : nullptr;
@@ -105,7 +106,10 @@ std::optional<double> broadcast_range(const nav::NavStore& nav, const gnss::SatI
 // The written RINEX files against the truth geometry: DD carrier phase (ambiguity removed by its
 // first value) and DD code between rover and master follow DD range to mm/dm level.
 TEST(SimDoubleDifference, WrittenObservablesMatchTruthGeometry) {
-  auto w = world("open-sky-static");
+  // The geometry of what is written, so the ideal receiver: the calibrated one draws the IF
+  // receiver's measured unflagged slips and half cycles, a cycle of which in 2 min is 3 cm of RMS
+  // here (sim/tests and sim_receiver_test check those draws).
+  auto w = world("open-sky-static", true);
   ASSERT_TRUE(w);
   const StationInfo* m = by_role(*w, "master");
   Observer rover(*w->geo, w->sc, w->rover_model(), 1), base(*w->geo, w->sc, w->station_model(*m), 2);
