@@ -32,6 +32,8 @@ rtk::RtkOptions paper_rtk_options() {
   // Nor a dynamics-consistency check of a fix, nor a start-of-track test.
   o.fix_dynamics_alpha = 0.0;
   o.fix_start_pf_ils_max = 0.0;
+  // The carried state after a fix is the fix's own (conditioned on the integers): no probation.
+  o.fix_probation_epochs = 0;
   // The paper states no minimum: fixing is "invoked only if the integer estimates ... are
   // validated by an aperture test" with N_DD from 1 to 18 (Experimental Setup); the difference-
   // test table covers n = 1.

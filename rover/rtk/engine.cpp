@@ -387,6 +387,26 @@ std::vector<int> exclusion_order(const DdCandidates& c, const DdSystem& sys) {
   return order;
 }
 
+// The square-root information of the state (covariance P, factor R) with white noise added to
+// the position block so that each axis' standard deviation is at least sigma_min_m
+// (options.hpp fix_probation_pos_sigma_m): R' upper triangular, R'ᵀR' = (P + D)⁻¹. R when
+// nothing is added or the inflated covariance cannot be factored (not positive definite).
+Eigen::MatrixXd floor_position_sigma(const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, double sigma_min_m) {
+  Eigen::MatrixXd Pp = P;
+  bool added = false;
+  for (int k = 0; k < 3 && k < Pp.rows(); ++k) {
+    const double add = sigma_min_m * sigma_min_m - Pp(k, k);
+    if (add > 0) {
+      Pp(k, k) += add;
+      added = true;
+    }
+  }
+  if (!added) return R;
+  const Eigen::LLT<Eigen::MatrixXd> llt(Pp.inverse());
+  if (llt.info() != Eigen::Success) return R;
+  return llt.matrixU();
+}
+
 // The aperture exclusion's fit-guided candidates (options.hpp aperture_fit_guided): for the
 // failed trial's ILS best integers `best` of the float solve (ms over sys.ids), the candidates
 // with the largest |w_c|, w_c = uᵀ R_nᵀ (z_n − R_n ň) / ‖R_n u‖, u = +1 on c's DDs and −1 on the
@@ -1079,11 +1099,16 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     sol.v_ecef_mps = x_out.tail<3>();
     sol.cov_r_m2 = cov_out;
   } else {
-    x_ += *dx;
-    R_ = post.R;
-    sol.r_ecef_m = x_.head<3>();
-    sol.v_ecef_mps = x_.tail<3>();
+    sol.r_ecef_m = (x_ + *dx).head<3>();
+    sol.v_ecef_mps = (x_ + *dx).tail<3>();
     sol.cov_r_m2 = P->topLeftCorner<3, 3>();
+    // Fix probation (options.hpp fix_probation_epochs): the first fixes of a run of consecutive
+    // fixed epochs carry their position no tighter than fix_probation_pos_sigma_m.
+    const bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0;
+    d.fix_probation = probation;
+    fixes_in_run_ = fixed ? fixes_in_run_ + 1 : 0;
+    x_ += *dx;
+    R_ = probation ? floor_position_sigma(post.R, *P, opt_.fix_probation_pos_sigma_m) : Eigen::MatrixXd(post.R);
   }
   d.n_dd = ff.sys.n_phase;
   d.wtest_max = fs.w_max;

@@ -160,6 +160,7 @@ struct EpochDiagnostics {
   double dynamics_d2 = 0;         // its νᵀ S⁻¹ ν (χ²(3) for a right fix)
   bool dynamics_rejected = false; // d² beyond χ²_α(3): published float
   bool start_rejected = false;    // no recent track, and P_f,B above fix_start_pf_ils_max: published float
+  bool fix_probation = false;     // a fix on probation: its position carried no tighter than fix_probation_pos_sigma_m
   double age_s = 0;               // rover time - base time
   // ambiguity_mode = persistent only:
   int n_amb_carried = 0;          // ambiguities of the final solve with a prior from earlier epochs
@@ -288,6 +289,7 @@ class RtkEngine {
   Cn0Reference rover_cn0_, base_cn0_;  // cn0_mask = relative: learnt per receiver
   std::optional<gnss::GpsTime> base_cn0_time_;  // the base epoch last learnt from (a base epoch serves several rover epochs)
   FixTrack track_;                     // published fixes (fix_track.hpp)
+  int fixes_in_run_ = 0;               // consecutive fixed epochs up to the last (fix_probation_epochs)
   StochasticScale vf_;                 // variance_factor: online code/phase variance factors
   bool initialized_ = false;
   gnss::GpsTime t_last_;

@@ -1106,3 +1106,46 @@ TEST(RtkEngine, FitGuidedExclusionFindsAHalfCycleOnAStrongSignalTheScoreOrderNev
 
 }  // namespace
 }  // namespace ldrn::rtk
+
+namespace ldrn::rtk {
+namespace {
+
+// --- Beyond the paper: fix probation (RtkOptions::fix_probation_epochs) ---
+
+// The first fix of a run of fixed epochs carries its position to the next epoch no tighter than
+// fix_probation_pos_sigma_m: that epoch's float solution (and so its ILS failure bound) rests on
+// its own data as after a reset, not on the fix; from the second fix of the run on the fix's own
+// cm-tight state is carried again. Without probation the second epoch's float inherits the fix.
+TEST(RtkEngine, FixProbationCarriesTheFirstFixOfARunNoTighterThanAReset) {
+  RtkOptions on;
+  ASSERT_EQ(on.fix_probation_epochs, 1);
+  RtkOptions off = on;
+  off.fix_probation_epochs = 0;
+  Scenario sc_on, sc_off;
+  const RunResult r_on = run(sc_on, on, 4, no_change);
+  const RunResult r_off = run(sc_off, off, 4, no_change);
+  for (size_t k = 0; k < 4; ++k) {
+    ASSERT_EQ(r_on.sols[k].status, FixStatus::kFixed) << "epoch " << k;
+    ASSERT_EQ(r_off.sols[k].status, FixStatus::kFixed) << "epoch " << k;
+    EXPECT_LT(r_on.err_m[k], 0.01) << "epoch " << k;
+    EXPECT_EQ(r_on.sols[k].diag.fix_probation, k == 0) << "epoch " << k;
+    EXPECT_FALSE(r_off.sols[k].diag.fix_probation) << "epoch " << k;
+    std::printf("epoch %zu: P_f,B on %.3e off %.3e, q2-q1 on %.2f off %.2f\n", k, r_on.sols[k].diag.pf_ils,
+                r_off.sols[k].diag.pf_ils, r_on.sols[k].diag.q2 - r_on.sols[k].diag.q1,
+                r_off.sols[k].diag.q2 - r_off.sols[k].diag.q1);
+  }
+  // Epoch 0: both from the reset's prior, the same problem.
+  EXPECT_NEAR(r_on.sols[0].diag.pf_ils, r_off.sols[0].diag.pf_ils, 1e-3 * r_off.sols[0].diag.pf_ils);
+  // After the reset the velocity is unknown too (reset_vel_sigma_mps), so the fix's tight position
+  // shows in the prior one epoch later, once two positions have fixed the velocity: without
+  // probation epoch 2's float inherits the fixes of epochs 0 and 1; on probation epoch 0's fix was
+  // carried loosely, epoch 2's float is as weak as epoch 1's.
+  EXPECT_GT(r_on.sols[2].diag.pf_ils, 100.0 * r_off.sols[2].diag.pf_ils);
+  EXPECT_GT(r_on.sols[2].diag.pf_ils, 0.1 * r_on.sols[1].diag.pf_ils);
+  // Epoch 3: the run has earned the tight prior (epoch 1's fix was not on probation).
+  EXPECT_LT(r_on.sols[3].diag.pf_ils, 100.0 * r_off.sols[3].diag.pf_ils);
+  EXPECT_LT(r_on.sols[3].diag.pf_ils, 0.01 * r_on.sols[2].diag.pf_ils);
+}
+
+}  // namespace
+}  // namespace ldrn::rtk
