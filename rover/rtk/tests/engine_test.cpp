@@ -1117,10 +1117,10 @@ namespace {
 // its own data as after a reset, not on the fix; from the second fix of the run on the fix's own
 // cm-tight state is carried again. Without probation the second epoch's float inherits the fix.
 TEST(RtkEngine, FixProbationCarriesTheFirstFixOfARunNoTighterThanAReset) {
-  RtkOptions on;
-  ASSERT_EQ(on.fix_probation_epochs, 1);
-  RtkOptions off = on;
-  off.fix_probation_epochs = 0;
+  RtkOptions off;
+  ASSERT_EQ(off.fix_probation_epochs, 0);  // opt-in
+  RtkOptions on = off;
+  on.fix_probation_epochs = 1;
   Scenario sc_on, sc_off;
   const RunResult r_on = run(sc_on, on, 4, no_change);
   const RunResult r_off = run(sc_off, off, 4, no_change);
