@@ -1099,15 +1099,16 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     sol.v_ecef_mps = x_out.tail<3>();
     sol.cov_r_m2 = cov_out;
   } else {
-    sol.r_ecef_m = (x_ + *dx).head<3>();
-    sol.v_ecef_mps = (x_ + *dx).tail<3>();
+    const Vec6 x_sol = x_ + *dx;
+    sol.r_ecef_m = x_sol.head<3>();
+    sol.v_ecef_mps = x_sol.tail<3>();
     sol.cov_r_m2 = P->topLeftCorner<3, 3>();
     // Fix probation (options.hpp fix_probation_epochs): the first fixes of a run of consecutive
     // fixed epochs carry their position no tighter than fix_probation_pos_sigma_m.
     const bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0;
     d.fix_probation = probation;
     fixes_in_run_ = fixed ? fixes_in_run_ + 1 : 0;
-    x_ += *dx;
+    x_ = x_sol;
     R_ = probation ? floor_position_sigma(post.R, *P, opt_.fix_probation_pos_sigma_m) : Eigen::MatrixXd(post.R);
   }
   d.n_dd = ff.sys.n_phase;
