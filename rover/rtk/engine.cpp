@@ -1104,8 +1104,17 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     sol.v_ecef_mps = x_sol.tail<3>();
     sol.cov_r_m2 = P->topLeftCorner<3, 3>();
     // Fix probation (options.hpp fix_probation_epochs): the first fixes of a run of consecutive
-    // fixed epochs carry their position no tighter than fix_probation_pos_sigma_m.
-    const bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0;
+    // fixed epochs carry their position no tighter than fix_probation_pos_sigma_m, when the fix
+    // determines integers on at least fix_probation_min_bands carrier bands.
+    bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0;
+    if (probation) {
+      std::vector<char> bands;
+      for (long j = 0; j < ff.sys.n_phase; ++j) {
+        const char b = ff.sys.ids[static_cast<size_t>(j)].freq.band;
+        if (det[static_cast<size_t>(j)] && std::find(bands.begin(), bands.end(), b) == bands.end()) bands.push_back(b);
+      }
+      probation = static_cast<int>(bands.size()) >= opt_.fix_probation_min_bands;
+    }
     d.fix_probation = probation;
     fixes_in_run_ = fixed ? fixes_in_run_ + 1 : 0;
     x_ = x_sol;

@@ -239,24 +239,28 @@ struct RtkOptions {
   // float solution is at most this (the model alone strong enough for that failure rate, on top of
   // the difference test). 0 = off (the paper's engine).
   double fix_start_pf_ils_max = 0.0;
-  // Beyond the paper (issue 11, wrong-fix persistence; ambiguity_mode = epoch): fix probation,
-  // opt-in. Conditioned on its integers a fix carries a cm-tight position to the next epoch, so a
-  // wrong fix is the next epoch's prior and the same wrong integer set passes again, epoch after
-  // epoch: runs of 28-30 s on urban-core-drive full seeds 8 and 22, most with the car stopped
-  // (frozen geometry and multipath; docs/table1.md "Fix probation"). The first fix_probation_epochs
-  // fixes of a run of consecutive fixed epochs carry their position with each ECEF axis' standard
-  // deviation raised to at least fix_probation_pos_sigma_m (white noise added to the position
-  // block): the next epoch must find the integers again from its own data, as after a reset
-  // (reset_pos_sigma_m); a run then earns the fix's tight prior. The fix itself is published
-  // unchanged. Measured with 1 on the tuning seeds 7, 8, 22: P_F 0.085/1.10/1.67 % →
-  // 0.046/0.068/0.194 %, longest wrong run 0.8/29.6/28.2 s → 0.2/0.2/2.8 s, P_V −2.4 to −4.6
-  // points; σ 1 and 2 m keep seed 22's 28.2 s run, 3 m is the edge, 5-30 m alike (30 m:
-  // reset_pos_sigma_m's value); 2 epochs no better than 1; the real bench 0 wrong fixes either
-  // way, P_V −0.7 points at most. Off by default: single-frequency one-epoch fixing rests on the
-  // last fix's prior, and the L1-only network tests fix 4 of 101 epochs with it (30+ without).
-  // 0 = off (the paper: the fix's own state).
-  int fix_probation_epochs = 0;
+  // Beyond the paper (issue 11, wrong-fix persistence; ambiguity_mode = epoch): fix probation.
+  // Conditioned on its integers a fix carries a cm-tight position to the next epoch, so a wrong
+  // fix is the next epoch's prior and the same wrong integer set passes again, epoch after epoch:
+  // runs of 28-30 s on urban-core-drive full seeds 8 and 22, at a stop and at 10 m/s alike
+  // (docs/table1.md "Fix probation"). The first fix_probation_epochs fixes of a run of consecutive
+  // fixed epochs carry their position with each ECEF axis' standard deviation raised to at least
+  // fix_probation_pos_sigma_m (white noise added to the position block): the next epoch must find
+  // the integers again from its own data, as after a reset (reset_pos_sigma_m); a run then earns
+  // the fix's tight prior. The fix itself is published unchanged. Measured with 1 on the tuning
+  // seeds 7, 8, 22: P_F 0.085/1.10/1.67 % → 0.046/0.068/0.194 %, longest wrong run 0.8/29.6/28.2 s
+  // → 0.2/0.2/2.8 s, P_V −2.4 to −4.6 points; σ 1 and 2 m keep seed 22's 28.2 s run, 3 m is the
+  // edge, 5-30 m alike (30 m: reset_pos_sigma_m's value); 2 epochs no better than 1; the real
+  // bench 0 wrong fixes either way. Single-band fixes are left out (fix_probation_min_bands):
+  // one-epoch L1-only fixing rests on the last fix's prior (the L1-only network tests fixed 4 of
+  // 101 epochs with probation on every fix, 30+ without). 0 = off (the paper: the fix's own state).
+  int fix_probation_epochs = 1;
   double fix_probation_pos_sigma_m = 30.0;
+  // Fix probation applies to fixes that determine integers on at least this many carrier bands
+  // (L1/E1 one band, L2 another, ...). One epoch of single-band integers rarely passes the tests
+  // from a reset prior: a single-frequency fix needs the last fix's prior to be followed by another.
+  // 1 = every fix.
+  int fix_probation_min_bands = 2;
 
   // --- beyond the paper: ambiguities that survive epochs (engine.hpp "Persistent ambiguities") ---
   AmbiguityMode ambiguity_mode = AmbiguityMode::kEpoch;  // persistent: bench/realdata/README.md "Single-frequency RTK"

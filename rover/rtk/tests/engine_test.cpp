@@ -1117,10 +1117,10 @@ namespace {
 // its own data as after a reset, not on the fix; from the second fix of the run on the fix's own
 // cm-tight state is carried again. Without probation the second epoch's float inherits the fix.
 TEST(RtkEngine, FixProbationCarriesTheFirstFixOfARunNoTighterThanAReset) {
-  RtkOptions off;
-  ASSERT_EQ(off.fix_probation_epochs, 0);  // opt-in
-  RtkOptions on = off;
-  on.fix_probation_epochs = 1;
+  RtkOptions on;
+  ASSERT_EQ(on.fix_probation_epochs, 1);  // the default
+  RtkOptions off = on;
+  off.fix_probation_epochs = 0;  // the paper
   Scenario sc_on, sc_off;
   const RunResult r_on = run(sc_on, on, 4, no_change);
   const RunResult r_off = run(sc_off, off, 4, no_change);
@@ -1145,6 +1145,35 @@ TEST(RtkEngine, FixProbationCarriesTheFirstFixOfARunNoTighterThanAReset) {
   // Epoch 3: the run has earned the tight prior (epoch 1's fix was not on probation).
   EXPECT_LT(r_on.sols[3].diag.pf_ils, 100.0 * r_off.sols[3].diag.pf_ils);
   EXPECT_LT(r_on.sols[3].diag.pf_ils, 0.01 * r_on.sols[2].diag.pf_ils);
+}
+
+// Fix probation applies to fixes on at least fix_probation_min_bands carrier bands (default 2):
+// one epoch of single-band integers needs the last fix's prior, so an L1-only run keeps it; with
+// min_bands = 1 the same L1-only fix is on probation.
+TEST(RtkEngine, FixProbationLeavesSingleBandFixesTheirPrior) {
+  auto l1_only = [](int, gnss::ObsEpoch& e) {
+    for (auto& s : e.sats) std::erase_if(s.signals, [](const gnss::SignalObs& o) { return o.sig.band != '1'; });
+  };
+  RtkOptions opt;
+  ASSERT_EQ(opt.fix_probation_min_bands, 2);
+  // The difference test passes L1-only one-epoch integers here only with many of them: the
+  // scenario's GPS + Galileo L1 DDs, 45 dB-Hz, 2 mm phase.
+  Scenario sc_dual, sc_l1, sc_l1_all;
+  const RunResult dual = run(sc_dual, opt, 3, no_change);
+  const RunResult l1 = run(sc_l1, opt, 3, l1_only);
+  RtkOptions all = opt;
+  all.fix_probation_min_bands = 1;
+  const RunResult l1_all = run(sc_l1_all, all, 3, l1_only);
+  ASSERT_EQ(dual.sols[0].status, FixStatus::kFixed);
+  ASSERT_EQ(l1.sols[0].status, FixStatus::kFixed);
+  ASSERT_EQ(l1_all.sols[0].status, FixStatus::kFixed);
+  EXPECT_TRUE(dual.sols[0].diag.fix_probation);
+  EXPECT_FALSE(l1.sols[0].diag.fix_probation);
+  EXPECT_TRUE(l1_all.sols[0].diag.fix_probation);
+  for (size_t k = 1; k < 3; ++k) {
+    EXPECT_FALSE(l1.sols[k].diag.fix_probation) << "epoch " << k;
+    EXPECT_LT(l1.err_m[k], 0.05) << "epoch " << k;
+  }
 }
 
 }  // namespace
