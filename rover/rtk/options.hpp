@@ -242,9 +242,11 @@ struct RtkOptions {
   // Beyond the paper (issue 11, wrong-fix persistence; ambiguity_mode = epoch): fix probation.
   // Conditioned on its integers a fix carries a cm-tight position to the next epoch, so a wrong
   // fix is the next epoch's prior and the same wrong integer set passes again, epoch after epoch:
-  // runs of 28-30 s on urban-core-drive full seeds 8 and 22, at a stop and at 10 m/s alike
-  // (docs/table1.md "Fix probation"). The first fix_probation_epochs fixes of a run of consecutive
-  // fixed epochs carry their position with each ECEF axis' standard deviation raised to at least
+  // runs of 28-30 s on urban-core-drive full seeds 8 and 22, most of each with the car stopped,
+  // the first fix braking into the stop at up to 10 m/s, so a speed gate misses them (measured:
+  // with probation only below 0.3, 1 or 3 m/s seed 8's 29.6 s run stays; docs/table1.md "Fix
+  // probation"). The first fix_probation_epochs fixes of a run of consecutive fixed epochs carry
+  // their position with each ECEF axis' standard deviation raised to at least
   // fix_probation_pos_sigma_m (white noise added to the position block): the next epoch must find
   // the integers again from its own data, as after a reset (reset_pos_sigma_m); a run then earns
   // the fix's tight prior. The fix itself is published unchanged. Measured with 1 on the tuning
