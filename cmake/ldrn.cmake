@@ -31,6 +31,14 @@ function(ldrn_test name)
   endif()
   ldrn_test_executable(${name} ${A_SOURCES})
   target_compile_options(${name} PRIVATE ${LDRN_WARNINGS})
+  # GCC 12 at -O3 (deploy/test.sh's Release build) warns inside libstdc++'s own std::string code
+  # inlined into tests that assign and build strings: -Wrestrict in basic_string::replace (GCC
+  # bug 105329) and -Wmaybe-uninitialized on a struct's string members (common/ntrip/tests/
+  # push_test.cpp). False positives in the standard library's inlined code, not in ours; the
+  # libraries and programs keep both warnings (as errors in test.sh and CI).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${name} PRIVATE -Wno-restrict -Wno-maybe-uninitialized)
+  endif()
   target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   if(NOT BUILD_TESTING)

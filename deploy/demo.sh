@@ -38,7 +38,7 @@ case "$ROVER" in receiver|rinex) ;; *) echo "demo.sh: LDRN_DEMO_ROVER=$ROVER: re
 for b in "${NEED[@]}"; do
   if [ ! -x "$BUILD_DIR/bin/$b" ]; then
     "$ROOT/deploy/setup.sh"
-    cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+    cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null  # deploy/test.sh's build type
     cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${NEED[@]}" ldrn_sim_app
     break
   fi

@@ -7,7 +7,9 @@ cd "$(dirname "$0")/.."
 deploy/setup.sh
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLDRN_WERROR=ON >/dev/null
+# Release (-O3, no debug info): the build a packager makes, so the tests run on it and one build
+# serves both (.ci/run); a debugger wants its own RelWithDebInfo or Debug build dir.
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON -DLDRN_WERROR=ON >/dev/null
 cmake --build "$BUILD_DIR" -j "$JOBS"
 cd "$BUILD_DIR"
 if [ -n "${LDRN_TEST_LABELS:-}" ]; then
