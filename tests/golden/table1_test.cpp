@@ -68,8 +68,11 @@ void check_shape(const std::vector<Row>& t, const std::vector<int>& ids) {
     EXPECT_NEAR(std::stod(t[i].at("dP_F")), std::stod(t[i].at("P_F")) - base_pf, 0.011) << id;
     const double pv = std::stod(t[i].at("P_V")), ps = std::stod(t[i].at("P_S")), pf = std::stod(t[i].at("P_F"));
     EXPECT_NEAR(pv, ps + pf, 0.011) << id;  // every validated epoch is a success or a failure
-    if (id > 1) {
-      const bool ours = std::stod(t[i].at("dP_F")) > 0, paper = std::stod(t[i].at("paper_dP_F")) > 0;
+    // The sign check is made on the unrounded dP_F; the CSV's two decimals show its sign only
+    // from 0.005 on (a row 0.003 above the baseline reads 0.00 and is "ok" against a positive paper).
+    const double dpf = std::stod(t[i].at("dP_F"));
+    if (id > 1 && std::abs(dpf) >= 0.005) {
+      const bool ours = dpf > 0, paper = std::stod(t[i].at("paper_dP_F")) > 0;
       EXPECT_EQ(t[i].at("sign_ok"), ours == paper ? "1" : "0") << id;
     }
   }
