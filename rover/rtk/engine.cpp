@@ -407,6 +407,17 @@ Eigen::MatrixXd floor_position_sigma(const Eigen::MatrixXd& R, const Eigen::Matr
   return llt.matrixU();
 }
 
+// How many carrier bands (GPS L1 and Galileo E1 one, L2 another, ...) the determined DD
+// ambiguities of sys span (options.hpp fix_probation_min_bands).
+int determined_bands(const DdSystem& sys, const std::vector<bool>& determined) {
+  std::vector<char> bands;
+  for (size_t j = 0; j < sys.ids.size() && j < determined.size(); ++j) {
+    const char b = sys.ids[j].freq.band;
+    if (determined[j] && std::find(bands.begin(), bands.end(), b) == bands.end()) bands.push_back(b);
+  }
+  return static_cast<int>(bands.size());
+}
+
 // The aperture exclusion's fit-guided candidates (options.hpp aperture_fit_guided): for the
 // failed trial's ILS best integers `best` of the float solve (ms over sys.ids), the candidates
 // with the largest |w_c|, w_c = uᵀ R_nᵀ (z_n − R_n ň) / ‖R_n u‖, u = +1 on c's DDs and −1 on the
@@ -1106,15 +1117,8 @@ EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpo
     // Fix probation (options.hpp fix_probation_epochs): the first fixes of a run of consecutive
     // fixed epochs carry their position no tighter than fix_probation_pos_sigma_m, when the fix
     // determines integers on at least fix_probation_min_bands carrier bands.
-    bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0;
-    if (probation) {
-      std::vector<char> bands;
-      for (long j = 0; j < ff.sys.n_phase; ++j) {
-        const char b = ff.sys.ids[static_cast<size_t>(j)].freq.band;
-        if (det[static_cast<size_t>(j)] && std::find(bands.begin(), bands.end(), b) == bands.end()) bands.push_back(b);
-      }
-      probation = static_cast<int>(bands.size()) >= opt_.fix_probation_min_bands;
-    }
+    const bool probation = fixed && fixes_in_run_ < opt_.fix_probation_epochs && opt_.fix_probation_pos_sigma_m > 0 &&
+                           determined_bands(ff.sys, det) >= opt_.fix_probation_min_bands;
     d.fix_probation = probation;
     fixes_in_run_ = fixed ? fixes_in_run_ + 1 : 0;
     x_ = x_sol;

@@ -252,10 +252,12 @@ struct RtkOptions {
   // the fix's tight prior. The fix itself is published unchanged. Measured with 1 on the tuning
   // seeds 7, 8, 22: P_F 0.085/1.10/1.67 % → 0.046/0.068/0.194 %, longest wrong run 0.8/29.6/28.2 s
   // → 0.2/0.2/2.8 s, P_V −2.4 to −4.6 points; σ 1 and 2 m keep seed 22's 28.2 s run, 3 m is the
-  // edge, 5-30 m alike (30 m: reset_pos_sigma_m's value); 2 epochs no better than 1; the real
-  // bench 0 wrong fixes either way. Single-band fixes are left out (fix_probation_min_bands):
-  // one-epoch L1-only fixing rests on the last fix's prior (the L1-only network tests fixed 4 of
-  // 101 epochs with probation on every fix, 30+ without). 0 = off (the paper: the fix's own state).
+  // edge, 5-30 m alike (30 m: reset_pos_sigma_m's value); 2 epochs no better than 1. Real
+  // recordings (bench/realdata/run.sh, ../shared/data): 0 wrong fixes either way, P_V under
+  // blockage −3.5 points at most (cssrlib tuning seeds). Single-band fixes are left out
+  // (fix_probation_min_bands): one-epoch L1-only fixing rests on the last fix's prior (the L1-only
+  // network tests fixed 4 of 101 epochs with probation on every fix, 30+ without; the real
+  // bench's L1-only rows lose 3.3-6.3 points with it, none with the rule). 0 = off (the paper).
   int fix_probation_epochs = 1;
   double fix_probation_pos_sigma_m = 30.0;
   // Fix probation applies to fixes that determine integers on at least this many carrier bands
