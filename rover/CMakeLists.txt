@@ -21,6 +21,9 @@ add_subdirectory(live)
 add_test(NAME calibrate_noise_bundled COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/tests/calibrate_noise_test.sh
          $<TARGET_FILE:ldrn_rover> WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(calibrate_noise_bundled PROPERTIES LABELS scenario TIMEOUT 120)
+# `ldrn_rover live` execs ldrn_rover_live; ldrn_rover links no DDS, Highway or FFTW (rover/app/main.cpp).
+add_test(NAME rover_live_exec COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/app/tests/live_exec_test.sh $<TARGET_FILE:ldrn_rover>)
+set_tests_properties(rover_live_exec PROPERTIES LABELS unit TIMEOUT 30)
 
 # libFuzzer target (top-level LDRN_FUZZ; run with deploy/fuzz/run.sh toml).
 if(LDRN_FUZZ)

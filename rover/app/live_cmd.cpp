@@ -1,6 +1,6 @@
 // `ldrn_rover live`: the command-line front of rover/live (run_rover_live). Compiled into the
-// ldrn_rover_live library; rover/app/main.cpp registers it with add_live_command() and runs it
-// with run_live_command() when parsed. The standalone ldrn_rover_live binary uses the same.
+// ldrn_rover_live library; the ldrn_rover_live binary (rover/live/live_main.cpp) is all of it, and
+// `ldrn_rover live ARGS` execs that binary (rover/app/main.cpp).
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -25,7 +25,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 }  // namespace
 
-// Registers the "live" subcommand (or, with sub = &app, the options on app itself).
+// The live options, on the ldrn_rover_live binary's app.
 CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--config", g_args.config_path, "TOML configuration ([live], [dds], [rtk] tables)")
       ->check(CLI::ExistingFile);
@@ -58,10 +58,6 @@ CLI::App* add_live_options(CLI::App* cmd) {
   cmd->add_option("--rinex-out", g_args.out_rinex, "receiver source: its RINEX observations (default <out>.obs)");
   cmd->add_flag("--quiet", g_args.quiet, "only errors on stderr");
   return cmd;
-}
-
-CLI::App* add_live_command(CLI::App& app) {
-  return add_live_options(app.add_subcommand("live", "rover on the network: DDS assistance, RTK epoch by epoch"));
 }
 
 int run_live_command() {

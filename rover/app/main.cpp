@@ -3,11 +3,23 @@
 //   config  print every RTK option with its default (a documented TOML file)
 //   calibrate-pcv, calibrate-noise  rover antenna PCV / code and phase noise model from a static session
 //   consistency  empirical distributions of the engine's test statistics on fixed-correct epochs
+//   live    the rover on the network: runs the ldrn_rover_live binary beside this one (below)
 // --profile NAME (rtk, config, calibrate-pcv; live: rover/app/live_cmd.cpp) names the starting options
 // (rover/config/rtk_profiles.hpp);
 // --config and --set apply on top of it.
+//
+// Why `live` is a separate binary: the network rover needs Cyclone DDS (with iceoryx and OpenSSL),
+// and its receiver Highway and FFTW. Loading those cost a process about 9 ms before main (libhwy
+// 1.0.3's static initialiser alone measures its timer for 3 ms), which is a fifth of a 60-epoch
+// post-processing run. So ldrn_rover links none of them and `ldrn_rover live ARGS` replaces itself
+// (execv: same process id, stdio and signals) with `ldrn_rover_live ARGS`.
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
+#include <vector>
 #include <fmt/format.h>
 
 #include "common/gnss/constants.hpp"
@@ -17,8 +29,6 @@
 #include "rover/rtk/pcv_calibration.hpp"
 
 namespace ldrn::rover {
-CLI::App* add_live_command(CLI::App& app);  // rover/app/live_cmd.cpp: `ldrn_rover live` over DDS
-int run_live_command();
 CLI::App* add_calibrate_noise_command(CLI::App& app);  // rover/app/calibrate_noise_cmd.cpp
 int run_calibrate_noise_command();
 CLI::App* add_consistency_command(CLI::App& app);  // rover/app/consistency_cmd.cpp
@@ -26,6 +36,22 @@ int run_consistency_command();
 }  // namespace ldrn::rover
 
 namespace {
+
+// `ldrn_rover live ARGS` -> execv("<dir of this binary>/ldrn_rover_live", ARGS). Returns only on failure.
+int exec_live(int argc, char** argv) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto path = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / "ldrn_rover_live";
+  std::vector<char*> av;
+  std::string a0 = path.string();
+  av.push_back(a0.data());
+  for (int i = 2; i < argc; ++i) av.push_back(argv[i]);
+  av.push_back(nullptr);
+  ::execv(a0.c_str(), av.data());
+  fmt::print(stderr, "error: ldrn_rover live: cannot run {}: {} (it is built beside ldrn_rover: "
+                     "cmake --build BUILD --target ldrn_rover_live_bin)\n", a0, std::strerror(errno));
+  return 127;
+}
 
 std::optional<ldrn::gnss::Vec3> parse_triplet(const std::string& s) {
   double a = 0, b = 0, c = 0;
@@ -50,6 +76,7 @@ std::vector<std::string> with_profile(const std::string& profile, std::vector<st
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "live") == 0) return exec_live(argc, argv);
   CLI::App app{"ldrn_rover: LDRN rover (RTK engine)"};
   app.require_subcommand(1);
 
@@ -105,12 +132,12 @@ int main(int argc, char** argv) {
   add_profile_option(cal, cal_profile);
   cal->add_option("--out", cal_out, "output CSV (el_deg,l1_m,l2_m,...)")->required();
 
-  auto* live = ldrn::rover::add_live_command(app);
+  // Listed for --help only: main() hands `live` to ldrn_rover_live before parsing.
+  app.add_subcommand("live", "rover on the network: DDS assistance, RTK epoch by epoch (ldrn_rover live --help)");
   auto* noise = ldrn::rover::add_calibrate_noise_command(app);
   auto* consistency = ldrn::rover::add_consistency_command(app);
 
   CLI11_PARSE(app, argc, argv);
-  if (live->parsed()) return ldrn::rover::run_live_command();
   if (noise->parsed()) return ldrn::rover::run_calibrate_noise_command();
   if (consistency->parsed()) return ldrn::rover::run_consistency_command();
 
