@@ -118,6 +118,9 @@ run_scenario() {
   cfg+=([ldrn_persist]="$P" [ldrn_rtklib_cfg_persist]="--config $RC $P"
         [ldrn_persist_L1]="--set use_gps_l2c=false --set use_gps_l2w=false --set use_galileo_e5b=false $P"
         [ldrn_rtklib_cfg_persist_L1]="--config $RC --set use_gps_l2w=false --set use_galileo_e5b=false $P")
+  # The epoch mode with the persistent engine's confirmed fixes (ambiguity_mode = confirmed; --tools only).
+  local C="--set ambiguity_mode=confirmed"
+  cfg+=([ldrn_confirmed]="$C" [ldrn_confirmed_L1]="--set use_gps_l2c=false --set use_gps_l2w=false --set use_galileo_e5b=false $C")
   local extra=()
   for kv in $EXTRA_SETS; do extra+=(--set "$kv"); done
   for tool in $TOOLS; do

@@ -12,9 +12,9 @@ import subprocess
 import sys
 from collections import defaultdict
 
-TOOLS_DUAL = ["ldrn_default", "ldrn_paper", "ldrn_rtklib_cfg", "ldrn_persist", "ldrn_rtklib_cfg_persist",
+TOOLS_DUAL = ["ldrn_default", "ldrn_paper", "ldrn_rtklib_cfg", "ldrn_persist", "ldrn_rtklib_cfg_persist", "ldrn_confirmed",
               "rnx2rtkp_instantaneous", "rnx2rtkp_continuous", "rnx2rtkp_fix-and-hold"]
-TOOLS_L1 = ["ldrn_default_L1", "ldrn_rtklib_cfg_L1", "ldrn_persist_L1", "ldrn_rtklib_cfg_persist_L1",
+TOOLS_L1 = ["ldrn_default_L1", "ldrn_rtklib_cfg_L1", "ldrn_persist_L1", "ldrn_rtklib_cfg_persist_L1", "ldrn_confirmed_L1",
             "rnx2rtkp_instantaneous_L1", "rnx2rtkp_continuous_L1", "rnx2rtkp_fix-and-hold_L1"]
 TOOLS = TOOLS_DUAL + TOOLS_L1
 FIELDS = ["dataset", "scenario", "section", "tool", "epochs", "P_V", "P_F", "fixed", "wrong_fixes",

@@ -94,7 +94,7 @@ const std::vector<Key>& keys() {
       {"fix_probation_pos_sigma_m", &RtkOptions::fix_probation_pos_sigma_m, "fix probation: the least standard deviation per ECEF axis of the position carried from a fix on probation, m"},
       {"fix_probation_min_bands", &RtkOptions::fix_probation_min_bands, "fix probation applies to fixes that determine integers on at least this many carrier bands (1 = every fix)"},
       {"min_ambiguities_to_fix", &RtkOptions::min_ambiguities_to_fix, "fewest DD ambiguities to attempt a fix"},
-      {"ambiguity_mode", &RtkOptions::ambiguity_mode, "ambiguities: epoch (one epoch, the paper) | persistent (float ambiguities carried while the phase is continuous)"},
+      {"ambiguity_mode", &RtkOptions::ambiguity_mode, "ambiguities: epoch (one epoch, the paper) | persistent (float ambiguities carried while the phase is continuous) | confirmed (epoch, plus a persistent engine's fixes where an epoch fix confirmed them)"},
       {"slip_doppler_sigma_hz", &RtkOptions::slip_doppler_sigma_hz, "persistent: Doppler sigma of the phase-continuity test, Hz"},
       {"slip_gf_rate_mps", &RtkOptions::slip_gf_rate_mps, "persistent: geometry-free drift allowed, m/s"},
       {"slip_test_alpha", &RtkOptions::slip_test_alpha, "persistent: false-alarm probability of each continuity test"},
@@ -104,6 +104,9 @@ const std::vector<Key>& keys() {
       {"persist_epoch_fit_test", &RtkOptions::persist_epoch_fit_test, "persistent: the integer-fit test of a fix on carried ambiguities from this epoch's rows alone (χ² with N fixed, position free; false: q of the carried float)"},
       {"persist_epoch_fallback", &RtkOptions::persist_epoch_fallback, "persistent: when the carried state gives no fix, try the epoch as the one-epoch engine would (its own x prior conditioned on the last fix)"},
       {"persist_max_gap_s", &RtkOptions::persist_max_gap_s, "persistent: longest gap over which an ambiguity is carried, s"},
+      {"confirm_tolerance_m", &RtkOptions::confirm_tolerance_m, "confirmed: an epoch fix confirms the persistent engine's fix within this distance, m"},
+      {"confirm_window_s", &RtkOptions::confirm_window_s, "confirmed: the persistent engine's fix is published up to this long after a confirmation on two or more consecutive epochs, s"},
+      {"confirm_window_single_s", &RtkOptions::confirm_window_single_s, "confirmed: the same, after a confirmation on one epoch alone (not yet borne out by the next), s"},
       {"score_weight_cn0", &RtkOptions::score_weight_cn0, "exclusion score weight of C/N0"},
       {"score_cn0_lo_dbhz", &RtkOptions::score_cn0_lo_dbhz, "C/N0 scoring 0 at or below, dB-Hz"},
       {"score_cn0_hi_dbhz", &RtkOptions::score_cn0_hi_dbhz, "C/N0 scoring 1 at or above, dB-Hz"},
@@ -122,6 +125,7 @@ const std::vector<Key>& keys() {
 std::optional<rtk::AmbiguityMode> ambiguity_mode_from(std::string_view s) {
   if (s == "epoch") return rtk::AmbiguityMode::kEpoch;
   if (s == "persistent") return rtk::AmbiguityMode::kPersistent;
+  if (s == "confirmed") return rtk::AmbiguityMode::kConfirmed;
   return std::nullopt;
 }
 
@@ -177,7 +181,7 @@ void read_keys(config::Table& t, RtkOptions& o) {
             std::string s;
             t.get(k.name, s);
             if (auto m = ambiguity_mode_from(s)) o.*member = *m;
-            else t.fail(k.name, "expected one of epoch, persistent");
+            else t.fail(k.name, "expected one of epoch, persistent, confirmed");
           } else if constexpr (std::is_same_v<T, rtk::TestThresholds>) {
             if (!t.has(k.name)) return (void)t.node(k.name);
             std::string s;
@@ -281,6 +285,9 @@ gnss::Status validate(const RtkOptions& o) {
                         range("persist_amb_noise_cyc", o.persist_amb_noise_cyc, 0, 10),
                         range("persist_amb_noise_dt_max_s", o.persist_amb_noise_dt_max_s, 0, 1e6),
                         range("persist_max_gap_s", o.persist_max_gap_s, 0, 3600),
+                        range("confirm_tolerance_m", o.confirm_tolerance_m, 1e-4, 10),
+                        range("confirm_window_s", o.confirm_window_s, 0, 3600),
+                        range("confirm_window_single_s", o.confirm_window_single_s, 0, 3600),
                         range("score_cn0_hi_dbhz", o.score_cn0_hi_dbhz - o.score_cn0_lo_dbhz, 1e-3, 100),
                         range("score_el_hi_deg", o.score_el_hi_deg - o.score_el_lo_deg, 1e-3, 90)}) {
     if (!s) return s;

@@ -40,7 +40,7 @@ std::string diag_csv_header() {
   return "gps_week,gps_tow_s,status,n_candidates,n_screened,n_dd,nis_per_dof,nis_threshold,float_trials,"
          "aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,time_update_failed,"
          "wtest_groups_skipped,nis_dof,wtest_max,wtest_threshold,fit_threshold,n_amb_carried,n_phase_breaks,carried_dropped,"
-         "fix_inconsistent,geometry_rejected,phase_geometry_min,precision_rejected,fix_sigma_m,partial_trials,n_amb_fixed,variance_factor_code,variance_factor_phase,fit_stat,excluded,screened\n";
+         "fix_inconsistent,geometry_rejected,phase_geometry_min,precision_rejected,fix_sigma_m,partial_trials,n_amb_fixed,variance_factor_code,variance_factor_phase,fit_stat,carried_confirmed,excluded,screened\n";
 }
 
 std::string diag_csv_row(const rtk::EpochSolution& s) {
@@ -52,14 +52,14 @@ std::string diag_csv_row(const rtk::EpochSolution& s) {
     scr += fmt::format("{}{}:{}:{}", scr.empty() ? "" : " ", x.sat.to_string(), x.sig.code(), x.reason);
   return fmt::format(
       "{},{:.3f},{},{},{},{},{:.4f},{:.2f},{},{},{},{:.4f},{:.4f},{:.4f},{:.3e},{},{},{},{:.3f},{},{},{},{:.3f},{:.3f},{:.3f},{},{},"
-      "{},{},{},{:.3f},{},{:.4f},{},{},{:.5f},{:.5f},{:.4f},{},{}\n",
+      "{},{},{},{:.3f},{},{:.4f},{},{},{:.5f},{:.5f},{:.4f},{},{},{}\n",
       s.time.week(), s.time.tow_s(), rtk::to_string(s.status), d.n_candidates, d.n_screened, d.n_dd, d.nis_per_dof,
       d.nis_threshold, d.float_trials, d.aperture_trials, d.ils_dim, d.q1, d.q2, d.mu, d.pf_ils, d.reset ? 1 : 0,
       d.float_test_failed ? 1 : 0, d.fit_rejected ? 1 : 0, d.age_s, d.time_update_failed ? 1 : 0,
       d.wtest_groups_skipped, d.nis_dof, d.wtest_max, d.wtest_threshold, d.fit_threshold, d.n_amb_carried,
       d.n_phase_breaks, d.carried_dropped ? 1 : 0, d.fix_inconsistent ? 1 : 0, d.geometry_rejected ? 1 : 0,
       d.phase_geometry_min, d.precision_rejected ? 1 : 0, d.fix_sigma_m, d.partial_trials, d.n_amb_fixed,
-      d.variance_factor_code, d.variance_factor_phase, d.fit_stat, excl, scr);
+      d.variance_factor_code, d.variance_factor_phase, d.fit_stat, d.carried_confirmed ? d.confirm_strength : 0, excl, scr);
 }
 
 std::string fixed_dd_csv_header() { return "gps_week,gps_tow_s,sat,ref,band,n_cyc\n"; }

@@ -41,7 +41,9 @@ std::optional<solution::PosRecord> pos_record(const rtk::EpochSolution& s, const
 // aperture_trials,ils_dim,q1,q2,mu,pf_ils,reset,float_test_failed,fit_rejected,age_s,
 // time_update_failed,wtest_groups_skipped,…,variance_factor_code,variance_factor_phase (the factors
 // the variances were scaled by, 1 with variance_factor off),fit_stat (the integer-fit test's statistic of the
-// last trial: q1, or the current-epoch fit χ² of a carried trial),excluded,screened — excluded as "sat:freq:stage" and
+// last trial: q1, or the current-epoch fit χ² of a carried trial),carried_confirmed (ambiguity_mode
+// = confirmed: 0 for the epoch engine's solution, else the persistent engine's, and the number of
+// consecutive confirmations it rests on),excluded,screened — excluded as "sat:freq:stage" and
 // screened as "sat:code:reason", space-separated.
 std::string diag_csv_header();
 std::string diag_csv_row(const rtk::EpochSolution& s);

@@ -53,6 +53,7 @@ std::string to_string(AmbiguityMode m) {
   switch (m) {
     case AmbiguityMode::kEpoch: return "epoch";
     case AmbiguityMode::kPersistent: return "persistent";
+    case AmbiguityMode::kConfirmed: return "confirmed";
   }
   return "?";
 }
@@ -200,6 +201,26 @@ RtkEngine::RtkEngine(RtkOptions opt, const nav::NavStore& nav, const gnss::Vec3&
   else wtest_threshold_ = opt_.wtest_alpha > 0 ? normal_two_sided_z(opt_.wtest_alpha) : 0.0;
   if (opt_.fix_radius_m > 0 && opt_.fix_radius_alpha > 0)
     fix_sigma_max_m_ = opt_.fix_radius_m / normal_two_sided_z(opt_.fix_radius_alpha);
+  if (opt_.ambiguity_mode == AmbiguityMode::kConfirmed) {
+    // This engine runs as the epoch mode (only kPersistent changes its path); beside it the same
+    // options in persistent mode.
+    RtkOptions p = opt_;
+    p.ambiguity_mode = AmbiguityMode::kPersistent;
+    carried_engine_ = std::make_unique<RtkEngine>(std::move(p), nav_, base_ecef_m_, ant_, table_);
+    confirm_.emplace(FixConfirmationOptions{opt_.confirm_tolerance_m, opt_.confirm_window_s, opt_.confirm_window_single_s});
+  }
+}
+
+EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base) {
+  EpochSolution e = process_own(rover, base);
+  if (!carried_engine_) return e;
+  EpochSolution c = carried_engine_->process(rover, base);
+  const bool take = confirm_->take_carried(rover.time, e.status == FixStatus::kFixed, e.r_ecef_m,
+                                           c.status == FixStatus::kFixed, c.r_ecef_m);
+  EpochSolution& out = take ? c : e;
+  out.diag.carried_confirmed = take;
+  out.diag.confirm_strength = confirm_->strength();
+  return std::move(out);
 }
 
 double RtkEngine::nis_threshold_per_dof(int dof) const {
@@ -738,7 +759,7 @@ void RtkEngine::carry(const FloatSolve& f) {
   carried_ = std::move(c);
 }
 
-EpochSolution RtkEngine::process(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base) {
+EpochSolution RtkEngine::process_own(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base) {
   EpochSolution sol;
   sol.time = rover.time;
   EpochDiagnostics& d = sol.diag;

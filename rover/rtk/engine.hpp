@@ -69,6 +69,14 @@
 //     Doppler) starts from a float position prior, where the epoch mode starts from x | ň
 //     (bench/realdata/README.md "Partial fixing and persistent mode").
 //
+// Confirmed carried fixes (RtkOptions::ambiguity_mode = kConfirmed; beyond the paper): the engine
+// is the epoch mode, and owns a second engine, in persistent mode with the same options, that
+// processes every epoch beside it. Where the epoch mode is fixed its solution is published; where
+// it is not, the persistent engine's fix is, if an epoch fix confirmed its run
+// (fix_confirmation.hpp: both fixed within confirm_tolerance_m since the persistent engine's run
+// began, recently enough). Neither engine's state ever takes the other's solution: the epoch
+// engine's prior is its own, so its fixes stay independent of the carried state they confirm.
+//
 // Partial fixing (RtkOptions::partial_fix ≠ kOff; beyond the paper; partial_fix.hpp has the
 // algebra). After step 5 has failed on the full set and on every aperture exclusion trial, the
 // float solve of the whole accepted set (fs, before any aperture exclusion) is searched for a
@@ -84,6 +92,7 @@
 // fix then validates only the DDs it determines.
 #include <cstdint>
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +101,7 @@
 #include "common/nav/nav_store.hpp"
 #include "rover/rtk/cn0_reference.hpp"
 #include "rover/rtk/double_difference.hpp"
+#include "rover/rtk/fix_confirmation.hpp"
 #include "rover/rtk/fix_track.hpp"
 #include "rover/rtk/numerics/aperture.hpp"
 #include "rover/rtk/numerics/srif.hpp"
@@ -168,6 +178,10 @@ struct EpochDiagnostics {
   bool carried_dropped = false;   // the carried state was dropped (float test failed with it, or a fix disagreed)
   bool fix_inconsistent = false;  // a fix was refused: integers differ from the last validated ones
   bool epoch_fallback = false;    // the epoch-engine fallback ran (no fix on the carried state; persist_epoch_fallback)
+  // ambiguity_mode = confirmed: this solution is the persistent engine's (the epoch engine's was
+  // not fixed; fix_confirmation.hpp), and the strength of the confirmation it rests on.
+  bool carried_confirmed = false;
+  int confirm_strength = 0;
   // variance_factor on (variance_factor.hpp): the factors the code and phase variances were
   // scaled by this epoch (1 = the configured model; also when off).
   double variance_factor_code = 1.0, variance_factor_phase = 1.0;
@@ -238,6 +252,7 @@ class RtkEngine {
   const RtkOptions& options() const { return opt_; }
 
  private:
+  EpochSolution process_own(const gnss::ObsEpoch& rover, const gnss::ObsEpoch* base);  // this engine alone
   struct FloatSolve;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
@@ -321,6 +336,9 @@ class RtkEngine {
   Mat6 Re_ = Mat6::Zero();
   bool have_e_ = false;
   mutable bool epoch_prior_ = false;
+  // ambiguity_mode = confirmed: the persistent engine beside this one, and the confirmation.
+  std::unique_ptr<RtkEngine> carried_engine_;
+  std::optional<FixConfirmation> confirm_;
 };
 
 }  // namespace ldrn::rtk

@@ -25,7 +25,7 @@ std::string to_string(ElevationWeighting w);
 // How DD ambiguities live (engine.hpp "Persistent ambiguities"): kEpoch = the paper's one epoch of
 // integer states (every carrier DD gets a new diffuse float ambiguity each epoch); kPersistent =
 // beyond the paper: float ambiguities carried across epochs while every continuity check passes.
-enum class AmbiguityMode { kEpoch, kPersistent };
+enum class AmbiguityMode { kEpoch, kPersistent, kConfirmed };
 std::string to_string(AmbiguityMode m);
 
 // How the thresholds of the float NIS test, the code w-test and the integer-fit test are set
@@ -312,6 +312,17 @@ struct RtkOptions {
   // the epoch engine's own prior (x conditioned on the last fix; engine.hpp step f), and publish
   // its fix if it passes every test. false = the carried state only.
   bool persist_epoch_fallback = true;
+  // ambiguity_mode = confirmed (engine.hpp "Confirmed carried fixes"): the epoch mode, with a
+  // persistent-mode engine beside it on the same data whose fix is published at an epoch the epoch
+  // mode leaves float, when it was confirmed: both fixed and within confirm_tolerance_m of each
+  // other at an epoch since which the persistent engine has stayed fixed, no longer ago than
+  // confirm_window_s when they agreed on at least two consecutive epochs, confirm_window_single_s
+  // when on one (a first fix of the epoch mode's run, which fix probation has not yet borne out).
+  // Measured on the simulator's full drive and the real bench: bench/realdata/README.md
+  // "Confirmed carried fixes". Twice the engine's CPU per epoch.
+  double confirm_tolerance_m = 0.05;
+  double confirm_window_s = 30.0;
+  double confirm_window_single_s = 1.0;
 
   // --- score weights for exclusion order (each score in [0,1]) ---
   double score_weight_cn0 = 1.0, score_cn0_lo_dbhz = 37.5, score_cn0_hi_dbhz = 50.0;
