@@ -2,7 +2,7 @@
 //   ldrn_sim run SCENARIO --out DIR [--seed N] [--length short|full] [--obs] [--if] [--static-session-s S]
 //                [--receiver-model calibrated|ideal] [--rover-wipeoff none|data]
 //                [--rover-carrier scalar_fixed|scalar_adaptive|vector_adaptive] [--rover-l2c cm_cl|cl]
-//                [--nav-symbols gps_l1ca,sbas_l1,...]
+//                [--nav-symbols gps_l1ca,sbas_l1,...] [--rover-cn0-zenith DBHZ] [--rover-phase-min-cn0 DBHZ]
 //   ldrn_sim stats SCENARIO [--length short|full] [--seed N] [--receiver-model calibrated|ideal] [--rover-... as run]
 //   ldrn_sim if SCENARIO --receiver ID [--out -|BASE] [--from-s F] [--seconds S] [--rate-hz R] [--signals G1C,S1C]
 // SCENARIO is a name (sim/scenarios/NAME.toml) or a path to a TOML file.
@@ -42,7 +42,13 @@ std::string scenario_path(const std::string& name) {
 // [output] nav_symbols; empty = the scenario's value.
 struct Overrides {
   std::string rover_wipeoff, rover_carrier, rover_l2c, nav_symbols;
+  std::optional<double> rover_cn0_zenith, rover_phase_min_cn0;
   void add(CLI::App* c) {
+    c->add_option("--rover-cn0-zenith", rover_cn0_zenith, "overrides [antenna] rover_cn0_zenith_dbhz (a patch antenna: lower)")
+        ->check(CLI::Range(10.0, 70.0));
+    c->add_option("--rover-phase-min-cn0", rover_phase_min_cn0,
+                  "overrides [receiver] rover_phase_min_cn0_dbhz: no rover carrier phase below this C/N0 (u-blox F9P-class)")
+        ->check(CLI::Range(0.0, 80.0));
     c->add_option("--rover-wipeoff", rover_wipeoff, "overrides [receiver] rover_wipeoff: none or data")
         ->check(CLI::IsMember({"none", "data"}));
     c->add_option("--rover-carrier", rover_carrier, "overrides [receiver] rover_carrier")
@@ -55,6 +61,8 @@ struct Overrides {
     for (auto c : {CarrierTracking::kScalarFixed, CarrierTracking::kScalarAdaptive, CarrierTracking::kVectorAdaptive})
       if (rover_carrier == to_string(c)) sc.receiver.rover_carrier = c;
     if (!rover_l2c.empty()) sc.receiver.rover_l2c = rover_l2c == "cl" ? L2cTracking::kPilotOnly : L2cTracking::kJoint;
+    if (rover_cn0_zenith) sc.antenna.rover_cn0_zenith_dbhz = *rover_cn0_zenith;
+    if (rover_phase_min_cn0) sc.receiver.rover_phase_min_cn0_dbhz = *rover_phase_min_cn0;
     if (!nav_symbols.empty()) {
       std::vector<SignalKind> kinds;
       for (size_t p = 0; p <= nav_symbols.size();) {

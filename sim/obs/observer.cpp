@@ -310,6 +310,8 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
   ep.time = t_tag;
   std::vector<bool> seen(tracks_.size(), false);
   const double cn0_fluct = sc_.antenna.cn0_fluct_db;
+  const double phase_min = sc_.receiver.rover_phase_min_cn0_dbhz;
+  const bool phase_gate = rx_.rover && phase_min > 0;
   for (const auto& g : geoms) {
     const size_t key = static_cast<size_t>(g.sat.index()) * 2 + static_cast<size_t>(slot_of(g.sig));
     seen[key] = true;
@@ -356,6 +358,8 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
         tr.half_cycle_left_s = first || ideal ? 0.0 : tr.draw.half_cycle_s;
         tr.half_inverted = u_rx[3] < 0.5;
         tr.slip_flag_left_s.reset();
+        tr.phase_valid = !phase_gate || cn0 >= phase_min;
+        tr.phase_above_s = 0;
         lli = 1;
         output = true;
       }
@@ -388,6 +392,17 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
             tr.slip_flag_left_s = tr.slip_flag_left_s ? std::min(*tr.slip_flag_left_s, *polarity_s) : *polarity_s;
       }
       if (tr.half_cycle_left_s > 0) tr.half_cycle_left_s -= dt;
+      if (phase_gate && cn0 < phase_min) {  // the carrier loop loses the phase: code and Doppler stay
+        tr.phase_valid = false;
+        tr.phase_above_s = 0;
+      } else if (phase_gate && !tr.phase_valid && (tr.phase_above_s += dt) >= sc_.receiver.rover_phase_relock_s - 1e-9) {
+        // the carrier re-locked: a new ambiguity (the epoch's own draw), loss of lock
+        tr.phase_valid = true;
+        tr.ambiguity_cyc = std::floor(-2e5 + 4e5 * amb_u);
+        tr.half_cycle_left_s = 0;
+        tr.slip_flag_left_s.reset();
+        lli = 1;
+      }
     }
     const bool half_unresolved = output && tr.half_cycle_left_s > 1e-9;
     if (half_unresolved) lli |= 2;
@@ -398,7 +413,10 @@ gnss::ObsEpoch Observer::step(const gnss::GpsTime& t_tag, const Vec3& p_enu_in, 
     gnss::SignalObs o;
     o.sig = g.sig;
     o.pseudorange_m = g.code_m + beh_->code_sigma_m(g.sig, cn0) * n_code;
-    o.carrier_cyc = g.phase_m / g.lambda_m + tr.ambiguity_cyc + half_off_cyc + beh_->phase_sigma_cyc(g.sig, cn0) * n_phase;
+    if (tr.phase_valid)
+      o.carrier_cyc = g.phase_m / g.lambda_m + tr.ambiguity_cyc + half_off_cyc + beh_->phase_sigma_cyc(g.sig, cn0) * n_phase;
+    else
+      lli = 0;  // no phase, no phase flags
     o.doppler_hz = -g.rate_mps / g.lambda_m + fll_sigma_hz(cn0, sc_.noise) * n_dop;
     o.cn0_dbhz = std::round(cn0 * 1000.0) / 1000.0;
     o.lli = lli;

@@ -164,6 +164,10 @@ class Observer {
     // An unflagged slip the receiver will flag (ReceiverBehaviour::slip_flag_delay_s): the time
     // left until that epoch's LLI loss of lock (the phase then back on a whole cycle).
     std::optional<double> slip_flag_left_s;
+    // ReceiverOptions::rover_phase_min_cn0_dbhz: the carrier phase is reported, and how long the
+    // C/N0 has been back above the threshold while it is not.
+    bool phase_valid = true;
+    double phase_above_s = 0;
   };
   const GeometryModel& geo_;
   const Scenario& sc_;

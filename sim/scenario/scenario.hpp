@@ -203,6 +203,13 @@ struct ReceiverOptions {
   // the row's measured slip_flag_delay_s draws earlier (ReceiverBehaviour::polarity_flag_delay_s).
   // false: only the row's measured flag delays (rows without them never flag: files before).
   bool half_cycle_polarity_flag = true;
+  // A receiver that reports no carrier phase on weak signals (a u-blox F9P-class receiver in a
+  // street: code and Doppler, no phase; issue 11). The rover's carrier phase is left out while its
+  // C/N0 is below rover_phase_min_cn0_dbhz (0 = always reported, the default), and comes back
+  // rover_phase_relock_s after the C/N0 is above it again with a new ambiguity and LLI loss of lock
+  // (the carrier loop re-locked). Code and Doppler are reported as before.
+  double rover_phase_min_cn0_dbhz = 0.0;
+  double rover_phase_relock_s = 1.0;
   ReceiverMode rover_mode() const { return {rover_wipeoff, rover_carrier, rover_l2c}; }
   ReceiverMode station_mode() const { return {station_wipeoff, CarrierTracking::kScalarFixed, L2cTracking::kJoint}; }
 };

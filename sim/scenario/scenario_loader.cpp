@@ -369,6 +369,8 @@ void read_receiver(Tab t, ReceiverOptions& r) {
   r.rover_carrier = read_carrier(t, "rover_carrier", r.rover_carrier);
   r.rover_l2c = read_l2c(t, "rover_l2c", r.rover_l2c);
   t.boolean("half_cycle_polarity_flag", r.half_cycle_polarity_flag);
+  t.num("rover_phase_min_cn0_dbhz", r.rover_phase_min_cn0_dbhz, 0, 80);
+  t.num("rover_phase_relock_s", r.rover_phase_relock_s, 0, 600);
   t.finish();
 }
 

@@ -318,5 +318,79 @@ TEST(SimReceiver, StationHalfCycleSlipsEndAtTheNextWholeFrame) {
   fs::remove(cal);
 }
 
+
+// A receiver without carrier phase on weak signals ([receiver] rover_phase_min_cn0_dbhz, a u-blox
+// F9P-class receiver in a street): below the threshold the rover's phase is left out and its code
+// and Doppler are those of the same receiver without the gate (same draws); the phase comes back
+// rover_phase_relock_s after the C/N0 is above the threshold again, with LLI loss of lock. Off (0),
+// every output signal has its phase.
+TEST(SimReceiver, RoverWithoutPhaseBelowItsThresholdKeepsCodeAndDopplerAndRelocks) {
+  const std::string cal = test_calibration_file();
+  auto w0 = urban(ReceiverModelKind::kCalibrated, cal), w1 = urban(ReceiverModelKind::kCalibrated, cal);
+  ASSERT_TRUE(w0 && w1);
+  const double thr = 38.0, relock = 1.0;
+  w1->sc.receiver.rover_phase_min_cn0_dbhz = thr;
+  w1->sc.receiver.rover_phase_relock_s = relock;
+  Observer off(*w0->geo, w0->sc, w0->rover_model(), 7), on(*w1->geo, w1->sc, w1->rover_model(), 7);
+  const double dt = 1.0 / w0->sc.output.obs_rate_hz;
+  std::map<std::pair<int, char>, int> above_without;  // epochs with C/N0 >= thr and no phase, in a row
+  long outputs = 0, without_phase = 0, relocks = 0, off_without_phase = 0;
+  for (long k = 0; k < w0->epochs; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const RouteState rs = w0->rover_at(t);
+    const gnss::ObsEpoch a = off.step(w0->sc.start_time + t, rs.p_enu_m, rs.v_enu_mps, nullptr);
+    const gnss::ObsEpoch b = on.step(w1->sc.start_time + t, rs.p_enu_m, rs.v_enu_mps, nullptr);
+    ASSERT_EQ(a.sats.size(), b.sats.size()) << "epoch " << k;
+    // a signal not output this epoch starts again at its next lock (a new lock has its phase)
+    std::erase_if(above_without, [&](const auto& kv) {
+      const gnss::SatObs* so = nullptr;
+      for (const auto& sat : b.sats)
+        if (sat.sat.index() == kv.first.first) so = &sat;
+      if (!so) return true;
+      for (const auto& o : so->signals)
+        if (o.sig.band == kv.first.second) return false;
+      return true;
+    });
+    for (size_t i = 0; i < a.sats.size(); ++i) {
+      ASSERT_EQ(a.sats[i].sat, b.sats[i].sat);
+      ASSERT_EQ(a.sats[i].signals.size(), b.sats[i].signals.size());
+      for (size_t j = 0; j < a.sats[i].signals.size(); ++j) {
+        const auto& x = a.sats[i].signals[j];
+        const auto& y = b.sats[i].signals[j];
+        ++outputs;
+        if (!x.carrier_cyc) ++off_without_phase;
+        EXPECT_EQ(x.pseudorange_m, y.pseudorange_m);
+        EXPECT_EQ(x.doppler_hz, y.doppler_hz);
+        EXPECT_EQ(x.cn0_dbhz, y.cn0_dbhz);
+        const auto key = std::make_pair(b.sats[i].sat.index(), y.sig.band);
+        if (*y.cn0_dbhz < thr) {
+          EXPECT_FALSE(y.carrier_cyc) << "epoch " << k;
+          ++without_phase;
+          above_without[key] = 0;
+          continue;
+        }
+        if (!y.carrier_cyc) {
+          ++without_phase;
+          ++above_without[key];
+          EXPECT_LT(above_without[key] * dt, relock + 1e-9) << "epoch " << k;  // back within relock_s
+          continue;
+        }
+        const auto it = above_without.find(key);
+        if (it != above_without.end()) {  // the phase is back: a new lock, after relock_s above
+          EXPECT_TRUE(y.lli & 1) << "epoch " << k;
+          EXPECT_GE((it->second + 1) * dt, relock - 1e-9) << "epoch " << k;
+          ++relocks;
+          above_without.erase(it);
+        }
+      }
+    }
+  }
+  std::printf("%ld signal epochs, %ld without phase at %.0f dB-Hz, %ld re-locks\n", outputs, without_phase, thr, relocks);
+  EXPECT_EQ(off_without_phase, 0);
+  EXPECT_GT(without_phase, outputs / 20);
+  EXPECT_GT(relocks, 10);
+  fs::remove(cal);
+}
+
 }  // namespace
 }  // namespace ldrn::sim
