@@ -13,6 +13,7 @@ rtk::RtkOptions paper_rtk_options() {
   o.cn0_min_dbhz = 37.5;
   // A signal is a code + carrier pair (no code-only rows).
   o.code_without_phase = false;
+  o.code_with_half_cycle = false;
   // Configuration: "Scored N-choose-1 exclusion was applied for both failed float innovations
   // tests and failed aperture tests. A depth of 8 signals was allowed for the N-choose-1
   // exclusion, after which the estimator was either reset or integers marginalized."

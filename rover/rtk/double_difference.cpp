@@ -158,8 +158,8 @@ DdCandidates make_candidates(const gnss::ObsEpoch& rover, const std::vector<nav:
         reason = "elevation";
       bool has_phase = ro->carrier_cyc && bo->carrier_cyc;
       if (!reason && has_phase && opt.reject_half_cycle && !(ro->half_cycle_resolved() && bo->half_cycle_resolved())) {
-        // No integer ambiguity on this carrier; its code still enters when code_without_phase.
-        if (!opt.code_without_phase) reason = "half_cycle";
+        // No integer ambiguity on this carrier; its code still enters when code_with_half_cycle.
+        if (!opt.code_with_half_cycle) reason = "half_cycle";
         else out.screened.push_back({rs.sat, ro->sig, "half_cycle"});
         has_phase = false;
       }

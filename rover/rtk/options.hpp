@@ -95,10 +95,18 @@ struct RtkOptions {
   double elevation_min_deg = 15.0;
   bool reject_half_cycle = true;    // LLI bit 1 (half-cycle ambiguity unresolved): no carrier DD
   // Beyond the paper (issue 11): a signal without carrier phase at rover or base (e.g. a u-blox
-  // F9P in a street: code and Doppler, no phase), or with its half-cycle ambiguity unresolved,
-  // still enters the float solution with its code DD (no ambiguity). false: such signals are
-  // dropped (the paper's engine: a signal is a code + carrier pair).
-  bool code_without_phase = false;
+  // F9P in a street: code and Doppler, no phase) still enters the float solution with its code DD
+  // (no ambiguity). false: such signals are dropped (the paper's engine: a signal is a code +
+  // carrier pair). The default since 2026-12-18: on the simulator's F9P-class rover (ldrn_sim run
+  // --rover-cn0-zenith 45 --rover-phase-min-cn0 40: 39 % of the signals without phase) the full
+  // drive's P_V 56.7-57.2 → 60.9-63.8 % (tuning seeds 7, 8, 22) at P_F ≤ 0.06 %; every real file
+  // and the geodetic simulator's runs are unchanged (none has a signal without phase):
+  // bench/realdata/README.md "A u-blox F9P-class rover".
+  bool code_without_phase = true;
+  // The same for a signal whose half-cycle ambiguity is unresolved (LLI bit 1, reject_half_cycle):
+  // its carrier is left out either way; true: its code DD still enters. (Until 2026-12-18
+  // code_without_phase switched both.)
+  bool code_with_half_cycle = false;
 
   // --- measurement model ---
   double sigma_code_m = 0.9;        // undifferenced, zenith

@@ -142,7 +142,8 @@ TEST(RtkProfiles, PaperDiffersFromTheDefaultsInOurAdditionsOnly) {
   EXPECT_EQ(differing_keys(p->options, rtk::RtkOptions{}),
             (std::set<std::string>{"float_exclusion_max_m", "float_wtest_max", "fix_q1_per_dim_max", "fix_phase_geometry_min",
                                    "fix_radius_m", "min_ambiguities_to_fix", "use_gps_l2w", "use_galileo_e5b", "cn0_mask",
-                                   "fix_dynamics_alpha", "aperture_fit_guided", "fix_probation_epochs"}));
+                                   "fix_dynamics_alpha", "aperture_fit_guided", "fix_probation_epochs",
+                                   "code_without_phase"}));
   // The paper's receiver: no L2 P(Y), no E5b, the absolute 37.5 dB-Hz mask; no dynamics check.
   EXPECT_FALSE(p->options.use_gps_l2w);
   EXPECT_FALSE(p->options.use_galileo_e5b);

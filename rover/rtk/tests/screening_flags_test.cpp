@@ -80,6 +80,46 @@ TEST(RtkScreeningFlags, HalfCycleUnresolvedAtEitherReceiverIsScreened) {
   }
 }
 
+// A signal without carrier phase (a u-blox F9P-class receiver in a street) gives a code-only
+// candidate when code_without_phase, at either receiver; a half-cycle-unresolved one only when
+// code_with_half_cycle: the two switches are independent.
+TEST(RtkScreeningFlags, CodeWithoutPhaseAndCodeWithHalfCycleAreSeparateSwitches) {
+  for (const bool at_base : {false, true}) {
+    const Pair clean;
+    const auto sat = usable_gps(clean);
+    Pair nophase;  // L1 phase removed
+    for (auto& s : (at_base ? nophase.eb : nophase.er).sats)
+      if (s.sat == sat)
+        for (auto& o : s.signals)
+          if (o.sig.band == '1') o.carrier_cyc.reset();
+    Pair half;
+    set_flags(at_base ? half.eb : half.er, sat, '1', gnss::kLliHalfCycle, std::nullopt);
+    RtkOptions off, code, hc;
+    off.code_without_phase = false;
+    off.code_with_half_cycle = false;
+    code = off;
+    code.code_without_phase = true;
+    hc = off;
+    hc.code_with_half_cycle = true;
+    EXPECT_EQ(find(nophase.candidates(off), sat, '1'), nullptr) << at_base;
+    const DdCandidate* d = find(nophase.candidates(code), sat, '1');
+    ASSERT_NE(d, nullptr) << at_base;
+    EXPECT_FALSE(d->has_phase);
+    // its code DD is the clean run's (the same observations but the phase)
+    const DdCandidate* dc = find(clean.candidates(code), sat, '1');
+    ASSERT_NE(dc, nullptr);
+    EXPECT_TRUE(dc->has_phase);
+    EXPECT_DOUBLE_EQ(d->code_sd_m, dc->code_sd_m);
+    EXPECT_EQ(find(nophase.candidates(hc), sat, '1'), nullptr) << "code_with_half_cycle does not admit a phase-less signal";
+    // the half-cycle signal: dropped unless code_with_half_cycle, then code only
+    EXPECT_EQ(find(half.candidates(code), sat, '1'), nullptr) << at_base;
+    EXPECT_EQ(count_reason(half.candidates(code), sat, "half_cycle"), 1);
+    const DdCandidate* h = find(half.candidates(hc), sat, '1');
+    ASSERT_NE(h, nullptr) << at_base;
+    EXPECT_FALSE(h->has_phase);
+  }
+}
+
 TEST(RtkScreeningFlags, CandidateCarriesCoherentCodeWhenBothReceiversSentFlags) {
   Pair p;
   const auto sat = usable_gps(p);
