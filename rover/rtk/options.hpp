@@ -24,7 +24,9 @@ std::string to_string(ElevationWeighting w);
 
 // How DD ambiguities live (engine.hpp "Persistent ambiguities"): kEpoch = the paper's one epoch of
 // integer states (every carrier DD gets a new diffuse float ambiguity each epoch); kPersistent =
-// beyond the paper: float ambiguities carried across epochs while every continuity check passes.
+// beyond the paper: float ambiguities carried across epochs while every continuity check passes;
+// kConfirmed = kEpoch, plus a kPersistent engine's fixes where an epoch fix confirmed them
+// (engine.hpp "Confirmed carried fixes").
 enum class AmbiguityMode { kEpoch, kPersistent, kConfirmed };
 std::string to_string(AmbiguityMode m);
 
