@@ -111,9 +111,11 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
 
   BaseFeed base_feed(*base);
   Progress progress(a.progress && !a.quiet);
+  size_t carried = 0;  // ambiguity_mode = confirmed: fixes published from the persistent engine
   while (auto re = rover->next()) {
     const gnss::ObsEpoch* be = base_feed.at(a.added_age_s > 0 ? re->time - a.added_age_s : re->time);
     const rtk::EpochSolution s = engine.process(*re, be);
+    carried += s.diag.carried_confirmed ? 1 : 0;
     if (a.on_epoch) a.on_epoch(s);
     if (a.on_epoch_context) a.on_epoch_context({*re, be, s, *nav, *base_pos, ant->models});
     if (auto w = out->write(s); !w) return fail(w.error());
@@ -135,6 +137,9 @@ int run_rtk_postprocess(const PostprocessArgs& a, PostprocessSummary* summary_ou
                sum.epochs, sum.fixed, sum.floats, sum.single, sum.none, sum.wall_s,
                sum.wall_s > 0 ? static_cast<double>(sum.epochs) / sum.wall_s : 0.0, a.out_pos, out->diag_path(),
                out->nmea_path());
+  if (!a.quiet && a.options.ambiguity_mode == rtk::AmbiguityMode::kConfirmed)
+    fmt::print(stderr, "ambiguity_mode = confirmed: {} of the {} fixes from the persistent engine (confirmed by an epoch fix)\n",
+               carried, sum.fixed);
   if (summary_out) *summary_out = sum;
   return 0;
 }
