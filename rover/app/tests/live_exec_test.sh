@@ -22,7 +22,12 @@ done
 "$BIN" live --rinex /nonexistent.obs --out /tmp/x.pos > /dev/null 2>&1; rc1=$?
 "$(dirname "$BIN")/ldrn_rover_live" --rinex /nonexistent.obs --out /tmp/x.pos > /dev/null 2>&1; rc2=$?
 [ $rc1 -ne 0 ] && [ $rc1 -eq $rc2 ] || { echo "FAIL: exit status $rc1 through ldrn_rover live, $rc2 direct"; fail=1; }
-# 4. `ldrn_rover --help` still lists live.
+# 4. Without ldrn_rover_live beside it: a clear error naming the missing binary, exit 127.
+T=$(mktemp -d /tmp/ldrn_live_exec.XXXXXX); trap 'rm -rf "$T"' EXIT
+cp "$BIN" "$T/ldrn_rover"
+msg=$("$T/ldrn_rover" live --help 2>&1); rc=$?
+[ $rc -eq 127 ] && grep -q "$T/ldrn_rover_live" <<<"$msg" || { echo "FAIL: without ldrn_rover_live: exit $rc, '$msg'"; fail=1; }
+# 5. `ldrn_rover --help` still lists live.
 "$BIN" --help | grep -qE '^ +live( |$)' || { echo "FAIL: ldrn_rover --help does not list live"; fail=1; }
 [ $fail -eq 0 ] && echo "PASS"
 exit $fail
