@@ -29,31 +29,43 @@ std::vector<SatGeometry> compute_geometry(const gnss::ObsEpoch& epoch, const nav
   for (const auto& s : epoch.sats) {
     const auto pr = first_pseudorange_m(s);
     if (!pr) continue;
-    // Travel time from the pseudorange (receiver clock removed), then satellite clock.
+    // Travel time from the pseudorange (receiver clock removed), then satellite clock. The orbit
+    // is evaluated once, at t0 = t_rx - tau0; the later transmit times (the clock correction, the
+    // geometric refinement) differ from t0 by at most a few ms, over which the state moves with its
+    // velocity and clock drift: the neglected second-order term a dt^2 / 2 is below 1e-6 m for
+    // dt <= 1 ms (a ~ 0.6 m/s^2 on a GNSS orbit), where evaluating the ephemeris again costs the
+    // trigonometry of a Kepler solution each time.
     double tau = *pr / kSpeedOfLight_mps - rx_clock_s;
-    auto st = nav.sat_state(s.sat, t_rx - tau);
-    if (!st) continue;
-    st = nav.sat_state(s.sat, t_rx - tau - st->clock_s);
-    if (!st || !st->healthy) continue;
+    const double tau0 = tau;
+    const auto st0 = nav.sat_state(s.sat, t_rx - tau0);
+    if (!st0) continue;
+    auto at = [&](double tau_x, double clock_s) {  // the state at transmit time t_rx - tau_x - clock_s
+      nav::SatState x = *st0;
+      const double dt = (tau0 - tau_x) - clock_s;
+      x.r_ecef_m += x.v_ecef_mps * dt;
+      x.clock_s += x.clock_drift_sps * dt;
+      return x;
+    };
+    nav::SatState st = at(tau, st0->clock_s);
+    if (!st.healthy) continue;
     SatGeometry g;
     g.sat = s.sat;
     // Refine the travel time geometrically (two passes) and rotate for Earth rotation.
-    Vec3 r_sat = st->r_ecef_m;
+    Vec3 r_sat = st.r_ecef_m;
     for (int i = 0; i < 2 && rx_valid; ++i) {
       const double tau_geo = (gnss::rotate_earth(r_sat, tau) - rx).norm() / kSpeedOfLight_mps;
       if (std::abs(tau_geo - tau) < 1e-9) break;
-      const auto st2 = nav.sat_state(s.sat, t_rx - tau_geo - st->clock_s);
-      if (!st2) break;
+      const nav::SatState st2 = at(tau_geo, st.clock_s);
       tau = tau_geo;
       st = st2;
-      r_sat = st->r_ecef_m;
+      r_sat = st.r_ecef_m;
     }
     g.r_sat_ecef_m = gnss::rotate_earth(r_sat, tau);
     const Vec3 d = g.r_sat_ecef_m - rx;
     g.range_m = d.norm();
     g.los_ecef = d / g.range_m;
-    g.sat_clock_m = st->clock_s * kSpeedOfLight_mps;
-    g.variance_eph_m2 = st->variance_m2;
+    g.sat_clock_m = st.clock_s * kSpeedOfLight_mps;
+    g.variance_eph_m2 = st.variance_m2;
     if (rx_valid) {
       const auto ae = gnss::az_el(rx, g.r_sat_ecef_m);
       g.az_rad = ae.az_rad;
