@@ -55,9 +55,8 @@ std::vector<SatGeometry> compute_geometry(const gnss::ObsEpoch& epoch, const nav
     for (int i = 0; i < 2 && rx_valid; ++i) {
       const double tau_geo = (gnss::rotate_earth(r_sat, tau) - rx).norm() / kSpeedOfLight_mps;
       if (std::abs(tau_geo - tau) < 1e-9) break;
-      const nav::SatState st2 = at(tau_geo, st.clock_s);
+      st = at(tau_geo, st.clock_s);
       tau = tau_geo;
-      st = st2;
       r_sat = st.r_ecef_m;
     }
     g.r_sat_ecef_m = gnss::rotate_earth(r_sat, tau);
